@@ -1,0 +1,37 @@
+cmake_minimum_required(VERSION 3.22)
+project(fruitcover VERSION 0.1.0 LANGUAGES CXX)
+
+# fruitcover: viewpoint planning for fruit coverage (see README.md and docs/architecture.md).
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(FRUITCOVER_WERROR "Treat compiler warnings as errors (CI sets this)" OFF)
+option(FRUITCOVER_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(FRUITCOVER_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(FRUITCOVER_BUILD_BENCH "Build the Google Benchmark binaries under bench/" ON)
+
+# The paper authors' assets live beside the project checkout, never inside it.
+set(FRUITCOVER_SHARED_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared" CACHE PATH
+    "Folder holding the shared test data (gazebo/, REFERENCE.md)")
+
+include(cmake/FruitcoverHelpers.cmake)
+include(cmake/Dependencies.cmake)
+
+if(FRUITCOVER_BUILD_TESTS)
+  enable_testing()
+  include(GoogleTest)
+endif()
+
+# One folder per stage of the data's way; lower layers never include higher ones.
+add_subdirectory(core)
+add_subdirectory(scene)
+add_subdirectory(sensor)
+add_subdirectory(cli)
+if(FRUITCOVER_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

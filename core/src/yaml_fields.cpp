@@ -1,0 +1,180 @@
+#include "fruitcover/core/yaml_fields.hpp"
+
+#include "fruitcover/core/error.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace fruitcover {
+
+YamlField YamlField::loadFile(const std::filesystem::path& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) {
+    throw InputError(fmt::format("{}: file not found", path.string()));
+  }
+  try {
+    return YamlField(YAML::LoadFile(path.string()), path.string(), "");
+  } catch (const YAML::Exception& e) {
+    throw InputError(fmt::format("{}: line {}: invalid YAML: {}", path.string(), e.mark.line + 1, e.msg));
+  }
+}
+
+YamlField YamlField::fromString(const std::string& text, const std::string& source) {
+  try {
+    return YamlField(YAML::Load(text), source, "");
+  } catch (const YAML::Exception& e) {
+    throw InputError(fmt::format("{}: line {}: invalid YAML: {}", source, e.mark.line + 1, e.msg));
+  }
+}
+
+YamlField::YamlField(YAML::Node node, std::string source, std::string field)
+    : node_(std::move(node)), source_(std::move(source)), field_(std::move(field)) {}
+
+void YamlField::fail(const std::string& message) const {
+  const std::string where = field_.empty() ? std::string("(document)") : field_;
+  throw InputError(fmt::format("{}: {}: {}", source_, where, message));
+}
+
+std::string YamlField::describeValue() const {
+  if (!node_.IsDefined() || node_.IsNull()) {
+    return "nothing";
+  }
+  if (node_.IsScalar()) {
+    return fmt::format("'{}'", node_.Scalar());
+  }
+  return node_.IsSequence() ? "a list" : "a map";
+}
+
+bool YamlField::has(const std::string& key) const { return node_.IsMap() && node_[key].IsDefined(); }
+
+YamlField YamlField::operator[](const std::string& key) const {
+  const std::string child = field_.empty() ? key : field_ + "." + key;
+  if (!node_.IsMap()) {
+    fail(fmt::format("expected a map with key '{}', got {}", key, describeValue()));
+  }
+  const YAML::Node value = node_[key];
+  if (!value.IsDefined()) {
+    YamlField(value, source_, child).fail("required field is missing");
+  }
+  return YamlField(value, source_, child);
+}
+
+std::optional<YamlField> YamlField::optional(const std::string& key) const {
+  if (!has(key)) {
+    return std::nullopt;
+  }
+  return (*this)[key];
+}
+
+std::vector<YamlField> YamlField::list() const {
+  if (!node_.IsSequence()) {
+    fail(fmt::format("expected a list, got {}", describeValue()));
+  }
+  std::vector<YamlField> items;
+  for (std::size_t i = 0; i < node_.size(); ++i) {
+    items.emplace_back(node_[i], source_, fmt::format("{}[{}]", field_, i));
+  }
+  return items;
+}
+
+std::vector<std::string> YamlField::keys() const {
+  if (!node_.IsMap()) {
+    fail(fmt::format("expected a map, got {}", describeValue()));
+  }
+  std::vector<std::string> result;
+  for (const auto& entry : node_) {
+    result.push_back(entry.first.as<std::string>());
+  }
+  return result;
+}
+
+void YamlField::expectOnlyKeys(const std::vector<std::string>& allowed) const {
+  for (const std::string& key : keys()) {
+    if (std::find(allowed.begin(), allowed.end(), key) == allowed.end()) {
+      const std::string child = field_.empty() ? key : field_ + "." + key;
+      YamlField(node_[key], source_, child)
+          .fail(fmt::format("unknown field (expected one of: {})", fmt::join(allowed, ", ")));
+    }
+  }
+}
+
+double YamlField::asDouble() const {
+  if (!node_.IsScalar()) {
+    fail(fmt::format("expected a number, got {}", describeValue()));
+  }
+  double value = 0.0;
+  if (!YAML::convert<double>::decode(node_, value) || !std::isfinite(value)) {
+    fail(fmt::format("expected a finite number, got {}", describeValue()));
+  }
+  return value;
+}
+
+double YamlField::asDouble(double lo, double hi) const {
+  const double value = asDouble();
+  if (value < lo || value > hi) {
+    fail(fmt::format("expected a number in [{}, {}], got {}", lo, hi, value));
+  }
+  return value;
+}
+
+long long YamlField::asInt(long long lo, long long hi) const {
+  long long value = 0;
+  if (!node_.IsScalar() || !YAML::convert<long long>::decode(node_, value)) {
+    fail(fmt::format("expected a whole number, got {}", describeValue()));
+  }
+  if (value < lo || value > hi) {
+    fail(fmt::format("expected a whole number in [{}, {}], got {}", lo, hi, value));
+  }
+  return value;
+}
+
+bool YamlField::asBool() const {
+  bool value = false;
+  if (!node_.IsScalar() || !YAML::convert<bool>::decode(node_, value)) {
+    fail(fmt::format("expected true or false, got {}", describeValue()));
+  }
+  return value;
+}
+
+std::string YamlField::asString() const {
+  if (!node_.IsScalar()) {
+    fail(fmt::format("expected a string, got {}", describeValue()));
+  }
+  return node_.Scalar();
+}
+
+std::vector<double> YamlField::asDoubles(std::size_t n) const {
+  if (!node_.IsSequence() || node_.size() != n) {
+    fail(fmt::format("expected a list of {} numbers, got {}", n, describeValue()));
+  }
+  std::vector<double> values;
+  for (const YamlField& item : list()) {
+    values.push_back(item.asDouble());
+  }
+  return values;
+}
+
+Vec3 YamlField::asVec3() const {
+  const std::vector<double> v = asDoubles(3);
+  return {v[0], v[1], v[2]};
+}
+
+double YamlField::get(const std::string& key, double fallback, double lo, double hi) const {
+  return has(key) ? (*this)[key].asDouble(lo, hi) : fallback;
+}
+
+long long YamlField::getInt(const std::string& key, long long fallback, long long lo, long long hi) const {
+  return has(key) ? (*this)[key].asInt(lo, hi) : fallback;
+}
+
+bool YamlField::getBool(const std::string& key, bool fallback) const {
+  return has(key) ? (*this)[key].asBool() : fallback;
+}
+
+std::string YamlField::getString(const std::string& key, const std::string& fallback) const {
+  return has(key) ? (*this)[key].asString() : fallback;
+}
+
+}  // namespace fruitcover

@@ -1,0 +1,57 @@
+#include "fruitcover/core/yaml_fields.hpp"
+
+#include "fruitcover/core/error.hpp"
+
+#include <gtest/gtest.h>
+
+#include <functional>
+
+namespace fruitcover {
+namespace {
+
+std::string errorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(YamlField, ReadsCheckedValues) {
+  const YamlField doc = YamlField::fromString("a: 1.5\nb: [1, 2, 3]\nc: {d: true}\n", "test.yaml");
+  EXPECT_DOUBLE_EQ(doc["a"].asDouble(0, 2), 1.5);
+  EXPECT_EQ(doc["b"].asVec3(), Vec3(1, 2, 3));
+  EXPECT_TRUE(doc["c"]["d"].asBool());
+  EXPECT_DOUBLE_EQ(doc.get("missing", 4.0, 0, 10), 4.0);
+}
+
+TEST(YamlField, ErrorsNameFileAndField) {
+  const YamlField doc = YamlField::fromString("leaves: {length: abc, count: 3.5}\nlist: [1, 2]\n", "plant.yaml");
+  EXPECT_EQ(errorOf([&] { doc["leaves"]["length"].asDouble(); }),
+            "plant.yaml: leaves.length: expected a finite number, got 'abc'");
+  EXPECT_EQ(errorOf([&] { doc["leaves"]["count"].asInt(0, 10); }),
+            "plant.yaml: leaves.count: expected a whole number, got '3.5'");
+  EXPECT_EQ(errorOf([&] { doc["list"].asVec3(); }), "plant.yaml: list: expected a list of 3 numbers, got a list");
+  EXPECT_EQ(errorOf([&] { doc["nope"]; }), "plant.yaml: nope: required field is missing");
+  EXPECT_EQ(errorOf([&] { doc.get("leaves", 0, 0, 1); }), "plant.yaml: leaves: expected a number, got a map");
+  EXPECT_NE(errorOf([&] { doc.expectOnlyKeys({"leaves"}); }).find("list: unknown field"), std::string::npos);
+}
+
+TEST(YamlField, RangeChecked) {
+  const YamlField doc = YamlField::fromString("x: 5\ny: .nan\n", "t.yaml");
+  EXPECT_EQ(errorOf([&] { doc["x"].asDouble(0, 1); }), "t.yaml: x: expected a number in [0, 1], got 5");
+  EXPECT_EQ(errorOf([&] { doc["y"].asDouble(); }), "t.yaml: y: expected a finite number, got '.nan'");
+}
+
+TEST(YamlField, SyntaxErrorNamesLine) {
+  const std::string message = errorOf([] { YamlField::fromString("a: 1\nb: [1, 2\n", "bad.yaml"); });
+  EXPECT_NE(message.find("bad.yaml: line"), std::string::npos) << message;
+}
+
+TEST(YamlField, MissingFile) {
+  EXPECT_EQ(errorOf([] { YamlField::loadFile("/nonexistent/x.yaml"); }), "/nonexistent/x.yaml: file not found");
+}
+
+}  // namespace
+}  // namespace fruitcover

@@ -1,0 +1,53 @@
+#pragma once
+/// @file
+/// Built-in scenes of generated plants laid out like the paper's three scenarios, and the
+/// project's own YAML scene format.
+
+#include "fruitcover/scene/mesh_io.hpp"
+#include "fruitcover/scene/plant_generator.hpp"
+#include "fruitcover/scene/scene.hpp"
+
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace fruitcover::scene {
+
+/// Names of the built-in scenarios: paper-1, paper-2, paper-3.
+std::vector<std::string> scenarioNames();
+
+/// A built-in scenario (REFERENCE §1) with generated plants of 7 fruits each:
+/// - paper-1: static pole; two fruit plants and two fruitless ones at world14's positions (14 fruits).
+/// - paper-2: ceiling gantry; four fruit plants at (±0.75, ±0.75, 0.031) (28 fruits).
+/// - paper-3: ceiling gantry; 12 plants in rows x = ±0.75, y ∈ {±0.25, ±0.75, ±1.25}, z = 0.05,
+///   fruit-bearing and fruitless alternating like a checkerboard (42 fruits).
+/// Every plant has its own seed drawn from `seed`, so plants differ from each other.
+/// Throws InputError for an unknown name, listing the known ones.
+Scene builtInScenario(const std::string& name, std::uint64_t seed = 1);
+
+/// Adds the paper worlds' room: a floor, four walls at ±3.85 m and a ceiling at `ceiling_height`.
+void addRoom(Scene& scene, double ceiling_height);
+
+/// Adds a generated plant model called `name` at `pose`.
+void addGeneratedPlant(Scene& scene, const std::string& name, const Pose& pose, const PlantParams& params,
+                       std::uint64_t seed);
+
+/// Reads the project's YAML scene format (see docs/scene_format.md). Mesh paths are relative to
+/// the YAML file; `model://` URIs resolve through `model_path`. Errors name the file and field.
+Scene loadYamlScene(const std::filesystem::path& path, const std::vector<std::filesystem::path>& model_path,
+                    MeshLibrary& meshes);
+
+/// What the user asked for on the command line: a world/scene file or a built-in scenario.
+struct SceneRequest {
+  std::optional<std::filesystem::path> file;  ///< .world/.sdf (SDF) or .yaml/.yml (our format)
+  std::optional<std::string> scenario;        ///< a name from scenarioNames()
+  std::vector<std::filesystem::path> model_path;  ///< --model-path folders, before GAZEBO_MODEL_PATH
+  std::uint64_t scenario_seed = 1;
+};
+
+/// Loads the requested scene; exactly one of `file` and `scenario` must be set.
+Scene loadScene(const SceneRequest& request, MeshLibrary& meshes);
+
+}  // namespace fruitcover::scene

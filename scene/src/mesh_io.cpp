@@ -1,0 +1,264 @@
+#include "fruitcover/scene/mesh_io.hpp"
+
+#include "fruitcover/core/error.hpp"
+
+#include <assimp/Exporter.hpp>
+#include <assimp/Importer.hpp>
+#include <assimp/config.h>
+#include <assimp/material.h>
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <map>
+#include <unistd.h>
+
+namespace fruitcover::scene {
+namespace fs = std::filesystem;
+namespace {
+
+Eigen::Affine3f toEigen(const aiMatrix4x4& m) {
+  Eigen::Matrix4f mat;
+  mat << m.a1, m.a2, m.a3, m.a4, m.b1, m.b2, m.b3, m.b4, m.c1, m.c2, m.c3, m.c4, m.d1, m.d2, m.d3, m.d4;
+  return Eigen::Affine3f(mat);
+}
+
+// Converts the assimp materials a file defines; textures are loaded once per path.
+class MaterialConverter {
+ public:
+  MaterialConverter(const aiScene& scene, fs::path folder) : scene_(scene), folder_(std::move(folder)) {}
+
+  Material convert(unsigned index) {
+    const aiMaterial& in = *scene_.mMaterials[index];
+    Material out;
+    aiString name;
+    if (in.Get(AI_MATKEY_NAME, name) == AI_SUCCESS) {
+      out.name = name.C_Str();
+    }
+    aiColor4D diffuse;
+    if (in.Get(AI_MATKEY_COLOR_DIFFUSE, diffuse) == AI_SUCCESS) {
+      out.diffuse = Eigen::Vector3f(diffuse.r, diffuse.g, diffuse.b).cwiseMax(0.0f).cwiseMin(1.0f);
+    }
+    aiString texture_path;
+    if (in.GetTextureCount(aiTextureType_DIFFUSE) > 0 &&
+        in.GetTexture(aiTextureType_DIFFUSE, 0, &texture_path) == AI_SUCCESS) {
+      std::string rel = texture_path.C_Str();
+      if (rel.rfind("file://", 0) == 0) {
+        rel = rel.substr(7);
+      }
+      if (!rel.empty() && rel[0] == '*') {
+        spdlog::warn("{}: embedded texture '{}' is not supported; using the diffuse colour", folder_.string(), rel);
+      } else {
+        std::replace(rel.begin(), rel.end(), '\\', '/');
+        const fs::path resolved = fs::path(rel).is_absolute() ? fs::path(rel) : folder_ / rel;
+        out.texture_name = fs::path(rel).filename().string();
+        out.texture = texture(resolved);
+      }
+    }
+    return out;
+  }
+
+ private:
+  std::shared_ptr<const Texture> texture(const fs::path& path) {
+    auto it = textures_.find(path);
+    if (it == textures_.end()) {
+      it = textures_.emplace(path, loadTexture(path)).first;
+    }
+    return it->second;
+  }
+
+  const aiScene& scene_;
+  fs::path folder_;
+  std::map<fs::path, std::shared_ptr<const Texture>> textures_;
+};
+
+void appendNode(const aiScene& scene, const aiNode& node, const Eigen::Affine3f& parent,
+                const std::vector<std::uint32_t>& material_map, TriangleMesh& out) {
+  const Eigen::Affine3f world = parent * toEigen(node.mTransformation);
+  for (unsigned k = 0; k < node.mNumMeshes; ++k) {
+    const aiMesh& mesh = *scene.mMeshes[node.mMeshes[k]];
+    const auto base = static_cast<std::uint32_t>(out.positions.size());
+    const bool has_uv = mesh.HasTextureCoords(0);
+    if (has_uv && out.uvs.size() < out.positions.size()) {
+      out.uvs.resize(out.positions.size(), Eigen::Vector2f::Zero());
+    }
+    for (unsigned v = 0; v < mesh.mNumVertices; ++v) {
+      const aiVector3D& p = mesh.mVertices[v];
+      out.positions.push_back(world * Eigen::Vector3f(p.x, p.y, p.z));
+      if (has_uv) {
+        out.uvs.emplace_back(mesh.mTextureCoords[0][v].x, mesh.mTextureCoords[0][v].y);
+      } else if (!out.uvs.empty()) {
+        out.uvs.emplace_back(0.0f, 0.0f);
+      }
+    }
+    for (unsigned f = 0; f < mesh.mNumFaces; ++f) {
+      const aiFace& face = mesh.mFaces[f];
+      if (face.mNumIndices != 3) {
+        continue;  // points and lines left over after triangulation
+      }
+      out.triangles.push_back({base + face.mIndices[0], base + face.mIndices[1], base + face.mIndices[2]});
+      out.triangle_materials.push_back(material_map[mesh.mMaterialIndex]);
+    }
+  }
+  for (unsigned c = 0; c < node.mNumChildren; ++c) {
+    appendNode(scene, *node.mChildren[c], world, material_map, out);
+  }
+}
+
+std::string exportFormatId(const fs::path& path) {
+  std::string ext = path.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  static const std::map<std::string, std::string> kFormats = {
+      {".obj", "obj"}, {".gltf", "gltf2"}, {".glb", "glb2"}, {".ply", "ply"}, {".stl", "stl"}};
+  const auto it = kFormats.find(ext);
+  if (it == kFormats.end()) {
+    throw InputError(fmt::format("{}: unsupported export format '{}' (expected .obj, .gltf, .glb, .ply or .stl)",
+                                 path.string(), ext));
+  }
+  return it->second;
+}
+
+// Builds an assimp scene with one aiMesh per used material. The aiScene destructor frees
+// everything allocated here with new[] (assimp's ownership rules).
+std::unique_ptr<aiScene> toAssimp(const TriangleMesh& mesh) {
+  auto scene = std::make_unique<aiScene>();
+  scene->mRootNode = new aiNode("fruitcover");
+  std::vector<std::vector<std::size_t>> by_material(mesh.materials.size());
+  for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
+    by_material[mesh.triangle_materials[t]].push_back(t);
+  }
+  std::vector<std::size_t> used;
+  for (std::size_t m = 0; m < by_material.size(); ++m) {
+    if (!by_material[m].empty()) {
+      used.push_back(m);
+    }
+  }
+  scene->mNumMaterials = static_cast<unsigned>(used.size());
+  scene->mMaterials = new aiMaterial*[used.size()];
+  scene->mNumMeshes = static_cast<unsigned>(used.size());
+  scene->mMeshes = new aiMesh*[used.size()];
+  scene->mRootNode->mNumMeshes = static_cast<unsigned>(used.size());
+  scene->mRootNode->mMeshes = new unsigned[used.size()];
+  for (std::size_t k = 0; k < used.size(); ++k) {
+    const Material& material = mesh.materials[used[k]];
+    auto* out_material = new aiMaterial();
+    const aiString name(material.name.empty() ? fmt::format("material_{}", used[k]) : material.name);
+    out_material->AddProperty(&name, AI_MATKEY_NAME);
+    const aiColor3D diffuse(material.diffuse.x(), material.diffuse.y(), material.diffuse.z());
+    out_material->AddProperty(&diffuse, 1, AI_MATKEY_COLOR_DIFFUSE);
+    if (!material.texture_name.empty()) {
+      const aiString tex(material.texture_name);
+      out_material->AddProperty(&tex, AI_MATKEY_TEXTURE_DIFFUSE(0));
+    }
+    scene->mMaterials[k] = out_material;
+
+    const std::vector<std::size_t>& tris = by_material[used[k]];
+    auto* out_mesh = new aiMesh();
+    out_mesh->mMaterialIndex = static_cast<unsigned>(k);
+    out_mesh->mPrimitiveTypes = aiPrimitiveType_TRIANGLE;
+    out_mesh->mNumVertices = static_cast<unsigned>(3 * tris.size());
+    out_mesh->mVertices = new aiVector3D[3 * tris.size()];
+    if (mesh.hasUvs()) {
+      out_mesh->mTextureCoords[0] = new aiVector3D[3 * tris.size()];
+      out_mesh->mNumUVComponents[0] = 2;
+    }
+    out_mesh->mNumFaces = static_cast<unsigned>(tris.size());
+    out_mesh->mFaces = new aiFace[tris.size()];
+    for (std::size_t f = 0; f < tris.size(); ++f) {
+      aiFace& face = out_mesh->mFaces[f];
+      face.mNumIndices = 3;
+      face.mIndices = new unsigned[3];
+      for (unsigned c = 0; c < 3; ++c) {
+        const std::uint32_t v = mesh.triangles[tris[f]][c];
+        const unsigned out_v = static_cast<unsigned>(3 * f + c);
+        out_mesh->mVertices[out_v] = aiVector3D(mesh.positions[v].x(), mesh.positions[v].y(), mesh.positions[v].z());
+        if (mesh.hasUvs()) {
+          out_mesh->mTextureCoords[0][out_v] = aiVector3D(mesh.uvs[v].x(), mesh.uvs[v].y(), 0.0f);
+        }
+        face.mIndices[c] = out_v;
+      }
+    }
+    scene->mMeshes[k] = out_mesh;
+    scene->mRootNode->mMeshes[k] = static_cast<unsigned>(k);
+  }
+  return scene;
+}
+
+}  // namespace
+
+TriangleMesh loadMesh(const fs::path& path) {
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) {
+    throw InputError(fmt::format("{}: mesh file not found", path.string()));
+  }
+  Assimp::Importer importer;
+  // The shared Collada plants are Z-up like Gazebo's world: keep their axes (REFERENCE §1).
+  importer.SetPropertyBool(AI_CONFIG_IMPORT_COLLADA_IGNORE_UP_DIRECTION, true);
+  importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);
+  const aiScene* scene =
+      importer.ReadFile(path.string(), aiProcess_Triangulate | aiProcess_JoinIdenticalVertices |
+                                           aiProcess_SortByPType | aiProcess_ValidateDataStructure);
+  if (scene == nullptr || scene->mRootNode == nullptr) {
+    throw InputError(fmt::format("{}: cannot read mesh: {}", path.string(), importer.GetErrorString()));
+  }
+  TriangleMesh mesh;
+  MaterialConverter converter(*scene, path.parent_path());
+  std::vector<std::uint32_t> material_map;
+  for (unsigned m = 0; m < scene->mNumMaterials; ++m) {
+    material_map.push_back(mesh.addMaterial(converter.convert(m)));
+  }
+  if (material_map.empty()) {
+    material_map.push_back(mesh.addMaterial(neutralGrey()));
+  }
+  appendNode(*scene, *scene->mRootNode, Eigen::Affine3f::Identity(), material_map, mesh);
+  if (mesh.hasUvs() && mesh.uvs.size() < mesh.positions.size()) {
+    mesh.uvs.resize(mesh.positions.size(), Eigen::Vector2f::Zero());
+  }
+  mesh.validate(path.string());
+  return mesh;
+}
+
+void exportMesh(const TriangleMesh& mesh, const fs::path& path) {
+  const std::string format = exportFormatId(path);
+  mesh.validate(path.string());
+  const std::unique_ptr<aiScene> scene = toAssimp(mesh);
+  std::error_code ec;
+  const fs::path folder = path.has_parent_path() ? path.parent_path() : fs::path(".");
+  fs::create_directories(folder, ec);
+  const fs::path staging = folder / fmt::format(".export-{}-{}", path.filename().string(), ::getpid());
+  fs::remove_all(staging, ec);
+  fs::create_directories(staging, ec);
+  if (ec) {
+    throw InputError(fmt::format("{}: cannot create folder: {}", staging.string(), ec.message()));
+  }
+  Assimp::Exporter exporter;
+  if (exporter.Export(scene.get(), format, (staging / path.filename()).string()) != AI_SUCCESS) {
+    fs::remove_all(staging, ec);
+    throw InputError(fmt::format("{}: export failed: {}", path.string(), exporter.GetErrorString()));
+  }
+  for (const auto& entry : fs::directory_iterator(staging)) {
+    fs::rename(entry.path(), folder / entry.path().filename(), ec);
+    if (ec) {
+      fs::remove_all(staging, ec);
+      throw InputError(fmt::format("{}: cannot move export into place: {}", path.string(), ec.message()));
+    }
+  }
+  fs::remove_all(staging, ec);
+}
+
+std::shared_ptr<const TriangleMesh> MeshLibrary::load(const fs::path& path) {
+  std::error_code ec;
+  fs::path key = fs::weakly_canonical(path, ec);
+  if (ec) {
+    key = path;
+  }
+  auto it = meshes_.find(key);
+  if (it == meshes_.end()) {
+    it = meshes_.emplace(key, std::make_shared<const TriangleMesh>(loadMesh(path))).first;
+  }
+  return it->second;
+}
+
+}  // namespace fruitcover::scene

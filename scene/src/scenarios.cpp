@@ -1,0 +1,260 @@
+#include "fruitcover/scene/scenarios.hpp"
+
+#include "fruitcover/core/error.hpp"
+#include "fruitcover/core/rng.hpp"
+#include "fruitcover/core/yaml_fields.hpp"
+#include "fruitcover/scene/sdf_loader.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+namespace fruitcover::scene {
+namespace fs = std::filesystem;
+namespace {
+
+void addBoxModel(Scene& scene, const std::string& name, const Pose& pose, const Vec3& size, const Material& material) {
+  Model model;
+  model.name = name;
+  model.world_from_model = pose;
+  model.is_static = true;
+  Element element;
+  element.name = "box";
+  element.shape.kind = ShapeKind::Box;
+  element.shape.size = size;
+  element.shape.mesh = tessellate(element.shape, material);
+  Element collision = element;
+  collision.shape.mesh = nullptr;
+  model.visuals.push_back(std::move(element));
+  model.collisions.push_back(std::move(collision));
+  scene.models.push_back(std::move(model));
+}
+
+PlantParams scenarioPlantParams(bool with_fruits) {
+  PlantParams params;
+  // The paper's plants carry 7 fruits each (14 / 28 / 42 per scenario).
+  params.fruit_count = with_fruits ? Range{7, 7} : Range{0, 0};
+  return params;
+}
+
+}  // namespace
+
+std::vector<std::string> scenarioNames() { return {"paper-1", "paper-2", "paper-3"}; }
+
+void addRoom(Scene& scene, double ceiling_height) {
+  Material floor = neutralGrey();
+  floor.name = "floor";
+  floor.diffuse = Eigen::Vector3f(0.55f, 0.52f, 0.48f);
+  addBoxModel(scene, "floor", poseFromXyzRpy(0, 0, 0.005, 0, 0, 0), Vec3(7.7, 7.7, 0.01), floor);
+  const Material wall = neutralGrey();
+  const double half_pi = std::numbers::pi / 2.0;
+  addBoxModel(scene, "wall_south", poseFromXyzRpy(0, -3.85, 1.4, 0, 0, 0), Vec3(7.5, 0.2, 2.8), wall);
+  addBoxModel(scene, "wall_north", poseFromXyzRpy(0, 3.85, 1.4, 0, 0, 0), Vec3(7.5, 0.2, 2.8), wall);
+  addBoxModel(scene, "wall_east", poseFromXyzRpy(3.85, 0, 1.4, 0, 0, half_pi), Vec3(7.5, 0.2, 2.8), wall);
+  addBoxModel(scene, "wall_west", poseFromXyzRpy(-3.85, 0, 1.4, 0, 0, half_pi), Vec3(7.5, 0.2, 2.8), wall);
+  addBoxModel(scene, "ceiling", poseFromXyzRpy(0, 0, ceiling_height + 0.1, 0, 0, 0), Vec3(7.7, 7.7, 0.2), wall);
+}
+
+void addGeneratedPlant(Scene& scene, const std::string& name, const Pose& pose, const PlantParams& params,
+                       std::uint64_t seed) {
+  Model model;
+  model.name = name;
+  model.world_from_model = pose;
+  model.is_static = true;
+  model.is_plant = true;
+  Element visual;
+  visual.name = "plant";
+  visual.shape.kind = ShapeKind::Mesh;
+  visual.shape.uri = fmt::format("generated://plant?seed={}", seed);
+  visual.shape.mesh = std::make_shared<const TriangleMesh>(generatePlant(params, seed));
+  model.visuals.push_back(std::move(visual));
+  scene.models.push_back(std::move(model));
+}
+
+Scene builtInScenario(const std::string& name, std::uint64_t seed) {
+  Scene scene;
+  scene.name = name;
+  scene.source = "built-in scenario " + name;
+  const Rng rng(seed);
+  std::uint64_t plant_index = 0;
+  const auto plant = [&](const std::string& plant_name, const Vec3& position, bool fruits) {
+    Rng plant_rng = rng.fork(plant_index++);
+    addGeneratedPlant(scene, plant_name, poseFromXyzRpy(position.x(), position.y(), position.z(), 0, 0, 0),
+                      scenarioPlantParams(fruits), plant_rng.nextU64());
+  };
+  if (name == "paper-1") {
+    scene.base = BaseKind::StaticPole;
+    addRoom(scene, 2.9);
+    // world14's positions, sunk plants included (REFERENCE §1).
+    plant("plant_0", Vec3(0.232895, 0.551438, 0.080811), true);
+    plant("plant_1", Vec3(-0.295838, 0.568187, -0.047382), true);
+    plant("plant_2", Vec3(0.605944, 0.625759, -0.072361), false);
+    plant("plant_3", Vec3(0.798067, 0.256554, -0.180212), false);
+  } else if (name == "paper-2") {
+    scene.base = BaseKind::CeilingGantry;
+    addRoom(scene, 4.0);
+    int k = 0;
+    for (const double x : {0.75, -0.75}) {
+      for (const double y : {0.75, -0.75}) {
+        plant(fmt::format("plant_{}", k++), Vec3(x, y, 0.030814), true);
+      }
+    }
+  } else if (name == "paper-3") {
+    scene.base = BaseKind::CeilingGantry;
+    addRoom(scene, 4.0);
+    const double xs[] = {-0.75, 0.75};
+    const double ys[] = {-1.25, -0.75, -0.25, 0.25, 0.75, 1.25};
+    int k = 0;
+    for (int i = 0; i < 2; ++i) {
+      for (int j = 0; j < 6; ++j) {
+        plant(fmt::format("plant_{}", k++), Vec3(xs[i], ys[j], 0.05), (i + j) % 2 == 0);
+      }
+    }
+  } else {
+    throw InputError(fmt::format("unknown scenario '{}' (expected one of: {})", name, fmt::join(scenarioNames(), ", ")));
+  }
+  return scene;
+}
+
+namespace {
+
+Pose readPose(const YamlField& entry) {
+  if (!entry.has("pose")) {
+    return Pose::Identity();
+  }
+  const std::vector<double> v = entry["pose"].asDoubles(6);
+  return poseFromXyzRpy(v[0], v[1], v[2], v[3], v[4], v[5]);
+}
+
+std::string entryName(const YamlField& entry, const std::string& fallback) {
+  return entry.getString("name", fallback);
+}
+
+fs::path resolveScenePath(const YamlField& field, const fs::path& scene_file, const ModelPath& model_path) {
+  const std::string text = field.asString();
+  if (text.rfind("model://", 0) == 0) {
+    const std::string rest = text.substr(8);
+    const std::size_t slash = rest.find('/');
+    const fs::path folder = model_path.findModel(rest.substr(0, slash));
+    if (folder.empty()) {
+      field.fail(fmt::format("cannot resolve '{}': model '{}' not found in the model path (searched: {})", text,
+                             rest.substr(0, slash), model_path.describe()));
+    }
+    return slash == std::string::npos ? folder : folder / rest.substr(slash + 1);
+  }
+  const fs::path path(text);
+  return path.is_absolute() ? path : scene_file.parent_path() / path;
+}
+
+void addYamlPlant(Scene& scene, const YamlField& entry, const fs::path& file, const ModelPath& model_path,
+                  MeshLibrary& meshes) {
+  entry.expectOnlyKeys({"name", "pose", "mesh", "scale", "generate"});
+  const std::string name = entryName(entry, fmt::format("plant_{}", scene.plantCount()));
+  if (entry.has("mesh") == entry.has("generate")) {
+    entry.fail("a plant needs exactly one of 'mesh' and 'generate'");
+  }
+  const Pose pose = readPose(entry);
+  if (entry.has("generate")) {
+    const YamlField gen = entry["generate"];
+    gen.expectOnlyKeys({"seed", "params", "fruits"});
+    PlantParams params = gen.has("params") ? PlantParams::fromFile(resolveScenePath(gen["params"], file, model_path))
+                                           : PlantParams();
+    if (!gen.getBool("fruits", true)) {
+      params.fruit_count = Range{0, 0};
+    }
+    const auto seed = static_cast<std::uint64_t>(gen.getInt("seed", 1, 0, std::numeric_limits<long long>::max()));
+    addGeneratedPlant(scene, name, pose, params, seed);
+    return;
+  }
+  Model model;
+  model.name = name;
+  model.world_from_model = pose;
+  model.is_plant = true;
+  Element visual;
+  visual.name = "plant";
+  visual.shape.kind = ShapeKind::Mesh;
+  visual.shape.uri = entry["mesh"].asString();
+  if (entry.has("scale")) {
+    visual.shape.scale = entry["scale"].asVec3();
+    if ((visual.shape.scale.array() <= 0).any()) {
+      entry["scale"].fail("scale factors must be > 0");
+    }
+  }
+  const fs::path mesh_path = resolveScenePath(entry["mesh"], file, model_path);
+  try {
+    visual.shape.mesh = meshes.load(mesh_path);
+  } catch (const InputError& e) {
+    entry["mesh"].fail(e.what());
+  }
+  model.visuals.push_back(std::move(visual));
+  scene.models.push_back(std::move(model));
+}
+
+}  // namespace
+
+Scene loadYamlScene(const fs::path& path, const std::vector<fs::path>& model_path, MeshLibrary& meshes) {
+  const YamlField doc = YamlField::loadFile(path);
+  doc.expectOnlyKeys({"name", "base", "room", "background", "plants", "boxes"});
+  const ModelPath search = ModelPath::withEnvironment(model_path);
+  Scene scene;
+  scene.source = path.string();
+  scene.name = doc.getString("name", path.stem().string());
+  if (doc.has("base")) {
+    const YamlField base = doc["base"];
+    scene.base = parseBaseKind(base.asString(), fmt::format("{}: base", path.string()));
+  }
+  if (doc.has("background")) {
+    scene.background = doc["background"].asVec3().cast<float>();
+  }
+  if (const auto room = doc.optional("room")) {
+    if (room->node().IsMap()) {
+      room->expectOnlyKeys({"ceiling"});
+      addRoom(scene, room->get("ceiling", 4.0, 1.0, 20.0));
+    } else if (room->asBool()) {
+      addRoom(scene, 4.0);
+    }
+  }
+  if (const auto plants = doc.optional("plants")) {
+    for (const YamlField& entry : plants->list()) {
+      addYamlPlant(scene, entry, path, search, meshes);
+    }
+  }
+  if (const auto boxes = doc.optional("boxes")) {
+    for (const YamlField& entry : boxes->list()) {
+      entry.expectOnlyKeys({"name", "pose", "size", "color"});
+      Material material = neutralGrey();
+      if (entry.has("color")) {
+        material.diffuse = entry["color"].asVec3().cast<float>().cwiseMax(0.0f).cwiseMin(1.0f);
+      }
+      const Vec3 size = entry["size"].asVec3();
+      if ((size.array() <= 0).any()) {
+        entry["size"].fail("box sizes must be > 0");
+      }
+      addBoxModel(scene, entryName(entry, fmt::format("box_{}", scene.models.size())), readPose(entry), size, material);
+    }
+  }
+  if (scene.models.empty()) {
+    doc.fail("the scene has no plants and no boxes");
+  }
+  return scene;
+}
+
+Scene loadScene(const SceneRequest& request, MeshLibrary& meshes) {
+  if (request.file.has_value() == request.scenario.has_value()) {
+    throw InputError("give exactly one of --world FILE and --scenario NAME");
+  }
+  if (request.scenario) {
+    return builtInScenario(*request.scenario, request.scenario_seed);
+  }
+  const fs::path& file = *request.file;
+  std::string ext = file.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  if (ext == ".yaml" || ext == ".yml") {
+    return loadYamlScene(file, request.model_path, meshes);
+  }
+  return loadSdfWorld(file, ModelPath::withEnvironment(request.model_path), meshes);
+}
+
+}  // namespace fruitcover::scene

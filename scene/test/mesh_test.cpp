@@ -1,0 +1,135 @@
+#include "fruitcover/core/error.hpp"
+#include "fruitcover/scene/mesh_io.hpp"
+#include "fruitcover/testsupport/shared_data.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+namespace fruitcover::scene {
+namespace {
+
+namespace fs = std::filesystem;
+using fruitcover::testing::modelsDir;
+
+TEST(Mesh, PrimitivesHaveExpectedBounds) {
+  const TriangleMesh box = makeBox(Vec3(1, 2, 3), neutralGrey());
+  EXPECT_EQ(box.triangleCount(), 12U);
+  EXPECT_TRUE(box.bounds().min.isApprox(Vec3(-0.5, -1, -1.5)));
+  EXPECT_TRUE(box.bounds().max.isApprox(Vec3(0.5, 1, 1.5)));
+  const TriangleMesh cylinder = makeCylinder(0.5, 2.0, neutralGrey());
+  EXPECT_NEAR(cylinder.bounds().max.z(), 1.0, 1e-6);
+  EXPECT_NEAR(cylinder.bounds().max.x(), 0.5, 1e-6);
+  const TriangleMesh sphere = makeSphere(0.25, neutralGrey());
+  EXPECT_NEAR(sphere.bounds().max.z(), 0.25, 1e-6);
+  const TriangleMesh plane = makePlane(Vec3(1, 0, 0), 2.0, 4.0, neutralGrey());
+  EXPECT_NEAR(plane.bounds().size().x(), 0.0, 1e-6);
+  EXPECT_NEAR(plane.bounds().size().y() * plane.bounds().size().z(), 8.0, 1e-5);
+}
+
+TEST(Mesh, AppendKeepsMaterialsAndTransforms) {
+  TriangleMesh a = makeBox(Vec3(1, 1, 1), neutralGrey());
+  Material red;
+  red.name = "red";
+  const TriangleMesh b = makeBox(Vec3(1, 1, 1), red);
+  a.append(b, Eigen::Affine3f(Eigen::Translation3f(2, 0, 0)));
+  EXPECT_EQ(a.triangleCount(), 24U);
+  EXPECT_EQ(a.materials.size(), 2U);
+  EXPECT_EQ(a.triangle_materials.back(), 1U);
+  EXPECT_NEAR(a.bounds().max.x(), 2.5, 1e-6);
+  EXPECT_NO_THROW(a.validate("test"));
+}
+
+TEST(Mesh, ValidateRejectsBrokenMeshes) {
+  TriangleMesh empty;
+  EXPECT_THROW(empty.validate("x"), InputError);
+  TriangleMesh bad = makeBox(Vec3(1, 1, 1), neutralGrey());
+  bad.triangles[0][0] = 999;
+  EXPECT_THROW(bad.validate("x"), InputError);
+  TriangleMesh nan = makeBox(Vec3(1, 1, 1), neutralGrey());
+  nan.positions[0].x() = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_THROW(nan.validate("x"), InputError);
+}
+
+TEST(MeshIo, LoadsSharedPlantWithUnitsAndTextures) {
+  FRUITCOVER_REQUIRE_SHARED_DATA();
+  const TriangleMesh plant = loadMesh(modelsDir() / "capsicum_plant_6/meshes/VG07_6.dae");
+  // REFERENCE §1: bounding box ≈ x [−0.313, 0.152], y [−0.247, 0.359], z [−0.037, 0.800] m.
+  const Aabb box = plant.bounds();
+  EXPECT_NEAR(box.min.x(), -0.313, 0.005);
+  EXPECT_NEAR(box.max.x(), 0.152, 0.005);
+  EXPECT_NEAR(box.min.y(), -0.247, 0.005);
+  EXPECT_NEAR(box.max.y(), 0.359, 0.005);
+  EXPECT_NEAR(box.min.z(), -0.037, 0.005);
+  EXPECT_NEAR(box.max.z(), 0.800, 0.005);
+  bool has_fruit_texture = false;
+  for (const Material& m : plant.materials) {
+    if (m.texture_name == "VG07frt1.tga") {
+      ASSERT_TRUE(m.texture);
+      // REFERENCE §1: mean RGB of VG07frt1 is (227, 88, 23).
+      const Eigen::Vector3f mean = m.texture->meanRgb() * 255.0f;
+      EXPECT_NEAR(mean.x(), 227, 3);
+      EXPECT_NEAR(mean.y(), 88, 3);
+      EXPECT_NEAR(mean.z(), 23, 3);
+      has_fruit_texture = true;
+    }
+  }
+  EXPECT_TRUE(has_fruit_texture);
+  EXPECT_TRUE(plant.hasUvs());
+}
+
+TEST(MeshIo, FruitOnlyFileAppliesNodeScale) {
+  FRUITCOVER_REQUIRE_SHARED_DATA();
+  // This file declares 1 m units and scales by 0.0254 in its node matrix; the fruits must land
+  // inside the plant's bounds, not 39× larger.
+  const TriangleMesh fruits = loadMesh(modelsDir() / "capsicum_plant_6/meshes/VG07_6_fruitonly.dae");
+  const Aabb box = fruits.bounds();
+  EXPECT_GT(box.min.z(), 0.1);
+  EXPECT_LT(box.max.z(), 0.6);
+  EXPECT_LT(box.size().maxCoeff(), 0.5);
+}
+
+TEST(MeshIo, ExportAndReloadRoundTrip) {
+  const fs::path dir = fs::temp_directory_path() / "fruitcover_mesh_export";
+  fs::remove_all(dir);
+  TriangleMesh mesh = makeBox(Vec3(1, 2, 3), neutralGrey());
+  Material red;
+  red.name = "fruit_red";
+  red.diffuse = Eigen::Vector3f(0.9f, 0.1f, 0.1f);
+  mesh.append(makeSphere(0.2, red), Eigen::Affine3f(Eigen::Translation3f(0, 0, 2)));
+  for (const char* name : {"scene.obj", "scene.gltf", "scene.glb", "scene.ply", "scene.stl"}) {
+    exportMesh(mesh, dir / name);
+    const TriangleMesh back = loadMesh(dir / name);
+    EXPECT_EQ(back.triangleCount(), mesh.triangleCount()) << name;
+    EXPECT_TRUE(back.bounds().max.isApprox(mesh.bounds().max, 1e-5)) << name;
+  }
+  // OBJ keeps material names (the fruit pattern needs them).
+  const TriangleMesh obj = loadMesh(dir / "scene.obj");
+  bool found = false;
+  for (const Material& m : obj.materials) {
+    found = found || m.name == "fruit_red";
+  }
+  EXPECT_TRUE(found);
+  EXPECT_THROW(exportMesh(mesh, dir / "scene.xyz"), InputError);
+  fs::remove_all(dir);
+}
+
+TEST(MeshIo, BadFilesGiveClearErrors) {
+  const fs::path dir = fs::temp_directory_path() / "fruitcover_mesh_bad";
+  fs::create_directories(dir);
+  try {
+    loadMesh(dir / "missing.dae");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("missing.dae: mesh file not found"), std::string::npos);
+  }
+  std::ofstream(dir / "empty.obj") << "# no faces\nv 0 0 0\n";
+  EXPECT_THROW(loadMesh(dir / "empty.obj"), InputError);
+  std::ofstream(dir / "garbage.dae") << "<COLLADA><not closed";
+  EXPECT_THROW(loadMesh(dir / "garbage.dae"), InputError);
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace fruitcover::scene

@@ -1,0 +1,109 @@
+#include "fruitcover/core/error.hpp"
+#include "fruitcover/scene/ground_truth.hpp"
+#include "fruitcover/scene/scenarios.hpp"
+#include "fruitcover/testsupport/shared_data.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+namespace fruitcover::scene {
+namespace {
+
+namespace fs = std::filesystem;
+
+TEST(Scenarios, PaperLayouts) {
+  struct Expect {
+    const char* name;
+    std::size_t plants;
+    std::size_t fruits;
+    BaseKind base;
+  };
+  for (const Expect& e : {Expect{"paper-1", 4, 14, BaseKind::StaticPole}, Expect{"paper-2", 4, 28, BaseKind::CeilingGantry},
+                          Expect{"paper-3", 12, 42, BaseKind::CeilingGantry}}) {
+    const Scene scene = builtInScenario(e.name);
+    EXPECT_EQ(scene.plantCount(), e.plants) << e.name;
+    EXPECT_EQ(extractGroundTruth(scene).fruits.size(), e.fruits) << e.name;
+    EXPECT_EQ(scene.base, e.base) << e.name;
+  }
+}
+
+TEST(Scenarios, Paper3IsACheckerboard) {
+  const Scene scene = builtInScenario("paper-3");
+  const GroundTruth truth = extractGroundTruth(scene);
+  for (const Model& model : scene.models) {
+    if (!model.is_plant) {
+      continue;
+    }
+    const Vec3 p = model.world_from_model.translation();
+    const int i = p.x() < 0 ? 0 : 1;
+    const int j = static_cast<int>(std::lround((p.y() + 1.25) / 0.5));
+    EXPECT_EQ(truth.fruitsOf(model.name).size(), (i + j) % 2 == 0 ? 7U : 0U) << model.name;
+  }
+}
+
+TEST(Scenarios, PlantsDifferAndSeedsReproduce) {
+  const Scene a = builtInScenario("paper-2", 5);
+  const Scene b = builtInScenario("paper-2", 5);
+  const auto plant_mesh = [](const Scene& s, int k) { return s.models[static_cast<std::size_t>(s.findModel("plant_" + std::to_string(k)))].visuals[0].shape.mesh; };
+  EXPECT_EQ(plant_mesh(a, 0)->positions.size(), plant_mesh(b, 0)->positions.size());
+  EXPECT_EQ(plant_mesh(a, 0)->positions, plant_mesh(b, 0)->positions);
+  EXPECT_NE(plant_mesh(a, 0)->positions, plant_mesh(a, 1)->positions);
+}
+
+TEST(Scenarios, UnknownNameListsKnownOnes) {
+  try {
+    builtInScenario("paper-9");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("paper-1, paper-2, paper-3"), std::string::npos);
+  }
+}
+
+TEST(YamlScene, PlantsFromGeneratorAndMeshesAndBoxes) {
+  FRUITCOVER_REQUIRE_SHARED_DATA();
+  const fs::path dir = fs::temp_directory_path() / "fruitcover_yaml_scene";
+  fs::create_directories(dir);
+  std::ofstream(dir / "scene.yaml") << "name: row\nbase: gantry\nroom: {ceiling: 3.5}\n"
+                                       "plants:\n"
+                                       "  - {name: gen, pose: [1, 0, 0, 0, 0, 0], generate: {seed: 3}}\n"
+                                       "  - {name: bare, generate: {seed: 4, fruits: false}}\n"
+                                       "  - {name: shared, pose: [-1, 0, 0, 0, 0, 0], mesh: model://capsicum_plant_6/meshes/VG07_6.dae}\n"
+                                       "boxes:\n  - {name: table, pose: [0, 2, 0.4, 0, 0, 0], size: [1, 0.5, 0.8]}\n";
+  MeshLibrary meshes;
+  const Scene scene = loadYamlScene(dir / "scene.yaml", {fruitcover::testing::modelsDir()}, meshes);
+  EXPECT_EQ(scene.base, BaseKind::CeilingGantry);
+  EXPECT_EQ(scene.plantCount(), 3U);
+  const GroundTruth truth = extractGroundTruth(scene);
+  EXPECT_TRUE(truth.fruitsOf("bare").empty());
+  EXPECT_EQ(truth.fruitsOf("shared").size(), 7U);
+  EXPECT_GE(truth.fruitsOf("gen").size(), 6U);
+  EXPECT_GE(scene.findModel("table"), 0);
+  fs::remove_all(dir);
+}
+
+TEST(YamlScene, ErrorsNameFileAndField) {
+  const fs::path dir = fs::temp_directory_path() / "fruitcover_yaml_scene_bad";
+  fs::create_directories(dir);
+  const auto error = [&](const std::string& text) {
+    std::ofstream(dir / "s.yaml") << text;
+    try {
+      MeshLibrary meshes;
+      loadYamlScene(dir / "s.yaml", {}, meshes);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(error("plants:\n  - {pose: [0, 0, 0]}\n").find("plants[0]: a plant needs exactly one of"), std::string::npos);
+  EXPECT_NE(error("plants:\n  - {pose: [0, 0, 0], generate: {}}\n").find("plants[0].pose: expected a list of 6"),
+            std::string::npos);
+  EXPECT_NE(error("base: wheel\nboxes: [{size: [1, 1, 1]}]\n").find("base: expected 'static' or 'gantry'"), std::string::npos);
+  EXPECT_NE(error("boxes: [{size: [1, -1, 1]}]\n").find("boxes[0].size: box sizes must be > 0"), std::string::npos);
+  EXPECT_NE(error("plants:\n  - {mesh: nothere.dae}\n").find("nothere.dae: mesh file not found"), std::string::npos);
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace fruitcover::scene
