@@ -2,7 +2,10 @@
 
 add_library(fruitcover_options INTERFACE)
 target_compile_options(fruitcover_options INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor
-                                                    -Wold-style-cast -Wcast-align -Woverloaded-virtual)
+                                                    -Wold-style-cast -Wcast-align -Woverloaded-virtual
+                                                    # GCC 12 false positive on std::string concatenation at -O3
+                                                    # (GCC bug 105329); the warning is reliable on newer compilers.
+                                                    -Wno-restrict)
 if(FRUITCOVER_WERROR)
   target_compile_options(fruitcover_options INTERFACE -Werror)
 endif()

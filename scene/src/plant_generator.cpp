@@ -160,7 +160,7 @@ void addFruit(TriangleMesh& mesh, Rng& rng, const Vec3& top, const Vec3& axis, d
   constexpr int kSegments = 24;
   const double height = aspect >= 1.0 ? size : size * aspect;
   const double radius = 0.5 * (aspect >= 1.0 ? size / aspect : size);
-  const double lobe_depth = 0.06 + 0.05 * rng.uniform();
+  const double lobe_depth = 0.08 + 0.06 * rng.uniform();
   const double phase = 2.0 * kPi * rng.uniform();
   const Vec3 u = orthogonal(axis);
   const Vec3 v = axis.cross(u);
@@ -169,11 +169,13 @@ void addFruit(TriangleMesh& mesh, Rng& rng, const Vec3& top, const Vec3& axis, d
   mesh.positions.push_back((top + 0.08 * height * axis).cast<float>());
   for (int i = 1; i < kRings; ++i) {
     const double t = static_cast<double>(i) / kRings;
-    // Profile: broad shoulders, near-straight walls, blunt tapered bottom.
-    const double profile = std::pow(std::sin(kPi * t), 0.4) * (1.0 - 0.22 * t * t);
+    // Profile: a superellipse (exponent 3) gives the flat shoulders and straight walls of a bell
+    // pepper; the bottom tapers slightly.
+    const double profile = std::cbrt(1.0 - std::pow(std::abs(2.0 * t - 1.0), 3.0)) * (1.0 - 0.18 * t * t);
     for (int s = 0; s < kSegments; ++s) {
       const double a = 2.0 * kPi * s / kSegments;
-      const double lobe = 1.0 - lobe_depth * 0.5 * (1.0 - std::cos(lobes * a + phase));
+      // Lobes deepen towards the bottom, where a pepper's lobes show most.
+      const double lobe = 1.0 - lobe_depth * (0.5 + t) * 0.5 * (1.0 - std::cos(lobes * a + phase));
       const double r = radius * profile * lobe;
       mesh.positions.push_back((top + t * height * axis + r * (std::cos(a) * u + std::sin(a) * v)).cast<float>());
     }
@@ -255,6 +257,14 @@ TriangleMesh generatePlant(const PlantParams& p, std::uint64_t seed) {
     const double length = draw(rng, p.leaf_length) * (1.0 - 0.35 * std::clamp((node.position.z() - 0.5) / 0.4, 0.0, 1.0));
     addLeaf(mesh, rng, p, node.position, azimuth, draw(rng, p.leaf_elevation) * kDeg, length, stem_material,
             leaf_material);
+    // A side shoot carries a few more leaves, which makes the canopy as dense as a real one.
+    const int extra = drawInt(rng, p.extra_leaves);
+    for (int e = 0; e < extra; ++e) {
+      const double side_azimuth = azimuth + (e % 2 == 0 ? 1.0 : -1.0) * (0.6 + 0.6 * rng.uniform());
+      const Vec3 shoot = node.position + Vec3(0.012 * std::cos(side_azimuth), 0.012 * std::sin(side_azimuth), 0.01);
+      addLeaf(mesh, rng, p, shoot, side_azimuth, draw(rng, p.leaf_elevation) * kDeg, 0.8 * length, stem_material,
+              leaf_material);
+    }
   }
 
   // Fruits hang from nodes in the fruit zone, not touching each other or the stems.

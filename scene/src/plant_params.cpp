@@ -44,6 +44,7 @@ constexpr RangeField kRangeFields[] = {
     {"internode", &PlantParams::internode, 0.01, 0.3},
     {"leaf_length", &PlantParams::leaf_length, 0.01, 0.5},
     {"leaf_width_ratio", &PlantParams::leaf_width_ratio, 0.05, 1.5},
+    {"extra_leaves", &PlantParams::extra_leaves, 0, 6},
     {"petiole_length", &PlantParams::petiole_length, 0.0, 0.2},
     {"leaf_droop", &PlantParams::leaf_droop, 0, 90},
     {"leaf_elevation", &PlantParams::leaf_elevation, -60, 80},

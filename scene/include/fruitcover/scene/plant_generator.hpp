@@ -24,11 +24,12 @@ struct PlantParams {
   Range stem_count{2, 3};           ///< stems after the first fork (whole numbers)
   Range fork_height{0.10, 0.18};
   Range stem_radius{0.006, 0.009};  ///< at the base; stems taper to 40 %
-  Range stem_lean{12, 28};          ///< from vertical
-  Range internode{0.045, 0.07};     ///< spacing of leaf nodes along a stem
+  Range stem_lean{8, 20};           ///< from vertical
+  Range internode{0.04, 0.06};      ///< spacing of leaf nodes along a stem
 
-  Range leaf_length{0.09, 0.15};
-  Range leaf_width_ratio{0.38, 0.5};
+  Range leaf_length{0.10, 0.17};
+  Range leaf_width_ratio{0.42, 0.55};
+  Range extra_leaves{0, 2};         ///< leaves on a short side shoot at each node (whole numbers)
   Range petiole_length{0.03, 0.06};
   Range leaf_droop{15, 45};         ///< how far the blade tip bends down
   Range leaf_elevation{10, 40};     ///< petiole angle above horizontal

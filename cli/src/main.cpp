@@ -1,0 +1,55 @@
+// fruitcover: one headless program for simulated fruit-coverage viewpoint planning.
+// Exit status: 0 success, 2 bad input (file, option, config value), 1 internal error.
+
+#include "common.hpp"
+
+#include "fruitcover/core/error.hpp"
+
+#include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
+
+#include <map>
+
+int main(int argc, char** argv) {
+  using namespace fruitcover;
+  CLI::App app{"fruitcover: plan where a robot arm's cameras look so that every fruit gets seen.\n"
+               "Loads Gazebo worlds or generates plants, simulates the RGB-D camera and the camera array."};
+  app.set_version_flag("--version", "fruitcover 0.1.0");
+  app.require_subcommand(1);
+  bool verbose = false;
+  bool quiet = false;
+  app.add_flag("-v,--verbose", verbose, "log debug messages");
+  app.add_flag("-q,--quiet", quiet, "log errors only");
+
+  std::map<const CLI::App*, cli::CommandRunner> runners;
+  const auto add = [&](cli::CommandRunner (*adder)(CLI::App&)) {
+    const std::size_t before = app.get_subcommands({}).size();
+    cli::CommandRunner runner = adder(app);
+    runners[app.get_subcommands({}).at(before)] = std::move(runner);
+  };
+  add(cli::addSceneInfoCommand);
+  add(cli::addRenderCommand);
+  add(cli::addExportSceneCommand);
+  add(cli::addGeneratePlantCommand);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : 2;
+  }
+  spdlog::set_pattern("[%l] %v");
+  spdlog::set_level(verbose ? spdlog::level::debug : quiet ? spdlog::level::err : spdlog::level::info);
+  try {
+    for (const CLI::App* sub : app.get_subcommands()) {
+      return runners.at(sub)();
+    }
+  } catch (const InputError& e) {
+    spdlog::error("{}", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    spdlog::error("internal error: {}", e.what());
+    return 1;
+  }
+  return 1;
+}

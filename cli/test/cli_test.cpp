@@ -1,0 +1,219 @@
+// End-to-end tests of the fruitcover executable: exit codes, outputs and error messages.
+
+#include "fruitcover/testsupport/shared_data.hpp"
+
+#include <nlohmann/json.hpp>
+#include <yaml-cpp/yaml.h>
+
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sys/wait.h>
+
+namespace {
+
+namespace fs = std::filesystem;
+using fruitcover::testing::gazeboDir;
+using fruitcover::testing::modelsDir;
+using fruitcover::testing::worldFile;
+
+struct Result {
+  int status = -1;
+  std::string output;  // stdout and stderr
+};
+
+Result run(const std::string& args) {
+  const std::string command = std::string(FRUITCOVER_EXE) + " " + args + " 2>&1";
+  Result result;
+  FILE* pipe = popen(command.c_str(), "r");
+  if (pipe == nullptr) {
+    return result;
+  }
+  std::array<char, 4096> buffer{};
+  while (fgets(buffer.data(), buffer.size(), pipe) != nullptr) {
+    result.output += buffer.data();
+  }
+  const int raw = pclose(pipe);
+  result.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : 128 + WTERMSIG(raw);
+  return result;
+}
+
+std::string quoted(const fs::path& p) { return "'" + p.string() + "'"; }
+
+class CliTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("fruitcover_cli_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  fs::path dir_;
+};
+
+TEST_F(CliTest, HelpOnEveryCommand) {
+  for (const char* sub : {"", "scene-info", "render", "export-scene", "generate-plant"}) {
+    const Result r = run(std::string(sub) + " --help");
+    EXPECT_EQ(r.status, 0) << sub << "\n" << r.output;
+    EXPECT_NE(r.output.find("Usage"), std::string::npos) << sub;
+  }
+  EXPECT_EQ(run("").status, 2);
+  EXPECT_EQ(run("no-such-command").status, 2);
+}
+
+nlohmann::json sceneInfo(const std::string& args) {
+  const Result r = run("scene-info --json " + args);
+  EXPECT_EQ(r.status, 0) << r.output;
+  return nlohmann::json::parse(r.output.substr(r.output.find('{')));
+}
+
+TEST_F(CliTest, SceneInfoWorld14MatchesGroundTruthFile) {
+  FRUITCOVER_REQUIRE_SHARED_DATA();
+  const nlohmann::json info = sceneInfo("--world " + quoted(worldFile("world14")) + " --model-path " + quoted(modelsDir()));
+  ASSERT_EQ(info["plants"].size(), 4U);
+  ASSERT_EQ(info["fruits"].size(), 14U);
+  EXPECT_GT(info["triangles"].get<int>(), 100000);
+  // Every fruit box equals a ground-truth box shifted by its plant's position, within 5 mm per bound.
+  const YAML::Node reference = YAML::LoadFile((gazeboDir() / "ground_truth/VG07_6_rois.yaml").string());
+  std::map<std::string, std::array<double, 3>> plant_position;
+  for (const auto& plant : info["plants"]) {
+    plant_position[plant["name"]] = {plant["pose"][0], plant["pose"][1], plant["pose"][2]};
+  }
+  for (const auto& fruit : info["fruits"]) {
+    const auto offset = plant_position.at(fruit["plant"]);
+    double best = 1e9;
+    for (const auto& box : reference) {
+      double error = 0.0;
+      for (int a = 0; a < 3; ++a) {
+        error = std::max(error, std::abs(fruit["min"][a].get<double>() - box["min"][a].as<double>() - offset[static_cast<std::size_t>(a)]));
+        error = std::max(error, std::abs(fruit["max"][a].get<double>() - box["max"][a].as<double>() - offset[static_cast<std::size_t>(a)]));
+      }
+      best = std::min(best, error);
+    }
+    EXPECT_LE(best, 0.005) << "fruit " << fruit["id"];
+  }
+}
+
+TEST_F(CliTest, SceneInfoFindsModelsThroughEnvironment) {
+  FRUITCOVER_REQUIRE_SHARED_DATA();
+  unsetenv("GAZEBO_MODEL_PATH");
+  const Result r = run("scene-info --json --world " + quoted(worldFile("world19")));
+  EXPECT_EQ(r.status, 2) << "without a model path the plant meshes cannot resolve";
+  setenv("GAZEBO_MODEL_PATH", modelsDir().c_str(), 1);
+  const nlohmann::json info = sceneInfo("--world " + quoted(worldFile("world19")));
+  unsetenv("GAZEBO_MODEL_PATH");
+  EXPECT_EQ(info["plants"].size(), 4U);
+  EXPECT_EQ(info["fruits"].size(), 28U);
+}
+
+TEST_F(CliTest, SceneInfoBuiltInScenarios) {
+  EXPECT_EQ(sceneInfo("--scenario paper-1")["fruits"].size(), 14U);
+  EXPECT_EQ(sceneInfo("--scenario paper-3")["plants"].size(), 12U);
+}
+
+TEST_F(CliTest, RenderWritesImagesAndArray) {
+  const Result r = run("render --scenario paper-1 --look-at '0.2 0.05 0.6 0.2 0.55 0.4' --array --out " + quoted(dir_));
+  ASSERT_EQ(r.status, 0) << r.output;
+  for (const char* name : {"color.png", "depth.png", "labels.png", "camera.json", "array_0.png", "array_4.png", "array_8.png"}) {
+    EXPECT_TRUE(fs::exists(dir_ / name)) << name;
+  }
+  std::ifstream depth(dir_ / "depth.png", std::ios::binary);
+  std::string header(33, '\0');
+  depth.read(header.data(), 33);
+  EXPECT_EQ(header.substr(1, 3), "PNG");
+  EXPECT_EQ(static_cast<int>(header[24]), 16) << "depth.png must be 16-bit";
+  const nlohmann::json meta = nlohmann::json::parse(std::ifstream(dir_ / "camera.json"));
+  EXPECT_EQ(meta["array"].size(), 9U);
+}
+
+TEST_F(CliTest, ExportSceneAndGeneratePlant) {
+  Result r = run("export-scene --scenario paper-2 --plants-only --out " + quoted(dir_ / "scene.gltf"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(fs::exists(dir_ / "scene.gltf"));
+  r = run("generate-plant --seed 5 --out " + quoted(dir_ / "plant.obj"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(fs::exists(dir_ / "plant.obj"));
+  EXPECT_TRUE(fs::exists(dir_ / "plant.mtl"));
+  r = run("generate-plant --seed 5 --out " + quoted(dir_ / "plant.abc"));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("unsupported export format"), std::string::npos);
+}
+
+// Bad input: a clear message naming the problem, exit status 2, never a crash.
+class CliBadInput : public CliTest {
+ protected:
+  Result world(const std::string& body) {
+    std::ofstream(dir_ / "w.world") << body;
+    return run("scene-info --world " + quoted(dir_ / "w.world") + " --model-path " + quoted(dir_));
+  }
+  static std::string visual(const std::string& geometry, const std::string& pose = "0 0 0 0 0 0") {
+    return "<sdf version='1.6'><world name='w'><model name='m'><pose>" + pose +
+           "</pose><link name='l'><visual name='v'><geometry>" + geometry +
+           "</geometry></visual></link></model></world></sdf>";
+  }
+};
+
+TEST_F(CliBadInput, MissingFile) {
+  const Result r = run("scene-info --world " + quoted(dir_ / "absent.world"));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("absent.world: file not found"), std::string::npos) << r.output;
+}
+
+TEST_F(CliBadInput, MalformedXml) {
+  const Result r = world("<sdf version='1.6'><world name='w'><model name='m'>");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("w.world:1: malformed XML"), std::string::npos) << r.output;
+}
+
+TEST_F(CliBadInput, UnresolvableModelUri) {
+  const Result r = world(visual("<mesh><uri>model://ghost/meshes/ghost.dae</uri></mesh>"));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("cannot resolve 'model://ghost/meshes/ghost.dae'"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("searched: " + dir_.string()), std::string::npos) << r.output;
+}
+
+TEST_F(CliBadInput, MeshWithNoTriangles) {
+  std::ofstream(dir_ / "flat.obj") << "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
+  const Result r = world(visual("<mesh><uri>flat.obj</uri></mesh>"));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("flat.obj"), std::string::npos) << r.output;
+}
+
+TEST_F(CliBadInput, NanPose) {
+  const Result r = world(visual("<box><size>1 1 1</size></box>", "0 0 nan 0 0 0"));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("<pose>: expected 6 finite numbers, got '0 0 nan 0 0 0'"), std::string::npos) << r.output;
+}
+
+TEST_F(CliBadInput, UnknownGeometry) {
+  const Result r = world(visual("<polyline><height>1</height></polyline>"));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("unknown geometry type 'polyline'"), std::string::npos) << r.output;
+}
+
+TEST_F(CliBadInput, BadOptions) {
+  Result r = run("render --scenario paper-1 --look-at '1 2 3' --out " + quoted(dir_));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("--look-at '1 2 3': expected 6 numbers"), std::string::npos) << r.output;
+  r = run("render --scenario paper-1 --look-at '0 0 1 0 0 1' --out " + quoted(dir_));
+  EXPECT_EQ(r.status, 2);
+  r = run("scene-info --scenario paper-7");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("unknown scenario 'paper-7'"), std::string::npos);
+  r = run("scene-info --scenario paper-1 --world x.world");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("exactly one of --world FILE and --scenario NAME"), std::string::npos);
+  r = run("scene-info --scenario paper-1 --model-path " + quoted(dir_ / "nowhere"));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("not a folder"), std::string::npos);
+  // An output folder that cannot be created: a clear error, and nothing half-written.
+  std::ofstream(dir_ / "file") << "x";
+  r = run("render --scenario paper-1 --look-at '0 0 1 1 0 1' --out " + quoted(dir_ / "file" / "sub"));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("cannot create folder"), std::string::npos) << r.output;
+}
+
+}  // namespace

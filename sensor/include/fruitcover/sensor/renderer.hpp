@@ -1,0 +1,82 @@
+#pragma once
+/// @file
+/// Headless rendering of RGB-D frames and camera-array images with Embree 3.
+
+#include "fruitcover/core/geometry.hpp"
+#include "fruitcover/scene/ground_truth.hpp"
+#include "fruitcover/scene/scene.hpp"
+#include "fruitcover/sensor/camera.hpp"
+
+#include <opencv2/core.hpp>
+
+#include <array>
+#include <cstdint>
+#include <memory>
+
+namespace fruitcover::sensor {
+
+/// One RGB-D frame as the simulated camera delivers it.
+struct RgbdFrame {
+  Pose camera_pose = Pose::Identity();  ///< world pose of the camera body frame
+  CameraIntrinsics intrinsics;
+  cv::Mat color;   ///< CV_8UC3, BGR (OpenCV order)
+  cv::Mat depth;   ///< CV_32FC1, metres along the view axis; NaN where there is no return
+  cv::Mat labels;  ///< CV_16UC1, ground-truth fruit id per pixel, 0 = no fruit
+};
+
+/// The nine colour images of one camera-array step.
+struct ArrayImages {
+  std::array<Pose, kArrayCameras> poses;
+  std::array<cv::Mat, kArrayCameras> color;  ///< CV_8UC3, BGR
+};
+
+/// Simple shading chosen so that colour thresholds behave as on the authors' Gazebo images:
+/// colour = albedo · min(1, ambient + headlight·|n·v| + top·max(0, n·z)); hue and saturation of
+/// the albedo are preserved, only the value varies with the surface's orientation.
+struct Lighting {
+  float ambient = 0.45f;
+  float headlight = 0.45f;
+  float top = 0.2f;
+};
+
+/// Options of a renderer; defaults are REFERENCE §2 (no depth noise).
+struct RenderOptions {
+  CameraIntrinsics intrinsics = CameraIntrinsics::paperCamera();
+  CameraArray array = CameraArray::paperLayout();
+  Lighting lighting;
+  /// Standard deviation of Gaussian depth noise at 1 m; it grows with depth² (structured-light
+  /// model). 0 disables noise (the default).
+  double depth_noise_at_1m = 0.0;
+  std::uint64_t noise_seed = 0;
+  /// Colour rays see geometry up to this distance (walls behind the depth range stay visible).
+  double color_max_distance = 100.0;
+};
+
+/// Renders a static scene. Building it copies the scene's triangles into an Embree BVH; after that,
+/// rendering is thread-safe and deterministic (each pixel depends only on the pose, the scene and,
+/// with noise, on the seed and `noise_stream`).
+class Renderer {
+ public:
+  Renderer(const scene::Scene& scene, const scene::GroundTruth& truth, RenderOptions options = {});
+  ~Renderer();
+  Renderer(const Renderer&) = delete;
+  Renderer& operator=(const Renderer&) = delete;
+  Renderer(Renderer&&) noexcept;
+  Renderer& operator=(Renderer&&) noexcept;
+
+  /// Colour, depth and labels from `camera_pose`; `noise_stream` varies the depth noise per frame.
+  RgbdFrame renderRgbd(const Pose& camera_pose, std::uint64_t noise_stream = 0) const;
+  /// Colour only, with the given intrinsics' image size.
+  cv::Mat renderColor(const Pose& camera_pose) const;
+  /// The nine array images with the centre camera at `center_pose`.
+  ArrayImages renderArray(const Pose& center_pose) const;
+
+  const RenderOptions& options() const { return options_; }
+
+ private:
+  struct Impl;
+  RenderOptions options_;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace fruitcover::sensor
