@@ -10,8 +10,10 @@ if(FRUITCOVER_WERROR)
   target_compile_options(fruitcover_options INTERFACE -Werror)
 endif()
 if(FRUITCOVER_SANITIZE)
+  # GCC's -Wmaybe-uninitialized gives false positives inside libstdc++ under the sanitizers'
+  # instrumentation (GCC documents this); the release build keeps the warning.
   target_compile_options(fruitcover_options INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
-                                                      -fno-sanitize-recover=undefined)
+                                                      -fno-sanitize-recover=undefined -Wno-maybe-uninitialized)
   target_link_options(fruitcover_options INTERFACE -fsanitize=address,undefined)
 endif()
 

@@ -1,0 +1,62 @@
+#pragma once
+/// @file
+/// Colour-threshold detection of red fruit in camera images (REFERENCE §4 and §6).
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+
+#include <string>
+#include <vector>
+
+namespace fruitcover::perception {
+
+/// Thresholds in HSV. Hue is in degrees and may start below 0 to wrap around red
+/// (e.g. −28°…+49°); saturation and value are 0–255.
+struct RoiDetectorParams {
+  double hue_min_deg = -28.0;
+  double hue_max_deg = 49.0;
+  int saturation_min = 30;
+  int value_min = 30;
+  int blur_kernel = 0;     ///< box blur before thresholding (odd size; 0 = none)
+  int opening_kernel = 0;  ///< morphological opening after thresholding (odd size; 0 = none)
+  double min_blob_area = 0.0;  ///< contours smaller than this (px²) are not reported
+
+  /// The global planner's detector (the authors' code): hue −28°…+49°, S, V ≥ 30.
+  static RoiDetectorParams globalPlanner() { return {}; }
+  /// The original 3D Move to See detector: OpenCV hue 0–12 or 168–180 (0–24°, 336–360°),
+  /// S ≥ 120, V ≥ 50, 5×5 blur, opening.
+  static RoiDetectorParams moveToSee();
+  /// Throws InputError naming `what` for out-of-range values or even kernel sizes.
+  void validate(const std::string& what) const;
+};
+
+/// One connected region of fruit pixels: its outer contour, area and centre.
+struct Blob {
+  std::vector<cv::Point> contour;
+  double area = 0.0;                      ///< contour area in px²
+  Eigen::Vector2d center = Eigen::Vector2d::Zero();  ///< centroid of the contour (px)
+  cv::Rect box;
+};
+
+/// The mask and the blobs of one image, blobs sorted by decreasing area.
+struct RoiDetection {
+  cv::Mat mask;  ///< CV_8UC1, 255 = fruit
+  std::vector<Blob> blobs;
+};
+
+/// Finds red fruit pixels by an HSV threshold. Stateless and thread-safe.
+class RoiDetector {
+ public:
+  explicit RoiDetector(RoiDetectorParams params = RoiDetectorParams::globalPlanner());
+
+  /// The fruit mask of an 8-bit BGR image.
+  cv::Mat mask(const cv::Mat& bgr) const;
+  /// Mask and external contours with their areas and centres.
+  RoiDetection detect(const cv::Mat& bgr) const;
+  const RoiDetectorParams& params() const { return params_; }
+
+ private:
+  RoiDetectorParams params_;
+};
+
+}  // namespace fruitcover::perception

@@ -1,0 +1,109 @@
+#include "fruitcover/perception/labelled_cloud.hpp"
+
+#include "fruitcover/core/error.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <unordered_map>
+
+namespace fruitcover::perception {
+
+std::size_t LabelledCloud::roiCount() const {
+  std::size_t n = 0;
+  for (const std::uint8_t r : roi) {
+    n += r != 0 ? 1 : 0;
+  }
+  return n;
+}
+
+namespace {
+
+struct VoxelAccumulator {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  std::uint32_t count = 0;
+  bool roi = false;
+};
+
+std::uint64_t packVoxel(const Eigen::Vector3f& p, double inv_size) {
+  // 21 bits per axis around the origin: ±10 km at 1 cm, far beyond any scene here.
+  const auto axis = [inv_size](float x) {
+    return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(x * inv_size)) + (1LL << 20)) & 0x1FFFFFULL;
+  };
+  return axis(p.x()) | (axis(p.y()) << 21U) | (axis(p.z()) << 42U);
+}
+
+}  // namespace
+
+LabelledCloud makeLabelledCloud(const sensor::RgbdFrame& frame, const cv::Mat& roi_mask, double voxel_size,
+                                CloudStats* stats) {
+  const sensor::CameraIntrinsics& k = frame.intrinsics;
+  if (!isValidPose(frame.camera_pose, 1e-5)) {
+    throw InputError("labelled cloud: the camera pose is not a rigid transform (non-finite or non-unit rotation)");
+  }
+  if (frame.depth.empty()) {
+    if (stats != nullptr) {
+      *stats = CloudStats{};
+    }
+    return LabelledCloud{frame.camera_pose.translation(), {}, {}};
+  }
+  if (frame.depth.type() != CV_32FC1 || frame.depth.cols != k.width || frame.depth.rows != k.height) {
+    throw InputError(fmt::format("labelled cloud: depth must be a {}×{} CV_32FC1 image", k.width, k.height));
+  }
+  if (!roi_mask.empty() && (roi_mask.type() != CV_8UC1 || roi_mask.size() != frame.depth.size())) {
+    throw InputError("labelled cloud: the ROI mask must be CV_8UC1 of the depth image's size");
+  }
+  if (!(voxel_size >= 0.0) || !std::isfinite(voxel_size)) {
+    throw InputError(fmt::format("labelled cloud: voxel size must be ≥ 0, got {}", voxel_size));
+  }
+  const Eigen::Matrix3f rotation = frame.camera_pose.linear().cast<float>();
+  const Eigen::Vector3f translation = frame.camera_pose.translation().cast<float>();
+  LabelledCloud cloud;
+  cloud.origin = frame.camera_pose.translation();
+  CloudStats local;
+  std::unordered_map<std::uint64_t, std::uint32_t> voxel_index;
+  std::vector<VoxelAccumulator> voxels;
+  const double inv_size = voxel_size > 0.0 ? 1.0 / voxel_size : 0.0;
+  for (int v = 0; v < k.height; ++v) {
+    const float* depth_row = frame.depth.ptr<float>(v);
+    const std::uint8_t* mask_row = roi_mask.empty() ? nullptr : roi_mask.ptr<std::uint8_t>(v);
+    for (int u = 0; u < k.width; ++u) {
+      const float d = depth_row[u];
+      if (!std::isfinite(d) || d < static_cast<float>(k.min_depth) || d > static_cast<float>(k.max_depth)) {
+        ++local.invalid_pixels;
+        continue;
+      }
+      ++local.valid_pixels;
+      const Eigen::Vector3f body = d * k.rayDirection(u, v).cast<float>();
+      const Eigen::Vector3f world = rotation * body + translation;
+      const bool is_roi = mask_row != nullptr && mask_row[u] != 0;
+      if (voxel_size <= 0.0) {
+        cloud.points.push_back(world);
+        cloud.roi.push_back(is_roi ? 1 : 0);
+        continue;
+      }
+      const auto [it, inserted] = voxel_index.emplace(packVoxel(world, inv_size), static_cast<std::uint32_t>(voxels.size()));
+      if (inserted) {
+        voxels.emplace_back();
+      }
+      VoxelAccumulator& acc = voxels[it->second];
+      acc.sum += world.cast<double>();
+      ++acc.count;
+      acc.roi = acc.roi || is_roi;
+    }
+  }
+  if (voxel_size > 0.0) {
+    cloud.points.reserve(voxels.size());
+    cloud.roi.reserve(voxels.size());
+    for (const VoxelAccumulator& acc : voxels) {
+      cloud.points.push_back((acc.sum / acc.count).cast<float>());
+      cloud.roi.push_back(acc.roi ? 1 : 0);
+    }
+  }
+  if (stats != nullptr) {
+    *stats = local;
+  }
+  return cloud;
+}
+
+}  // namespace fruitcover::perception

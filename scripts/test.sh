@@ -1,0 +1,20 @@
+#!/usr/bin/env bash
+# README command 2: set up, build (warnings are errors), and run the whole test suite with ctest,
+# then again under AddressSanitizer + UndefinedBehaviorSanitizer in a second build folder.
+set -euo pipefail
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+jobs="$(nproc 2>/dev/null || echo 2)"
+
+if [[ ! -d "$here/../shared/gazebo" ]]; then
+  echo "fruitcover test: shared test data missing at $here/../shared/gazebo; the tests that read it will fail" >&2
+fi
+
+"$here/scripts/setup.sh" "$here/build" -DFRUITCOVER_WERROR=ON
+ctest --test-dir "$here/build" --output-on-failure --parallel "$jobs"
+
+# Sanitizers: tests only (no benchmarks), RelWithDebInfo for usable reports.
+# -O1 -g1 keeps the instrumented build fast on 2 cores while giving file:line stack traces.
+"$here/scripts/setup.sh" "$here/build-asan" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" -DFRUITCOVER_WERROR=ON \
+  -DFRUITCOVER_SANITIZE=ON -DFRUITCOVER_BUILD_BENCH=OFF
+ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+  ctest --test-dir "$here/build-asan" --output-on-failure --parallel "$jobs"
