@@ -1,8 +1,11 @@
 # Google Benchmark binaries; figures and commands are recorded in docs/performance.md.
 function(fruitcover_add_bench name)
   add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE fruitcover::sensor benchmark::benchmark fruitcover_options)
+  target_link_libraries(${name} PRIVATE fruitcover::sensor benchmark::benchmark TBB::tbb fruitcover_options)
   target_compile_definitions(${name} PRIVATE FRUITCOVER_SHARED_DIR="${FRUITCOVER_SHARED_DIR}")
 endfunction()
 
 fruitcover_add_bench(render_bench render_bench.cpp)
+
+fruitcover_add_bench(map_bench map_bench.cpp)
+target_link_libraries(map_bench PRIVATE fruitcover::map fruitcover::perception)

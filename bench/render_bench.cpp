@@ -9,6 +9,7 @@
 #include "fruitcover/sensor/renderer.hpp"
 
 #include <benchmark/benchmark.h>
+#include <tbb/global_control.h>
 
 #include <cstdio>
 #include <filesystem>
@@ -81,6 +82,11 @@ void renderArray(benchmark::State& state, Fixture& f) {
 
 void BM_World19_RgbdFrame(benchmark::State& state) { renderRgbd(state, world19()); }
 void BM_World19_ArrayStep(benchmark::State& state) { renderArray(state, world19()); }
+// The same frame on one thread, to show how rendering scales with cores.
+void BM_World19_RgbdFrame_OneThread(benchmark::State& state) {
+  const tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+  renderRgbd(state, world19());
+}
 void BM_Paper2_RgbdFrame(benchmark::State& state) { renderRgbd(state, paper2()); }
 void BM_Paper2_ArrayStep(benchmark::State& state) { renderArray(state, paper2()); }
 
@@ -97,6 +103,7 @@ void BM_World19_SceneBuild(benchmark::State& state) {
 
 BENCHMARK(BM_World19_RgbdFrame)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_World19_ArrayStep)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_World19_RgbdFrame_OneThread)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_Paper2_RgbdFrame)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_Paper2_ArrayStep)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_World19_SceneBuild)->Unit(benchmark::kMillisecond)->UseRealTime();

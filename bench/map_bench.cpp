@@ -1,0 +1,219 @@
+// ROI map: frame insertion, ours (FrameInserter) against stock octomap::OcTree::insertPointCloud
+// on the same labelled, voxel-filtered clouds rendered from world14 and world19; and frontier
+// extraction / proximity upkeep after each of 10 frames.
+//   build/bench/map_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+
+#include "fruitcover/map/roi_map.hpp"
+#include "fruitcover/perception/labelled_cloud.hpp"
+#include "fruitcover/perception/roi_detector.hpp"
+#include "fruitcover/scene/ground_truth.hpp"
+#include "fruitcover/scene/sdf_loader.hpp"
+#include "fruitcover/sensor/renderer.hpp"
+
+#include <benchmark/benchmark.h>
+#include <octomap/OcTree.h>
+#include <tbb/global_control.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <numbers>
+
+namespace {
+
+using namespace fruitcover;
+
+struct Frames {
+  std::vector<perception::LabelledCloud> clouds;  // voxel-filtered at 1 cm, as the planner inserts them
+  Aabb plants;
+};
+
+// Ten views around the fruit plants of a shared world, at 0.4–0.6 m.
+Frames renderFrames(const std::string& world_name) {
+  const std::filesystem::path shared(FRUITCOVER_SHARED_DIR);
+  if (!std::filesystem::is_directory(shared / "gazebo")) {
+    std::fprintf(stderr, "map_bench: shared test data missing at %s\n", (shared / "gazebo").c_str());
+    std::exit(2);
+  }
+  scene::MeshLibrary meshes;
+  const scene::Scene world = scene::loadSdfWorld(shared / "gazebo/worlds" / (world_name + ".world"),
+                                                 scene::ModelPath{{shared / "gazebo/models"}}, meshes);
+  const scene::GroundTruth truth = scene::extractGroundTruth(world);
+  const sensor::Renderer renderer(world, truth);
+  const perception::RoiDetector detector;
+  Frames frames;
+  frames.plants = world.plantBounds();
+  std::vector<Vec3> targets;
+  for (const scene::Model& model : world.models) {
+    if (model.is_plant && !extractGroundTruth(world).fruitsOf(model.name).empty()) {
+      targets.push_back(model.world_from_model.translation() + Vec3(-0.07, 0.03, 0.38));
+    }
+  }
+  for (int i = 0; i < 10; ++i) {
+    const Vec3 target = targets[static_cast<std::size_t>(i) % targets.size()];
+    const double a = 2.0 * std::numbers::pi * i / 10.0;
+    const Vec3 eye = target + Vec3((0.4 + 0.02 * i) * std::cos(a), (0.4 + 0.02 * i) * std::sin(a), 0.1 * std::sin(3.0 * a));
+    const sensor::RgbdFrame frame = renderer.renderRgbd(lookAtPose(eye, target));
+    frames.clouds.push_back(perception::makeLabelledCloud(frame, detector.mask(frame.color), 0.01));
+  }
+  return frames;
+}
+
+const Frames& frames(const std::string& world) {
+  static std::map<std::string, Frames> cache;
+  auto it = cache.find(world);
+  if (it == cache.end()) {
+    it = cache.emplace(world, renderFrames(world)).first;
+  }
+  return it->second;
+}
+
+octomap::Pointcloud toOctomap(const perception::LabelledCloud& cloud) {
+  octomap::Pointcloud out;
+  out.reserve(cloud.points.size());
+  for (const auto& p : cloud.points) {
+    out.push_back(p.x(), p.y(), p.z());
+  }
+  return out;
+}
+
+octomap::point3d originOf(const perception::LabelledCloud& c) {
+  return {static_cast<float>(c.origin.x()), static_cast<float>(c.origin.y()), static_cast<float>(c.origin.z())};
+}
+
+// Inserts all ten frames into a fresh map; returns seconds.
+double insertOurs(const Frames& f) {
+  map::RoiMap m;
+  const auto start = std::chrono::steady_clock::now();
+  for (const auto& cloud : f.clouds) {
+    m.insert(cloud);
+  }
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+double insertStock(const Frames& f, const std::vector<octomap::Pointcloud>& clouds) {
+  octomap::OcTree tree(0.01);
+  tree.setProbHit(0.7);
+  tree.setProbMiss(0.4);
+  tree.setClampingThresMin(0.1192);
+  tree.setClampingThresMax(0.971);
+  const auto start = std::chrono::steady_clock::now();
+  for (std::size_t i = 0; i < clouds.size(); ++i) {
+    tree.insertPointCloud(clouds[i], originOf(f.clouds[i]));
+  }
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+void insertionOurs(benchmark::State& state, const std::string& world) {
+  const Frames& f = frames(world);
+  for (auto _ : state) {
+    state.SetIterationTime(insertOurs(f));
+  }
+  state.counters["ms_per_frame"] = benchmark::Counter(10.0 * static_cast<double>(state.iterations()) / 1e3,
+                                                      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  std::size_t points = 0;
+  for (const auto& c : f.clouds) {
+    points += c.size();
+  }
+  state.counters["points_per_frame"] = static_cast<double>(points) / 10.0;
+  // Where the time goes, from one more pass.
+  map::RoiMap m;
+  map::InsertStats sum;
+  for (const auto& cloud : f.clouds) {
+    const map::InsertStats s = m.insert(cloud);
+    sum.raycast_ms += s.raycast_ms;
+    sum.update_ms += s.update_ms;
+    sum.proximity_ms += s.proximity_ms;
+    sum.free_updates += s.free_updates;
+  }
+  state.counters["raycast_ms"] = sum.raycast_ms / 10.0;
+  state.counters["tree_update_ms"] = sum.update_ms / 10.0;
+  state.counters["proximity_ms"] = sum.proximity_ms / 10.0;
+  state.counters["free_voxels_per_frame"] = static_cast<double>(sum.free_updates) / 10.0;
+}
+
+void insertionStock(benchmark::State& state, const std::string& world) {
+  const Frames& f = frames(world);
+  std::vector<octomap::Pointcloud> clouds;
+  for (const auto& c : f.clouds) {
+    clouds.push_back(toOctomap(c));
+  }
+  for (auto _ : state) {
+    state.SetIterationTime(insertStock(f, clouds));
+  }
+  state.counters["ms_per_frame"] = benchmark::Counter(10.0 * static_cast<double>(state.iterations()) / 1e3,
+                                                      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+
+// Both methods alternately in one benchmark, so the shared machine's load hits both alike:
+// `speedup` is median(stock) / median(ours) over the rounds.
+void insertionRatio(benchmark::State& state, const std::string& world) {
+  const Frames& f = frames(world);
+  std::vector<octomap::Pointcloud> clouds;
+  for (const auto& c : f.clouds) {
+    clouds.push_back(toOctomap(c));
+  }
+  std::vector<double> ours;
+  std::vector<double> stock;
+  for (auto _ : state) {
+    ours.push_back(insertOurs(f));
+    stock.push_back(insertStock(f, clouds));
+    state.SetIterationTime(ours.back() + stock.back());
+  }
+  const auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+  };
+  state.counters["ours_ms_per_frame"] = 100.0 * median(ours);
+  state.counters["stock_ms_per_frame"] = 100.0 * median(stock);
+  state.counters["speedup"] = median(stock) / median(ours);
+}
+
+void BM_Insert_World14_Ours(benchmark::State& s) { insertionOurs(s, "world14"); }
+void BM_Insert_World14_Stock(benchmark::State& s) { insertionStock(s, "world14"); }
+void BM_Insert_World14_Ratio(benchmark::State& s) { insertionRatio(s, "world14"); }
+void BM_Insert_World19_Ours(benchmark::State& s) { insertionOurs(s, "world19"); }
+void BM_Insert_World19_Stock(benchmark::State& s) { insertionStock(s, "world19"); }
+void BM_Insert_World19_Ratio(benchmark::State& s) { insertionRatio(s, "world19"); }
+void BM_Insert_World19_Ours_OneThread(benchmark::State& s) {
+  const tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+  insertionOurs(s, "world19");
+}
+
+// After frame k (1..10): ROI frontiers, general frontiers in the plants' box, and the proximity
+// upkeep that insertion did for frame k.
+void BM_Frontiers_World19(benchmark::State& state) {
+  const Frames& f = frames("world19");
+  const auto k = static_cast<std::size_t>(state.range(0));
+  map::RoiMap m;
+  double proximity_ms = 0.0;
+  for (std::size_t i = 0; i < k; ++i) {
+    proximity_ms = m.insert(f.clouds[i]).proximity_ms;
+  }
+  std::size_t roi_frontiers = 0;
+  std::size_t general_frontiers = 0;
+  for (auto _ : state) {
+    const auto start = std::chrono::steady_clock::now();
+    roi_frontiers = m.roiFrontiers().size();
+    general_frontiers = m.generalFrontiers(f.plants).size();
+    state.SetIterationTime(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+  }
+  state.counters["roi_frontiers"] = static_cast<double>(roi_frontiers);
+  state.counters["general_frontiers"] = static_cast<double>(general_frontiers);
+  state.counters["roi_voxels"] = static_cast<double>(m.roiVoxels().size());
+  state.counters["proximity_update_ms"] = proximity_ms;
+}
+
+}  // namespace
+
+BENCHMARK(BM_Insert_World14_Ours)->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(5);
+BENCHMARK(BM_Insert_World14_Stock)->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_Insert_World14_Ratio)->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(5);
+BENCHMARK(BM_Insert_World19_Ours)->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(5);
+BENCHMARK(BM_Insert_World19_Stock)->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_Insert_World19_Ratio)->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(5);
+BENCHMARK(BM_Insert_World19_Ours_OneThread)->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(5);
+BENCHMARK(BM_Frontiers_World19)->DenseRange(1, 10)->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK_MAIN();

@@ -1,0 +1,151 @@
+#pragma once
+/// @file
+/// The planner's map: a RoiOcTree with fast insertion and the queries the planners need
+/// (voxel states, ROI voxels, frontiers, ray walks, the ROI proximity field, ROI clusters).
+
+#include "fruitcover/core/geometry.hpp"
+#include "fruitcover/core/yaml_fields.hpp"
+#include "fruitcover/map/frame_inserter.hpp"
+#include "fruitcover/map/roi_octree.hpp"
+#include "fruitcover/perception/labelled_cloud.hpp"
+
+#include <octomap/OcTreeKey.h>
+
+#include <filesystem>
+#include <memory>
+#include <unordered_map>
+#include <vector>
+
+namespace fruitcover::map {
+
+using Key = octomap::OcTreeKey;
+using KeySet = octomap::KeySet;
+
+/// Map parameters; defaults are REFERENCE §4.
+struct MapParams {
+  double resolution = 0.01;
+  double prob_hit = 0.7;     ///< log-odds +0.847
+  double prob_miss = 0.4;    ///< log-odds −0.405
+  double clamp_min = 0.1192;  ///< log-odds −2.0 (both values)
+  double clamp_max = 0.971;   ///< log-odds +3.5
+  RoiUpdateRule roi;          ///< ROI hit/miss and threshold (> 0: one net ROI hit)
+  double proximity_max_distance = 0.3;  ///< d_max of the paper's weight formula
+  double proximity_resolution = 0.05;   ///< grid of the proximity field
+
+  /// Reads the fields above (roi as roi_hit, roi_miss, roi_threshold) from a YAML map node.
+  static MapParams fromYaml(const YamlField& node);
+  void validate(const std::string& what) const;
+};
+
+/// State of one voxel.
+enum class VoxelState : std::uint8_t { Unknown, Free, Occupied };
+
+/// A connected set of ROI voxels (26-connectivity).
+struct RoiCluster {
+  std::vector<Key> voxels;
+  Vec3 center = Vec3::Zero();  ///< mean of the voxel centres
+  Aabb box;                    ///< union of the voxel cubes
+};
+
+/// A dense copy of the map's states inside a box, for scans that would otherwise search the
+/// tree per voxel (frontiers, ray walks).
+class DenseRegion {
+ public:
+  DenseRegion() = default;
+  Key min_key;                  ///< key of cell (0, 0, 0)
+  Eigen::Vector3i dims = Eigen::Vector3i::Zero();
+  std::vector<std::uint8_t> cells;  ///< VoxelState, plus bit 4 for ROI
+
+  bool contains(int x, int y, int z) const {
+    return x >= 0 && y >= 0 && z >= 0 && x < dims.x() && y < dims.y() && z < dims.z();
+  }
+  std::uint8_t at(int x, int y, int z) const {
+    return cells[static_cast<std::size_t>(x) + static_cast<std::size_t>(dims.x()) *
+                                                   (static_cast<std::size_t>(y) + static_cast<std::size_t>(dims.y()) * static_cast<std::size_t>(z))];
+  }
+  static constexpr std::uint8_t kRoiBit = 0x10;
+};
+
+/// Summary counts for logs and the CLI.
+struct MapCounts {
+  std::size_t known_voxels = 0;  ///< resolution-sized voxels that are free or occupied
+  std::size_t occupied_voxels = 0;
+  std::size_t roi_voxels = 0;
+  std::size_t tree_nodes = 0;
+};
+
+/// The ROI map. Owns its tree and the derived structures (ROI key set, proximity field), which
+/// `clear` and `load` reset together — the reference code never cleared its proximity structure
+/// between trials; this one cannot leak ROIs from an earlier map.
+class RoiMap {
+ public:
+  explicit RoiMap(MapParams params = {});
+  ~RoiMap();
+  RoiMap(RoiMap&&) noexcept;
+  RoiMap& operator=(RoiMap&&) noexcept;
+
+  /// Inserts one labelled cloud (free rays, endpoint hits, ROI updates) and updates the ROI set
+  /// and the proximity field.
+  InsertStats insert(const perception::LabelledCloud& cloud);
+  /// Removes everything.
+  void clear();
+  /// Sets one voxel by hand (occupied: clamped high, free: clamped low, unknown: removed), with its
+  /// ROI value at the clamp in the given direction. For hand-built maps in tests and tools.
+  void setVoxel(const Key& key, VoxelState state, bool roi = false);
+
+  const MapParams& params() const { return params_; }
+  const RoiOcTree& tree() const { return *tree_; }
+  double resolution() const { return params_.resolution; }
+
+  bool keyOf(const Vec3& point, Key& key) const;
+  Vec3 centerOf(const Key& key) const;
+  VoxelState state(const Key& key) const;
+  VoxelState state(const Vec3& point) const;
+  bool isRoi(const Key& key) const;
+  /// All ROI voxels (occupied, ROI log-odds above the threshold).
+  const KeySet& roiVoxels() const { return roi_voxels_; }
+
+  /// Free voxels that are 6-neighbours of an ROI voxel and have an unknown 6-neighbour; only those
+  /// inside `box` when given.
+  std::vector<Key> roiFrontiers(const Aabb* box = nullptr) const;
+  /// Free voxels inside `box` with an unknown and an occupied 6-neighbour.
+  std::vector<Key> generalFrontiers(const Aabb& box) const;
+  /// Dense copy of the states inside `box` (plus one voxel of margin).
+  DenseRegion snapshot(const Aabb& box) const;
+
+  /// The paper's proximity weight of an *unknown* voxel at `point`:
+  /// w = 0.5 + 0.5·(d_max − d)/d_max within d_max of a known ROI, else 0.5. (Known voxels weigh 0;
+  /// that is the caller's business because it knows the state.)
+  double proximityWeight(const Vec3& point) const;
+  /// Distance, on the proximity grid, from the cell of `point` to the nearest cell holding an ROI
+  /// voxel (between cell centres, as the reference's 5 cm grid); ∞ beyond d_max.
+  double proximityDistance(const Vec3& point) const;
+
+  /// ROI clusters of at least `min_voxels` voxels, largest first.
+  std::vector<RoiCluster> clusters(std::size_t min_voxels = 10) const;
+  MapCounts counts() const;
+
+  /// Saves the tree (.ot, both values) atomically.
+  void save(const std::filesystem::path& path) const;
+  /// Loads an .ot written by save; rebuilds the ROI set and the proximity field.
+  static RoiMap load(const std::filesystem::path& path, MapParams params = {});
+  /// Standard OcTree binary (.bt) for octovis.
+  void exportBinaryOcTree(const std::filesystem::path& path) const;
+  /// PLY of the occupied voxel centres, ROI voxels red, others grey.
+  void exportPly(const std::filesystem::path& path) const;
+
+ private:
+  void applyTransitions(const std::vector<RoiTransition>& transitions);
+  void rebuildDerived();
+  void addToProximity(std::uint64_t cell);
+  std::uint64_t proximityCell(const Vec3& point) const;
+
+  MapParams params_;
+  std::unique_ptr<RoiOcTree> tree_;
+  std::unique_ptr<FrameInserter> inserter_;
+  KeySet roi_voxels_;
+  std::unordered_map<std::uint64_t, std::uint32_t> roi_cells_;  // proximity cell → ROI voxels in it
+  std::unordered_map<std::uint64_t, float> proximity_;          // proximity cell → distance to nearest ROI cell
+};
+
+}  // namespace fruitcover::map

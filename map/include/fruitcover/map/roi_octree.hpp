@@ -1,0 +1,98 @@
+#pragma once
+/// @file
+/// The ROI octree: an OctoMap occupancy tree whose nodes also hold an ROI (fruit) log-odds.
+/// Built the way OctoMap builds ColorOcTree: a node type derived from OcTreeNode and a tree type
+/// derived from OccupancyOcTreeBase, kept apart.
+
+#include <octomap/OcTreeNode.h>
+#include <octomap/OcTree.h>
+#include <octomap/OccupancyOcTreeBase.h>
+
+#include <filesystem>
+#include <iosfwd>
+#include <memory>
+#include <string>
+
+namespace fruitcover::map {
+
+class RoiOcTree;
+
+/// A node with occupancy log-odds (OctoMap's `value`) and ROI log-odds. Inner nodes hold the
+/// maximum of their children for both, as OctoMap does for occupancy.
+class RoiOcTreeNode : public octomap::OcTreeNode {
+ public:
+  friend class RoiOcTree;
+
+  RoiOcTreeNode() = default;
+  RoiOcTreeNode(const RoiOcTreeNode& rhs) = default;
+  RoiOcTreeNode& operator=(const RoiOcTreeNode& rhs) = default;
+
+  bool operator==(const RoiOcTreeNode& rhs) const { return rhs.value == value && rhs.roi_log_odds_ == roi_log_odds_; }
+  void copyData(const RoiOcTreeNode& from) {
+    OcTreeNode::copyData(from);
+    roi_log_odds_ = from.roi_log_odds_;
+  }
+
+  float roiLogOdds() const { return roi_log_odds_; }
+  void setRoiLogOdds(float log_odds) { roi_log_odds_ = log_odds; }
+  /// Adds `update` and clamps to [lo, hi].
+  void addRoiLogOdds(float update, float lo, float hi);
+  /// Maximum ROI log-odds over the existing children (−∞ when there are none).
+  float maxChildRoiLogOdds() const;
+
+  std::istream& readData(std::istream& s);
+  std::ostream& writeData(std::ostream& s) const;
+
+ private:
+  float roi_log_odds_ = 0.0f;
+};
+
+/// Occupancy + ROI octree. Pruning merges children only when both values agree; inner nodes keep
+/// the children's maximum of both. Saved as `.ot` with the tree id "RoiOcTree" (read back with
+/// `readFile`); `toOcTree` gives a standard OcTree that octovis and every OctoMap tool open (.bt).
+class RoiOcTree : public octomap::OccupancyOcTreeBase<RoiOcTreeNode> {
+ public:
+  explicit RoiOcTree(double resolution);
+
+  RoiOcTree* create() const override { return new RoiOcTree(resolution); }
+  std::string getTreeType() const override { return "RoiOcTree"; }
+  bool isNodeCollapsible(const RoiOcTreeNode* node) const override;
+  bool pruneNode(RoiOcTreeNode* node) override;
+
+  /// Recomputes every inner node (occupancy and ROI = max of children).
+  void updateInnerOccupancy();
+  /// Sets an inner node's occupancy and ROI from its children.
+  static void updateFromChildren(RoiOcTreeNode* node);
+
+  /// Clamping bounds shared by the ROI value (REFERENCE §4: the occupancy clamps).
+  float roiClampMin() const { return getClampingThresMinLog(); }
+  float roiClampMax() const { return getClampingThresMaxLog(); }
+
+  /// Writes the full tree (.ot, both values) atomically.
+  void writeFile(const std::filesystem::path& path) const;
+  /// Reads an `.ot` written by writeFile; throws InputError naming the file when it is missing,
+  /// not an OctoMap file, of another tree type or truncated.
+  static std::unique_ptr<RoiOcTree> readFile(const std::filesystem::path& path);
+  /// Writes the occupancy as a standard OctoMap binary tree (.bt, maximum likelihood: free or
+  /// occupied), which octovis opens.
+  void writeBinaryOcTree(const std::filesystem::path& path) const;
+  /// The same .bt content read back into a standard octomap::OcTree.
+  std::unique_ptr<octomap::OcTree> toOcTree() const;
+  std::string binaryOcTreeBytes() const;
+
+  /// Removes the voxel at `key` (making it unknown), expanding a pruned ancestor first and freeing
+  /// emptied inner nodes. Used instead of OctoMap's deleteNode, which leaves a child array behind
+  /// when a whole branch empties (and asserts on it). Returns false if it was unknown already.
+  bool deleteVoxel(const octomap::OcTreeKey& key);
+
+  /// Access for the fast inserter, which builds nodes in batches.
+  void setRootForBatch(RoiOcTreeNode* new_root);
+  void noteSizeChanged() { size_changed = true; }
+
+ protected:
+  void updateInnerRecurs(RoiOcTreeNode* node, unsigned depth);
+  // Returns true when `node` became empty and its parent should drop it.
+  bool deleteVoxelRecurs(RoiOcTreeNode* node, unsigned depth, const octomap::OcTreeKey& key, bool& found);
+};
+
+}  // namespace fruitcover::map

@@ -1,0 +1,352 @@
+#include "fruitcover/map/frame_inserter.hpp"
+
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+
+namespace fruitcover::map {
+namespace {
+
+using octomap::OcTreeKey;
+
+// Interleaves the bits of x, y, z (x least significant), the order of OctoMap's child indices.
+std::uint64_t spreadBits(std::uint64_t v) {
+  v &= 0xFFFFULL;
+  v = (v | (v << 32U)) & 0x1F00000000FFFFULL;
+  v = (v | (v << 16U)) & 0x1F0000FF0000FFULL;
+  v = (v | (v << 8U)) & 0x100F00F00F00F00FULL;
+  v = (v | (v << 4U)) & 0x10C30C30C30C30C3ULL;
+  v = (v | (v << 2U)) & 0x1249249249249249ULL;
+  return v;
+}
+std::uint64_t morton(std::uint64_t x, std::uint64_t y, std::uint64_t z) {
+  return spreadBits(x) | (spreadBits(y) << 1U) | (spreadBits(z) << 2U);
+}
+std::uint64_t compactBits(std::uint64_t v) {
+  v &= 0x1249249249249249ULL;
+  v = (v ^ (v >> 2U)) & 0x10C30C30C30C30C3ULL;
+  v = (v ^ (v >> 4U)) & 0x100F00F00F00F00FULL;
+  v = (v ^ (v >> 8U)) & 0x1F0000FF0000FFULL;
+  v = (v ^ (v >> 16U)) & 0x1F00000000FFFFULL;
+  v = (v ^ (v >> 32U)) & 0xFFFFULL;
+  return v;
+}
+OcTreeKey keyOfMorton(std::uint64_t code) {
+  return OcTreeKey(static_cast<octomap::key_type>(compactBits(code)),
+                   static_cast<octomap::key_type>(compactBits(code >> 1U)),
+                   static_cast<octomap::key_type>(compactBits(code >> 2U)));
+}
+
+// 8×8×8 voxels: free, occupied and ROI bits, indexed x + 8y + 64z.
+struct Brick {
+  std::uint64_t free[8];
+  std::uint64_t occupied[8];
+  std::uint64_t roi[8];
+};
+
+// Bricks of one chunk of rays, found through a dense index over the frame's brick box (the box
+// of the origin and all endpoints, which contains every voxel a ray passes).
+class BrickMap {
+ public:
+  void reset(const Eigen::Vector3i& lo, const Eigen::Vector3i& dims) {
+    lo_ = lo;
+    dims_ = dims;
+    index_.assign(static_cast<std::size_t>(dims.prod()), 0);
+    pool_.clear();
+    codes_.clear();
+  }
+
+  std::uint32_t slot(int bx, int by, int bz) {
+    const std::size_t i = static_cast<std::size_t>(bx - lo_.x()) +
+                          static_cast<std::size_t>(dims_.x()) *
+                              (static_cast<std::size_t>(by - lo_.y()) +
+                               static_cast<std::size_t>(dims_.y()) * static_cast<std::size_t>(bz - lo_.z()));
+    std::uint32_t& entry = index_[i];
+    if (entry == 0) {
+      pool_.emplace_back();
+      std::memset(&pool_.back(), 0, sizeof(Brick));
+      codes_.push_back(morton(static_cast<std::uint64_t>(bx), static_cast<std::uint64_t>(by),
+                              static_cast<std::uint64_t>(bz)));
+      entry = static_cast<std::uint32_t>(pool_.size());
+    }
+    return entry - 1;
+  }
+  Brick& brick(std::uint32_t slot_index) { return pool_[slot_index]; }
+  Brick& brickAt(std::uint64_t code) {
+    return pool_[slot(static_cast<int>(compactBits(code)), static_cast<int>(compactBits(code >> 1U)),
+                      static_cast<int>(compactBits(code >> 2U)))];
+  }
+
+  template <class F>
+  void forEach(F&& f) const {
+    for (std::size_t i = 0; i < pool_.size(); ++i) {
+      f(codes_[i], pool_[i]);
+    }
+  }
+
+ private:
+  Eigen::Vector3i lo_ = Eigen::Vector3i::Zero();
+  Eigen::Vector3i dims_ = Eigen::Vector3i::Zero();
+  std::vector<std::uint32_t> index_;  // 0 = no brick, else slot + 1
+  std::vector<Brick> pool_;
+  std::vector<std::uint64_t> codes_;
+};
+
+// Marks voxels of one chunk of rays; remembers the last brick because consecutive steps of a ray
+// mostly stay in it.
+class BrickMarker {
+ public:
+  explicit BrickMarker(BrickMap& map) : map_(map) {}
+  void markFree(const OcTreeKey& k) { bit(k, &Brick::free); }
+  void markOccupied(const OcTreeKey& k, bool is_roi) {
+    bit(k, &Brick::occupied);
+    if (is_roi) {
+      bit(k, &Brick::roi);
+    }
+  }
+
+ private:
+  void bit(const OcTreeKey& k, std::uint64_t (Brick::*plane)[8]) {
+    const int bx = k[0] >> 3U;
+    const int by = k[1] >> 3U;
+    const int bz = k[2] >> 3U;
+    if (bx != last_[0] || by != last_[1] || bz != last_[2]) {
+      last_slot_ = map_.slot(bx, by, bz);
+      last_[0] = bx;
+      last_[1] = by;
+      last_[2] = bz;
+    }
+    const unsigned index = (k[0] & 7U) | ((k[1] & 7U) << 3U) | ((k[2] & 7U) << 6U);
+    (map_.brick(last_slot_).*plane)[index >> 6U] |= std::uint64_t{1} << (index & 63U);
+  }
+
+  BrickMap& map_;
+  int last_[3] = {-1, -1, -1};
+  std::uint32_t last_slot_ = 0;
+};
+
+// Longest ray the inserter walks: keeps the dense brick index of a frame below ~16 M entries.
+constexpr double kMaxRange = 15.0;
+
+enum class UpdateKind : std::uint8_t { Free, Occupied, OccupiedRoi };
+
+struct Update {
+  std::uint64_t code;  // Morton code of the key (48 bits)
+  UpdateKind kind;
+};
+
+// Morton order inside a brick: kLocalOrder[m] = linear index x + 8y + 64z of Morton index m.
+std::array<std::uint16_t, 512> makeLocalOrder() {
+  std::array<std::uint16_t, 512> order{};
+  for (unsigned m = 0; m < 512; ++m) {
+    const auto x = static_cast<unsigned>(compactBits(m));
+    const auto y = static_cast<unsigned>(compactBits(m >> 1U));
+    const auto z = static_cast<unsigned>(compactBits(m >> 2U));
+    order[m] = static_cast<std::uint16_t>(x | (y << 3U) | (z << 6U));
+  }
+  return order;
+}
+
+// Applies Morton-sorted unique updates in one descent of the tree.
+class BatchApplier {
+ public:
+  BatchApplier(RoiOcTree& tree, const RoiUpdateRule& rule, std::vector<RoiTransition>* transitions)
+      : tree_(tree),
+        rule_(rule),
+        transitions_(transitions),
+        hit_(tree.getProbHitLog()),
+        miss_(tree.getProbMissLog()),
+        clamp_min_(tree.getClampingThresMinLog()),
+        occupied_threshold_(tree.getOccupancyThresLog()) {}
+
+  void apply(RoiOcTreeNode* node, unsigned depth, const Update* begin, const Update* end, bool created) {
+    if (depth == tree_.getTreeDepth()) {
+      applyLeaf(node, *begin);
+      return;
+    }
+    if (!tree_.nodeHasChildren(node) && !created) {
+      // A pruned leaf: free updates on clamped free space change nothing (OctoMap's early abort).
+      const bool all_no_op = node->getLogOdds() <= clamp_min_ &&
+                             std::all_of(begin, end, [](const Update& u) { return u.kind == UpdateKind::Free; });
+      if (all_no_op) {
+        return;
+      }
+      tree_.expandNode(node);
+    }
+    const unsigned shift = 3U * (tree_.getTreeDepth() - 1U - depth);
+    const Update* child_begin = begin;
+    while (child_begin != end) {
+      const auto child_index = static_cast<unsigned>((child_begin->code >> shift) & 7U);
+      const Update* child_end = child_begin + 1;
+      while (child_end != end && ((child_end->code >> shift) & 7U) == child_index) {
+        ++child_end;
+      }
+      bool child_created = false;
+      if (!tree_.nodeChildExists(node, child_index)) {
+        tree_.createNodeChild(node, child_index);
+        child_created = true;
+      }
+      apply(tree_.getNodeChild(node, child_index), depth + 1, child_begin, child_end, child_created);
+      child_begin = child_end;
+    }
+    if (!tree_.pruneNode(node)) {
+      RoiOcTree::updateFromChildren(node);
+    }
+  }
+
+ private:
+  bool isRoi(const RoiOcTreeNode* node) const {
+    return node->getLogOdds() >= occupied_threshold_ && node->roiLogOdds() > rule_.threshold;
+  }
+
+  void applyLeaf(RoiOcTreeNode* leaf, const Update& update) {
+    const bool was_roi = isRoi(leaf);
+    if (update.kind == UpdateKind::Free) {
+      tree_.updateNodeLogOdds(leaf, miss_);
+    } else {
+      tree_.updateNodeLogOdds(leaf, hit_);
+      leaf->addRoiLogOdds(update.kind == UpdateKind::OccupiedRoi ? rule_.hit : rule_.miss, tree_.roiClampMin(),
+                          tree_.roiClampMax());
+    }
+    const bool now_roi = isRoi(leaf);
+    if (transitions_ != nullptr && was_roi != now_roi) {
+      transitions_->push_back({keyOfMorton(update.code), now_roi});
+    }
+  }
+
+  RoiOcTree& tree_;
+  const RoiUpdateRule& rule_;
+  std::vector<RoiTransition>* transitions_;
+  float hit_;
+  float miss_;
+  float clamp_min_;
+  float occupied_threshold_;
+};
+
+}  // namespace
+
+struct FrameInserter::Impl {
+  std::vector<BrickMap> maps;
+  std::vector<std::pair<std::uint64_t, const Brick*>> bricks;
+  std::vector<Update> updates;
+  std::array<std::uint16_t, 512> local_order = makeLocalOrder();
+};
+
+FrameInserter::FrameInserter() : impl_(std::make_unique<Impl>()) {}
+FrameInserter::~FrameInserter() = default;
+
+InsertStats FrameInserter::insert(RoiOcTree& tree, const Eigen::Vector3d& origin_d,
+                                  std::span<const Eigen::Vector3f> points, std::span<const std::uint8_t> roi,
+                                  const RoiUpdateRule& rule, double max_range,
+                                  std::vector<RoiTransition>* transitions) {
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = Clock::now();
+  InsertStats stats;
+  stats.points = points.size();
+  const octomap::point3d origin(static_cast<float>(origin_d.x()), static_cast<float>(origin_d.y()),
+                                static_cast<float>(origin_d.z()));
+  OcTreeKey origin_key;
+  if (!origin_d.allFinite() || !tree.coordToKeyChecked(origin, origin_key)) {
+    stats.skipped_points = points.size();
+    return stats;
+  }
+  // Fixed chunks (not threads) own the bitmaps, so the result never depends on scheduling.
+  const std::size_t chunks = std::max<std::size_t>(
+      1, std::min<std::size_t>(static_cast<std::size_t>(tbb::this_task_arena::max_concurrency()), points.size() / 2048 + 1));
+  impl_->maps.resize(std::max(impl_->maps.size(), chunks));
+  // Brick box of the origin and every valid endpoint.
+  Eigen::Vector3i brick_lo(origin_key[0] >> 3U, origin_key[1] >> 3U, origin_key[2] >> 3U);
+  Eigen::Vector3i brick_hi = brick_lo;
+  // The dense brick index spans the frame's box, so rays are bounded (kMaxRange, documented).
+  const double range_limit = max_range >= 0.0 ? std::min(max_range, kMaxRange) : kMaxRange;
+  for (const Eigen::Vector3f& p : points) {
+    OcTreeKey k;
+    const octomap::point3d q(p.x(), p.y(), p.z());
+    if (p.allFinite() && (q - origin).norm() <= range_limit && tree.coordToKeyChecked(q, k)) {
+      const Eigen::Vector3i b(k[0] >> 3U, k[1] >> 3U, k[2] >> 3U);
+      brick_lo = brick_lo.cwiseMin(b);
+      brick_hi = brick_hi.cwiseMax(b);
+    }
+  }
+  const Eigen::Vector3i brick_dims = brick_hi - brick_lo + Eigen::Vector3i::Ones();
+  std::vector<std::size_t> skipped(chunks, 0);
+  tbb::parallel_for(std::size_t{0}, chunks, [&](std::size_t c) {
+    BrickMap& map = impl_->maps[c];
+    map.reset(brick_lo, brick_dims);
+    BrickMarker marker(map);
+    const std::size_t begin = points.size() * c / chunks;
+    const std::size_t end = points.size() * (c + 1) / chunks;
+    for (std::size_t i = begin; i < end; ++i) {
+      const Eigen::Vector3f& p = points[i];
+      const octomap::point3d end_point(p.x(), p.y(), p.z());
+      if (!p.allFinite() || (end_point - origin).norm() > range_limit) {
+        ++skipped[c];
+        continue;
+      }
+      OcTreeKey end_key;
+      if (!tree.coordToKeyChecked(end_point, end_key)) {
+        ++skipped[c];
+        continue;
+      }
+      walkRayKeys(tree, origin, end_point, [&](const OcTreeKey& k) { marker.markFree(k); });
+      marker.markOccupied(end_key, !roi.empty() && roi[i] != 0);
+    }
+  });
+  for (const std::size_t s : skipped) {
+    stats.skipped_points += s;
+  }
+  // Merge the chunks' bricks into the first map.
+  for (std::size_t c = 1; c < chunks; ++c) {
+    impl_->maps[c].forEach([&](std::uint64_t code, const Brick& brick) {
+      Brick& target = impl_->maps[0].brickAt(code);
+      for (int w = 0; w < 8; ++w) {
+        target.free[w] |= brick.free[w];
+        target.occupied[w] |= brick.occupied[w];
+        target.roi[w] |= brick.roi[w];
+      }
+    });
+  }
+  impl_->bricks.clear();
+  impl_->maps[0].forEach([&](std::uint64_t code, const Brick& brick) { impl_->bricks.emplace_back(code, &brick); });
+  std::sort(impl_->bricks.begin(), impl_->bricks.end(),
+            [](const auto& a, const auto& b) { return a.first < b.first; });
+  impl_->updates.clear();
+  for (const auto& [code, brick] : impl_->bricks) {
+    for (unsigned m = 0; m < 512; ++m) {
+      const unsigned index = impl_->local_order[m];
+      const std::uint64_t bit = std::uint64_t{1} << (index & 63U);
+      const unsigned word = index >> 6U;
+      if ((brick->occupied[word] & bit) != 0) {
+        const bool is_roi = (brick->roi[word] & bit) != 0;
+        impl_->updates.push_back({(code << 9U) | m, is_roi ? UpdateKind::OccupiedRoi : UpdateKind::Occupied});
+        ++stats.occupied_updates;
+        stats.roi_updates += is_roi ? 1 : 0;
+      } else if ((brick->free[word] & bit) != 0) {
+        impl_->updates.push_back({(code << 9U) | m, UpdateKind::Free});
+        ++stats.free_updates;
+      }
+    }
+  }
+  const auto t1 = Clock::now();
+  if (!impl_->updates.empty()) {
+    bool created = false;
+    if (tree.getRoot() == nullptr) {
+      tree.setRootForBatch(new RoiOcTreeNode());
+      created = true;
+    }
+    BatchApplier applier(tree, rule, transitions);
+    applier.apply(tree.getRoot(), 0, impl_->updates.data(), impl_->updates.data() + impl_->updates.size(), created);
+    tree.noteSizeChanged();
+  }
+  const auto t2 = Clock::now();
+  stats.raycast_ms = std::chrono::duration<double, std::milli>(t1 - t0).count();
+  stats.update_ms = std::chrono::duration<double, std::milli>(t2 - t1).count();
+  return stats;
+}
+
+}  // namespace fruitcover::map

@@ -1,0 +1,469 @@
+#include "fruitcover/map/roi_map.hpp"
+
+#include "fruitcover/core/atomic_file.hpp"
+#include "fruitcover/core/error.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <deque>
+#include <limits>
+
+namespace fruitcover::map {
+
+MapParams MapParams::fromYaml(const YamlField& node) {
+  node.expectOnlyKeys({"resolution", "prob_hit", "prob_miss", "clamp_min", "clamp_max", "roi_hit", "roi_miss",
+                       "roi_threshold", "proximity_max_distance", "proximity_resolution"});
+  MapParams p;
+  p.resolution = node.get("resolution", p.resolution, 0.001, 1.0);
+  p.prob_hit = node.get("prob_hit", p.prob_hit, 0.5, 1.0);
+  p.prob_miss = node.get("prob_miss", p.prob_miss, 0.0, 0.5);
+  p.clamp_min = node.get("clamp_min", p.clamp_min, 0.0, 0.5);
+  p.clamp_max = node.get("clamp_max", p.clamp_max, 0.5, 1.0);
+  p.roi.hit = static_cast<float>(node.get("roi_hit", p.roi.hit, 0.0, 10.0));
+  p.roi.miss = static_cast<float>(node.get("roi_miss", p.roi.miss, -10.0, 0.0));
+  p.roi.threshold = static_cast<float>(node.get("roi_threshold", p.roi.threshold, -10.0, 10.0));
+  p.proximity_max_distance = node.get("proximity_max_distance", p.proximity_max_distance, 0.0, 10.0);
+  p.proximity_resolution = node.get("proximity_resolution", p.proximity_resolution, 0.001, 1.0);
+  p.validate(node.source());
+  return p;
+}
+
+void MapParams::validate(const std::string& what) const {
+  const auto check = [&](bool ok, const char* field, const std::string& expected) {
+    if (!ok) {
+      throw InputError(fmt::format("{}: {}: expected {}", what, field, expected));
+    }
+  };
+  check(resolution > 0.0 && resolution <= 1.0, "resolution", "a number in (0, 1] m");
+  check(prob_hit > 0.5 && prob_hit < 1.0, "prob_hit", "a probability in (0.5, 1)");
+  check(prob_miss > 0.0 && prob_miss < 0.5, "prob_miss", "a probability in (0, 0.5)");
+  check(clamp_min > 0.0 && clamp_min < 0.5 && clamp_max > 0.5 && clamp_max < 1.0, "clamp_min/clamp_max",
+        "0 < clamp_min < 0.5 < clamp_max < 1");
+  check(proximity_max_distance >= 0.0, "proximity_max_distance", "a distance ≥ 0");
+  check(proximity_resolution > 0.0, "proximity_resolution", "a grid size > 0");
+}
+
+namespace {
+
+std::unique_ptr<RoiOcTree> makeTree(const MapParams& p) {
+  auto tree = std::make_unique<RoiOcTree>(p.resolution);
+  tree->setProbHit(p.prob_hit);
+  tree->setProbMiss(p.prob_miss);
+  tree->setClampingThresMin(p.clamp_min);
+  tree->setClampingThresMax(p.clamp_max);
+  return tree;
+}
+
+// A leaf's voxel range [lo, lo + size) per axis from its (centre) key and depth.
+std::pair<Key, unsigned> leafRange(const Key& key, unsigned depth, unsigned tree_depth) {
+  const unsigned size = 1U << (tree_depth - depth);
+  const unsigned half = size / 2;
+  return {Key(static_cast<octomap::key_type>(key[0] - half), static_cast<octomap::key_type>(key[1] - half),
+              static_cast<octomap::key_type>(key[2] - half)),
+          size};
+}
+
+const int kNeighbours6[6][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+
+Key offsetKey(const Key& k, int dx, int dy, int dz) {
+  return Key(static_cast<octomap::key_type>(k[0] + dx), static_cast<octomap::key_type>(k[1] + dy),
+             static_cast<octomap::key_type>(k[2] + dz));
+}
+
+bool keyLess(const Key& a, const Key& b) {
+  return std::tie(a[2], a[1], a[0]) < std::tie(b[2], b[1], b[0]);
+}
+
+}  // namespace
+
+RoiMap::RoiMap(MapParams params)
+    : params_(params), tree_(makeTree(params)), inserter_(std::make_unique<FrameInserter>()) {
+  params_.validate("map parameters");
+}
+RoiMap::~RoiMap() = default;
+RoiMap::RoiMap(RoiMap&&) noexcept = default;
+RoiMap& RoiMap::operator=(RoiMap&&) noexcept = default;
+
+InsertStats RoiMap::insert(const perception::LabelledCloud& cloud) {
+  if (!cloud.roi.empty() && cloud.roi.size() != cloud.points.size()) {
+    throw InputError(fmt::format("map insert: {} points but {} ROI labels", cloud.points.size(), cloud.roi.size()));
+  }
+  std::vector<RoiTransition> transitions;
+  InsertStats stats = inserter_->insert(*tree_, cloud.origin, cloud.points, cloud.roi, params_.roi, -1.0, &transitions);
+  const auto start = std::chrono::steady_clock::now();
+  applyTransitions(transitions);
+  stats.proximity_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  return stats;
+}
+
+void RoiMap::applyTransitions(const std::vector<RoiTransition>& transitions) {
+  bool emptied = false;
+  std::vector<std::uint64_t> new_cells;
+  for (const RoiTransition& t : transitions) {
+    const std::uint64_t cell = proximityCell(centerOf(t.key));
+    if (t.now_roi) {
+      roi_voxels_.insert(t.key);
+      if (roi_cells_[cell]++ == 0) {
+        new_cells.push_back(cell);
+      }
+    } else {
+      roi_voxels_.erase(t.key);
+      auto it = roi_cells_.find(cell);
+      if (it != roi_cells_.end() && --it->second == 0) {
+        roi_cells_.erase(it);
+        emptied = true;
+      }
+    }
+  }
+  if (emptied) {
+    // Distances cannot be raised incrementally: rebuild from the cells that still hold ROIs.
+    proximity_.clear();
+    for (const auto& [cell, count] : roi_cells_) {
+      addToProximity(cell);
+    }
+  } else {
+    for (const std::uint64_t cell : new_cells) {
+      addToProximity(cell);
+    }
+  }
+}
+
+void RoiMap::clear() {
+  tree_->clear();
+  roi_voxels_.clear();
+  roi_cells_.clear();
+  proximity_.clear();
+}
+
+void RoiMap::setVoxel(const Key& key, VoxelState new_state, bool roi) {
+  const bool was_roi = isRoi(key);
+  if (new_state == VoxelState::Unknown) {
+    tree_->deleteVoxel(key);
+  } else {
+    const bool occupied = new_state == VoxelState::Occupied;
+    RoiOcTreeNode* node =
+        tree_->setNodeValue(key, occupied ? tree_->getClampingThresMaxLog() : tree_->getClampingThresMinLog(), true);
+    node->setRoiLogOdds(occupied && roi ? tree_->roiClampMax() : 0.0f);
+    tree_->updateInnerOccupancy();
+    tree_->prune();
+  }
+  const bool now_roi = new_state == VoxelState::Occupied && roi;
+  if (was_roi != now_roi) {
+    applyTransitions({RoiTransition{key, now_roi}});
+  }
+}
+
+bool RoiMap::keyOf(const Vec3& p, Key& key) const {
+  return p.allFinite() && tree_->coordToKeyChecked(octomap::point3d(static_cast<float>(p.x()), static_cast<float>(p.y()),
+                                                                   static_cast<float>(p.z())),
+                                                   key);
+}
+
+Vec3 RoiMap::centerOf(const Key& key) const {
+  const octomap::point3d c = tree_->keyToCoord(key);
+  return {c.x(), c.y(), c.z()};
+}
+
+VoxelState RoiMap::state(const Key& key) const {
+  const RoiOcTreeNode* node = tree_->search(key);
+  if (node == nullptr) {
+    return VoxelState::Unknown;
+  }
+  return tree_->isNodeOccupied(node) ? VoxelState::Occupied : VoxelState::Free;
+}
+
+VoxelState RoiMap::state(const Vec3& point) const {
+  Key key;
+  return keyOf(point, key) ? state(key) : VoxelState::Unknown;
+}
+
+bool RoiMap::isRoi(const Key& key) const { return roi_voxels_.count(key) > 0; }
+
+std::vector<Key> RoiMap::roiFrontiers(const Aabb* box) const {
+  KeySet seen;
+  std::vector<Key> result;
+  for (const Key& roi : roi_voxels_) {
+    for (const auto& d : kNeighbours6) {
+      const Key n = offsetKey(roi, d[0], d[1], d[2]);
+      if (!seen.insert(n).second || state(n) != VoxelState::Free) {
+        continue;
+      }
+      if (box != nullptr && !box->contains(centerOf(n))) {
+        continue;
+      }
+      const bool has_unknown = std::any_of(std::begin(kNeighbours6), std::end(kNeighbours6), [&](const int* e) {
+        return state(offsetKey(n, e[0], e[1], e[2])) == VoxelState::Unknown;
+      });
+      if (has_unknown) {
+        result.push_back(n);
+      }
+    }
+  }
+  std::sort(result.begin(), result.end(), keyLess);
+  return result;
+}
+
+DenseRegion RoiMap::snapshot(const Aabb& box) const {
+  DenseRegion region;
+  Key lo;
+  Key hi;
+  const Vec3 margin = Vec3::Constant(params_.resolution);
+  if (box.empty() || !keyOf(box.min - margin, lo) || !keyOf(box.max + margin, hi)) {
+    return region;
+  }
+  region.min_key = lo;
+  region.dims = Eigen::Vector3i(hi[0] - lo[0] + 1, hi[1] - lo[1] + 1, hi[2] - lo[2] + 1);
+  region.cells.assign(static_cast<std::size_t>(region.dims.prod()), 0);
+  const unsigned depth_max = tree_->getTreeDepth();
+  for (auto it = tree_->begin_leafs_bbx(lo, hi), end = tree_->end_leafs_bbx(); it != end; ++it) {
+    const auto [leaf_lo, size] = leafRange(it.getKey(), it.getDepth(), depth_max);
+    std::uint8_t value = static_cast<std::uint8_t>(tree_->isNodeOccupied(*it) ? VoxelState::Occupied : VoxelState::Free);
+    if (value == static_cast<std::uint8_t>(VoxelState::Occupied) && it->roiLogOdds() > params_.roi.threshold) {
+      value |= DenseRegion::kRoiBit;
+    }
+    int from[3];
+    int to[3];
+    for (int a = 0; a < 3; ++a) {
+      from[a] = std::max(0, static_cast<int>(leaf_lo[a]) - static_cast<int>(lo[a]));
+      to[a] = std::min(region.dims[a], static_cast<int>(leaf_lo[a]) + static_cast<int>(size) - static_cast<int>(lo[a]));
+    }
+    for (int z = from[2]; z < to[2]; ++z) {
+      for (int y = from[1]; y < to[1]; ++y) {
+        std::uint8_t* row = &region.cells[static_cast<std::size_t>(region.dims.x()) *
+                                          (static_cast<std::size_t>(y) + static_cast<std::size_t>(region.dims.y()) * static_cast<std::size_t>(z))];
+        std::memset(row + from[0], value, static_cast<std::size_t>(std::max(0, to[0] - from[0])));
+      }
+    }
+  }
+  return region;
+}
+
+std::vector<Key> RoiMap::generalFrontiers(const Aabb& box) const {
+  const DenseRegion region = snapshot(box);
+  std::vector<Key> result;
+  const auto state_at = [&](int x, int y, int z) {
+    return region.contains(x, y, z) ? static_cast<VoxelState>(region.at(x, y, z) & 0x0F) : VoxelState::Unknown;
+  };
+  // The outer layer is margin: only cells inside it are candidates.
+  for (int z = 1; z + 1 < region.dims.z(); ++z) {
+    for (int y = 1; y + 1 < region.dims.y(); ++y) {
+      for (int x = 1; x + 1 < region.dims.x(); ++x) {
+        if (state_at(x, y, z) != VoxelState::Free) {
+          continue;
+        }
+        bool unknown = false;
+        bool occupied = false;
+        for (const auto& d : kNeighbours6) {
+          const VoxelState s = state_at(x + d[0], y + d[1], z + d[2]);
+          unknown = unknown || s == VoxelState::Unknown;
+          occupied = occupied || s == VoxelState::Occupied;
+        }
+        if (unknown && occupied) {
+          const Key key = offsetKey(region.min_key, x, y, z);
+          if (box.contains(centerOf(key))) {
+            result.push_back(key);
+          }
+        }
+      }
+    }
+  }
+  return result;
+}
+
+namespace {
+
+Eigen::Vector3i unpackCell(std::uint64_t cell) {
+  const auto axis = [](std::uint64_t v) { return static_cast<int>(static_cast<std::int64_t>(v & 0x1FFFFFULL) - (1LL << 20)); };
+  return {axis(cell), axis(cell >> 21U), axis(cell >> 42U)};
+}
+
+std::uint64_t packCell(const Eigen::Vector3i& c) {
+  const auto axis = [](int v) { return static_cast<std::uint64_t>(static_cast<std::int64_t>(v) + (1LL << 20)) & 0x1FFFFFULL; };
+  return axis(c.x()) | (axis(c.y()) << 21U) | (axis(c.z()) << 42U);
+}
+
+}  // namespace
+
+std::uint64_t RoiMap::proximityCell(const Vec3& p) const {
+  return packCell((p / params_.proximity_resolution).array().floor().cast<int>());
+}
+
+void RoiMap::addToProximity(std::uint64_t cell) {
+  const double d_max = params_.proximity_max_distance;
+  const double g = params_.proximity_resolution;
+  const Eigen::Vector3i c = unpackCell(cell);
+  const int reach = static_cast<int>(std::ceil(d_max / g));
+  for (int i = -reach; i <= reach; ++i) {
+    for (int j = -reach; j <= reach; ++j) {
+      for (int k = -reach; k <= reach; ++k) {
+        const double d = g * std::sqrt(static_cast<double>(i * i + j * j + k * k));
+        if (d >= d_max) {
+          continue;
+        }
+        const auto [it, inserted] = proximity_.emplace(packCell(c + Eigen::Vector3i(i, j, k)), static_cast<float>(d));
+        if (!inserted) {
+          it->second = std::min(it->second, static_cast<float>(d));
+        }
+      }
+    }
+  }
+}
+
+double RoiMap::proximityDistance(const Vec3& point) const {
+  const auto it = proximity_.find(proximityCell(point));
+  return it == proximity_.end() ? std::numeric_limits<double>::infinity() : static_cast<double>(it->second);
+}
+
+double RoiMap::proximityWeight(const Vec3& point) const {
+  const double d_max = params_.proximity_max_distance;
+  const double d = proximityDistance(point);
+  return d < d_max ? 0.5 + 0.5 * (d_max - d) / d_max : 0.5;
+}
+
+std::vector<RoiCluster> RoiMap::clusters(std::size_t min_voxels) const {
+  std::vector<Key> keys(roi_voxels_.begin(), roi_voxels_.end());
+  std::sort(keys.begin(), keys.end(), keyLess);
+  KeySet visited;
+  std::vector<RoiCluster> result;
+  const double half = 0.5 * params_.resolution;
+  for (const Key& seed : keys) {
+    if (!visited.insert(seed).second) {
+      continue;
+    }
+    RoiCluster cluster;
+    std::deque<Key> queue{seed};
+    while (!queue.empty()) {
+      const Key k = queue.front();
+      queue.pop_front();
+      cluster.voxels.push_back(k);
+      for (int dz = -1; dz <= 1; ++dz) {
+        for (int dy = -1; dy <= 1; ++dy) {
+          for (int dx = -1; dx <= 1; ++dx) {
+            const Key n = offsetKey(k, dx, dy, dz);
+            if ((dx != 0 || dy != 0 || dz != 0) && roi_voxels_.count(n) > 0 && visited.insert(n).second) {
+              queue.push_back(n);
+            }
+          }
+        }
+      }
+    }
+    if (cluster.voxels.size() < min_voxels) {
+      continue;
+    }
+    std::sort(cluster.voxels.begin(), cluster.voxels.end(), keyLess);
+    Vec3 sum = Vec3::Zero();
+    for (const Key& k : cluster.voxels) {
+      const Vec3 c = centerOf(k);
+      sum += c;
+      cluster.box.extend(c - Vec3::Constant(half));
+      cluster.box.extend(c + Vec3::Constant(half));
+    }
+    cluster.center = sum / static_cast<double>(cluster.voxels.size());
+    result.push_back(std::move(cluster));
+  }
+  std::stable_sort(result.begin(), result.end(),
+                   [](const RoiCluster& a, const RoiCluster& b) { return a.voxels.size() > b.voxels.size(); });
+  return result;
+}
+
+MapCounts RoiMap::counts() const {
+  MapCounts c;
+  const unsigned depth_max = tree_->getTreeDepth();
+  for (auto it = tree_->begin_leafs(), end = tree_->end_leafs(); it != end; ++it) {
+    const std::size_t side = std::size_t{1} << (depth_max - it.getDepth());
+    const std::size_t voxels = side * side * side;
+    c.known_voxels += voxels;
+    if (tree_->isNodeOccupied(*it)) {
+      c.occupied_voxels += voxels;
+    }
+  }
+  c.roi_voxels = roi_voxels_.size();
+  c.tree_nodes = tree_->size();
+  return c;
+}
+
+void RoiMap::save(const std::filesystem::path& path) const { tree_->writeFile(path); }
+
+void RoiMap::rebuildDerived() {
+  roi_voxels_.clear();
+  roi_cells_.clear();
+  proximity_.clear();
+  const unsigned depth_max = tree_->getTreeDepth();
+  for (auto it = tree_->begin_leafs(), end = tree_->end_leafs(); it != end; ++it) {
+    if (!tree_->isNodeOccupied(*it) || it->roiLogOdds() <= params_.roi.threshold) {
+      continue;
+    }
+    const auto [lo, size] = leafRange(it.getKey(), it.getDepth(), depth_max);
+    for (unsigned z = 0; z < size; ++z) {
+      for (unsigned y = 0; y < size; ++y) {
+        for (unsigned x = 0; x < size; ++x) {
+          roi_voxels_.insert(offsetKey(lo, static_cast<int>(x), static_cast<int>(y), static_cast<int>(z)));
+        }
+      }
+    }
+  }
+  for (const Key& k : roi_voxels_) {
+    ++roi_cells_[proximityCell(centerOf(k))];
+  }
+  for (const auto& [cell, count] : roi_cells_) {
+    addToProximity(cell);
+  }
+}
+
+RoiMap RoiMap::load(const std::filesystem::path& path, MapParams params) {
+  std::unique_ptr<RoiOcTree> tree = RoiOcTree::readFile(path);
+  params.resolution = tree->getResolution();
+  RoiMap map(params);
+  // Keep the file's values, with this map's update parameters.
+  tree->setProbHit(params.prob_hit);
+  tree->setProbMiss(params.prob_miss);
+  tree->setClampingThresMin(params.clamp_min);
+  tree->setClampingThresMax(params.clamp_max);
+  map.tree_ = std::move(tree);
+  map.rebuildDerived();
+  return map;
+}
+
+void RoiMap::exportBinaryOcTree(const std::filesystem::path& path) const { tree_->writeBinaryOcTree(path); }
+
+void RoiMap::exportPly(const std::filesystem::path& path) const {
+  struct Vertex {
+    float x, y, z;
+    std::uint8_t r, g, b;
+  };
+  std::vector<Vertex> vertices;
+  const unsigned depth_max = tree_->getTreeDepth();
+  for (auto it = tree_->begin_leafs(), end = tree_->end_leafs(); it != end; ++it) {
+    if (!tree_->isNodeOccupied(*it)) {
+      continue;
+    }
+    const bool roi = it->roiLogOdds() > params_.roi.threshold;
+    const auto [lo, size] = leafRange(it.getKey(), it.getDepth(), depth_max);
+    for (unsigned z = 0; z < size; ++z) {
+      for (unsigned y = 0; y < size; ++y) {
+        for (unsigned x = 0; x < size; ++x) {
+          const Vec3 c = centerOf(offsetKey(lo, static_cast<int>(x), static_cast<int>(y), static_cast<int>(z)));
+          vertices.push_back({static_cast<float>(c.x()), static_cast<float>(c.y()), static_cast<float>(c.z()),
+                              static_cast<std::uint8_t>(roi ? 220 : 160), static_cast<std::uint8_t>(roi ? 30 : 160),
+                              static_cast<std::uint8_t>(roi ? 30 : 160)});
+        }
+      }
+    }
+  }
+  std::string bytes = fmt::format(
+      "ply\nformat binary_little_endian 1.0\ncomment fruitcover ROI map: occupied voxel centres, ROI red\n"
+      "element vertex {}\nproperty float x\nproperty float y\nproperty float z\n"
+      "property uchar red\nproperty uchar green\nproperty uchar blue\nend_header\n",
+      vertices.size());
+  for (const Vertex& v : vertices) {
+    bytes.append(reinterpret_cast<const char*>(&v.x), 12);
+    bytes.append(reinterpret_cast<const char*>(&v.r), 3);
+  }
+  writeFileAtomic(path, bytes);
+}
+
+}  // namespace fruitcover::map

@@ -1,0 +1,146 @@
+#include "fruitcover/core/rng.hpp"
+#include "fruitcover/map/roi_map.hpp"
+
+#include <octomap/OcTree.h>
+#include <tbb/global_control.h>
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+namespace fruitcover::map {
+namespace {
+
+TEST(WalkRayKeys, MatchesOctoMapComputeRayKeysExactly) {
+  const RoiOcTree tree(0.01);
+  const octomap::OcTree stock(0.01);
+  Rng rng(11);
+  octomap::KeyRay stock_ray;
+  for (int i = 0; i < 10000; ++i) {
+    const octomap::point3d a(static_cast<float>(rng.uniform(-1, 1)), static_cast<float>(rng.uniform(-1, 1)),
+                             static_cast<float>(rng.uniform(0, 2)));
+    // Mix long rays with short ones and axis-aligned ones (zero direction components).
+    octomap::point3d b(static_cast<float>(rng.uniform(-1, 1)), static_cast<float>(rng.uniform(-1, 1)),
+                       static_cast<float>(rng.uniform(0, 2)));
+    if (i % 7 == 0) {
+      b.y() = a.y();
+    }
+    if (i % 11 == 0) {
+      b = a + octomap::point3d(0.013f, -0.002f, 0.0f);
+    }
+    ASSERT_TRUE(stock.computeRayKeys(a, b, stock_ray));
+    std::vector<octomap::OcTreeKey> ours;
+    ASSERT_TRUE(walkRayKeys(tree, a, b, [&](const octomap::OcTreeKey& k) { ours.push_back(k); }));
+    ASSERT_EQ(ours.size(), stock_ray.size()) << "ray " << i;
+    std::size_t j = 0;
+    for (const auto& k : stock_ray) {
+      ASSERT_EQ(ours[j++], k) << "ray " << i;
+    }
+  }
+}
+
+// Random scans of a room-like scene: points on a few planes and blobs, from several origins.
+std::vector<perception::LabelledCloud> randomScans(int count, std::uint64_t seed) {
+  Rng rng(seed);
+  std::vector<perception::LabelledCloud> scans;
+  for (int s = 0; s < count; ++s) {
+    perception::LabelledCloud cloud;
+    cloud.origin = Vec3(rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3), rng.uniform(0.5, 1.0));
+    for (int i = 0; i < 6000; ++i) {
+      const double u = rng.uniform();
+      Eigen::Vector3f p;
+      if (u < 0.4) {
+        p = Eigen::Vector3f(static_cast<float>(rng.uniform(-1, 1)), static_cast<float>(rng.uniform(-1, 1)), 0.0f);
+      } else if (u < 0.6) {
+        p = Eigen::Vector3f(1.2f, static_cast<float>(rng.uniform(-1, 1)), static_cast<float>(rng.uniform(0, 1.5)));
+      } else {
+        const Vec3 c(0.3 * std::cos(s), 0.3 * std::sin(s), 0.5);
+        p = (c + 0.08 * Vec3(rng.normal(), rng.normal(), rng.normal())).cast<float>();
+      }
+      cloud.points.push_back(p);
+      cloud.roi.push_back(u > 0.8 ? 1 : 0);
+    }
+    scans.push_back(std::move(cloud));
+  }
+  return scans;
+}
+
+TEST(FrameInserter, SameOccupancyAsStockInsertPointCloud) {
+  RoiMap ours;
+  octomap::OcTree stock(0.01);
+  stock.setProbHit(0.7);
+  stock.setProbMiss(0.4);
+  stock.setClampingThresMin(0.1192);
+  stock.setClampingThresMax(0.971);
+  for (const perception::LabelledCloud& scan : randomScans(4, 5)) {
+    ours.insert(scan);
+    octomap::Pointcloud cloud;
+    for (const auto& p : scan.points) {
+      cloud.push_back(p.x(), p.y(), p.z());
+    }
+    const octomap::point3d origin(static_cast<float>(scan.origin.x()), static_cast<float>(scan.origin.y()),
+                                  static_cast<float>(scan.origin.z()));
+    stock.insertPointCloud(cloud, origin);
+  }
+  // Every voxel either tree knows: the same log-odds, bit for bit (pruned leaves voxel by voxel).
+  std::size_t compared = 0;
+  std::size_t differing = 0;
+  for (auto it = stock.begin_leafs(); it != stock.end_leafs(); ++it) {
+    const int side = 1 << (16 - it.getDepth());
+    const int half = side / 2;
+    for (int dz = 0; dz < side; ++dz) {
+      for (int dy = 0; dy < side; ++dy) {
+        for (int dx = 0; dx < side; ++dx) {
+          const octomap::OcTreeKey k(static_cast<octomap::key_type>(it.getKey()[0] - half + dx),
+                                     static_cast<octomap::key_type>(it.getKey()[1] - half + dy),
+                                     static_cast<octomap::key_type>(it.getKey()[2] - half + dz));
+          const RoiOcTreeNode* node = ours.tree().search(k);
+          ++compared;
+          differing += (node == nullptr || node->getLogOdds() != it->getLogOdds()) ? 1 : 0;
+        }
+      }
+    }
+  }
+  for (auto it = ours.tree().begin_leafs(); it != ours.tree().end_leafs(); ++it) {
+    differing += stock.search(it.getKey()) == nullptr ? 1 : 0;
+  }
+  EXPECT_GT(compared, 50000U);
+  EXPECT_EQ(differing, 0U) << "of " << compared;
+}
+
+TEST(FrameInserter, DeterministicWithAnyThreadCount) {
+  const auto scans = randomScans(3, 9);
+  const auto bytes = [&](int threads) {
+    const tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads));
+    RoiMap map;
+    for (const auto& s : scans) {
+      map.insert(s);
+    }
+    const auto path = std::filesystem::temp_directory_path() / ("fruitcover_det_" + std::to_string(threads) + ".ot");
+    map.save(path);
+    std::ifstream in(path, std::ios::binary);
+    std::string data((std::istreambuf_iterator<char>(in)), {});
+    std::filesystem::remove(path);
+    return data;
+  };
+  EXPECT_EQ(bytes(1), bytes(2));
+}
+
+TEST(FrameInserter, NonFiniteAndOutOfTreePointsAreSkipped) {
+  RoiMap map;
+  perception::LabelledCloud cloud;
+  cloud.origin = Vec3(0, 0, 0.5);
+  cloud.points = {Eigen::Vector3f(std::nanf(""), 0, 0), Eigen::Vector3f(1e6f, 0, 0), Eigen::Vector3f(0.3f, 0, 0.5f)};
+  const InsertStats stats = map.insert(cloud);
+  EXPECT_EQ(stats.skipped_points, 2U);
+  EXPECT_EQ(stats.occupied_updates, 1U);
+  perception::LabelledCloud empty;
+  EXPECT_EQ(map.insert(empty).points, 0U);
+  perception::LabelledCloud bad_origin = cloud;
+  bad_origin.origin = Vec3(std::nan(""), 0, 0);
+  EXPECT_EQ(map.insert(bad_origin).skipped_points, 3U);
+}
+
+}  // namespace
+}  // namespace fruitcover::map

@@ -1,0 +1,155 @@
+#include "fruitcover/map/roi_map.hpp"
+#include "fruitcover/perception/roi_detector.hpp"
+#include "fruitcover/scene/sdf_loader.hpp"
+#include "fruitcover/sensor/renderer.hpp"
+#include "fruitcover/testsupport/shared_data.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <numbers>
+
+namespace fruitcover::map {
+namespace {
+
+Key keyAt(const RoiMap& map, double x, double y, double z) {
+  Key k;
+  EXPECT_TRUE(map.keyOf(Vec3(x, y, z), k));
+  return k;
+}
+Key shifted(const Key& k, int dx, int dy, int dz) {
+  return Key(static_cast<octomap::key_type>(k[0] + dx), static_cast<octomap::key_type>(k[1] + dy),
+             static_cast<octomap::key_type>(k[2] + dz));
+}
+
+TEST(RoiMap, StatesOfHandBuiltVoxels) {
+  RoiMap map;
+  const Key k = keyAt(map, 0.105, 0.205, 0.305);
+  EXPECT_EQ(map.state(k), VoxelState::Unknown);
+  map.setVoxel(k, VoxelState::Free);
+  EXPECT_EQ(map.state(k), VoxelState::Free);
+  map.setVoxel(k, VoxelState::Occupied, true);
+  EXPECT_EQ(map.state(Vec3(0.105, 0.205, 0.305)), VoxelState::Occupied);
+  EXPECT_TRUE(map.isRoi(k));
+  map.setVoxel(k, VoxelState::Unknown);
+  EXPECT_EQ(map.state(k), VoxelState::Unknown);
+  EXPECT_TRUE(map.roiVoxels().empty());
+}
+
+TEST(RoiMap, RoiFrontierDefinition) {
+  RoiMap map;
+  const Key roi = keyAt(map, 0.505, 0.505, 0.505);
+  map.setVoxel(roi, VoxelState::Occupied, true);
+  // +x neighbour: free with unknown neighbours → ROI frontier.
+  const Key px = shifted(roi, 1, 0, 0);
+  map.setVoxel(px, VoxelState::Free);
+  // −x neighbour: free but every 6-neighbour known → not a frontier.
+  const Key mx = shifted(roi, -1, 0, 0);
+  map.setVoxel(mx, VoxelState::Free);
+  for (const auto& d : {std::array{-1, 0, 0}, std::array{0, 1, 0}, std::array{0, -1, 0}, std::array{0, 0, 1},
+                        std::array{0, 0, -1}}) {
+    map.setVoxel(shifted(mx, d[0], d[1], d[2]), VoxelState::Occupied);
+  }
+  // A free voxel with unknown neighbours that is not next to an ROI: not an ROI frontier.
+  map.setVoxel(shifted(roi, 3, 0, 0), VoxelState::Free);
+  const std::vector<Key> frontiers = map.roiFrontiers();
+  ASSERT_EQ(frontiers.size(), 1U);
+  EXPECT_EQ(frontiers[0], px);
+  Aabb elsewhere;
+  elsewhere.extend(Vec3(0, 0, 0));
+  elsewhere.extend(Vec3(0.1, 0.1, 0.1));
+  EXPECT_TRUE(map.roiFrontiers(&elsewhere).empty());
+}
+
+TEST(RoiMap, GeneralFrontierDefinition) {
+  RoiMap map;
+  const Key wall = keyAt(map, 0.205, 0.205, 0.205);
+  map.setVoxel(wall, VoxelState::Occupied);
+  const Key a = shifted(wall, 1, 0, 0);  // free, next to occupied and unknown → frontier
+  map.setVoxel(a, VoxelState::Free);
+  const Key b = shifted(wall, 3, 0, 0);  // free, unknown around but no occupied neighbour
+  map.setVoxel(b, VoxelState::Free);
+  Aabb box;
+  box.extend(Vec3(0.1, 0.1, 0.1));
+  box.extend(Vec3(0.3, 0.3, 0.3));
+  const std::vector<Key> frontiers = map.generalFrontiers(box);
+  ASSERT_EQ(frontiers.size(), 1U);
+  EXPECT_EQ(frontiers[0], a);
+  Aabb outside;
+  outside.extend(Vec3(0.5, 0.5, 0.5));
+  outside.extend(Vec3(0.6, 0.6, 0.6));
+  EXPECT_TRUE(map.generalFrontiers(outside).empty());
+}
+
+TEST(RoiMap, ProximityWeightFollowsThePaperFormula) {
+  RoiMap map;  // d_max = 0.3 m on a 5 cm grid
+  // ROI voxel centre (0.025, 0.025, 0.025) is also the centre of a 5 cm proximity cell.
+  const Key roi = keyAt(map, 0.025, 0.025, 0.025);
+  map.setVoxel(roi, VoxelState::Occupied, true);
+  const auto weight = [&](double d) { return map.proximityWeight(Vec3(0.025 + d, 0.025, 0.025)); };
+  EXPECT_NEAR(weight(0.0), 1.0, 1e-6);
+  EXPECT_NEAR(weight(0.1), 0.5 + 0.5 * (0.3 - 0.1) / 0.3, 1e-6);
+  EXPECT_NEAR(weight(0.25), 0.5 + 0.5 * (0.3 - 0.25) / 0.3, 1e-6);
+  EXPECT_DOUBLE_EQ(weight(0.35), 0.5);
+  // A second ROI nearer to a query point lowers its distance (incremental update).
+  map.setVoxel(keyAt(map, 0.225, 0.025, 0.025), VoxelState::Occupied, true);
+  EXPECT_NEAR(weight(0.25), 0.5 + 0.5 * (0.3 - 0.05) / 0.3, 1e-6);
+  // Removing it rebuilds the field; clearing the map empties it.
+  map.setVoxel(keyAt(map, 0.225, 0.025, 0.025), VoxelState::Free);
+  EXPECT_NEAR(weight(0.25), 0.5 + 0.5 * (0.3 - 0.25) / 0.3, 1e-6);
+  map.clear();
+  EXPECT_DOUBLE_EQ(weight(0.0), 0.5);
+}
+
+TEST(RoiMap, ClustersUse26ConnectivityAndMinimumSize) {
+  RoiMap map;
+  const Key origin = keyAt(map, 0.005, 0.005, 0.005);
+  // A diagonal line of 12 voxels (only corner-connected) is one cluster.
+  for (int i = 0; i < 12; ++i) {
+    map.setVoxel(shifted(origin, i, i, i), VoxelState::Occupied, true);
+  }
+  // Five voxels far away: below the minimum of 10.
+  for (int i = 0; i < 5; ++i) {
+    map.setVoxel(shifted(origin, 50 + i, 0, 0), VoxelState::Occupied, true);
+  }
+  const std::vector<RoiCluster> clusters = map.clusters(10);
+  ASSERT_EQ(clusters.size(), 1U);
+  EXPECT_EQ(clusters[0].voxels.size(), 12U);
+  EXPECT_TRUE(clusters[0].center.isApprox(Vec3::Constant(0.005 + 0.055), 1e-9));
+  EXPECT_LT(clusters[0].box.min.norm(), 1e-9);
+  EXPECT_LT((clusters[0].box.max - Vec3::Constant(0.12)).norm(), 1e-9);
+  EXPECT_EQ(map.clusters(5).size(), 2U);
+}
+
+TEST(RoiMap, World14FromEightViewsFindsTheFruits) {
+  FRUITCOVER_REQUIRE_SHARED_DATA();
+  scene::MeshLibrary meshes;
+  const scene::Scene world = scene::loadSdfWorld(fruitcover::testing::worldFile("world14"),
+                                                 scene::ModelPath{{fruitcover::testing::modelsDir()}}, meshes);
+  const scene::GroundTruth truth = scene::extractGroundTruth(world);
+  const sensor::Renderer renderer(world, truth);
+  const perception::RoiDetector detector;
+  RoiMap map;
+  for (const char* plant : {"capsicum_plant_6", "capsicum_plant_6_0"}) {
+    const Vec3 base = world.models[static_cast<std::size_t>(world.findModel(plant))].world_from_model.translation();
+    const Vec3 target = base + Vec3(-0.07, 0.03, 0.38);
+    for (int k = 0; k < 4; ++k) {
+      const double a = -std::numbers::pi / 2 + k * std::numbers::pi / 2 + 0.3;
+      const Vec3 eye = target + Vec3(0.45 * std::cos(a), 0.45 * std::sin(a), 0.15 * (k % 2 == 0 ? 1 : -1));
+      const sensor::RgbdFrame frame = renderer.renderRgbd(lookAtPose(eye, target));
+      map.insert(perception::makeLabelledCloud(frame, detector.mask(frame.color), map.resolution()));
+    }
+  }
+  const std::vector<RoiCluster> clusters = map.clusters(10);
+  int found = 0;
+  for (const scene::Fruit& fruit : truth.fruits) {
+    const bool near = std::any_of(clusters.begin(), clusters.end(),
+                                  [&](const RoiCluster& c) { return (c.center - fruit.center).norm() < 0.05; });
+    found += near ? 1 : 0;
+  }
+  RecordProperty("fruits_found", found);
+  EXPECT_GE(found, 12) << clusters.size() << " clusters";
+}
+
+}  // namespace
+}  // namespace fruitcover::map
