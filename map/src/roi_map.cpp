@@ -164,8 +164,8 @@ bool RoiMap::keyOf(const Vec3& p, Key& key) const {
 }
 
 Vec3 RoiMap::centerOf(const Key& key) const {
-  const octomap::point3d c = tree_->keyToCoord(key);
-  return {c.x(), c.y(), c.z()};
+  // Per axis in double precision (the point3d overload rounds to float).
+  return {tree_->keyToCoord(key[0]), tree_->keyToCoord(key[1]), tree_->keyToCoord(key[2])};
 }
 
 VoxelState RoiMap::state(const Key& key) const {
