@@ -108,11 +108,13 @@ double insertStock(const Frames& f, const std::vector<octomap::Pointcloud>& clou
 
 void insertionOurs(benchmark::State& state, const std::string& world) {
   const Frames& f = frames(world);
+  std::vector<double> times;
   for (auto _ : state) {
-    state.SetIterationTime(insertOurs(f));
+    times.push_back(insertOurs(f));
+    state.SetIterationTime(times.back());
   }
-  state.counters["ms_per_frame"] = benchmark::Counter(10.0 * static_cast<double>(state.iterations()) / 1e3,
-                                                      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  std::sort(times.begin(), times.end());
+  state.counters["median_ms_per_frame"] = 100.0 * times[times.size() / 2];
   std::size_t points = 0;
   for (const auto& c : f.clouds) {
     points += c.size();
@@ -140,11 +142,13 @@ void insertionStock(benchmark::State& state, const std::string& world) {
   for (const auto& c : f.clouds) {
     clouds.push_back(toOctomap(c));
   }
+  std::vector<double> times;
   for (auto _ : state) {
-    state.SetIterationTime(insertStock(f, clouds));
+    times.push_back(insertStock(f, clouds));
+    state.SetIterationTime(times.back());
   }
-  state.counters["ms_per_frame"] = benchmark::Counter(10.0 * static_cast<double>(state.iterations()) / 1e3,
-                                                      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  std::sort(times.begin(), times.end());
+  state.counters["median_ms_per_frame"] = 100.0 * times[times.size() / 2];
 }
 
 // Both methods alternately in one benchmark, so the shared machine's load hits both alike:

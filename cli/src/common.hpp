@@ -33,5 +33,6 @@ CommandRunner addSceneInfoCommand(CLI::App& app);
 CommandRunner addRenderCommand(CLI::App& app);
 CommandRunner addExportSceneCommand(CLI::App& app);
 CommandRunner addGeneratePlantCommand(CLI::App& app);
+CommandRunner addMapCommand(CLI::App& app);
 
 }  // namespace fruitcover::cli

@@ -31,6 +31,7 @@ int main(int argc, char** argv) {
   add(cli::addRenderCommand);
   add(cli::addExportSceneCommand);
   add(cli::addGeneratePlantCommand);
+  add(cli::addMapCommand);
 
   try {
     app.parse(argc, argv);

@@ -55,7 +55,7 @@ class CliTest : public ::testing::Test {
 };
 
 TEST_F(CliTest, HelpOnEveryCommand) {
-  for (const char* sub : {"", "scene-info", "render", "export-scene", "generate-plant"}) {
+  for (const char* sub : {"", "scene-info", "render", "export-scene", "generate-plant", "map"}) {
     const Result r = run(std::string(sub) + " --help");
     EXPECT_EQ(r.status, 0) << sub << "\n" << r.output;
     EXPECT_NE(r.output.find("Usage"), std::string::npos) << sub;
@@ -140,6 +140,30 @@ TEST_F(CliTest, ExportSceneAndGeneratePlant) {
   r = run("generate-plant --seed 5 --out " + quoted(dir_ / "plant.abc"));
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.output.find("unsupported export format"), std::string::npos);
+}
+
+TEST_F(CliTest, MapBuildsAndSavesTheRoiOctree) {
+  std::ofstream(dir_ / "views.txt") << "# two views of the first fruit plant\n"
+                                       "0.23 0.1 0.6 0.23 0.55 0.45\n\n0.7 0.55 0.6 0.23 0.55 0.45\n";
+  const Result r = run("map --scenario paper-1 --views " + quoted(dir_ / "views.txt") + " --out " +
+                       quoted(dir_ / "m.ot") + " --ply " + quoted(dir_ / "m.ply") + " --bt " + quoted(dir_ / "m.bt"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("ROI voxels"), std::string::npos);
+  for (const char* name : {"m.ot", "m.ply", "m.bt"}) {
+    EXPECT_GT(fs::file_size(dir_ / name), 1000U) << name;
+  }
+}
+
+TEST_F(CliTest, MapRejectsBadViews) {
+  std::ofstream(dir_ / "views.txt") << "0 0 1 1 1 nan\n";
+  Result r = run("map --scenario paper-1 --views " + quoted(dir_ / "views.txt") + " --out " + quoted(dir_ / "m.ot"));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("views.txt:1"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir_ / "m.ot"));
+  std::ofstream(dir_ / "empty.txt") << "# nothing\n";
+  r = run("map --scenario paper-1 --views " + quoted(dir_ / "empty.txt") + " --out " + quoted(dir_ / "m.ot"));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("no views"), std::string::npos) << r.output;
 }
 
 // Bad input: a clear message naming the problem, exit status 2, never a crash.

@@ -42,7 +42,8 @@ OcTreeKey keyOfMorton(std::uint64_t code) {
                    static_cast<octomap::key_type>(compactBits(code >> 2U)));
 }
 
-// 8×8×8 voxels: free, occupied and ROI bits, indexed x + 8y + 64z.
+// 8×8×8 voxels: free, occupied and ROI bits, indexed by the local Morton index, so that set bits
+// come out of a brick already in tree order.
 struct Brick {
   std::uint64_t free[8];
   std::uint64_t occupied[8];
@@ -99,6 +100,9 @@ class BrickMap {
 
 // Marks voxels of one chunk of rays; remembers the last brick because consecutive steps of a ray
 // mostly stay in it.
+// Bits of a 3-bit value spread to every third position (local Morton index).
+constexpr unsigned kSpread3[8] = {0, 1, 8, 9, 64, 65, 72, 73};
+
 class BrickMarker {
  public:
   explicit BrickMarker(BrickMap& map) : map_(map) {}
@@ -121,7 +125,7 @@ class BrickMarker {
       last_[1] = by;
       last_[2] = bz;
     }
-    const unsigned index = (k[0] & 7U) | ((k[1] & 7U) << 3U) | ((k[2] & 7U) << 6U);
+    const unsigned index = kSpread3[k[0] & 7U] | (kSpread3[k[1] & 7U] << 1U) | (kSpread3[k[2] & 7U] << 2U);
     (map_.brick(last_slot_).*plane)[index >> 6U] |= std::uint64_t{1} << (index & 63U);
   }
 
@@ -139,18 +143,6 @@ struct Update {
   std::uint64_t code;  // Morton code of the key (48 bits)
   UpdateKind kind;
 };
-
-// Morton order inside a brick: kLocalOrder[m] = linear index x + 8y + 64z of Morton index m.
-std::array<std::uint16_t, 512> makeLocalOrder() {
-  std::array<std::uint16_t, 512> order{};
-  for (unsigned m = 0; m < 512; ++m) {
-    const auto x = static_cast<unsigned>(compactBits(m));
-    const auto y = static_cast<unsigned>(compactBits(m >> 1U));
-    const auto z = static_cast<unsigned>(compactBits(m >> 2U));
-    order[m] = static_cast<std::uint16_t>(x | (y << 3U) | (z << 6U));
-  }
-  return order;
-}
 
 // Applies Morton-sorted unique updates in one descent of the tree.
 class BatchApplier {
@@ -234,7 +226,6 @@ struct FrameInserter::Impl {
   std::vector<BrickMap> maps;
   std::vector<std::pair<std::uint64_t, const Brick*>> bricks;
   std::vector<Update> updates;
-  std::array<std::uint16_t, 512> local_order = makeLocalOrder();
 };
 
 FrameInserter::FrameInserter() : impl_(std::make_unique<Impl>()) {}
@@ -317,18 +308,22 @@ InsertStats FrameInserter::insert(RoiOcTree& tree, const Eigen::Vector3d& origin
             [](const auto& a, const auto& b) { return a.first < b.first; });
   impl_->updates.clear();
   for (const auto& [code, brick] : impl_->bricks) {
-    for (unsigned m = 0; m < 512; ++m) {
-      const unsigned index = impl_->local_order[m];
-      const std::uint64_t bit = std::uint64_t{1} << (index & 63U);
-      const unsigned word = index >> 6U;
-      if ((brick->occupied[word] & bit) != 0) {
-        const bool is_roi = (brick->roi[word] & bit) != 0;
-        impl_->updates.push_back({(code << 9U) | m, is_roi ? UpdateKind::OccupiedRoi : UpdateKind::Occupied});
-        ++stats.occupied_updates;
-        stats.roi_updates += is_roi ? 1 : 0;
-      } else if ((brick->free[word] & bit) != 0) {
-        impl_->updates.push_back({(code << 9U) | m, UpdateKind::Free});
-        ++stats.free_updates;
+    for (unsigned w = 0; w < 8; ++w) {
+      std::uint64_t bits = brick->occupied[w] | brick->free[w];
+      while (bits != 0) {
+        const auto b = static_cast<unsigned>(__builtin_ctzll(bits));
+        bits &= bits - 1;
+        const std::uint64_t bit = std::uint64_t{1} << b;
+        const std::uint64_t full_code = (code << 9U) | (64U * w + b);
+        if ((brick->occupied[w] & bit) != 0) {
+          const bool is_roi = (brick->roi[w] & bit) != 0;
+          impl_->updates.push_back({full_code, is_roi ? UpdateKind::OccupiedRoi : UpdateKind::Occupied});
+          ++stats.occupied_updates;
+          stats.roi_updates += is_roi ? 1 : 0;
+        } else {
+          impl_->updates.push_back({full_code, UpdateKind::Free});
+          ++stats.free_updates;
+        }
       }
     }
   }

@@ -1,0 +1,98 @@
+#include "common.hpp"
+
+#include "fruitcover/core/error.hpp"
+#include "fruitcover/map/roi_map.hpp"
+#include "fruitcover/perception/labelled_cloud.hpp"
+#include "fruitcover/perception/roi_detector.hpp"
+#include "fruitcover/scene/ground_truth.hpp"
+#include "fruitcover/sensor/renderer.hpp"
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <fstream>
+
+namespace fruitcover::cli {
+namespace {
+
+// One "ex ey ez tx ty tz" per line; blank lines and '#' comments are skipped.
+std::vector<Pose> readViews(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) {
+    throw InputError(fmt::format("{}: cannot open views file", path));
+  }
+  std::vector<Pose> views;
+  std::string line;
+  for (int number = 1; std::getline(in, line); ++number) {
+    const std::size_t start = line.find_first_not_of(" \t\r");
+    if (start == std::string::npos || line[start] == '#') {
+      continue;
+    }
+    views.push_back(parseLookAt(line, fmt::format("{}:{}", path, number)));
+  }
+  if (views.empty()) {
+    throw InputError(fmt::format("{}: no views (expected lines \"ex ey ez tx ty tz\")", path));
+  }
+  return views;
+}
+
+}  // namespace
+
+CommandRunner addMapCommand(CLI::App& app) {
+  CLI::App* command = app.add_subcommand(
+      "map", "Render each view of a views file, insert it into the ROI octree and save the map (.ot)");
+  auto options = std::make_shared<SceneOptions>();
+  auto views_file = std::make_shared<std::string>();
+  auto out = std::make_shared<std::string>();
+  auto ply = std::make_shared<std::string>();
+  auto bt = std::make_shared<std::string>();
+  auto resolution = std::make_shared<double>(0.01);
+  options->add(*command);
+  command->add_option("--views", *views_file, "text file with one camera \"ex ey ez tx ty tz\" per line")->required();
+  command->add_option("--out", *out, "output map (.ot: occupancy and ROI log-odds)")->required();
+  command->add_option("--ply", *ply, "also write the occupied voxels as PLY (ROI voxels red)");
+  command->add_option("--bt", *bt, "also write a standard OctoMap binary tree (.bt) for octovis");
+  command->add_option("--resolution", *resolution, "voxel size in metres")->capture_default_str()->check(
+      CLI::Range(0.001, 1.0));
+  return [=]() {
+    const std::vector<Pose> views = readViews(*views_file);
+    scene::MeshLibrary meshes;
+    const scene::Scene s = scene::loadScene(options->request(), meshes);
+    const scene::GroundTruth truth = scene::extractGroundTruth(s);
+    const sensor::Renderer renderer(s, truth);
+    const perception::RoiDetector detector;
+    map::MapParams params;
+    params.resolution = *resolution;
+    map::RoiMap roi_map(params);
+    fmt::print("{:>5} {:>9} {:>9} {:>10} {:>10} {:>10} {:>10}\n", "view", "points", "roi pts", "render ms",
+               "insert ms", "raycast ms", "update ms");
+    for (std::size_t i = 0; i < views.size(); ++i) {
+      const auto t0 = std::chrono::steady_clock::now();
+      const sensor::RgbdFrame frame = renderer.renderRgbd(views[i]);
+      const auto t1 = std::chrono::steady_clock::now();
+      const perception::LabelledCloud cloud =
+          perception::makeLabelledCloud(frame, detector.mask(frame.color), roi_map.resolution());
+      const map::InsertStats stats = roi_map.insert(cloud);
+      const auto t2 = std::chrono::steady_clock::now();
+      fmt::print("{:>5} {:>9} {:>9} {:>10.1f} {:>10.1f} {:>10.1f} {:>10.1f}\n", i + 1, cloud.size(), cloud.roiCount(),
+                 std::chrono::duration<double, std::milli>(t1 - t0).count(),
+                 std::chrono::duration<double, std::milli>(t2 - t1).count(), stats.raycast_ms, stats.update_ms);
+    }
+    const map::MapCounts counts = roi_map.counts();
+    const std::vector<map::RoiCluster> clusters = roi_map.clusters(10);
+    fmt::print("known voxels {}, occupied {}, ROI voxels {}, clusters {} (ground truth: {} fruits)\n",
+               counts.known_voxels, counts.occupied_voxels, counts.roi_voxels, clusters.size(), truth.fruits.size());
+    roi_map.save(*out);
+    if (!ply->empty()) {
+      roi_map.exportPly(*ply);
+    }
+    if (!bt->empty()) {
+      roi_map.exportBinaryOcTree(*bt);
+    }
+    spdlog::info("wrote {}", *out);
+    return 0;
+  };
+}
+
+}  // namespace fruitcover::cli
