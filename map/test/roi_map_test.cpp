@@ -148,6 +148,9 @@ TEST(RoiMap, World14FromEightViewsFindsTheFruits) {
     found += near ? 1 : 0;
   }
   RecordProperty("fruits_found", found);
+  // 12 is also the most any views can give with 26-connected clusters: VG07_6 has two pairs of
+  // fruits that touch (ids 2 + 6 and 9 + 13 here), whose ROI voxels merge into one cluster centred
+  // between them (3.8 and 5.7 cm off). The rendering is deterministic, so this is not flaky.
   EXPECT_GE(found, 12) << clusters.size() << " clusters";
 }
 
