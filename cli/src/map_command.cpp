@@ -48,6 +48,7 @@ CommandRunner addMapCommand(CLI::App& app) {
   auto ply = std::make_shared<std::string>();
   auto bt = std::make_shared<std::string>();
   auto resolution = std::make_shared<double>(0.01);
+  auto config = std::make_shared<std::string>();
   options->add(*command);
   command->add_option("--views", *views_file, "text file with one camera \"ex ey ez tx ty tz\" per line")->required();
   command->add_option("--out", *out, "output map (.ot: occupancy and ROI log-odds)")->required();
@@ -55,6 +56,9 @@ CommandRunner addMapCommand(CLI::App& app) {
   command->add_option("--bt", *bt, "also write a standard OctoMap binary tree (.bt) for octovis");
   command->add_option("--resolution", *resolution, "voxel size in metres")->capture_default_str()->check(
       CLI::Range(0.001, 1.0));
+  command->add_option("--map-config", *config,
+                      "YAML with map parameters (resolution, prob_hit, prob_miss, clamp_min, clamp_max, roi_hit, "
+                      "roi_miss, roi_threshold, proximity_max_distance, proximity_resolution); overrides --resolution");
   return [=]() {
     const std::vector<Pose> views = readViews(*views_file);
     scene::MeshLibrary meshes;
@@ -64,6 +68,9 @@ CommandRunner addMapCommand(CLI::App& app) {
     const perception::RoiDetector detector;
     map::MapParams params;
     params.resolution = *resolution;
+    if (!config->empty()) {
+      params = map::MapParams::fromYaml(YamlField::loadFile(*config));
+    }
     map::RoiMap roi_map(params);
     fmt::print("{:>5} {:>9} {:>9} {:>10} {:>10} {:>10} {:>10}\n", "view", "points", "roi pts", "render ms",
                "insert ms", "raycast ms", "update ms");

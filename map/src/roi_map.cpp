@@ -242,6 +242,35 @@ DenseRegion RoiMap::snapshot(const Aabb& box) const {
   return region;
 }
 
+std::size_t RoiMap::walkRay(const Vec3& origin, const Vec3& end,
+                            const std::function<bool(const RayCell&)>& visit) const {
+  const auto to_point = [](const Vec3& v) {
+    return octomap::point3d(static_cast<float>(v.x()), static_cast<float>(v.y()), static_cast<float>(v.z()));
+  };
+  if (!origin.allFinite() || !end.allFinite()) {
+    return 0;
+  }
+  std::size_t visited = 0;
+  bool stopped = false;
+  const auto step = [&](const Key& key) {
+    if (stopped) {
+      return;
+    }
+    RayCell cell{key, state(key), false};
+    cell.roi = cell.state == VoxelState::Occupied && isRoi(key);
+    ++visited;
+    stopped = !visit(cell) || cell.state == VoxelState::Occupied;
+  };
+  if (!walkRayKeys(*tree_, to_point(origin), to_point(end), step)) {
+    return 0;
+  }
+  Key end_key;
+  if (!stopped && keyOf(end, end_key)) {
+    step(end_key);
+  }
+  return visited;
+}
+
 std::vector<Key> RoiMap::generalFrontiers(const Aabb& box) const {
   const DenseRegion region = snapshot(box);
   std::vector<Key> result;

@@ -1,3 +1,4 @@
+#include "fruitcover/core/error.hpp"
 #include "fruitcover/map/roi_map.hpp"
 #include "fruitcover/perception/roi_detector.hpp"
 #include "fruitcover/scene/sdf_loader.hpp"
@@ -79,6 +80,41 @@ TEST(RoiMap, GeneralFrontierDefinition) {
   outside.extend(Vec3(0.5, 0.5, 0.5));
   outside.extend(Vec3(0.6, 0.6, 0.6));
   EXPECT_TRUE(map.generalFrontiers(outside).empty());
+}
+
+TEST(RoiMap, RayWalkReportsStatesAndStopsAtOccupied) {
+  RoiMap map;
+  // Along +x from x = 0.005: free, free, unknown, ROI (occupied), then a free voxel never reached.
+  const Key start = keyAt(map, 0.005, 0.005, 0.005);
+  map.setVoxel(start, VoxelState::Free);
+  map.setVoxel(shifted(start, 1, 0, 0), VoxelState::Free);
+  map.setVoxel(shifted(start, 3, 0, 0), VoxelState::Occupied, true);
+  map.setVoxel(shifted(start, 4, 0, 0), VoxelState::Free);
+  std::vector<RoiMap::RayCell> cells;
+  const std::size_t n = map.walkRay(Vec3(0.005, 0.005, 0.005), Vec3(0.085, 0.005, 0.005), [&](const RoiMap::RayCell& c) {
+    cells.push_back(c);
+    return true;
+  });
+  ASSERT_EQ(n, 4U);
+  EXPECT_EQ(cells[0].state, VoxelState::Free);
+  EXPECT_EQ(cells[1].state, VoxelState::Free);
+  EXPECT_EQ(cells[2].state, VoxelState::Unknown);
+  EXPECT_EQ(cells[3].state, VoxelState::Occupied);
+  EXPECT_TRUE(cells[3].roi);
+  EXPECT_EQ(cells[3].key, shifted(start, 3, 0, 0));
+  // The visitor can stop early; NaN ends give nothing.
+  EXPECT_EQ(map.walkRay(Vec3(0.005, 0.005, 0.005), Vec3(0.085, 0.005, 0.005), [](const RoiMap::RayCell&) { return false; }),
+            1U);
+  EXPECT_EQ(map.walkRay(Vec3(0.005, 0.005, 0.005), Vec3(std::nan(""), 0, 0), [](const RoiMap::RayCell&) { return true; }),
+            0U);
+}
+
+TEST(RoiMap, ParamsFromYamlAreChecked) {
+  const MapParams p = MapParams::fromYaml(YamlField::fromString("resolution: 0.02\nroi_threshold: 1.0\n", "map.yaml"));
+  EXPECT_DOUBLE_EQ(p.resolution, 0.02);
+  EXPECT_FLOAT_EQ(p.roi.threshold, 1.0f);
+  EXPECT_THROW(MapParams::fromYaml(YamlField::fromString("prob_hit: 0.3\n", "map.yaml")), InputError);
+  EXPECT_THROW(MapParams::fromYaml(YamlField::fromString("resolutoin: 0.3\n", "map.yaml")), InputError);
 }
 
 TEST(RoiMap, ProximityWeightFollowsThePaperFormula) {

@@ -12,6 +12,7 @@
 #include <octomap/OcTreeKey.h>
 
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <unordered_map>
 #include <vector>
@@ -112,6 +113,19 @@ class RoiMap {
   std::vector<Key> generalFrontiers(const Aabb& box) const;
   /// Dense copy of the states inside `box` (plus one voxel of margin).
   DenseRegion snapshot(const Aabb& box) const;
+
+  /// One cell met by a ray walk.
+  struct RayCell {
+    Key key;
+    VoxelState state = VoxelState::Unknown;
+    bool roi = false;
+  };
+  /// Walks the voxels from `origin` towards `end` (OctoMap's ray voxels, then the end voxel) and
+  /// calls `visit(cell)` for each, stopping after the first occupied one or when `visit` returns
+  /// false. Returns the number of cells visited (0 when a point is outside the map's range). This
+  /// is the tree-search walk, one lookup per cell; planners that cast many rays into one region
+  /// should take a `snapshot` first.
+  std::size_t walkRay(const Vec3& origin, const Vec3& end, const std::function<bool(const RayCell&)>& visit) const;
 
   /// The paper's proximity weight of an *unknown* voxel at `point`:
   /// w = 0.5 + 0.5·(d_max − d)/d_max within d_max of a known ROI, else 0.5. (Known voxels weigh 0;
