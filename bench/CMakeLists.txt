@@ -9,3 +9,6 @@ fruitcover_add_bench(render_bench render_bench.cpp)
 
 fruitcover_add_bench(map_bench map_bench.cpp)
 target_link_libraries(map_bench PRIVATE fruitcover::map fruitcover::perception)
+
+fruitcover_add_bench(robot_bench robot_bench.cpp)
+target_link_libraries(robot_bench PRIVATE fruitcover::robot)
