@@ -1,6 +1,7 @@
 #include "common.hpp"
 
 #include "fruitcover/core/error.hpp"
+#include "fruitcover/core/text.hpp"
 
 #include <fmt/format.h>
 
@@ -40,17 +41,11 @@ scene::SceneRequest SceneOptions::request() const {
 }
 
 Pose parseLookAt(const std::string& text, const std::string& option) {
-  std::istringstream stream(text);
-  std::vector<double> values;
-  std::string token;
-  while (stream >> token) {
-    char* end = nullptr;
-    const double v = std::strtod(token.c_str(), &end);
-    if (end == token.c_str() || *end != '\0' || !std::isfinite(v)) {
-      throw InputError(fmt::format("{} '{}': '{}' is not a finite number", option, text, token));
-    }
-    values.push_back(v);
+  const ParsedNumbers parsed = parseFiniteNumbers(text);
+  if (parsed.bad_token) {
+    throw InputError(fmt::format("{} '{}': '{}' is not a finite number", option, text, *parsed.bad_token));
   }
+  const std::vector<double>& values = parsed.values;
   if (values.size() != 6) {
     throw InputError(fmt::format("{} '{}': expected 6 numbers \"ex ey ez tx ty tz\" (eye, then target), got {}", option,
                                  text, values.size()));

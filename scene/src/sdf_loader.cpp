@@ -1,6 +1,7 @@
 #include "fruitcover/scene/sdf_loader.hpp"
 
 #include "fruitcover/core/error.hpp"
+#include "fruitcover/core/text.hpp"
 
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
@@ -126,17 +127,11 @@ class SdfParser {
   }
 
   static std::vector<double> numbers(const SdfFile& file, const XMLElement* element, std::size_t count) {
-    std::istringstream stream(text(element));
-    std::vector<double> values;
-    std::string token;
-    while (stream >> token) {
-      char* end = nullptr;
-      const double v = std::strtod(token.c_str(), &end);
-      if (end == token.c_str() || *end != '\0' || !std::isfinite(v)) {
-        fail(file, element, fmt::format("expected {} finite numbers, got '{}'", count, text(element)));
-      }
-      values.push_back(v);
+    const ParsedNumbers parsed = parseFiniteNumbers(text(element));
+    if (parsed.bad_token) {
+      fail(file, element, fmt::format("expected {} finite numbers, got '{}'", count, text(element)));
     }
+    const std::vector<double>& values = parsed.values;
     if (values.size() != count) {
       fail(file, element, fmt::format("expected {} finite numbers, got '{}'", count, text(element)));
     }
