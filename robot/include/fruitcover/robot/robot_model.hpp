@@ -1,0 +1,92 @@
+#pragma once
+/// @file
+/// The whole robot: a UR arm on its base (static pole or ceiling gantry) with the RGB-D camera
+/// and the camera array on the flange (REFERENCE §2–3).
+
+#include "fruitcover/core/geometry.hpp"
+#include "fruitcover/robot/ur_kinematics.hpp"
+
+#include <Eigen/Core>
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace fruitcover::robot {
+
+/// A configuration: the 6 arm joints (static base) or 3 gantry positions followed by the 6 arm
+/// joints (gantry), in metres and radians.
+using Configuration = Eigen::VectorXd;
+
+enum class BaseType { StaticPole, CeilingGantry };
+
+/// Where and how the arm is mounted.
+///
+/// The arm's DH base frame is the ROS `base_link` frame turned by π about z (ROS `base`), so that
+/// the joint values of the authors' simulation give the same postures here.
+struct BaseConfig {
+  BaseType type = BaseType::StaticPole;
+  /// Static: world pose of ROS base_link (arm base at (0, 0, 0.86), upright, on a 0.1 × 0.1 ×
+  /// 0.85 m pole). Gantry: base_link's orientation; its position is the prismatic joints' value.
+  Pose world_from_base_link = Pose::Identity();
+  Vec3 gantry_lower{-1.0, -1.0, 0.49};  ///< prismatic travel of the arm base (m)
+  Vec3 gantry_upper{1.0, 1.0, 1.69};
+  double gantry_max_velocity = 3.15;      ///< m/s
+  double gantry_max_acceleration = 1.0;   ///< m/s² (the motion planner's fallback)
+  Vec3 pole_size{0.1, 0.1, 0.85};        ///< static pole, standing on the floor under the arm
+  Configuration start;                    ///< start configuration (REFERENCE §3)
+
+  /// Scenario 1: static pole, start (−π/4, 0, π/4, −π/4, −π/4, 0).
+  static BaseConfig staticPole();
+  /// Scenarios 2 and 3: hanging upside down from the ceiling gantry, start base (−0.8, 0.2, 1.69),
+  /// arm (0, 0, 0, π/2, −π/2, 0).
+  static BaseConfig ceilingGantry();
+  /// "static" or "gantry"; throws InputError naming `what` otherwise.
+  static BaseConfig byName(const std::string& name, const std::string& what);
+};
+
+/// Kinematic model of arm + base + camera mount. A value type.
+class RobotModel {
+ public:
+  RobotModel(UrParams arm, BaseConfig base);
+
+  int dof() const { return base_.type == BaseType::CeilingGantry ? 9 : 6; }
+  const UrKinematics& arm() const { return arm_; }
+  const BaseConfig& base() const { return base_; }
+
+  /// The arm joints of a configuration.
+  Joints6 armJoints(const Configuration& c) const { return c.tail<6>(); }
+  /// World pose of the arm's DH base frame.
+  Pose worldFromArmBase(const Configuration& c) const;
+  /// World pose of tool0 (the flange).
+  Pose toolPose(const Configuration& c) const;
+  /// World pose of the RGB-D camera body frame (x forward along tool0 z, 2 cm in front of the
+  /// flange; y = tool0 y, z = −tool0 x). The centre array camera shares it.
+  Pose cameraPose(const Configuration& c) const;
+  /// tool0 → camera body frame.
+  static Pose toolFromCamera();
+
+  /// Lower and upper limits of every coordinate, and velocity / acceleration limits.
+  Eigen::VectorXd lowerLimits() const;
+  Eigen::VectorXd upperLimits() const;
+  Eigen::VectorXd maxVelocity() const;
+  Eigen::VectorXd maxAcceleration() const;
+  bool withinLimits(const Configuration& c) const;
+
+  /// Configurations whose camera is at `camera` (within 1e-9), inside the limits, each joint the
+  /// 2π-equivalent nearest `seed`, sorted by distance to `seed` (L1 on the arm joints, then the
+  /// gantry travel). For the gantry the base is placed by `gantryBaseCandidates`.
+  std::vector<Configuration> inverseCamera(const Pose& camera, const Configuration& seed) const;
+
+  /// Gantry base positions tried for a camera pose, best first: the seed's base position clamped
+  /// into the reachable band around the camera, then positions at the arm's comfortable reach
+  /// (0.35–0.55 m horizontally from the flange, flange 0.1–0.5 m below the base) on the side of the
+  /// camera facing away from its view, all clamped to the gantry's travel.
+  std::vector<Vec3> gantryBaseCandidates(const Pose& tool, const Vec3& seed_base) const;
+
+ private:
+  UrKinematics arm_;
+  BaseConfig base_;
+};
+
+}  // namespace fruitcover::robot

@@ -1,0 +1,178 @@
+#include "fruitcover/robot/robot_model.hpp"
+
+#include "fruitcover/core/error.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+namespace fruitcover::robot {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+// ROS base_link → DH base ("base"): a half turn about z.
+const Pose kBaseLinkFromArmBase = poseFromXyzRpy(0, 0, 0, 0, 0, kPi);
+
+}  // namespace
+
+BaseConfig BaseConfig::staticPole() {
+  BaseConfig b;
+  b.type = BaseType::StaticPole;
+  b.world_from_base_link = poseFromXyzRpy(0, 0, 0.86, 0, 0, 0);
+  b.start.resize(6);
+  b.start << -kPi / 4, 0.0, kPi / 4, -kPi / 4, -kPi / 4, 0.0;
+  return b;
+}
+
+BaseConfig BaseConfig::ceilingGantry() {
+  BaseConfig b;
+  b.type = BaseType::CeilingGantry;
+  b.world_from_base_link = poseFromXyzRpy(0, 0, 0, kPi, 0, 0);  // hanging: z down
+  b.start.resize(9);
+  b.start << -0.8, 0.2, 1.69, 0.0, 0.0, 0.0, kPi / 2, -kPi / 2, 0.0;
+  return b;
+}
+
+BaseConfig BaseConfig::byName(const std::string& name, const std::string& what) {
+  if (name == "static") {
+    return staticPole();
+  }
+  if (name == "gantry") {
+    return ceilingGantry();
+  }
+  throw InputError(fmt::format("{}: expected 'static' or 'gantry', got '{}'", what, name));
+}
+
+RobotModel::RobotModel(UrParams arm, BaseConfig base) : arm_(std::move(arm)), base_(std::move(base)) {
+  if (base_.start.size() != dof()) {
+    throw InputError(fmt::format("robot: the start configuration has {} values, the robot {} degrees of freedom",
+                                 base_.start.size(), dof()));
+  }
+}
+
+Pose RobotModel::worldFromArmBase(const Configuration& c) const {
+  Pose base_link = base_.world_from_base_link;
+  if (base_.type == BaseType::CeilingGantry) {
+    base_link.translation() = c.head<3>();
+  }
+  return base_link * kBaseLinkFromArmBase;
+}
+
+Pose RobotModel::toolPose(const Configuration& c) const { return worldFromArmBase(c) * arm_.forward(armJoints(c)); }
+
+Pose RobotModel::toolFromCamera() {
+  Pose t = Pose::Identity();
+  t.linear().col(0) = Vec3::UnitZ();    // camera forward = tool z
+  t.linear().col(1) = Vec3::UnitY();    // camera left = tool y
+  t.linear().col(2) = -Vec3::UnitX();   // camera up = −tool x
+  t.translation() = Vec3(0, 0, 0.02);
+  return t;
+}
+
+Pose RobotModel::cameraPose(const Configuration& c) const { return toolPose(c) * toolFromCamera(); }
+
+Eigen::VectorXd RobotModel::lowerLimits() const {
+  Eigen::VectorXd l(dof());
+  if (dof() == 9) {
+    l.head<3>() = base_.gantry_lower;
+  }
+  l.tail<6>() = arm_.params().lower;
+  return l;
+}
+
+Eigen::VectorXd RobotModel::upperLimits() const {
+  Eigen::VectorXd u(dof());
+  if (dof() == 9) {
+    u.head<3>() = base_.gantry_upper;
+  }
+  u.tail<6>() = arm_.params().upper;
+  return u;
+}
+
+Eigen::VectorXd RobotModel::maxVelocity() const {
+  Eigen::VectorXd v(dof());
+  if (dof() == 9) {
+    v.head<3>().setConstant(base_.gantry_max_velocity);
+  }
+  v.tail<6>() = arm_.params().max_velocity;
+  return v;
+}
+
+Eigen::VectorXd RobotModel::maxAcceleration() const {
+  // No acceleration limits were given to the authors' planner; its time parameterisation falls
+  // back to 1 rad/s² and 1 m/s² (REFERENCE §3).
+  Eigen::VectorXd a = Eigen::VectorXd::Ones(dof());
+  if (dof() == 9) {
+    a.head<3>().setConstant(base_.gantry_max_acceleration);
+  }
+  return a;
+}
+
+bool RobotModel::withinLimits(const Configuration& c) const {
+  return c.size() == dof() && c.allFinite() && (c.array() >= lowerLimits().array() - 1e-12).all() &&
+         (c.array() <= upperLimits().array() + 1e-12).all();
+}
+
+std::vector<Vec3> RobotModel::gantryBaseCandidates(const Pose& tool, const Vec3& seed_base) const {
+  const Vec3 flange = tool.translation();
+  Vec3 away = -tool.linear().col(2);  // opposite the view: where the arm comes from
+  away.z() = 0.0;
+  if (away.norm() < 1e-6) {
+    away = Vec3::UnitX();
+  }
+  away.normalize();
+  const Vec3 side = Vec3::UnitZ().cross(away);
+  std::vector<Vec3> candidates;
+  const auto add = [&](const Vec3& p) { candidates.push_back(p.cwiseMax(base_.gantry_lower).cwiseMin(base_.gantry_upper)); };
+  add(seed_base);
+  for (const double drop : {0.3, 0.1, 0.5}) {
+    for (const double reach : {0.45, 0.35, 0.55}) {
+      for (const double lateral : {0.0, 0.2, -0.2}) {
+        add(flange + reach * away + lateral * side + Vec3(0, 0, drop));
+      }
+    }
+  }
+  return candidates;
+}
+
+std::vector<Configuration> RobotModel::inverseCamera(const Pose& camera, const Configuration& seed) const {
+  std::vector<Configuration> result;
+  if (!isValidPose(camera, 1e-6) || seed.size() != dof()) {
+    return result;
+  }
+  const Pose tool = camera * toolFromCamera().inverse();
+  const auto solve_at = [&](const Configuration& base_config) {
+    const Pose in_arm_base = worldFromArmBase(base_config).inverse() * tool;
+    for (const Joints6& q : arm_.inverse(in_arm_base)) {
+      Joints6 near;
+      if (!arm_.nearestEquivalent(q, armJoints(seed), near)) {
+        continue;
+      }
+      Configuration c = base_config;
+      c.tail<6>() = near;
+      result.push_back(c);
+    }
+  };
+  if (dof() == 6) {
+    solve_at(seed);
+  } else {
+    for (const Vec3& base_position : gantryBaseCandidates(tool, seed.head<3>())) {
+      Configuration c = seed;
+      c.head<3>() = base_position;
+      solve_at(c);
+      if (!result.empty()) {
+        break;  // the first base position that reaches is the closest to the preference order
+      }
+    }
+  }
+  const auto cost = [&](const Configuration& c) {
+    return (armJoints(c) - armJoints(seed)).cwiseAbs().sum() + (c.head(dof() - 6) - seed.head(dof() - 6)).norm();
+  };
+  std::sort(result.begin(), result.end(), [&](const Configuration& a, const Configuration& b) { return cost(a) < cost(b); });
+  return result;
+}
+
+}  // namespace fruitcover::robot

@@ -1,0 +1,92 @@
+#include "fruitcover/core/error.hpp"
+#include "fruitcover/core/rng.hpp"
+#include "fruitcover/robot/robot_model.hpp"
+#include "fruitcover/scene/ground_truth.hpp"
+#include "fruitcover/scene/sdf_loader.hpp"
+#include "fruitcover/sensor/renderer.hpp"
+#include "fruitcover/testsupport/shared_data.hpp"
+
+#include <gtest/gtest.h>
+
+namespace fruitcover::robot {
+namespace {
+
+Configuration randomConfiguration(const RobotModel& robot, Rng& rng) {
+  Configuration c(robot.dof());
+  const Eigen::VectorXd lo = robot.lowerLimits();
+  const Eigen::VectorXd hi = robot.upperLimits();
+  for (int i = 0; i < robot.dof(); ++i) {
+    c[i] = rng.uniform(lo[i], hi[i]);
+  }
+  return c;
+}
+
+TEST(RobotModel, CameraMountFollowsReference) {
+  const Pose t = RobotModel::toolFromCamera();
+  EXPECT_TRUE(isValidPose(t));
+  EXPECT_TRUE((t.linear().col(0) - Vec3::UnitZ()).norm() < 1e-15) << "the camera looks along tool0 +z";
+  EXPECT_TRUE((t.translation() - Vec3(0, 0, 0.02)).norm() < 1e-15) << "2 cm in front of the flange";
+}
+
+TEST(RobotModel, InverseCameraRoundTrip) {
+  for (const char* base : {"static", "gantry"}) {
+    for (const UrParams& arm : {UrParams::ur5(), UrParams::ur5e()}) {
+      const RobotModel robot(arm, BaseConfig::byName(base, "base"));
+      Rng rng(base[0]);
+      for (int n = 0; n < 500; ++n) {
+        const Configuration c = randomConfiguration(robot, rng);
+        const Pose camera = robot.cameraPose(c);
+        const std::vector<Configuration> solutions = robot.inverseCamera(camera, c);
+        ASSERT_FALSE(solutions.empty()) << base << " " << arm.name << " configuration " << n;
+        for (const Configuration& s : solutions) {
+          ASSERT_TRUE(robot.withinLimits(s));
+          const PoseError e = poseError(robot.cameraPose(s), camera);
+          EXPECT_LT(e.position, 1e-9);
+          EXPECT_LT(e.rotation, 1e-9);
+        }
+        EXPECT_LT((solutions.front() - c).cwiseAbs().maxCoeff(), 1e-6) << "the seed itself comes first";
+      }
+    }
+  }
+}
+
+TEST(RobotModel, GantryPlacesTheBaseForFarTargets) {
+  const RobotModel robot(UrParams::ur5(), BaseConfig::ceilingGantry());
+  // A view onto a plant at (0.75, 0.75), far from the start base at (−0.8, 0.2).
+  const Vec3 target(0.75, 0.75, 0.4);
+  const Pose camera = lookAtPose(target + Vec3(-0.4, 0.0, 0.15), target);
+  const std::vector<Configuration> solutions = robot.inverseCamera(camera, robot.base().start);
+  ASSERT_FALSE(solutions.empty());
+  EXPECT_LT(poseError(robot.cameraPose(solutions.front()), camera).position, 1e-9);
+  EXPECT_TRUE(robot.withinLimits(solutions.front()));
+}
+
+TEST(RobotModel, BadInput) {
+  EXPECT_THROW(BaseConfig::byName("wheels", "--base"), InputError);
+  const RobotModel robot(UrParams::ur5(), BaseConfig::staticPole());
+  Pose nan = Pose::Identity();
+  nan.translation().x() = std::nan("");
+  EXPECT_TRUE(robot.inverseCamera(nan, robot.base().start).empty());
+  EXPECT_TRUE(robot.inverseCamera(poseFromXyzRpy(5, 0, 0, 0, 0, 0), robot.base().start).empty());
+  EXPECT_TRUE(robot.inverseCamera(Pose::Identity(), Configuration::Zero(3)).empty());
+}
+
+// The start poses see fruit in the paper's worlds (REFERENCE §3 asks to check).
+void expectStartSeesFruit(const std::string& world_name, BaseConfig base) {
+  scene::MeshLibrary meshes;
+  const scene::Scene world = scene::loadSdfWorld(fruitcover::testing::worldFile(world_name),
+                                                 scene::ModelPath{{fruitcover::testing::modelsDir()}}, meshes);
+  const sensor::Renderer renderer(world, scene::extractGroundTruth(world));
+  const RobotModel robot(UrParams::ur5(), std::move(base));
+  const sensor::RgbdFrame frame = renderer.renderRgbd(robot.cameraPose(robot.base().start));
+  EXPECT_GT(cv::countNonZero(frame.labels), 300) << world_name;
+}
+
+TEST(RobotModel, StartPosesSeeFruit) {
+  FRUITCOVER_REQUIRE_SHARED_DATA();
+  expectStartSeesFruit("world14", BaseConfig::staticPole());
+  expectStartSeesFruit("world19", BaseConfig::ceilingGantry());
+}
+
+}  // namespace
+}  // namespace fruitcover::robot
