@@ -1,0 +1,236 @@
+#include "fruitcover/robot/workspace.hpp"
+
+#include "fruitcover/core/atomic_file.hpp"
+#include "fruitcover/core/error.hpp"
+
+#include <fmt/format.h>
+#include <tbb/parallel_for.h>
+
+#include <atomic>
+#include <bit>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <numbers>
+
+namespace fruitcover::robot {
+namespace {
+
+constexpr char kMagic[8] = {'F', 'C', 'W', 'S', 'P', 'C', '0', '1'};
+
+std::uint64_t fnv1a(const void* data, std::size_t n, std::uint64_t h = 1469598103934665603ULL) {
+  const auto* p = static_cast<const unsigned char*>(data);
+  for (std::size_t i = 0; i < n; ++i) {
+    h = (h ^ p[i]) * 1099511628211ULL;
+  }
+  return h;
+}
+
+// Camera positions in the arm's DH base frame for joint 1 = 0 and joints 2–5 on the grid.
+std::vector<Vec3> armSamples(const UrKinematics& arm, double step) {
+  const int n = static_cast<int>(std::round(2.0 * std::numbers::pi / step));
+  std::vector<Vec3> samples(static_cast<std::size_t>(n) * n * n * n);
+  const Pose tool_from_camera = RobotModel::toolFromCamera();
+  tbb::parallel_for(0, n, [&](int i2) {
+    Joints6 q = Joints6::Zero();
+    q[1] = -std::numbers::pi + i2 * step;
+    for (int i3 = 0; i3 < n; ++i3) {
+      q[2] = -std::numbers::pi + i3 * step;
+      for (int i4 = 0; i4 < n; ++i4) {
+        q[3] = -std::numbers::pi + i4 * step;
+        for (int i5 = 0; i5 < n; ++i5) {
+          q[4] = -std::numbers::pi + i5 * step;
+          samples[static_cast<std::size_t>(((i2 * n + i3) * n + i4) * n + i5)] =
+              (arm.forward(q) * tool_from_camera).translation();
+        }
+      }
+    }
+  });
+  return samples;
+}
+
+}  // namespace
+
+bool Workspace::cell(int x, int y, int z) const {
+  if (x < 0 || y < 0 || z < 0 || x >= dims_.x() || y >= dims_.y() || z >= dims_.z()) {
+    return false;
+  }
+  const std::size_t i = static_cast<std::size_t>(x) +
+                        static_cast<std::size_t>(dims_.x()) * (static_cast<std::size_t>(y) + static_cast<std::size_t>(dims_.y()) * static_cast<std::size_t>(z));
+  return ((bits_[i >> 6U] >> (i & 63U)) & 1U) != 0;
+}
+
+void Workspace::set(int x, int y, int z) {
+  const std::size_t i = static_cast<std::size_t>(x) +
+                        static_cast<std::size_t>(dims_.x()) * (static_cast<std::size_t>(y) + static_cast<std::size_t>(dims_.y()) * static_cast<std::size_t>(z));
+  std::atomic_ref<std::uint64_t>(bits_[i >> 6U]).fetch_or(std::uint64_t{1} << (i & 63U), std::memory_order_relaxed);
+}
+
+Workspace Workspace::compute(const RobotModel& robot, double resolution, double step_rad) {
+  if (!(resolution > 0.0) || !(step_rad > 0.0) || step_rad > std::numbers::pi) {
+    throw InputError(fmt::format("workspace: resolution ({}) and step ({}) must be > 0", resolution, step_rad));
+  }
+  const std::vector<Vec3> samples = armSamples(robot.arm(), step_rad);
+  const int n1 = static_cast<int>(std::round(2.0 * std::numbers::pi / step_rad));
+  // Bounds: the arm's reach around its base, swept over the gantry box.
+  double reach = 0.0;
+  for (const Vec3& p : samples) {
+    reach = std::max(reach, p.norm());
+  }
+  Configuration lo_config = robot.base().start;
+  Configuration hi_config = robot.base().start;
+  if (robot.dof() == 9) {
+    lo_config.head<3>() = robot.base().gantry_lower;
+    hi_config.head<3>() = robot.base().gantry_upper;
+  }
+  const Vec3 base_lo = robot.worldFromArmBase(lo_config).translation();
+  const Vec3 base_hi = robot.worldFromArmBase(hi_config).translation();
+  Workspace ws;
+  ws.resolution_ = resolution;
+  ws.origin_ = ((base_lo.cwiseMin(base_hi).array() - reach - resolution) / resolution).floor().matrix() * resolution;
+  const Vec3 top = base_lo.cwiseMax(base_hi).array() + reach + resolution;
+  ws.dims_ = ((top - ws.origin_) / resolution).array().ceil().cast<int>();
+  ws.bits_.assign((static_cast<std::size_t>(ws.dims_.prod()) + 63) / 64, 0);
+
+  // The arm's set at the base's lowest corner, then swept over the travel (gantry).
+  Workspace arm_set = ws;
+  const Pose world_from_arm_base = robot.worldFromArmBase(lo_config);
+  tbb::parallel_for(0, n1, [&](int i1) {
+    const double q1 = -std::numbers::pi + i1 * step_rad;
+    const Eigen::Matrix3d turn = Eigen::AngleAxisd(q1, Vec3::UnitZ()).toRotationMatrix();
+    for (const Vec3& p : samples) {
+      const Vec3 w = world_from_arm_base * (turn * p);
+      const Eigen::Vector3i c = ((w - arm_set.origin_) / resolution).array().floor().cast<int>();
+      arm_set.set(c.x(), c.y(), c.z());
+    }
+  });
+  if (robot.dof() == 6) {
+    return arm_set;
+  }
+  const Eigen::Vector3i sweep = ((base_hi - base_lo).cwiseAbs() / resolution).array().ceil().cast<int>();
+  const Eigen::Vector3i sign((base_hi - base_lo).x() >= 0 ? 1 : -1, (base_hi - base_lo).y() >= 0 ? 1 : -1,
+                             (base_hi - base_lo).z() >= 0 ? 1 : -1);
+  // Separable sweep: along x, then y, then z (a Minkowski sum with the travel box).
+  Workspace current = arm_set;
+  for (int axis = 0; axis < 3; ++axis) {
+    Workspace next = current;
+    tbb::parallel_for(0, ws.dims_.z(), [&](int z) {
+      for (int y = 0; y < ws.dims_.y(); ++y) {
+        for (int x = 0; x < ws.dims_.x(); ++x) {
+          if (!current.cell(x, y, z)) {
+            continue;
+          }
+          for (int k = 1; k <= sweep[axis]; ++k) {
+            Eigen::Vector3i c(x, y, z);
+            c[axis] += sign[axis] * k;
+            if (c[axis] >= 0 && c[axis] < ws.dims_[axis]) {
+              next.set(c.x(), c.y(), c.z());
+            }
+          }
+        }
+      }
+    });
+    current = std::move(next);
+  }
+  return current;
+}
+
+std::filesystem::path Workspace::defaultCacheDir() {
+  if (const char* dir = std::getenv("FRUITCOVER_CACHE_DIR"); dir != nullptr && *dir != '\0') {
+    return dir;
+  }
+  if (const char* xdg = std::getenv("XDG_CACHE_HOME"); xdg != nullptr && *xdg != '\0') {
+    return std::filesystem::path(xdg) / "fruitcover";
+  }
+  const char* home = std::getenv("HOME");
+  return std::filesystem::path(home != nullptr ? home : "/tmp") / ".cache" / "fruitcover";
+}
+
+Workspace Workspace::loadOrCompute(const RobotModel& robot, double resolution, double step_rad,
+                                   const std::filesystem::path& cache_dir) {
+  const UrParams& a = robot.arm().params();
+  const double key_values[] = {a.d1, a.a2, a.a3, a.d4, a.d5, a.d6, resolution, step_rad,
+                               static_cast<double>(robot.dof())};
+  std::uint64_t h = fnv1a(key_values, sizeof(key_values));
+  h = fnv1a(robot.base().world_from_base_link.matrix().data(), 16 * sizeof(double), h);
+  h = fnv1a(robot.base().gantry_lower.data(), 3 * sizeof(double), h);
+  h = fnv1a(robot.base().gantry_upper.data(), 3 * sizeof(double), h);
+  const std::filesystem::path file =
+      cache_dir / fmt::format("workspace-{}-{}-{:016x}.bin", a.name, robot.dof() == 9 ? "gantry" : "static", h);
+  std::error_code ec;
+  if (std::filesystem::is_regular_file(file, ec)) {
+    try {
+      return load(file);
+    } catch (const InputError&) {
+      // A broken cache entry is recomputed and replaced.
+    }
+  }
+  Workspace ws = compute(robot, resolution, step_rad);
+  ws.save(file);
+  return ws;
+}
+
+bool Workspace::contains(const Vec3& p) const {
+  if (!p.allFinite()) {
+    return false;
+  }
+  const Eigen::Vector3d c = ((p - origin_) / resolution_).array().floor();
+  if ((c.array() < 0).any() || (c.array() >= dims_.cast<double>().array()).any()) {
+    return false;
+  }
+  return cell(static_cast<int>(c.x()), static_cast<int>(c.y()), static_cast<int>(c.z()));
+}
+
+std::size_t Workspace::voxelCount() const {
+  std::size_t n = 0;
+  for (const std::uint64_t w : bits_) {
+    n += static_cast<std::size_t>(std::popcount(w));
+  }
+  return n;
+}
+
+Aabb Workspace::bounds() const {
+  Aabb box;
+  box.extend(origin_);
+  box.extend(origin_ + dims_.cast<double>() * resolution_);
+  return box;
+}
+
+void Workspace::save(const std::filesystem::path& path) const {
+  std::string bytes(kMagic, sizeof(kMagic));
+  const auto append = [&](const void* data, std::size_t n) { bytes.append(static_cast<const char*>(data), n); };
+  append(&resolution_, sizeof(resolution_));
+  append(origin_.data(), 3 * sizeof(double));
+  append(dims_.data(), 3 * sizeof(int));
+  append(bits_.data(), bits_.size() * sizeof(std::uint64_t));
+  writeFileAtomic(path, bytes);
+}
+
+Workspace Workspace::load(const std::filesystem::path& path) {
+  const std::string bytes = readFile(path);
+  constexpr std::size_t kHeader = sizeof(kMagic) + 4 * sizeof(double) + 3 * sizeof(int);
+  if (bytes.size() < kHeader || std::memcmp(bytes.data(), kMagic, sizeof(kMagic)) != 0) {
+    throw InputError(fmt::format("{}: not a fruitcover workspace file", path.string()));
+  }
+  Workspace ws;
+  std::size_t at = sizeof(kMagic);
+  const auto read = [&](void* out, std::size_t n) {
+    std::memcpy(out, bytes.data() + at, n);
+    at += n;
+  };
+  read(&ws.resolution_, sizeof(double));
+  read(ws.origin_.data(), 3 * sizeof(double));
+  read(ws.dims_.data(), 3 * sizeof(int));
+  if (!(ws.resolution_ > 0.0) || (ws.dims_.array() <= 0).any() || ws.dims_.cast<double>().prod() > 1e10) {
+    throw InputError(fmt::format("{}: corrupt workspace header", path.string()));
+  }
+  const std::size_t words = (static_cast<std::size_t>(ws.dims_.prod()) + 63) / 64;
+  if (bytes.size() != at + words * sizeof(std::uint64_t)) {
+    throw InputError(fmt::format("{}: truncated workspace file", path.string()));
+  }
+  ws.bits_.resize(words);
+  read(ws.bits_.data(), words * sizeof(std::uint64_t));
+  return ws;
+}
+
+}  // namespace fruitcover::robot
