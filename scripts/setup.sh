@@ -12,7 +12,8 @@ packages=(
   build-essential cmake ninja-build pkg-config
   libeigen3-dev liboctomap-dev libembree-dev libassimp-dev libstb-dev
   libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev
-  libompl-dev libfcl-dev libtinyxml2-dev libyaml-cpp-dev libcli11-dev
+  libompl-dev libboost-serialization-dev libboost-filesystem-dev libboost-system-dev libode-dev
+  libfcl-dev libtinyxml2-dev libyaml-cpp-dev libcli11-dev
   libspdlog-dev libfmt-dev libtbb-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
 )

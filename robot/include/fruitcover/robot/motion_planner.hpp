@@ -1,0 +1,121 @@
+#pragma once
+/// @file
+/// Collision-free motion planning for the robot with OMPL (RRTConnect in joint space) and a time
+/// parameterisation within the joint velocity and acceleration limits.
+
+#include "fruitcover/robot/collision.hpp"
+#include "fruitcover/robot/robot_model.hpp"
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace fruitcover::robot {
+
+/// Why a motion could not be planned.
+enum class PlanFailure { None, InvalidInput, Unreachable, StartInCollision, GoalInCollision, TimedOut };
+std::string toString(PlanFailure failure);
+
+/// A timed joint-space trajectory: straight joint-space segments, each with a synchronised
+/// trapezoidal (rest-to-rest) velocity profile scaled so that every joint stays within its
+/// velocity and acceleration limits; a dense path (straight camera moves) is one profile along
+/// its arc length.
+class Trajectory {
+ public:
+  Trajectory() = default;
+  /// Rest-to-rest through every waypoint.
+  static Trajectory throughWaypoints(const std::vector<Configuration>& waypoints, const Eigen::VectorXd& max_velocity,
+                                     const Eigen::VectorXd& max_acceleration);
+  /// One profile along the whole (dense, smooth) path.
+  static Trajectory alongPath(const std::vector<Configuration>& path, const Eigen::VectorXd& max_velocity,
+                              const Eigen::VectorXd& max_acceleration);
+
+  double duration() const;
+  /// Σ |Δq| over joints and segments (rad for the arm; gantry metres included).
+  double jointLength() const;
+  Configuration position(double t) const;
+  Configuration velocity(double t) const;
+  Configuration acceleration(double t) const;
+  const std::vector<Configuration>& waypoints() const { return waypoints_; }
+  bool empty() const { return waypoints_.empty(); }
+
+ private:
+  struct Profile {
+    double duration = 0.0;
+    double peak = 0.0;    // peak of ds/dt (s from 0 to 1)
+    double accel = 0.0;   // d²s/dt² during ramps
+    double ramp = 0.0;    // ramp duration
+  };
+  static Profile makeProfile(double max_rate, double max_accel);
+  // Normalised progress s, ds/dt, d²s/dt² at time t of a profile.
+  static void evaluate(const Profile& p, double t, double& s, double& ds, double& dds);
+  std::size_t pieceAt(double& t) const;
+
+  std::vector<Configuration> waypoints_;
+  std::vector<double> arc_;        // cumulative arc length at waypoints (alongPath), empty otherwise
+  std::vector<Profile> profiles_;  // one per segment, or one for the whole path
+};
+
+/// A planned motion.
+struct MotionPlan {
+  PlanFailure failure = PlanFailure::None;
+  std::string message;
+  Trajectory trajectory;
+  double planning_seconds = 0.0;
+
+  bool ok() const { return failure == PlanFailure::None; }
+  double duration() const { return trajectory.duration(); }
+  double jointLength() const { return trajectory.jointLength(); }
+  Configuration goal() const { return trajectory.waypoints().back(); }
+};
+
+/// Planner settings; defaults are REFERENCE §5.
+struct PlannerSettings {
+  double time_limit = 5.0;             ///< seconds per query (RRTConnect)
+  double camera_step = 0.01;           ///< collision checks every ≤ 1 cm of camera motion
+  double straight_step = 0.005;        ///< interpolation step of straight camera moves (m)
+  std::size_t max_goal_candidates = 8; ///< IK solutions tried as goals, nearest first
+};
+
+/// Plans motions of one robot among the obstacles. Every query is deterministic for a given
+/// seed sequence: OMPL's own generator must be seeded once per process with `seedMotionPlanning`
+/// (OMPL keeps that seed process-wide), and the time limit is only a safety net.
+class MotionPlanner {
+ public:
+  MotionPlanner(const RobotModel& robot, PlannerSettings settings = {});
+  ~MotionPlanner();
+  MotionPlanner(const MotionPlanner&) = delete;
+  MotionPlanner& operator=(const MotionPlanner&) = delete;
+
+  /// The obstacles are the caller's (scene structure + map voxels), rebuilt as the map grows.
+  void setObstacles(const ObstacleGrid* obstacles) { obstacles_ = obstacles; }
+  const CollisionModel& collision() const { return collision_; }
+
+  bool valid(const Configuration& c) const;
+  /// True when every check along the straight joint-space segment, at most `camera_step` of
+  /// camera motion apart, is valid.
+  bool motionValid(const Configuration& a, const Configuration& b) const;
+
+  /// A collision-free motion from `start` to a configuration whose camera is at `camera`.
+  MotionPlan planToCamera(const Configuration& start, const Pose& camera) const;
+  /// A collision-free motion between two configurations.
+  MotionPlan planToConfiguration(const Configuration& start, const Configuration& goal) const;
+  /// Moves the camera on a straight line to `camera` (position and orientation interpolated),
+  /// solving IK along the way; falls back to planning when the line is blocked or leaves reach.
+  MotionPlan straightCameraMove(const Configuration& start, const Pose& camera) const;
+
+ private:
+  struct Ompl;
+  RobotModel robot_;
+  PlannerSettings settings_;
+  CollisionModel collision_;
+  const ObstacleGrid* obstacles_ = nullptr;
+  ObstacleGrid empty_obstacles_;
+  std::unique_ptr<Ompl> ompl_;
+};
+
+/// Seeds OMPL's process-wide random generator; call once, before the first planner exists.
+void seedMotionPlanning(std::uint64_t seed);
+
+}  // namespace fruitcover::robot

@@ -1,0 +1,249 @@
+#include "fruitcover/robot/collision.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace fruitcover::robot {
+
+double pointSegmentDistance(const Vec3& p, const Vec3& a, const Vec3& b) {
+  const Vec3 ab = b - a;
+  const double len2 = ab.squaredNorm();
+  const double t = len2 > 0.0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
+  return (p - (a + t * ab)).norm();
+}
+
+double segmentDistance(const Vec3& p0, const Vec3& p1, const Vec3& q0, const Vec3& q1) {
+  const Vec3 d1 = p1 - p0;
+  const Vec3 d2 = q1 - q0;
+  const Vec3 r = p0 - q0;
+  const double a = d1.squaredNorm();
+  const double e = d2.squaredNorm();
+  const double f = d2.dot(r);
+  constexpr double kEps = 1e-14;
+  double s = 0.0;
+  double t = 0.0;
+  if (a <= kEps && e <= kEps) {
+    return r.norm();
+  }
+  if (a <= kEps) {
+    t = std::clamp(f / e, 0.0, 1.0);
+  } else {
+    const double c = d1.dot(r);
+    if (e <= kEps) {
+      s = std::clamp(-c / a, 0.0, 1.0);
+    } else {
+      const double b = d1.dot(d2);
+      const double denom = a * e - b * b;
+      s = denom > kEps ? std::clamp((b * f - c * e) / denom, 0.0, 1.0) : 0.0;
+      t = (b * s + f) / e;
+      if (t < 0.0) {
+        t = 0.0;
+        s = std::clamp(-c / a, 0.0, 1.0);
+      } else if (t > 1.0) {
+        t = 1.0;
+        s = std::clamp((b - c) / a, 0.0, 1.0);
+      }
+    }
+  }
+  return ((p0 + s * d1) - (q0 + t * d2)).norm();
+}
+
+ObstacleGrid::ObstacleGrid(const Aabb& region, double cell_size) : region_(region), cell_(cell_size) {
+  dims_ = (region.size() / cell_size).array().ceil().cast<int>().max(1);
+  bits_.assign((static_cast<std::size_t>(dims_.prod()) + 63) / 64, 0);
+}
+
+bool ObstacleGrid::cellSet(int x, int y, int z) const {
+  if (x < 0 || y < 0 || z < 0 || x >= dims_.x() || y >= dims_.y() || z >= dims_.z()) {
+    return false;
+  }
+  const std::size_t i = static_cast<std::size_t>(x) +
+                        static_cast<std::size_t>(dims_.x()) * (static_cast<std::size_t>(y) + static_cast<std::size_t>(dims_.y()) * static_cast<std::size_t>(z));
+  return ((bits_[i >> 6U] >> (i & 63U)) & 1U) != 0;
+}
+
+void ObstacleGrid::setCell(int x, int y, int z) {
+  if (x < 0 || y < 0 || z < 0 || x >= dims_.x() || y >= dims_.y() || z >= dims_.z()) {
+    return;
+  }
+  const std::size_t i = static_cast<std::size_t>(x) +
+                        static_cast<std::size_t>(dims_.x()) * (static_cast<std::size_t>(y) + static_cast<std::size_t>(dims_.y()) * static_cast<std::size_t>(z));
+  bits_[i >> 6U] |= std::uint64_t{1} << (i & 63U);
+}
+
+void ObstacleGrid::clear() { std::fill(bits_.begin(), bits_.end(), 0); }
+
+void ObstacleGrid::addBox(const StaticBox& box) {
+  // Cells whose centre lies within the box grown by half a cell diagonal.
+  const Pose inverse = box.pose.inverse();
+  const Vec3 half = 0.5 * box.size + Vec3::Constant(0.5 * std::sqrt(3.0) * cell_);
+  Aabb world;
+  for (int k = 0; k < 8; ++k) {
+    world.extend(box.pose * Vec3((k & 1) ? half.x() : -half.x(), (k & 2) ? half.y() : -half.y(), (k & 4) ? half.z() : -half.z()));
+  }
+  const Eigen::Vector3i lo = ((world.min - region_.min) / cell_).array().floor().cast<int>().max(0);
+  const Eigen::Vector3i hi = ((world.max - region_.min) / cell_).array().floor().cast<int>().min(dims_.array() - 1);
+  for (int z = lo.z(); z <= hi.z(); ++z) {
+    for (int y = lo.y(); y <= hi.y(); ++y) {
+      for (int x = lo.x(); x <= hi.x(); ++x) {
+        const Vec3 centre = region_.min + (Vec3(x, y, z) + Vec3::Constant(0.5)) * cell_;
+        const Vec3 local = inverse * centre;
+        if ((local.cwiseAbs().array() <= half.array()).all()) {
+          setCell(x, y, z);
+        }
+      }
+    }
+  }
+}
+
+void ObstacleGrid::addOccupiedVoxels(const map::RoiMap& m) {
+  const map::RoiOcTree& tree = m.tree();
+  map::Key lo;
+  map::Key hi;
+  if (!m.keyOf(region_.min, lo) || !m.keyOf(region_.max, hi)) {
+    return;
+  }
+  const double res = tree.getResolution();
+  for (auto it = tree.begin_leafs_bbx(lo, hi), end = tree.end_leafs_bbx(); it != end; ++it) {
+    if (!tree.isNodeOccupied(*it)) {
+      continue;
+    }
+    const double half = 0.5 * it.getSize();
+    const Vec3 centre(it.getX(), it.getY(), it.getZ());
+    const Eigen::Vector3i a = ((centre - Vec3::Constant(half - 0.25 * res) - region_.min) / cell_).array().floor().cast<int>();
+    const Eigen::Vector3i b = ((centre + Vec3::Constant(half - 0.25 * res) - region_.min) / cell_).array().floor().cast<int>();
+    for (int z = a.z(); z <= b.z(); ++z) {
+      for (int y = a.y(); y <= b.y(); ++y) {
+        for (int x = a.x(); x <= b.x(); ++x) {
+          setCell(x, y, z);
+        }
+      }
+    }
+  }
+}
+
+bool ObstacleGrid::occupied(const Vec3& p) const {
+  const Eigen::Vector3i c = ((p - region_.min) / cell_).array().floor().cast<int>();
+  return cellSet(c.x(), c.y(), c.z());
+}
+
+std::size_t ObstacleGrid::occupiedCells() const {
+  std::size_t n = 0;
+  for (const std::uint64_t w : bits_) {
+    n += static_cast<std::size_t>(__builtin_popcountll(w));
+  }
+  return n;
+}
+
+bool ObstacleGrid::capsuleHits(const Capsule& capsule) const {
+  const double inflate = capsule.radius + 0.5 * std::sqrt(3.0) * cell_;
+  const Vec3 lo_p = capsule.a.cwiseMin(capsule.b) - Vec3::Constant(inflate);
+  const Vec3 hi_p = capsule.a.cwiseMax(capsule.b) + Vec3::Constant(inflate);
+  const Eigen::Vector3i lo = ((lo_p - region_.min) / cell_).array().floor().cast<int>().max(0);
+  const Eigen::Vector3i hi = ((hi_p - region_.min) / cell_).array().floor().cast<int>().min(dims_.array() - 1);
+  for (int z = lo.z(); z <= hi.z(); ++z) {
+    for (int y = lo.y(); y <= hi.y(); ++y) {
+      for (int x = lo.x(); x <= hi.x(); ++x) {
+        if (cellSet(x, y, z) &&
+            pointSegmentDistance(region_.min + (Vec3(x, y, z) + Vec3::Constant(0.5)) * cell_, capsule.a, capsule.b) <
+                inflate) {
+          return true;
+        }
+      }
+    }
+  }
+  return false;
+}
+
+CollisionModel::CollisionModel(const RobotModel& robot) : robot_(robot) {
+  // Pairs that can touch: links two or more joints apart. Neighbours share a joint housing.
+  self_pairs_ = {{kBase, kForearm},      {kBase, kWrist1},     {kBase, kWrist2},    {kBase, kWrist3},
+                 {kBase, kCamera},       {kShoulder, kWrist1}, {kShoulder, kWrist2}, {kShoulder, kWrist3},
+                 {kShoulder, kCamera},   {kUpperArm, kWrist2}, {kUpperArm, kWrist3}, {kUpperArm, kCamera},
+                 {kForearm, kCamera}};
+  if (robot_.dof() == 9) {
+    for (const int link : {kForearm, kWrist1, kWrist2, kWrist3, kCamera}) {
+      self_pairs_.emplace_back(kGantryColumn, link);
+    }
+  }
+}
+
+std::vector<Capsule> CollisionModel::capsules(const Configuration& c) const {
+  const Pose base = robot_.worldFromArmBase(c);
+  const std::array<Pose, 6> f = robot_.arm().frames(robot_.armJoints(c));
+  const auto world = [&](int i, const Vec3& local) { return Vec3(base * (f[static_cast<std::size_t>(i)] * local)); };
+  const UrParams& p = robot_.arm().params();
+  // Shoulder and elbow offsets of the UR arms along the joint-2/3 axes (data sheets).
+  const double shoulder_offset = p.name == "ur5e" ? 0.138 : 0.13585;
+  const double forearm_offset = shoulder_offset - (p.name == "ur5e" ? 0.131 : 0.1197);
+  std::vector<Capsule> caps(kLinks);
+  caps[kBase] = {base * Vec3(0, 0, 0.0), base * Vec3(0, 0, p.d1), 0.075};
+  caps[kShoulder] = {world(0, Vec3(0, 0, 0)), world(0, Vec3(0, 0, shoulder_offset)), 0.065};
+  caps[kUpperArm] = {world(1, Vec3(-p.a2, 0, shoulder_offset)), world(1, Vec3(0, 0, shoulder_offset)), 0.055};
+  caps[kForearm] = {world(2, Vec3(-p.a3, 0, forearm_offset)), world(2, Vec3(0, 0, forearm_offset)), 0.045};
+  caps[kWrist1] = {world(2, Vec3(0, 0, forearm_offset)), world(3, Vec3(0, 0, 0)), 0.045};
+  caps[kWrist2] = {world(3, Vec3(0, 0, 0)), world(4, Vec3(0, 0, 0)), 0.045};
+  caps[kWrist3] = {world(4, Vec3(0, 0, 0)), world(5, Vec3(0, 0, 0)), 0.045};
+  // RGB-D camera and camera array on the flange: about 6 cm deep, 8 cm across.
+  caps[kCamera] = {world(5, Vec3(0, 0, 0.015)), world(5, Vec3(0, 0, 0.065)), 0.045};
+  if (robot_.dof() == 9) {
+    caps[kGantryColumn] = {base * Vec3(0, 0, -0.05), base * Vec3(0, 0, -1.6), 0.06};  // base z points down
+  } else {
+    caps.resize(kGantryColumn);
+  }
+  return caps;
+}
+
+bool CollisionModel::selfCollision(const std::vector<Capsule>& caps) const {
+  for (const auto& [i, j] : self_pairs_) {
+    const Capsule& a = caps[static_cast<std::size_t>(i)];
+    const Capsule& b = caps[static_cast<std::size_t>(j)];
+    if (segmentDistance(a.a, a.b, b.a, b.b) < a.radius + b.radius) {
+      return true;
+    }
+  }
+  return false;
+}
+
+bool CollisionModel::environmentCollision(const std::vector<Capsule>& caps, const ObstacleGrid& obstacles) const {
+  // A static base stands on its pole; a gantry base moves and is checked too.
+  const std::size_t first = robot_.dof() == 9 ? kBase : kShoulder;
+  for (std::size_t i = first; i < caps.size(); ++i) {
+    if (obstacles.capsuleHits(caps[i])) {
+      return true;
+    }
+  }
+  return false;
+}
+
+bool CollisionModel::inCollision(const Configuration& c, const ObstacleGrid& obstacles) const {
+  const std::vector<Capsule> caps = capsules(c);
+  return selfCollision(caps) || environmentCollision(caps, obstacles);
+}
+
+std::vector<StaticBox> baseStructure(const RobotModel& robot) {
+  std::vector<StaticBox> boxes;
+  if (robot.base().type == BaseType::StaticPole) {
+    const Vec3 top = robot.base().world_from_base_link.translation();
+    const Vec3 size = robot.base().pole_size;
+    // The pole stands on the floor and ends 1 cm below the arm base.
+    boxes.push_back({poseFromXyzRpy(top.x(), top.y(), 0.5 * (top.z() - 0.01), 0, 0, 0), Vec3(size.x(), size.y(), top.z() - 0.01)});
+  }
+  return boxes;
+}
+
+Aabb planningRegion(const RobotModel& robot) {
+  Configuration lo = robot.base().start;
+  Configuration hi = robot.base().start;
+  if (robot.dof() == 9) {
+    lo.head<3>() = robot.base().gantry_lower;
+    hi.head<3>() = robot.base().gantry_upper;
+  }
+  Aabb region;
+  region.extend(robot.worldFromArmBase(lo).translation() - Vec3::Constant(1.2));
+  region.extend(robot.worldFromArmBase(hi).translation() + Vec3::Constant(1.2));
+  region.min.z() = std::max(region.min.z(), -0.1);
+  return region;
+}
+
+}  // namespace fruitcover::robot

@@ -1,0 +1,467 @@
+#include "fruitcover/robot/motion_planner.hpp"
+
+#include <ompl/base/MotionValidator.h>
+#include <ompl/base/goals/GoalStates.h>
+#include <ompl/base/spaces/RealVectorStateSpace.h>
+#include <ompl/geometric/PathSimplifier.h>
+#include <ompl/geometric/SimpleSetup.h>
+#include <ompl/geometric/planners/rrt/RRTConnect.h>
+#include <ompl/util/Console.h>
+#include <ompl/util/RandomNumbers.h>
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+namespace fruitcover::robot {
+
+namespace ob = ompl::base;
+namespace og = ompl::geometric;
+
+std::string toString(PlanFailure failure) {
+  switch (failure) {
+    case PlanFailure::None:
+      return "ok";
+    case PlanFailure::InvalidInput:
+      return "invalid input";
+    case PlanFailure::Unreachable:
+      return "unreachable";
+    case PlanFailure::StartInCollision:
+      return "start in collision";
+    case PlanFailure::GoalInCollision:
+      return "in collision";
+    case PlanFailure::TimedOut:
+      return "timed out";
+  }
+  return "unknown";
+}
+
+void seedMotionPlanning(std::uint64_t seed) {
+  ompl::RNG::setSeed(static_cast<std::uint_fast32_t>(seed & 0xFFFFFFFFULL) | 1U);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Trajectory
+
+Trajectory::Profile Trajectory::makeProfile(double max_rate, double max_accel) {
+  Profile p;
+  p.accel = max_accel;
+  if (max_rate * max_rate / max_accel >= 1.0) {
+    p.ramp = std::sqrt(1.0 / max_accel);  // triangle: never reaches the rate limit
+    p.peak = max_accel * p.ramp;
+    p.duration = 2.0 * p.ramp;
+  } else {
+    p.ramp = max_rate / max_accel;
+    p.peak = max_rate;
+    p.duration = 1.0 / max_rate + max_rate / max_accel;
+  }
+  return p;
+}
+
+void Trajectory::evaluate(const Profile& p, double t, double& s, double& ds, double& dds) {
+  t = std::clamp(t, 0.0, p.duration);
+  if (t <= p.ramp) {
+    s = 0.5 * p.accel * t * t;
+    ds = p.accel * t;
+    dds = p.accel;
+  } else if (t <= p.duration - p.ramp) {
+    s = 0.5 * p.accel * p.ramp * p.ramp + p.peak * (t - p.ramp);
+    ds = p.peak;
+    dds = 0.0;
+  } else {
+    const double left = p.duration - t;
+    s = 1.0 - 0.5 * p.accel * left * left;
+    ds = p.accel * left;
+    dds = -p.accel;
+  }
+}
+
+namespace {
+
+// Largest normalised rate and acceleration (of s ∈ [0, 1]) that keep every joint within limits
+// when joint i moves by `delta[i]` over the whole profile.
+std::pair<double, double> normalisedLimits(const Eigen::VectorXd& delta, const Eigen::VectorXd& v,
+                                           const Eigen::VectorXd& a) {
+  double rate = std::numeric_limits<double>::infinity();
+  double accel = std::numeric_limits<double>::infinity();
+  for (Eigen::Index i = 0; i < delta.size(); ++i) {
+    const double d = std::abs(delta[i]);
+    if (d > 1e-15) {
+      rate = std::min(rate, v[i] / d);
+      accel = std::min(accel, a[i] / d);
+    }
+  }
+  return {rate, accel};
+}
+
+}  // namespace
+
+Trajectory Trajectory::throughWaypoints(const std::vector<Configuration>& waypoints, const Eigen::VectorXd& v,
+                                        const Eigen::VectorXd& a) {
+  Trajectory t;
+  t.waypoints_ = waypoints;
+  for (std::size_t k = 0; k + 1 < waypoints.size(); ++k) {
+    const auto [rate, accel] = normalisedLimits(waypoints[k + 1] - waypoints[k], v, a);
+    t.profiles_.push_back(std::isfinite(rate) ? makeProfile(rate, accel) : Profile{});
+  }
+  return t;
+}
+
+Trajectory Trajectory::alongPath(const std::vector<Configuration>& path, const Eigen::VectorXd& v,
+                                 const Eigen::VectorXd& a) {
+  Trajectory t;
+  t.waypoints_ = path;
+  t.arc_.push_back(0.0);
+  Eigen::VectorXd max_slope = Eigen::VectorXd::Zero(v.size());  // max |dq_i / dσ| along the path
+  for (std::size_t k = 0; k + 1 < path.size(); ++k) {
+    const Eigen::VectorXd d = path[k + 1] - path[k];
+    const double length = d.norm();
+    t.arc_.push_back(t.arc_.back() + length);
+    if (length > 1e-15) {
+      max_slope = max_slope.cwiseMax(d.cwiseAbs() / length);
+    }
+  }
+  const double total = t.arc_.back();
+  if (total > 1e-15) {
+    // Scale to s = σ / total: joint i moves by at most max_slope_i · total per unit of s.
+    const auto [rate, accel] = normalisedLimits(max_slope * total, v, a);
+    t.profiles_.push_back(makeProfile(rate, accel));
+  } else {
+    t.profiles_.push_back(Profile{});
+  }
+  return t;
+}
+
+double Trajectory::duration() const {
+  double d = 0.0;
+  for (const Profile& p : profiles_) {
+    d += p.duration;
+  }
+  return d;
+}
+
+double Trajectory::jointLength() const {
+  double length = 0.0;
+  for (std::size_t k = 0; k + 1 < waypoints_.size(); ++k) {
+    length += (waypoints_[k + 1] - waypoints_[k]).cwiseAbs().sum();
+  }
+  return length;
+}
+
+std::size_t Trajectory::pieceAt(double& t) const {
+  for (std::size_t k = 0; k < profiles_.size(); ++k) {
+    if (t <= profiles_[k].duration || k + 1 == profiles_.size()) {
+      return k;
+    }
+    t -= profiles_[k].duration;
+  }
+  return 0;
+}
+
+namespace {
+
+// Position, velocity and acceleration on the arc-length parameterised path at σ with rates.
+void onPath(const std::vector<Configuration>& w, const std::vector<double>& arc, double sigma, double dsigma,
+            double ddsigma, Configuration* q, Configuration* dq, Configuration* ddq) {
+  std::size_t k = 0;
+  while (k + 2 < arc.size() && sigma > arc[k + 1]) {
+    ++k;
+  }
+  const double length = arc[k + 1] - arc[k];
+  const Configuration slope = length > 1e-15 ? Configuration((w[k + 1] - w[k]) / length) : Configuration(Configuration::Zero(w[k].size()));
+  if (q != nullptr) {
+    *q = w[k] + slope * std::clamp(sigma - arc[k], 0.0, length);
+  }
+  if (dq != nullptr) {
+    *dq = slope * dsigma;
+  }
+  if (ddq != nullptr) {
+    *ddq = slope * ddsigma;
+  }
+}
+
+}  // namespace
+
+Configuration Trajectory::position(double t) const {
+  if (waypoints_.size() < 2) {
+    return waypoints_.empty() ? Configuration() : waypoints_.front();
+  }
+  double local = t;
+  const std::size_t k = pieceAt(local);
+  double s = 0.0;
+  double ds = 0.0;
+  double dds = 0.0;
+  evaluate(profiles_[k], local, s, ds, dds);
+  if (!arc_.empty()) {
+    Configuration q;
+    onPath(waypoints_, arc_, s * arc_.back(), 0.0, 0.0, &q, nullptr, nullptr);
+    return q;
+  }
+  return waypoints_[k] + s * (waypoints_[k + 1] - waypoints_[k]);
+}
+
+Configuration Trajectory::velocity(double t) const {
+  if (waypoints_.size() < 2) {
+    return Configuration::Zero(waypoints_.empty() ? 0 : waypoints_.front().size());
+  }
+  double local = t;
+  const std::size_t k = pieceAt(local);
+  double s = 0.0;
+  double ds = 0.0;
+  double dds = 0.0;
+  evaluate(profiles_[k], local, s, ds, dds);
+  if (!arc_.empty()) {
+    Configuration dq;
+    onPath(waypoints_, arc_, s * arc_.back(), ds * arc_.back(), 0.0, nullptr, &dq, nullptr);
+    return dq;
+  }
+  return ds * (waypoints_[k + 1] - waypoints_[k]);
+}
+
+Configuration Trajectory::acceleration(double t) const {
+  if (waypoints_.size() < 2) {
+    return Configuration::Zero(waypoints_.empty() ? 0 : waypoints_.front().size());
+  }
+  double local = t;
+  const std::size_t k = pieceAt(local);
+  double s = 0.0;
+  double ds = 0.0;
+  double dds = 0.0;
+  evaluate(profiles_[k], local, s, ds, dds);
+  if (!arc_.empty()) {
+    Configuration ddq;
+    onPath(waypoints_, arc_, s * arc_.back(), 0.0, dds * arc_.back(), nullptr, nullptr, &ddq);
+    return ddq;
+  }
+  return dds * (waypoints_[k + 1] - waypoints_[k]);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Planner
+
+namespace {
+
+Configuration fromState(const ob::State* state, int dof) {
+  const auto* v = state->as<ob::RealVectorStateSpace::StateType>();
+  Configuration c(dof);
+  for (int i = 0; i < dof; ++i) {
+    c[i] = v->values[i];
+  }
+  return c;
+}
+
+void toState(const Configuration& c, ob::State* state) {
+  auto* v = state->as<ob::RealVectorStateSpace::StateType>();
+  for (Eigen::Index i = 0; i < c.size(); ++i) {
+    v->values[i] = c[i];
+  }
+}
+
+// Checks straight joint-space motions densely enough that the camera moves ≤ camera_step
+// between two checks: Σ |Δq_i| · lever_i bounds the camera displacement.
+class CameraStepMotionValidator : public ob::MotionValidator {
+ public:
+  CameraStepMotionValidator(const ob::SpaceInformationPtr& si, const MotionPlanner& planner, int dof)
+      : ob::MotionValidator(si), planner_(planner), dof_(dof) {}
+
+  bool checkMotion(const ob::State* s1, const ob::State* s2) const override {
+    const bool ok = planner_.motionValid(fromState(s1, dof_), fromState(s2, dof_));
+    ok ? ++valid_ : ++invalid_;
+    return ok;
+  }
+
+  bool checkMotion(const ob::State* s1, const ob::State* s2, std::pair<ob::State*, double>& last_valid) const override {
+    // Bisection-free fallback: report the start as the last valid state when the motion fails.
+    if (checkMotion(s1, s2)) {
+      return true;
+    }
+    if (last_valid.first != nullptr) {
+      si_->copyState(last_valid.first, s1);
+    }
+    last_valid.second = 0.0;
+    return false;
+  }
+
+ private:
+  const MotionPlanner& planner_;
+  int dof_;
+};
+
+}  // namespace
+
+struct MotionPlanner::Ompl {
+  std::shared_ptr<ob::RealVectorStateSpace> space;
+};
+
+MotionPlanner::MotionPlanner(const RobotModel& robot, PlannerSettings settings)
+    : robot_(robot), settings_(settings), collision_(robot), ompl_(std::make_unique<Ompl>()) {
+  ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
+  ompl_->space = std::make_shared<ob::RealVectorStateSpace>(static_cast<unsigned>(robot_.dof()));
+  ob::RealVectorBounds bounds(static_cast<unsigned>(robot_.dof()));
+  const Eigen::VectorXd lo = robot_.lowerLimits();
+  const Eigen::VectorXd hi = robot_.upperLimits();
+  for (int i = 0; i < robot_.dof(); ++i) {
+    bounds.setLow(static_cast<unsigned>(i), lo[i]);
+    bounds.setHigh(static_cast<unsigned>(i), hi[i]);
+  }
+  ompl_->space->setBounds(bounds);
+}
+
+MotionPlanner::~MotionPlanner() = default;
+
+bool MotionPlanner::valid(const Configuration& c) const {
+  return robot_.withinLimits(c) && !collision_.inCollision(c, obstacles_ != nullptr ? *obstacles_ : empty_obstacles_);
+}
+
+bool MotionPlanner::motionValid(const Configuration& a, const Configuration& b) const {
+  // Lever arms: the camera is at most ~1.05 m from any arm joint axis (UR5/UR5e reach + mount);
+  // prismatic joints move it one to one.
+  double bound = 0.0;
+  for (int i = 0; i < robot_.dof(); ++i) {
+    const bool prismatic = robot_.dof() == 9 && i < 3;
+    bound += std::abs(b[i] - a[i]) * (prismatic ? 1.0 : 1.05);
+  }
+  const int steps = std::max(1, static_cast<int>(std::ceil(bound / settings_.camera_step)));
+  for (int k = 1; k <= steps; ++k) {
+    if (!valid(a + (b - a) * (static_cast<double>(k) / steps))) {
+      return false;
+    }
+  }
+  return true;
+}
+
+MotionPlan MotionPlanner::planToConfiguration(const Configuration& start, const Configuration& goal) const {
+  std::vector<Configuration> goals{goal};
+  MotionPlan plan;
+  const auto begin = std::chrono::steady_clock::now();
+  if (start.size() != robot_.dof() || goal.size() != robot_.dof() || !start.allFinite() || !goal.allFinite()) {
+    plan.failure = PlanFailure::InvalidInput;
+    plan.message = fmt::format("configurations must have {} finite values", robot_.dof());
+    return plan;
+  }
+  if (!valid(start)) {
+    plan.failure = PlanFailure::StartInCollision;
+    plan.message = "the start configuration is in collision or outside the limits";
+    return plan;
+  }
+  if (!valid(goal)) {
+    plan.failure = PlanFailure::GoalInCollision;
+    plan.message = "the goal configuration is in collision or outside the limits";
+    return plan;
+  }
+  if (motionValid(start, goal)) {
+    plan.trajectory = Trajectory::throughWaypoints({start, goal}, robot_.maxVelocity(), robot_.maxAcceleration());
+    plan.planning_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+    return plan;
+  }
+  og::SimpleSetup setup(ompl_->space);
+  const int dof = robot_.dof();
+  setup.setStateValidityChecker([this, dof](const ob::State* s) { return valid(fromState(s, dof)); });
+  const ob::SpaceInformationPtr si = setup.getSpaceInformation();
+  si->setMotionValidator(std::make_shared<CameraStepMotionValidator>(si, *this, dof));
+  setup.setPlanner(std::make_shared<og::RRTConnect>(si));
+  ob::ScopedState<> start_state(ompl_->space);
+  toState(start, start_state.get());
+  setup.setStartState(start_state);
+  auto goal_states = std::make_shared<ob::GoalStates>(si);
+  for (const Configuration& g : goals) {
+    ob::ScopedState<> s(ompl_->space);
+    toState(g, s.get());
+    goal_states->addState(s);
+  }
+  setup.setGoal(goal_states);
+  const ob::PlannerStatus status = setup.solve(settings_.time_limit);
+  if (status != ob::PlannerStatus::EXACT_SOLUTION) {
+    plan.failure = PlanFailure::TimedOut;
+    plan.message = fmt::format("no path within {} s", settings_.time_limit);
+    plan.planning_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+    return plan;
+  }
+  // Shortcutting with a fixed number of attempts (not a time budget), so results do not depend on
+  // the machine's speed.
+  og::PathGeometric& path = setup.getSolutionPath();
+  og::PathSimplifier simplifier(si);
+  simplifier.reduceVertices(path);
+  simplifier.shortcutPath(path);
+  std::vector<Configuration> waypoints;
+  for (std::size_t i = 0; i < path.getStateCount(); ++i) {
+    waypoints.push_back(fromState(path.getState(i), dof));
+  }
+  plan.trajectory = Trajectory::throughWaypoints(waypoints, robot_.maxVelocity(), robot_.maxAcceleration());
+  plan.planning_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+  return plan;
+}
+
+MotionPlan MotionPlanner::planToCamera(const Configuration& start, const Pose& camera) const {
+  MotionPlan plan;
+  if (!isValidPose(camera, 1e-6) || start.size() != robot_.dof() || !start.allFinite()) {
+    plan.failure = PlanFailure::InvalidInput;
+    plan.message = "the camera pose is not a rigid transform or the start is malformed";
+    return plan;
+  }
+  const std::vector<Configuration> solutions = robot_.inverseCamera(camera, start);
+  if (solutions.empty()) {
+    plan.failure = PlanFailure::Unreachable;
+    plan.message = fmt::format("no arm configuration puts the camera at {}", formatVec(camera.translation(), 3));
+    return plan;
+  }
+  // Valid goals nearest the start first; RRTConnect is given them all at once.
+  std::vector<Configuration> goals;
+  for (const Configuration& s : solutions) {
+    if (goals.size() < settings_.max_goal_candidates && valid(s)) {
+      goals.push_back(s);
+    }
+  }
+  if (goals.empty()) {
+    plan.failure = PlanFailure::GoalInCollision;
+    plan.message = "every arm configuration for this camera pose is in collision";
+    return plan;
+  }
+  for (const Configuration& g : goals) {
+    if (valid(start) && motionValid(start, g)) {
+      return planToConfiguration(start, g);
+    }
+  }
+  return planToConfiguration(start, goals.front());
+}
+
+MotionPlan MotionPlanner::straightCameraMove(const Configuration& start, const Pose& camera) const {
+  if (!isValidPose(camera, 1e-6) || start.size() != robot_.dof() || !start.allFinite()) {
+    MotionPlan plan;
+    plan.failure = PlanFailure::InvalidInput;
+    plan.message = "the camera pose is not a rigid transform or the start is malformed";
+    return plan;
+  }
+  const auto begin = std::chrono::steady_clock::now();
+  const Pose from = robot_.cameraPose(start);
+  const Eigen::Quaterniond q0(from.linear());
+  const Eigen::Quaterniond q1(camera.linear());
+  const double angle = q0.angularDistance(q1);
+  const double distance = (camera.translation() - from.translation()).norm() + 0.1 * angle;
+  const int steps = std::max(1, static_cast<int>(std::ceil(distance / settings_.straight_step)));
+  std::vector<Configuration> path{start};
+  bool ok = valid(start);
+  for (int k = 1; k <= steps && ok; ++k) {
+    const double t = static_cast<double>(k) / steps;
+    Pose pose = Pose::Identity();
+    pose.linear() = q0.slerp(t, q1).toRotationMatrix();
+    pose.translation() = from.translation() + t * (camera.translation() - from.translation());
+    const std::vector<Configuration> ik = robot_.inverseCamera(pose, path.back());
+    // The same IK branch all along: a jump of more than 0.25 rad means a branch switch.
+    ok = !ik.empty() && (ik.front() - path.back()).cwiseAbs().maxCoeff() < 0.25 && motionValid(path.back(), ik.front());
+    if (ok) {
+      path.push_back(ik.front());
+    }
+  }
+  if (ok) {
+    MotionPlan plan;
+    plan.trajectory = Trajectory::alongPath(path, robot_.maxVelocity(), robot_.maxAcceleration());
+    plan.planning_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+    return plan;
+  }
+  return planToCamera(start, camera);
+}
+
+}  // namespace fruitcover::robot

@@ -1,0 +1,176 @@
+#include "fruitcover/core/rng.hpp"
+#include "fruitcover/perception/roi_detector.hpp"
+#include "fruitcover/robot/motion_planner.hpp"
+#include "fruitcover/scene/ground_truth.hpp"
+#include "fruitcover/scene/scenarios.hpp"
+#include "fruitcover/sensor/renderer.hpp"
+
+#include <gtest/gtest.h>
+
+#include <numbers>
+
+namespace fruitcover::robot {
+namespace {
+
+// The scene's structure as static boxes (floor, walls), plus the base's pole.
+ObstacleGrid structureGrid(const scene::Scene& s, const RobotModel& robot) {
+  ObstacleGrid grid(planningRegion(robot), 0.02);
+  for (const scene::Model& model : s.models) {
+    for (const scene::Element& e : model.collisions) {
+      if (e.shape.kind == scene::ShapeKind::Box) {
+        grid.addBox({model.world_from_model * e.model_from_element, e.shape.size});
+      }
+    }
+  }
+  for (const StaticBox& b : baseStructure(robot)) {
+    grid.addBox(b);
+  }
+  return grid;
+}
+
+// paper-1 mapped from four views, as a planner would see it after a few steps.
+struct MappedScene {
+  scene::Scene scene = scene::builtInScenario("paper-1");
+  map::RoiMap map;
+  MappedScene() {
+    const sensor::Renderer renderer(scene, scene::extractGroundTruth(scene));
+    const perception::RoiDetector detector;
+    for (const Vec3& eye : {Vec3(0.2, 0.0, 0.7), Vec3(-0.3, 0.05, 0.6), Vec3(0.6, 0.1, 0.6), Vec3(0.0, 0.1, 0.9)}) {
+      const sensor::RgbdFrame frame = renderer.renderRgbd(lookAtPose(eye, Vec3(0.0, 0.56, 0.4)));
+      map.insert(perception::makeLabelledCloud(frame, detector.mask(frame.color), 0.01));
+    }
+  }
+};
+
+const MappedScene& mapped() {
+  static const MappedScene instance;
+  return instance;
+}
+
+TEST(Collision, SegmentDistanceClosedForms) {
+  EXPECT_NEAR(segmentDistance(Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0.5, 1, 0), Vec3(0.5, 2, 0)), 1.0, 1e-12);
+  EXPECT_NEAR(segmentDistance(Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 0, 1), Vec3(1, 0, 1)), 1.0, 1e-12);  // parallel
+  EXPECT_NEAR(segmentDistance(Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(2, 0, 0), Vec3(3, 0, 0)), 1.0, 1e-12);  // collinear
+  EXPECT_NEAR(segmentDistance(Vec3(0, -1, 0), Vec3(0, 1, 0), Vec3(-1, 0, 0.3), Vec3(1, 0, 0.3)), 0.3, 1e-12);
+  EXPECT_NEAR(pointSegmentDistance(Vec3(2, 1, 0), Vec3(0, 0, 0), Vec3(1, 0, 0)), std::sqrt(2.0), 1e-12);
+}
+
+TEST(Collision, StartPosesAreFreeAndThePoleBlocks) {
+  for (const char* scenario : {"paper-1", "paper-2"}) {
+    const scene::Scene s = scene::builtInScenario(scenario);
+    const RobotModel robot(UrParams::ur5(), BaseConfig::byName(s.base == scene::BaseKind::StaticPole ? "static" : "gantry", "base"));
+    const ObstacleGrid grid = structureGrid(s, robot);
+    const CollisionModel model(robot);
+    EXPECT_FALSE(model.inCollision(robot.base().start, grid)) << scenario;
+  }
+  const scene::Scene s = scene::builtInScenario("paper-1");
+  const RobotModel robot(UrParams::ur5(), BaseConfig::staticPole());
+  ObstacleGrid grid = structureGrid(s, robot);
+  MotionPlanner planner(robot);
+  planner.setObstacles(&grid);
+  // A camera inside the pole, looking at its axis: the wrist is outside and reachable, the camera
+  // and flange are in the pole.
+  const Pose inside = lookAtPose(Vec3(0.04, 0.0, 0.5), Vec3(-0.3, 0.0, 0.5));
+  ASSERT_FALSE(robot.inverseCamera(inside, robot.base().start).empty());
+  const MotionPlan plan = planner.planToCamera(robot.base().start, inside);
+  EXPECT_FALSE(plan.ok());
+  EXPECT_EQ(plan.failure, PlanFailure::GoalInCollision) << plan.message;
+}
+
+void expectWithinLimits(const MotionPlan& plan, const RobotModel& robot, const MotionPlanner& planner) {
+  const Trajectory& t = plan.trajectory;
+  const Eigen::VectorXd v = robot.maxVelocity();
+  const Eigen::VectorXd a = robot.maxAcceleration();
+  const double dt = 0.002;
+  Vec3 last_camera = robot.cameraPose(t.position(0.0)).translation();
+  for (double time = 0.0; time <= t.duration(); time += dt) {
+    const Configuration q = t.position(time);
+    ASSERT_TRUE(((t.velocity(time).cwiseAbs() - v).array() <= 1e-9).all()) << "velocity at t = " << time;
+    ASSERT_TRUE(((t.acceleration(time).cwiseAbs() - a).array() <= 1e-9).all()) << "acceleration at t = " << time;
+    // Dense re-check: consecutive samples ≤ 1 cm of camera motion apart, all collision-free.
+    const Vec3 camera = robot.cameraPose(q).translation();
+    ASSERT_LE((camera - last_camera).norm(), 0.01);
+    last_camera = camera;
+    ASSERT_TRUE(planner.valid(q)) << "collision at t = " << time;
+  }
+  EXPECT_LT((t.position(t.duration()) - t.waypoints().back()).norm(), 1e-9);
+}
+
+TEST(MotionPlanner, PlansBetweenViewpointsAroundMappedPlants) {
+  seedMotionPlanning(7);
+  const RobotModel robot(UrParams::ur5(), BaseConfig::staticPole());
+  ObstacleGrid grid = structureGrid(mapped().scene, robot);
+  grid.addOccupiedVoxels(mapped().map);
+  MotionPlanner planner(robot);
+  planner.setObstacles(&grid);
+  Rng rng(5);
+  Configuration current = robot.base().start;
+  int planned = 0;
+  for (int n = 0; n < 12; ++n) {
+    const Vec3 target(rng.uniform(-0.3, 0.25), 0.56, rng.uniform(0.3, 0.55));
+    const double a = rng.uniform(-2.6, -0.5);
+    const Vec3 eye = target + Vec3(0.4 * std::cos(a), 0.4 * std::sin(a), rng.uniform(-0.05, 0.2));
+    const MotionPlan plan = planner.planToCamera(current, lookAtPose(eye, target));
+    if (!plan.ok()) {
+      EXPECT_NE(plan.failure, PlanFailure::InvalidInput) << plan.message;
+      continue;
+    }
+    ++planned;
+    expectWithinLimits(plan, robot, planner);
+    EXPECT_LT((robot.cameraPose(plan.goal()).translation() - eye).norm(), 1e-6);
+    EXPECT_GT(plan.duration(), 0.0);
+    current = plan.goal();
+  }
+  EXPECT_GE(planned, 8) << "most viewpoints around the plants are reachable";
+}
+
+TEST(MotionPlanner, StraightCameraMove) {
+  const RobotModel robot(UrParams::ur5(), BaseConfig::staticPole());
+  const ObstacleGrid grid = structureGrid(mapped().scene, robot);
+  MotionPlanner planner(robot);
+  planner.setObstacles(&grid);
+  const Pose from = robot.cameraPose(robot.base().start);
+  Pose to = from;
+  to.translation() += from.linear() * Vec3(0.0, 0.04, 0.03);  // 4 cm left, 3 cm up in the camera frame
+  const MotionPlan plan = planner.straightCameraMove(robot.base().start, to);
+  ASSERT_TRUE(plan.ok()) << plan.message;
+  EXPECT_LT(poseError(robot.cameraPose(plan.goal()), to).position, 1e-9);
+  EXPECT_GT(plan.trajectory.waypoints().size(), 5U) << "a dense straight line, not a planned detour";
+  expectWithinLimits(plan, robot, planner);
+}
+
+TEST(MotionPlanner, FailuresAreReportedNotThrown) {
+  const RobotModel robot(UrParams::ur5(), BaseConfig::staticPole());
+  MotionPlanner planner(robot);
+  MotionPlan plan = planner.planToCamera(robot.base().start, poseFromXyzRpy(3.0, 0, 1, 0, 0, 0));
+  EXPECT_EQ(plan.failure, PlanFailure::Unreachable);
+  Pose nan = Pose::Identity();
+  nan.translation().y() = std::nan("");
+  plan = planner.planToCamera(robot.base().start, nan);
+  EXPECT_EQ(plan.failure, PlanFailure::InvalidInput);
+  plan = planner.planToConfiguration(robot.base().start, Configuration::Zero(3));
+  EXPECT_EQ(plan.failure, PlanFailure::InvalidInput);
+  Configuration outside = robot.base().start;
+  outside[1] = 10.0;
+  plan = planner.planToConfiguration(robot.base().start, outside);
+  EXPECT_EQ(plan.failure, PlanFailure::GoalInCollision);
+  EXPECT_EQ(toString(PlanFailure::TimedOut), "timed out");
+}
+
+TEST(Trajectory, TrapezoidDurationsAreExact) {
+  // One joint moving 2 rad at v = 1 rad/s, a = 1 rad/s²: 1 s up, 1 s cruise, 1 s down = 3 s.
+  Configuration a = Configuration::Zero(1);
+  Configuration b = Configuration::Constant(1, 2.0);
+  const Trajectory t = Trajectory::throughWaypoints({a, b}, Eigen::VectorXd::Ones(1), Eigen::VectorXd::Ones(1));
+  EXPECT_NEAR(t.duration(), 3.0, 1e-12);
+  EXPECT_NEAR(t.position(1.5)[0], 1.0, 1e-12);
+  EXPECT_NEAR(t.velocity(1.5)[0], 1.0, 1e-12);
+  // 0.5 rad: a triangle of 2·√0.5 s.
+  const Trajectory short_move =
+      Trajectory::throughWaypoints({a, Configuration::Constant(1, 0.5)}, Eigen::VectorXd::Ones(1), Eigen::VectorXd::Ones(1));
+  EXPECT_NEAR(short_move.duration(), 2.0 * std::sqrt(0.5), 1e-12);
+  EXPECT_NEAR(t.jointLength(), 2.0, 1e-12);
+}
+
+}  // namespace
+}  // namespace fruitcover::robot
