@@ -11,4 +11,4 @@ fruitcover_add_bench(map_bench map_bench.cpp)
 target_link_libraries(map_bench PRIVATE fruitcover::map fruitcover::perception)
 
 fruitcover_add_bench(robot_bench robot_bench.cpp)
-target_link_libraries(robot_bench PRIVATE fruitcover::robot)
+target_link_libraries(robot_bench PRIVATE fruitcover::robot fruitcover::perception)

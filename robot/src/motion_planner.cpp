@@ -361,7 +361,9 @@ MotionPlan MotionPlanner::planToConfiguration(const Configuration& start, const 
   setup.setStateValidityChecker([this, dof](const ob::State* s) { return valid(fromState(s, dof)); });
   const ob::SpaceInformationPtr si = setup.getSpaceInformation();
   si->setMotionValidator(std::make_shared<CameraStepMotionValidator>(si, *this, dof));
-  setup.setPlanner(std::make_shared<og::RRTConnect>(si));
+  auto rrt = std::make_shared<og::RRTConnect>(si);
+  rrt->setRange(settings_.rrt_range);
+  setup.setPlanner(rrt);
   ob::ScopedState<> start_state(ompl_->space);
   toState(start, start_state.get());
   setup.setStartState(start_state);

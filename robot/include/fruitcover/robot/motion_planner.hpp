@@ -76,6 +76,7 @@ struct PlannerSettings {
   double camera_step = 0.01;           ///< collision checks every ≤ 1 cm of camera motion
   double straight_step = 0.005;        ///< interpolation step of straight camera moves (m)
   std::size_t max_goal_candidates = 8; ///< IK solutions tried as goals, nearest first
+  double rrt_range = 0.6;              ///< RRTConnect step in joint space (rad); OMPL's default is ~3 here
 };
 
 /// Plans motions of one robot among the obstacles. Every query is deterministic for a given
