@@ -121,7 +121,7 @@ bool UrKinematics::polish(const Pose& target, Joints6& q) const {
     error.head<3>() = target.translation() - current.translation();
     const Eigen::AngleAxisd rotation(target.linear() * current.linear().transpose());
     error.tail<3>() = rotation.angle() * rotation.axis();
-    if (error.norm() < 1e-13) {
+    if (error.norm() < 1e-11) {  // well inside the 1e-9 the round trip promises
       return true;
     }
     const Eigen::Matrix<double, 6, 6> j = jacobian(q);
