@@ -160,6 +160,7 @@ std::size_t Trajectory::pieceAt(double& t) const {
   return 0;
 }
 
+
 namespace {
 
 // Position, velocity and acceleration on the arc-length parameterised path at σ with rates.
@@ -184,9 +185,18 @@ void onPath(const std::vector<Configuration>& w, const std::vector<double>& arc,
 
 }  // namespace
 
-Configuration Trajectory::position(double t) const {
+void Trajectory::sample(double t, Configuration* q, Configuration* dq, Configuration* ddq) const {
   if (waypoints_.size() < 2) {
-    return waypoints_.empty() ? Configuration() : waypoints_.front();
+    const Configuration rest = waypoints_.empty() ? Configuration() : waypoints_.front();
+    if (q != nullptr) {
+      *q = rest;
+    }
+    for (Configuration* zero : {dq, ddq}) {
+      if (zero != nullptr) {
+        *zero = Configuration::Zero(rest.size());
+      }
+    }
+    return;
   }
   double local = t;
   const std::size_t k = pieceAt(local);
@@ -195,47 +205,38 @@ Configuration Trajectory::position(double t) const {
   double dds = 0.0;
   evaluate(profiles_[k], local, s, ds, dds);
   if (!arc_.empty()) {
-    Configuration q;
-    onPath(waypoints_, arc_, s * arc_.back(), 0.0, 0.0, &q, nullptr, nullptr);
-    return q;
+    const double length = arc_.back();
+    onPath(waypoints_, arc_, s * length, ds * length, dds * length, q, dq, ddq);
+    return;
   }
-  return waypoints_[k] + s * (waypoints_[k + 1] - waypoints_[k]);
+  const Configuration delta = waypoints_[k + 1] - waypoints_[k];
+  if (q != nullptr) {
+    *q = waypoints_[k] + s * delta;
+  }
+  if (dq != nullptr) {
+    *dq = ds * delta;
+  }
+  if (ddq != nullptr) {
+    *ddq = dds * delta;
+  }
+}
+
+Configuration Trajectory::position(double t) const {
+  Configuration q;
+  sample(t, &q, nullptr, nullptr);
+  return q;
 }
 
 Configuration Trajectory::velocity(double t) const {
-  if (waypoints_.size() < 2) {
-    return Configuration::Zero(waypoints_.empty() ? 0 : waypoints_.front().size());
-  }
-  double local = t;
-  const std::size_t k = pieceAt(local);
-  double s = 0.0;
-  double ds = 0.0;
-  double dds = 0.0;
-  evaluate(profiles_[k], local, s, ds, dds);
-  if (!arc_.empty()) {
-    Configuration dq;
-    onPath(waypoints_, arc_, s * arc_.back(), ds * arc_.back(), 0.0, nullptr, &dq, nullptr);
-    return dq;
-  }
-  return ds * (waypoints_[k + 1] - waypoints_[k]);
+  Configuration dq;
+  sample(t, nullptr, &dq, nullptr);
+  return dq;
 }
 
 Configuration Trajectory::acceleration(double t) const {
-  if (waypoints_.size() < 2) {
-    return Configuration::Zero(waypoints_.empty() ? 0 : waypoints_.front().size());
-  }
-  double local = t;
-  const std::size_t k = pieceAt(local);
-  double s = 0.0;
-  double ds = 0.0;
-  double dds = 0.0;
-  evaluate(profiles_[k], local, s, ds, dds);
-  if (!arc_.empty()) {
-    Configuration ddq;
-    onPath(waypoints_, arc_, s * arc_.back(), 0.0, dds * arc_.back(), nullptr, nullptr, &ddq);
-    return ddq;
-  }
-  return dds * (waypoints_[k + 1] - waypoints_[k]);
+  Configuration ddq;
+  sample(t, nullptr, nullptr, &ddq);
+  return ddq;
 }
 
 // ---------------------------------------------------------------------------------------------

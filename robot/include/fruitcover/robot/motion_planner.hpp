@@ -51,6 +51,8 @@ class Trajectory {
   // Normalised progress s, ds/dt, d²s/dt² at time t of a profile.
   static void evaluate(const Profile& p, double t, double& s, double& ds, double& dds);
   std::size_t pieceAt(double& t) const;
+  // Position, velocity and acceleration at t (any may be null).
+  void sample(double t, Configuration* q, Configuration* dq, Configuration* ddq) const;
 
   std::vector<Configuration> waypoints_;
   std::vector<double> arc_;        // cumulative arc length at waypoints (alongPath), empty otherwise
