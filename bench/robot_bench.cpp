@@ -91,7 +91,11 @@ void BM_PlanBetweenViewpoints_World14(benchmark::State& state) {
   }
   grid.addOccupiedVoxels(m);
   seedMotionPlanning(11);
-  MotionPlanner planner(robot);
+  PlannerSettings settings;
+  if (const char* limit = std::getenv("FRUITCOVER_BENCH_TIME_LIMIT")) {
+    settings.time_limit = std::atof(limit);
+  }
+  MotionPlanner planner(robot, settings);
   planner.setObstacles(&grid);
   // Viewpoints 0.3–0.5 m from targets on the two fruit plants, kept when IK has a valid solution.
   Rng rng(21);
