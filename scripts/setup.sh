@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages fruitcover needs (only those missing; `apt-get update` once),
-# then configures and builds into the given build folder.
+# then configures and builds into the given build folder. Each -dev package below ships the CMake
+# config (or pkg-config file) that cmake/Dependencies.cmake finds; OpenCV's config comes only with
+# the full libopencv-dev.
 #   usage: scripts/setup.sh [BUILD_DIR] [extra cmake arguments...]
 set -euo pipefail
 
@@ -11,9 +13,9 @@ shift || true
 packages=(
   build-essential cmake ninja-build pkg-config
   libeigen3-dev liboctomap-dev libembree-dev libassimp-dev libstb-dev
-  libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev
+  libopencv-dev
   libompl-dev libboost-serialization-dev libboost-filesystem-dev libboost-system-dev libode-dev
-  libfcl-dev libtinyxml2-dev libyaml-cpp-dev libcli11-dev
+  libtinyxml2-dev libyaml-cpp-dev libcli11-dev
   libspdlog-dev libfmt-dev libtbb-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
 )
