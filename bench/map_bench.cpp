@@ -47,7 +47,7 @@ Frames renderFrames(const std::string& world_name) {
   frames.plants = world.plantBounds();
   std::vector<Vec3> targets;
   for (const scene::Model& model : world.models) {
-    if (model.is_plant && !extractGroundTruth(world).fruitsOf(model.name).empty()) {
+    if (model.is_plant && !truth.fruitsOf(model.name).empty()) {
       targets.push_back(model.world_from_model.translation() + Vec3(-0.07, 0.03, 0.38));
     }
   }

@@ -48,30 +48,10 @@ double segmentDistance(const Vec3& p0, const Vec3& p1, const Vec3& q0, const Vec
   return ((p0 + s * d1) - (q0 + t * d2)).norm();
 }
 
-ObstacleGrid::ObstacleGrid(const Aabb& region, double cell_size) : region_(region), cell_(cell_size) {
-  dims_ = (region.size() / cell_size).array().ceil().cast<int>().max(1);
-  bits_.assign((static_cast<std::size_t>(dims_.prod()) + 63) / 64, 0);
-}
+ObstacleGrid::ObstacleGrid(const Aabb& region, double cell_size)
+    : region_(region), cell_(cell_size), cells_((region.size() / cell_size).array().ceil().cast<int>().max(1).matrix()) {}
 
-bool ObstacleGrid::cellSet(int x, int y, int z) const {
-  if (x < 0 || y < 0 || z < 0 || x >= dims_.x() || y >= dims_.y() || z >= dims_.z()) {
-    return false;
-  }
-  const std::size_t i = static_cast<std::size_t>(x) +
-                        static_cast<std::size_t>(dims_.x()) * (static_cast<std::size_t>(y) + static_cast<std::size_t>(dims_.y()) * static_cast<std::size_t>(z));
-  return ((bits_[i >> 6U] >> (i & 63U)) & 1U) != 0;
-}
-
-void ObstacleGrid::setCell(int x, int y, int z) {
-  if (x < 0 || y < 0 || z < 0 || x >= dims_.x() || y >= dims_.y() || z >= dims_.z()) {
-    return;
-  }
-  const std::size_t i = static_cast<std::size_t>(x) +
-                        static_cast<std::size_t>(dims_.x()) * (static_cast<std::size_t>(y) + static_cast<std::size_t>(dims_.y()) * static_cast<std::size_t>(z));
-  bits_[i >> 6U] |= std::uint64_t{1} << (i & 63U);
-}
-
-void ObstacleGrid::clear() { std::fill(bits_.begin(), bits_.end(), 0); }
+void ObstacleGrid::clear() { cells_.clear(); }
 
 void ObstacleGrid::addBox(const StaticBox& box) {
   // Cells whose centre lies within the box grown by half a cell diagonal.
@@ -82,14 +62,14 @@ void ObstacleGrid::addBox(const StaticBox& box) {
     world.extend(box.pose * Vec3((k & 1) ? half.x() : -half.x(), (k & 2) ? half.y() : -half.y(), (k & 4) ? half.z() : -half.z()));
   }
   const Eigen::Vector3i lo = ((world.min - region_.min) / cell_).array().floor().cast<int>().max(0);
-  const Eigen::Vector3i hi = ((world.max - region_.min) / cell_).array().floor().cast<int>().min(dims_.array() - 1);
+  const Eigen::Vector3i hi = ((world.max - region_.min) / cell_).array().floor().cast<int>().min(cells_.dims().array() - 1);
   for (int z = lo.z(); z <= hi.z(); ++z) {
     for (int y = lo.y(); y <= hi.y(); ++y) {
       for (int x = lo.x(); x <= hi.x(); ++x) {
         const Vec3 centre = region_.min + (Vec3(x, y, z) + Vec3::Constant(0.5)) * cell_;
         const Vec3 local = inverse * centre;
         if ((local.cwiseAbs().array() <= half.array()).all()) {
-          setCell(x, y, z);
+          cells_.set(x, y, z);
         }
       }
     }
@@ -115,7 +95,7 @@ void ObstacleGrid::addOccupiedVoxels(const map::RoiMap& m) {
     for (int z = a.z(); z <= b.z(); ++z) {
       for (int y = a.y(); y <= b.y(); ++y) {
         for (int x = a.x(); x <= b.x(); ++x) {
-          setCell(x, y, z);
+          cells_.set(x, y, z);
         }
       }
     }
@@ -124,27 +104,21 @@ void ObstacleGrid::addOccupiedVoxels(const map::RoiMap& m) {
 
 bool ObstacleGrid::occupied(const Vec3& p) const {
   const Eigen::Vector3i c = ((p - region_.min) / cell_).array().floor().cast<int>();
-  return cellSet(c.x(), c.y(), c.z());
+  return cells_.test(c.x(), c.y(), c.z());
 }
 
-std::size_t ObstacleGrid::occupiedCells() const {
-  std::size_t n = 0;
-  for (const std::uint64_t w : bits_) {
-    n += static_cast<std::size_t>(__builtin_popcountll(w));
-  }
-  return n;
-}
+std::size_t ObstacleGrid::occupiedCells() const { return cells_.count(); }
 
 bool ObstacleGrid::capsuleHits(const Capsule& capsule) const {
   const double inflate = capsule.radius + 0.5 * std::sqrt(3.0) * cell_;
   const Vec3 lo_p = capsule.a.cwiseMin(capsule.b) - Vec3::Constant(inflate);
   const Vec3 hi_p = capsule.a.cwiseMax(capsule.b) + Vec3::Constant(inflate);
   const Eigen::Vector3i lo = ((lo_p - region_.min) / cell_).array().floor().cast<int>().max(0);
-  const Eigen::Vector3i hi = ((hi_p - region_.min) / cell_).array().floor().cast<int>().min(dims_.array() - 1);
+  const Eigen::Vector3i hi = ((hi_p - region_.min) / cell_).array().floor().cast<int>().min(cells_.dims().array() - 1);
   for (int z = lo.z(); z <= hi.z(); ++z) {
     for (int y = lo.y(); y <= hi.y(); ++y) {
       for (int x = lo.x(); x <= hi.x(); ++x) {
-        if (cellSet(x, y, z) &&
+        if (cells_.test(x, y, z) &&
             pointSegmentDistance(region_.min + (Vec3(x, y, z) + Vec3::Constant(0.5)) * cell_, capsule.a, capsule.b) <
                 inflate) {
           return true;

@@ -6,8 +6,6 @@
 #include <fmt/format.h>
 #include <tbb/parallel_for.h>
 
-#include <atomic>
-#include <bit>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -51,21 +49,6 @@ std::vector<Vec3> armSamples(const UrKinematics& arm, double step) {
 
 }  // namespace
 
-bool Workspace::cell(int x, int y, int z) const {
-  if (x < 0 || y < 0 || z < 0 || x >= dims_.x() || y >= dims_.y() || z >= dims_.z()) {
-    return false;
-  }
-  const std::size_t i = static_cast<std::size_t>(x) +
-                        static_cast<std::size_t>(dims_.x()) * (static_cast<std::size_t>(y) + static_cast<std::size_t>(dims_.y()) * static_cast<std::size_t>(z));
-  return ((bits_[i >> 6U] >> (i & 63U)) & 1U) != 0;
-}
-
-void Workspace::set(int x, int y, int z) {
-  const std::size_t i = static_cast<std::size_t>(x) +
-                        static_cast<std::size_t>(dims_.x()) * (static_cast<std::size_t>(y) + static_cast<std::size_t>(dims_.y()) * static_cast<std::size_t>(z));
-  std::atomic_ref<std::uint64_t>(bits_[i >> 6U]).fetch_or(std::uint64_t{1} << (i & 63U), std::memory_order_relaxed);
-}
-
 Workspace Workspace::compute(const RobotModel& robot, double resolution, double step_rad) {
   if (!(resolution > 0.0) || !(step_rad > 0.0) || step_rad > std::numbers::pi) {
     throw InputError(fmt::format("workspace: resolution ({}) and step ({}) must be > 0", resolution, step_rad));
@@ -89,8 +72,7 @@ Workspace Workspace::compute(const RobotModel& robot, double resolution, double 
   ws.resolution_ = resolution;
   ws.origin_ = ((base_lo.cwiseMin(base_hi).array() - reach - resolution) / resolution).floor().matrix() * resolution;
   const Vec3 top = base_lo.cwiseMax(base_hi).array() + reach + resolution;
-  ws.dims_ = ((top - ws.origin_) / resolution).array().ceil().cast<int>();
-  ws.bits_.assign((static_cast<std::size_t>(ws.dims_.prod()) + 63) / 64, 0);
+  ws.cells_ = BitGrid3(((top - ws.origin_) / resolution).array().ceil().cast<int>().matrix());
 
   // The arm's set at the base's lowest corner, then swept over the travel (gantry).
   Workspace arm_set = ws;
@@ -101,7 +83,7 @@ Workspace Workspace::compute(const RobotModel& robot, double resolution, double 
     for (const Vec3& p : samples) {
       const Vec3 w = world_from_arm_base * (turn * p);
       const Eigen::Vector3i c = ((w - arm_set.origin_) / resolution).array().floor().cast<int>();
-      arm_set.set(c.x(), c.y(), c.z());
+      arm_set.cells_.setAtomic(c.x(), c.y(), c.z());
     }
   });
   if (robot.dof() == 6) {
@@ -114,18 +96,16 @@ Workspace Workspace::compute(const RobotModel& robot, double resolution, double 
   Workspace current = arm_set;
   for (int axis = 0; axis < 3; ++axis) {
     Workspace next = current;
-    tbb::parallel_for(0, ws.dims_.z(), [&](int z) {
-      for (int y = 0; y < ws.dims_.y(); ++y) {
-        for (int x = 0; x < ws.dims_.x(); ++x) {
-          if (!current.cell(x, y, z)) {
+    tbb::parallel_for(0, ws.cells_.dims().z(), [&](int z) {
+      for (int y = 0; y < ws.cells_.dims().y(); ++y) {
+        for (int x = 0; x < ws.cells_.dims().x(); ++x) {
+          if (!current.cells_.test(x, y, z)) {
             continue;
           }
           for (int k = 1; k <= sweep[axis]; ++k) {
             Eigen::Vector3i c(x, y, z);
             c[axis] += sign[axis] * k;
-            if (c[axis] >= 0 && c[axis] < ws.dims_[axis]) {
-              next.set(c.x(), c.y(), c.z());
-            }
+            next.cells_.setAtomic(c.x(), c.y(), c.z());
           }
         }
       }
@@ -175,24 +155,18 @@ bool Workspace::contains(const Vec3& p) const {
     return false;
   }
   const Eigen::Vector3d c = ((p - origin_) / resolution_).array().floor();
-  if ((c.array() < 0).any() || (c.array() >= dims_.cast<double>().array()).any()) {
+  if ((c.array() < 0).any() || (c.array() >= cells_.dims().cast<double>().array()).any()) {
     return false;
   }
-  return cell(static_cast<int>(c.x()), static_cast<int>(c.y()), static_cast<int>(c.z()));
+  return cells_.test(static_cast<int>(c.x()), static_cast<int>(c.y()), static_cast<int>(c.z()));
 }
 
-std::size_t Workspace::voxelCount() const {
-  std::size_t n = 0;
-  for (const std::uint64_t w : bits_) {
-    n += static_cast<std::size_t>(std::popcount(w));
-  }
-  return n;
-}
+std::size_t Workspace::voxelCount() const { return cells_.count(); }
 
 Aabb Workspace::bounds() const {
   Aabb box;
   box.extend(origin_);
-  box.extend(origin_ + dims_.cast<double>() * resolution_);
+  box.extend(origin_ + cells_.dims().cast<double>() * resolution_);
   return box;
 }
 
@@ -201,8 +175,8 @@ void Workspace::save(const std::filesystem::path& path) const {
   const auto append = [&](const void* data, std::size_t n) { bytes.append(static_cast<const char*>(data), n); };
   append(&resolution_, sizeof(resolution_));
   append(origin_.data(), 3 * sizeof(double));
-  append(dims_.data(), 3 * sizeof(int));
-  append(bits_.data(), bits_.size() * sizeof(std::uint64_t));
+  append(cells_.dims().data(), 3 * sizeof(int));
+  append(cells_.words().data(), cells_.words().size() * sizeof(std::uint64_t));
   writeFileAtomic(path, bytes);
 }
 
@@ -220,16 +194,17 @@ Workspace Workspace::load(const std::filesystem::path& path) {
   };
   read(&ws.resolution_, sizeof(double));
   read(ws.origin_.data(), 3 * sizeof(double));
-  read(ws.dims_.data(), 3 * sizeof(int));
-  if (!(ws.resolution_ > 0.0) || (ws.dims_.array() <= 0).any() || ws.dims_.cast<double>().prod() > 1e10) {
+  Eigen::Vector3i dims;
+  read(dims.data(), 3 * sizeof(int));
+  if (!(ws.resolution_ > 0.0) || (dims.array() <= 0).any() || dims.cast<double>().prod() > 1e10) {
     throw InputError(fmt::format("{}: corrupt workspace header", path.string()));
   }
-  const std::size_t words = (static_cast<std::size_t>(ws.dims_.prod()) + 63) / 64;
+  ws.cells_ = BitGrid3(dims);
+  const std::size_t words = ws.cells_.words().size();
   if (bytes.size() != at + words * sizeof(std::uint64_t)) {
     throw InputError(fmt::format("{}: truncated workspace file", path.string()));
   }
-  ws.bits_.resize(words);
-  read(ws.bits_.data(), words * sizeof(std::uint64_t));
+  read(ws.cells_.words().data(), words * sizeof(std::uint64_t));
   return ws;
 }
 

@@ -4,6 +4,7 @@
 /// an obstacle grid made of the scene's static structure and the *map's* occupied voxels — never
 /// the true plant geometry, as with MoveIt's octomap in the paper.
 
+#include "fruitcover/core/bit_grid.hpp"
 #include "fruitcover/core/geometry.hpp"
 #include "fruitcover/map/roi_map.hpp"
 #include "fruitcover/robot/robot_model.hpp"
@@ -53,13 +54,9 @@ class ObstacleGrid {
   const Aabb& region() const { return region_; }
 
  private:
-  bool cellSet(int x, int y, int z) const;
-  void setCell(int x, int y, int z);
-
   Aabb region_;
   double cell_ = 0.02;
-  Eigen::Vector3i dims_ = Eigen::Vector3i::Zero();
-  std::vector<std::uint64_t> bits_;
+  BitGrid3 cells_;
 };
 
 /// Link capsules of the robot (sizes documented in docs/robot.md, from the UR data sheets) and the

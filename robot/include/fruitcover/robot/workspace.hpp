@@ -3,6 +3,7 @@
 /// The reachable camera positions, found as in the paper: the first five arm joints sampled at a
 /// fixed step (10°), for the gantry also over the base's travel; stored as a voxel set.
 
+#include "fruitcover/core/bit_grid.hpp"
 #include "fruitcover/core/geometry.hpp"
 #include "fruitcover/robot/robot_model.hpp"
 
@@ -39,13 +40,9 @@ class Workspace {
   static Workspace load(const std::filesystem::path& path);
 
  private:
-  bool cell(int x, int y, int z) const;
-  void set(int x, int y, int z);
-
   double resolution_ = 0.02;
   Vec3 origin_ = Vec3::Zero();               ///< corner of cell (0, 0, 0)
-  Eigen::Vector3i dims_ = Eigen::Vector3i::Zero();
-  std::vector<std::uint64_t> bits_;
+  BitGrid3 cells_;
 };
 
 }  // namespace fruitcover::robot
