@@ -7,5 +7,5 @@ fruitcover_add_library(robot
 target_include_directories(fruitcover_robot SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
 
 fruitcover_add_test(robot_tests
-  SOURCES test/ur_kinematics_test.cpp test/robot_model_test.cpp test/workspace_test.cpp test/motion_planner_test.cpp
+  SOURCES test/ur_kinematics_test.cpp test/robot_model_test.cpp test/workspace_test.cpp test/collision_test.cpp test/motion_planner_test.cpp
   DEPS fruitcover::robot fruitcover::sensor fruitcover::perception)

@@ -12,6 +12,67 @@ double pointSegmentDistance(const Vec3& p, const Vec3& a, const Vec3& b) {
   return (p - (a + t * ab)).norm();
 }
 
+namespace {
+
+// Distance from the segment [a, b] to the box [-half, half], both in the box's frame.
+double localSegmentBoxDistance(const Vec3& a, const Vec3& b, const Vec3& half) {
+  // The distance from a point moving along the segment to a convex box is a convex function of
+  // the segment parameter, so a golden-section search finds its minimum; 40 steps narrow the
+  // parameter to 1e-8 of the segment, far below a millimetre for links under a metre.
+  const auto distance = [&](double t) {
+    const Vec3 p = a + t * (b - a);
+    return (p.cwiseAbs() - half).cwiseMax(0.0).norm();
+  };
+  constexpr double kInvPhi = 0.6180339887498949;
+  double lo = 0.0;
+  double hi = 1.0;
+  double x1 = hi - kInvPhi * (hi - lo);
+  double x2 = lo + kInvPhi * (hi - lo);
+  double f1 = distance(x1);
+  double f2 = distance(x2);
+  for (int i = 0; i < 40 && f1 > 0.0 && f2 > 0.0; ++i) {
+    if (f1 < f2) {
+      hi = x2;
+      x2 = x1;
+      f2 = f1;
+      x1 = hi - kInvPhi * (hi - lo);
+      f1 = distance(x1);
+    } else {
+      lo = x1;
+      x1 = x2;
+      f1 = f2;
+      x2 = lo + kInvPhi * (hi - lo);
+      f2 = distance(x2);
+    }
+  }
+  return std::min({f1, f2, distance(0.0), distance(1.0)});
+}
+
+// True when the capsule (a, b, radius in the box frame) comes within `radius` of the box.
+bool localCapsuleNearBox(const Vec3& a, const Vec3& b, double radius, const Vec3& half) {
+  // Slab test first: a capsule entirely beyond one face (by more than its radius) misses, which
+  // settles the walls, floor and ceiling at once.
+  for (int i = 0; i < 3; ++i) {
+    const double reach = half[i] + radius;
+    if (std::min(a[i], b[i]) > reach || std::max(a[i], b[i]) < -reach) {
+      return false;
+    }
+  }
+  return localSegmentBoxDistance(a, b, half) < radius;
+}
+
+}  // namespace
+
+double segmentBoxDistance(const Vec3& a, const Vec3& b, const StaticBox& box) {
+  const Pose inverse = box.pose.inverse(Eigen::Isometry);
+  return localSegmentBoxDistance(inverse * a, inverse * b, 0.5 * box.size);
+}
+
+bool capsuleNearBox(const Capsule& capsule, const StaticBox& box) {
+  const Pose inverse = box.pose.inverse(Eigen::Isometry);
+  return localCapsuleNearBox(inverse * capsule.a, inverse * capsule.b, capsule.radius, 0.5 * box.size);
+}
+
 double segmentDistance(const Vec3& p0, const Vec3& p1, const Vec3& q0, const Vec3& q1) {
   const Vec3 d1 = p1 - p0;
   const Vec3 d2 = q1 - q0;
@@ -49,31 +110,20 @@ double segmentDistance(const Vec3& p0, const Vec3& p1, const Vec3& q0, const Vec
 }
 
 ObstacleGrid::ObstacleGrid(const Aabb& region, double cell_size)
-    : region_(region), cell_(cell_size), cells_((region.size() / cell_size).array().ceil().cast<int>().max(1).matrix()) {}
+    : region_(region),
+      cell_(cell_size),
+      cells_((region.size() / cell_size).array().ceil().cast<int>().max(1).matrix()),
+      blocks_(((cells_.dims().array() + kBlock - 1) / kBlock).matrix()) {}
 
-void ObstacleGrid::clear() { cells_.clear(); }
+void ObstacleGrid::clearVoxels() {
+  cells_.clear();
+  blocks_.clear();
+}
+
 
 void ObstacleGrid::addBox(const StaticBox& box) {
-  // Cells whose centre lies within the box grown by half a cell diagonal.
-  const Pose inverse = box.pose.inverse();
-  const Vec3 half = 0.5 * box.size + Vec3::Constant(0.5 * std::sqrt(3.0) * cell_);
-  Aabb world;
-  for (int k = 0; k < 8; ++k) {
-    world.extend(box.pose * Vec3((k & 1) ? half.x() : -half.x(), (k & 2) ? half.y() : -half.y(), (k & 4) ? half.z() : -half.z()));
-  }
-  const Eigen::Vector3i lo = ((world.min - region_.min) / cell_).array().floor().cast<int>().max(0);
-  const Eigen::Vector3i hi = ((world.max - region_.min) / cell_).array().floor().cast<int>().min(cells_.dims().array() - 1);
-  for (int z = lo.z(); z <= hi.z(); ++z) {
-    for (int y = lo.y(); y <= hi.y(); ++y) {
-      for (int x = lo.x(); x <= hi.x(); ++x) {
-        const Vec3 centre = region_.min + (Vec3(x, y, z) + Vec3::Constant(0.5)) * cell_;
-        const Vec3 local = inverse * centre;
-        if ((local.cwiseAbs().array() <= half.array()).all()) {
-          cells_.set(x, y, z);
-        }
-      }
-    }
-  }
+  boxes_.push_back(box);
+  box_frames_.push_back(box.pose.inverse(Eigen::Isometry));
 }
 
 void ObstacleGrid::addOccupiedVoxels(const map::RoiMap& m) {
@@ -95,7 +145,10 @@ void ObstacleGrid::addOccupiedVoxels(const map::RoiMap& m) {
     for (int z = a.z(); z <= b.z(); ++z) {
       for (int y = a.y(); y <= b.y(); ++y) {
         for (int x = a.x(); x <= b.x(); ++x) {
-          cells_.set(x, y, z);
+          if (cells_.inside(x, y, z)) {
+            cells_.set(x, y, z);
+            blocks_.set(x / kBlock, y / kBlock, z / kBlock);
+          }
         }
       }
     }
@@ -103,6 +156,11 @@ void ObstacleGrid::addOccupiedVoxels(const map::RoiMap& m) {
 }
 
 bool ObstacleGrid::occupied(const Vec3& p) const {
+  for (const StaticBox& box : boxes_) {
+    if (segmentBoxDistance(p, p, box) == 0.0) {
+      return true;
+    }
+  }
   const Eigen::Vector3i c = ((p - region_.min) / cell_).array().floor().cast<int>();
   return cells_.test(c.x(), c.y(), c.z());
 }
@@ -110,14 +168,43 @@ bool ObstacleGrid::occupied(const Vec3& p) const {
 std::size_t ObstacleGrid::occupiedCells() const { return cells_.count(); }
 
 bool ObstacleGrid::capsuleHits(const Capsule& capsule) const {
+  for (std::size_t i = 0; i < boxes_.size(); ++i) {
+    if (localCapsuleNearBox(box_frames_[i] * capsule.a, box_frames_[i] * capsule.b, capsule.radius, 0.5 * boxes_[i].size)) {
+      return true;
+    }
+  }
+  // Blocks of kBlock³ cells first: most of the region around the arm is empty.
   const double inflate = capsule.radius + 0.5 * std::sqrt(3.0) * cell_;
-  const Vec3 lo_p = capsule.a.cwiseMin(capsule.b) - Vec3::Constant(inflate);
-  const Vec3 hi_p = capsule.a.cwiseMax(capsule.b) + Vec3::Constant(inflate);
-  const Eigen::Vector3i lo = ((lo_p - region_.min) / cell_).array().floor().cast<int>().max(0);
-  const Eigen::Vector3i hi = ((hi_p - region_.min) / cell_).array().floor().cast<int>().min(cells_.dims().array() - 1);
-  for (int z = lo.z(); z <= hi.z(); ++z) {
-    for (int y = lo.y(); y <= hi.y(); ++y) {
-      for (int x = lo.x(); x <= hi.x(); ++x) {
+  const double block_size = kBlock * cell_;
+  const double block_inflate = inflate + 0.5 * std::sqrt(3.0) * block_size;
+  const Vec3 lo_p = capsule.a.cwiseMin(capsule.b) - Vec3::Constant(inflate) - region_.min;
+  const Vec3 hi_p = capsule.a.cwiseMax(capsule.b) + Vec3::Constant(inflate) - region_.min;
+  const Eigen::Vector3i lo = (lo_p / cell_).array().floor().cast<int>().max(0);
+  const Eigen::Vector3i hi = (hi_p / cell_).array().floor().cast<int>().min(cells_.dims().array() - 1);
+  for (int bz = lo.z() / kBlock; bz <= hi.z() / kBlock; ++bz) {
+    for (int by = lo.y() / kBlock; by <= hi.y() / kBlock; ++by) {
+      for (int bx = lo.x() / kBlock; bx <= hi.x() / kBlock; ++bx) {
+        if (!blocks_.test(bx, by, bz) ||
+            pointSegmentDistance(region_.min + (Vec3(bx, by, bz) + Vec3::Constant(0.5)) * block_size, capsule.a,
+                                 capsule.b) >= block_inflate) {
+          continue;
+        }
+        const Eigen::Vector3i first = lo.cwiseMax(Eigen::Vector3i(bx, by, bz) * kBlock);
+        const Eigen::Vector3i last = hi.cwiseMin(Eigen::Vector3i(bx, by, bz) * kBlock + Eigen::Vector3i::Constant(kBlock - 1));
+        if (cellsHit(capsule, inflate, first, last)) {
+          return true;
+        }
+      }
+    }
+  }
+  return false;
+}
+
+bool ObstacleGrid::cellsHit(const Capsule& capsule, double inflate, const Eigen::Vector3i& first,
+                            const Eigen::Vector3i& last) const {
+  for (int z = first.z(); z <= last.z(); ++z) {
+    for (int y = first.y(); y <= last.y(); ++y) {
+      for (int x = first.x(); x <= last.x(); ++x) {
         if (cells_.test(x, y, z) &&
             pointSegmentDistance(region_.min + (Vec3(x, y, z) + Vec3::Constant(0.5)) * cell_, capsule.a, capsule.b) <
                 inflate) {
@@ -218,6 +305,62 @@ Aabb planningRegion(const RobotModel& robot) {
   region.extend(robot.worldFromArmBase(hi).translation() + Vec3::Constant(1.2));
   region.min.z() = std::max(region.min.z(), -0.1);
   return region;
+}
+
+std::vector<StaticBox> sceneStructure(const scene::Scene& scene, const RobotModel& robot) {
+  std::vector<StaticBox> boxes;
+  for (const scene::Model& model : scene.models) {
+    if (model.is_plant) {
+      continue;
+    }
+    for (const scene::Element& e : model.collisions) {
+      const Pose pose = model.world_from_model * e.model_from_element;
+      const scene::Shape& shape = e.shape;
+      switch (shape.kind) {
+        case scene::ShapeKind::Box:
+          boxes.push_back({pose, shape.size});
+          break;
+        case scene::ShapeKind::Cylinder:
+          boxes.push_back({pose, Vec3(2 * shape.radius, 2 * shape.radius, shape.length)});
+          break;
+        case scene::ShapeKind::Sphere:
+          boxes.push_back({pose, Vec3::Constant(2 * shape.radius)});
+          break;
+        case scene::ShapeKind::Plane: {
+          // A slab under the plane, as wide as the plane (SDF's 0 × 0 means unbounded).
+          const Vec3 n = shape.normal.normalized();
+          const Eigen::Quaterniond turn = Eigen::Quaterniond::FromTwoVectors(Vec3::UnitZ(), n);
+          Pose slab = pose;
+          slab.rotate(turn);
+          slab.translate(Vec3(0, 0, -0.5));
+          const double wx = shape.size.x() > 0 ? shape.size.x() : 1000.0;
+          const double wy = shape.size.y() > 0 ? shape.size.y() : 1000.0;
+          boxes.push_back({slab, Vec3(wx, wy, 1.0)});
+          break;
+        }
+        case scene::ShapeKind::Mesh:
+          break;
+      }
+    }
+  }
+  const std::vector<StaticBox> base = baseStructure(robot);
+  boxes.insert(boxes.end(), base.begin(), base.end());
+  return boxes;
+}
+
+ObstacleGrid structureObstacles(const scene::Scene& scene, const RobotModel& robot, double cell_size) {
+  ObstacleGrid grid(planningRegion(robot), cell_size);
+  for (const StaticBox& box : sceneStructure(scene, robot)) {
+    grid.addBox(box);
+  }
+  return grid;
+}
+
+BaseConfig baseForScene(const scene::Scene& scene, const std::string& override_name) {
+  if (!override_name.empty()) {
+    return BaseConfig::byName(override_name, "--base");
+  }
+  return scene.base == scene::BaseKind::CeilingGantry ? BaseConfig::ceilingGantry() : BaseConfig::staticPole();
 }
 
 }  // namespace fruitcover::robot

@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <numbers>
 
 namespace fruitcover::robot {
 
@@ -334,9 +335,7 @@ bool MotionPlanner::motionValid(const Configuration& a, const Configuration& b) 
 }
 
 MotionPlan MotionPlanner::planToConfiguration(const Configuration& start, const Configuration& goal) const {
-  std::vector<Configuration> goals{goal};
   MotionPlan plan;
-  const auto begin = std::chrono::steady_clock::now();
   if (start.size() != robot_.dof() || goal.size() != robot_.dof() || !start.allFinite() || !goal.allFinite()) {
     plan.failure = PlanFailure::InvalidInput;
     plan.message = fmt::format("configurations must have {} finite values", robot_.dof());
@@ -352,10 +351,19 @@ MotionPlan MotionPlanner::planToConfiguration(const Configuration& start, const 
     plan.message = "the goal configuration is in collision or outside the limits";
     return plan;
   }
-  if (motionValid(start, goal)) {
-    plan.trajectory = Trajectory::throughWaypoints({start, goal}, robot_.maxVelocity(), robot_.maxAcceleration());
-    plan.planning_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
-    return plan;
+  return planToAnyOf(start, {goal});
+}
+
+MotionPlan MotionPlanner::planToAnyOf(const Configuration& start, const std::vector<Configuration>& goals) const {
+  MotionPlan plan;
+  const auto begin = std::chrono::steady_clock::now();
+  // Straight joint-space motions first, nearest goal first: most viewpoint changes need no search.
+  for (const Configuration& goal : goals) {
+    if (motionValid(start, goal)) {
+      plan.trajectory = Trajectory::throughWaypoints({start, goal}, robot_.maxVelocity(), robot_.maxAcceleration());
+      plan.planning_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+      return plan;
+    }
   }
   og::SimpleSetup setup(ompl_->space);
   const int dof = robot_.dof();
@@ -397,6 +405,28 @@ MotionPlan MotionPlanner::planToConfiguration(const Configuration& start, const 
   return plan;
 }
 
+void MotionPlanner::appendWindings(const Configuration& c, std::vector<Configuration>& out) const {
+  // Joint space is an interval per joint, not a circle: a goal at q₁ can only be reached by turning
+  // through the values between start and goal, while q₁ ± 2π turns the other way round, which is
+  // often the only way past the pole or the plant row. The base and the two wrist joints that
+  // swing the camera get both windings; the flange joint turns a round camera and needs none.
+  const int arm = robot_.dof() - 6;
+  std::vector<Configuration> variants{c};
+  for (const int joint : {arm + 0, arm + 3, arm + 4}) {
+    const std::size_t n = variants.size();
+    for (std::size_t k = 0; k < n; ++k) {
+      for (const double turn : {-2.0 * std::numbers::pi, 2.0 * std::numbers::pi}) {
+        Configuration v = variants[k];
+        v[joint] += turn;
+        if (v[joint] >= robot_.lowerLimits()[joint] && v[joint] <= robot_.upperLimits()[joint]) {
+          variants.push_back(v);
+        }
+      }
+    }
+  }
+  out.insert(out.end(), variants.begin(), variants.end());
+}
+
 MotionPlan MotionPlanner::planToCamera(const Configuration& start, const Pose& camera) const {
   MotionPlan plan;
   if (!isValidPose(camera, 1e-6) || start.size() != robot_.dof() || !start.allFinite()) {
@@ -411,10 +441,17 @@ MotionPlan MotionPlanner::planToCamera(const Configuration& start, const Pose& c
     return plan;
   }
   // Valid goals nearest the start first; RRTConnect is given them all at once.
-  std::vector<Configuration> goals;
+  std::vector<Configuration> candidates;
   for (const Configuration& s : solutions) {
-    if (goals.size() < settings_.max_goal_candidates && valid(s)) {
-      goals.push_back(s);
+    appendWindings(s, candidates);
+  }
+  const auto cost = [&](const Configuration& c) { return (c - start).cwiseAbs().sum(); };
+  std::stable_sort(candidates.begin(), candidates.end(),
+                   [&](const Configuration& a, const Configuration& b) { return cost(a) < cost(b); });
+  std::vector<Configuration> goals;
+  for (const Configuration& c : candidates) {
+    if (goals.size() < settings_.max_goal_candidates && valid(c)) {
+      goals.push_back(c);
     }
   }
   if (goals.empty()) {
@@ -422,12 +459,12 @@ MotionPlan MotionPlanner::planToCamera(const Configuration& start, const Pose& c
     plan.message = "every arm configuration for this camera pose is in collision";
     return plan;
   }
-  for (const Configuration& g : goals) {
-    if (valid(start) && motionValid(start, g)) {
-      return planToConfiguration(start, g);
-    }
+  if (!valid(start)) {
+    plan.failure = PlanFailure::StartInCollision;
+    plan.message = "the start configuration is in collision or outside the limits";
+    return plan;
   }
-  return planToConfiguration(start, goals.front());
+  return planToAnyOf(start, goals);
 }
 
 MotionPlan MotionPlanner::straightCameraMove(const Configuration& start, const Pose& camera) const {

@@ -46,7 +46,21 @@ BaseConfig BaseConfig::byName(const std::string& name, const std::string& what) 
   throw InputError(fmt::format("{}: expected 'static' or 'gantry', got '{}'", what, name));
 }
 
-RobotModel::RobotModel(UrParams arm, BaseConfig base) : arm_(std::move(arm)), base_(std::move(base)) {
+namespace {
+
+UrParams withShoulderLimit(UrParams arm, const BaseConfig& base) {
+  arm.upper[1] = std::min(arm.upper[1], base.shoulder_lift_max);
+  return arm;
+}
+
+}  // namespace
+
+RobotModel::RobotModel(UrParams arm, BaseConfig base)
+    : arm_(withShoulderLimit(std::move(arm), base)), base_(std::move(base)) {
+  if (!(base_.shoulder_lift_max > arm_.params().lower[1])) {
+    throw InputError(fmt::format("robot: shoulder_lift_max ({}) must exceed the shoulder's lower limit ({})",
+                                 base_.shoulder_lift_max, arm_.params().lower[1]));
+  }
   if (base_.start.size() != dof()) {
     throw InputError(fmt::format("robot: the start configuration has {} values, the robot {} degrees of freedom",
                                  base_.start.size(), dof()));

@@ -119,8 +119,17 @@ bool UrKinematics::polish(const Pose& target, Joints6& q) const {
     const Pose current = forward(q);
     Eigen::Matrix<double, 6, 1> error;
     error.head<3>() = target.translation() - current.translation();
-    const Eigen::AngleAxisd rotation(target.linear() * current.linear().transpose());
-    error.tail<3>() = rotation.angle() * rotation.axis();
+    // Rotation error as the axis times sin(angle) from the skew part of R_target·R_currentᵀ: no
+    // trigonometry on the common path where the closed form is already right. It equals
+    // angle·axis to first order, which is what Newton needs; far from the target (trace ≤ 1, i.e.
+    // beyond 90°) the exact angle-axis is used.
+    const Eigen::Matrix3d m = target.linear() * current.linear().transpose();
+    if (m.trace() > 1.0) {
+      error.tail<3>() = 0.5 * Vec3(m(2, 1) - m(1, 2), m(0, 2) - m(2, 0), m(1, 0) - m(0, 1));
+    } else {
+      const Eigen::AngleAxisd rotation(m);
+      error.tail<3>() = rotation.angle() * rotation.axis();
+    }
     if (error.norm() < 1e-11) {  // well inside the 1e-9 the round trip promises
       return true;
     }

@@ -24,7 +24,8 @@ std::uint64_t fnv1a(const void* data, std::size_t n, std::uint64_t h = 146959810
   return h;
 }
 
-// Camera positions in the arm's DH base frame for joint 1 = 0 and joints 2–5 on the grid.
+// Camera positions in the arm's DH base frame for joint 1 = 0 and joints 2–5 on the grid; NaN
+// where the grid value lies outside the arm's limits.
 std::vector<Vec3> armSamples(const UrKinematics& arm, double step) {
   const int n = static_cast<int>(std::round(2.0 * std::numbers::pi / step));
   std::vector<Vec3> samples(static_cast<std::size_t>(n) * n * n * n);
@@ -39,7 +40,7 @@ std::vector<Vec3> armSamples(const UrKinematics& arm, double step) {
         for (int i5 = 0; i5 < n; ++i5) {
           q[4] = -std::numbers::pi + i5 * step;
           samples[static_cast<std::size_t>(((i2 * n + i3) * n + i4) * n + i5)] =
-              (arm.forward(q) * tool_from_camera).translation();
+              arm.withinLimits(q) ? Vec3((arm.forward(q) * tool_from_camera).translation()) : Vec3::Constant(std::nan(""));
         }
       }
     }
@@ -58,7 +59,7 @@ Workspace Workspace::compute(const RobotModel& robot, double resolution, double 
   // Bounds: the arm's reach around its base, swept over the gantry box.
   double reach = 0.0;
   for (const Vec3& p : samples) {
-    reach = std::max(reach, p.norm());
+    reach = p.allFinite() ? std::max(reach, p.norm()) : reach;
   }
   Configuration lo_config = robot.base().start;
   Configuration hi_config = robot.base().start;
@@ -81,6 +82,9 @@ Workspace Workspace::compute(const RobotModel& robot, double resolution, double 
     const double q1 = -std::numbers::pi + i1 * step_rad;
     const Eigen::Matrix3d turn = Eigen::AngleAxisd(q1, Vec3::UnitZ()).toRotationMatrix();
     for (const Vec3& p : samples) {
+      if (!p.allFinite()) {
+        continue;
+      }
       const Vec3 w = world_from_arm_base * (turn * p);
       const Eigen::Vector3i c = ((w - arm_set.origin_) / resolution).array().floor().cast<int>();
       arm_set.cells_.setAtomic(c.x(), c.y(), c.z());
@@ -135,6 +139,8 @@ Workspace Workspace::loadOrCompute(const RobotModel& robot, double resolution, d
   h = fnv1a(robot.base().world_from_base_link.matrix().data(), 16 * sizeof(double), h);
   h = fnv1a(robot.base().gantry_lower.data(), 3 * sizeof(double), h);
   h = fnv1a(robot.base().gantry_upper.data(), 3 * sizeof(double), h);
+  h = fnv1a(a.lower.data(), 6 * sizeof(double), h);
+  h = fnv1a(a.upper.data(), 6 * sizeof(double), h);
   const std::filesystem::path file =
       cache_dir / fmt::format("workspace-{}-{}-{:016x}.bin", a.name, robot.dof() == 9 ? "gantry" : "static", h);
   std::error_code ec;

@@ -12,21 +12,7 @@
 namespace fruitcover::robot {
 namespace {
 
-// The scene's structure as static boxes (floor, walls), plus the base's pole.
-ObstacleGrid structureGrid(const scene::Scene& s, const RobotModel& robot) {
-  ObstacleGrid grid(planningRegion(robot), 0.02);
-  for (const scene::Model& model : s.models) {
-    for (const scene::Element& e : model.collisions) {
-      if (e.shape.kind == scene::ShapeKind::Box) {
-        grid.addBox({model.world_from_model * e.model_from_element, e.shape.size});
-      }
-    }
-  }
-  for (const StaticBox& b : baseStructure(robot)) {
-    grid.addBox(b);
-  }
-  return grid;
-}
+ObstacleGrid structureGrid(const scene::Scene& s, const RobotModel& robot) { return structureObstacles(s, robot); }
 
 // paper-1 mapped from four views, as a planner would see it after a few steps.
 struct MappedScene {

@@ -8,6 +8,7 @@
 #include "fruitcover/core/geometry.hpp"
 #include "fruitcover/map/roi_map.hpp"
 #include "fruitcover/robot/robot_model.hpp"
+#include "fruitcover/scene/scene.hpp"
 
 #include <array>
 #include <cstdint>
@@ -34,9 +35,17 @@ struct StaticBox {
   Vec3 size = Vec3::Zero();
 };
 
-/// Occupied cells around the robot on a regular grid. A cell is occupied when a static box or a
-/// map voxel overlaps it; capsules are tested against occupied cell centres inflated by the cell's
-/// half diagonal, so the test is conservative by at most that much (1.7 cm at 2 cm cells).
+/// Distance from the segment [a, b] to the box (0 when they touch or overlap).
+double segmentBoxDistance(const Vec3& a, const Vec3& b, const StaticBox& box);
+
+/// True when the capsule touches or overlaps the box.
+bool capsuleNearBox(const Capsule& capsule, const StaticBox& box);
+
+/// What the robot must not touch: a few static boxes (floor, walls, ceiling, pole), tested exactly,
+/// and the map's occupied voxels on a regular grid of cells. Capsules are tested against occupied
+/// cell centres inflated by the cell's half diagonal, so the voxel test is conservative by at most
+/// that much (1.7 cm at 2 cm cells). The boxes are kept exact because a pole rasterised into cells
+/// and then inflated again is 3.5 cm fatter, enough to close the passage of the upper arm beside it.
 class ObstacleGrid {
  public:
   ObstacleGrid() = default;
@@ -45,18 +54,28 @@ class ObstacleGrid {
   void addBox(const StaticBox& box);
   /// Marks the cells of every occupied voxel of `map` inside the region.
   void addOccupiedVoxels(const map::RoiMap& map);
-  void clear();
+  /// Forgets the map's voxels; the static boxes stay.
+  void clearVoxels();
 
   bool capsuleHits(const Capsule& capsule) const;
+  /// True when `p` is inside a static box or an occupied cell.
   bool occupied(const Vec3& p) const;
   std::size_t occupiedCells() const;
+  const std::vector<StaticBox>& boxes() const { return boxes_; }
   double cellSize() const { return cell_; }
   const Aabb& region() const { return region_; }
 
  private:
+  static constexpr int kBlock = 8;  ///< cells per block edge of the coarse "anything here?" grid
+
+  bool cellsHit(const Capsule& capsule, double inflate, const Eigen::Vector3i& first, const Eigen::Vector3i& last) const;
+
   Aabb region_;
   double cell_ = 0.02;
   BitGrid3 cells_;
+  BitGrid3 blocks_;  ///< a block is set when any of its cells is
+  std::vector<StaticBox> boxes_;
+  std::vector<Pose> box_frames_;  ///< box-from-world of each box, precomputed for the hot test
 };
 
 /// Link capsules of the robot (sizes documented in docs/robot.md, from the UR data sheets) and the
@@ -89,5 +108,18 @@ std::vector<StaticBox> baseStructure(const RobotModel& robot);
 
 /// The box the obstacle grid must cover: everything a link can reach (base travel ± 1.2 m).
 Aabb planningRegion(const RobotModel& robot);
+
+/// The static structure a planner may know without mapping: the collision boxes and planes of
+/// every non-plant model (a plane becomes a 1 m thick slab below it; cylinders and spheres their
+/// bounding boxes, which is conservative) and the base's pole. Plants and meshes are left out: the
+/// planner learns them from the map, as MoveIt's octomap did in the paper.
+std::vector<StaticBox> sceneStructure(const scene::Scene& scene, const RobotModel& robot);
+
+/// An obstacle grid over `planningRegion(robot)` holding `sceneStructure`, ready for map voxels.
+ObstacleGrid structureObstacles(const scene::Scene& scene, const RobotModel& robot, double cell_size = 0.02);
+
+/// The base a scene asks for, or `override_name` ("static" / "gantry") when not empty; a scene
+/// that names none gets the static pole. Throws InputError for an unknown name.
+BaseConfig baseForScene(const scene::Scene& scene, const std::string& override_name);
 
 }  // namespace fruitcover::robot

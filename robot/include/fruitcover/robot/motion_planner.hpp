@@ -77,7 +77,7 @@ struct PlannerSettings {
   double time_limit = 5.0;             ///< seconds per query (RRTConnect)
   double camera_step = 0.01;           ///< collision checks every ≤ 1 cm of camera motion
   double straight_step = 0.005;        ///< interpolation step of straight camera moves (m)
-  std::size_t max_goal_candidates = 8; ///< IK solutions tried as goals, nearest first
+  std::size_t max_goal_candidates = 16; ///< valid IK solutions (with windings) given to RRTConnect, nearest first
   double rrt_range = 0.6;              ///< RRTConnect step in joint space (rad); OMPL's default is ~3 here
 };
 
@@ -111,6 +111,11 @@ class MotionPlanner {
  private:
   struct Ompl;
   RobotModel robot_;
+  // Appends `c` and its equivalents with the base and wrist joints turned by ±2π within the limits.
+  void appendWindings(const Configuration& c, std::vector<Configuration>& out) const;
+  // Plans from a valid start to whichever of the valid `goals` RRTConnect reaches first.
+  MotionPlan planToAnyOf(const Configuration& start, const std::vector<Configuration>& goals) const;
+
   PlannerSettings settings_;
   CollisionModel collision_;
   const ObstacleGrid* obstacles_ = nullptr;

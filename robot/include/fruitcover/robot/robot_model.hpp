@@ -34,6 +34,12 @@ struct BaseConfig {
   double gantry_max_velocity = 3.15;      ///< m/s
   double gantry_max_acceleration = 1.0;   ///< m/s² (the motion planner's fallback)
   Vec3 pole_size{0.1, 0.1, 0.85};        ///< static pole, standing on the floor under the arm
+  /// Upper limit of the shoulder lift (joint 2) used for planning. At +π/2 the upper arm points
+  /// along the pole (or the gantry column) and the forearm, 1.6 cm from the pole's mid-plane,
+  /// starts inside it for every other joint value: postures beyond are cut off from the start by
+  /// the pole and the ±π stop, so IK never offers them (RRTConnect would search 5 s in vain).
+  /// robot_model_test checks the claim.
+  double shoulder_lift_max = 1.5707963267948966;
   Configuration start;                    ///< start configuration (REFERENCE §3)
 
   /// Scenario 1: static pole, start (−π/4, 0, π/4, −π/4, −π/4, 0).

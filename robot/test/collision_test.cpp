@@ -1,0 +1,120 @@
+#include "fruitcover/core/rng.hpp"
+#include "fruitcover/robot/collision.hpp"
+#include "fruitcover/scene/ground_truth.hpp"
+#include "fruitcover/scene/scenarios.hpp"
+
+#include "fruitcover/core/error.hpp"
+
+#include <gtest/gtest.h>
+
+#include <numbers>
+
+namespace fruitcover::robot {
+namespace {
+
+TEST(Collision, SegmentBoxDistanceClosedForms) {
+  const StaticBox unit{Pose::Identity(), Vec3(2, 2, 2)};  // [-1, 1]³
+  // Parallel to a face, 0.5 above it.
+  EXPECT_NEAR(segmentBoxDistance(Vec3(-3, 0, 1.5), Vec3(3, 0, 1.5), unit), 0.5, 1e-9);
+  // Through the box.
+  EXPECT_EQ(segmentBoxDistance(Vec3(-3, 0, 0), Vec3(3, 0.2, 0.1), unit), 0.0);
+  // A point off a corner.
+  EXPECT_NEAR(segmentBoxDistance(Vec3(2, 2, 2), Vec3(2, 2, 2), unit), std::sqrt(3.0), 1e-12);
+  // Passing an edge diagonally: nearest point (1.5, 1.5, 0) to the edge x = y = 1.
+  EXPECT_NEAR(segmentBoxDistance(Vec3(3, 0, 0), Vec3(0, 3, 0), unit), std::sqrt(2.0) * 0.5, 1e-9);
+  // A turned and moved box: the same segment in the box frame gives the same distance.
+  const Pose pose = poseFromXyzRpy(0.3, -0.2, 1.0, 0.4, -0.7, 1.1);
+  const StaticBox turned{pose, Vec3(2, 2, 2)};
+  EXPECT_NEAR(segmentBoxDistance(pose * Vec3(-3, 0, 1.5), pose * Vec3(3, 0, 1.5), turned), 0.5, 1e-9);
+  // The slab pre-test and the search agree at the radius.
+  EXPECT_TRUE(capsuleNearBox({Vec3(-3, 0, 1.5), Vec3(3, 0, 1.5), 0.51}, unit));
+  EXPECT_FALSE(capsuleNearBox({Vec3(-3, 0, 1.5), Vec3(3, 0, 1.5), 0.49}, unit));
+}
+
+// The block-accelerated grid test gives exactly the answer of testing every occupied cell.
+TEST(Collision, GridTestMatchesEveryCell) {
+  const Aabb region{Vec3(-0.5, -0.5, 0.0), Vec3(0.5, 0.5, 1.0)};
+  ObstacleGrid grid(region, 0.02);
+  map::RoiMap m;
+  Rng rng(5);
+  std::vector<Vec3> occupied;
+  for (int i = 0; i < 60; ++i) {
+    const Vec3 p(rng.uniform(-0.45, 0.45), rng.uniform(-0.45, 0.45), rng.uniform(0.05, 0.95));
+    map::Key key;
+    ASSERT_TRUE(m.keyOf(p, key));
+    m.setVoxel(key, map::VoxelState::Occupied);
+    occupied.push_back(p);
+  }
+  grid.addOccupiedVoxels(m);
+  ASSERT_GT(grid.occupiedCells(), 0U);
+  const double half_diagonal = 0.5 * std::sqrt(3.0) * grid.cellSize();
+  int hits = 0;
+  for (int n = 0; n < 400; ++n) {
+    const Capsule c{Vec3(rng.uniform(-0.5, 0.5), rng.uniform(-0.5, 0.5), rng.uniform(0, 1)),
+                    Vec3(rng.uniform(-0.5, 0.5), rng.uniform(-0.5, 0.5), rng.uniform(0, 1)), rng.uniform(0.01, 0.08)};
+    bool expected = false;
+    const Eigen::Vector3i dims = ((region.size()) / grid.cellSize()).array().ceil().cast<int>();
+    for (int z = 0; z < dims.z() && !expected; ++z) {
+      for (int y = 0; y < dims.y() && !expected; ++y) {
+        for (int x = 0; x < dims.x() && !expected; ++x) {
+          const Vec3 centre = region.min + (Vec3(x, y, z) + Vec3::Constant(0.5)) * grid.cellSize();
+          expected = grid.occupied(centre) && pointSegmentDistance(centre, c.a, c.b) < c.radius + half_diagonal;
+        }
+      }
+    }
+    EXPECT_EQ(grid.capsuleHits(c), expected) << "capsule " << n;
+    hits += expected ? 1 : 0;
+  }
+  EXPECT_GT(hits, 20);   // both outcomes are exercised
+  EXPECT_LT(hits, 380);
+}
+
+// The reason for BaseConfig::shoulder_lift_max: with the upper arm along the pole (or the gantry
+// column), every posture collides, so postures beyond cannot be reached from the start.
+TEST(Collision, UpperArmAlongThePoleAlwaysCollides) {
+  Rng rng(9);
+  for (const char* base : {"static", "gantry"}) {
+    const BaseConfig config = BaseConfig::byName(base, "base");
+    const RobotModel robot(UrParams::ur5(), config);
+    EXPECT_DOUBLE_EQ(robot.upperLimits()[robot.dof() - 5], std::numbers::pi / 2) << base;
+    ObstacleGrid grid(planningRegion(robot), 0.02);
+    for (const StaticBox& b : baseStructure(robot)) {
+      grid.addBox(b);
+    }
+    const CollisionModel model(robot);
+    for (int n = 0; n < 2000; ++n) {
+      Configuration c = robot.base().start;
+      for (int i = robot.dof() - 6; i < robot.dof(); ++i) {
+        c[i] = rng.uniform(-std::numbers::pi, std::numbers::pi);
+      }
+      c[robot.dof() - 5] = std::numbers::pi / 2;
+      ASSERT_TRUE(model.inCollision(c, grid)) << base << ": " << c.transpose();
+    }
+  }
+}
+
+// The planner knows the structure (floor, walls, pole, ground planes) but never the plants.
+TEST(Collision, SceneStructureLeavesPlantsToTheMap) {
+  scene::Scene s = scene::builtInScenario("paper-1");
+  scene::Model ground;
+  ground.name = "ground_plane";
+  scene::Element plane;
+  plane.shape.kind = scene::ShapeKind::Plane;
+  plane.shape.size = Vec3(100, 100, 0);
+  ground.collisions.push_back(plane);
+  s.models.push_back(ground);
+  const RobotModel robot(UrParams::ur5(), baseForScene(s, ""));
+  EXPECT_EQ(robot.base().type, BaseType::StaticPole);
+  const ObstacleGrid grid = structureObstacles(s, robot);
+  EXPECT_TRUE(grid.occupied(Vec3(0.3, 0.3, -0.2)));   // under the ground plane
+  EXPECT_FALSE(grid.occupied(Vec3(0.3, 0.3, 0.02)));  // above floor box and plane
+  EXPECT_TRUE(grid.occupied(Vec3(0.0, 0.0, 0.5)));    // in the pole
+  for (const scene::Fruit& fruit : scene::extractGroundTruth(s).fruits) {
+    EXPECT_FALSE(grid.occupied(fruit.center)) << fruit.id;
+  }
+  EXPECT_EQ(baseForScene(s, "gantry").type, BaseType::CeilingGantry);
+  EXPECT_THROW(baseForScene(s, "tripod"), InputError);
+}
+
+}  // namespace
+}  // namespace fruitcover::robot
