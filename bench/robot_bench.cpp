@@ -1,4 +1,5 @@
-// Robot kinematics speed. Target (issue 4): IK ≤ 5 µs per call (all solutions).
+// Robot speed. Targets (issue 4): IK ≤ 5 µs per call (all solutions); planning between sampled
+// viewpoints median ≤ 20 ms, 95th percentile ≤ 200 ms.
 //   build/bench/robot_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 
 #include "fruitcover/core/rng.hpp"
@@ -12,6 +13,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <memory>
 
 #include <benchmark/benchmark.h>
 
@@ -58,77 +60,84 @@ void BM_ForwardKinematics(benchmark::State& state) {
   }
 }
 
-// Planning between viewpoints sampled around the fruit plants of world14, with the plant row
-// mapped from six views (the planner sees the map's occupied voxels, the floor and the pole).
-void BM_PlanBetweenViewpoints_World14(benchmark::State& state) {
+// A planning benchmark scene: a shared world mapped from a few views, the robot on its base, and
+// viewpoints 0.3–0.5 m from random targets on the fruit plants that IK can reach without collision.
+struct PlanningScene {
+  scene::Scene world;
+  map::RoiMap map;
+  RobotModel robot;
+  ObstacleGrid grid;
+  std::vector<Pose> viewpoints;
+};
+
+std::unique_ptr<PlanningScene> makePlanningScene(const char* world_file, BaseConfig base,
+                                                 const std::vector<std::pair<Vec3, Vec3>>& views,
+                                                 const std::vector<Vec3>& plant_centres) {
   const std::filesystem::path shared(FRUITCOVER_SHARED_DIR);
   if (!std::filesystem::is_directory(shared / "gazebo")) {
     std::fprintf(stderr, "robot_bench: shared test data missing at %s\n", (shared / "gazebo").c_str());
     std::exit(2);
   }
   scene::MeshLibrary meshes;
-  const scene::Scene world = scene::loadSdfWorld(shared / "gazebo/worlds/world14.world",
-                                                 scene::ModelPath{{shared / "gazebo/models"}}, meshes);
-  const sensor::Renderer renderer(world, scene::extractGroundTruth(world));
+  auto ps = std::make_unique<PlanningScene>(PlanningScene{
+      scene::loadSdfWorld(shared / "gazebo/worlds" / world_file, scene::ModelPath{{shared / "gazebo/models"}}, meshes),
+      map::RoiMap(), RobotModel(UrParams::ur5(), std::move(base)), ObstacleGrid(), {}});
+  const sensor::Renderer renderer(ps->world, scene::extractGroundTruth(ps->world));
   const perception::RoiDetector detector;
-  map::RoiMap m;
-  for (const Vec3& eye : {Vec3(0.2, 0.0, 0.7), Vec3(-0.3, 0.05, 0.6), Vec3(0.6, 0.1, 0.6), Vec3(0.0, 0.1, 0.9),
-                          Vec3(-0.5, 0.3, 0.5), Vec3(0.7, 0.3, 0.5)}) {
-    const sensor::RgbdFrame frame = renderer.renderRgbd(lookAtPose(eye, Vec3(0.0, 0.56, 0.4)));
-    m.insert(perception::makeLabelledCloud(frame, detector.mask(frame.color), 0.01));
+  for (const auto& [eye, target] : views) {
+    const sensor::RgbdFrame frame = renderer.renderRgbd(lookAtPose(eye, target));
+    ps->map.insert(perception::makeLabelledCloud(frame, detector.mask(frame.color), 0.01));
   }
-  const RobotModel robot(UrParams::ur5(), BaseConfig::staticPole());
-  ObstacleGrid grid(planningRegion(robot), 0.02);
-  for (const scene::Model& model : world.models) {
-    for (const scene::Element& e : model.collisions) {
-      if (e.shape.kind == scene::ShapeKind::Box) {
-        grid.addBox({model.world_from_model * e.model_from_element, e.shape.size});
-      }
+  ps->grid = structureObstacles(ps->world, ps->robot);
+  ps->grid.addOccupiedVoxels(ps->map);
+  MotionPlanner checker(ps->robot);
+  checker.setObstacles(&ps->grid);
+  Rng rng(21);
+  while (ps->viewpoints.size() < 40) {
+    const Vec3& plant = plant_centres[rng.uniformIndex(plant_centres.size())];
+    const Vec3 target = plant + Vec3(rng.uniform(-0.15, 0.15), rng.uniform(-0.15, 0.15), rng.uniform(0.25, 0.55));
+    const double a = rng.uniform(-std::numbers::pi, std::numbers::pi);
+    const double r = rng.uniform(0.3, 0.5);
+    const Vec3 eye = target + Vec3(r * std::cos(a), r * std::sin(a), rng.uniform(-0.1, 0.25));
+    const Pose pose = lookAtPose(eye, target);
+    const auto ik = ps->robot.inverseCamera(pose, ps->robot.base().start);
+    if (!ps->grid.occupied(eye) && std::any_of(ik.begin(), ik.end(), [&](const Configuration& c) { return checker.valid(c); })) {
+      ps->viewpoints.push_back(pose);
     }
   }
-  for (const StaticBox& b : baseStructure(robot)) {
-    grid.addBox(b);
-  }
-  grid.addOccupiedVoxels(m);
-  seedMotionPlanning(11);
+  return ps;
+}
+
+// Plans from viewpoint to viewpoint, as the planner's best-first loop would, and reports the
+// median and 95th percentile planning time.
+void runPlanningQueries(benchmark::State& state, const PlanningScene& ps) {
+  // OMPL's generator is process-wide and can be seeded only before its first use.
+  static const bool seeded = [] {
+    seedMotionPlanning(11);
+    return true;
+  }();
+  benchmark::DoNotOptimize(seeded);
   PlannerSettings settings;
   if (const char* limit = std::getenv("FRUITCOVER_BENCH_TIME_LIMIT")) {
     settings.time_limit = std::atof(limit);
   }
-  MotionPlanner planner(robot, settings);
-  planner.setObstacles(&grid);
-  // Viewpoints 0.3–0.5 m from targets on the two fruit plants, kept when IK has a valid solution.
-  Rng rng(21);
-  std::vector<Pose> viewpoints;
-  while (viewpoints.size() < 40) {
-    const Vec3 target(rng.uniform(-0.35, 0.3), rng.uniform(0.45, 0.7), rng.uniform(0.3, 0.6));
-    const double a = rng.uniform(-2.8, -0.3);
-    const double r = rng.uniform(0.3, 0.5);
-    const Vec3 eye = target + Vec3(r * std::cos(a), r * std::sin(a), rng.uniform(-0.1, 0.25));
-    const Pose pose = lookAtPose(eye, target);
-    const auto ik = robot.inverseCamera(pose, robot.base().start);
-    if (std::any_of(ik.begin(), ik.end(), [&](const Configuration& c) { return planner.valid(c); })) {
-      viewpoints.push_back(pose);
-    }
-  }
+  MotionPlanner planner(ps.robot, settings);
+  planner.setObstacles(&ps.grid);
   std::vector<double> times;
   int failures = 0;
-  Configuration current = robot.base().start;
+  Configuration current = ps.robot.base().start;
   std::size_t i = 0;
   for (auto _ : state) {
-    const MotionPlan plan = planner.planToCamera(current, viewpoints[i++ % viewpoints.size()]);
+    const Pose& goal = ps.viewpoints[i++ % ps.viewpoints.size()];
+    const MotionPlan plan = planner.planToCamera(current, goal);
     times.push_back(plan.planning_seconds * 1e3);
     if (plan.ok()) {
       current = plan.goal();
     } else {
       ++failures;
       if (std::getenv("FRUITCOVER_BENCH_VERBOSE") != nullptr) {
-        std::fprintf(stderr, "query %zu: %s (%s) after %.0f ms\n", i, toString(plan.failure).c_str(), plan.message.c_str(),
-                     plan.planning_seconds * 1e3);
-        MotionPlanner free_planner(robot);
-        const MotionPlan without_map = free_planner.planToCamera(current, viewpoints[(i - 1) % viewpoints.size()]);
-        std::fprintf(stderr, "   without obstacles: %s in %.0f ms; goal camera %s\n", toString(without_map.failure).c_str(),
-                     without_map.planning_seconds * 1e3, formatVec(viewpoints[(i - 1) % viewpoints.size()].translation(), 2).c_str());
+        std::fprintf(stderr, "query %zu: %s (%s) after %.0f ms; goal camera %s\n", i, toString(plan.failure).c_str(),
+                     plan.message.c_str(), plan.planning_seconds * 1e3, formatVec(goal.translation(), 2).c_str());
       }
     }
   }
@@ -138,9 +147,37 @@ void BM_PlanBetweenViewpoints_World14(benchmark::State& state) {
   state.counters["failures"] = failures;
 }
 
+// Scenario 1: static pole, world14 mapped from six views of the plant row.
+void BM_PlanBetweenViewpoints_World14(benchmark::State& state) {
+  const Vec3 row(0.0, 0.56, 0.4);
+  static const auto ps = makePlanningScene(
+      "world14.world", BaseConfig::staticPole(),
+      {{Vec3(0.2, 0.0, 0.7), row}, {Vec3(-0.3, 0.05, 0.6), row}, {Vec3(0.6, 0.1, 0.6), row}, {Vec3(0.0, 0.1, 0.9), row},
+       {Vec3(-0.5, 0.3, 0.5), row}, {Vec3(0.7, 0.3, 0.5), row}},
+      {Vec3(0.2329, 0.5514, 0.0), Vec3(-0.2958, 0.5682, 0.0)});
+  runPlanningQueries(state, *ps);
+}
+
+// Scenario 2: ceiling gantry (9 DOF), world19 with each of its four plants mapped from two sides.
+void BM_PlanBetweenViewpoints_World19Gantry(benchmark::State& state) {
+  std::vector<std::pair<Vec3, Vec3>> views;
+  std::vector<Vec3> plants;
+  for (const double x : {-0.75, 0.75}) {
+    for (const double y : {-0.75, 0.75}) {
+      plants.emplace_back(x, y, 0.031);
+      const Vec3 centre(x - 0.08, y + 0.05, 0.4);
+      views.emplace_back(centre + Vec3(0.0, -0.6 * (y > 0 ? 1 : -1), 0.3), centre);
+      views.emplace_back(centre + Vec3(-0.6 * (x > 0 ? 1 : -1), 0.0, 0.3), centre);
+    }
+  }
+  static const auto ps = makePlanningScene("world19.world", BaseConfig::ceilingGantry(), views, plants);
+  runPlanningQueries(state, *ps);
+}
+
 }  // namespace
 
 BENCHMARK(BM_PlanBetweenViewpoints_World14)->Iterations(60)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PlanBetweenViewpoints_World19Gantry)->Iterations(60)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_InverseKinematics, ur5, UrParams::ur5())->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_InverseKinematics, ur5e, UrParams::ur5e())->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_ForwardKinematics)->Unit(benchmark::kNanosecond);
