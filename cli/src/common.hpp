@@ -34,5 +34,6 @@ CommandRunner addRenderCommand(CLI::App& app);
 CommandRunner addExportSceneCommand(CLI::App& app);
 CommandRunner addGeneratePlantCommand(CLI::App& app);
 CommandRunner addMapCommand(CLI::App& app);
+CommandRunner addPlanCommand(CLI::App& app);
 
 }  // namespace fruitcover::cli

@@ -1,5 +1,6 @@
 // fruitcover: one headless program for simulated fruit-coverage viewpoint planning.
-// Exit status: 0 success, 2 bad input (file, option, config value), 1 internal error.
+// Exit status: 0 success, 2 bad input (file, option, config value), 1 internal error,
+// 3 the motion planner found no motion (plan).
 
 #include "common.hpp"
 
@@ -32,6 +33,7 @@ int main(int argc, char** argv) {
   add(cli::addExportSceneCommand);
   add(cli::addGeneratePlantCommand);
   add(cli::addMapCommand);
+  add(cli::addPlanCommand);
 
   try {
     app.parse(argc, argv);

@@ -55,7 +55,7 @@ class CliTest : public ::testing::Test {
 };
 
 TEST_F(CliTest, HelpOnEveryCommand) {
-  for (const char* sub : {"", "scene-info", "render", "export-scene", "generate-plant", "map"}) {
+  for (const char* sub : {"", "scene-info", "render", "export-scene", "generate-plant", "map", "plan"}) {
     const Result r = run(std::string(sub) + " --help");
     EXPECT_EQ(r.status, 0) << sub << "\n" << r.output;
     EXPECT_NE(r.output.find("Usage"), std::string::npos) << sub;
@@ -152,6 +152,37 @@ TEST_F(CliTest, MapBuildsAndSavesTheRoiOctree) {
   for (const char* name : {"m.ot", "m.ply", "m.bt"}) {
     EXPECT_GT(fs::file_size(dir_ / name), 1000U) << name;
   }
+}
+
+TEST_F(CliTest, PlanReportsDurationsFailuresAndBase) {
+  // world14 asks for no base: the static pole; the trajectory file starts at the start pose.
+  const fs::path csv = dir_ / "trajectory.csv";
+  const Result ok = run("plan --world " + quoted(worldFile("world14")) + " --model-path " + quoted(modelsDir()) +
+                        " --look-at '0.2 0.1 0.7 0 0.56 0.4' --json --trajectory " + quoted(csv));
+  ASSERT_EQ(ok.status, 0) << ok.output;
+  const nlohmann::json j = nlohmann::json::parse(ok.output.substr(ok.output.find('{'), ok.output.rfind('}') - ok.output.find('{') + 1));
+  EXPECT_EQ(j["base"], "static");
+  EXPECT_TRUE(j["ok"]);
+  EXPECT_GT(j["duration_s"].get<double>(), 0.0);
+  EXPECT_GT(j["joint_length_rad"].get<double>(), 0.0);
+  EXPECT_EQ(j["goal"].size(), 6U);
+  std::ifstream in(csv);
+  std::string header;
+  std::getline(in, header);
+  EXPECT_EQ(header, "t,q1,q2,q3,q4,q5,q6,camera_x,camera_y,camera_z");
+  // The gantry on request: 9 coordinates.
+  const Result gantry = run("plan --scenario paper-2 --base gantry --look-at '0.2 0.1 0.7 0.75 0.75 0.4' --json");
+  ASSERT_EQ(gantry.status, 0) << gantry.output;
+  EXPECT_NE(gantry.output.find("\"base\": \"gantry\""), std::string::npos) << gantry.output;
+  // A camera inside the pole: no motion, a reason, exit 3; out of reach: "unreachable".
+  const Result blocked = run("plan --scenario paper-1 --look-at '0.04 0 0.5 -0.3 0 0.5'");
+  EXPECT_EQ(blocked.status, 3) << blocked.output;
+  EXPECT_NE(blocked.output.find("in collision"), std::string::npos) << blocked.output;
+  const Result far = run("plan --scenario paper-1 --look-at '3 3 0.5 3 4 0.5'");
+  EXPECT_EQ(far.status, 3) << far.output;
+  EXPECT_NE(far.output.find("unreachable"), std::string::npos) << far.output;
+  EXPECT_EQ(run("plan --scenario paper-1 --base tripod --look-at '0.2 0.1 0.7 0 0.56 0.4'").status, 2);
+  EXPECT_EQ(run("plan --scenario paper-1 --look-at '0.2 0.1 nan 0 0.56 0.4'").status, 2);
 }
 
 TEST_F(CliTest, MapRejectsBadViews) {
