@@ -147,10 +147,11 @@ struct Update {
 // Applies Morton-sorted unique updates in one descent of the tree.
 class BatchApplier {
  public:
-  BatchApplier(RoiOcTree& tree, const RoiUpdateRule& rule, std::vector<RoiTransition>* transitions)
+  BatchApplier(RoiOcTree& tree, const RoiUpdateRule& rule, std::vector<RoiTransition>* transitions, KnownSpace* known)
       : tree_(tree),
         rule_(rule),
         transitions_(transitions),
+        known_(known),
         hit_(tree.getProbHitLog()),
         miss_(tree.getProbMissLog()),
         clamp_min_(tree.getClampingThresMinLog()),
@@ -209,11 +210,15 @@ class BatchApplier {
     if (transitions_ != nullptr && was_roi != now_roi) {
       transitions_->push_back({keyOfMorton(update.code), now_roi});
     }
+    if (known_ != nullptr) {
+      known_->set(keyOfMorton(update.code), leaf->getLogOdds() >= occupied_threshold_ ? 2 : 1);
+    }
   }
 
   RoiOcTree& tree_;
   const RoiUpdateRule& rule_;
   std::vector<RoiTransition>* transitions_;
+  KnownSpace* known_;
   float hit_;
   float miss_;
   float clamp_min_;
@@ -234,7 +239,7 @@ FrameInserter::~FrameInserter() = default;
 InsertStats FrameInserter::insert(RoiOcTree& tree, const Eigen::Vector3d& origin_d,
                                   std::span<const Eigen::Vector3f> points, std::span<const std::uint8_t> roi,
                                   const RoiUpdateRule& rule, double max_range,
-                                  std::vector<RoiTransition>* transitions) {
+                                  std::vector<RoiTransition>* transitions, KnownSpace* known) {
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
   InsertStats stats;
@@ -334,7 +339,7 @@ InsertStats FrameInserter::insert(RoiOcTree& tree, const Eigen::Vector3d& origin
       tree.setRootForBatch(new RoiOcTreeNode());
       created = true;
     }
-    BatchApplier applier(tree, rule, transitions);
+    BatchApplier applier(tree, rule, transitions, known);
     applier.apply(tree.getRoot(), 0, impl_->updates.data(), impl_->updates.data() + impl_->updates.size(), created);
     tree.noteSizeChanged();
   }

@@ -81,7 +81,10 @@ bool keyLess(const Key& a, const Key& b) {
 }  // namespace
 
 RoiMap::RoiMap(MapParams params)
-    : params_(params), tree_(makeTree(params)), inserter_(std::make_unique<FrameInserter>()) {
+    : params_(params),
+      tree_(makeTree(params)),
+      inserter_(std::make_unique<FrameInserter>()),
+      known_(std::make_unique<KnownSpace>()) {
   params_.validate("map parameters");
 }
 RoiMap::~RoiMap() = default;
@@ -93,7 +96,7 @@ InsertStats RoiMap::insert(const perception::LabelledCloud& cloud) {
     throw InputError(fmt::format("map insert: {} points but {} ROI labels", cloud.points.size(), cloud.roi.size()));
   }
   std::vector<RoiTransition> transitions;
-  InsertStats stats = inserter_->insert(*tree_, cloud.origin, cloud.points, cloud.roi, params_.roi, -1.0, &transitions);
+  InsertStats stats = inserter_->insert(*tree_, cloud.origin, cloud.points, cloud.roi, params_.roi, -1.0, &transitions, known_.get());
   const auto start = std::chrono::steady_clock::now();
   applyTransitions(transitions);
   stats.proximity_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
@@ -134,6 +137,7 @@ void RoiMap::applyTransitions(const std::vector<RoiTransition>& transitions) {
 
 void RoiMap::clear() {
   tree_->clear();
+  known_->clear();
   roi_voxels_.clear();
   roi_cells_.clear();
   proximity_.clear();
@@ -151,6 +155,7 @@ void RoiMap::setVoxel(const Key& key, VoxelState new_state, bool roi) {
     tree_->updateInnerOccupancy();
     tree_->prune();
   }
+  known_->set(key, static_cast<std::uint8_t>(new_state));
   const bool now_roi = new_state == VoxelState::Occupied && roi;
   if (was_roi != now_roi) {
     applyTransitions({RoiTransition{key, now_roi}});
@@ -421,12 +426,21 @@ void RoiMap::rebuildDerived() {
   roi_voxels_.clear();
   roi_cells_.clear();
   proximity_.clear();
+  known_->clear();
   const unsigned depth_max = tree_->getTreeDepth();
   for (auto it = tree_->begin_leafs(), end = tree_->end_leafs(); it != end; ++it) {
-    if (!tree_->isNodeOccupied(*it) || it->roiLogOdds() <= params_.roi.threshold) {
+    const bool occupied = tree_->isNodeOccupied(*it);
+    const auto [lo, size] = leafRange(it.getKey(), it.getDepth(), depth_max);
+    for (unsigned z = 0; z < size; ++z) {
+      for (unsigned y = 0; y < size; ++y) {
+        for (unsigned x = 0; x < size; ++x) {
+          known_->set(offsetKey(lo, static_cast<int>(x), static_cast<int>(y), static_cast<int>(z)), occupied ? 2 : 1);
+        }
+      }
+    }
+    if (!occupied || it->roiLogOdds() <= params_.roi.threshold) {
       continue;
     }
-    const auto [lo, size] = leafRange(it.getKey(), it.getDepth(), depth_max);
     for (unsigned z = 0; z < size; ++z) {
       for (unsigned y = 0; y < size; ++y) {
         for (unsigned x = 0; x < size; ++x) {

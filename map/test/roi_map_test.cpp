@@ -1,6 +1,7 @@
 #include "fruitcover/core/error.hpp"
 #include "fruitcover/map/roi_map.hpp"
 #include "fruitcover/perception/roi_detector.hpp"
+#include "fruitcover/scene/scenarios.hpp"
 #include "fruitcover/scene/sdf_loader.hpp"
 #include "fruitcover/sensor/renderer.hpp"
 #include "fruitcover/testsupport/shared_data.hpp"
@@ -155,6 +156,53 @@ TEST(RoiMap, ClustersUse26ConnectivityAndMinimumSize) {
   EXPECT_LT(clusters[0].box.min.norm(), 1e-9);
   EXPECT_LT((clusters[0].box.max - Vec3::Constant(0.12)).norm(), 1e-9);
   EXPECT_EQ(map.clusters(5).size(), 2U);
+}
+
+// Every voxel of a box around the plants reads the same in the flat mirror as in the tree:
+// after inserts, after hand edits, after a save and load, and after clear.
+void expectKnownSpaceMatchesTree(const RoiMap& map, const Aabb& box) {
+  Key lo;
+  Key hi;
+  ASSERT_TRUE(map.keyOf(box.min, lo));
+  ASSERT_TRUE(map.keyOf(box.max, hi));
+  KnownSpace::Reader reader(map.knownSpace());
+  std::size_t known = 0;
+  for (unsigned z = lo[2]; z <= hi[2]; z += 1) {
+    for (unsigned y = lo[1]; y <= hi[1]; y += 1) {
+      for (unsigned x = lo[0]; x <= hi[0]; x += 1) {
+        const Key k(static_cast<octomap::key_type>(x), static_cast<octomap::key_type>(y), static_cast<octomap::key_type>(z));
+        const auto expected = static_cast<std::uint8_t>(map.state(k));
+        ASSERT_EQ(reader.get(k), expected) << x << " " << y << " " << z;
+        known += expected != 0 ? 1 : 0;
+      }
+    }
+  }
+  EXPECT_GT(known, 10000U);  // the views saw the plants: the comparison is not over empty space
+}
+
+TEST(RoiMap, KnownSpaceMirrorsTheTree) {
+  const scene::Scene world = scene::builtInScenario("paper-1");
+  const sensor::Renderer renderer(world, scene::extractGroundTruth(world));
+  const perception::RoiDetector detector;
+  RoiMap map;
+  for (const Vec3& eye : {Vec3(0.2, 0.0, 0.7), Vec3(-0.3, 0.05, 0.6), Vec3(0.6, 0.1, 0.6)}) {
+    const sensor::RgbdFrame frame = renderer.renderRgbd(lookAtPose(eye, Vec3(0.0, 0.56, 0.4)));
+    map.insert(perception::makeLabelledCloud(frame, detector.mask(frame.color), map.resolution()));
+  }
+  const Aabb box{Vec3(-0.5, 0.2, 0.0), Vec3(0.5, 0.9, 0.8)};
+  expectKnownSpaceMatchesTree(map, box);
+  const Key k = keyAt(map, 0.005, 0.505, 0.405);
+  map.setVoxel(k, VoxelState::Occupied, true);
+  map.setVoxel(shifted(k, 1, 0, 0), VoxelState::Unknown);
+  expectKnownSpaceMatchesTree(map, box);
+  const std::filesystem::path file = std::filesystem::temp_directory_path() / "fruitcover_known_space.ot";
+  map.save(file);
+  const RoiMap loaded = RoiMap::load(file);
+  std::filesystem::remove(file);
+  expectKnownSpaceMatchesTree(loaded, box);
+  EXPECT_GT(loaded.knownSpace().chunkCount(), 0U);
+  map.clear();
+  EXPECT_EQ(map.knownSpace().chunkCount(), 0U);
 }
 
 TEST(RoiMap, World14FromEightViewsFindsTheFruits) {

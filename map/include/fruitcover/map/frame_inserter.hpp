@@ -4,6 +4,7 @@
 /// insertPointCloud (free space along every ray, a hit at its end voxel, occupied preferred over
 /// free) plus the ROI update at the endpoints.
 
+#include "fruitcover/map/known_space.hpp"
 #include "fruitcover/map/roi_octree.hpp"
 
 #include <octomap/OcTreeKey.h>
@@ -58,10 +59,11 @@ class FrameInserter {
   /// Points farther than `max_range` (< 0: no limit of the caller's) or than 15 m are skipped and
   /// counted, unlike OctoMap which clears their ray up to the range: cameras here see 3 m, and the
   /// bound keeps the per-frame brick index small. ROI status changes are appended to
-  /// `transitions` when it is not null.
+  /// `transitions` when it is not null; `known` (when not null) receives the new state of every
+  /// voxel the update touched.
   InsertStats insert(RoiOcTree& tree, const Eigen::Vector3d& origin, std::span<const Eigen::Vector3f> points,
                      std::span<const std::uint8_t> roi, const RoiUpdateRule& rule, double max_range,
-                     std::vector<RoiTransition>* transitions);
+                     std::vector<RoiTransition>* transitions, KnownSpace* known = nullptr);
 
  private:
   struct Impl;

@@ -6,6 +6,7 @@
 #include "fruitcover/core/geometry.hpp"
 #include "fruitcover/core/yaml_fields.hpp"
 #include "fruitcover/map/frame_inserter.hpp"
+#include "fruitcover/map/known_space.hpp"
 #include "fruitcover/map/roi_octree.hpp"
 #include "fruitcover/perception/labelled_cloud.hpp"
 
@@ -96,6 +97,8 @@ class RoiMap {
 
   const MapParams& params() const { return params_; }
   const RoiOcTree& tree() const { return *tree_; }
+  /// The states of all voxels in flat chunks, always in step with the tree (for fast ray walks).
+  const KnownSpace& knownSpace() const { return *known_; }
   double resolution() const { return params_.resolution; }
 
   bool keyOf(const Vec3& point, Key& key) const;
@@ -157,6 +160,7 @@ class RoiMap {
   MapParams params_;
   std::unique_ptr<RoiOcTree> tree_;
   std::unique_ptr<FrameInserter> inserter_;
+  std::unique_ptr<KnownSpace> known_;
   KeySet roi_voxels_;
   std::unordered_map<std::uint64_t, std::uint32_t> roi_cells_;  // proximity cell → ROI voxels in it
   std::unordered_map<std::uint64_t, float> proximity_;          // proximity cell → distance to nearest ROI cell
