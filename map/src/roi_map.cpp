@@ -358,6 +358,34 @@ double RoiMap::proximityWeight(const Vec3& point) const {
   return d < d_max ? 0.5 + 0.5 * (d_max - d) / d_max : 0.5;
 }
 
+ProximityGrid RoiMap::proximityGrid() const {
+  ProximityGrid grid;
+  grid.cell_size = params_.proximity_resolution;
+  if (proximity_.empty()) {
+    return grid;
+  }
+  Eigen::Vector3i lo = Eigen::Vector3i::Constant(std::numeric_limits<int>::max());
+  Eigen::Vector3i hi = Eigen::Vector3i::Constant(std::numeric_limits<int>::min());
+  for (const auto& [cell, d] : proximity_) {
+    const Eigen::Vector3i c = unpackCell(cell);
+    lo = lo.cwiseMin(c);
+    hi = hi.cwiseMax(c);
+  }
+  grid.min_cell = lo;
+  grid.dims = hi - lo + Eigen::Vector3i::Ones();
+  grid.weights.assign(static_cast<std::size_t>(grid.dims.prod()), 0.5);
+  const double d_max = params_.proximity_max_distance;
+  for (const auto& [cell, d] : proximity_) {
+    const Eigen::Vector3i c = unpackCell(cell) - lo;
+    const double distance = static_cast<double>(d);
+    grid.weights[static_cast<std::size_t>(c.x()) +
+                 static_cast<std::size_t>(grid.dims.x()) *
+                     (static_cast<std::size_t>(c.y()) + static_cast<std::size_t>(grid.dims.y()) * static_cast<std::size_t>(c.z()))] =
+        distance < d_max ? 0.5 + 0.5 * (d_max - distance) / d_max : 0.5;
+  }
+  return grid;
+}
+
 std::vector<RoiCluster> RoiMap::clusters(std::size_t min_voxels) const {
   std::vector<Key> keys(roi_voxels_.begin(), roi_voxels_.end());
   std::sort(keys.begin(), keys.end(), keyLess);

@@ -68,6 +68,25 @@ class DenseRegion {
   static constexpr std::uint8_t kRoiBit = 0x10;
 };
 
+/// The proximity weights of unknown voxels on a dense grid over the cells near ROIs (0.5
+/// elsewhere), for ray walks that look up a weight per voxel.
+struct ProximityGrid {
+  double cell_size = 0.05;
+  Eigen::Vector3i min_cell = Eigen::Vector3i::Zero();  ///< cell index of entry (0, 0, 0)
+  Eigen::Vector3i dims = Eigen::Vector3i::Zero();
+  std::vector<double> weights;  ///< x fastest
+
+  /// The weight `RoiMap::proximityWeight` gives at `point`.
+  double weightAt(const Vec3& point) const {
+    const Eigen::Vector3i c = (point / cell_size).array().floor().cast<int>().matrix() - min_cell;
+    if ((c.array() < 0).any() || (c.array() >= dims.array()).any()) {
+      return 0.5;
+    }
+    return weights[static_cast<std::size_t>(c.x()) +
+                   static_cast<std::size_t>(dims.x()) * (static_cast<std::size_t>(c.y()) + static_cast<std::size_t>(dims.y()) * static_cast<std::size_t>(c.z()))];
+  }
+};
+
 /// Summary counts for logs and the CLI.
 struct MapCounts {
   std::size_t known_voxels = 0;  ///< resolution-sized voxels that are free or occupied
@@ -134,6 +153,8 @@ class RoiMap {
   /// w = 0.5 + 0.5·(d_max − d)/d_max within d_max of a known ROI, else 0.5. (Known voxels weigh 0;
   /// that is the caller's business because it knows the state.)
   double proximityWeight(const Vec3& point) const;
+  /// A dense copy of the proximity weights (see ProximityGrid).
+  ProximityGrid proximityGrid() const;
   /// Distance, on the proximity grid, from the cell of `point` to the nearest cell holding an ROI
   /// voxel (between cell centres, as the reference's 5 cm grid); ∞ beyond d_max.
   double proximityDistance(const Vec3& point) const;

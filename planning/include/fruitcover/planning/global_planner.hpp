@@ -1,0 +1,104 @@
+#pragma once
+/// @file
+/// The global viewpoint planner (paper sections "ROI Targeted Sampling" to "Viewpoint Selection"):
+/// sample candidates at ROI frontiers and general frontiers, score them by U = IG − α·C, take the
+/// ROI list when its best utility exceeds a threshold, else the exploration list, and try the
+/// candidates best first until the robot's motion planner succeeds.
+
+#include "fruitcover/core/rng.hpp"
+#include "fruitcover/core/yaml_fields.hpp"
+#include "fruitcover/planning/information_gain.hpp"
+#include "fruitcover/planning/interfaces.hpp"
+#include "fruitcover/planning/samplers.hpp"
+#include "fruitcover/planning/viewpoint.hpp"
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace fruitcover::planning {
+
+/// All numbers of the global planner, with the REFERENCE §5 defaults.
+struct GlobalPlannerParams {
+  SamplingParams sampling;
+  GainParams gain;
+  double alpha = 0.2;                  ///< U = IG − α·C, C in metres
+  double roi_utility_threshold = 0.2;  ///< ROI list used when its best utility exceeds this
+  double min_utility = 0.0;            ///< candidates at or below this are never tried
+  int max_rounds = 3;                  ///< sampling rounds per step before giving up
+  /// Where general frontiers count (the plants' region); ROI frontiers are taken everywhere.
+  Aabb sampling_region{Vec3::Constant(-1.0), Vec3::Constant(1.0)};
+
+  /// Reads the fields below from `node` (all optional); unknown keys and bad values are errors
+  /// naming the field: roi_attempts, exploration_targets, min_distance, max_distance, gain
+  /// (bundle | single-ray), rays_x, rays_y, range, alpha, roi_utility_threshold, min_utility,
+  /// max_rounds, sampling_region ([xmin, ymin, zmin, xmax, ymax, zmax]).
+  static GlobalPlannerParams fromYaml(const YamlField& node);
+  /// Throws InputError naming `what` and the field for values out of range.
+  void validate(const std::string& what) const;
+};
+
+/// What one planning step did.
+enum class StepOutcome {
+  Moved,            ///< a candidate was reached
+  NoCandidates,     ///< every round found no candidate above the minimum utility
+  AllMotionsFailed, ///< candidates existed but the motion planner reached none of them
+};
+
+std::string toString(StepOutcome outcome);
+
+/// A report of one planning step, for logs, metrics and tests.
+struct StepReport {
+  StepOutcome outcome = StepOutcome::NoCandidates;
+  std::optional<Viewpoint> chosen;  ///< the viewpoint reached
+  MotionResult motion;              ///< the successful motion (or the last failure)
+  std::size_t roi_frontiers = 0;
+  std::size_t general_frontiers = 0;
+  std::size_t roi_candidates = 0;
+  std::size_t exploration_candidates = 0;
+  std::size_t motions_tried = 0;
+  std::size_t motions_failed = 0;
+  int rounds = 0;
+  double motion_duration_s = 0.0;   ///< trajectory time of the executed motion
+  double sampling_ms = 0.0;         ///< frontiers, sampling and gains, summed over rounds
+  std::string message;              ///< what happened, in one line
+};
+
+/// Scored candidates of one sampling round.
+struct CandidateSet {
+  std::vector<Viewpoint> roi;          ///< sorted by utility, best first
+  std::vector<Viewpoint> exploration;  ///< sorted by utility, best first
+  std::size_t roi_frontiers = 0;
+  std::size_t general_frontiers = 0;
+  SamplingStats roi_stats;
+  SamplingStats exploration_stats;
+
+  /// The list the paper's rule picks: ROI when its best utility exceeds `roi_threshold`.
+  const std::vector<Viewpoint>& chosen(double roi_threshold) const;
+};
+
+/// The global planner. Holds its seeded generator, so the same seed, map and robot give the same
+/// choices whatever the thread count.
+class GlobalPlanner {
+ public:
+  GlobalPlanner(GlobalPlannerParams params, const sensor::CameraIntrinsics& camera, std::uint64_t seed);
+
+  /// Samples and scores one round of candidates on `map` from the robot's current camera.
+  CandidateSet sample(const map::RoiMap& map, const RobotInterface& robot);
+  /// One step of the paper's selection loop: sample, pick the list, try candidates best first
+  /// until a motion succeeds; sample again (up to max_rounds) when none above the minimum
+  /// utility is left. Never throws for an empty map, no frontiers or no reachable candidate:
+  /// the outcome says so.
+  StepReport step(const map::RoiMap& map, RobotInterface& robot);
+
+  const GlobalPlannerParams& params() const { return params_; }
+
+ private:
+  void score(std::vector<Viewpoint>& candidates, const GainEvaluator& gains, const Vec3& camera) const;
+
+  GlobalPlannerParams params_;
+  sensor::CameraIntrinsics camera_;
+  Rng rng_;
+};
+
+}  // namespace fruitcover::planning

@@ -1,0 +1,66 @@
+#pragma once
+/// @file
+/// The paper's information gain of a candidate camera pose (section "Viewpoint Evaluation"):
+/// IG = (1/|R|) · Σ_r W_r / N_r over a bundle of rays through the camera's image, where N_r counts
+/// the voxels on ray r up to the sensor range and W_r sums, up to the first occupied voxel, the
+/// proximity weight of each unknown voxel (known voxels weigh 0).
+
+#include "fruitcover/core/geometry.hpp"
+#include "fruitcover/map/roi_map.hpp"
+#include "fruitcover/sensor/camera.hpp"
+
+#include <span>
+#include <string>
+#include <vector>
+
+namespace fruitcover::planning {
+
+/// Which rays a gain is computed over.
+enum class GainModel {
+  RayBundle,  ///< a grid of rays over the camera's field of view (the paper's)
+  SingleRay,  ///< one ray from the camera to the target (the reference code's default)
+};
+
+/// "bundle" or "single-ray"; throws InputError naming `what` otherwise.
+GainModel parseGainModel(const std::string& text, const std::string& what);
+std::string toString(GainModel model);
+
+/// How the gain is computed.
+struct GainParams {
+  GainModel model = GainModel::RayBundle;
+  int rays_x = 16;     ///< rays across the image (default chosen by measurement: docs/global_planner.md)
+  int rays_y = 12;     ///< rays down the image
+  double range = 3.0;  ///< depth along the view axis where every ray ends (the camera's 3 m)
+};
+
+/// Evaluates gains on one map state. Reads the map's flat KnownSpace and a dense copy of its
+/// proximity weights taken at construction, so it is cheap to evaluate many candidates; make a
+/// new one after the map changes. Thread-safe.
+class GainEvaluator {
+ public:
+  GainEvaluator(const map::RoiMap& map, const sensor::CameraIntrinsics& camera, GainParams params);
+
+  /// The gain of a camera at `camera`; `target` is used by the single-ray model only.
+  double gain(const Pose& camera, const Vec3& target) const;
+  /// Gains of many candidates, in parallel; the result does not depend on the thread count.
+  std::vector<double> gains(std::span<const Pose> cameras, std::span<const Vec3> targets) const;
+  /// End points (world) of the rays of a camera pose, in the order they are summed.
+  std::vector<Vec3> rayEnds(const Pose& camera, const Vec3& target) const;
+  /// W_r / N_r of one ray from `origin` to `end` (0 when the ray has no voxels).
+  double rayGain(const Vec3& origin, const Vec3& end) const;
+
+  const GainParams& params() const { return params_; }
+
+ private:
+  const map::RoiMap& map_;
+  GainParams params_;
+  map::ProximityGrid proximity_;
+  std::vector<Vec3> directions_;  ///< body-frame ray offsets, depth = range
+};
+
+/// The same gain computed the reference way, as the authors' code does: OctoMap's
+/// `computeRayKeys` per ray, then a tree `search` per key and a hash lookup of the proximity
+/// weight. For benchmarks and equality tests.
+double referenceGain(const map::RoiMap& map, const Vec3& origin, std::span<const Vec3> ray_ends);
+
+}  // namespace fruitcover::planning

@@ -1,0 +1,57 @@
+#pragma once
+/// @file
+/// The only ways the planners see the world: a robot that moves the camera and a source of
+/// observations. The simulator implements both; a real arm and camera driver can implement them
+/// the same way, so the planner core never depends on the simulator.
+
+#include "fruitcover/core/geometry.hpp"
+#include "fruitcover/map/roi_map.hpp"
+#include "fruitcover/sensor/renderer.hpp"
+
+#include <optional>
+#include <string>
+
+namespace fruitcover::planning {
+
+/// What one executed (or refused) motion cost.
+struct MotionResult {
+  bool ok = false;
+  std::string failure;        ///< why not, when !ok (e.g. "unreachable", "timed out")
+  double duration_s = 0.0;    ///< trajectory duration: what the plan-length budget counts
+  double joint_length = 0.0;  ///< L1 joint-space length (rad, plus m for a gantry)
+  double planning_s = 0.0;    ///< wall time spent planning
+};
+
+/// The arm carrying the cameras, as the planner may use it.
+class RobotInterface {
+ public:
+  virtual ~RobotInterface() = default;
+  /// Where the RGB-D camera (and the array's centre camera) is now.
+  virtual Pose cameraPose() const = 0;
+  /// Fast test: the camera position lies in the arm's sampled workspace.
+  virtual bool inWorkspace(const Vec3& camera_position) const = 0;
+  /// Some arm configuration within the limits puts the camera at `camera` (collisions not checked).
+  virtual bool reachable(const Pose& camera) const = 0;
+  /// Plans a collision-free motion to `camera` and, when one exists, executes it.
+  virtual MotionResult moveTo(const Pose& camera) = 0;
+  /// A short straight camera move to `camera` (3D Move to See), falling back to planning.
+  virtual MotionResult moveStraight(const Pose& camera) = 0;
+  /// The map changed: motion planning must avoid its occupied voxels from now on.
+  virtual void updateObstacles(const map::RoiMap& map) = 0;
+};
+
+/// One observation at the camera's current pose.
+struct Observation {
+  sensor::RgbdFrame frame;                  ///< RGB-D camera
+  std::optional<sensor::ArrayImages> array;  ///< the 3×3 array's colour images, when it has them
+};
+
+/// The cameras, as the planner may use them.
+class ObservationSource {
+ public:
+  virtual ~ObservationSource() = default;
+  /// The images taken at the camera's current pose.
+  virtual Observation observe() = 0;
+};
+
+}  // namespace fruitcover::planning

@@ -1,0 +1,160 @@
+#include "fruitcover/planning/global_planner.hpp"
+
+#include "fruitcover/core/error.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <exception>
+
+namespace fruitcover::planning {
+
+std::string toString(StepOutcome outcome) {
+  switch (outcome) {
+    case StepOutcome::Moved:
+      return "moved";
+    case StepOutcome::NoCandidates:
+      return "no candidates";
+    case StepOutcome::AllMotionsFailed:
+      return "all motions failed";
+  }
+  return "unknown";
+}
+
+GlobalPlannerParams GlobalPlannerParams::fromYaml(const YamlField& node) {
+  node.expectOnlyKeys({"roi_attempts", "exploration_targets", "min_distance", "max_distance", "gain", "rays_x", "rays_y",
+                       "range", "alpha", "roi_utility_threshold", "min_utility", "max_rounds", "sampling_region"});
+  GlobalPlannerParams p;
+  p.sampling.roi_attempts = static_cast<int>(node.getInt("roi_attempts", p.sampling.roi_attempts, 0, 100000));
+  p.sampling.exploration_targets =
+      static_cast<int>(node.getInt("exploration_targets", p.sampling.exploration_targets, 0, 100000));
+  p.sampling.min_distance = node.get("min_distance", p.sampling.min_distance, 0.0, 10.0);
+  p.sampling.max_distance = node.get("max_distance", p.sampling.max_distance, 0.0, 10.0);
+  if (const std::optional<YamlField> gain = node.optional("gain")) {
+    const std::string text = gain->asString();
+    if (text != "bundle" && text != "single-ray") {
+      gain->fail(fmt::format("expected 'bundle' or 'single-ray', got '{}'", text));
+    }
+    p.gain.model = parseGainModel(text, "gain");
+  }
+  p.gain.rays_x = static_cast<int>(node.getInt("rays_x", p.gain.rays_x, 1, 4096));
+  p.gain.rays_y = static_cast<int>(node.getInt("rays_y", p.gain.rays_y, 1, 4096));
+  p.gain.range = node.get("range", p.gain.range, 0.01, 100.0);
+  p.alpha = node.get("alpha", p.alpha, 0.0, 1000.0);
+  p.roi_utility_threshold = node.get("roi_utility_threshold", p.roi_utility_threshold, -1000.0, 1000.0);
+  p.min_utility = node.get("min_utility", p.min_utility, -1000.0, 1000.0);
+  p.max_rounds = static_cast<int>(node.getInt("max_rounds", p.max_rounds, 1, 1000));
+  if (node.has("sampling_region")) {
+    const std::vector<double> v = node["sampling_region"].asDoubles(6);
+    p.sampling_region = Aabb{Vec3(v[0], v[1], v[2]), Vec3(v[3], v[4], v[5])};
+  }
+  p.validate("global planner parameters");
+  return p;
+}
+
+void GlobalPlannerParams::validate(const std::string& what) const {
+  const auto check = [&](bool ok, const char* field, const char* expected) {
+    if (!ok) {
+      throw InputError(fmt::format("{}: {}: expected {}", what, field, expected));
+    }
+  };
+  check(sampling.min_distance > 0.0 && sampling.min_distance <= sampling.max_distance, "min_distance",
+        "0 < min_distance ≤ max_distance");
+  check(gain.rays_x >= 1 && gain.rays_y >= 1, "rays_x", "at least one ray in each direction");
+  check(gain.range > 0.0, "range", "a range > 0");
+  check(alpha >= 0.0, "alpha", "α ≥ 0");
+  check(max_rounds >= 1, "max_rounds", "at least 1");
+  check((sampling_region.max.array() > sampling_region.min.array()).all(), "sampling_region",
+        "[xmin, ymin, zmin, xmax, ymax, zmax] with each max > min");
+}
+
+const std::vector<Viewpoint>& CandidateSet::chosen(double roi_threshold) const {
+  return !roi.empty() && roi.front().utility > roi_threshold ? roi : exploration;
+}
+
+GlobalPlanner::GlobalPlanner(GlobalPlannerParams params, const sensor::CameraIntrinsics& camera, std::uint64_t seed)
+    : params_(std::move(params)), camera_(camera), rng_(seed) {
+  params_.validate("global planner parameters");
+}
+
+void GlobalPlanner::score(std::vector<Viewpoint>& candidates, const GainEvaluator& gains, const Vec3& camera) const {
+  std::vector<Pose> poses;
+  std::vector<Vec3> targets;
+  for (const Viewpoint& v : candidates) {
+    poses.push_back(v.pose);
+    targets.push_back(v.target);
+  }
+  const std::vector<double> ig = gains.gains(poses, targets);
+  for (std::size_t i = 0; i < candidates.size(); ++i) {
+    candidates[i].gain = ig[i];
+    candidates[i].cost = (candidates[i].pose.translation() - camera).norm();
+    candidates[i].utility = ig[i] - params_.alpha * candidates[i].cost;
+  }
+  // Stable: equal utilities keep their sampling order, so ties never depend on the sort.
+  std::stable_sort(candidates.begin(), candidates.end(),
+                   [](const Viewpoint& a, const Viewpoint& b) { return a.utility > b.utility; });
+}
+
+CandidateSet GlobalPlanner::sample(const map::RoiMap& map, const RobotInterface& robot) {
+  CandidateSet set;
+  const std::vector<map::Key> roi_frontiers = map.roiFrontiers();
+  const std::vector<map::Key> general = map.generalFrontiers(params_.sampling_region);
+  set.roi_frontiers = roi_frontiers.size();
+  set.general_frontiers = general.size();
+  set.roi = sampleRoiTargeted(map, roi_frontiers, robot, params_.sampling, rng_, &set.roi_stats);
+  set.exploration = sampleExploration(map, general, robot, params_.sampling, rng_, &set.exploration_stats);
+  const GainEvaluator gains(map, camera_, params_.gain);
+  const Vec3 camera = robot.cameraPose().translation();
+  score(set.roi, gains, camera);
+  score(set.exploration, gains, camera);
+  return set;
+}
+
+StepReport GlobalPlanner::step(const map::RoiMap& map, RobotInterface& robot) {
+  StepReport report;
+  for (int round = 1; round <= params_.max_rounds; ++round) {
+    report.rounds = round;
+    const auto start = std::chrono::steady_clock::now();
+    const CandidateSet set = sample(map, robot);
+    report.sampling_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    report.roi_frontiers = set.roi_frontiers;
+    report.general_frontiers = set.general_frontiers;
+    report.roi_candidates = set.roi.size();
+    report.exploration_candidates = set.exploration.size();
+    for (const Viewpoint& candidate : set.chosen(params_.roi_utility_threshold)) {
+      if (!(candidate.utility > params_.min_utility)) {
+        break;  // sorted: nothing better follows
+      }
+      ++report.motions_tried;
+      MotionResult motion;
+      try {
+        motion = robot.moveTo(candidate.pose);
+      } catch (const std::exception& e) {
+        // A robot implementation that throws must not end the planning loop.
+        motion.ok = false;
+        motion.failure = fmt::format("robot error: {}", e.what());
+      }
+      report.motion = motion;
+      if (motion.ok) {
+        report.outcome = StepOutcome::Moved;
+        report.chosen = candidate;
+        report.motion_duration_s = motion.duration_s;
+        report.message = fmt::format("{} viewpoint (utility {:.3f}, gain {:.3f}, {:.2f} m) after {} failed motion(s)",
+                                     toString(candidate.kind), candidate.utility, candidate.gain, candidate.cost,
+                                     report.motions_failed);
+        return report;
+      }
+      ++report.motions_failed;
+    }
+  }
+  report.outcome = report.motions_tried > 0 ? StepOutcome::AllMotionsFailed : StepOutcome::NoCandidates;
+  report.message = report.motions_tried > 0
+                       ? fmt::format("{} candidate(s) tried in {} round(s), no motion found (last: {})",
+                                     report.motions_tried, report.rounds, report.motion.failure)
+                       : fmt::format("no candidate above utility {} in {} round(s) ({} ROI frontiers, {} general)",
+                                     params_.min_utility, report.rounds, report.roi_frontiers, report.general_frontiers);
+  return report;
+}
+
+}  // namespace fruitcover::planning

@@ -1,0 +1,208 @@
+#include "fruitcover/core/error.hpp"
+#include "fruitcover/perception/roi_detector.hpp"
+#include "fruitcover/planning/global_planner.hpp"
+#include "fruitcover/scene/ground_truth.hpp"
+#include "fruitcover/scene/scenarios.hpp"
+#include "fruitcover/sensor/renderer.hpp"
+
+#include <gtest/gtest.h>
+#include <tbb/task_arena.h>
+
+#include <stdexcept>
+
+namespace fruitcover::planning {
+namespace {
+
+const sensor::CameraIntrinsics kCamera = sensor::CameraIntrinsics::paperCamera();
+
+// A robot for unit tests of the selection logic: its workspace is a box, every pose is reachable
+// unless told otherwise, and its first `failures` motions fail (or throw). It records each try.
+class ScriptedRobot : public RobotInterface {
+ public:
+  Pose camera = lookAtPose(Vec3(0.0, 0.0, 0.7), Vec3(0.0, 0.56, 0.4));
+  Aabb workspace{Vec3(-1.0, -0.6, 0.1), Vec3(1.0, 1.5, 1.4)};
+  int failures = 0;
+  bool throw_on_move = false;
+  bool everything_unreachable = false;
+  std::vector<Pose> tried;
+
+  Pose cameraPose() const override { return camera; }
+  bool inWorkspace(const Vec3& p) const override { return workspace.contains(p); }
+  bool reachable(const Pose&) const override { return !everything_unreachable; }
+  MotionResult moveTo(const Pose& pose) override {
+    tried.push_back(pose);
+    if (throw_on_move) {
+      throw std::runtime_error("driver fault");
+    }
+    if (failures > 0) {
+      --failures;
+      return {false, "timed out", 0.0, 0.0, 0.0};
+    }
+    const double distance = (pose.translation() - camera.translation()).norm();
+    camera = pose;
+    return {true, "", distance, distance, 0.001};
+  }
+  MotionResult moveStraight(const Pose& pose) override { return moveTo(pose); }
+  void updateObstacles(const map::RoiMap&) override {}
+};
+
+struct RenderedMap {
+  map::RoiMap map;
+  RenderedMap() {
+    const scene::Scene s = scene::builtInScenario("paper-1");
+    const sensor::Renderer renderer(s, scene::extractGroundTruth(s));
+    const perception::RoiDetector detector;
+    for (const Vec3& eye : {Vec3(0.2, 0.0, 0.7), Vec3(-0.3, 0.05, 0.6)}) {
+      const sensor::RgbdFrame frame = renderer.renderRgbd(lookAtPose(eye, Vec3(0.0, 0.56, 0.4)));
+      map.insert(perception::makeLabelledCloud(frame, detector.mask(frame.color), 0.01));
+    }
+  }
+};
+
+const map::RoiMap& mapped() {
+  static const RenderedMap instance;
+  return instance.map;
+}
+
+GlobalPlannerParams paper1Params() {
+  GlobalPlannerParams p;
+  p.sampling_region = Aabb{Vec3(-0.6, 0.2, 0.0), Vec3(0.9, 0.95, 0.9)};
+  return p;
+}
+
+Viewpoint withUtility(double u, ViewpointKind kind) {
+  Viewpoint v;
+  v.utility = u;
+  v.kind = kind;
+  return v;
+}
+
+TEST(GlobalPlanner, RoiListOnlyAboveTheThreshold) {
+  CandidateSet set;
+  set.roi = {withUtility(0.2, ViewpointKind::Roi)};
+  set.exploration = {withUtility(0.1, ViewpointKind::Exploration)};
+  EXPECT_EQ(&set.chosen(0.2), &set.exploration);  // equal is not above
+  set.roi.front().utility = 0.2000001;
+  EXPECT_EQ(&set.chosen(0.2), &set.roi);
+  set.roi.clear();
+  EXPECT_EQ(&set.chosen(0.2), &set.exploration);
+}
+
+TEST(GlobalPlanner, CandidatesAreScoredAndSorted) {
+  ScriptedRobot robot;
+  GlobalPlanner planner(paper1Params(), kCamera, 3);
+  const CandidateSet set = planner.sample(mapped(), robot);
+  ASSERT_GT(set.roi_frontiers, 0U);
+  ASSERT_GT(set.general_frontiers, 0U);
+  ASSERT_FALSE(set.roi.empty());
+  ASSERT_FALSE(set.exploration.empty());
+  for (const auto* list : {&set.roi, &set.exploration}) {
+    for (std::size_t i = 0; i < list->size(); ++i) {
+      const Viewpoint& v = (*list)[i];
+      EXPECT_NEAR(v.utility, v.gain - 0.2 * (v.pose.translation() - robot.camera.translation()).norm(), 1e-12);
+      const double distance = (v.pose.translation() - v.target).norm();
+      EXPECT_GE(distance, 0.3 - 1e-9);
+      EXPECT_LE(distance, 0.5 + 1e-9);
+      EXPECT_TRUE(robot.workspace.contains(v.pose.translation()));
+      EXPECT_TRUE(lineOfSightFree(mapped(), v.pose.translation(), v.target));
+      // Upright: the image's horizontal axis is level.
+      EXPECT_NEAR(v.pose.linear().col(1).z(), 0.0, 1e-9);
+      if (i > 0) {
+        EXPECT_GE((*list)[i - 1].utility, v.utility);
+      }
+    }
+  }
+  EXPECT_EQ(set.roi.front().kind, ViewpointKind::Roi);
+  EXPECT_EQ(set.exploration.front().kind, ViewpointKind::Exploration);
+}
+
+TEST(GlobalPlanner, FailedMotionFallsThroughToTheNextCandidate) {
+  ScriptedRobot reference_robot;
+  GlobalPlanner reference(paper1Params(), kCamera, 5);
+  const CandidateSet set = reference.sample(mapped(), reference_robot);
+  const std::vector<Viewpoint>& list = set.chosen(0.2);
+  ASSERT_GE(list.size(), 3U);
+  ScriptedRobot robot;
+  robot.failures = 2;
+  GlobalPlanner planner(paper1Params(), kCamera, 5);
+  const StepReport report = planner.step(mapped(), robot);
+  EXPECT_EQ(report.outcome, StepOutcome::Moved);
+  EXPECT_EQ(report.motions_failed, 2U);
+  ASSERT_EQ(robot.tried.size(), 3U);
+  for (std::size_t i = 0; i < 3; ++i) {
+    EXPECT_TRUE(robot.tried[i].isApprox(list[i].pose)) << i;
+  }
+  ASSERT_TRUE(report.chosen.has_value());
+  EXPECT_TRUE(report.chosen->pose.isApprox(list[2].pose));
+}
+
+TEST(GlobalPlanner, SameSeedSameChoiceWithOneOrTwoThreads) {
+  std::vector<Pose> chosen;
+  for (const int threads : {1, 2, 1}) {
+    tbb::task_arena(threads).execute([&] {
+      ScriptedRobot robot;
+      GlobalPlanner planner(paper1Params(), kCamera, 11);
+      const StepReport report = planner.step(mapped(), robot);
+      ASSERT_EQ(report.outcome, StepOutcome::Moved) << report.message;
+      chosen.push_back(report.chosen->pose);
+    });
+  }
+  ASSERT_EQ(chosen.size(), 3U);
+  EXPECT_TRUE(chosen[0].isApprox(chosen[1], 0.0));
+  EXPECT_TRUE(chosen[0].isApprox(chosen[2], 0.0));
+  ScriptedRobot robot;
+  GlobalPlanner other(paper1Params(), kCamera, 12);
+  EXPECT_FALSE(other.step(mapped(), robot).chosen->pose.isApprox(chosen[0]));
+}
+
+TEST(GlobalPlanner, EmptyMapNoReachableCandidateAndFailingRobotAreReported) {
+  ScriptedRobot robot;
+  GlobalPlanner planner(paper1Params(), kCamera, 1);
+  const map::RoiMap empty;
+  StepReport report = planner.step(empty, robot);
+  EXPECT_EQ(report.outcome, StepOutcome::NoCandidates);
+  EXPECT_EQ(report.rounds, 3);
+  EXPECT_FALSE(report.message.empty());
+  EXPECT_TRUE(robot.tried.empty());
+
+  robot.everything_unreachable = true;
+  report = planner.step(mapped(), robot);
+  EXPECT_EQ(report.outcome, StepOutcome::NoCandidates) << report.message;
+
+  robot.everything_unreachable = false;
+  robot.failures = 1000000;
+  report = planner.step(mapped(), robot);
+  EXPECT_EQ(report.outcome, StepOutcome::AllMotionsFailed);
+  EXPECT_EQ(report.motions_failed, report.motions_tried);
+  EXPECT_GT(report.motions_tried, 0U);
+
+  robot.failures = 0;
+  robot.throw_on_move = true;
+  EXPECT_NO_THROW(report = planner.step(mapped(), robot));
+  EXPECT_EQ(report.outcome, StepOutcome::AllMotionsFailed);
+  EXPECT_NE(report.motion.failure.find("driver fault"), std::string::npos);
+}
+
+TEST(GlobalPlanner, ParamsFromYamlAreChecked) {
+  const GlobalPlannerParams p = GlobalPlannerParams::fromYaml(YamlField::fromString(
+      "alpha: 0.5\ngain: single-ray\nrays_x: 8\nsampling_region: [-1, -1, 0, 1, 1, 1]\n", "planner.yaml"));
+  EXPECT_EQ(p.alpha, 0.5);
+  EXPECT_EQ(p.gain.model, GainModel::SingleRay);
+  EXPECT_EQ(p.gain.rays_x, 8);
+  const auto message = [](const std::string& yaml) {
+    try {
+      GlobalPlannerParams::fromYaml(YamlField::fromString(yaml, "planner.yaml"));
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message("gain: cone\n").find("gain"), std::string::npos);
+  EXPECT_NE(message("min_distance: 0.6\n").find("min_distance"), std::string::npos);
+  EXPECT_NE(message("sampling_region: [0, 0, 0, 0, 1, 1]\n").find("sampling_region"), std::string::npos);
+  EXPECT_NE(message("alpha: -1\n").find("alpha"), std::string::npos);
+  EXPECT_NE(message("alfa: 1\n").find("alfa"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace fruitcover::planning
