@@ -7,8 +7,15 @@ endfunction()
 
 fruitcover_add_bench(render_bench render_bench.cpp)
 
+add_library(fruitcover_bench_frames STATIC bench_frames.cpp)
+target_link_libraries(fruitcover_bench_frames PUBLIC fruitcover::sensor fruitcover::perception PRIVATE fruitcover_options)
+target_compile_definitions(fruitcover_bench_frames PRIVATE FRUITCOVER_SHARED_DIR="${FRUITCOVER_SHARED_DIR}")
+
 fruitcover_add_bench(map_bench map_bench.cpp)
-target_link_libraries(map_bench PRIVATE fruitcover::map fruitcover::perception)
+target_link_libraries(map_bench PRIVATE fruitcover_bench_frames fruitcover::map fruitcover::perception)
 
 fruitcover_add_bench(robot_bench robot_bench.cpp)
 target_link_libraries(robot_bench PRIVATE fruitcover::robot fruitcover::perception)
+
+fruitcover_add_bench(planning_bench planning_bench.cpp)
+target_link_libraries(planning_bench PRIVATE fruitcover_bench_frames fruitcover::planning)

@@ -6,6 +6,9 @@
 #include <fmt/format.h>
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
+#include <cmath>
+
 namespace fruitcover::planning {
 namespace {
 
@@ -29,6 +32,7 @@ std::string toString(GainModel model) { return model == GainModel::RayBundle ? "
 
 GainEvaluator::GainEvaluator(const map::RoiMap& map, const sensor::CameraIntrinsics& camera, GainParams params)
     : map_(map), params_(params), proximity_(map.proximityGrid()) {
+  buildAxisTables();
   // Rays through the centres of a rays_x × rays_y grid of image cells, ending at depth `range`.
   for (int j = 0; j < params_.rays_y; ++j) {
     for (int i = 0; i < params_.rays_x; ++i) {
@@ -51,23 +55,48 @@ std::vector<Vec3> GainEvaluator::rayEnds(const Pose& camera, const Vec3& target)
   return ends;
 }
 
+void GainEvaluator::buildAxisTables() {
+  if (proximity_.weights.empty()) {
+    return;
+  }
+  const long long strides[3] = {1, proximity_.dims.x(), static_cast<long long>(proximity_.dims.x()) * proximity_.dims.y()};
+  for (std::size_t a = 0; a < 3; ++a) {
+    // Keys whose centres fall in the grid's cells along this axis, one key of margin each side.
+    const int axis = static_cast<int>(a);
+    Vec3 lo = Vec3::Zero();
+    Vec3 hi = Vec3::Zero();
+    lo[axis] = proximity_.min_cell[axis] * proximity_.cell_size;
+    hi[axis] = (proximity_.min_cell[axis] + proximity_.dims[axis]) * proximity_.cell_size;
+    map::Key k_lo;
+    map::Key k_hi;
+    if (!map_.keyOf(lo, k_lo) || !map_.keyOf(hi, k_hi)) {
+      continue;
+    }
+    first_key_[a] = static_cast<int>(k_lo[a]) - 1;
+    for (int key = first_key_[a]; key <= static_cast<int>(k_hi[a]) + 1; ++key) {
+      map::Key k(0, 0, 0);
+      k[a] = static_cast<octomap::key_type>(key);
+      const int cell =
+          static_cast<int>(std::floor(map_.centerOf(k)[axis] / proximity_.cell_size)) - proximity_.min_cell[axis];
+      axis_offset_[a].push_back(cell >= 0 && cell < proximity_.dims[axis] ? cell * strides[a] : kOutside);
+    }
+  }
+}
+
 double GainEvaluator::rayGain(const Vec3& origin, const Vec3& end) const {
   map::KnownSpace::Reader reader(map_.knownSpace());
-  const map::RoiOcTree& tree = map_.tree();
   double weight = 0.0;
-  std::size_t voxels = 0;
-  bool blocked = false;
-  map::walkRayKeys(tree, toPoint(origin), toPoint(end), [&](const map::Key& key) {
-    ++voxels;  // N_r counts the whole ray, as computeRayKeys returns it
-    if (blocked) {
-      return;
-    }
+  // Weights until the first occupied voxel; after it the walk only counts N_r, which is the
+  // whole ray as computeRayKeys returns it.
+  const long long voxels = map::walkRayKeysUntil(map_.tree(), toPoint(origin), toPoint(end), [&](const map::Key& key) {
     const std::uint8_t state = reader.get(key);
     if (state == static_cast<std::uint8_t>(map::VoxelState::Occupied)) {
-      blocked = true;
-    } else if (state == static_cast<std::uint8_t>(map::VoxelState::Unknown)) {
-      weight += proximity_.weightAt(map_.centerOf(key));
+      return false;
     }
+    if (state == static_cast<std::uint8_t>(map::VoxelState::Unknown)) {
+      weight += unknownWeight(key);
+    }
+    return true;
   });
   return voxels > 0 ? weight / static_cast<double>(voxels) : 0.0;
 }
@@ -82,8 +111,26 @@ double GainEvaluator::gain(const Pose& camera, const Vec3& target) const {
 }
 
 std::vector<double> GainEvaluator::gains(std::span<const Pose> cameras, std::span<const Vec3> targets) const {
+  // Candidates in Morton order of their camera position: neighbours in the order cast rays
+  // through the same bricks, which then are still in the cache. Results keep the input order.
+  std::vector<std::pair<std::uint64_t, std::size_t>> order;
+  order.reserve(cameras.size());
+  for (std::size_t i = 0; i < cameras.size(); ++i) {
+    map::Key k;
+    std::uint64_t code = 0;
+    if (map_.keyOf(cameras[i].translation(), k)) {
+      for (unsigned bit = 0; bit < 16; ++bit) {
+        for (unsigned a = 0; a < 3; ++a) {
+          code |= static_cast<std::uint64_t>((k[a] >> bit) & 1U) << (3U * bit + a);
+        }
+      }
+    }
+    order.emplace_back(code, i);
+  }
+  std::sort(order.begin(), order.end());
   std::vector<double> result(cameras.size(), 0.0);
-  tbb::parallel_for(std::size_t{0}, cameras.size(), [&](std::size_t i) {
+  tbb::parallel_for(std::size_t{0}, order.size(), [&](std::size_t n) {
+    const std::size_t i = order[n].second;
     result[i] = gain(cameras[i], i < targets.size() ? targets[i] : Vec3(cameras[i].translation()));
   });
   return result;

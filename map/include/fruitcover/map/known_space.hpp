@@ -3,8 +3,9 @@
 /// A flat copy of which voxels are unknown, free or occupied, kept beside the octree so that ray
 /// walks (information gain, line-of-sight tests) read two bits per voxel instead of descending the
 /// tree sixteen levels. Hand-written because OctoMap has no flat mirror and a dense grid over a
-/// room at 1 cm would take hundreds of megabytes: this one allocates 64³-voxel chunks (64 KiB)
-/// only where something is known.
+/// room at 1 cm would take hundreds of megabytes: this one allocates 64³-voxel chunks only where
+/// something is known, as 8³-voxel bricks with a count of known and occupied voxels each, so that
+/// a walk through all-unknown or all-free bricks never touches their bits.
 
 #include "fruitcover/map/roi_octree.hpp"
 
@@ -21,9 +22,16 @@ using Key = octomap::OcTreeKey;
 class KnownSpace {
  public:
   static constexpr unsigned kChunkBits = 6;  ///< 64 voxels per chunk edge
-  static constexpr unsigned kChunkEdge = 1U << kChunkBits;
-  /// Two bits per voxel: 0 unknown, 1 free, 2 occupied.
-  using Chunk = std::array<std::uint64_t, kChunkEdge * kChunkEdge * kChunkEdge / 32>;
+  static constexpr unsigned kBricks = 512;   ///< 8³ bricks of 8³ voxels per chunk
+  static constexpr std::uint16_t kBrickVoxels = 512;
+
+  /// A 64³ chunk: two bits per voxel (0 unknown, 1 free, 2 occupied), brick by brick, and per
+  /// brick the number of known and of occupied voxels.
+  struct Chunk {
+    std::array<std::uint64_t, kBricks * 16> bits{};
+    std::array<std::uint16_t, kBricks> known{};
+    std::array<std::uint16_t, kBricks> occupied{};
+  };
 
   /// 0 unknown, 1 free, 2 occupied (the values of VoxelState).
   std::uint8_t get(const Key& key) const;
@@ -42,7 +50,7 @@ class KnownSpace {
         last_id_ = id;
         last_ = space_->find(id);
       }
-      return last_ == nullptr ? 0 : readBits(*last_, key);
+      return last_ == nullptr ? 0 : read(*last_, key);
     }
 
    private:
@@ -56,13 +64,26 @@ class KnownSpace {
     return (static_cast<std::uint64_t>(key[0] >> kChunkBits) << 32U) |
            (static_cast<std::uint64_t>(key[1] >> kChunkBits) << 16U) | static_cast<std::uint64_t>(key[2] >> kChunkBits);
   }
-  static std::size_t bitIndex(const Key& key) {
-    constexpr unsigned mask = kChunkEdge - 1U;
-    return 2U * ((key[0] & mask) | ((key[1] & mask) << kChunkBits) | ((key[2] & mask) << (2U * kChunkBits)));
+  static unsigned brickOf(const Key& key) {
+    constexpr unsigned mask = (1U << kChunkBits) - 1U;
+    return (((key[0] & mask) >> 3U)) | (((key[1] & mask) >> 3U) << 3U) | (((key[2] & mask) >> 3U) << 6U);
   }
-  static std::uint8_t readBits(const Chunk& chunk, const Key& key) {
+  // Bit position inside the chunk: bricks of 8³ voxels (128 bytes, two cache lines) one after the
+  // other, so that a ray crossing a brick touches two lines instead of one per step in y or z.
+  static std::size_t bitIndex(const Key& key) {
+    const unsigned voxel = (key[0] & 7U) | ((key[1] & 7U) << 3U) | ((key[2] & 7U) << 6U);
+    return 2U * ((brickOf(key) << 9U) | voxel);
+  }
+  static std::uint8_t read(const Chunk& chunk, const Key& key) {
+    const unsigned brick = brickOf(key);
+    if (chunk.known[brick] == 0) {
+      return 0;
+    }
+    if (chunk.occupied[brick] == 0 && chunk.known[brick] == kBrickVoxels) {
+      return 1;
+    }
     const std::size_t bit = bitIndex(key);
-    return static_cast<std::uint8_t>((chunk[bit >> 6U] >> (bit & 63U)) & 3U);
+    return static_cast<std::uint8_t>((chunk.bits[bit >> 6U] >> (bit & 63U)) & 3U);
   }
   const Chunk* find(std::uint64_t id) const {
     const auto it = chunks_.find(id);

@@ -9,6 +9,7 @@
 #include "fruitcover/map/roi_map.hpp"
 #include "fruitcover/sensor/camera.hpp"
 
+#include <array>
 #include <span>
 #include <string>
 #include <vector>
@@ -52,9 +53,26 @@ class GainEvaluator {
   const GainParams& params() const { return params_; }
 
  private:
+  // Proximity weight of an unknown voxel by key: per-axis tables from key to the grid cell's share
+  // of the weight index, the same cells `ProximityGrid::weightAt(centerOf(key))` picks, without
+  // the float work per voxel. A key outside the grid on any axis adds kOutside, making the sum
+  // negative.
+  double unknownWeight(const map::Key& key) const {
+    long long index = 0;
+    for (std::size_t a = 0; a < 3; ++a) {
+      const unsigned i = static_cast<unsigned>(key[a]) - static_cast<unsigned>(first_key_[a]);
+      index += i < axis_offset_[a].size() ? axis_offset_[a][i] : kOutside;
+    }
+    return index >= 0 ? proximity_.weights[static_cast<std::size_t>(index)] : 0.5;
+  }
+  void buildAxisTables();
+  static constexpr long long kOutside = -(1LL << 40);
+
   const map::RoiMap& map_;
   GainParams params_;
   map::ProximityGrid proximity_;
+  std::array<int, 3> first_key_{};                   ///< key of entry 0 of each axis table
+  std::array<std::vector<long long>, 3> axis_offset_;  ///< weight-index share per key, kOutside off the grid
   std::vector<Vec3> directions_;  ///< body-frame ray offsets, depth = range
 };
 
