@@ -1,0 +1,70 @@
+#pragma once
+/// @file
+/// The simulator's side of the planning interfaces: a UR arm on its base that plans with OMPL
+/// around the scene's structure and the map's occupied voxels and "executes" a motion by moving
+/// to the trajectory's end, and cameras that render what it sees.
+
+#include "fruitcover/planning/interfaces.hpp"
+#include "fruitcover/robot/motion_planner.hpp"
+#include "fruitcover/robot/workspace.hpp"
+#include "fruitcover/scene/scene.hpp"
+#include "fruitcover/sensor/renderer.hpp"
+
+#include <vector>
+
+namespace fruitcover::sim {
+
+/// One executed motion, as a trial logs it.
+struct ExecutedMotion {
+  robot::Trajectory trajectory;
+  double planning_s = 0.0;
+};
+
+/// The simulated arm. Its state is the configuration; a successful motion moves it to the
+/// trajectory's end and is kept in `history`. Workspace, planner and obstacles are its own.
+class SimulatedRobot : public planning::RobotInterface {
+ public:
+  /// `scene` gives the static structure (not the plants: the planner learns them from the map).
+  SimulatedRobot(const scene::Scene& scene, robot::RobotModel model, robot::Workspace workspace,
+                 robot::PlannerSettings settings = {});
+
+  Pose cameraPose() const override;
+  bool inWorkspace(const Vec3& camera_position) const override;
+  bool reachable(const Pose& camera) const override;
+  planning::MotionResult moveTo(const Pose& camera) override;
+  planning::MotionResult moveStraight(const Pose& camera) override;
+  void updateObstacles(const map::RoiMap& map) override;
+
+  const robot::RobotModel& model() const { return model_; }
+  const robot::Configuration& configuration() const { return configuration_; }
+  const std::vector<ExecutedMotion>& history() const { return history_; }
+
+ private:
+  planning::MotionResult execute(const robot::MotionPlan& plan);
+
+  robot::RobotModel model_;
+  robot::Workspace workspace_;
+  robot::ObstacleGrid structure_;  ///< static boxes only
+  robot::ObstacleGrid obstacles_;  ///< structure + the map's occupied voxels
+  robot::MotionPlanner planner_;
+  robot::Configuration configuration_;
+  std::vector<ExecutedMotion> history_;
+};
+
+/// The simulated RGB-D camera and camera array, rendering at the robot's current camera pose.
+class SimulatedCameras : public planning::ObservationSource {
+ public:
+  /// `with_array`: also render the 3×3 array (3D Move to See needs it; the global planner does not).
+  SimulatedCameras(const sensor::Renderer& renderer, const planning::RobotInterface& robot, bool with_array);
+
+  planning::Observation observe() override;
+  std::size_t observations() const { return count_; }
+
+ private:
+  const sensor::Renderer& renderer_;
+  const planning::RobotInterface& robot_;
+  bool with_array_;
+  std::size_t count_ = 0;
+};
+
+}  // namespace fruitcover::sim

@@ -1,0 +1,86 @@
+#include "fruitcover/perception/roi_detector.hpp"
+#include "fruitcover/planning/global_planner.hpp"
+#include "fruitcover/scene/ground_truth.hpp"
+#include "fruitcover/scene/scenarios.hpp"
+#include "fruitcover/sim/simulated_robot.hpp"
+
+#include <gtest/gtest.h>
+
+#include <numbers>
+
+namespace fruitcover::sim {
+namespace {
+
+struct Paper1 {
+  scene::Scene scene = scene::builtInScenario("paper-1");
+  scene::GroundTruth truth = scene::extractGroundTruth(scene);
+  robot::RobotModel model{robot::UrParams::ur5(), robot::baseForScene(scene, "")};
+  robot::Workspace workspace = robot::Workspace::compute(model, 0.02, 10.0 * std::numbers::pi / 180.0);
+};
+
+const Paper1& paper1() {
+  static const Paper1 instance;
+  return instance;
+}
+
+// The global planner drives the simulated arm through the interfaces: each step reaches the
+// chosen viewpoint with a real planned motion, and the new view adds to the map.
+TEST(SimulatedRobot, GlobalPlannerStepsMoveTheArmAndGrowTheMap) {
+  robot::seedMotionPlanning(3);
+  const Paper1& p = paper1();
+  SimulatedRobot robot(p.scene, p.model, p.workspace);
+  const sensor::Renderer renderer(p.scene, p.truth);
+  SimulatedCameras cameras(renderer, robot, false);
+  const perception::RoiDetector detector;
+  map::RoiMap m;
+  const auto observe = [&] {
+    const planning::Observation o = cameras.observe();
+    EXPECT_FALSE(o.array.has_value());
+    m.insert(perception::makeLabelledCloud(o.frame, detector.mask(o.frame.color), m.resolution()));
+    robot.updateObstacles(m);
+  };
+  observe();
+  planning::GlobalPlannerParams params;
+  params.sampling_region = Aabb{Vec3(-0.6, 0.2, 0.0), Vec3(0.9, 0.95, 0.9)};
+  planning::GlobalPlanner planner(params, sensor::CameraIntrinsics::paperCamera(), 5);
+  double plan_time = 0.0;
+  for (int step = 0; step < 3; ++step) {
+    const std::size_t known_before = m.counts().known_voxels;
+    const planning::StepReport report = planner.step(m, robot);
+    ASSERT_EQ(report.outcome, planning::StepOutcome::Moved) << report.message;
+    EXPECT_GT(report.motion.duration_s, 0.0);
+    EXPECT_TRUE(robot.cameraPose().isApprox(report.chosen->pose, 1e-6)) << "step " << step;
+    ASSERT_EQ(robot.history().size(), static_cast<std::size_t>(step + 1));
+    EXPECT_DOUBLE_EQ(robot.history().back().trajectory.duration(), report.motion.duration_s);
+    EXPECT_LT((robot.history().back().trajectory.waypoints().back() - robot.configuration()).norm(), 1e-12);
+    plan_time += report.motion.duration_s;
+    observe();
+    EXPECT_GT(m.counts().known_voxels, known_before) << "step " << step;
+  }
+  EXPECT_EQ(cameras.observations(), 4U);
+  EXPECT_GT(plan_time, 0.0);
+}
+
+TEST(SimulatedRobot, RefusedMotionsLeaveTheArmWhereItIs) {
+  const Paper1& p = paper1();
+  SimulatedRobot robot(p.scene, p.model, p.workspace);
+  const Pose start = robot.cameraPose();
+  EXPECT_TRUE(robot.inWorkspace(start.translation()));
+  EXPECT_FALSE(robot.inWorkspace(Vec3(3.0, 3.0, 0.5)));
+  EXPECT_FALSE(robot.reachable(lookAtPose(Vec3(3.0, 3.0, 0.5), Vec3(3.0, 4.0, 0.5))));
+  // Inside the pole: IK reaches it, every configuration collides.
+  const planning::MotionResult inside = robot.moveTo(lookAtPose(Vec3(0.04, 0.0, 0.5), Vec3(-0.3, 0.0, 0.5)));
+  EXPECT_FALSE(inside.ok);
+  EXPECT_NE(inside.failure.find("in collision"), std::string::npos) << inside.failure;
+  EXPECT_TRUE(robot.cameraPose().isApprox(start));
+  EXPECT_TRUE(robot.history().empty());
+  // A straight 5 cm move back along the view axis succeeds and moves the camera that far.
+  Pose back = start;
+  back.translation() -= 0.05 * start.linear().col(0);
+  const planning::MotionResult moved = robot.moveStraight(back);
+  ASSERT_TRUE(moved.ok) << moved.failure;
+  EXPECT_LT((robot.cameraPose().translation() - back.translation()).norm(), 1e-6);
+}
+
+}  // namespace
+}  // namespace fruitcover::sim
