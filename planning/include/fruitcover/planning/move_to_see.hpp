@@ -1,0 +1,76 @@
+#pragma once
+/// @file
+/// 3D Move to See (paper section "3D Move to See"; Lehnert et al. 2019): the target's size in each
+/// image of the 3×3 camera array gives a gradient that points to where the target is seen larger,
+/// e.g. around a leaf that hides half of it, and a scalar delta that says whether following it
+/// is worth a step.
+
+#include "fruitcover/core/geometry.hpp"
+#include "fruitcover/perception/roi_detector.hpp"
+#include "fruitcover/sensor/camera.hpp"
+#include "fruitcover/sensor/renderer.hpp"
+
+#include <Eigen/Core>
+
+#include <array>
+#include <optional>
+#include <string>
+
+namespace fruitcover::planning {
+
+/// How the objective differences Δf are scaled before the gradient and delta.
+enum class DeltaNormalisation {
+  /// Δf_i = (f_i − f_c) / f_c: the relative change of the target's size against the centre
+  /// image. Scale-free: the same occlusion gives the same delta near or far. Default.
+  RelativeToCentre,
+  /// Δf_i = f_i − f_c with f the contour area as a fraction of the image (the original 3DMTS
+  /// objective); deltas are then tiny and depend on the distance.
+  ImageFraction,
+};
+
+/// "relative" or "image-fraction"; throws InputError naming `what` otherwise.
+DeltaNormalisation parseDeltaNormalisation(const std::string& text, const std::string& what);
+std::string toString(DeltaNormalisation normalisation);
+
+/// Parameters of 3DMTS (REFERENCE §6; step length and normalisation chosen by the ablation in
+/// docs/move_to_see.md).
+struct MoveToSeeParams {
+  perception::RoiDetectorParams detector = perception::RoiDetectorParams::moveToSee();
+  double min_contour_area = 40.0;  ///< px²: smaller matches in the outer images count as no target
+  double threshold = 0.5;          ///< step while delta exceeds this
+  int max_moves = 3;               ///< steps per global viewpoint
+  double step_length = 0.05;       ///< camera displacement per step (m)
+  DeltaNormalisation normalisation = DeltaNormalisation::RelativeToCentre;
+};
+
+/// What 3DMTS makes of one set of array images.
+struct MoveToSeeEstimate {
+  bool has_target = false;  ///< a target in the centre image (else no gradient)
+  std::array<double, sensor::kArrayCameras> objectives{};  ///< target area / image area per camera
+  Eigen::Matrix<double, 8, 1> delta_f = Eigen::Matrix<double, 8, 1>::Zero();  ///< outer cameras, normalised
+  Vec3 gradient = Vec3::Zero();        ///< ∇f in the centre camera's body frame
+  Vec3 gradient_world = Vec3::Zero();  ///< the same in the world frame
+  double delta = 0.0;                  ///< w·Δf with w = V·∇f
+  Eigen::Vector2d target_pixel = Eigen::Vector2d::Zero();  ///< centre image
+  std::optional<Vec3> target_point;    ///< world point under the target's centre (from depth)
+  std::string reason;                  ///< why there is no gradient, when there is none
+};
+
+/// The paper's least squares: ∇f = (VᵀV)⁻¹VᵀΔf for the outer cameras' directions V (8 × 3).
+Vec3 leastSquaresGradient(const Eigen::Matrix<double, 8, 3>& directions, const Eigen::Matrix<double, 8, 1>& delta_f);
+/// delta = (V·∇f)·Δf.
+double weightedDelta(const Eigen::Matrix<double, 8, 3>& directions, const Vec3& gradient,
+                     const Eigen::Matrix<double, 8, 1>& delta_f);
+/// V: the unit directions of the 8 outer cameras (array order without the centre).
+Eigen::Matrix<double, 8, 3> outerDirections(const sensor::CameraArray& layout);
+
+/// Detects the target in every image and computes gradient and delta. `depth` is the RGB-D frame
+/// at the centre pose (for the target's 3D point), or null.
+MoveToSeeEstimate estimateMoveToSee(const sensor::ArrayImages& images, const sensor::RgbdFrame* depth,
+                                    const sensor::CameraArray& layout, const MoveToSeeParams& params);
+
+/// The camera pose one step along the world gradient from `camera`, turned back onto the target
+/// point (upright), or keeping the orientation when the target has no depth.
+Pose moveToSeeStep(const Pose& camera, const MoveToSeeEstimate& estimate, double step_length);
+
+}  // namespace fruitcover::planning
