@@ -1,5 +1,6 @@
 // End-to-end tests of the fruitcover executable: exit codes, outputs and error messages.
 
+#include "fruitcover/testsupport/scratch_dir.hpp"
 #include "fruitcover/testsupport/shared_data.hpp"
 
 #include <nlohmann/json.hpp>
@@ -46,9 +47,7 @@ std::string quoted(const fs::path& p) { return "'" + p.string() + "'"; }
 class CliTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("fruitcover_cli_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    dir_ = fruitcover::testing::scratchDir("cli_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
   }
   void TearDown() override { fs::remove_all(dir_); }
   fs::path dir_;

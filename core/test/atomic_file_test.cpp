@@ -1,3 +1,4 @@
+#include "fruitcover/testsupport/scratch_dir.hpp"
 #include "fruitcover/core/atomic_file.hpp"
 
 #include "fruitcover/core/error.hpp"
@@ -12,7 +13,7 @@ namespace {
 namespace fs = std::filesystem;
 
 TEST(AtomicFile, WritesAndReplaces) {
-  const fs::path dir = fs::temp_directory_path() / "fruitcover_atomic_test";
+  const fs::path dir = ::fruitcover::testing::scratchDir("atomic_test");
   fs::remove_all(dir);
   const fs::path file = dir / "sub" / "out.txt";
   writeFileAtomic(file, "first");
@@ -29,7 +30,7 @@ TEST(AtomicFile, WritesAndReplaces) {
 }
 
 TEST(AtomicFile, FailureKeepsOldFileAndNamesPath) {
-  const fs::path dir = fs::temp_directory_path() / "fruitcover_atomic_test2";
+  const fs::path dir = ::fruitcover::testing::scratchDir("atomic_test2");
   fs::remove_all(dir);
   fs::create_directories(dir);
   const fs::path blocker = dir / "blocker";

@@ -1,3 +1,4 @@
+#include "fruitcover/testsupport/scratch_dir.hpp"
 #include "fruitcover/core/error.hpp"
 #include "fruitcover/map/roi_map.hpp"
 
@@ -95,7 +96,7 @@ TEST(RoiOcTree, FreeRaysLeaveRoiValueAlone) {
 }
 
 TEST(RoiOcTree, OtRoundTripKeepsBothValues) {
-  const fs::path dir = fs::temp_directory_path() / "fruitcover_ot";
+  const fs::path dir = ::fruitcover::testing::scratchDir("ot");
   fs::create_directories(dir);
   RoiMap map;
   map.insert(ray(true));
@@ -124,7 +125,7 @@ TEST(RoiOcTree, OtRoundTripKeepsBothValues) {
 }
 
 TEST(RoiOcTree, CorruptFilesGiveClearErrors) {
-  const fs::path dir = fs::temp_directory_path() / "fruitcover_ot_bad";
+  const fs::path dir = ::fruitcover::testing::scratchDir("ot_bad");
   fs::create_directories(dir);
   const auto error = [](const fs::path& p) {
     try {

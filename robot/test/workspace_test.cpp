@@ -1,3 +1,4 @@
+#include "fruitcover/testsupport/scratch_dir.hpp"
 #include "fruitcover/core/error.hpp"
 #include "fruitcover/core/rng.hpp"
 #include "fruitcover/robot/workspace.hpp"
@@ -56,7 +57,7 @@ TEST(Workspace, GantrySweepsTheTravel) {
 }
 
 TEST(Workspace, CacheRoundTripAndBadFiles) {
-  const fs::path dir = fs::temp_directory_path() / "fruitcover_ws_cache";
+  const fs::path dir = ::fruitcover::testing::scratchDir("ws_cache");
   fs::remove_all(dir);
   const RobotModel robot(UrParams::ur5(), BaseConfig::ceilingGantry());
   const Workspace first = Workspace::loadOrCompute(robot, 0.1, kTenDegrees, dir);

@@ -1,3 +1,4 @@
+#include "fruitcover/testsupport/scratch_dir.hpp"
 #include "fruitcover/core/error.hpp"
 #include "fruitcover/scene/mesh_io.hpp"
 #include "fruitcover/testsupport/shared_data.hpp"
@@ -91,7 +92,7 @@ TEST(MeshIo, FruitOnlyFileAppliesNodeScale) {
 }
 
 TEST(MeshIo, ExportAndReloadRoundTrip) {
-  const fs::path dir = fs::temp_directory_path() / "fruitcover_mesh_export";
+  const fs::path dir = ::fruitcover::testing::scratchDir("mesh_export");
   fs::remove_all(dir);
   TriangleMesh mesh = makeBox(Vec3(1, 2, 3), neutralGrey());
   Material red;
@@ -116,7 +117,7 @@ TEST(MeshIo, ExportAndReloadRoundTrip) {
 }
 
 TEST(MeshIo, BadFilesGiveClearErrors) {
-  const fs::path dir = fs::temp_directory_path() / "fruitcover_mesh_bad";
+  const fs::path dir = ::fruitcover::testing::scratchDir("mesh_bad");
   fs::create_directories(dir);
   try {
     loadMesh(dir / "missing.dae");

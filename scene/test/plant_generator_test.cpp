@@ -1,3 +1,4 @@
+#include "fruitcover/testsupport/scratch_dir.hpp"
 #include "fruitcover/core/error.hpp"
 #include "fruitcover/scene/ground_truth.hpp"
 #include "fruitcover/scene/mesh_io.hpp"
@@ -40,7 +41,7 @@ TEST(PlantGenerator, SameSeedGivesIdenticalBytes) {
   const TriangleMesh c = generatePlant(params, 18);
   EXPECT_FALSE(sameBytes(a, c));
   // Exported files are identical too.
-  const fs::path dir = fs::temp_directory_path() / "fruitcover_plant_bytes";
+  const fs::path dir = ::fruitcover::testing::scratchDir("plant_bytes");
   fs::remove_all(dir);
   exportMesh(a, dir / "a.obj");
   exportMesh(b, dir / "b.obj");
@@ -80,7 +81,7 @@ TEST(PlantGenerator, FruitlessPlant) {
 }
 
 TEST(PlantGenerator, ParamsFromYamlAreChecked) {
-  const fs::path dir = fs::temp_directory_path() / "fruitcover_plant_yaml";
+  const fs::path dir = ::fruitcover::testing::scratchDir("plant_yaml");
   fs::create_directories(dir);
   std::ofstream(dir / "ok.yaml") << "fruit_count: [3, 3]\nleaf_color: [0.1, 0.5, 0.1]\n";
   const PlantParams ok = PlantParams::fromFile(dir / "ok.yaml");

@@ -1,3 +1,4 @@
+#include "fruitcover/testsupport/scratch_dir.hpp"
 #include "fruitcover/core/error.hpp"
 #include "fruitcover/scene/ground_truth.hpp"
 #include "fruitcover/scene/scenarios.hpp"
@@ -63,7 +64,7 @@ TEST(Scenarios, UnknownNameListsKnownOnes) {
 
 TEST(YamlScene, PlantsFromGeneratorAndMeshesAndBoxes) {
   FRUITCOVER_REQUIRE_SHARED_DATA();
-  const fs::path dir = fs::temp_directory_path() / "fruitcover_yaml_scene";
+  const fs::path dir = ::fruitcover::testing::scratchDir("yaml_scene");
   fs::create_directories(dir);
   std::ofstream(dir / "scene.yaml") << "name: row\nbase: gantry\nroom: {ceiling: 3.5}\n"
                                        "plants:\n"
@@ -84,7 +85,7 @@ TEST(YamlScene, PlantsFromGeneratorAndMeshesAndBoxes) {
 }
 
 TEST(YamlScene, ErrorsNameFileAndField) {
-  const fs::path dir = fs::temp_directory_path() / "fruitcover_yaml_scene_bad";
+  const fs::path dir = ::fruitcover::testing::scratchDir("yaml_scene_bad");
   fs::create_directories(dir);
   const auto error = [&](const std::string& text) {
     std::ofstream(dir / "s.yaml") << text;

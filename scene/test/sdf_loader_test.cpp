@@ -1,3 +1,4 @@
+#include "fruitcover/testsupport/scratch_dir.hpp"
 #include "fruitcover/core/error.hpp"
 #include "fruitcover/scene/sdf_loader.hpp"
 #include "fruitcover/testsupport/shared_data.hpp"
@@ -53,7 +54,7 @@ TEST(SdfLoader, ComposesModelLinkAndVisualPoses) {
 class SdfErrors : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / "fruitcover_sdf_errors";
+    dir_ = ::fruitcover::testing::scratchDir("sdf_errors");
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }
