@@ -7,8 +7,7 @@ here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 out="${FRUITCOVER_OUT:-$here/out}"
 exe="$here/build/cli/fruitcover"
 
-# Main job (until the planner lands): describe the default scene and render its RGB-D camera and
-# camera array from a view onto the two fruit plants.
-"$exe" scene-info --scenario paper-1
-"$exe" render --scenario paper-1 --look-at "0.0 -0.1 0.8 0.05 0.56 0.4" --array --out "$out/paper-1"
-echo "fruitcover: images of the default scene are in $out/paper-1"
+# Main job: one 120 s trial of the combined planner (3D Move to See + global planner) on the
+# built-in scenario paper-1, the README's default; about a minute of wall time on 2 cores.
+"$exe" run --out "$out/paper-1"
+echo "fruitcover: metrics.csv, summary.json, trajectory.csv, map.ot and map.ply are in $out/paper-1"

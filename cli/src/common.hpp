@@ -35,5 +35,6 @@ CommandRunner addExportSceneCommand(CLI::App& app);
 CommandRunner addGeneratePlantCommand(CLI::App& app);
 CommandRunner addMapCommand(CLI::App& app);
 CommandRunner addPlanCommand(CLI::App& app);
+CommandRunner addRunCommand(CLI::App& app);
 
 }  // namespace fruitcover::cli

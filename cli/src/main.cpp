@@ -34,6 +34,7 @@ int main(int argc, char** argv) {
   add(cli::addGeneratePlantCommand);
   add(cli::addMapCommand);
   add(cli::addPlanCommand);
+  add(cli::addRunCommand);
 
   try {
     app.parse(argc, argv);

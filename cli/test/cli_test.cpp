@@ -54,7 +54,7 @@ class CliTest : public ::testing::Test {
 };
 
 TEST_F(CliTest, HelpOnEveryCommand) {
-  for (const char* sub : {"", "scene-info", "render", "export-scene", "generate-plant", "map", "plan"}) {
+  for (const char* sub : {"", "scene-info", "render", "export-scene", "generate-plant", "map", "plan", "run"}) {
     const Result r = run(std::string(sub) + " --help");
     EXPECT_EQ(r.status, 0) << sub << "\n" << r.output;
     EXPECT_NE(r.output.find("Usage"), std::string::npos) << sub;
@@ -182,6 +182,36 @@ TEST_F(CliTest, PlanReportsDurationsFailuresAndBase) {
   EXPECT_NE(far.output.find("unreachable"), std::string::npos) << far.output;
   EXPECT_EQ(run("plan --scenario paper-1 --base tripod --look-at '0.2 0.1 0.7 0 0.56 0.4'").status, 2);
   EXPECT_EQ(run("plan --scenario paper-1 --look-at '0.2 0.1 nan 0 0.56 0.4'").status, 2);
+}
+
+// A short trial on the default scenario writes every output, and the same seed gives the same
+// metrics.csv byte for byte (each run is its own process, as the experiment runner uses them).
+TEST_F(CliTest, RunWritesOutputsAndReproducesMetricsBytes) {
+  const Result first = run("run --budget 8 --planner combined --seed 3 --out " + quoted(dir_ / "a"));
+  ASSERT_EQ(first.status, 0) << first.output;
+  for (const char* name : {"metrics.csv", "summary.json", "trajectory.csv", "timing.csv", "map.ot", "map.ply"}) {
+    EXPECT_TRUE(fs::is_regular_file(dir_ / "a" / name)) << name;
+  }
+  std::ifstream summary_file(dir_ / "a" / "summary.json");
+  const nlohmann::json summary = nlohmann::json::parse(summary_file);
+  for (const char* key : {"detected_rois", "gt_fruits", "covered_roi_volume", "plan_duration_s", "wall_time_s", "seed",
+                          "planner", "version"}) {
+    EXPECT_TRUE(summary.contains(key)) << key;
+  }
+  EXPECT_EQ(summary["gt_fruits"], 14);
+  EXPECT_EQ(summary["seed"], 3);
+  EXPECT_GE(summary["plan_duration_s"].get<double>(), 8.0);
+  EXPECT_GT(summary["detected_rois"].get<int>(), 0);
+  const Result second = run("run --budget 8 --planner combined --seed 3 --out " + quoted(dir_ / "b"));
+  ASSERT_EQ(second.status, 0) << second.output;
+  const auto bytes = [](const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  EXPECT_EQ(bytes(dir_ / "a" / "metrics.csv"), bytes(dir_ / "b" / "metrics.csv"));
+  EXPECT_GT(bytes(dir_ / "a" / "metrics.csv").size(), 200U);
+  EXPECT_EQ(run("run --planner greedy --out " + quoted(dir_ / "c")).status, 2);
+  EXPECT_EQ(run("run --budget -1 --out " + quoted(dir_ / "c")).status, 2);
 }
 
 TEST_F(CliTest, MapRejectsBadViews) {

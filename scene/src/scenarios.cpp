@@ -46,7 +46,9 @@ std::vector<std::string> scenarioNames() { return {"paper-1", "paper-2", "paper-
 void addRoom(Scene& scene, double ceiling_height) {
   Material floor = neutralGrey();
   floor.name = "floor";
-  floor.diffuse = Eigen::Vector3f(0.55f, 0.52f, 0.48f);
+  // A warm grey whose saturation (≈ 6 %) stays well below the ROI detector's 30/255: a browner
+  // floor (0.55, 0.52, 0.48) had 12.7 % and its lit patches were mapped as fruit.
+  floor.diffuse = Eigen::Vector3f(0.53f, 0.52f, 0.50f);
   addBoxModel(scene, "floor", poseFromXyzRpy(0, 0, 0.005, 0, 0, 0), Vec3(7.7, 7.7, 0.01), floor);
   const Material wall = neutralGrey();
   const double half_pi = std::numbers::pi / 2.0;

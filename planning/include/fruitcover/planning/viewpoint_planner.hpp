@@ -61,6 +61,8 @@ class ViewpointPlanner {
   PlannerStep step(RobotInterface& robot, ObservationSource& cameras);
 
   const map::RoiMap& map() const { return map_; }
+  /// Moves the map out (at the end of a trial); the planner must not be stepped afterwards.
+  map::RoiMap takeMap() { return std::move(map_); }
   const PlannerParams& params() const { return params_; }
   /// The latest observation (after `start`).
   const Observation& lastObservation() const { return last_; }

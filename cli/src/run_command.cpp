@@ -1,0 +1,116 @@
+#include "common.hpp"
+
+#include "fruitcover/core/error.hpp"
+#include "fruitcover/sim/trial.hpp"
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <cstdio>
+#include <unistd.h>
+
+namespace fruitcover::cli {
+namespace {
+
+// A progress line for the plan-duration budget: a bar with the ETA on a terminal, a plain line
+// every 10 % of the budget otherwise (logs stay readable).
+class BudgetProgress {
+ public:
+  BudgetProgress() : tty_(isatty(fileno(stderr)) != 0), start_(std::chrono::steady_clock::now()) {}
+  void update(double done, double budget) {
+    const double fraction = std::clamp(done / budget, 0.0, 1.0);
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    const double eta = fraction > 0.0 ? elapsed * (1.0 - fraction) / fraction : 0.0;
+    if (tty_) {
+      const int width = 30;
+      const int filled = static_cast<int>(fraction * width);
+      std::fprintf(stderr, "\r[%s%s] %5.1f / %.0f s plan time, %4.0f s wall, ETA %4.0f s", std::string(filled, '#').c_str(),
+                   std::string(width - filled, '.').c_str(), done, budget, elapsed, eta);
+      std::fflush(stderr);
+    } else if (static_cast<int>(fraction * 10) > reported_) {
+      reported_ = static_cast<int>(fraction * 10);
+      std::fprintf(stderr, "progress: %.1f / %.0f s plan time, %.0f s wall, ETA %.0f s\n", done, budget, elapsed, eta);
+    }
+  }
+  void finish() {
+    if (tty_) {
+      std::fprintf(stderr, "\n");
+    }
+  }
+
+ private:
+  bool tty_;
+  std::chrono::steady_clock::time_point start_;
+  int reported_ = 0;
+};
+
+}  // namespace
+
+CommandRunner addRunCommand(CLI::App& app) {
+  CLI::App* command = app.add_subcommand(
+      "run", "Run one trial: a planner moves the arm until the plan-duration budget is spent; writes metrics, "
+             "summary, trajectory and map (default: scenario paper-1, combined planner)");
+  auto options = std::make_shared<SceneOptions>();
+  auto planner = std::make_shared<std::string>("combined");
+  auto base = std::make_shared<std::string>();
+  auto arm = std::make_shared<std::string>("ur5");
+  auto ig = std::make_shared<std::string>("bundle");
+  auto seed = std::make_shared<std::uint64_t>(1);
+  auto budget = std::make_shared<double>(120.0);
+  auto config_file = std::make_shared<std::string>();
+  auto out = std::make_shared<std::string>("out/run");
+  options->add(*command);
+  command->add_option("--planner", *planner, "combined | global | random | m2s")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"combined", "global", "random", "m2s"}));
+  command->add_option("--base", *base, "static | gantry (default: what the scene asks for, else static)")
+      ->check(CLI::IsMember({"static", "gantry"}));
+  command->add_option("--arm", *arm, "ur5 | ur5e")->capture_default_str()->check(CLI::IsMember({"ur5", "ur5e"}));
+  command->add_option("--ig", *ig, "information gain: bundle (field-of-view rays) | single-ray (to the target)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"bundle", "single-ray"}));
+  command->add_option("--seed", *seed, "seed of every random choice")->capture_default_str();
+  command->add_option("--budget", *budget, "plan duration (s) after which the trial ends")
+      ->capture_default_str()
+      ->check(CLI::Range(0.1, 1e6));
+  command->add_option("--planner-config", *config_file,
+                      "YAML with global planner parameters (see docs/global_planner.md)");
+  command->add_option("--out", *out, "output folder")->capture_default_str();
+  return [=]() {
+    SceneOptions scene_options = *options;
+    if (scene_options.world.empty() && scene_options.scenario.empty()) {
+      scene_options.scenario = "paper-1";
+    }
+    scene::MeshLibrary meshes;
+    const scene::Scene scene = scene::loadScene(scene_options.request(), meshes);
+    sim::TrialConfig config;
+    config.planner.kind = planning::parsePlannerKind(*planner, "--planner");
+    if (!config_file->empty()) {
+      config.planner.global = planning::GlobalPlannerParams::fromYaml(YamlField::loadFile(*config_file));
+    }
+    config.planner.global.gain.model = planning::parseGainModel(*ig, "--ig");
+    config.seed = *seed;
+    config.budget_s = *budget;
+    config.arm = *arm;
+    config.base = *base;
+    const std::string scene_name = scene_options.world.empty() ? scene_options.scenario : scene_options.world;
+    spdlog::info("trial: {} on {}, seed {}, budget {} s", *planner, scene_name, *seed, *budget);
+    BudgetProgress progress;
+    map::RoiMap final_map;
+    const sim::TrialResult result =
+        sim::runTrial(scene, config, [&](double done, double total) { progress.update(done, total); }, &final_map);
+    progress.finish();
+    sim::writeTrialOutputs(*out, result, config, scene_name, &final_map);
+    const sim::TrialRow& last = result.rows.back();
+    fmt::print("{} motions, {:.1f} s plan time, {:.1f} s wall ({}): detected ROIs {} / {}, covered ROI volume {:.3f}, "
+               "surface coverage {:.3f}\n",
+               result.rows.size() - 1, last.plan_duration_s, result.wall_time_s, result.end_reason,
+               last.metrics.detected_rois, last.metrics.gt_fruits, last.metrics.covered_roi_volume,
+               last.metrics.mean_surface_coverage);
+    spdlog::info("wrote {}/metrics.csv, summary.json, trajectory.csv, timing.csv, map.ot, map.ply", *out);
+    return 0;
+  };
+}
+
+}  // namespace fruitcover::cli

@@ -1,0 +1,158 @@
+#include "fruitcover/sim/trial.hpp"
+
+#include "fruitcover/core/atomic_file.hpp"
+#include "fruitcover/core/error.hpp"
+#include "fruitcover/scene/ground_truth.hpp"
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include <chrono>
+
+namespace fruitcover::sim {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double secondsSince(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
+
+}  // namespace
+
+Aabb samplingRegionFor(const scene::Scene& scene) {
+  const Aabb plants = scene.plantBounds();
+  if (plants.empty()) {
+    throw InputError(fmt::format("{}: the scene has no plants to plan views of", scene.source));
+  }
+  return Aabb{plants.min - Vec3(0.1, 0.1, 0.0), plants.max + Vec3(0.1, 0.1, 0.1)};
+}
+
+TrialResult runTrial(const scene::Scene& scene, const TrialConfig& config,
+                     const std::function<void(double, double)>& progress, map::RoiMap* final_map) {
+  const auto start = Clock::now();
+  const scene::GroundTruth truth = scene::extractGroundTruth(scene);
+  const robot::RobotModel model(robot::UrParams::byName(config.arm, "arm"), robot::baseForScene(scene, config.base));
+  const double resolution = model.dof() == 9 ? 0.10 : 0.02;  // the paper's workspace resolutions
+  robot::Workspace workspace = robot::Workspace::loadOrCompute(model, resolution, 10.0 * 3.14159265358979323846 / 180.0,
+                                                              robot::Workspace::defaultCacheDir());
+  robot::seedMotionPlanning(config.seed);
+  SimulatedRobot robot(scene, model, std::move(workspace), config.motion);
+  const sensor::Renderer renderer(scene, truth);
+  const bool needs_array = config.planner.kind == planning::PlannerKind::Combined ||
+                           config.planner.kind == planning::PlannerKind::MoveToSee;
+  SimulatedCameras cameras(renderer, robot, needs_array);
+  planning::PlannerParams params = config.planner;
+  params.global.sampling_region = samplingRegionFor(scene);
+  planning::ViewpointPlanner planner(params, sensor::CameraIntrinsics::paperCamera(), sensor::CameraArray::paperLayout(),
+                                     config.seed);
+  planner.start(robot, cameras);
+
+  TrialResult result;
+  const auto record = [&](int step, const std::string& kind, const planning::MotionResult& motion, double delta) {
+    TrialRow row;
+    row.step = step;
+    row.kind = kind;
+    row.motion_duration_s = motion.duration_s;
+    row.motion_length = motion.joint_length;
+    row.plan_duration_s = (result.rows.empty() ? 0.0 : result.rows.back().plan_duration_s) + motion.duration_s;
+    row.plan_length = (result.rows.empty() ? 0.0 : result.rows.back().plan_length) + motion.joint_length;
+    row.wall_time_s = secondsSince(start);
+    row.m2s_delta = delta;
+    row.metrics = eval::evaluate(planner.map(), truth);
+    row.camera = robot.cameraPose();
+    row.configuration = robot.configuration();
+    result.rows.push_back(std::move(row));
+  };
+  record(0, "start", planning::MotionResult{true, "", 0.0, 0.0, 0.0}, 0.0);
+  int idle = 0;
+  result.end_reason = "budget";
+  while (result.rows.back().plan_duration_s < config.budget_s) {
+    const planning::PlannerStep step = planner.step(robot, cameras);
+    ++result.steps;
+    if (step.moved) {
+      idle = 0;
+      record(static_cast<int>(result.rows.size()), planning::toString(step.kind), step.motion, step.m2s_delta);
+    } else if (++idle >= config.max_idle_steps) {
+      result.end_reason = fmt::format("no motion in {} consecutive steps (last: {})", idle, step.message);
+      break;
+    }
+    if (progress) {
+      progress(result.rows.back().plan_duration_s, config.budget_s);
+    }
+  }
+  result.wall_time_s = secondsSince(start);
+  if (final_map != nullptr) {
+    *final_map = planner.takeMap();
+  }
+  return result;
+}
+
+std::string metricsCsv(const TrialResult& result) {
+  std::string csv =
+      "step,kind,motion_duration_s,motion_length,plan_duration_s,plan_length,m2s_delta,detected_rois,gt_fruits,clusters,"
+      "covered_roi_volume,mean_surface_coverage,mean_center_error_m,mean_box_volume_accuracy\n";
+  for (const TrialRow& r : result.rows) {
+    csv += fmt::format("{},{},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{},{},{},{:.6f},{:.6f},{:.6f},{:.6f}\n", r.step, r.kind,
+                       r.motion_duration_s, r.motion_length, r.plan_duration_s, r.plan_length, r.m2s_delta,
+                       r.metrics.detected_rois, r.metrics.gt_fruits, r.metrics.clusters, r.metrics.covered_roi_volume,
+                       r.metrics.mean_surface_coverage, r.metrics.mean_center_error, r.metrics.mean_box_volume_accuracy);
+  }
+  return csv;
+}
+
+void writeTrialOutputs(const std::filesystem::path& dir, const TrialResult& result, const TrialConfig& config,
+                       const std::string& scene_name, const map::RoiMap* map) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) {
+    throw InputError(fmt::format("{}: cannot create the output folder: {}", dir.string(), ec.message()));
+  }
+  writeFileAtomic(dir / "metrics.csv", metricsCsv(result));
+  std::string timing = "step,wall_time_s\n";
+  std::string trajectory = "step,kind,camera_x,camera_y,camera_z,qw,qx,qy,qz";
+  const std::size_t dof = result.rows.empty() ? 0 : static_cast<std::size_t>(result.rows.front().configuration.size());
+  for (std::size_t i = 0; i < dof; ++i) {
+    trajectory += fmt::format(",q{}", i + 1);
+  }
+  trajectory += "\n";
+  for (const TrialRow& r : result.rows) {
+    timing += fmt::format("{},{:.3f}\n", r.step, r.wall_time_s);
+    const Eigen::Quaterniond q(r.camera.linear());
+    trajectory += fmt::format("{},{},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f}", r.step, r.kind, r.camera.translation().x(),
+                              r.camera.translation().y(), r.camera.translation().z(), q.w(), q.x(), q.y(), q.z());
+    for (Eigen::Index i = 0; i < r.configuration.size(); ++i) {
+      trajectory += fmt::format(",{:.6f}", r.configuration[i]);
+    }
+    trajectory += "\n";
+  }
+  writeFileAtomic(dir / "timing.csv", timing);
+  writeFileAtomic(dir / "trajectory.csv", trajectory);
+  const TrialRow& last = result.rows.back();
+  nlohmann::json summary = {
+      {"detected_rois", last.metrics.detected_rois},
+      {"gt_fruits", last.metrics.gt_fruits},
+      {"covered_roi_volume", last.metrics.covered_roi_volume},
+      {"mean_surface_coverage", last.metrics.mean_surface_coverage},
+      {"mean_center_error_m", last.metrics.mean_center_error},
+      {"mean_box_volume_accuracy", last.metrics.mean_box_volume_accuracy},
+      {"plan_duration_s", last.plan_duration_s},
+      {"plan_length", last.plan_length},
+      {"wall_time_s", result.wall_time_s},
+      {"motions", static_cast<int>(result.rows.size()) - 1},
+      {"steps", result.steps},
+      {"end_reason", result.end_reason},
+      {"scene", scene_name},
+      {"planner", planning::toString(config.planner.kind)},
+      {"seed", config.seed},
+      {"budget_s", config.budget_s},
+      {"arm", config.arm},
+      {"base", config.base.empty() ? "scene" : config.base},
+      {"version", "fruitcover 0.1.0"},
+  };
+  writeFileAtomic(dir / "summary.json", summary.dump(2) + "\n");
+  if (map != nullptr) {
+    map->save(dir / "map.ot");
+    map->exportPly(dir / "map.ply");
+  }
+}
+
+}  // namespace fruitcover::sim
