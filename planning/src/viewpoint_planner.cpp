@@ -87,6 +87,10 @@ bool ViewpointPlanner::tryMoveToSee(RobotInterface& robot, ObservationSource& ca
   out.m2s_area_before = e.objectives[sensor::kArrayCenter];
   out.message = fmt::format("3DMTS step (delta {:.3f}, move {} of {})", e.delta, m2s_moves_ + 1, params_.move_to_see.max_moves);
   integrate(robot, cameras);
+  if (last_.array) {
+    const MoveToSeeEstimate after = estimateMoveToSee(*last_.array, nullptr, layout_, params_.move_to_see);
+    out.m2s_area_after = after.objectives[sensor::kArrayCenter];
+  }
   out.camera = robot.cameraPose();
   return true;
 }

@@ -47,7 +47,8 @@ TrialResult runTrial(const scene::Scene& scene, const TrialConfig& config,
   planner.start(robot, cameras);
 
   TrialResult result;
-  const auto record = [&](int step, const std::string& kind, const planning::MotionResult& motion, double delta) {
+  const auto record = [&](int step, const std::string& kind, const planning::MotionResult& motion, double delta,
+                          double area_before, double area_after) {
     TrialRow row;
     row.step = step;
     row.kind = kind;
@@ -57,12 +58,14 @@ TrialResult runTrial(const scene::Scene& scene, const TrialConfig& config,
     row.plan_length = (result.rows.empty() ? 0.0 : result.rows.back().plan_length) + motion.joint_length;
     row.wall_time_s = secondsSince(start);
     row.m2s_delta = delta;
+    row.m2s_area_before = area_before;
+    row.m2s_area_after = area_after;
     row.metrics = eval::evaluate(planner.map(), truth);
     row.camera = robot.cameraPose();
     row.configuration = robot.configuration();
     result.rows.push_back(std::move(row));
   };
-  record(0, "start", planning::MotionResult{true, "", 0.0, 0.0, 0.0}, 0.0);
+  record(0, "start", planning::MotionResult{true, "", 0.0, 0.0, 0.0}, 0.0, 0.0, 0.0);
   int idle = 0;
   result.end_reason = "budget";
   while (result.rows.back().plan_duration_s < config.budget_s) {
@@ -70,7 +73,8 @@ TrialResult runTrial(const scene::Scene& scene, const TrialConfig& config,
     ++result.steps;
     if (step.moved) {
       idle = 0;
-      record(static_cast<int>(result.rows.size()), planning::toString(step.kind), step.motion, step.m2s_delta);
+      record(static_cast<int>(result.rows.size()), planning::toString(step.kind), step.motion, step.m2s_delta,
+             step.m2s_area_before, step.m2s_area_after);
     } else if (++idle >= config.max_idle_steps) {
       result.end_reason = fmt::format("no motion in {} consecutive steps (last: {})", idle, step.message);
       break;
@@ -88,11 +92,13 @@ TrialResult runTrial(const scene::Scene& scene, const TrialConfig& config,
 
 std::string metricsCsv(const TrialResult& result) {
   std::string csv =
-      "step,kind,motion_duration_s,motion_length,plan_duration_s,plan_length,m2s_delta,detected_rois,gt_fruits,clusters,"
-      "covered_roi_volume,mean_surface_coverage,mean_center_error_m,mean_box_volume_accuracy\n";
+      "step,kind,motion_duration_s,motion_length,plan_duration_s,plan_length,m2s_delta,m2s_area_before,m2s_area_after,"
+      "detected_rois,gt_fruits,clusters,covered_roi_volume,mean_surface_coverage,mean_center_error_m,"
+      "mean_box_volume_accuracy\n";
   for (const TrialRow& r : result.rows) {
-    csv += fmt::format("{},{},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{},{},{},{:.6f},{:.6f},{:.6f},{:.6f}\n", r.step, r.kind,
-                       r.motion_duration_s, r.motion_length, r.plan_duration_s, r.plan_length, r.m2s_delta,
+    csv += fmt::format("{},{},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{},{},{},{:.6f},{:.6f},{:.6f},{:.6f}\n", r.step,
+                       r.kind, r.motion_duration_s, r.motion_length, r.plan_duration_s, r.plan_length, r.m2s_delta,
+                       r.m2s_area_before, r.m2s_area_after,
                        r.metrics.detected_rois, r.metrics.gt_fruits, r.metrics.clusters, r.metrics.covered_roi_volume,
                        r.metrics.mean_surface_coverage, r.metrics.mean_center_error, r.metrics.mean_box_volume_accuracy);
   }

@@ -44,6 +44,7 @@ struct PlannerStep {
   Pose camera = Pose::Identity();           ///< camera pose after the step
   double m2s_delta = 0.0;                   ///< 3DMTS delta asked this step (0 when not asked)
   double m2s_area_before = 0.0;             ///< centre target area (image fraction) before a 3DMTS step
+  double m2s_area_after = 0.0;              ///< the same after it (the largest target in the new centre image)
   std::string message;
 };
 

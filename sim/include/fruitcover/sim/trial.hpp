@@ -37,6 +37,8 @@ struct TrialRow {
   double plan_length = 0.0;       ///< summed so far
   double wall_time_s = 0.0;       ///< since the trial started (timing.csv, not metrics.csv)
   double m2s_delta = 0.0;
+  double m2s_area_before = 0.0;   ///< centre image target area (fraction) before / after a 3DMTS step
+  double m2s_area_after = 0.0;
   eval::Metrics metrics;
   Pose camera = Pose::Identity();
   robot::Configuration configuration;
