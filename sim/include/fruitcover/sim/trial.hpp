@@ -22,7 +22,9 @@ struct TrialConfig {
   robot::PlannerSettings motion;
   double budget_s = 120.0;        ///< plan duration at which the trial ends
   std::uint64_t seed = 1;
-  int max_idle_steps = 10;        ///< consecutive steps without a motion before the trial gives up
+  /// Consecutive steps without a motion before the trial ends early (the map has nothing left
+  /// worth a move, or nothing is reachable); the metrics then stay as they are to the budget.
+  int max_idle_steps = 10;
   std::string arm = "ur5";        ///< ur5 | ur5e
   std::string base;               ///< "static" | "gantry" | "" (the scene's)
 };
