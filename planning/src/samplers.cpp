@@ -3,6 +3,7 @@
 #include "fruitcover/map/ray_walk_impl.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <numeric>
 
 namespace fruitcover::planning {
@@ -10,14 +11,6 @@ namespace {
 
 octomap::point3d toPoint(const Vec3& v) {
   return {static_cast<float>(v.x()), static_cast<float>(v.y()), static_cast<float>(v.z())};
-}
-
-// Uniform on the unit sphere (Marsaglia's z-and-angle form).
-Vec3 randomDirection(Rng& rng) {
-  const double z = rng.uniform(-1.0, 1.0);
-  const double a = rng.uniform(0.0, 2.0 * 3.14159265358979323846);
-  const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
-  return {r * std::cos(a), r * std::sin(a), z};
 }
 
 // The tests every candidate passes, cheapest first; counts the first one that fails.
@@ -49,6 +42,14 @@ bool keepCandidate(const map::RoiMap& map, const RobotInterface& robot, const Ve
 }
 
 }  // namespace
+
+Vec3 randomDirection(Rng& rng) {
+  // Uniform on the sphere: z uniform in [−1, 1] and the azimuth uniform (Archimedes).
+  const double z = rng.uniform(-1.0, 1.0);
+  const double a = rng.uniform(0.0, 2.0 * 3.14159265358979323846);
+  const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
+  return {r * std::cos(a), r * std::sin(a), z};
+}
 
 std::string toString(ViewpointKind kind) {
   switch (kind) {

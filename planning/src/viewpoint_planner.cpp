@@ -97,22 +97,15 @@ bool ViewpointPlanner::tryMoveToSee(RobotInterface& robot, ObservationSource& ca
 
 PlannerStep ViewpointPlanner::globalStep(RobotInterface& robot, ObservationSource& cameras, bool exploration_only) {
   PlannerStep out;
+  StepReport report;
   if (exploration_only) {
     GlobalPlannerParams p = global_.params();
     p.roi_utility_threshold = std::numeric_limits<double>::infinity();  // never the ROI list
     GlobalPlanner exploration(p, camera_, rng_.nextU64());
-    const StepReport report = exploration.step(map_, robot);
-    out.motion = report.motion;
-    out.message = report.message;
-    if (report.outcome == StepOutcome::Moved) {
-      out.moved = true;
-      out.kind = report.chosen->kind;
-      integrate(robot, cameras);
-    }
-    out.camera = robot.cameraPose();
-    return out;
+    report = exploration.step(map_, robot);
+  } else {
+    report = global_.step(map_, robot);
   }
-  const StepReport report = global_.step(map_, robot);
   out.motion = report.motion;
   out.message = report.message;
   if (report.outcome == StepOutcome::Moved) {
@@ -132,10 +125,8 @@ PlannerStep ViewpointPlanner::randomStep(RobotInterface& robot, ObservationSourc
   for (int attempt = 0; attempt < params_.random_attempts; ++attempt) {
     const Vec3 target(rng_.uniform(region.min.x(), region.max.x()), rng_.uniform(region.min.y(), region.max.y()),
                       rng_.uniform(region.min.z(), region.max.z()));
-    const double z = rng_.uniform(-1.0, 1.0);
-    const double a = rng_.uniform(0.0, 2.0 * 3.14159265358979323846);
-    const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
-    const Vec3 eye = target + rng_.uniform(s.min_distance, s.max_distance) * Vec3(r * std::cos(a), r * std::sin(a), z);
+    const Vec3 direction = randomDirection(rng_);
+    const Vec3 eye = target + rng_.uniform(s.min_distance, s.max_distance) * direction;
     map::Key key;
     if (!map_.keyOf(eye, key) || map_.knownSpace().get(key) == static_cast<std::uint8_t>(map::VoxelState::Occupied) ||
         !robot.inWorkspace(eye)) {

@@ -4,6 +4,7 @@
 #include "fruitcover/scene/ground_truth.hpp"
 #include "fruitcover/scene/scenarios.hpp"
 #include "fruitcover/sensor/renderer.hpp"
+#include "test_scenes.hpp"
 
 #include <gtest/gtest.h>
 #include <tbb/task_arena.h>
@@ -46,22 +47,9 @@ class ScriptedRobot : public RobotInterface {
   void updateObstacles(const map::RoiMap&) override {}
 };
 
-struct RenderedMap {
-  map::RoiMap map;
-  RenderedMap() {
-    const scene::Scene s = scene::builtInScenario("paper-1");
-    const sensor::Renderer renderer(s, scene::extractGroundTruth(s));
-    const perception::RoiDetector detector;
-    for (const Vec3& eye : {Vec3(0.2, 0.0, 0.7), Vec3(-0.3, 0.05, 0.6)}) {
-      const sensor::RgbdFrame frame = renderer.renderRgbd(lookAtPose(eye, Vec3(0.0, 0.56, 0.4)));
-      map.insert(perception::makeLabelledCloud(frame, detector.mask(frame.color), 0.01));
-    }
-  }
-};
-
 const map::RoiMap& mapped() {
-  static const RenderedMap instance;
-  return instance.map;
+  static const map::RoiMap instance = testing::renderedPaper1Map(2);
+  return instance;
 }
 
 GlobalPlannerParams paper1Params() {

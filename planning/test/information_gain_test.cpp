@@ -5,6 +5,7 @@
 #include "fruitcover/scene/ground_truth.hpp"
 #include "fruitcover/scene/scenarios.hpp"
 #include "fruitcover/sensor/renderer.hpp"
+#include "test_scenes.hpp"
 
 #include <gtest/gtest.h>
 #include <tbb/task_arena.h>
@@ -100,21 +101,8 @@ TEST(InformationGain, WeightsRiseNearRoisAsTheFormulaSays) {
   EXPECT_NEAR(gains.gain(lookAtPose(origin, end), end), expected, 1e-7);
 }
 
-struct RenderedMap {
-  map::RoiMap map;
-  RenderedMap() {
-    const scene::Scene s = scene::builtInScenario("paper-1");
-    const sensor::Renderer renderer(s, scene::extractGroundTruth(s));
-    const perception::RoiDetector detector;
-    for (const Vec3& eye : {Vec3(0.2, 0.0, 0.7), Vec3(-0.3, 0.05, 0.6), Vec3(0.6, 0.1, 0.6)}) {
-      const sensor::RgbdFrame frame = renderer.renderRgbd(lookAtPose(eye, Vec3(0.0, 0.56, 0.4)));
-      map.insert(perception::makeLabelledCloud(frame, detector.mask(frame.color), 0.01));
-    }
-  }
-};
-
-const RenderedMap& rendered() {
-  static const RenderedMap instance;
+const map::RoiMap& renderedMap() {
+  static const map::RoiMap instance = testing::renderedPaper1Map(3);
   return instance;
 }
 
@@ -133,7 +121,7 @@ std::vector<Pose> randomViews(int n, std::vector<Vec3>* targets) {
 // The fast walk (flat KnownSpace, dense proximity) and the reference way (computeRayKeys +
 // search + hash) compute the same number on a real map.
 TEST(InformationGain, SameAsTheReferenceWay) {
-  const map::RoiMap& m = rendered().map;
+  const map::RoiMap& m = renderedMap();
   ASSERT_GT(m.roiVoxels().size(), 100U);
   std::vector<Vec3> targets;
   const std::vector<Pose> poses = randomViews(40, &targets);
@@ -150,7 +138,7 @@ TEST(InformationGain, SameAsTheReferenceWay) {
 }
 
 TEST(InformationGain, SameResultWithOneAndTwoThreads) {
-  const map::RoiMap& m = rendered().map;
+  const map::RoiMap& m = renderedMap();
   std::vector<Vec3> targets;
   const std::vector<Pose> poses = randomViews(64, &targets);
   const GainEvaluator gains(m, kCamera, GainParams{});

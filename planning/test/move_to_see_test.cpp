@@ -2,6 +2,7 @@
 #include "fruitcover/planning/move_to_see.hpp"
 #include "fruitcover/scene/ground_truth.hpp"
 #include "fruitcover/scene/scene.hpp"
+#include "test_scenes.hpp"
 
 #include <gtest/gtest.h>
 
@@ -31,36 +32,7 @@ TEST(MoveToSee, LeastSquaresMatchesTheClosedForm) {
   EXPECT_NEAR(weightedDelta(v, truth, linear), linear.squaredNorm(), 1e-12);
 }
 
-// A red sphere 40 cm in front of the camera; optionally a green board 20 cm in front of the
-// camera hiding the sphere's left half (+y, the camera's left).
-scene::Scene fruitScene(bool occluded) {
-  scene::Scene s;
-  s.name = "move-to-see test";
-  scene::Material red{"fruit_red", "", Eigen::Vector3f(0.89f, 0.35f, 0.09f), nullptr};
-  scene::Material green{"leaf", "", Eigen::Vector3f(0.24f, 0.32f, 0.08f), nullptr};
-  scene::Model fruit;
-  fruit.name = "plant";
-  fruit.is_plant = true;
-  fruit.world_from_model = poseFromXyzRpy(0.4, 0.0, 1.0, 0, 0, 0);
-  scene::Element sphere;
-  sphere.shape.kind = scene::ShapeKind::Sphere;
-  sphere.shape.radius = 0.035;
-  sphere.shape.mesh = scene::tessellate(sphere.shape, red);
-  fruit.visuals.push_back(sphere);
-  s.models.push_back(fruit);
-  if (occluded) {
-    scene::Model board;
-    board.name = "board";
-    board.world_from_model = poseFromXyzRpy(0.2, 0.05, 1.0, 0, 0, 0);
-    scene::Element box;
-    box.shape.kind = scene::ShapeKind::Box;
-    box.shape.size = Vec3(0.005, 0.1, 0.2);  // y from 0 to 0.1: the left half
-    box.shape.mesh = scene::tessellate(box.shape, green);
-    board.visuals.push_back(box);
-    s.models.push_back(board);
-  }
-  return s;
-}
+using testing::fruitScene;
 
 MoveToSeeEstimate estimateFor(const scene::Scene& s, const Pose& camera) {
   const sensor::Renderer renderer(s, scene::extractGroundTruth(s));

@@ -2,6 +2,7 @@
 #include "fruitcover/planning/viewpoint_planner.hpp"
 #include "fruitcover/scene/ground_truth.hpp"
 #include "fruitcover/scene/scene.hpp"
+#include "test_scenes.hpp"
 
 #include <gtest/gtest.h>
 
@@ -49,32 +50,7 @@ class RenderingCameras : public ObservationSource {
   const RobotInterface& robot_;
 };
 
-// A red sphere behind a board hiding its left half (as in move_to_see_test).
-scene::Scene occludedFruit() {
-  scene::Scene s;
-  const scene::Material red{"fruit_red", "", Eigen::Vector3f(0.89f, 0.35f, 0.09f), nullptr};
-  const scene::Material green{"leaf", "", Eigen::Vector3f(0.24f, 0.32f, 0.08f), nullptr};
-  scene::Model fruit;
-  fruit.name = "plant";
-  fruit.is_plant = true;
-  fruit.world_from_model = poseFromXyzRpy(0.4, 0.0, 1.0, 0, 0, 0);
-  scene::Element sphere;
-  sphere.shape.kind = scene::ShapeKind::Sphere;
-  sphere.shape.radius = 0.035;
-  sphere.shape.mesh = scene::tessellate(sphere.shape, red);
-  fruit.visuals.push_back(sphere);
-  s.models.push_back(fruit);
-  scene::Model board;
-  board.name = "board";
-  board.world_from_model = poseFromXyzRpy(0.2, 0.05, 1.0, 0, 0, 0);
-  scene::Element box;
-  box.shape.kind = scene::ShapeKind::Box;
-  box.shape.size = Vec3(0.005, 0.1, 0.2);
-  box.shape.mesh = scene::tessellate(box.shape, green);
-  board.visuals.push_back(box);
-  s.models.push_back(board);
-  return s;
-}
+scene::Scene occludedFruit() { return testing::fruitScene(true); }
 
 PlannerParams paramsFor(PlannerKind kind) {
   PlannerParams p;

@@ -31,6 +31,9 @@ struct SamplingStats {
   int kept = 0;
 };
 
+/// A direction drawn uniformly on the unit sphere.
+Vec3 randomDirection(Rng& rng);
+
 /// True when no occupied voxel lies on the segment from `from` to `to` (the voxels of both ends
 /// included): the camera at one end sees the other.
 bool lineOfSightFree(const map::RoiMap& map, const Vec3& from, const Vec3& to);
