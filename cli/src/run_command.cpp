@@ -59,6 +59,9 @@ CommandRunner addRunCommand(CLI::App& app) {
   auto seed = std::make_shared<std::uint64_t>(1);
   auto budget = std::make_shared<double>(120.0);
   auto config_file = std::make_shared<std::string>();
+  auto m2s_threshold = std::make_shared<double>(planning::MoveToSeeParams{}.threshold);
+  auto m2s_step = std::make_shared<double>(planning::MoveToSeeParams{}.step_length);
+  auto m2s_moves = std::make_shared<int>(planning::MoveToSeeParams{}.max_moves);
   auto out = std::make_shared<std::string>("out/run");
   options->add(*command);
   command->add_option("--planner", *planner, "combined | global | random | m2s")
@@ -76,6 +79,15 @@ CommandRunner addRunCommand(CLI::App& app) {
       ->check(CLI::Range(0.1, 1e6));
   command->add_option("--planner-config", *config_file,
                       "YAML with global planner parameters (see docs/global_planner.md)");
+  command->add_option("--m2s-threshold", *m2s_threshold, "3D Move to See: step while delta exceeds this")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1e6));
+  command->add_option("--m2s-step", *m2s_step, "3D Move to See: camera step length (m)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.001, 1.0));
+  command->add_option("--m2s-moves", *m2s_moves, "3D Move to See: steps per global viewpoint")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 1000));
   command->add_option("--out", *out, "output folder")->capture_default_str();
   return [=]() {
     SceneOptions scene_options = *options;
@@ -90,6 +102,9 @@ CommandRunner addRunCommand(CLI::App& app) {
       config.planner.global = planning::GlobalPlannerParams::fromYaml(YamlField::loadFile(*config_file));
     }
     config.planner.global.gain.model = planning::parseGainModel(*ig, "--ig");
+    config.planner.move_to_see.threshold = *m2s_threshold;
+    config.planner.move_to_see.step_length = *m2s_step;
+    config.planner.move_to_see.max_moves = *m2s_moves;
     config.seed = *seed;
     config.budget_s = *budget;
     config.arm = *arm;

@@ -212,6 +212,7 @@ TEST_F(CliTest, RunWritesOutputsAndReproducesMetricsBytes) {
   EXPECT_GT(bytes(dir_ / "a" / "metrics.csv").size(), 200U);
   EXPECT_EQ(run("run --planner greedy --out " + quoted(dir_ / "c")).status, 2);
   EXPECT_EQ(run("run --budget -1 --out " + quoted(dir_ / "c")).status, 2);
+  EXPECT_EQ(run("run --m2s-step 0 --out " + quoted(dir_ / "c")).status, 2);
 }
 
 TEST_F(CliTest, MapRejectsBadViews) {
