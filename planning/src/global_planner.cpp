@@ -97,13 +97,15 @@ void GlobalPlanner::score(std::vector<Viewpoint>& candidates, const GainEvaluato
 }
 
 CandidateSet GlobalPlanner::sample(const map::RoiMap& map, const RobotInterface& robot) {
+  return sample(map, robot, Frontiers{map.roiFrontiers(), map.generalFrontiers(params_.sampling_region)});
+}
+
+CandidateSet GlobalPlanner::sample(const map::RoiMap& map, const RobotInterface& robot, const Frontiers& frontiers) {
   CandidateSet set;
-  const std::vector<map::Key> roi_frontiers = map.roiFrontiers();
-  const std::vector<map::Key> general = map.generalFrontiers(params_.sampling_region);
-  set.roi_frontiers = roi_frontiers.size();
-  set.general_frontiers = general.size();
-  set.roi = sampleRoiTargeted(map, roi_frontiers, robot, params_.sampling, rng_, &set.roi_stats);
-  set.exploration = sampleExploration(map, general, robot, params_.sampling, rng_, &set.exploration_stats);
+  set.roi_frontiers = frontiers.roi.size();
+  set.general_frontiers = frontiers.general.size();
+  set.roi = sampleRoiTargeted(map, frontiers.roi, robot, params_.sampling, rng_, &set.roi_stats);
+  set.exploration = sampleExploration(map, frontiers.general, robot, params_.sampling, rng_, &set.exploration_stats);
   const GainEvaluator gains(map, camera_, params_.gain);
   const Vec3 camera = robot.cameraPose().translation();
   score(set.roi, gains, camera);
@@ -113,10 +115,16 @@ CandidateSet GlobalPlanner::sample(const map::RoiMap& map, const RobotInterface&
 
 StepReport GlobalPlanner::step(const map::RoiMap& map, RobotInterface& robot) {
   StepReport report;
+  // The map does not change within a step (only moves change it), so its frontiers serve every
+  // sampling round.
+  const auto frontier_start = std::chrono::steady_clock::now();
+  const Frontiers frontiers{map.roiFrontiers(), map.generalFrontiers(params_.sampling_region)};
+  report.sampling_ms +=
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - frontier_start).count();
   for (int round = 1; round <= params_.max_rounds; ++round) {
     report.rounds = round;
     const auto start = std::chrono::steady_clock::now();
-    const CandidateSet set = sample(map, robot);
+    const CandidateSet set = sample(map, robot, frontiers);
     report.sampling_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     report.roi_frontiers = set.roi_frontiers;
     report.general_frontiers = set.general_frontiers;

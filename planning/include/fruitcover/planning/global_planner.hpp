@@ -83,8 +83,16 @@ class GlobalPlanner {
  public:
   GlobalPlanner(GlobalPlannerParams params, const sensor::CameraIntrinsics& camera, std::uint64_t seed);
 
+  /// The frontiers a sampling round draws its targets from.
+  struct Frontiers {
+    std::vector<map::Key> roi;
+    std::vector<map::Key> general;  ///< inside the sampling region
+  };
+
   /// Samples and scores one round of candidates on `map` from the robot's current camera.
   CandidateSet sample(const map::RoiMap& map, const RobotInterface& robot);
+  /// The same with frontiers already found on this map.
+  CandidateSet sample(const map::RoiMap& map, const RobotInterface& robot, const Frontiers& frontiers);
   /// One step of the paper's selection loop: sample, pick the list, try candidates best first
   /// until a motion succeeds; sample again (up to max_rounds) when none above the minimum
   /// utility is left. Never throws for an empty map, no frontiers or no reachable candidate:
