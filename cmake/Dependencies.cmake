@@ -12,6 +12,8 @@ find_package(fmt REQUIRED)
 find_package(TBB REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
+# PLplot draws the report's figures (its Cairo drivers give PNG and SVG).
+pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot-c++)
 if(FRUITCOVER_BUILD_TESTS)
   find_package(GTest REQUIRED)
 endif()

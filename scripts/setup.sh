@@ -17,6 +17,7 @@ packages=(
   libompl-dev libboost-serialization-dev libboost-filesystem-dev libboost-system-dev libode-dev
   libtinyxml2-dev libyaml-cpp-dev libcli11-dev
   libspdlog-dev libfmt-dev libtbb-dev nlohmann-json3-dev
+  libplplot-dev plplot-driver-cairo
   libgtest-dev libgmock-dev libbenchmark-dev
 )
 

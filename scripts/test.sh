@@ -12,6 +12,15 @@ fi
 "$here/scripts/setup.sh" "$here/build" -DFRUITCOVER_WERROR=ON
 ctest --test-dir "$here/build" --output-on-failure --parallel "$jobs"
 
+# A short experiment and its report, as a user runs them (issue 7): 2 trials x 2 planners on the
+# generated paper-1 scenario, 20 s of plan duration each, two trials at a time.
+ci_experiment="$here/build/ci-experiment"
+rm -rf "$ci_experiment"
+"$here/build/cli/fruitcover" experiment --scenarios paper-1 --planners combined,global --trials 2 --budget 20 \
+  --jobs "$jobs" --out "$ci_experiment"
+"$here/build/cli/fruitcover" report "$ci_experiment"
+cat "$ci_experiment/report/table1.md"
+
 # Sanitizers: tests only (no benchmarks), RelWithDebInfo for usable reports.
 # -O1 -g1 keeps the instrumented build fast on 2 cores while giving file:line stack traces.
 "$here/scripts/setup.sh" "$here/build-asan" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" -DFRUITCOVER_WERROR=ON \

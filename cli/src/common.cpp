@@ -5,7 +5,10 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <unistd.h>
 #include <sstream>
 
 namespace fruitcover::cli {
@@ -38,6 +41,35 @@ scene::SceneRequest SceneOptions::request() const {
   }
   request.scenario_seed = scene_seed;
   return request;
+}
+
+ProgressDisplay::ProgressDisplay() : tty_(isatty(fileno(stderr)) != 0), start_(std::chrono::steady_clock::now()) {}
+
+double ProgressDisplay::elapsedSeconds() const {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+}
+
+void ProgressDisplay::update(double fraction, const std::string& detail, bool force_line) {
+  fraction = std::clamp(fraction, 0.0, 1.0);
+  if (tty_) {
+    const int width = 30;
+    const int filled = static_cast<int>(fraction * width);
+    std::fprintf(stderr, "\r[%s%s] %s\033[K", std::string(static_cast<std::size_t>(filled), '#').c_str(),
+                 std::string(static_cast<std::size_t>(width - filled), '.').c_str(), detail.c_str());
+    std::fflush(stderr);
+    return;
+  }
+  const int tenths = static_cast<int>(fraction * 10);
+  if (force_line || tenths > reported_tenths_) {
+    reported_tenths_ = std::max(reported_tenths_, tenths);
+    std::fprintf(stderr, "progress: %s\n", detail.c_str());
+  }
+}
+
+void ProgressDisplay::finish() {
+  if (tty_) {
+    std::fprintf(stderr, "\n");
+  }
 }
 
 Pose parseLookAt(const std::string& text, const std::string& option) {

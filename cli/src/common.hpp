@@ -6,6 +6,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <chrono>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -27,6 +28,21 @@ struct SceneOptions {
 /// Parses "ex ey ez tx ty tz" (eye and target) into a camera pose; throws InputError naming `option`.
 Pose parseLookAt(const std::string& text, const std::string& option);
 
+/// A progress bar on stderr when it is a terminal; otherwise plain lines, each time the fraction
+/// passes another tenth or when `force_line` is set, so that logs stay readable.
+class ProgressDisplay {
+ public:
+  ProgressDisplay();
+  void update(double fraction, const std::string& detail, bool force_line = false);
+  void finish();
+  double elapsedSeconds() const;
+
+ private:
+  bool tty_;
+  std::chrono::steady_clock::time_point start_;
+  int reported_tenths_ = 0;
+};
+
 /// Each subcommand registers itself and returns the function that runs it.
 using CommandRunner = std::function<int()>;
 CommandRunner addSceneInfoCommand(CLI::App& app);
@@ -36,5 +52,7 @@ CommandRunner addGeneratePlantCommand(CLI::App& app);
 CommandRunner addMapCommand(CLI::App& app);
 CommandRunner addPlanCommand(CLI::App& app);
 CommandRunner addRunCommand(CLI::App& app);
+CommandRunner addExperimentCommand(CLI::App& app);
+CommandRunner addReportCommand(CLI::App& app);
 
 }  // namespace fruitcover::cli

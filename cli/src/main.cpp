@@ -5,6 +5,7 @@
 #include "common.hpp"
 
 #include "fruitcover/core/error.hpp"
+#include "fruitcover/core/version.hpp"
 
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
@@ -15,7 +16,7 @@ int main(int argc, char** argv) {
   using namespace fruitcover;
   CLI::App app{"fruitcover: plan where a robot arm's cameras look so that every fruit gets seen.\n"
                "Loads Gazebo worlds or generates plants, simulates the RGB-D camera and the camera array."};
-  app.set_version_flag("--version", "fruitcover 0.1.0");
+  app.set_version_flag("--version", std::string("fruitcover ") + version() + " (" + gitCommit() + ")");
   app.require_subcommand(1);
   bool verbose = false;
   bool quiet = false;
@@ -35,6 +36,8 @@ int main(int argc, char** argv) {
   add(cli::addMapCommand);
   add(cli::addPlanCommand);
   add(cli::addRunCommand);
+  add(cli::addExperimentCommand);
+  add(cli::addReportCommand);
 
   try {
     app.parse(argc, argv);

@@ -6,43 +6,23 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
-#include <chrono>
-#include <cstdio>
-#include <unistd.h>
 
 namespace fruitcover::cli {
 namespace {
 
-// A progress line for the plan-duration budget: a bar with the ETA on a terminal, a plain line
-// every 10 % of the budget otherwise (logs stay readable).
+// The plan-duration budget as a progress bar (a plain line every 10 % when not a terminal).
 class BudgetProgress {
  public:
-  BudgetProgress() : tty_(isatty(fileno(stderr)) != 0), start_(std::chrono::steady_clock::now()) {}
   void update(double done, double budget) {
     const double fraction = std::clamp(done / budget, 0.0, 1.0);
-    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    const double elapsed = display_.elapsedSeconds();
     const double eta = fraction > 0.0 ? elapsed * (1.0 - fraction) / fraction : 0.0;
-    if (tty_) {
-      const int width = 30;
-      const int filled = static_cast<int>(fraction * width);
-      std::fprintf(stderr, "\r[%s%s] %5.1f / %.0f s plan time, %4.0f s wall, ETA %4.0f s", std::string(filled, '#').c_str(),
-                   std::string(width - filled, '.').c_str(), done, budget, elapsed, eta);
-      std::fflush(stderr);
-    } else if (static_cast<int>(fraction * 10) > reported_) {
-      reported_ = static_cast<int>(fraction * 10);
-      std::fprintf(stderr, "progress: %.1f / %.0f s plan time, %.0f s wall, ETA %.0f s\n", done, budget, elapsed, eta);
-    }
+    display_.update(fraction, fmt::format("{:5.1f} / {:.0f} s plan time, {:4.0f} s wall, ETA {:4.0f} s", done, budget, elapsed, eta));
   }
-  void finish() {
-    if (tty_) {
-      std::fprintf(stderr, "\n");
-    }
-  }
+  void finish() { display_.finish(); }
 
  private:
-  bool tty_;
-  std::chrono::steady_clock::time_point start_;
-  int reported_ = 0;
+  ProgressDisplay display_;
 };
 
 }  // namespace
@@ -63,6 +43,8 @@ CommandRunner addRunCommand(CLI::App& app) {
   auto m2s_step = std::make_shared<double>(planning::MoveToSeeParams{}.step_length);
   auto m2s_moves = std::make_shared<int>(planning::MoveToSeeParams{}.max_moves);
   auto out = std::make_shared<std::string>("out/run");
+  auto name = std::make_shared<std::string>();
+  auto planner_name = std::make_shared<std::string>();
   options->add(*command);
   command->add_option("--planner", *planner, "combined | global | random | m2s")
       ->capture_default_str()
@@ -88,6 +70,8 @@ CommandRunner addRunCommand(CLI::App& app) {
   command->add_option("--m2s-moves", *m2s_moves, "3D Move to See: steps per global viewpoint")
       ->capture_default_str()
       ->check(CLI::Range(0, 1000));
+  command->add_option("--name", *name, "scene name in summary.json and reports (default: the scenario or the world file's stem)");
+  command->add_option("--planner-name", *planner_name, "planner name in summary.json and reports (default: --planner)");
   command->add_option("--out", *out, "output folder")->capture_default_str();
   return [=]() {
     SceneOptions scene_options = *options;
@@ -109,7 +93,10 @@ CommandRunner addRunCommand(CLI::App& app) {
     config.budget_s = *budget;
     config.arm = *arm;
     config.base = *base;
-    const std::string scene_name = scene_options.world.empty() ? scene_options.scenario : scene_options.world;
+    config.planner_name = *planner_name;
+    const std::string scene_name = !name->empty()                  ? *name
+                                   : scene_options.world.empty() ? scene_options.scenario
+                                                                 : std::filesystem::path(scene_options.world).stem().string();
     spdlog::info("trial: {} on {}, seed {}, budget {} s", *planner, scene_name, *seed, *budget);
     BudgetProgress progress;
     map::RoiMap final_map;

@@ -12,7 +12,10 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <csignal>
+#include <thread>
 #include <sys/wait.h>
+#include <unistd.h>
 
 namespace {
 
@@ -54,7 +57,8 @@ class CliTest : public ::testing::Test {
 };
 
 TEST_F(CliTest, HelpOnEveryCommand) {
-  for (const char* sub : {"", "scene-info", "render", "export-scene", "generate-plant", "map", "plan", "run"}) {
+  for (const char* sub : {"", "scene-info", "render", "export-scene", "generate-plant", "map", "plan", "run", "experiment",
+                          "report"}) {
     const Result r = run(std::string(sub) + " --help");
     EXPECT_EQ(r.status, 0) << sub << "\n" << r.output;
     EXPECT_NE(r.output.find("Usage"), std::string::npos) << sub;
@@ -213,6 +217,89 @@ TEST_F(CliTest, RunWritesOutputsAndReproducesMetricsBytes) {
   EXPECT_EQ(run("run --planner greedy --out " + quoted(dir_ / "c")).status, 2);
   EXPECT_EQ(run("run --budget -1 --out " + quoted(dir_ / "c")).status, 2);
   EXPECT_EQ(run("run --m2s-step 0 --out " + quoted(dir_ / "c")).status, 2);
+}
+
+// Every seed folder of an experiment's trials/SCENARIO/PLANNER folder, and the leftovers.
+struct TrialFolders {
+  int complete = 0;
+  int leftovers = 0;  // .partial or .failed
+};
+TrialFolders countTrials(const fs::path& dir) {
+  TrialFolders count;
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(dir, ec)) {
+    const std::string name = entry.path().filename().string();
+    if (name.ends_with(".partial") || name.ends_with(".failed")) {
+      ++count.leftovers;
+    } else if (fs::is_regular_file(entry.path() / "summary.json")) {
+      ++count.complete;
+    }
+  }
+  return count;
+}
+
+TEST_F(CliTest, ExperimentKilledMidRunCompletesOnRerunWithEveryTrialOnce) {
+  const fs::path out = dir_ / "exp";
+  const std::string args = "-q experiment --scenarios paper-1 --planners global --trials 3 --budget 4 --jobs 1 --out " + out.string();
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    execl("/bin/sh", "sh", "-c", ("exec " + std::string(FRUITCOVER_EXE) + " " + args + " > /dev/null 2>&1").c_str(),
+          static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  // Kill the experiment (SIGKILL: no chance to clean up) once its first trial is complete and the
+  // second is running.
+  const fs::path trials = out / "trials" / "paper-1" / "global";
+  bool first_done = false;
+  for (int i = 0; i < 6000 && !first_done; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    first_done = fs::is_regular_file(trials / "seed-0001" / "summary.json");
+  }
+  ASSERT_TRUE(first_done) << "the first trial never completed";
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  kill(pid, SIGKILL);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));  // the running trial dies with it
+  const TrialFolders killed = countTrials(trials);
+  EXPECT_LT(killed.complete, 3);
+  EXPECT_GE(killed.complete, 1);
+
+  const Result rerun = run(args);
+  ASSERT_EQ(rerun.status, 0) << rerun.output;
+  const TrialFolders after = countTrials(trials);
+  EXPECT_EQ(after.complete, 3);
+  EXPECT_EQ(after.leftovers, 0);
+  const Result again = run("experiment --scenarios paper-1 --planners global --trials 3 --budget 4 --out " + out.string());
+  ASSERT_EQ(again.status, 0) << again.output;
+  EXPECT_NE(again.output.find("3 complete before, 0 run now"), std::string::npos) << again.output;
+
+  const Result other = run("experiment --scenarios paper-1 --planners global --trials 3 --budget 5 --out " + out.string());
+  EXPECT_EQ(other.status, 2);
+  EXPECT_NE(other.output.find("experiment.yaml: describes a different experiment"), std::string::npos) << other.output;
+
+  const Result report = run("report " + out.string());
+  ASSERT_EQ(report.status, 0) << report.output;
+  const nlohmann::json results = nlohmann::json::parse(std::ifstream(out / "report" / "results.json"));
+  EXPECT_EQ(results["scenarios"]["paper-1"]["global"]["detected_rois"]["n"].get<int>(), 3);
+  EXPECT_TRUE(fs::is_regular_file(out / "report" / "report.html"));
+  EXPECT_TRUE(fs::is_regular_file(out / "report" / "figures" / "paper-1-covered_roi_volume.svg"));
+}
+
+TEST_F(CliTest, ExperimentAndReportRejectBadInput) {
+  EXPECT_EQ(run("experiment --scenarios paper-9 --planners global --out " + (dir_ / "x").string()).status, 2);
+  EXPECT_EQ(run("experiment --scenarios paper-1 --planners greedy --out " + (dir_ / "x").string()).status, 2);
+  EXPECT_EQ(run("experiment --scenarios paper-1 --planners global --shard 3/2 --out " + (dir_ / "x").string()).status, 2);
+  EXPECT_EQ(run("experiment --scenarios paper-1 --planners global").status, 2);  // no --out
+  const Result missing = run("experiment " + (dir_ / "nope.yaml").string() + " --out " + (dir_ / "x").string());
+  EXPECT_EQ(missing.status, 2);
+  EXPECT_NE(missing.output.find("nope.yaml"), std::string::npos) << missing.output;
+  fs::create_directories(dir_ / "empty");
+  const Result empty = run("report " + (dir_ / "empty").string());
+  EXPECT_EQ(empty.status, 2);
+  EXPECT_NE(empty.output.find("no complete trials"), std::string::npos) << empty.output;
+  EXPECT_EQ(run("report " + (dir_ / "absent").string()).status, 2);
 }
 
 TEST_F(CliTest, MapRejectsBadViews) {

@@ -2,6 +2,7 @@
 
 #include "fruitcover/core/atomic_file.hpp"
 #include "fruitcover/core/error.hpp"
+#include "fruitcover/core/version.hpp"
 #include "fruitcover/scene/ground_truth.hpp"
 
 #include <fmt/format.h>
@@ -132,6 +133,10 @@ void writeTrialOutputs(const std::filesystem::path& dir, const TrialResult& resu
   }
   writeFileAtomic(dir / "timing.csv", timing);
   writeFileAtomic(dir / "trajectory.csv", trajectory);
+  if (map != nullptr) {
+    map->save(dir / "map.ot");
+    map->exportPly(dir / "map.ply");
+  }
   const TrialRow& last = result.rows.back();
   nlohmann::json summary = {
       {"detected_rois", last.metrics.detected_rois},
@@ -148,17 +153,16 @@ void writeTrialOutputs(const std::filesystem::path& dir, const TrialResult& resu
       {"end_reason", result.end_reason},
       {"scene", scene_name},
       {"planner", planning::toString(config.planner.kind)},
+      {"planner_name", config.planner_name.empty() ? planning::toString(config.planner.kind) : config.planner_name},
       {"seed", config.seed},
       {"budget_s", config.budget_s},
       {"arm", config.arm},
       {"base", config.base.empty() ? "scene" : config.base},
-      {"version", "fruitcover 0.1.0"},
+      {"version", fmt::format("fruitcover {}", version())},
+      {"commit", gitCommit()},
   };
+  // Last: a folder with a summary.json has every other output (the experiment runner relies on it).
   writeFileAtomic(dir / "summary.json", summary.dump(2) + "\n");
-  if (map != nullptr) {
-    map->save(dir / "map.ot");
-    map->exportPly(dir / "map.ply");
-  }
 }
 
 }  // namespace fruitcover::sim

@@ -27,6 +27,7 @@ struct TrialConfig {
   int max_idle_steps = 10;
   std::string arm = "ur5";        ///< ur5 | ur5e
   std::string base;               ///< "static" | "gantry" | "" (the scene's)
+  std::string planner_name;       ///< the name reports group the trial by ("": the planner kind)
 };
 
 /// One row of metrics.csv: the state after an executed motion (row 0: the start view).
@@ -66,7 +67,7 @@ TrialResult runTrial(const scene::Scene& scene, const TrialConfig& config,
 Aabb samplingRegionFor(const scene::Scene& scene);
 
 /// Writes metrics.csv (deterministic: the same seed gives the same bytes), timing.csv (wall
-/// times), trajectory.csv, summary.json (and the map, when given, as map.ot and map.ply) into
+/// times), trajectory.csv, the map when given (map.ot, map.ply) and, last, summary.json into
 /// `dir`, each atomically.
 void writeTrialOutputs(const std::filesystem::path& dir, const TrialResult& result, const TrialConfig& config,
                        const std::string& scene_name, const map::RoiMap* map);

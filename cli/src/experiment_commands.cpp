@@ -1,0 +1,179 @@
+#include "common.hpp"
+
+#include "fruitcover/core/error.hpp"
+#include "fruitcover/core/text.hpp"
+#include "fruitcover/experiment/report.hpp"
+#include "fruitcover/experiment/runner.hpp"
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <sstream>
+
+namespace fruitcover::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::vector<std::string> splitList(const std::string& text) {
+  std::vector<std::string> items;
+  std::string item;
+  std::istringstream in(text);
+  while (std::getline(in, item, ',')) {
+    if (!item.empty()) items.push_back(item);
+  }
+  return items;
+}
+
+std::string duration(double seconds) {
+  if (seconds < 0) return "?";
+  const auto s = static_cast<long long>(seconds + 0.5);
+  return s >= 3600 ? fmt::format("{}h{:02d}m", s / 3600, (s % 3600) / 60) : fmt::format("{}m{:02d}s", s / 60, s % 60);
+}
+
+// The program running now: every trial runs it again as `fruitcover run`.
+fs::path selfExecutable() {
+  std::error_code ec;
+  const fs::path self = fs::read_symlink("/proc/self/exe", ec);
+  if (ec) throw std::runtime_error("cannot find this program's path (/proc/self/exe): " + ec.message());
+  return self;
+}
+
+}  // namespace
+
+CommandRunner addExperimentCommand(CLI::App& app) {
+  CLI::App* command = app.add_subcommand(
+      "experiment",
+      "Run every (scenario, planner, seed) trial as its own `fruitcover run` process into DIR/trials/...; a rerun "
+      "skips complete trials and redoes broken ones (see docs/experiments.md)");
+  struct Options {
+    std::string file;
+    std::string scenarios;
+    std::string planners;
+    int trials = 20;
+    std::uint64_t seed = 1;
+    double budget = 120.0;
+    std::string arm = "ur5";
+    std::vector<std::string> model_paths;
+    std::vector<std::string> world_dirs;
+    int jobs = 0;
+    std::string shard = "1/1";
+    std::string out;
+  };
+  auto o = std::make_shared<Options>();
+  command->add_option("config", o->file, "YAML file with the same fields (command-line options override it)");
+  command->add_option("--scenarios", o->scenarios,
+                      "comma-separated: paper-1..3, NAME (NAME.world in a --world-dir), PATH.world or NAME=PATH, each "
+                      "optionally with :static or :gantry");
+  command->add_option("--planners", o->planners, "comma-separated: combined, global, random, m2s");
+  auto* trials = command->add_option("--trials", o->trials, "trials (seeds) per scenario and planner")
+                     ->capture_default_str()->check(CLI::Range(1, 100000));
+  auto* seed = command->add_option("--seed", o->seed, "seed of the first trial (trial i runs seed + i)")->capture_default_str();
+  auto* budget = command->add_option("--budget", o->budget, "plan duration per trial (s)")
+                     ->capture_default_str()->check(CLI::Range(0.1, 1e6));
+  auto* arm = command->add_option("--arm", o->arm, "ur5 | ur5e")->capture_default_str()->check(CLI::IsMember({"ur5", "ur5e"}));
+  command->add_option("--model-path", o->model_paths, "folder of Gazebo models (repeatable)");
+  command->add_option("--world-dir", o->world_dirs, "folder where scenario NAME is looked up as NAME.world (repeatable)");
+  command->add_option("--jobs", o->jobs, "trials running at once (default: the YAML's, else 1)")->check(CLI::Range(1, 1024));
+  command->add_option("--shard", o->shard, "run only slice K of N of the trial list (K/N, for job arrays)")->capture_default_str();
+  command->add_option("--out", o->out, "experiment folder (default: the YAML's out)");
+  return [=]() {
+    experiment::ExperimentFile file;
+    if (!o->file.empty()) {
+      file = experiment::loadExperimentFile(o->file);
+    }
+    experiment::ExperimentSpec& spec = file.spec;
+    experiment::ScenarioLookup lookup;
+    for (const std::string& dir : o->world_dirs) {
+      std::error_code ec;
+      if (!fs::is_directory(dir, ec)) throw InputError(fmt::format("--world-dir {}: not a folder", dir));
+      lookup.world_dirs.push_back(fs::absolute(dir).lexically_normal());
+    }
+    if (!o->model_paths.empty()) {
+      spec.model_paths.clear();
+      for (const std::string& dir : o->model_paths) {
+        std::error_code ec;
+        if (!fs::is_directory(dir, ec)) throw InputError(fmt::format("--model-path {}: not a folder", dir));
+        spec.model_paths.push_back(fs::absolute(dir).lexically_normal());
+      }
+    }
+    if (!o->scenarios.empty()) {
+      spec.scenarios.clear();
+      for (const std::string& entry : splitList(o->scenarios)) {
+        spec.scenarios.push_back(experiment::parseScenarioEntry(entry, lookup, "--scenarios"));
+      }
+    }
+    if (!o->planners.empty()) {
+      spec.planners.clear();
+      for (const std::string& entry : splitList(o->planners)) {
+        spec.planners.push_back(experiment::parsePlannerEntry(entry, "--planners"));
+      }
+    }
+    if (o->file.empty() || trials->count() > 0) spec.trials = o->trials;
+    if (o->file.empty() || seed->count() > 0) spec.first_seed = o->seed;
+    if (o->file.empty() || budget->count() > 0) spec.budget_s = o->budget;
+    if (o->file.empty() || arm->count() > 0) spec.arm = o->arm;
+    experiment::validate(spec, o->file.empty() ? "the command line" : o->file);
+    const std::string out = !o->out.empty() ? o->out : file.out;
+    if (out.empty()) throw InputError("--out: the experiment folder is required (or 'out' in the YAML file)");
+    experiment::RunOptions run;
+    run.executable = selfExecutable();
+    run.jobs = o->jobs > 0 ? o->jobs : file.jobs > 0 ? file.jobs : 1;
+    run.shard = experiment::Shard::parse(o->shard, "--shard");
+    spdlog::info("experiment: {} scenarios × {} planners × {} trials, {} s each, shard {}/{}, {} jobs, into {}",
+                 spec.scenarios.size(), spec.planners.size(), spec.trials, spec.budget_s, run.shard.index, run.shard.count,
+                 run.jobs, out);
+    ProgressDisplay display;
+    std::size_t last_finished = 0;
+    const experiment::RunReport report = experiment::runExperiment(spec, out, run, [&](const experiment::RunProgress& p) {
+      const std::size_t finished = p.skipped + p.done + p.failed;
+      const double fraction = p.total == 0 ? 1.0 : static_cast<double>(finished) / static_cast<double>(p.total);
+      display.update(fraction,
+                     fmt::format("{}/{} trials done ({} already), {} running, {} failed, {} elapsed, ETA {}", finished,
+                                 p.total, p.skipped, p.running, p.failed, duration(p.elapsed_s), duration(p.eta_s)),
+                     finished != last_finished);
+      last_finished = finished;
+    });
+    display.finish();
+    const experiment::RunProgress& p = report.final;
+    fmt::print("{} trials in {}: {} complete before, {} run now, {} failed ({})\n", p.total, out, p.skipped, p.done, p.failed,
+               duration(p.elapsed_s));
+    for (const std::string& failure : report.failures) {
+      spdlog::error("trial failed: {}", failure);
+    }
+    return report.failures.empty() ? 0 : 1;
+  };
+}
+
+CommandRunner addReportCommand(CLI::App& app) {
+  CLI::App* command = app.add_subcommand(
+      "report", "Merge the trials under one or more experiment (or shard) folders into curves, Table I with one-sided "
+                "Mann–Whitney U tests, report.md, report.html and results.json");
+  auto dirs = std::make_shared<std::vector<std::string>>();
+  auto out = std::make_shared<std::string>();
+  auto grid = std::make_shared<double>(1.0);
+  auto alpha = std::make_shared<double>(0.05);
+  command->add_option("dirs", *dirs, "experiment folders (several: shards of one study)")->required();
+  command->add_option("--out", *out, "report folder (default: DIR/report of the first folder)");
+  command->add_option("--grid", *grid, "plan-duration grid step of the curves (s)")->capture_default_str()->check(CLI::Range(0.01, 1e4));
+  command->add_option("--alpha", *alpha, "significance level (bold cells)")->capture_default_str()->check(CLI::Range(1e-9, 0.5));
+  return [=]() {
+    std::vector<fs::path> roots(dirs->begin(), dirs->end());
+    std::vector<std::string> warnings;
+    const std::vector<experiment::TrialRecord> trials = experiment::loadTrials(roots, warnings);
+    for (const std::string& w : warnings) spdlog::warn("{}", w);
+    const fs::path out_dir = out->empty() ? roots.front() / "report" : fs::path(*out);
+    experiment::ReportOptions options;
+    options.grid_step_s = *grid;
+    options.alpha = *alpha;
+    options.command = "fruitcover report";
+    for (const std::string& d : *dirs) options.command += " " + d;
+    if (!out->empty()) options.command += " --out " + *out;
+    const experiment::ReportSummary summary = experiment::writeReport(trials, out_dir, options);
+    fmt::print("{} trials, {} scenarios, {} planners: {}/report.md, report.html, results.json, figures/\n", summary.trials,
+               summary.scenarios.size(), summary.planners.size(), out_dir.string());
+    return 0;
+  };
+}
+
+}  // namespace fruitcover::cli

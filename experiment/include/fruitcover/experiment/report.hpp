@@ -1,0 +1,80 @@
+#pragma once
+/// @file
+/// The report over an experiment's trials (also merged from several shard folders): curves of
+/// mean ± std against plan duration per scenario and metric, Table I with one-sided Mann–Whitney U
+/// p-values, the comparison with the paper's Table I, report.md, a self-contained report.html and
+/// results.json.
+
+#include "fruitcover/eval/statistics.hpp"
+
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace fruitcover::experiment {
+
+/// A metric the report shows: its key in summary.json and its column in metrics.csv.
+struct MetricInfo {
+  std::string key;                 ///< summary.json key (results.json uses it too)
+  std::string column;              ///< metrics.csv column
+  std::string label;               ///< axis and table text
+  bool higher_is_better = true;
+  int decimals = 2;                ///< in tables
+};
+
+/// The metrics with curves and table rows: the paper's two first, then ours.
+const std::vector<MetricInfo>& reportMetrics();
+
+/// One complete trial as read back from its folder.
+struct TrialRecord {
+  std::string scenario;            ///< summary.json "scene"
+  std::string planner;             ///< summary.json "planner_name" (else "planner")
+  std::uint64_t seed = 0;
+  double budget_s = 0.0;
+  std::map<std::string, double> final;     ///< numeric summary.json values
+  std::map<std::string, eval::Curve> curves;  ///< per metric key, from metrics.csv
+  std::filesystem::path dir;
+};
+
+/// Reads every complete trial folder under `roots` (searched recursively; `.partial` and
+/// `.failed` folders are skipped). A trial present in two roots (the same scenario, planner and
+/// seed) is kept once; `warnings` gets a line for each such duplicate and each unreadable folder.
+/// Throws InputError when a root is not a folder.
+std::vector<TrialRecord> loadTrials(const std::vector<std::filesystem::path>& roots, std::vector<std::string>& warnings);
+
+/// Report settings.
+struct ReportOptions {
+  double grid_step_s = 1.0;        ///< the common plan-duration grid of the curves
+  double alpha = 0.05;             ///< significance level of the one-sided tests (bold cells)
+  std::string command;             ///< the command that made the report (shown in it)
+};
+
+/// One cell comparison of Table I: is planner `a` better than `b` on a metric?
+struct Comparison {
+  std::string scenario;
+  std::string metric;
+  std::string a;
+  std::string b;
+  double p_a_better = 1.0;         ///< one-sided Mann–Whitney U, in the metric's better direction
+  double p_b_better = 1.0;
+};
+
+/// What the report computed (returned for tests and for the CLI's summary line).
+struct ReportSummary {
+  std::vector<std::string> scenarios;
+  std::vector<std::string> planners;
+  std::vector<Comparison> comparisons;
+  std::size_t trials = 0;
+};
+
+/// Planners in report order: combined, global, random, m2s, then the rest by name.
+std::vector<std::string> orderedPlanners(const std::vector<TrialRecord>& trials);
+
+/// Writes report.md, report.html, results.json, table1.md and figures/ into `out_dir`, each file
+/// atomically. Throws InputError when there are no trials.
+ReportSummary writeReport(const std::vector<TrialRecord>& trials, const std::filesystem::path& out_dir,
+                          const ReportOptions& options);
+
+}  // namespace fruitcover::experiment

@@ -1,0 +1,130 @@
+#include "fruitcover/experiment/plot.hpp"
+
+#include "fruitcover/core/atomic_file.hpp"
+#include "fruitcover/core/error.hpp"
+
+#include <fmt/format.h>
+#include <plplot/plstream.h>
+
+#include <unistd.h>
+
+namespace fruitcover::experiment {
+namespace {
+
+namespace fs = std::filesystem;
+
+// PLplot treats '#' as the start of an escape sequence; labels are plain text.
+std::string plainText(const std::string& text) {
+  std::string out;
+  for (const char c : text) {
+    out += c;
+    if (c == '#') out += '#';
+  }
+  return out;
+}
+
+// Colour-map-0 slots: 0 background, 1 axes and text, 2 grid, then per series a band and a line slot.
+constexpr int kAxisColour = 1;
+constexpr int kGridColour = 2;
+int bandSlot(std::size_t i) { return 3 + 2 * static_cast<int>(i); }
+int lineSlot(std::size_t i) { return 4 + 2 * static_cast<int>(i); }
+
+void draw(const BandFigure& figure, const char* device, const fs::path& file) {
+  plstream pls;
+  pls.sdev(device);
+  pls.sfnam(file.c_str());
+  pls.scmap0n(static_cast<PLINT>(4 + 2 * figure.series.size()));
+  pls.scolbg(255, 255, 255);
+  pls.scol0(kAxisColour, 0, 0, 0);
+  pls.scol0(kGridColour, 210, 210, 210);
+  for (std::size_t i = 0; i < figure.series.size(); ++i) {
+    const auto& c = figure.series[i].rgb;
+    pls.scol0a(bandSlot(i), c[0], c[1], c[2], 0.22);
+    pls.scol0a(lineSlot(i), c[0], c[1], c[2], 1.0);
+  }
+  pls.spage(0, 0, 900, 600, 0, 0);
+  pls.init();
+  pls.col0(kAxisColour);
+  pls.schr(0.0, 1.0);
+  pls.env(figure.x_min, figure.x_max, figure.y_min, figure.y_max, 0, 0);
+  pls.col0(kGridColour);
+  pls.width(0.5);
+  pls.box("g", 0.0, 0, "g", 0.0, 0);  // a light grid behind the data
+  pls.col0(kAxisColour);
+  pls.lab(plainText(figure.x_label).c_str(), plainText(figure.y_label).c_str(), plainText(figure.title).c_str());
+  for (std::size_t i = 0; i < figure.series.size(); ++i) {
+    const BandSeries& s = figure.series[i];
+    if (s.x.empty()) continue;
+    std::vector<PLFLT> px(s.x.begin(), s.x.end());
+    std::vector<PLFLT> py(s.lower.begin(), s.lower.end());
+    for (std::size_t k = s.x.size(); k-- > 0;) {
+      px.push_back(s.x[k]);
+      py.push_back(s.upper[k]);
+    }
+    pls.col0(bandSlot(i));
+    pls.fill(static_cast<PLINT>(px.size()), px.data(), py.data());
+  }
+  for (std::size_t i = 0; i < figure.series.size(); ++i) {
+    const BandSeries& s = figure.series[i];
+    if (s.x.empty()) continue;
+    std::vector<PLFLT> x(s.x.begin(), s.x.end());
+    std::vector<PLFLT> y(s.mean.begin(), s.mean.end());
+    pls.col0(lineSlot(i));
+    pls.width(2.5);
+    pls.line(static_cast<PLINT>(x.size()), x.data(), y.data());
+  }
+  // Legend in the lower right, where coverage curves (rising) leave room.
+  const auto n = static_cast<PLINT>(figure.series.size());
+  std::vector<PLINT> opts(figure.series.size(), PL_LEGEND_LINE);
+  std::vector<PLINT> text_colours(figure.series.size(), kAxisColour);
+  std::vector<PLINT> line_colours;
+  std::vector<PLINT> line_styles(figure.series.size(), 1);
+  std::vector<PLFLT> line_widths(figure.series.size(), 2.5);
+  std::vector<std::string> labels;
+  for (std::size_t i = 0; i < figure.series.size(); ++i) {
+    line_colours.push_back(lineSlot(i));
+    labels.push_back(plainText(figure.series[i].label));
+  }
+  std::vector<const char*> texts;
+  for (const std::string& l : labels) texts.push_back(l.c_str());
+  PLFLT width = 0.0;
+  PLFLT height = 0.0;
+  pls.width(1.0);
+  pls.col0(kAxisColour);
+  pls.legend(&width, &height, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX, PL_POSITION_RIGHT | PL_POSITION_BOTTOM |
+             PL_POSITION_INSIDE, 0.02, 0.03, 0.08, 0, kAxisColour, 1, n, 1, n, opts.data(), 1.0, 0.9, 1.8, 0.0,
+             text_colours.data(), texts.data(), nullptr, nullptr, nullptr, nullptr, line_colours.data(),
+             line_styles.data(), line_widths.data(), nullptr, nullptr, nullptr, nullptr);
+}
+
+// PLplot writes the file itself: draw into a temporary name beside the target, then rename.
+void drawAtomically(const BandFigure& figure, const char* device, const fs::path& path) {
+  std::error_code ec;
+  fs::create_directories(path.parent_path(), ec);
+  const fs::path temp = path.parent_path() / fmt::format(".{}.tmp-{}", path.filename().string(), ::getpid());
+  draw(figure, device, temp);
+  if (!fs::is_regular_file(temp, ec) || fs::file_size(temp, ec) == 0) {
+    fs::remove(temp, ec);
+    throw InputError(fmt::format("{}: PLplot's {} driver wrote nothing (is plplot-driver-cairo installed?)", path.string(), device));
+  }
+  fs::rename(temp, path, ec);
+  if (ec) {
+    fs::remove(temp, ec);
+    throw InputError(fmt::format("{}: cannot write: {}", path.string(), ec.message()));
+  }
+}
+
+}  // namespace
+
+std::array<int, 3> seriesColour(std::size_t i) {
+  static const std::array<std::array<int, 3>, 7> colours{{{68, 119, 170}, {238, 102, 119}, {34, 136, 51}, {204, 187, 68},
+                                                         {102, 204, 238}, {170, 51, 119}, {187, 187, 187}}};
+  return colours[i % colours.size()];
+}
+
+void writeBandFigure(const BandFigure& figure, const fs::path& png, const fs::path& svg) {
+  drawAtomically(figure, "pngcairo", png);
+  drawAtomically(figure, "svgcairo", svg);
+}
+
+}  // namespace fruitcover::experiment

@@ -1,0 +1,488 @@
+#include "fruitcover/experiment/report.hpp"
+
+#include "fruitcover/core/atomic_file.hpp"
+#include "fruitcover/core/error.hpp"
+#include "fruitcover/experiment/plot.hpp"
+#include "fruitcover/experiment/runner.hpp"
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <optional>
+#include <set>
+#include <sstream>
+
+namespace fruitcover::experiment {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::vector<std::string> splitCsvLine(const std::string& line) {
+  std::vector<std::string> fields;
+  std::string field;
+  std::istringstream in(line);
+  while (std::getline(in, field, ',')) fields.push_back(field);
+  return fields;
+}
+
+// Reads the curves of every report metric from metrics.csv; throws on a malformed file.
+std::map<std::string, eval::Curve> readCurves(const fs::path& csv_path) {
+  std::istringstream in(readFile(csv_path));
+  std::string line;
+  std::getline(in, line);
+  const std::vector<std::string> header = splitCsvLine(line);
+  const auto column = [&](const std::string& name) -> std::size_t {
+    const auto it = std::find(header.begin(), header.end(), name);
+    if (it == header.end()) throw InputError(fmt::format("{}: no column '{}'", csv_path.string(), name));
+    return static_cast<std::size_t>(it - header.begin());
+  };
+  const std::size_t time_column = column("plan_duration_s");
+  std::map<std::string, std::size_t> columns;
+  for (const MetricInfo& m : reportMetrics()) columns[m.key] = column(m.column);
+  std::map<std::string, eval::Curve> curves;
+  int row = 1;
+  while (std::getline(in, line)) {
+    ++row;
+    if (line.empty()) continue;
+    const std::vector<std::string> fields = splitCsvLine(line);
+    if (fields.size() != header.size()) {
+      throw InputError(fmt::format("{}: line {}: {} fields, the header has {}", csv_path.string(), row, fields.size(), header.size()));
+    }
+    const auto number = [&](std::size_t c) {
+      try {
+        return std::stod(fields[c]);
+      } catch (const std::exception&) {
+        throw InputError(fmt::format("{}: line {}: {}: not a number: '{}'", csv_path.string(), row, header[c], fields[c]));
+      }
+    };
+    const double t = number(time_column);
+    for (const auto& [key, c] : columns) {
+      curves[key].times.push_back(t);
+      curves[key].values.push_back(number(c));
+    }
+  }
+  return curves;
+}
+
+std::string formatValue(const eval::Summary& s, int decimals) {
+  if (s.n == 0) return "–";
+  return fmt::format("{:.{}f} ± {:.{}f}", s.mean, decimals, s.std, decimals);
+}
+
+std::string formatP(double p) { return p < 0.001 ? "< 0.001" : fmt::format("{:.3f}", p); }
+
+// The paper's Table I (REFERENCE §7): scenario number → metric → {with 3DMTS, global only}.
+struct PaperCell {
+  double mean;
+  double std;
+};
+struct PaperRow {
+  int scenario;
+  std::string metric;
+  PaperCell combined;
+  PaperCell global;
+};
+const std::vector<PaperRow>& paperTable() {
+  static const std::vector<PaperRow> rows{
+      {1, "detected_rois", {13.0, 0.7}, {12.8, 0.7}},       {1, "covered_roi_volume", {0.72, 0.06}, {0.75, 0.07}},
+      {2, "detected_rois", {25.6, 3.1}, {25.0, 3.3}},       {2, "covered_roi_volume", {0.76, 0.14}, {0.71, 0.13}},
+      {3, "detected_rois", {33.9, 4.3}, {28.6, 5.4}},       {3, "covered_roi_volume", {0.50, 0.13}, {0.37, 0.07}},
+  };
+  return rows;
+}
+
+// Which of the paper's scenarios a report scenario stands for: the shared worlds and the
+// generated layouts of the same scenario.
+std::optional<int> paperScenario(const std::string& name) {
+  if (name == "world14" || name == "paper-1") return 1;
+  if (name == "world19" || name == "paper-2") return 2;
+  if (name == "scenario3" || name == "paper-3") return 3;
+  return std::nullopt;
+}
+
+std::string base64(const std::string& bytes) {
+  static const char* table = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  out.reserve((bytes.size() + 2) / 3 * 4);
+  for (std::size_t i = 0; i < bytes.size(); i += 3) {
+    const auto byte = [&](std::size_t k) { return k < bytes.size() ? static_cast<unsigned char>(bytes[k]) : 0u; };
+    const unsigned v = (byte(i) << 16) | (byte(i + 1) << 8) | byte(i + 2);
+    out += table[(v >> 18) & 63];
+    out += table[(v >> 12) & 63];
+    out += i + 1 < bytes.size() ? table[(v >> 6) & 63] : '=';
+    out += i + 2 < bytes.size() ? table[v & 63] : '=';
+  }
+  return out;
+}
+
+std::string htmlEscape(const std::string& text) {
+  std::string out;
+  for (const char c : text) {
+    switch (c) {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      default: out += c;
+    }
+  }
+  return out;
+}
+
+// A table kept as cells so that Markdown and HTML come from the same data; a cell starting with
+// "**" is bold.
+struct Table {
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;
+
+  std::string markdown() const {
+    std::string text = "| " + join(header) + " |\n|";
+    for (std::size_t i = 0; i < header.size(); ++i) text += i < 2 ? "---|" : "---:|";
+    text += "\n";
+    for (const auto& row : rows) text += "| " + join(row) + " |\n";
+    return text;
+  }
+  std::string html() const {
+    std::string text = "<table>\n<tr>";
+    for (const std::string& h : header) text += "<th>" + htmlEscape(h) + "</th>";
+    text += "</tr>\n";
+    for (const auto& row : rows) {
+      text += "<tr>";
+      for (const std::string& cell : row) {
+        const bool bold = cell.rfind("**", 0) == 0;
+        const std::string plain = bold ? cell.substr(2, cell.size() - 4) : cell;
+        text += bold ? "<td><b>" + htmlEscape(plain) + "</b></td>" : "<td>" + htmlEscape(plain) + "</td>";
+      }
+      text += "</tr>\n";
+    }
+    return text + "</table>\n";
+  }
+
+ private:
+  static std::string join(const std::vector<std::string>& cells) {
+    std::string text;
+    for (std::size_t i = 0; i < cells.size(); ++i) text += (i ? " | " : "") + cells[i];
+    return text;
+  }
+};
+
+using Group = std::map<std::string, std::map<std::string, std::vector<const TrialRecord*>>>;  // scenario → planner
+
+std::vector<double> finals(const std::vector<const TrialRecord*>& trials, const std::string& key) {
+  std::vector<double> values;
+  for (const TrialRecord* t : trials) {
+    if (const auto it = t->final.find(key); it != t->final.end()) values.push_back(it->second);
+  }
+  return values;
+}
+
+}  // namespace
+
+const std::vector<MetricInfo>& reportMetrics() {
+  static const std::vector<MetricInfo> metrics{
+      {"detected_rois", "detected_rois", "detected ROIs", true, 1},
+      {"covered_roi_volume", "covered_roi_volume", "covered ROI volume", true, 2},
+      {"mean_surface_coverage", "mean_surface_coverage", "fruit surface coverage", true, 2},
+      {"mean_box_volume_accuracy", "mean_box_volume_accuracy", "box-volume accuracy", true, 2},
+      {"mean_center_error_m", "mean_center_error_m", "centre error (m)", false, 3},
+  };
+  return metrics;
+}
+
+std::vector<TrialRecord> loadTrials(const std::vector<fs::path>& roots, std::vector<std::string>& warnings) {
+  std::vector<TrialRecord> trials;
+  std::set<std::tuple<std::string, std::string, std::uint64_t>> seen;
+  for (const fs::path& root : roots) {
+    std::error_code ec;
+    if (!fs::is_directory(root, ec)) {
+      throw InputError(fmt::format("{}: not a folder of trials", root.string()));
+    }
+    std::vector<fs::path> folders;
+    if (fs::is_regular_file(root / "summary.json", ec)) folders.push_back(root);
+    for (auto it = fs::recursive_directory_iterator(root, ec); !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
+      const fs::path& p = it->path();
+      if (it->is_directory(ec) && (p.extension() == ".partial" || p.extension() == ".failed")) {
+        it.disable_recursion_pending();
+        continue;
+      }
+      if (it->is_directory(ec) && fs::is_regular_file(p / "summary.json", ec)) folders.push_back(p);
+    }
+    std::sort(folders.begin(), folders.end());
+    for (const fs::path& dir : folders) {
+      if (!trialComplete(dir)) {
+        warnings.push_back(fmt::format("{}: incomplete trial, left out", dir.string()));
+        continue;
+      }
+      try {
+        const nlohmann::json summary = nlohmann::json::parse(readFile(dir / "summary.json"));
+        TrialRecord record;
+        record.dir = dir;
+        record.scenario = summary.at("scene").get<std::string>();
+        record.planner = summary.contains("planner_name") ? summary.at("planner_name").get<std::string>()
+                                                          : summary.at("planner").get<std::string>();
+        record.seed = summary.at("seed").get<std::uint64_t>();
+        record.budget_s = summary.value("budget_s", 120.0);
+        for (const auto& [key, value] : summary.items()) {
+          if (value.is_number()) record.final[key] = value.get<double>();
+        }
+        record.curves = readCurves(dir / "metrics.csv");
+        if (!seen.insert({record.scenario, record.planner, record.seed}).second) {
+          warnings.push_back(fmt::format("{}: {} / {} / seed {} is already in the report, left out", dir.string(),
+                                         record.scenario, record.planner, record.seed));
+          continue;
+        }
+        trials.push_back(std::move(record));
+      } catch (const std::exception& e) {
+        warnings.push_back(fmt::format("{}: unreadable trial ({}), left out", dir.string(), e.what()));
+      }
+    }
+  }
+  return trials;
+}
+
+std::vector<std::string> orderedPlanners(const std::vector<TrialRecord>& trials) {
+  std::set<std::string> names;
+  for (const TrialRecord& t : trials) names.insert(t.planner);
+  std::vector<std::string> ordered;
+  for (const char* known : {"combined", "global", "random", "m2s"}) {
+    if (names.erase(known) > 0) ordered.emplace_back(known);
+  }
+  ordered.insert(ordered.end(), names.begin(), names.end());
+  return ordered;
+}
+
+ReportSummary writeReport(const std::vector<TrialRecord>& trials, const fs::path& out_dir, const ReportOptions& options) {
+  if (trials.empty()) {
+    throw InputError("report: no complete trials found");
+  }
+  ReportSummary summary;
+  summary.trials = trials.size();
+  summary.planners = orderedPlanners(trials);
+  Group groups;
+  for (const TrialRecord& t : trials) groups[t.scenario][t.planner].push_back(&t);
+  for (const auto& [scenario, _] : groups) summary.scenarios.push_back(scenario);
+  const std::vector<MetricInfo>& metrics = reportMetrics();
+
+  // results.json: final values per scenario, planner and summary.json metric.
+  nlohmann::json results = {{"scenarios", nlohmann::json::object()}};
+  for (const auto& [scenario, by_planner] : groups) {
+    for (const auto& [planner, list] : by_planner) {
+      std::set<std::string> keys;
+      for (const TrialRecord* t : list) {
+        for (const auto& [key, _] : t->final) keys.insert(key);
+      }
+      keys.erase("seed");
+      keys.erase("budget_s");
+      for (const std::string& key : keys) {
+        const eval::Summary s = eval::summarize(finals(list, key));
+        results["scenarios"][scenario][planner][key] = {{"mean", s.mean}, {"std", s.std}, {"n", s.n}};
+      }
+    }
+  }
+
+  // Table I: per scenario and metric, every planner's mean ± std; the first planner against each
+  // other one, one-sided in the metric's better direction.
+  Table table;
+  table.header = {"scenario", "metric"};
+  for (const std::string& p : summary.planners) table.header.push_back(p);
+  const std::string first = summary.planners.front();
+  for (std::size_t i = 1; i < summary.planners.size(); ++i) {
+    table.header.push_back(fmt::format("p ({} better)", first));
+    table.header.push_back(fmt::format("p ({} better)", summary.planners[i]));
+  }
+  for (const auto& [scenario, by_planner] : groups) {
+    for (const MetricInfo& metric : metrics) {
+      std::vector<std::string> row{scenario, metric.label};
+      std::map<std::string, bool> bold;
+      std::vector<std::string> p_cells;
+      const auto values_of = [&](const std::string& planner) {
+        const auto it = by_planner.find(planner);
+        return it == by_planner.end() ? std::vector<double>{} : finals(it->second, metric.key);
+      };
+      for (std::size_t i = 1; i < summary.planners.size(); ++i) {
+        std::vector<double> a = values_of(first);
+        std::vector<double> b = values_of(summary.planners[i]);
+        if (!metric.higher_is_better) {
+          for (double& v : a) v = -v;
+          for (double& v : b) v = -v;
+        }
+        Comparison c{scenario, metric.key, first, summary.planners[i], eval::mannWhitneyGreater(a, b).p_value,
+                     eval::mannWhitneyGreater(b, a).p_value};
+        if (a.empty() || b.empty()) {
+          p_cells.insert(p_cells.end(), {"–", "–"});
+        } else {
+          bold[first] = bold[first] || c.p_a_better < options.alpha;
+          bold[c.b] = bold[c.b] || c.p_b_better < options.alpha;
+          p_cells.push_back(c.p_a_better < options.alpha ? "**" + formatP(c.p_a_better) + "**" : formatP(c.p_a_better));
+          p_cells.push_back(c.p_b_better < options.alpha ? "**" + formatP(c.p_b_better) + "**" : formatP(c.p_b_better));
+        }
+        summary.comparisons.push_back(c);
+      }
+      for (const std::string& planner : summary.planners) {
+        const std::string cell = formatValue(eval::summarize(values_of(planner)), metric.decimals);
+        row.push_back(bold[planner] ? "**" + cell + "**" : cell);
+      }
+      row.insert(row.end(), p_cells.begin(), p_cells.end());
+      table.rows.push_back(std::move(row));
+    }
+  }
+
+  // Against the paper's Table I, where a scenario stands for one of the paper's.
+  Table paper;
+  paper.header = {"scenario", "metric", "combined (ours)", "with 3DMTS (paper)", "global (ours)", "global only (paper)"};
+  std::vector<std::string> shortfalls;
+  for (const auto& [scenario, by_planner] : groups) {
+    const std::optional<int> number = paperScenario(scenario);
+    if (!number) continue;
+    for (const PaperRow& reference : paperTable()) {
+      if (reference.scenario != *number) continue;
+      const MetricInfo& metric = *std::find_if(metrics.begin(), metrics.end(), [&](const MetricInfo& m) { return m.key == reference.metric; });
+      std::vector<std::string> row{fmt::format("{} (paper's {})", scenario, *number), metric.label};
+      for (const auto& [planner, cell] : {std::pair{"combined", reference.combined}, std::pair{"global", reference.global}}) {
+        const auto it = by_planner.find(planner);
+        const eval::Summary ours = it == by_planner.end() ? eval::Summary{} : eval::summarize(finals(it->second, metric.key));
+        row.push_back(ours.n > 0 && ours.mean > cell.mean ? "**" + formatValue(ours, metric.decimals) + "**"
+                                                          : formatValue(ours, metric.decimals));
+        row.push_back(fmt::format("{:.{}f} ± {:.{}f}", cell.mean, metric.decimals, cell.std, metric.decimals));
+        if (ours.n > 0 && ours.mean <= cell.mean) {
+          shortfalls.push_back(fmt::format("{} / {} / {}: {:.{}f}, paper {:.{}f}", scenario, planner, metric.label, ours.mean,
+                                           metric.decimals, cell.mean, metric.decimals));
+        }
+      }
+      paper.rows.push_back(std::move(row));
+    }
+  }
+
+  // Figures: per scenario and metric, mean ± std on the common grid.
+  struct FigureFile {
+    std::string scenario;
+    std::string label;
+    std::string stem;
+  };
+  std::vector<FigureFile> figures;
+  for (const auto& [scenario, by_planner] : groups) {
+    double budget = 0.0;
+    for (const auto& [_, list] : by_planner) {
+      for (const TrialRecord* t : list) budget = std::max(budget, t->budget_s);
+    }
+    const std::vector<double> grid = eval::uniformGrid(budget, options.grid_step_s);
+    for (const MetricInfo& metric : metrics) {
+      BandFigure figure;
+      figure.title = fmt::format("{}: {}", scenario, metric.label);
+      figure.x_label = "plan duration (s)";
+      figure.y_label = fmt::format("{} (mean ± std)", metric.label);
+      figure.x_max = budget;
+      double y_max = 0.0;
+      double y_min = 0.0;
+      std::size_t colour = 0;
+      for (const std::string& planner : summary.planners) {
+        const auto it = by_planner.find(planner);
+        const std::size_t this_colour = colour++;
+        if (it == by_planner.end()) continue;
+        BandSeries series;
+        series.label = fmt::format("{} (n = {})", planner, it->second.size());
+        series.rgb = seriesColour(this_colour);
+        series.x = grid;
+        std::vector<std::vector<double>> per_trial;
+        for (const TrialRecord* t : it->second) per_trial.push_back(eval::resampleStep(t->curves.at(metric.key), grid));
+        for (std::size_t g = 0; g < grid.size(); ++g) {
+          std::vector<double> column;
+          for (const auto& values : per_trial) column.push_back(values[g]);
+          const eval::Summary s = eval::summarize(column);
+          series.mean.push_back(s.mean);
+          series.lower.push_back(s.mean - s.std);
+          series.upper.push_back(s.mean + s.std);
+          y_max = std::max(y_max, s.mean + s.std);
+          y_min = std::min(y_min, s.mean - s.std);
+        }
+        figure.series.push_back(std::move(series));
+      }
+      figure.y_min = y_min;
+      figure.y_max = y_max > 0.0 ? y_max * 1.05 : 1.0;
+      if (metric.key == "detected_rois") {
+        // The number of fruits is the ceiling the curves rise to.
+        for (const auto& [_, list] : by_planner) {
+          for (const TrialRecord* t : list) figure.y_max = std::max(figure.y_max, t->final.count("gt_fruits") ? t->final.at("gt_fruits") + 1.0 : 0.0);
+        }
+      } else if (metric.key != "mean_center_error_m") {
+        figure.y_max = std::max(figure.y_max, 1.0);
+      }
+      const std::string stem = fmt::format("{}-{}", scenario, metric.key);
+      writeBandFigure(figure, out_dir / "figures" / (stem + ".png"), out_dir / "figures" / (stem + ".svg"));
+      figures.push_back({scenario, metric.label, stem});
+    }
+  }
+
+  // report.md and report.html.
+  std::string counts;
+  for (const auto& [scenario, by_planner] : groups) {
+    for (const auto& [planner, list] : by_planner) {
+      counts += fmt::format("{}{} / {}: {}", counts.empty() ? "" : "; ", scenario, planner, list.size());
+    }
+  }
+  const std::string intro = fmt::format(
+      "{} trials ({}). Values are the final ones of each trial (its summary.json, at the end of the {} s plan-duration "
+      "budget); curves are per-trial values held between motions on a {} s grid, mean ± standard deviation over the "
+      "trials. p-values: one-sided Mann–Whitney U tests in each metric's better direction (centre error: lower); bold "
+      "where p < {}.",
+      trials.size(), counts, trials.front().budget_s, options.grid_step_s, options.alpha);
+  std::string md = "# fruitcover report\n\n";
+  std::string html =
+      "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>fruitcover report</title><style>"
+      "body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em}table{border-collapse:collapse;margin:1em 0}"
+      "td,th{border:1px solid #bbb;padding:4px 8px;text-align:right}td:first-child,td:nth-child(2),th{text-align:left}"
+      "img{max-width:100%}figure{display:inline-block;width:49%;margin:0}code{background:#eee}</style></head><body>\n"
+      "<h1>fruitcover report</h1>\n";
+  if (!options.command.empty()) {
+    md += fmt::format("Made by `{}`.\n\n", options.command);
+    html += fmt::format("<p>Made by <code>{}</code>.</p>\n", htmlEscape(options.command));
+  }
+  md += intro + "\n\n## Table I\n\n" + table.markdown() + "\n";
+  html += "<p>" + htmlEscape(intro) + "</p>\n<h2>Table I</h2>\n" + table.html();
+  if (!paper.rows.empty()) {
+    const std::string note =
+        "Ours against the paper's Table I (REFERENCE §7); bold where our mean is higher than the paper's.";
+    md += "## Against the paper\n\n" + note + "\n\n" + paper.markdown() + "\n";
+    html += "<h2>Against the paper</h2>\n<p>" + htmlEscape(note) + "</p>\n" + paper.html();
+    if (shortfalls.empty()) {
+      md += "Every cell is above the paper's.\n\n";
+      html += "<p>Every cell is above the paper's.</p>\n";
+    } else {
+      md += "Cells at or below the paper's:\n\n";
+      html += "<p>Cells at or below the paper's:</p><ul>\n";
+      for (const std::string& s : shortfalls) {
+        md += "- " + s + "\n";
+        html += "<li>" + htmlEscape(s) + "</li>\n";
+      }
+      md += "\n";
+      html += "</ul>\n";
+    }
+  }
+  std::string current;
+  for (const FigureFile& f : figures) {
+    if (f.scenario != current) {
+      current = f.scenario;
+      md += fmt::format("## {}\n\n", current);
+      html += fmt::format("<h2>{}</h2>\n", htmlEscape(current));
+    }
+    md += fmt::format("![{}: {}](figures/{}.png)\n", f.scenario, f.label, f.stem);
+    html += fmt::format("<figure><img alt=\"{}: {}\" src=\"data:image/png;base64,{}\"></figure>\n", htmlEscape(f.scenario),
+                        htmlEscape(f.label), base64(readFile(out_dir / "figures" / (f.stem + ".png"))));
+  }
+  html += "</body></html>\n";
+  nlohmann::json comparisons = nlohmann::json::array();
+  for (const Comparison& c : summary.comparisons) {
+    comparisons.push_back({{"scenario", c.scenario}, {"metric", c.metric}, {"a", c.a}, {"b", c.b},
+                           {"p_a_better", c.p_a_better}, {"p_b_better", c.p_b_better}});
+  }
+  results["comparisons"] = comparisons;
+  writeFileAtomic(out_dir / "results.json", results.dump(2) + "\n");
+  writeFileAtomic(out_dir / "table1.md", table.markdown() + (paper.rows.empty() ? "" : "\n" + paper.markdown()));
+  writeFileAtomic(out_dir / "report.md", md);
+  writeFileAtomic(out_dir / "report.html", html);
+  return summary;
+}
+
+}  // namespace fruitcover::experiment

@@ -1,0 +1,115 @@
+#include "fruitcover/experiment/report.hpp"
+
+#include "fruitcover/core/atomic_file.hpp"
+#include "fruitcover/core/error.hpp"
+#include "fruitcover/experiment/runner.hpp"
+#include "fruitcover/testsupport/scratch_dir.hpp"
+
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+namespace fruitcover::experiment {
+namespace {
+
+namespace fs = std::filesystem;
+
+// A trial folder as `fruitcover run` writes it: detected ROIs rise to `detected` at 60 s.
+void writeTrial(const fs::path& dir, const std::string& scene, const std::string& planner, int seed, int detected,
+                double covered) {
+  std::string csv =
+      "step,kind,motion_duration_s,motion_length,plan_duration_s,plan_length,m2s_delta,m2s_area_before,m2s_area_after,"
+      "detected_rois,gt_fruits,clusters,covered_roi_volume,mean_surface_coverage,mean_center_error_m,"
+      "mean_box_volume_accuracy\n";
+  csv += fmt::format("0,start,0,0,0,0,0,0,0,0,14,0,0,0,0,0\n");
+  csv += fmt::format("1,roi,60,1,60,1,0,0,0,{},14,{},{},0.5,0.01,0.8\n", detected, detected, covered);
+  csv += fmt::format("2,exploration,61,1,121,2,0,0,0,{},14,{},{},0.5,0.01,0.8\n", detected, detected, covered);
+  writeFileAtomic(dir / "metrics.csv", csv);
+  const nlohmann::json summary = {{"detected_rois", detected}, {"gt_fruits", 14},        {"covered_roi_volume", covered},
+                                  {"mean_surface_coverage", 0.5}, {"mean_center_error_m", 0.01},
+                                  {"mean_box_volume_accuracy", 0.8}, {"plan_duration_s", 121.0}, {"wall_time_s", 9.0},
+                                  {"scene", scene},              {"planner", planner},       {"planner_name", planner},
+                                  {"seed", seed},                {"budget_s", 120.0}};
+  writeFileAtomic(dir / "summary.json", summary.dump(2));
+}
+
+TEST(Report, LoadsCompleteTrialsOnceAndSkipsPartialOnes) {
+  const fs::path root = testing::scratchDir("report-load");
+  writeTrial(root / "a" / "trials" / "world14" / "combined" / "seed-0001", "world14", "combined", 1, 13, 0.8);
+  writeTrial(root / "a" / "trials" / "world14" / "combined" / "seed-0002.partial", "world14", "combined", 2, 13, 0.8);
+  writeTrial(root / "b" / "trials" / "world14" / "combined" / "seed-0001", "world14", "combined", 1, 13, 0.8);  // shard copy
+  writeTrial(root / "b" / "trials" / "world14" / "global" / "seed-0001", "world14", "global", 1, 12, 0.7);
+  fs::create_directories(root / "b" / "trials" / "broken");
+  writeFileAtomic(root / "b" / "trials" / "broken" / "summary.json", "{ not json");
+  std::vector<std::string> warnings;
+  const std::vector<TrialRecord> trials = loadTrials({root / "a", root / "b"}, warnings);
+  ASSERT_EQ(trials.size(), 2u);
+  EXPECT_EQ(warnings.size(), 2u);  // the duplicate and the broken folder
+  EXPECT_EQ(trials[0].curves.at("detected_rois").values, (std::vector<double>{0, 13, 13}));
+  EXPECT_DOUBLE_EQ(trials[1].final.at("covered_roi_volume"), 0.7);
+  EXPECT_THROW(loadTrials({root / "missing"}, warnings), InputError);
+  fs::remove_all(root);
+}
+
+TEST(Report, TableResultsAndFigures) {
+  const fs::path root = testing::scratchDir("report-write");
+  // combined clearly ahead on detected ROIs (13–14 against 10–11), equal on coverage.
+  for (int seed = 1; seed <= 8; ++seed) {
+    writeTrial(root / "trials" / "world14" / "combined" / fmt::format("seed-{:04d}", seed), "world14", "combined", seed,
+               13 + seed % 2, 0.8);
+    writeTrial(root / "trials" / "world14" / "global" / fmt::format("seed-{:04d}", seed), "world14", "global", seed,
+               10 + seed % 2, 0.8);
+  }
+  std::vector<std::string> warnings;
+  const std::vector<TrialRecord> trials = loadTrials({root}, warnings);
+  ASSERT_EQ(trials.size(), 16u);
+  const ReportSummary summary = writeReport(trials, root / "report", ReportOptions{});
+  EXPECT_EQ(summary.planners, (std::vector<std::string>{"combined", "global"}));
+  const auto detected = std::find_if(summary.comparisons.begin(), summary.comparisons.end(),
+                                     [](const Comparison& c) { return c.metric == "detected_rois"; });
+  ASSERT_NE(detected, summary.comparisons.end());
+  EXPECT_LT(detected->p_a_better, 0.001);
+  EXPECT_GT(detected->p_b_better, 0.99);
+  const auto covered = std::find_if(summary.comparisons.begin(), summary.comparisons.end(),
+                                    [](const Comparison& c) { return c.metric == "covered_roi_volume"; });
+  EXPECT_DOUBLE_EQ(covered->p_a_better, 1.0);  // all equal: no evidence
+
+  const nlohmann::json results = nlohmann::json::parse(readFile(root / "report" / "results.json"));
+  const nlohmann::json& cell = results["scenarios"]["world14"]["combined"]["detected_rois"];
+  EXPECT_DOUBLE_EQ(cell["mean"].get<double>(), 13.5);
+  EXPECT_EQ(cell["n"].get<int>(), 8);
+  EXPECT_NEAR(cell["std"].get<double>(), std::sqrt(8 * 0.25 / 7.0), 1e-12);
+  EXPECT_TRUE(results["scenarios"]["world14"]["global"].contains("wall_time_s"));
+
+  const std::string table = readFile(root / "report" / "table1.md");
+  EXPECT_NE(table.find("**13.5 ± 0.5**"), std::string::npos) << table;  // significant: bold
+  EXPECT_NE(table.find("| 10.5 ± 0.5 |"), std::string::npos) << table;
+  EXPECT_NE(table.find("world14 (paper's 1)"), std::string::npos) << table;  // against the paper's Table I
+
+  for (const char* ext : {".png", ".svg"}) {
+    const fs::path figure = root / "report" / "figures" / (std::string("world14-covered_roi_volume") + ext);
+    ASSERT_TRUE(fs::is_regular_file(figure)) << figure;
+    EXPECT_GT(fs::file_size(figure), 1000u);
+  }
+  EXPECT_EQ(readFile(root / "report" / "figures" / "world14-detected_rois.png").substr(1, 3), "PNG");
+  const std::string html = readFile(root / "report" / "report.html");
+  EXPECT_NE(html.find("data:image/png;base64,iVBORw0KGgo"), std::string::npos);  // figures inside, not linked
+  EXPECT_EQ(html.find("src=\"figures/"), std::string::npos);
+  EXPECT_NE(readFile(root / "report" / "report.md").find("![world14: detected ROIs](figures/world14-detected_rois.png)"),
+            std::string::npos);
+  EXPECT_THROW(writeReport({}, root / "empty", ReportOptions{}), InputError);
+  fs::remove_all(root);
+}
+
+TEST(Report, TrialCompleteNeedsSummaryAndRows) {
+  const fs::path root = testing::scratchDir("report-complete");
+  writeTrial(root / "ok", "paper-1", "global", 1, 3, 0.2);
+  EXPECT_TRUE(trialComplete(root / "ok"));
+  writeFileAtomic(root / "ok" / "metrics.csv", "step,kind\n");
+  EXPECT_FALSE(trialComplete(root / "ok"));
+  EXPECT_FALSE(trialComplete(root / "nothing"));
+  fs::remove_all(root);
+}
+
+}  // namespace
+}  // namespace fruitcover::experiment
