@@ -1,8 +1,8 @@
 # sim: the simulator's implementations of the planning interfaces (robot, cameras) and trials.
 fruitcover_add_library(sim
-  SOURCES src/simulated_robot.cpp src/trial.cpp
+  SOURCES src/simulated_robot.cpp src/trial.cpp src/overview.cpp
   DEPS fruitcover::planning fruitcover::robot fruitcover::sensor fruitcover::eval
-  PRIVATE_DEPS nlohmann_json::nlohmann_json)
+  PRIVATE_DEPS nlohmann_json::nlohmann_json opencv_imgproc opencv_imgcodecs)
 
 fruitcover_add_test(sim_tests
   SOURCES test/simulated_robot_test.cpp

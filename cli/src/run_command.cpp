@@ -45,6 +45,7 @@ CommandRunner addRunCommand(CLI::App& app) {
   auto out = std::make_shared<std::string>("out/run");
   auto name = std::make_shared<std::string>();
   auto planner_name = std::make_shared<std::string>();
+  auto views = std::make_shared<bool>(false);
   options->add(*command);
   command->add_option("--planner", *planner, "combined | global | random | m2s")
       ->capture_default_str()
@@ -72,6 +73,7 @@ CommandRunner addRunCommand(CLI::App& app) {
       ->check(CLI::Range(0, 1000));
   command->add_option("--name", *name, "scene name in summary.json and reports (default: the scenario or the world file's stem)");
   command->add_option("--planner-name", *planner_name, "planner name in summary.json and reports (default: --planner)");
+  command->add_flag("--views", *views, "also write the colour image at every viewpoint into views/");
   command->add_option("--out", *out, "output folder")->capture_default_str();
   return [=]() {
     SceneOptions scene_options = *options;
@@ -94,6 +96,7 @@ CommandRunner addRunCommand(CLI::App& app) {
     config.arm = *arm;
     config.base = *base;
     config.planner_name = *planner_name;
+    config.keep_views = *views;
     const std::string scene_name = !name->empty()                  ? *name
                                    : scene_options.world.empty() ? scene_options.scenario
                                                                  : std::filesystem::path(scene_options.world).stem().string();
@@ -103,14 +106,15 @@ CommandRunner addRunCommand(CLI::App& app) {
     const sim::TrialResult result =
         sim::runTrial(scene, config, [&](double done, double total) { progress.update(done, total); }, &final_map);
     progress.finish();
-    sim::writeTrialOutputs(*out, result, config, scene_name, &final_map);
+    sim::writeTrialOutputs(*out, result, config, scene_name, &final_map, &scene);
     const sim::TrialRow& last = result.rows.back();
     fmt::print("{} motions, {:.1f} s plan time, {:.1f} s wall ({}): detected ROIs {} / {}, covered ROI volume {:.3f}, "
                "surface coverage {:.3f}\n",
                result.rows.size() - 1, last.plan_duration_s, result.wall_time_s, result.end_reason,
                last.metrics.detected_rois, last.metrics.gt_fruits, last.metrics.covered_roi_volume,
                last.metrics.mean_surface_coverage);
-    spdlog::info("wrote {}/metrics.csv, summary.json, trajectory.csv, timing.csv, map.ot, map.ply", *out);
+    spdlog::info("wrote {}/metrics.csv, summary.json, trajectory.csv, timing.csv, map.ot, map.ply, overview.png{}", *out,
+                 *views ? ", views/" : "");
     return 0;
   };
 }

@@ -191,9 +191,10 @@ TEST_F(CliTest, PlanReportsDurationsFailuresAndBase) {
 // A short trial on the default scenario writes every output, and the same seed gives the same
 // metrics.csv byte for byte (each run is its own process, as the experiment runner uses them).
 TEST_F(CliTest, RunWritesOutputsAndReproducesMetricsBytes) {
-  const Result first = run("run --budget 8 --planner combined --seed 3 --out " + quoted(dir_ / "a"));
+  const Result first = run("run --budget 8 --planner combined --seed 3 --views --out " + quoted(dir_ / "a"));
   ASSERT_EQ(first.status, 0) << first.output;
-  for (const char* name : {"metrics.csv", "summary.json", "trajectory.csv", "timing.csv", "map.ot", "map.ply"}) {
+  for (const char* name : {"metrics.csv", "summary.json", "trajectory.csv", "timing.csv", "map.ot", "map.ply",
+                           "overview.png", "views/step-000-start.png"}) {
     EXPECT_TRUE(fs::is_regular_file(dir_ / "a" / name)) << name;
   }
   std::ifstream summary_file(dir_ / "a" / "summary.json");
@@ -213,6 +214,12 @@ TEST_F(CliTest, RunWritesOutputsAndReproducesMetricsBytes) {
     return std::string(std::istreambuf_iterator<char>(in), {});
   };
   EXPECT_EQ(bytes(dir_ / "a" / "metrics.csv"), bytes(dir_ / "b" / "metrics.csv"));
+  EXPECT_EQ(bytes(dir_ / "a" / "overview.png").substr(1, 3), "PNG");
+  EXPECT_FALSE(fs::exists(dir_ / "b" / "views"));  // only with --views
+  // One view per logged row (each executed motion and the start).
+  std::size_t views = 0;
+  for ([[maybe_unused]] const auto& entry : fs::directory_iterator(dir_ / "a" / "views")) ++views;
+  EXPECT_EQ(views, static_cast<std::size_t>(summary["motions"].get<int>() + 1));
   EXPECT_GT(bytes(dir_ / "a" / "metrics.csv").size(), 200U);
   EXPECT_EQ(run("run --planner greedy --out " + quoted(dir_ / "c")).status, 2);
   EXPECT_EQ(run("run --budget -1 --out " + quoted(dir_ / "c")).status, 2);

@@ -4,9 +4,12 @@
 #include "fruitcover/core/error.hpp"
 #include "fruitcover/core/version.hpp"
 #include "fruitcover/scene/ground_truth.hpp"
+#include "fruitcover/sim/overview.hpp"
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
+
+#include <opencv2/imgcodecs.hpp>
 
 #include <chrono>
 
@@ -64,6 +67,9 @@ TrialResult runTrial(const scene::Scene& scene, const TrialConfig& config,
     row.metrics = eval::evaluate(planner.map(), truth);
     row.camera = robot.cameraPose();
     row.configuration = robot.configuration();
+    if (config.keep_views) {
+      cv::imencode(".png", renderer.renderColor(row.camera), row.view_png);
+    }
     result.rows.push_back(std::move(row));
   };
   record(0, "start", planning::MotionResult{true, "", 0.0, 0.0, 0.0}, 0.0, 0.0, 0.0);
@@ -107,7 +113,7 @@ std::string metricsCsv(const TrialResult& result) {
 }
 
 void writeTrialOutputs(const std::filesystem::path& dir, const TrialResult& result, const TrialConfig& config,
-                       const std::string& scene_name, const map::RoiMap* map) {
+                       const std::string& scene_name, const map::RoiMap* map, const scene::Scene* scene) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) {
@@ -136,6 +142,17 @@ void writeTrialOutputs(const std::filesystem::path& dir, const TrialResult& resu
   if (map != nullptr) {
     map->save(dir / "map.ot");
     map->exportPly(dir / "map.ply");
+    if (scene != nullptr) {
+      std::vector<std::uint8_t> png;
+      cv::imencode(".png", drawOverview(*scene, scene::extractGroundTruth(*scene), result, *map), png);
+      writeFileAtomic(dir / "overview.png", std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
+    }
+  }
+  for (const TrialRow& r : result.rows) {
+    if (!r.view_png.empty()) {
+      writeFileAtomic(dir / "views" / fmt::format("step-{:03d}-{}.png", r.step, r.kind),
+                      std::string_view(reinterpret_cast<const char*>(r.view_png.data()), r.view_png.size()));
+    }
   }
   const TrialRow& last = result.rows.back();
   nlohmann::json summary = {

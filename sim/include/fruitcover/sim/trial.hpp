@@ -28,6 +28,7 @@ struct TrialConfig {
   std::string arm = "ur5";        ///< ur5 | ur5e
   std::string base;               ///< "static" | "gantry" | "" (the scene's)
   std::string planner_name;       ///< the name reports group the trial by ("": the planner kind)
+  bool keep_views = false;        ///< keep the colour image at every viewpoint (views/ of the outputs)
 };
 
 /// One row of metrics.csv: the state after an executed motion (row 0: the start view).
@@ -45,6 +46,7 @@ struct TrialRow {
   eval::Metrics metrics;
   Pose camera = Pose::Identity();
   robot::Configuration configuration;
+  std::vector<std::uint8_t> view_png;  ///< the colour image here, PNG-encoded (when keep_views)
 };
 
 /// Everything a trial produced.
@@ -67,10 +69,11 @@ TrialResult runTrial(const scene::Scene& scene, const TrialConfig& config,
 Aabb samplingRegionFor(const scene::Scene& scene);
 
 /// Writes metrics.csv (deterministic: the same seed gives the same bytes), timing.csv (wall
-/// times), trajectory.csv, the map when given (map.ot, map.ply) and, last, summary.json into
-/// `dir`, each atomically.
+/// times), trajectory.csv, the map when given (map.ot, map.ply), overview.png when the scene is
+/// given too, views/step-NNN.png for rows with a view and, last, summary.json into `dir`, each
+/// atomically.
 void writeTrialOutputs(const std::filesystem::path& dir, const TrialResult& result, const TrialConfig& config,
-                       const std::string& scene_name, const map::RoiMap* map);
+                       const std::string& scene_name, const map::RoiMap* map, const scene::Scene* scene = nullptr);
 
 /// metrics.csv's text (exposed for tests of byte-for-byte reproducibility).
 std::string metricsCsv(const TrialResult& result);
