@@ -42,6 +42,9 @@ CommandRunner addRunCommand(CLI::App& app) {
   auto m2s_threshold = std::make_shared<double>(planning::MoveToSeeParams{}.threshold);
   auto m2s_step = std::make_shared<double>(planning::MoveToSeeParams{}.step_length);
   auto m2s_moves = std::make_shared<int>(planning::MoveToSeeParams{}.max_moves);
+  auto m2s_matching = std::make_shared<std::string>(planning::toString(planning::MoveToSeeParams{}.matching));
+  auto m2s_step_mode = std::make_shared<std::string>(planning::toString(planning::MoveToSeeParams{}.step_mode));
+  auto m2s_normalisation = std::make_shared<std::string>(planning::toString(planning::MoveToSeeParams{}.normalisation));
   auto out = std::make_shared<std::string>("out/run");
   auto name = std::make_shared<std::string>();
   auto planner_name = std::make_shared<std::string>();
@@ -74,6 +77,17 @@ CommandRunner addRunCommand(CLI::App& app) {
   command->add_option("--name", *name, "scene name in summary.json and reports (default: the scenario or the world file's stem)");
   command->add_option("--planner-name", *planner_name, "planner name in summary.json and reports (default: --planner)");
   command->add_flag("--views", *views, "also write the colour image at every viewpoint into views/");
+  command->add_option("--m2s-matching", *m2s_matching,
+                      "3D Move to See: finding the target in the outer images: parallax | nearest-centre (the paper's)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"parallax", "nearest-centre"}));
+  command->add_option("--m2s-step-mode", *m2s_step_mode,
+                      "3D Move to See: orbit (around the target, keeping the distance) | gradient (along ∇f, the paper's)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"orbit", "gradient"}));
+  command->add_option("--m2s-normalisation", *m2s_normalisation, "3D Move to See: Δf as relative | image-fraction")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"relative", "image-fraction"}));
   command->add_option("--out", *out, "output folder")->capture_default_str();
   return [=]() {
     SceneOptions scene_options = *options;
@@ -91,6 +105,9 @@ CommandRunner addRunCommand(CLI::App& app) {
     config.planner.move_to_see.threshold = *m2s_threshold;
     config.planner.move_to_see.step_length = *m2s_step;
     config.planner.move_to_see.max_moves = *m2s_moves;
+    config.planner.move_to_see.matching = planning::parseTargetMatching(*m2s_matching, "--m2s-matching");
+    config.planner.move_to_see.step_mode = planning::parseStepMode(*m2s_step_mode, "--m2s-step-mode");
+    config.planner.move_to_see.normalisation = planning::parseDeltaNormalisation(*m2s_normalisation, "--m2s-normalisation");
     config.seed = *seed;
     config.budget_s = *budget;
     config.arm = *arm;

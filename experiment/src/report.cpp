@@ -27,8 +27,9 @@ std::vector<std::string> splitCsvLine(const std::string& line) {
   return fields;
 }
 
-// Reads the curves of every report metric from metrics.csv; throws on a malformed file.
-std::map<std::string, eval::Curve> readCurves(const fs::path& csv_path) {
+// Reads the curves of every report metric from metrics.csv, and counts the 3D Move to See steps
+// that raised the target's area; throws on a malformed file.
+std::map<std::string, eval::Curve> readCurves(const fs::path& csv_path, TrialRecord& record) {
   std::istringstream in(readFile(csv_path));
   std::string line;
   std::getline(in, line);
@@ -41,6 +42,15 @@ std::map<std::string, eval::Curve> readCurves(const fs::path& csv_path) {
   const std::size_t time_column = column("plan_duration_s");
   std::map<std::string, std::size_t> columns;
   for (const MetricInfo& m : reportMetrics()) columns[m.key] = column(m.column);
+  const auto optional_column = [&](const std::string& name) {
+    const auto it = std::find(header.begin(), header.end(), name);
+    return it == header.end() ? std::optional<std::size_t>{} : std::optional<std::size_t>(static_cast<std::size_t>(it - header.begin()));
+  };
+  const std::optional<std::size_t> kind_column = optional_column("kind");
+  const std::optional<std::size_t> area_before = optional_column("m2s_area_before");
+  const std::optional<std::size_t> area_after = optional_column("m2s_area_after");
+  const std::optional<std::size_t> px_before = optional_column("m2s_fruit_px_before");
+  const std::optional<std::size_t> px_after = optional_column("m2s_fruit_px_after");
   std::map<std::string, eval::Curve> curves;
   int row = 1;
   while (std::getline(in, line)) {
@@ -61,6 +71,11 @@ std::map<std::string, eval::Curve> readCurves(const fs::path& csv_path) {
     for (const auto& [key, c] : columns) {
       curves[key].times.push_back(t);
       curves[key].values.push_back(number(c));
+    }
+    if (kind_column && fields[*kind_column] == "m2s") {
+      ++record.m2s_steps;
+      if (area_before && area_after && number(*area_after) > number(*area_before)) ++record.m2s_area_raised;
+      if (px_before && px_after && number(*px_after) > number(*px_before)) ++record.m2s_visible_raised;
     }
   }
   return curves;
@@ -227,7 +242,7 @@ std::vector<TrialRecord> loadTrials(const std::vector<fs::path>& roots, std::vec
         for (const auto& [key, value] : summary.items()) {
           if (value.is_number()) record.final[key] = value.get<double>();
         }
-        record.curves = readCurves(dir / "metrics.csv");
+        record.curves = readCurves(dir / "metrics.csv", record);
         if (!seen.insert({record.scenario, record.planner, record.seed}).second) {
           warnings.push_back(fmt::format("{}: {} / {} / seed {} is already in the report, left out", dir.string(),
                                          record.scenario, record.planner, record.seed));
@@ -355,6 +370,25 @@ ReportSummary writeReport(const std::vector<TrialRecord>& trials, const fs::path
     }
   }
 
+  // 3D Move to See steps: how often a step raised the target's size.
+  Table m2s;
+  m2s.header = {"scenario", "planner", "3DMTS steps", "target area raised", "visible target pixels raised (ground truth)"};
+  for (const auto& [scenario, by_planner] : groups) {
+    for (const std::string& planner : summary.planners) {
+      const auto it = by_planner.find(planner);
+      if (it == by_planner.end()) continue;
+      int steps = 0, area = 0, visible = 0;
+      for (const TrialRecord* t : it->second) {
+        steps += t->m2s_steps;
+        area += t->m2s_area_raised;
+        visible += t->m2s_visible_raised;
+      }
+      if (steps == 0) continue;
+      const auto share = [&](int n) { return fmt::format("{} ({:.0f} %)", n, 100.0 * n / steps); };
+      m2s.rows.push_back({scenario, planner, std::to_string(steps), share(area), share(visible)});
+    }
+  }
+
   // Figures: per scenario and metric, mean ± std on the common grid.
   struct FigureFile {
     std::string scenario;
@@ -459,6 +493,14 @@ ReportSummary writeReport(const std::vector<TrialRecord>& trials, const fs::path
       md += "\n";
       html += "</ul>\n";
     }
+  }
+  if (!m2s.rows.empty()) {
+    const std::string note =
+        "Executed 3D Move to See steps, summed over the trials: after how many the centre image's target (the largest "
+        "red contour) was larger, and after how many more pixels of the fruit under it were visible (from the "
+        "renderer's labels, which the planner never sees).";
+    md += "## 3D Move to See steps\n\n" + note + "\n\n" + m2s.markdown() + "\n";
+    html += "<h2>3D Move to See steps</h2>\n<p>" + htmlEscape(note) + "</p>\n" + m2s.html();
   }
   std::string current;
   for (const FigureFile& f : figures) {

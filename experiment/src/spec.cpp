@@ -23,7 +23,8 @@ const std::vector<std::string>& plannerKinds() {
 // `fruitcover run` options an experiment's planner entry may set (the rest belong to the
 // experiment itself: scene, seed, budget, arm, output).
 const std::vector<std::string>& allowedRunOptions() {
-  static const std::vector<std::string> options{"m2s-threshold", "m2s-step", "m2s-moves", "ig", "planner-config"};
+  static const std::vector<std::string> options{"m2s-threshold", "m2s-step",    "m2s-moves",     "m2s-matching",
+                                                "m2s-normalisation", "m2s-step-mode", "ig", "planner-config"};
   return options;
 }
 

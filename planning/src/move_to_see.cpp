@@ -58,6 +58,32 @@ DeltaNormalisation parseDeltaNormalisation(const std::string& text, const std::s
   throw InputError(fmt::format("{}: expected 'relative' or 'image-fraction', got '{}'", what, text));
 }
 
+TargetMatching parseTargetMatching(const std::string& text, const std::string& what) {
+  if (text == "nearest-centre") {
+    return TargetMatching::NearestCentre;
+  }
+  if (text == "parallax") {
+    return TargetMatching::Parallax;
+  }
+  throw InputError(fmt::format("{}: expected 'nearest-centre' or 'parallax', got '{}'", what, text));
+}
+
+std::string toString(TargetMatching matching) {
+  return matching == TargetMatching::NearestCentre ? "nearest-centre" : "parallax";
+}
+
+StepMode parseStepMode(const std::string& text, const std::string& what) {
+  if (text == "gradient") {
+    return StepMode::Gradient;
+  }
+  if (text == "orbit") {
+    return StepMode::Orbit;
+  }
+  throw InputError(fmt::format("{}: expected 'gradient' or 'orbit', got '{}'", what, text));
+}
+
+std::string toString(StepMode mode) { return mode == StepMode::Gradient ? "gradient" : "orbit"; }
+
 std::string toString(DeltaNormalisation normalisation) {
   return normalisation == DeltaNormalisation::RelativeToCentre ? "relative" : "image-fraction";
 }
@@ -95,21 +121,37 @@ MoveToSeeEstimate estimateMoveToSee(const sensor::ArrayImages& images, const sen
   e.has_target = true;
   e.target_pixel = target.center;
   e.objectives[sensor::kArrayCenter] = target.area / image_area;
+  if (depth != nullptr) {
+    if (const std::optional<double> d = targetDepth(*depth, target)) {
+      e.target_point = depth->camera_pose * (*d * depth->intrinsics.rayDirection(target.center.x(), target.center.y()));
+    }
+  }
+  const double gate = std::hypot(static_cast<double>(target.box.width), static_cast<double>(target.box.height));
   for (const int i : kOuter) {
-    // The contour whose centre is nearest the target's pixel centre, if it is large enough.
-    const perception::RoiDetection d = detector.detect(images.color[static_cast<std::size_t>(i)]);
+    const auto camera = static_cast<std::size_t>(i);
+    Eigen::Vector2d expected = target.center;
+    if (params.matching == TargetMatching::Parallax && e.target_point && depth != nullptr) {
+      const Vec3 in_camera = images.poses[camera].inverse() * *e.target_point;
+      if (in_camera.x() > 1e-3) expected = depth->intrinsics.project(in_camera);
+    }
+    e.expected_pixels[camera] = expected;
+    const perception::RoiDetection d = detector.detect(images.color[camera]);
     const perception::Blob* match = nullptr;
     double best = std::numeric_limits<double>::infinity();
     for (const perception::Blob& b : d.blobs) {
-      const double distance = (b.center - target.center).norm();
+      // Parallax matching skips contours below the minimum before choosing the nearest: a speck
+      // beside the target must not hide the target itself.
+      if (params.matching == TargetMatching::Parallax && b.area < params.min_contour_area) continue;
+      const double distance = (b.center - expected).norm();
       if (distance < best) {
         best = distance;
         match = &b;
       }
     }
-    e.objectives[static_cast<std::size_t>(i)] =
-        match != nullptr && match->area >= params.min_contour_area ? match->area / image_area : 0.0;
+    const bool close_enough = params.matching == TargetMatching::NearestCentre || best <= gate;
+    e.objectives[camera] = match != nullptr && close_enough && match->area >= params.min_contour_area ? match->area / image_area : 0.0;
   }
+  e.expected_pixels[sensor::kArrayCenter] = target.center;
   const double fc = e.objectives[sensor::kArrayCenter];
   for (std::size_t k = 0; k < kOuter.size(); ++k) {
     const double diff = e.objectives[static_cast<std::size_t>(kOuter[k])] - fc;
@@ -119,24 +161,34 @@ MoveToSeeEstimate estimateMoveToSee(const sensor::ArrayImages& images, const sen
   e.gradient = leastSquaresGradient(v, e.delta_f);
   e.delta = weightedDelta(v, e.gradient, e.delta_f);
   e.gradient_world = images.poses[sensor::kArrayCenter].linear() * e.gradient;
-  if (depth != nullptr) {
-    if (const std::optional<double> d = targetDepth(*depth, target)) {
-      e.target_point = depth->camera_pose * (*d * depth->intrinsics.rayDirection(target.center.x(), target.center.y()));
-    }
-  }
   return e;
 }
 
-Pose moveToSeeStep(const Pose& camera, const MoveToSeeEstimate& estimate, double step_length) {
+Pose moveToSeeStep(const Pose& camera, const MoveToSeeEstimate& estimate, double step_length, StepMode mode) {
   if (!estimate.has_target || estimate.gradient_world.norm() < 1e-12) {
     return camera;
   }
-  const Vec3 eye = camera.translation() + step_length * estimate.gradient_world.normalized();
-  if (estimate.target_point && (*estimate.target_point - eye).norm() > 1e-6) {
-    return uprightView(eye, *estimate.target_point);
+  const Vec3 eye = camera.translation();
+  Vec3 next = eye + step_length * estimate.gradient_world.normalized();
+  if (mode == StepMode::Orbit) {
+    const Vec3 sight = estimate.target_point ? Vec3(*estimate.target_point - eye) : Vec3(camera.linear().col(0));
+    const double distance = sight.norm();
+    const Vec3 axis = sight / std::max(distance, 1e-9);
+    const Vec3 across = estimate.gradient_world - estimate.gradient_world.dot(axis) * axis;
+    if (across.norm() < 1e-9 * estimate.gradient_world.norm()) {
+      return camera;  // the gradient lies along the line of sight: nothing to go around
+    }
+    next = eye + step_length * across.normalized();
+    if (estimate.target_point && distance > 1e-6) {
+      // On the sphere around the target through the camera: an arc of about the step length.
+      next = *estimate.target_point + distance * (next - *estimate.target_point).normalized();
+    }
+  }
+  if (estimate.target_point && (*estimate.target_point - next).norm() > 1e-6) {
+    return uprightView(next, *estimate.target_point);
   }
   Pose moved = camera;
-  moved.translation() = eye;
+  moved.translation() = next;
   return moved;
 }
 

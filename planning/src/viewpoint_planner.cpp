@@ -4,6 +4,7 @@
 #include "fruitcover/perception/labelled_cloud.hpp"
 
 #include <fmt/format.h>
+#include <spdlog/spdlog.h>
 
 #include <cmath>
 #include <exception>
@@ -66,11 +67,16 @@ bool ViewpointPlanner::tryMoveToSee(RobotInterface& robot, ObservationSource& ca
   }
   const MoveToSeeEstimate e = estimateMoveToSee(*last_.array, &last_.frame, layout_, params_.move_to_see);
   out.m2s_delta = e.delta;
+  if (e.has_target) {
+    spdlog::debug("3DMTS: objectives {:.5f} | {:.5f} {:.5f} {:.5f} {:.5f} {:.5f} {:.5f} {:.5f} {:.5f}, gradient (body) {:.3f} {:.3f} {:.3f}, delta {:.3f}",
+                  e.objectives[4], e.objectives[0], e.objectives[1], e.objectives[2], e.objectives[3], e.objectives[5],
+                  e.objectives[6], e.objectives[7], e.objectives[8], e.gradient.x(), e.gradient.y(), e.gradient.z(), e.delta);
+  }
   if (!e.has_target || !(e.delta > params_.move_to_see.threshold)) {
     out.message = e.has_target ? fmt::format("3DMTS delta {:.3f} at or below the threshold", e.delta) : e.reason;
     return false;
   }
-  const Pose goal = moveToSeeStep(robot.cameraPose(), e, params_.move_to_see.step_length);
+  const Pose goal = moveToSeeStep(robot.cameraPose(), e, params_.move_to_see.step_length, params_.move_to_see.step_mode);
   MotionResult motion;
   try {
     motion = robot.moveStraight(goal);

@@ -112,7 +112,7 @@ void drawPanel(cv::Mat& image, const Projection& p, std::vector<FlatTriangle> tr
   }
   for (const TrialRow& row : result.rows) {
     const Vec3 eye = row.camera.translation();
-    const Vec3 ahead = eye + 0.08 * row.camera.linear().col(2);  // optical axis (camera z)
+    const Vec3 ahead = eye + 0.08 * row.camera.linear().col(0);  // viewing direction (body x)
     cv::line(image, p.pixel(eye), p.pixel(ahead), kindColour(row.kind), 1, cv::LINE_AA);
     cv::circle(image, p.pixel(eye), row.kind == "start" ? 6 : 4, kindColour(row.kind), cv::FILLED, cv::LINE_AA);
   }

@@ -63,6 +63,7 @@ planning::Observation SimulatedCameras::observe() {
     observation.array = renderer_.renderArray(pose);
   }
   ++count_;
+  last_frame_ = observation.frame;  // shares the image buffers; each frame renders into new ones
   return observation;
 }
 

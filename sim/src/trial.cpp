@@ -11,7 +11,11 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
 #include <chrono>
+#include <map>
 
 namespace fruitcover::sim {
 namespace {
@@ -19,6 +23,36 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 double secondsSince(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
+
+// The ground-truth fruit under the largest contour of `before` (the 3DMTS target) and its visible
+// pixels before and after a step.
+struct TargetCheck {
+  int fruit = 0;
+  int px_before = 0;
+  int px_after = 0;
+};
+
+TargetCheck checkTarget(const perception::RoiDetector& detector, const sensor::RgbdFrame& before,
+                        const sensor::RgbdFrame& after) {
+  TargetCheck check;
+  if (before.color.empty() || before.labels.empty() || after.labels.empty()) return check;
+  const perception::RoiDetection detection = detector.detect(before.color);
+  if (detection.blobs.empty()) return check;
+  cv::Mat inside = cv::Mat::zeros(before.labels.size(), CV_8UC1);
+  cv::drawContours(inside, std::vector<std::vector<cv::Point>>{detection.blobs.front().contour}, 0, cv::Scalar(255), cv::FILLED);
+  std::map<int, int> votes;
+  for (int y = 0; y < inside.rows; ++y) {
+    for (int x = 0; x < inside.cols; ++x) {
+      const int label = before.labels.at<std::uint16_t>(y, x);
+      if (inside.at<std::uint8_t>(y, x) != 0 && label != 0) ++votes[label];
+    }
+  }
+  if (votes.empty()) return check;
+  check.fruit = std::max_element(votes.begin(), votes.end(), [](const auto& a, const auto& b) { return a.second < b.second; })->first;
+  check.px_before = cv::countNonZero(before.labels == check.fruit);
+  check.px_after = cv::countNonZero(after.labels == check.fruit);
+  return check;
+}
 
 }  // namespace
 
@@ -73,15 +107,23 @@ TrialResult runTrial(const scene::Scene& scene, const TrialConfig& config,
     result.rows.push_back(std::move(row));
   };
   record(0, "start", planning::MotionResult{true, "", 0.0, 0.0, 0.0}, 0.0, 0.0, 0.0);
+  const perception::RoiDetector target_detector(params.move_to_see.detector);
   int idle = 0;
   result.end_reason = "budget";
   while (result.rows.back().plan_duration_s < config.budget_s) {
+    const sensor::RgbdFrame before = cameras.lastFrame();
     const planning::PlannerStep step = planner.step(robot, cameras);
     ++result.steps;
     if (step.moved) {
       idle = 0;
       record(static_cast<int>(result.rows.size()), planning::toString(step.kind), step.motion, step.m2s_delta,
              step.m2s_area_before, step.m2s_area_after);
+      if (step.kind == planning::ViewpointKind::MoveToSee) {
+        const TargetCheck check = checkTarget(target_detector, before, cameras.lastFrame());
+        result.rows.back().m2s_fruit = check.fruit;
+        result.rows.back().m2s_fruit_px_before = check.px_before;
+        result.rows.back().m2s_fruit_px_after = check.px_after;
+      }
     } else if (++idle >= config.max_idle_steps) {
       result.end_reason = fmt::format("no motion in {} consecutive steps (last: {})", idle, step.message);
       break;
@@ -100,12 +142,12 @@ TrialResult runTrial(const scene::Scene& scene, const TrialConfig& config,
 std::string metricsCsv(const TrialResult& result) {
   std::string csv =
       "step,kind,motion_duration_s,motion_length,plan_duration_s,plan_length,m2s_delta,m2s_area_before,m2s_area_after,"
-      "detected_rois,gt_fruits,clusters,covered_roi_volume,mean_surface_coverage,mean_center_error_m,"
+      "m2s_fruit,m2s_fruit_px_before,m2s_fruit_px_after,detected_rois,gt_fruits,clusters,covered_roi_volume,mean_surface_coverage,mean_center_error_m,"
       "mean_box_volume_accuracy\n";
   for (const TrialRow& r : result.rows) {
-    csv += fmt::format("{},{},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{},{},{},{:.6f},{:.6f},{:.6f},{:.6f}\n", r.step,
-                       r.kind, r.motion_duration_s, r.motion_length, r.plan_duration_s, r.plan_length, r.m2s_delta,
-                       r.m2s_area_before, r.m2s_area_after,
+    csv += fmt::format("{},{},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{},{},{},{},{},{},{:.6f},{:.6f},{:.6f},{:.6f}\n",
+                       r.step, r.kind, r.motion_duration_s, r.motion_length, r.plan_duration_s, r.plan_length, r.m2s_delta,
+                       r.m2s_area_before, r.m2s_area_after, r.m2s_fruit, r.m2s_fruit_px_before, r.m2s_fruit_px_after,
                        r.metrics.detected_rois, r.metrics.gt_fruits, r.metrics.clusters, r.metrics.covered_roi_volume,
                        r.metrics.mean_surface_coverage, r.metrics.mean_center_error, r.metrics.mean_box_volume_accuracy);
   }

@@ -35,6 +35,9 @@ struct TrialRecord {
   double budget_s = 0.0;
   std::map<std::string, double> final;     ///< numeric summary.json values
   std::map<std::string, eval::Curve> curves;  ///< per metric key, from metrics.csv
+  int m2s_steps = 0;               ///< executed 3D Move to See steps
+  int m2s_area_raised = 0;         ///< of them, steps after which the centre image's target was larger
+  int m2s_visible_raised = 0;      ///< steps after which more of the target fruit was visible (ground truth)
   std::filesystem::path dir;
 };
 

@@ -32,6 +32,40 @@ enum class DeltaNormalisation {
 DeltaNormalisation parseDeltaNormalisation(const std::string& text, const std::string& what);
 std::string toString(DeltaNormalisation normalisation);
 
+/// How the centre image's target is found again in each outer image.
+enum class TargetMatching {
+  /// The paper's rule read literally: the contour whose centre is nearest the target's pixel
+  /// centre; objective 0 when that contour is smaller than the minimum area.
+  NearestCentre,
+  /// The target's 3D point (from depth) projected into each outer camera gives where it must
+  /// appear (parallax: 28 px for 2.7 cm at 0.37 m); the nearest contour of at least the minimum
+  /// area within one target-box diagonal of that pixel is the match, else the objective is 0.
+  /// Without depth, the target's pixel centre stands in. Default (docs/move_to_see.md).
+  Parallax,
+};
+
+/// "nearest-centre" or "parallax"; throws InputError naming `what` otherwise.
+TargetMatching parseTargetMatching(const std::string& text, const std::string& what);
+std::string toString(TargetMatching matching);
+
+/// How a step follows the gradient.
+enum class StepMode {
+  /// The paper: the camera moves the step length along ∇f (world frame), then turns back onto
+  /// the target. Default.
+  Gradient,
+  /// Around the target: only ∇f's part across the line of sight counts, and the camera moves the
+  /// step length along that arc, keeping its distance to the target's 3D point. The array's
+  /// outer cameras sit 1.5–3 cm ahead of the centre, so a one-sided loss of the target (a leaf on
+  /// one side) leaks into ∇f's forward part as "backwards", which shrinks the target without
+  /// seeing more of it. Needs the target's depth; without it the step is the lateral part of ∇f.
+  /// Measured no better than Gradient on world19 (docs/move_to_see.md), so not the default.
+  Orbit,
+};
+
+/// "gradient" or "orbit"; throws InputError naming `what` otherwise.
+StepMode parseStepMode(const std::string& text, const std::string& what);
+std::string toString(StepMode mode);
+
 /// Parameters of 3DMTS (REFERENCE §6; step length and normalisation chosen by the ablation in
 /// docs/move_to_see.md).
 struct MoveToSeeParams {
@@ -41,6 +75,8 @@ struct MoveToSeeParams {
   int max_moves = 3;               ///< steps per global viewpoint
   double step_length = 0.05;       ///< camera displacement per step (m)
   DeltaNormalisation normalisation = DeltaNormalisation::RelativeToCentre;
+  TargetMatching matching = TargetMatching::Parallax;
+  StepMode step_mode = StepMode::Gradient;
 };
 
 /// What 3DMTS makes of one set of array images.
@@ -53,6 +89,8 @@ struct MoveToSeeEstimate {
   double delta = 0.0;                  ///< w·Δf with w = V·∇f
   Eigen::Vector2d target_pixel = Eigen::Vector2d::Zero();  ///< centre image
   std::optional<Vec3> target_point;    ///< world point under the target's centre (from depth)
+  /// Where the target was looked for in each image (the centre's own pixel for the centre).
+  std::array<Eigen::Vector2d, sensor::kArrayCameras> expected_pixels{};
   std::string reason;                  ///< why there is no gradient, when there is none
 };
 
@@ -69,8 +107,9 @@ Eigen::Matrix<double, 8, 3> outerDirections(const sensor::CameraArray& layout);
 MoveToSeeEstimate estimateMoveToSee(const sensor::ArrayImages& images, const sensor::RgbdFrame* depth,
                                     const sensor::CameraArray& layout, const MoveToSeeParams& params);
 
-/// The camera pose one step along the world gradient from `camera`, turned back onto the target
-/// point (upright), or keeping the orientation when the target has no depth.
-Pose moveToSeeStep(const Pose& camera, const MoveToSeeEstimate& estimate, double step_length);
+/// The camera pose one step from `camera` as `mode` says, turned back onto the target point
+/// (upright), or keeping the orientation when the target has no depth.
+Pose moveToSeeStep(const Pose& camera, const MoveToSeeEstimate& estimate, double step_length,
+                   StepMode mode = StepMode::Gradient);
 
 }  // namespace fruitcover::planning

@@ -43,6 +43,13 @@ struct TrialRow {
   double m2s_delta = 0.0;
   double m2s_area_before = 0.0;   ///< centre image target area (fraction) before / after a 3DMTS step
   double m2s_area_after = 0.0;
+  /// Ground-truth check of a 3DMTS step: the fruit under the centre image's target (the largest
+  /// contour before the step; 0 if none) and how many of its pixels the centre image shows before
+  /// and after the step. It tells a step that revealed the target from one where the detector's
+  /// largest contour switched to another fruit.
+  int m2s_fruit = 0;
+  int m2s_fruit_px_before = 0;
+  int m2s_fruit_px_after = 0;
   eval::Metrics metrics;
   Pose camera = Pose::Identity();
   robot::Configuration configuration;
