@@ -120,6 +120,25 @@ void ObstacleGrid::clearVoxels() {
   blocks_.clear();
 }
 
+void ObstacleGrid::clearCellsTouching(const Capsule& capsule, double margin) {
+  // Blocks stay marked: a marked block without cells only costs the cell scan, never a miss.
+  const double inflate = capsule.radius + margin + 0.5 * std::sqrt(3.0) * cell_;
+  const Vec3 lo_p = capsule.a.cwiseMin(capsule.b) - Vec3::Constant(inflate) - region_.min;
+  const Vec3 hi_p = capsule.a.cwiseMax(capsule.b) + Vec3::Constant(inflate) - region_.min;
+  const Eigen::Vector3i lo = (lo_p / cell_).array().floor().cast<int>().max(0);
+  const Eigen::Vector3i hi = (hi_p / cell_).array().floor().cast<int>().min(cells_.dims().array() - 1);
+  for (int z = lo.z(); z <= hi.z(); ++z) {
+    for (int y = lo.y(); y <= hi.y(); ++y) {
+      for (int x = lo.x(); x <= hi.x(); ++x) {
+        if (cells_.test(x, y, z) &&
+            pointSegmentDistance(region_.min + (Vec3(x, y, z) + Vec3::Constant(0.5)) * cell_, capsule.a, capsule.b) < inflate) {
+          cells_.reset(x, y, z);
+        }
+      }
+    }
+  }
+}
+
 
 void ObstacleGrid::addBox(const StaticBox& box) {
   boxes_.push_back(box);

@@ -69,6 +69,30 @@ TEST(Collision, GridTestMatchesEveryCell) {
   EXPECT_LT(hits, 380);
 }
 
+// Clearing the cells a capsule touches leaves it free and every cell out of its reach as it was.
+TEST(Collision, ClearingCellsTouchingACapsuleFreesExactlyThoseCells) {
+  const Aabb region{Vec3(-0.5, -0.5, 0.0), Vec3(0.5, 0.5, 1.0)};
+  ObstacleGrid grid(region, 0.02);
+  map::RoiMap m;
+  for (double x = -0.3; x <= 0.3; x += 0.01) {
+    map::Key key;
+    ASSERT_TRUE(m.keyOf(Vec3(x, 0.0, 0.5), key));  // a 60 cm bar of occupied voxels along x
+    m.setVoxel(key, map::VoxelState::Occupied);
+  }
+  grid.addOccupiedVoxels(m);
+  grid.addBox(StaticBox{poseFromXyzRpy(0, 0, 0.05, 0, 0, 0), Vec3(1.0, 1.0, 0.1)});  // floor
+  const std::size_t before = grid.occupiedCells();
+  const Capsule arm{Vec3(0.0, -0.2, 0.5), Vec3(0.0, 0.2, 0.5), 0.04};  // crosses the bar at x = 0
+  ASSERT_TRUE(grid.capsuleHits(arm));
+  grid.clearCellsTouching(arm);
+  EXPECT_FALSE(grid.capsuleHits(arm));
+  EXPECT_LT(grid.occupiedCells(), before);
+  EXPECT_GT(grid.occupiedCells(), before / 2);      // the bar's ends stay
+  EXPECT_TRUE(grid.occupied(Vec3(0.25, 0.0, 0.5)));
+  EXPECT_TRUE(grid.capsuleHits(Capsule{Vec3(0.2, -0.2, 0.5), Vec3(0.2, 0.2, 0.5), 0.04}));
+  EXPECT_TRUE(grid.capsuleHits(Capsule{Vec3(0.0, -0.2, 0.08), Vec3(0.0, 0.2, 0.08), 0.04}));  // boxes are kept
+}
+
 // The reason for BaseConfig::shoulder_lift_max: with the upper arm along the pole (or the gantry
 // column), every posture collides, so postures beyond cannot be reached from the start.
 TEST(Collision, UpperArmAlongThePoleAlwaysCollides) {

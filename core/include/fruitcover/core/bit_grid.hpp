@@ -35,6 +35,12 @@ class BitGrid3 {
       words_[i >> 6U] |= std::uint64_t{1} << (i & 63U);
     }
   }
+  void reset(int x, int y, int z) {
+    if (inside(x, y, z)) {
+      const std::size_t i = index(x, y, z);
+      words_[i >> 6U] &= ~(std::uint64_t{1} << (i & 63U));
+    }
+  }
   /// `set` that several threads may call at once.
   void setAtomic(int x, int y, int z) {
     if (inside(x, y, z)) {

@@ -56,6 +56,11 @@ class ObstacleGrid {
   void addOccupiedVoxels(const map::RoiMap& map);
   /// Forgets the map's voxels; the static boxes stay.
   void clearVoxels();
+  /// Forgets the occupied cells `capsule` grown by `margin` touches (by the same inflated test as
+  /// capsuleHits), so that afterwards it hits no cell; the static boxes stay. For the arm's own body: where the arm
+  /// is, the map's occupied voxels are leaves it brushes or the arm itself, not obstacles that
+  /// would leave it stuck with no valid start.
+  void clearCellsTouching(const Capsule& capsule, double margin = 0.0);
 
   bool capsuleHits(const Capsule& capsule) const;
   /// True when `p` is inside a static box or an occupied cell.
