@@ -18,5 +18,5 @@ trials: 6
 seed: 1
 budget: 120
 model_paths: [../../shared/gazebo/models]
-jobs: 1
+jobs: 2
 out: ../out/m2s-ablation
