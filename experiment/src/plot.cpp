@@ -117,8 +117,10 @@ void drawAtomically(const BandFigure& figure, const char* device, const fs::path
 }  // namespace
 
 std::array<int, 3> seriesColour(std::size_t i) {
-  static const std::array<std::array<int, 3>, 7> colours{{{68, 119, 170}, {238, 102, 119}, {34, 136, 51}, {204, 187, 68},
-                                                         {102, 204, 238}, {170, 51, 119}, {187, 187, 187}}};
+  // Tol's bright scheme, then his muted one's darker colours for studies with many variants.
+  static const std::array<std::array<int, 3>, 12> colours{{{68, 119, 170}, {238, 102, 119}, {34, 136, 51}, {204, 187, 68},
+                                                          {102, 204, 238}, {170, 51, 119}, {187, 187, 187}, {51, 34, 136},
+                                                          {17, 119, 51}, {153, 153, 51}, {136, 34, 85}, {68, 170, 153}}};
   return colours[i % colours.size()];
 }
 

@@ -239,6 +239,8 @@ std::vector<TrialRecord> loadTrials(const std::vector<fs::path>& roots, std::vec
                                                           : summary.at("planner").get<std::string>();
         record.seed = summary.at("seed").get<std::uint64_t>();
         record.budget_s = summary.value("budget_s", 120.0);
+        record.version = summary.value("version", std::string("unknown"));
+        record.commit = summary.value("commit", std::string("unknown"));
         for (const auto& [key, value] : summary.items()) {
           if (value.is_number()) record.final[key] = value.get<double>();
         }
@@ -456,12 +458,16 @@ ReportSummary writeReport(const std::vector<TrialRecord>& trials, const fs::path
       counts += fmt::format("{}{} / {}: {}", counts.empty() ? "" : "; ", scenario, planner, list.size());
     }
   }
+  std::set<std::string> programs;
+  for (const TrialRecord& t : trials) programs.insert(t.version + " at commit " + t.commit);
+  std::string ran_on;
+  for (const std::string& p : programs) ran_on += (ran_on.empty() ? "" : "; ") + p;
   const std::string intro = fmt::format(
-      "{} trials ({}). Values are the final ones of each trial (its summary.json, at the end of the {} s plan-duration "
+      "{} trials ({}), run by {}. Values are the final ones of each trial (its summary.json, at the end of the {} s plan-duration "
       "budget); curves are per-trial values held between motions on a {} s grid, mean ± standard deviation over the "
       "trials. p-values: one-sided Mann–Whitney U tests in each metric's better direction (centre error: lower); bold "
       "where p < {}.",
-      trials.size(), counts, trials.front().budget_s, options.grid_step_s, options.alpha);
+      trials.size(), counts, ran_on, trials.front().budget_s, options.grid_step_s, options.alpha);
   std::string md = "# fruitcover report\n\n";
   std::string html =
       "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>fruitcover report</title><style>"

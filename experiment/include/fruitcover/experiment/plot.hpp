@@ -32,7 +32,7 @@ struct BandFigure {
   std::vector<BandSeries> series;
 };
 
-/// Distinct, colour-blind friendly colours (Tol's bright scheme) for series i.
+/// Distinct, colour-blind friendly colours (Tol's schemes) for series i; 12 before they repeat.
 std::array<int, 3> seriesColour(std::size_t i);
 
 /// Draws `figure` into `png` (900 × 600 px) and `svg`; each file is written atomically.

@@ -33,6 +33,8 @@ struct TrialRecord {
   std::string planner;             ///< summary.json "planner_name" (else "planner")
   std::uint64_t seed = 0;
   double budget_s = 0.0;
+  std::string version;             ///< summary.json "version" and "commit": the program that ran it
+  std::string commit;
   std::map<std::string, double> final;     ///< numeric summary.json values
   std::map<std::string, eval::Curve> curves;  ///< per metric key, from metrics.csv
   int m2s_steps = 0;               ///< executed 3D Move to See steps
