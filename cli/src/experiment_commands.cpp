@@ -1,5 +1,6 @@
 #include "common.hpp"
 
+#include "fruitcover/core/atomic_file.hpp"
 #include "fruitcover/core/error.hpp"
 #include "fruitcover/core/text.hpp"
 #include "fruitcover/experiment/report.hpp"
@@ -153,10 +154,13 @@ CommandRunner addReportCommand(CLI::App& app) {
   auto out = std::make_shared<std::string>();
   auto grid = std::make_shared<double>(1.0);
   auto alpha = std::make_shared<double>(0.05);
+  auto notes = std::make_shared<std::string>();
   command->add_option("dirs", *dirs, "experiment folders (several: shards of one study)")->required();
   command->add_option("--out", *out, "report folder (default: DIR/report of the first folder)");
   command->add_option("--grid", *grid, "plan-duration grid step of the curves (s)")->capture_default_str()->check(CLI::Range(0.01, 1e4));
   command->add_option("--alpha", *alpha, "significance level (bold cells)")->capture_default_str()->check(CLI::Range(1e-9, 0.5));
+  command->add_option("--notes", *notes, "Markdown file whose text the report shows as its Notes section")
+      ->check(CLI::ExistingFile);
   return [=]() {
     std::vector<fs::path> roots(dirs->begin(), dirs->end());
     std::vector<std::string> warnings;
@@ -166,9 +170,11 @@ CommandRunner addReportCommand(CLI::App& app) {
     experiment::ReportOptions options;
     options.grid_step_s = *grid;
     options.alpha = *alpha;
+    if (!notes->empty()) options.notes = readFile(*notes);
     options.command = "fruitcover report";
     for (const std::string& d : *dirs) options.command += " " + d;
     if (!out->empty()) options.command += " --out " + *out;
+    if (!notes->empty()) options.command += " --notes " + *notes;
     const experiment::ReportSummary summary = experiment::writeReport(trials, out_dir, options);
     fmt::print("{} trials, {} scenarios, {} planners: {}/report.md, report.html, results.json, figures/\n", summary.trials,
                summary.scenarios.size(), summary.planners.size(), out_dir.string());

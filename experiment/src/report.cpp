@@ -500,6 +500,25 @@ ReportSummary writeReport(const std::vector<TrialRecord>& trials, const fs::path
       html += "</ul>\n";
     }
   }
+  if (!options.notes.empty()) {
+    md += "## Notes\n\n" + options.notes + (options.notes.back() == '\n' ? "\n" : "\n\n");
+    html += "<h2>Notes</h2>\n";
+    std::istringstream paragraphs(options.notes);
+    std::string line;
+    std::string paragraph;
+    const auto flush = [&] {
+      if (!paragraph.empty()) html += "<p>" + htmlEscape(paragraph) + "</p>\n";
+      paragraph.clear();
+    };
+    while (std::getline(paragraphs, line)) {
+      if (line.empty()) {
+        flush();
+      } else {
+        paragraph += (paragraph.empty() ? "" : " ") + line;
+      }
+    }
+    flush();
+  }
   if (!m2s.rows.empty()) {
     const std::string note =
         "Executed 3D Move to See steps, summed over the trials: after how many the centre image's target (the largest "

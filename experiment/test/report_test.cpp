@@ -63,7 +63,9 @@ TEST(Report, TableResultsAndFigures) {
   std::vector<std::string> warnings;
   const std::vector<TrialRecord> trials = loadTrials({root}, warnings);
   ASSERT_EQ(trials.size(), 16u);
-  const ReportSummary summary = writeReport(trials, root / "report", ReportOptions{});
+  ReportOptions options;
+  options.notes = "Why the cells fall short.\n\nA second <paragraph>.\n";
+  const ReportSummary summary = writeReport(trials, root / "report", options);
   EXPECT_EQ(summary.planners, (std::vector<std::string>{"combined", "global"}));
   const auto detected = std::find_if(summary.comparisons.begin(), summary.comparisons.end(),
                                      [](const Comparison& c) { return c.metric == "detected_rois"; });
@@ -95,6 +97,8 @@ TEST(Report, TableResultsAndFigures) {
   const std::string html = readFile(root / "report" / "report.html");
   EXPECT_NE(html.find("data:image/png;base64,iVBORw0KGgo"), std::string::npos);  // figures inside, not linked
   EXPECT_EQ(html.find("src=\"figures/"), std::string::npos);
+  EXPECT_NE(html.find("<p>A second &lt;paragraph&gt;.</p>"), std::string::npos);
+  EXPECT_NE(readFile(root / "report" / "report.md").find("## Notes\n\nWhy the cells fall short."), std::string::npos);
   EXPECT_NE(readFile(root / "report" / "report.md").find("![world14: detected ROIs](figures/world14-detected_rois.png)"),
             std::string::npos);
   EXPECT_THROW(writeReport({}, root / "empty", ReportOptions{}), InputError);

@@ -54,6 +54,7 @@ struct ReportOptions {
   double grid_step_s = 1.0;        ///< the common plan-duration grid of the curves
   double alpha = 0.05;             ///< significance level of the one-sided tests (bold cells)
   std::string command;             ///< the command that made the report (shown in it)
+  std::string notes;               ///< Markdown added as a "Notes" section (what the numbers mean, shortfalls and why)
 };
 
 /// One cell comparison of Table I: is planner `a` better than `b` on a metric?
