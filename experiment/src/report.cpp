@@ -86,6 +86,18 @@ std::string formatValue(const eval::Summary& s, int decimals) {
   return fmt::format("{:.{}f} ± {:.{}f}", s.mean, decimals, s.std, decimals);
 }
 
+// Scenario names come from summary.json ("scene", free text with `run --name`): keep figure file
+// names to a safe alphabet.
+std::string fileSafe(const std::string& name) {
+  std::string out;
+  for (const char c : name) {
+    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '-' || c == '_' || c == '.';
+    out += ok ? c : '_';
+  }
+  if (!out.empty() && out.front() == '.') out.front() = '_';  // no hidden files
+  return out.empty() ? "scene" : out;
+}
+
 std::string formatP(double p) { return p < 0.001 ? "< 0.001" : fmt::format("{:.3f}", p); }
 
 // The paper's Table I (REFERENCE §7): scenario number → metric → {with 3DMTS, global only}.
@@ -445,7 +457,7 @@ ReportSummary writeReport(const std::vector<TrialRecord>& trials, const fs::path
       } else if (metric.key != "mean_center_error_m") {
         figure.y_max = std::max(figure.y_max, 1.0);
       }
-      const std::string stem = fmt::format("{}-{}", scenario, metric.key);
+      const std::string stem = fmt::format("{}-{}", fileSafe(scenario), metric.key);
       writeBandFigure(figure, out_dir / "figures" / (stem + ".png"), out_dir / "figures" / (stem + ".svg"));
       figures.push_back({scenario, metric.label, stem});
     }

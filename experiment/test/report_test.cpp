@@ -105,6 +105,16 @@ TEST(Report, TableResultsAndFigures) {
   fs::remove_all(root);
 }
 
+TEST(Report, FigureNamesStaySafeForAnySceneName) {
+  const fs::path root = testing::scratchDir("report-names");
+  writeTrial(root / "t1", "../rows/one two", "global", 1, 3, 0.2);
+  std::vector<std::string> warnings;
+  writeReport(loadTrials({root}, warnings), root / "report", ReportOptions{});
+  EXPECT_TRUE(fs::is_regular_file(root / "report" / "figures" / "_._rows_one_two-detected_rois.png"));
+  EXPECT_FALSE(fs::exists(root / "rows"));
+  fs::remove_all(root);
+}
+
 TEST(Report, TrialCompleteNeedsSummaryAndRows) {
   const fs::path root = testing::scratchDir("report-complete");
   writeTrial(root / "ok", "paper-1", "global", 1, 3, 0.2);
