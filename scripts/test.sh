@@ -25,5 +25,8 @@ cat "$ci_experiment/report/table1.md"
 # -O1 -g1 keeps the instrumented build fast on 2 cores while giving file:line stack traces.
 "$here/scripts/setup.sh" "$here/build-asan" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" -DFRUITCOVER_WERROR=ON \
   -DFRUITCOVER_SANITIZE=ON -DFRUITCOVER_BUILD_BENCH=OFF
+# LSAN_OPTIONS: third-party process-lifetime caches only (fontconfig, libltdl, loaded by PLplot's
+# Cairo driver for the report's figures); see scripts/lsan.supp.
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+  LSAN_OPTIONS="suppressions=$here/scripts/lsan.supp" \
   ctest --test-dir "$here/build-asan" --output-on-failure --parallel "$jobs"
