@@ -10,4 +10,4 @@ exe="$here/build/cli/fruitcover"
 # Main job: one 120 s trial of the combined planner (3D Move to See + global planner) on the
 # built-in scenario paper-1, the README's default; under a minute of wall time on 2 cores.
 "$exe" run --out "$out/paper-1"
-echo "fruitcover: metrics.csv, summary.json, trajectory.csv, map.ot and map.ply are in $out/paper-1"
+echo "fruitcover: metrics.csv, summary.json, trajectory.csv, timing.csv, map.ot, map.ply and overview.png are in $out/paper-1"
