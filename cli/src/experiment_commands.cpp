@@ -2,7 +2,6 @@
 
 #include "fruitcover/core/atomic_file.hpp"
 #include "fruitcover/core/error.hpp"
-#include "fruitcover/core/text.hpp"
 #include "fruitcover/experiment/report.hpp"
 #include "fruitcover/experiment/runner.hpp"
 

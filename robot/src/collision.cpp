@@ -375,6 +375,12 @@ ObstacleGrid structureObstacles(const scene::Scene& scene, const RobotModel& rob
   return grid;
 }
 
+void clearAroundArm(ObstacleGrid& grid, const CollisionModel& model, const Configuration& c, double margin) {
+  for (const Capsule& capsule : model.capsules(c)) {
+    grid.clearCellsTouching(capsule, margin);
+  }
+}
+
 BaseConfig baseForScene(const scene::Scene& scene, const std::string& override_name) {
   if (!override_name.empty()) {
     return BaseConfig::byName(override_name, "--base");

@@ -1,12 +1,6 @@
 #include "fruitcover/sim/simulated_robot.hpp"
 
 namespace fruitcover::sim {
-namespace {
-
-// How far around the arm's links at its current configuration map voxels are not obstacles (m).
-constexpr double kFreeMarginAroundArm = 0.05;
-
-}  // namespace
 
 SimulatedRobot::SimulatedRobot(const scene::Scene& scene, robot::RobotModel model, robot::Workspace workspace,
                                robot::PlannerSettings settings)
@@ -56,12 +50,7 @@ planning::MotionResult SimulatedRobot::moveStraight(const Pose& camera) {
 void SimulatedRobot::updateObstacles(const map::RoiMap& map) {
   obstacles_ = structure_;
   obstacles_.addOccupiedVoxels(map);
-  // The arm is where it is: voxels its links overlap now (a leaf it brushed on the way, seen once
-  // the camera turned) must not leave it without a valid start for every later motion. A margin
-  // around the links lets it back out of the foliage it stands in, not only stand still.
-  for (const robot::Capsule& capsule : planner_.collision().capsules(configuration_)) {
-    obstacles_.clearCellsTouching(capsule, kFreeMarginAroundArm);
-  }
+  robot::clearAroundArm(obstacles_, planner_.collision(), configuration_);
 }
 
 SimulatedCameras::SimulatedCameras(const sensor::Renderer& renderer, const planning::RobotInterface& robot,

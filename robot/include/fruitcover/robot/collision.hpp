@@ -108,6 +108,17 @@ class CollisionModel {
   std::vector<std::pair<int, int>> self_pairs_;
 };
 
+/// How far around the arm's links map voxels stop being obstacles (m), see clearAroundArm.
+inline constexpr double kFreeMarginAroundArm = 0.05;
+
+/// Forgets the occupied cells within `margin` of the links of `model` at configuration `c`. The
+/// arm is where it is: voxels its links overlap (a leaf it brushed on a motion planned while the
+/// leaf was unknown, seen once the camera turned) would otherwise leave it with no valid start for
+/// every later motion; the margin lets it back out of the foliage, not only stand still. Call it
+/// after adding a map's voxels, with the arm's current configuration (simulated or real).
+void clearAroundArm(ObstacleGrid& grid, const CollisionModel& model, const Configuration& c,
+                    double margin = kFreeMarginAroundArm);
+
 /// The fixed surroundings of a base: the pole under a static arm (REFERENCE §3).
 std::vector<StaticBox> baseStructure(const RobotModel& robot);
 
