@@ -14,6 +14,7 @@ option(FRUITCOVER_WERROR "Treat compiler warnings as errors (CI sets this)" OFF)
 option(FRUITCOVER_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(FRUITCOVER_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(FRUITCOVER_BUILD_BENCH "Build the Google Benchmark binaries under bench/" ON)
+option(FRUITCOVER_CHECK_LAYERS "Compile every public header alone and test each layer's link closure" ON)
 
 # The paper authors' assets live beside the project checkout, never inside it.
 set(FRUITCOVER_SHARED_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared" CACHE PATH
@@ -41,4 +42,17 @@ add_subdirectory(experiment)
 add_subdirectory(cli)
 if(FRUITCOVER_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+
+# The layering rules (cmake/LayerRules.cmake) checked against what each library really links.
+if(FRUITCOVER_CHECK_LAYERS AND FRUITCOVER_BUILD_TESTS)
+  include(cmake/LayerRules.cmake)
+  fruitcover_write_link_closures(${FRUITCOVER_LAYERS})
+  add_test(NAME layering COMMAND ${CMAKE_COMMAND} -DLAYERS=${PROJECT_BINARY_DIR}/layers.txt
+                                 -DRULES=${PROJECT_SOURCE_DIR}/cmake/LayerRules.cmake -P ${PROJECT_SOURCE_DIR}/cmake/CheckLayers.cmake)
+  # The check itself must catch a violation: a made-up closure where map links the renderer.
+  add_test(NAME layering_catches_violations COMMAND ${CMAKE_COMMAND} -DLAYERS=${PROJECT_SOURCE_DIR}/cmake/test/bad_layers.txt
+                                 -DRULES=${PROJECT_SOURCE_DIR}/cmake/LayerRules.cmake -P ${PROJECT_SOURCE_DIR}/cmake/CheckLayers.cmake)
+  set_tests_properties(layering_catches_violations PROPERTIES PASS_REGULAR_EXPRESSION
+                       "map links embree, which it must not.*map links the renderer layer")
 endif()

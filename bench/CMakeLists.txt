@@ -1,14 +1,14 @@
 # Google Benchmark binaries; figures and commands are recorded in docs/performance.md.
 function(fruitcover_add_bench name)
   add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE fruitcover::sensor benchmark::benchmark TBB::tbb fruitcover_options)
+  target_link_libraries(${name} PRIVATE fruitcover::renderer benchmark::benchmark TBB::tbb fruitcover_options)
   target_compile_definitions(${name} PRIVATE FRUITCOVER_SHARED_DIR="${FRUITCOVER_SHARED_DIR}")
 endfunction()
 
 fruitcover_add_bench(render_bench render_bench.cpp)
 
 add_library(fruitcover_bench_frames STATIC bench_frames.cpp)
-target_link_libraries(fruitcover_bench_frames PUBLIC fruitcover::sensor fruitcover::perception PRIVATE fruitcover_options)
+target_link_libraries(fruitcover_bench_frames PUBLIC fruitcover::renderer fruitcover::perception PRIVATE fruitcover_options)
 target_compile_definitions(fruitcover_bench_frames PRIVATE FRUITCOVER_SHARED_DIR="${FRUITCOVER_SHARED_DIR}")
 
 fruitcover_add_bench(map_bench map_bench.cpp)

@@ -2,6 +2,7 @@
 
 #include "bench_frames.hpp"
 
+#include "fruitcover/perception/scan_builder.hpp"
 #include "fruitcover/perception/roi_detector.hpp"
 #include "fruitcover/scene/ground_truth.hpp"
 #include "fruitcover/scene/sdf_loader.hpp"
@@ -28,7 +29,7 @@ Frames renderFrames(const std::string& world_name) {
                                                  scene::ModelPath{{shared / "gazebo/models"}}, meshes);
   const scene::GroundTruth truth = scene::extractGroundTruth(world);
   const sensor::Renderer renderer(world, truth);
-  const perception::RoiDetector detector;
+  const perception::ScanBuilder scans(perception::RoiDetectorParams::globalPlanner(), 0.01);
   Frames frames;
   frames.plants = world.plantBounds();
   std::vector<Vec3> targets;
@@ -41,8 +42,8 @@ Frames renderFrames(const std::string& world_name) {
     const Vec3 target = targets[static_cast<std::size_t>(i) % targets.size()];
     const double a = 2.0 * std::numbers::pi * i / 10.0;
     const Vec3 eye = target + Vec3((0.4 + 0.02 * i) * std::cos(a), (0.4 + 0.02 * i) * std::sin(a), 0.1 * std::sin(3.0 * a));
-    const sensor::RgbdFrame frame = renderer.renderRgbd(lookAtPose(eye, target));
-    frames.clouds.push_back(perception::makeLabelledCloud(frame, detector.mask(frame.color), 0.01));
+    const sensor::RgbdFrame frame = renderer.renderRgbd(lookAtPose(eye, target)).frame;
+    frames.clouds.push_back(scans.build(frame));
   }
   return frames;
 }

@@ -1,7 +1,7 @@
 #pragma once
 // Frames shared by the map and planning benchmarks: ten views of a shared world's fruit plants.
 
-#include "fruitcover/perception/labelled_cloud.hpp"
+#include "fruitcover/perception/scan_builder.hpp"
 
 #include <string>
 #include <vector>
@@ -9,7 +9,7 @@
 namespace fruitcover::bench {
 
 struct Frames {
-  std::vector<perception::LabelledCloud> clouds;  // voxel-filtered at 1 cm, as the planner inserts them
+  std::vector<LabelledScan> clouds;  // voxel-filtered at 1 cm, as the planner inserts them
   Aabb plants;                                    // the plants' visual bounds
 };
 

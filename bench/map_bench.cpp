@@ -6,7 +6,7 @@
 #include "bench_frames.hpp"
 
 #include "fruitcover/map/roi_map.hpp"
-#include "fruitcover/perception/labelled_cloud.hpp"
+#include "fruitcover/perception/scan_builder.hpp"
 #include "fruitcover/perception/roi_detector.hpp"
 #include "fruitcover/scene/ground_truth.hpp"
 #include "fruitcover/scene/sdf_loader.hpp"
@@ -30,7 +30,7 @@ using namespace fruitcover;
 using bench::frames;
 using bench::Frames;
 
-octomap::Pointcloud toOctomap(const perception::LabelledCloud& cloud) {
+octomap::Pointcloud toOctomap(const LabelledScan& cloud) {
   octomap::Pointcloud out;
   out.reserve(cloud.points.size());
   for (const auto& p : cloud.points) {
@@ -39,7 +39,7 @@ octomap::Pointcloud toOctomap(const perception::LabelledCloud& cloud) {
   return out;
 }
 
-octomap::point3d originOf(const perception::LabelledCloud& c) {
+octomap::point3d originOf(const LabelledScan& c) {
   return {static_cast<float>(c.origin.x()), static_cast<float>(c.origin.y()), static_cast<float>(c.origin.z())};
 }
 

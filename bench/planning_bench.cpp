@@ -41,7 +41,7 @@ const GainScene& gainScene() {
   static const GainScene scene = [] {
     GainScene s;
     const bench::Frames& f = bench::frames("world19");
-    for (const perception::LabelledCloud& cloud : f.clouds) {
+    for (const LabelledScan& cloud : f.clouds) {
       s.map.insert(cloud);
     }
     GlobalPlannerParams params;

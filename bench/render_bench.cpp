@@ -63,7 +63,7 @@ Fixture& paper2() {
 
 void renderRgbd(benchmark::State& state, Fixture& f) {
   for (auto _ : state) {
-    const sensor::RgbdFrame frame = f.renderer->renderRgbd(f.view);
+    const sensor::RgbdFrame frame = f.renderer->renderRgbd(f.view).frame;
     benchmark::DoNotOptimize(frame.depth.data);
   }
   state.counters["s_per_image"] = benchmark::Counter(static_cast<double>(state.iterations()),

@@ -2,6 +2,7 @@
 // viewpoints median ≤ 20 ms, 95th percentile ≤ 200 ms.
 //   build/bench/robot_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 
+#include "fruitcover/perception/scan_builder.hpp"
 #include "fruitcover/core/rng.hpp"
 #include "fruitcover/perception/roi_detector.hpp"
 #include "fruitcover/robot/motion_planner.hpp"
@@ -83,10 +84,10 @@ std::unique_ptr<PlanningScene> makePlanningScene(const char* world_file, BaseCon
       scene::loadSdfWorld(shared / "gazebo/worlds" / world_file, scene::ModelPath{{shared / "gazebo/models"}}, meshes),
       map::RoiMap(), RobotModel(UrParams::ur5(), std::move(base)), ObstacleGrid(), {}});
   const sensor::Renderer renderer(ps->world, scene::extractGroundTruth(ps->world));
-  const perception::RoiDetector detector;
+  const perception::ScanBuilder scans(perception::RoiDetectorParams::globalPlanner(), 0.01);
   for (const auto& [eye, target] : views) {
-    const sensor::RgbdFrame frame = renderer.renderRgbd(lookAtPose(eye, target));
-    ps->map.insert(perception::makeLabelledCloud(frame, detector.mask(frame.color), 0.01));
+    const sensor::RgbdFrame frame = renderer.renderRgbd(lookAtPose(eye, target)).frame;
+    ps->map.insert(scans.build(frame));
   }
   ps->grid = structureObstacles(ps->world, ps->robot);
   ps->grid.addOccupiedVoxels(ps->map);

@@ -1,8 +1,9 @@
 # cli: the single `fruitcover` executable and its subcommands.
 add_executable(fruitcover src/main.cpp src/common.cpp src/scene_info_command.cpp src/render_command.cpp
                           src/export_commands.cpp
-                          src/map_command.cpp src/plan_command.cpp src/run_command.cpp src/experiment_commands.cpp)
-target_link_libraries(fruitcover PRIVATE fruitcover::experiment fruitcover::sim fruitcover::robot fruitcover::map fruitcover::perception fruitcover::sensor fruitcover::scene CLI11::CLI11 nlohmann_json::nlohmann_json
+                          src/map_command.cpp src/plan_command.cpp src/run_command.cpp src/experiment_commands.cpp
+                          src/config_command.cpp)
+target_link_libraries(fruitcover PRIVATE fruitcover::experiment fruitcover::sim fruitcover::robot fruitcover::map fruitcover::perception fruitcover::renderer fruitcover::sensor fruitcover::scene fruitcover::planning CLI11::CLI11 nlohmann_json::nlohmann_json
                                          fruitcover_options)
 
 fruitcover_add_test(cli_tests SOURCES test/cli_test.cpp DEPS fruitcover::core nlohmann_json::nlohmann_json)

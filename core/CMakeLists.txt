@@ -6,7 +6,7 @@ add_custom_target(fruitcover_version_source
   BYPRODUCTS ${version_source}
   COMMENT "Recording the git commit")
 fruitcover_add_library(core
-  SOURCES src/geometry.cpp src/rng.cpp src/atomic_file.cpp src/yaml_fields.cpp src/text.cpp ${version_source}
+  SOURCES src/geometry.cpp src/rng.cpp src/atomic_file.cpp src/yaml_fields.cpp src/text.cpp src/config.cpp ${version_source}
   DEPS Eigen3::Eigen yaml-cpp fmt::fmt spdlog::spdlog)
 add_dependencies(fruitcover_core fruitcover_version_source)
 

@@ -2,10 +2,10 @@
 find_package(octomap REQUIRED)
 fruitcover_add_library(map
   SOURCES src/roi_octree.cpp src/known_space.cpp src/frame_inserter.cpp src/roi_map.cpp
-  DEPS fruitcover::perception ${OCTOMAP_LIBRARIES}
+  DEPS fruitcover::core ${OCTOMAP_LIBRARIES}
   PRIVATE_DEPS TBB::tbb)
 target_include_directories(fruitcover_map SYSTEM PUBLIC ${OCTOMAP_INCLUDE_DIRS})
 
 fruitcover_add_test(map_tests
   SOURCES test/roi_octree_test.cpp test/frame_inserter_test.cpp test/roi_map_test.cpp
-  DEPS fruitcover::map fruitcover::perception fruitcover::sensor TBB::tbb)
+  DEPS fruitcover::map fruitcover::perception fruitcover::renderer TBB::tbb)

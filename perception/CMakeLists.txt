@@ -1,9 +1,9 @@
-# perception: red-fruit detection in images (OpenCV) and ROI-labelled point clouds for the map.
+# perception: red-fruit detection in images (OpenCV) and the map's input scans made from frames.
 fruitcover_add_library(perception
-  SOURCES src/roi_detector.cpp src/labelled_cloud.cpp
+  SOURCES src/roi_detector.cpp src/scan_builder.cpp
   DEPS fruitcover::sensor opencv_core
   PRIVATE_DEPS opencv_imgproc)
 
 fruitcover_add_test(perception_tests
-  SOURCES test/roi_detector_test.cpp test/labelled_cloud_test.cpp
-  DEPS fruitcover::perception opencv_imgproc)
+  SOURCES test/roi_detector_test.cpp test/scan_builder_test.cpp
+  DEPS fruitcover::perception fruitcover::renderer opencv_imgproc)

@@ -14,12 +14,42 @@
 namespace fruitcover::cli {
 
 void SceneOptions::add(CLI::App& command) {
-  command.add_option("--world", world, "Gazebo SDF world (.world, .sdf) or fruitcover YAML scene (.yaml)");
-  command.add_option("--scenario", scenario, "built-in scene of generated plants: paper-1, paper-2, paper-3");
-  command.add_option("--model-path", model_paths,
-                     "folder holding Gazebo models for model:// URIs (repeatable; GAZEBO_MODEL_PATH is searched after)");
-  command.add_option("--scene-seed", scene_seed, "seed of the generated plants of a built-in scenario")
-      ->capture_default_str();
+  world_option_ = command.add_option("--world", world, "Gazebo SDF world (.world, .sdf) or fruitcover YAML scene (.yaml)");
+  scenario_option_ = command.add_option(
+      "--scenario", scenario, fmt::format("built-in scene of generated plants: {}", fmt::join(scene::scenarioNames(), ", ")));
+  model_path_option_ = command.add_option(
+      "--model-path", model_paths,
+      "folder holding Gazebo models for model:// URIs (repeatable; GAZEBO_MODEL_PATH is searched after)");
+  seed_option_ = command.add_option("--scene-seed", scene_seed, "seed of the generated plants of a built-in scenario")
+                     ->capture_default_str();
+}
+
+void SceneOptions::applyTo(sim::SceneConfig& scene) const {
+  const auto absolute = [](const std::string& path) {
+    return std::filesystem::absolute(path).lexically_normal().string();
+  };
+  if (world_option_->count() > 0 && scenario_option_->count() > 0) {
+    throw InputError("give exactly one of --world FILE and --scenario NAME");
+  }
+  if (world_option_->count() > 0) {
+    scene.world = absolute(world);
+    scene.scenario.clear();
+  }
+  if (scenario_option_->count() > 0) {
+    scene.scenario = scenario;
+    scene.world.clear();
+  }
+  if (model_path_option_->count() > 0) {
+    scene.model_paths.clear();
+    for (const std::string& folder : model_paths) {
+      std::error_code ec;
+      if (!std::filesystem::is_directory(folder, ec)) {
+        throw InputError(fmt::format("--model-path {}: not a folder", folder));
+      }
+      scene.model_paths.push_back(absolute(folder));
+    }
+  }
+  if (seed_option_->count() > 0) scene.scene_seed = scene_seed;
 }
 
 scene::SceneRequest SceneOptions::request() const {

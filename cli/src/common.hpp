@@ -3,6 +3,7 @@
 /// Options and helpers shared by the fruitcover subcommands.
 
 #include "fruitcover/scene/scenarios.hpp"
+#include "fruitcover/sim/trial.hpp"
 
 #include <CLI/CLI.hpp>
 
@@ -23,6 +24,15 @@ struct SceneOptions {
   void add(CLI::App& command);
   /// The request, checked: exactly one of --world and --scenario, existing model-path folders.
   scene::SceneRequest request() const;
+  /// Puts the options the user gave into a trial's scene section (paths made absolute); the rest
+  /// of the section stays as it is.
+  void applyTo(sim::SceneConfig& scene) const;
+
+ private:
+  CLI::Option* world_option_ = nullptr;
+  CLI::Option* scenario_option_ = nullptr;
+  CLI::Option* model_path_option_ = nullptr;
+  CLI::Option* seed_option_ = nullptr;
 };
 
 /// Parses "ex ey ez tx ty tz" (eye and target) into a camera pose; throws InputError naming `option`.
@@ -54,5 +64,6 @@ CommandRunner addPlanCommand(CLI::App& app);
 CommandRunner addRunCommand(CLI::App& app);
 CommandRunner addExperimentCommand(CLI::App& app);
 CommandRunner addReportCommand(CLI::App& app);
+CommandRunner addConfigCommand(CLI::App& app);
 
 }  // namespace fruitcover::cli

@@ -4,6 +4,7 @@
 #include "fruitcover/core/error.hpp"
 #include "fruitcover/experiment/report.hpp"
 #include "fruitcover/experiment/runner.hpp"
+#include "fruitcover/planning/planner_registry.hpp"
 
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
@@ -30,6 +31,9 @@ std::string duration(double seconds) {
   const auto s = static_cast<long long>(seconds + 0.5);
   return s >= 3600 ? fmt::format("{}h{:02d}m", s / 3600, (s % 3600) / 60) : fmt::format("{}m{:02d}s", s / 60, s % 60);
 }
+
+// The registries the experiment layer does not link, by name.
+experiment::KnownNames knownNames() { return {scene::scenarioNames(), planning::plannerNames()}; }
 
 // The program running now: every trial runs it again as `fruitcover run`.
 fs::path selfExecutable() {
@@ -65,7 +69,8 @@ CommandRunner addExperimentCommand(CLI::App& app) {
   command->add_option("--scenarios", o->scenarios,
                       "comma-separated: paper-1..3, NAME (NAME.world in a --world-dir), PATH.world or NAME=PATH, each "
                       "optionally with :static or :gantry");
-  command->add_option("--planners", o->planners, "comma-separated: combined, global, random, m2s");
+  command->add_option("--planners", o->planners,
+                      fmt::format("comma-separated: {}", fmt::join(planning::plannerNames(), ", ")));
   auto* trials = command->add_option("--trials", o->trials, "trials (seeds) per scenario and planner")
                      ->capture_default_str()->check(CLI::Range(1, 100000));
   auto* seed = command->add_option("--seed", o->seed, "seed of the first trial (trial i runs seed + i)")->capture_default_str();
@@ -80,10 +85,11 @@ CommandRunner addExperimentCommand(CLI::App& app) {
   return [=]() {
     experiment::ExperimentFile file;
     if (!o->file.empty()) {
-      file = experiment::loadExperimentFile(o->file);
+      file = experiment::loadExperimentFile(o->file, knownNames());
     }
     experiment::ExperimentSpec& spec = file.spec;
     experiment::ScenarioLookup lookup;
+    lookup.built_in = knownNames().scenarios;
     for (const std::string& dir : o->world_dirs) {
       std::error_code ec;
       if (!fs::is_directory(dir, ec)) throw InputError(fmt::format("--world-dir {}: not a folder", dir));
@@ -106,7 +112,7 @@ CommandRunner addExperimentCommand(CLI::App& app) {
     if (!o->planners.empty()) {
       spec.planners.clear();
       for (const std::string& entry : splitList(o->planners)) {
-        spec.planners.push_back(experiment::parsePlannerEntry(entry, "--planners"));
+        spec.planners.push_back(experiment::parsePlannerEntry(entry, knownNames().planners, "--planners"));
       }
     }
     if (o->file.empty() || trials->count() > 0) spec.trials = o->trials;
@@ -170,6 +176,7 @@ CommandRunner addReportCommand(CLI::App& app) {
     options.grid_step_s = *grid;
     options.alpha = *alpha;
     if (!notes->empty()) options.notes = readFile(*notes);
+    options.planner_order = knownNames().planners;
     options.command = "fruitcover report";
     for (const std::string& d : *dirs) options.command += " " + d;
     if (!out->empty()) options.command += " --out " + *out;

@@ -1,6 +1,7 @@
 // fruitcover: one headless program for simulated fruit-coverage viewpoint planning.
 // Exit status: 0 success, 2 bad input (file, option, config value), 1 internal error,
 // 3 the motion planner found no motion (plan).
+// Streams: data (tables, JSON, YAML) go to stdout; every log line, warning and error to stderr.
 
 #include "common.hpp"
 
@@ -8,6 +9,7 @@
 #include "fruitcover/core/version.hpp"
 
 #include <CLI/CLI.hpp>
+#include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
 #include <map>
@@ -18,10 +20,14 @@ int main(int argc, char** argv) {
                "Loads Gazebo worlds or generates plants, simulates the RGB-D camera and the camera array."};
   app.set_version_flag("--version", std::string("fruitcover ") + version() + " (" + gitCommit() + ")");
   app.require_subcommand(1);
+  // -q and -v are accepted after the subcommand too: subcommands pass what they do not know on.
+  app.fallthrough();
   bool verbose = false;
   bool quiet = false;
-  app.add_flag("-v,--verbose", verbose, "log debug messages");
-  app.add_flag("-q,--quiet", quiet, "log errors only");
+  CLI::Option* verbose_flag = app.add_flag("-v,--verbose", verbose, "log debug messages");
+  app.add_flag("-q,--quiet", quiet, "log errors only")->excludes(verbose_flag);
+  spdlog::set_default_logger(spdlog::stderr_color_mt("fruitcover"));
+  spdlog::set_pattern("[%l] %v");
 
   std::map<const CLI::App*, cli::CommandRunner> runners;
   const auto add = [&](cli::CommandRunner (*adder)(CLI::App&)) {
@@ -38,6 +44,7 @@ int main(int argc, char** argv) {
   add(cli::addRunCommand);
   add(cli::addExperimentCommand);
   add(cli::addReportCommand);
+  add(cli::addConfigCommand);
 
   try {
     app.parse(argc, argv);
@@ -45,7 +52,6 @@ int main(int argc, char** argv) {
     const int code = app.exit(e);
     return code == 0 ? 0 : 2;
   }
-  spdlog::set_pattern("[%l] %v");
   spdlog::set_level(verbose ? spdlog::level::debug : quiet ? spdlog::level::err : spdlog::level::info);
   try {
     for (const CLI::App* sub : app.get_subcommands()) {

@@ -2,8 +2,7 @@
 
 #include "fruitcover/core/error.hpp"
 #include "fruitcover/map/roi_map.hpp"
-#include "fruitcover/perception/labelled_cloud.hpp"
-#include "fruitcover/perception/roi_detector.hpp"
+#include "fruitcover/perception/scan_builder.hpp"
 #include "fruitcover/scene/ground_truth.hpp"
 #include "fruitcover/sensor/renderer.hpp"
 
@@ -58,28 +57,28 @@ CommandRunner addMapCommand(CLI::App& app) {
       CLI::Range(0.001, 1.0));
   command->add_option("--map-config", *config,
                       "YAML with map parameters (resolution, prob_hit, prob_miss, clamp_min, clamp_max, roi_hit, "
-                      "roi_miss, roi_threshold, proximity_max_distance, proximity_resolution); overrides --resolution");
+                      "roi_miss, roi_threshold, proximity_max_distance, proximity_resolution); its resolution overrides --resolution");
   return [=]() {
     const std::vector<Pose> views = readViews(*views_file);
     scene::MeshLibrary meshes;
     const scene::Scene s = scene::loadScene(options->request(), meshes);
     const scene::GroundTruth truth = scene::extractGroundTruth(s);
     const sensor::Renderer renderer(s, truth);
-    const perception::RoiDetector detector;
     map::MapParams params;
     params.resolution = *resolution;
     if (!config->empty()) {
-      params = map::MapParams::fromYaml(YamlField::loadFile(*config));
+      ConfigReader::read(YamlField::loadFile(*config), params);
+      params.validate(*config);
     }
     map::RoiMap roi_map(params);
+    const perception::ScanBuilder scans(perception::RoiDetectorParams::globalPlanner(), roi_map.resolution());
     fmt::print("{:>5} {:>9} {:>9} {:>10} {:>10} {:>10} {:>10}\n", "view", "points", "roi pts", "render ms",
                "insert ms", "raycast ms", "update ms");
     for (std::size_t i = 0; i < views.size(); ++i) {
       const auto t0 = std::chrono::steady_clock::now();
-      const sensor::RgbdFrame frame = renderer.renderRgbd(views[i]);
+      const sensor::RgbdFrame frame = renderer.renderRgbd(views[i]).frame;
       const auto t1 = std::chrono::steady_clock::now();
-      const perception::LabelledCloud cloud =
-          perception::makeLabelledCloud(frame, detector.mask(frame.color), roi_map.resolution());
+      const LabelledScan cloud = scans.build(frame);
       const map::InsertStats stats = roi_map.insert(cloud);
       const auto t2 = std::chrono::steady_clock::now();
       fmt::print("{:>5} {:>9} {:>9} {:>10.1f} {:>10.1f} {:>10.1f} {:>10.1f}\n", i + 1, cloud.size(), cloud.roiCount(),

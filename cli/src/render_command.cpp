@@ -57,12 +57,13 @@ CommandRunner addRenderCommand(CLI::App& app) {
     render_options.depth_noise_at_1m = *noise;
     const sensor::Renderer renderer(s, truth, render_options);
     const auto start = std::chrono::steady_clock::now();
-    const sensor::RgbdFrame frame = renderer.renderRgbd(pose);
+    const sensor::RenderedFrame rendered = renderer.renderRgbd(pose);
+    const sensor::RgbdFrame& frame = rendered.frame;
     const double frame_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     const std::filesystem::path folder(*out);
     sensor::writeColorPng(folder / "color.png", frame.color);
     sensor::writeDepthPng(folder / "depth.png", frame.depth);
-    sensor::writeLabelPng(folder / "labels.png", frame.labels);
+    sensor::writeLabelPng(folder / "labels.png", rendered.labels);
     nlohmann::json meta = {{"scene", s.name}, {"camera", cameraJson(pose, frame.intrinsics)}};
     if (*array) {
       const sensor::ArrayImages images = renderer.renderArray(pose);
@@ -74,7 +75,7 @@ CommandRunner addRenderCommand(CLI::App& app) {
       meta["array"] = cameras;
     }
     writeFileAtomic(folder / "camera.json", meta.dump(2) + "\n");
-    const int fruit_pixels = cv::countNonZero(frame.labels);
+    const int fruit_pixels = cv::countNonZero(rendered.labels);
     spdlog::info("rendered {}×{} in {:.1f} ms: {} fruit pixels, {} with depth; wrote {}", frame.intrinsics.width,
                  frame.intrinsics.height, frame_ms, fruit_pixels,
                  frame.depth.total() - static_cast<std::size_t>(cv::countNonZero(frame.depth != frame.depth)),

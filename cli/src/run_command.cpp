@@ -1,11 +1,11 @@
 #include "common.hpp"
 
 #include "fruitcover/core/error.hpp"
+#include "fruitcover/planning/planner_registry.hpp"
 #include "fruitcover/sim/trial.hpp"
 
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
-
 
 namespace fruitcover::cli {
 namespace {
@@ -25,113 +25,171 @@ class BudgetProgress {
   ProgressDisplay display_;
 };
 
+// A flag's value, kept with whether the user gave it: flags override the configuration files
+// only when given.
+template <class T>
+struct Flag {
+  T value{};
+  CLI::Option* option = nullptr;
+  bool given() const { return option != nullptr && option->count() > 0; }
+};
+
+// Everything `run` takes from the command line.
+struct RunFlags {
+  SceneOptions scene;
+  std::vector<std::string> config_files;
+  std::string planner_config;
+  std::string map_config;
+  std::vector<std::string> sets;
+  Flag<std::string> planner, base, arm, ig, name, planner_name, m2s_matching, m2s_step_mode, m2s_normalisation;
+  Flag<std::uint64_t> seed;
+  Flag<double> budget, m2s_threshold, m2s_step;
+  Flag<int> m2s_moves;
+  bool views = false;
+  bool check = false;
+  std::string out = "out/run";
+};
+
+// Applies "section.key=value" as a one-key YAML document, so it is checked like a file's value.
+void applySet(const std::string& text, sim::TrialConfig& config) {
+  const auto equals = text.find('=');
+  if (equals == std::string::npos || equals == 0) {
+    throw InputError(fmt::format("--set '{}': expected SECTION.KEY=VALUE, e.g. global_planner.alpha=0.3", text));
+  }
+  const std::string path = text.substr(0, equals);
+  std::string yaml;
+  std::string indent;
+  std::size_t begin = 0;
+  for (std::size_t dot = path.find('.'); dot != std::string::npos; dot = path.find('.', begin)) {
+    yaml += indent + path.substr(begin, dot - begin) + ":\n";
+    indent += "  ";
+    begin = dot + 1;
+  }
+  yaml += indent + path.substr(begin) + ": " + text.substr(equals + 1) + "\n";
+  sim::readTrialConfigText(yaml, fmt::format("--set {}", text), config);
+}
+
+// Defaults, then --config files in order, then the per-set files, then the flags given, then --set.
+sim::TrialConfig composeConfig(const RunFlags& f) {
+  sim::TrialConfig config;
+  for (const std::string& file : f.config_files) sim::readTrialConfig(file, config);
+  if (!f.planner_config.empty()) {
+    const YamlField node = YamlField::loadFile(f.planner_config);
+    ConfigReader::read(node, config.planner.global);
+    config.planner.global.validate(f.planner_config);
+  }
+  if (!f.map_config.empty()) {
+    const YamlField node = YamlField::loadFile(f.map_config);
+    ConfigReader::read(node, config.planner.map);
+    config.planner.map.validate(f.map_config);
+  }
+  f.scene.applyTo(config.scene);
+  if (f.name.given()) config.scene.name = f.name.value;
+  if (f.planner.given()) config.trial.planner = f.planner.value;
+  if (f.planner_name.given()) config.trial.planner_name = f.planner_name.value;
+  if (f.seed.given()) config.trial.seed = f.seed.value;
+  if (f.budget.given()) config.trial.budget_s = f.budget.value;
+  if (f.views) config.trial.views = true;
+  if (f.base.given()) config.robot.base = f.base.value;
+  if (f.arm.given()) config.robot.arm = f.arm.value;
+  planning::MoveToSeeParams& m2s = config.planner.move_to_see;
+  if (f.ig.given()) config.planner.global.gain.model = planning::parseGainModel(f.ig.value, "--ig");
+  if (f.m2s_threshold.given()) m2s.threshold = f.m2s_threshold.value;
+  if (f.m2s_step.given()) m2s.step_length = f.m2s_step.value;
+  if (f.m2s_moves.given()) m2s.max_moves = f.m2s_moves.value;
+  if (f.m2s_matching.given()) m2s.matching = planning::parseTargetMatching(f.m2s_matching.value, "--m2s-matching");
+  if (f.m2s_step_mode.given()) m2s.step_mode = planning::parseStepMode(f.m2s_step_mode.value, "--m2s-step-mode");
+  if (f.m2s_normalisation.given()) {
+    m2s.normalisation = planning::parseDeltaNormalisation(f.m2s_normalisation.value, "--m2s-normalisation");
+  }
+  for (const std::string& set : f.sets) applySet(set, config);
+  config.validate("the command line");
+  return config;
+}
+
+template <class T>
+void addFlag(CLI::App& command, const std::string& name, Flag<T>& flag, const std::string& help) {
+  flag.option = command.add_option(name, flag.value, help);
+}
+
+void addOptions(CLI::App& command, RunFlags& f) {
+  const sim::TrialConfig defaults;
+  f.scene.add(command);
+  command.add_option("--config", f.config_files,
+                     "trial configuration YAML (sections scene, trial, robot, camera, simulator, motion, map, detector, "
+                     "global_planner, move_to_see, random; docs/configuration.md); repeatable, later files win")
+      ->check(CLI::ExistingFile);
+  command.add_option("--planner-config", f.planner_config, "YAML with global planner parameters (docs/global_planner.md)")
+      ->check(CLI::ExistingFile);
+  command.add_option("--map-config", f.map_config, "YAML with map parameters (docs/configuration.md, section map)")
+      ->check(CLI::ExistingFile);
+  command.add_option("--set", f.sets, "override one value, SECTION.KEY=VALUE (e.g. global_planner.alpha=0.3); repeatable");
+  addFlag(command, "--planner", f.planner, "planner (default " + defaults.trial.planner + "):\n" + planning::plannerHelp());
+  f.planner.option->check(CLI::IsMember(planning::plannerNames()));
+  addFlag(command, "--base", f.base, "static | gantry (default: what the scene asks for, else static)");
+  f.base.option->check(CLI::IsMember({"static", "gantry", "scene"}));
+  addFlag(command, "--arm", f.arm, "ur5 | ur5e (default ur5)");
+  f.arm.option->check(CLI::IsMember({"ur5", "ur5e"}));
+  addFlag(command, "--ig", f.ig, "information gain: bundle (field-of-view rays, default) | single-ray (to the target)");
+  f.ig.option->check(CLI::IsMember({"bundle", "single-ray"}));
+  addFlag(command, "--seed", f.seed, "seed of every random choice (default 1)");
+  addFlag(command, "--budget", f.budget, "plan duration (s) after which the trial ends (default 120)");
+  f.budget.option->check(CLI::Range(0.1, 1e6));
+  addFlag(command, "--m2s-threshold", f.m2s_threshold, "3D Move to See: step while delta exceeds this (default 0.5)");
+  f.m2s_threshold.option->check(CLI::Range(0.0, 1e6));
+  addFlag(command, "--m2s-step", f.m2s_step, "3D Move to See: camera step length (m, default 0.05)");
+  f.m2s_step.option->check(CLI::Range(0.001, 1.0));
+  addFlag(command, "--m2s-moves", f.m2s_moves, "3D Move to See: steps per global viewpoint (default 3)");
+  f.m2s_moves.option->check(CLI::Range(0, 1000));
+  addFlag(command, "--m2s-matching", f.m2s_matching,
+          "3D Move to See: finding the target in the outer images: parallax (default) | nearest-centre (the paper's)");
+  f.m2s_matching.option->check(CLI::IsMember({"parallax", "nearest-centre"}));
+  addFlag(command, "--m2s-step-mode", f.m2s_step_mode,
+          "3D Move to See: gradient (along ∇f, the paper's, default) | orbit (around the target)");
+  f.m2s_step_mode.option->check(CLI::IsMember({"orbit", "gradient"}));
+  addFlag(command, "--m2s-normalisation", f.m2s_normalisation, "3D Move to See: Δf as relative (default) | image-fraction");
+  f.m2s_normalisation.option->check(CLI::IsMember({"relative", "image-fraction"}));
+  addFlag(command, "--name", f.name, "scene name in summary.json and reports (default: the scenario or the world file's stem)");
+  addFlag(command, "--planner-name", f.planner_name, "planner name in summary.json and reports (default: --planner)");
+  command.add_flag("--views", f.views, "also write the colour image at every viewpoint into views/");
+  command.add_flag("--check", f.check,
+                   "load the scene, resolve and check the configuration, print it as YAML on stdout, and stop");
+  command.add_option("--out", f.out, "output folder")->capture_default_str();
+}
+
 }  // namespace
 
 CommandRunner addRunCommand(CLI::App& app) {
   CLI::App* command = app.add_subcommand(
       "run", "Run one trial: a planner moves the arm until the plan-duration budget is spent; writes metrics, "
-             "summary, trajectory and map (default: scenario paper-1, combined planner)");
-  auto options = std::make_shared<SceneOptions>();
-  auto planner = std::make_shared<std::string>("combined");
-  auto base = std::make_shared<std::string>();
-  auto arm = std::make_shared<std::string>("ur5");
-  auto ig = std::make_shared<std::string>("bundle");
-  auto seed = std::make_shared<std::uint64_t>(1);
-  auto budget = std::make_shared<double>(120.0);
-  auto config_file = std::make_shared<std::string>();
-  auto m2s_threshold = std::make_shared<double>(planning::MoveToSeeParams{}.threshold);
-  auto m2s_step = std::make_shared<double>(planning::MoveToSeeParams{}.step_length);
-  auto m2s_moves = std::make_shared<int>(planning::MoveToSeeParams{}.max_moves);
-  auto m2s_matching = std::make_shared<std::string>(planning::toString(planning::MoveToSeeParams{}.matching));
-  auto m2s_step_mode = std::make_shared<std::string>(planning::toString(planning::MoveToSeeParams{}.step_mode));
-  auto m2s_normalisation = std::make_shared<std::string>(planning::toString(planning::MoveToSeeParams{}.normalisation));
-  auto out = std::make_shared<std::string>("out/run");
-  auto name = std::make_shared<std::string>();
-  auto planner_name = std::make_shared<std::string>();
-  auto views = std::make_shared<bool>(false);
-  options->add(*command);
-  command->add_option("--planner", *planner, "combined | global | random | m2s")
-      ->capture_default_str()
-      ->check(CLI::IsMember({"combined", "global", "random", "m2s"}));
-  command->add_option("--base", *base, "static | gantry (default: what the scene asks for, else static)")
-      ->check(CLI::IsMember({"static", "gantry"}));
-  command->add_option("--arm", *arm, "ur5 | ur5e")->capture_default_str()->check(CLI::IsMember({"ur5", "ur5e"}));
-  command->add_option("--ig", *ig, "information gain: bundle (field-of-view rays) | single-ray (to the target)")
-      ->capture_default_str()
-      ->check(CLI::IsMember({"bundle", "single-ray"}));
-  command->add_option("--seed", *seed, "seed of every random choice")->capture_default_str();
-  command->add_option("--budget", *budget, "plan duration (s) after which the trial ends")
-      ->capture_default_str()
-      ->check(CLI::Range(0.1, 1e6));
-  command->add_option("--planner-config", *config_file,
-                      "YAML with global planner parameters (see docs/global_planner.md)");
-  command->add_option("--m2s-threshold", *m2s_threshold, "3D Move to See: step while delta exceeds this")
-      ->capture_default_str()
-      ->check(CLI::Range(0.0, 1e6));
-  command->add_option("--m2s-step", *m2s_step, "3D Move to See: camera step length (m)")
-      ->capture_default_str()
-      ->check(CLI::Range(0.001, 1.0));
-  command->add_option("--m2s-moves", *m2s_moves, "3D Move to See: steps per global viewpoint")
-      ->capture_default_str()
-      ->check(CLI::Range(0, 1000));
-  command->add_option("--name", *name, "scene name in summary.json and reports (default: the scenario or the world file's stem)");
-  command->add_option("--planner-name", *planner_name, "planner name in summary.json and reports (default: --planner)");
-  command->add_flag("--views", *views, "also write the colour image at every viewpoint into views/");
-  command->add_option("--m2s-matching", *m2s_matching,
-                      "3D Move to See: finding the target in the outer images: parallax | nearest-centre (the paper's)")
-      ->capture_default_str()
-      ->check(CLI::IsMember({"parallax", "nearest-centre"}));
-  command->add_option("--m2s-step-mode", *m2s_step_mode,
-                      "3D Move to See: orbit (around the target, keeping the distance) | gradient (along ∇f, the paper's)")
-      ->capture_default_str()
-      ->check(CLI::IsMember({"orbit", "gradient"}));
-  command->add_option("--m2s-normalisation", *m2s_normalisation, "3D Move to See: Δf as relative | image-fraction")
-      ->capture_default_str()
-      ->check(CLI::IsMember({"relative", "image-fraction"}));
-  command->add_option("--out", *out, "output folder")->capture_default_str();
-  return [=]() {
-    SceneOptions scene_options = *options;
-    if (scene_options.world.empty() && scene_options.scenario.empty()) {
-      scene_options.scenario = "paper-1";
-    }
+             "summary, configuration, trajectory and map (default: scenario paper-1, combined planner)");
+  auto flags = std::make_shared<RunFlags>();
+  addOptions(*command, *flags);
+  return [flags]() {
+    const sim::TrialConfig requested = composeConfig(*flags);
     scene::MeshLibrary meshes;
-    const scene::Scene scene = scene::loadScene(scene_options.request(), meshes);
-    sim::TrialConfig config;
-    config.planner.kind = planning::parsePlannerKind(*planner, "--planner");
-    if (!config_file->empty()) {
-      config.planner.global = planning::GlobalPlannerParams::fromYaml(YamlField::loadFile(*config_file));
+    const scene::Scene scene = scene::loadScene(requested.scene.request("the configuration"), meshes);
+    const sim::TrialConfig config = sim::resolveTrialConfig(scene, requested);
+    if (flags->check) {
+      fmt::print("{}", sim::trialConfigYaml(config));
+      return 0;
     }
-    config.planner.global.gain.model = planning::parseGainModel(*ig, "--ig");
-    config.planner.move_to_see.threshold = *m2s_threshold;
-    config.planner.move_to_see.step_length = *m2s_step;
-    config.planner.move_to_see.max_moves = *m2s_moves;
-    config.planner.move_to_see.matching = planning::parseTargetMatching(*m2s_matching, "--m2s-matching");
-    config.planner.move_to_see.step_mode = planning::parseStepMode(*m2s_step_mode, "--m2s-step-mode");
-    config.planner.move_to_see.normalisation = planning::parseDeltaNormalisation(*m2s_normalisation, "--m2s-normalisation");
-    config.seed = *seed;
-    config.budget_s = *budget;
-    config.arm = *arm;
-    config.base = *base;
-    config.planner_name = *planner_name;
-    config.keep_views = *views;
-    const std::string scene_name = !name->empty()                  ? *name
-                                   : scene_options.world.empty() ? scene_options.scenario
-                                                                 : std::filesystem::path(scene_options.world).stem().string();
-    spdlog::info("trial: {} on {}, seed {}, budget {} s", *planner, scene_name, *seed, *budget);
+    spdlog::info("trial: {} on {}, seed {}, budget {} s", config.trial.planner, config.scene.name, config.trial.seed,
+                 config.trial.budget_s);
     BudgetProgress progress;
     map::RoiMap final_map;
     const sim::TrialResult result =
         sim::runTrial(scene, config, [&](double done, double total) { progress.update(done, total); }, &final_map);
     progress.finish();
-    sim::writeTrialOutputs(*out, result, config, scene_name, &final_map, &scene);
+    sim::writeTrialOutputs(flags->out, result, config, &final_map, &scene);
     const sim::TrialRow& last = result.rows.back();
     fmt::print("{} motions, {:.1f} s plan time, {:.1f} s wall ({}): detected ROIs {} / {}, covered ROI volume {:.3f}, "
                "surface coverage {:.3f}\n",
                result.rows.size() - 1, last.plan_duration_s, result.wall_time_s, result.end_reason,
                last.metrics.detected_rois, last.metrics.gt_fruits, last.metrics.covered_roi_volume,
                last.metrics.mean_surface_coverage);
-    spdlog::info("wrote {}/metrics.csv, summary.json, trajectory.csv, timing.csv, map.ot, map.ply, overview.png{}", *out,
-                 *views ? ", views/" : "");
+    spdlog::info("wrote {}/metrics.csv, summary.json, config.yaml, trajectory.csv, timing.csv, map.ot, map.ply, overview.png{}",
+                 flags->out, config.trial.views ? ", views/" : "");
     return 0;
   };
 }

@@ -1,4 +1,5 @@
 #include "fruitcover/core/rng.hpp"
+#include "fruitcover/core/constants.hpp"
 
 #include <cmath>
 #include <numbers>
@@ -56,7 +57,7 @@ double Rng::normal() {
   // 1 - uniform() lies in (0, 1], so the logarithm is finite.
   const double u1 = 1.0 - uniform();
   const double u2 = uniform();
-  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2);
+  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * kPi * u2);
 }
 
 }  // namespace fruitcover

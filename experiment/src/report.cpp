@@ -271,12 +271,12 @@ std::vector<TrialRecord> loadTrials(const std::vector<fs::path>& roots, std::vec
   return trials;
 }
 
-std::vector<std::string> orderedPlanners(const std::vector<TrialRecord>& trials) {
+std::vector<std::string> orderedPlanners(const std::vector<TrialRecord>& trials, const std::vector<std::string>& registered) {
   std::set<std::string> names;
   for (const TrialRecord& t : trials) names.insert(t.planner);
   std::vector<std::string> ordered;
-  for (const char* known : {"combined", "global", "random", "m2s"}) {
-    if (names.erase(known) > 0) ordered.emplace_back(known);
+  for (const std::string& known : registered) {
+    if (names.erase(known) > 0) ordered.push_back(known);
   }
   ordered.insert(ordered.end(), names.begin(), names.end());
   return ordered;
@@ -288,7 +288,7 @@ ReportSummary writeReport(const std::vector<TrialRecord>& trials, const fs::path
   }
   ReportSummary summary;
   summary.trials = trials.size();
-  summary.planners = orderedPlanners(trials);
+  summary.planners = orderedPlanners(trials, options.planner_order);
   Group groups;
   for (const TrialRecord& t : trials) groups[t.scenario][t.planner].push_back(&t);
   for (const auto& [scenario, _] : groups) summary.scenarios.push_back(scenario);

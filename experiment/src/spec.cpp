@@ -1,7 +1,6 @@
 #include "fruitcover/experiment/spec.hpp"
 
 #include "fruitcover/core/error.hpp"
-#include "fruitcover/scene/scenarios.hpp"
 
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
@@ -15,11 +14,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const std::vector<std::string>& plannerKinds() {
-  static const std::vector<std::string> kinds{"combined", "global", "random", "m2s"};
-  return kinds;
-}
-
 // `fruitcover run` options an experiment's planner entry may set (the rest belong to the
 // experiment itself: scene, seed, budget, arm, output).
 const std::vector<std::string>& allowedRunOptions() {
@@ -28,8 +22,7 @@ const std::vector<std::string>& allowedRunOptions() {
   return options;
 }
 
-bool isBuiltIn(const std::string& name) {
-  const std::vector<std::string> names = scene::scenarioNames();
+bool contains(const std::vector<std::string>& names, const std::string& name) {
   return std::find(names.begin(), names.end(), name) != names.end();
 }
 
@@ -82,7 +75,7 @@ ScenarioSpec resolveScenario(std::string name, const std::string& location, std:
   if (!location.empty()) {
     spec.world = existingFile(location, what);
     spec.name = name.empty() ? fs::path(location).stem().string() : name;
-  } else if (isBuiltIn(name)) {
+  } else if (contains(lookup.built_in, name)) {
     spec.generated = name;
     spec.name = name;
   } else {
@@ -98,11 +91,9 @@ ScenarioSpec resolveScenario(std::string name, const std::string& location, std:
       if (!spec.world.empty()) break;
     }
     if (spec.world.empty()) {
-      std::string known;
-      for (const std::string& n : scene::scenarioNames()) known += (known.empty() ? "" : ", ") + n;
       throw InputError(fmt::format("{}: '{}' is neither a built-in scenario ({}) nor a world file in the --world-dir "
                                    "folders ({} given)",
-                                   what, name, known, lookup.world_dirs.size()));
+                                   what, name, fmt::join(lookup.built_in, ", "), lookup.world_dirs.size()));
     }
     spec.name = name;
   }
@@ -138,10 +129,9 @@ ScenarioSpec parseScenarioEntry(const std::string& entry, const ScenarioLookup& 
   return resolveScenario(text, "", base, lookup, context);
 }
 
-PlannerSpec parsePlannerEntry(const std::string& entry, const std::string& what) {
-  const std::vector<std::string>& kinds = plannerKinds();
-  if (std::find(kinds.begin(), kinds.end(), entry) == kinds.end()) {
-    throw InputError(fmt::format("{}: '{}': expected combined, global, random or m2s", what, entry));
+PlannerSpec parsePlannerEntry(const std::string& entry, const std::vector<std::string>& planners, const std::string& what) {
+  if (!contains(planners, entry)) {
+    throw InputError(fmt::format("{}: '{}': expected one of {}", what, entry, fmt::join(planners, ", ")));
   }
   return PlannerSpec{entry, entry, {}};
 }
@@ -165,13 +155,13 @@ ScenarioSpec scenarioFromYaml(const YamlField& field, const ScenarioLookup& look
   return resolveScenario(name, world, field.getString("base", ""), lookup, what);
 }
 
-PlannerSpec plannerFromYaml(const YamlField& field) {
+PlannerSpec plannerFromYaml(const YamlField& field, const std::vector<std::string>& planners) {
   const std::string what = fmt::format("{}: {}", field.source(), field.field());
   if (field.node().IsScalar()) {
-    return parsePlannerEntry(field.asString(), what);
+    return parsePlannerEntry(field.asString(), planners, what);
   }
   field.expectOnlyKeys({"name", "planner", "options"});
-  PlannerSpec spec = parsePlannerEntry(field["planner"].asString(), what + ".planner");
+  PlannerSpec spec = parsePlannerEntry(field["planner"].asString(), planners, what + ".planner");
   spec.name = field.getString("name", spec.planner);
   checkName(spec.name, what + ".name");
   if (const auto options = field.optional("options")) {
@@ -196,7 +186,7 @@ PlannerSpec plannerFromYaml(const YamlField& field) {
 
 }  // namespace
 
-ExperimentFile loadExperimentFile(const fs::path& path) {
+ExperimentFile loadExperimentFile(const fs::path& path, const KnownNames& known) {
   const YamlField root = YamlField::loadFile(path);
   root.expectOnlyKeys({"scenarios", "planners", "trials", "seed", "budget", "arm", "model_paths", "world_dirs", "jobs", "out"});
   const fs::path base_dir = fs::absolute(path).parent_path();
@@ -204,6 +194,7 @@ ExperimentFile loadExperimentFile(const fs::path& path) {
   ExperimentFile file;
   ExperimentSpec& spec = file.spec;
   ScenarioLookup lookup;
+  lookup.built_in = known.scenarios;
   if (const auto dirs = root.optional("world_dirs")) {
     for (const YamlField& dir : dirs->list()) {
       lookup.world_dirs.push_back(existingFolder(relative(dir.asString()), fmt::format("{}: {}", dir.source(), dir.field())));
@@ -218,7 +209,7 @@ ExperimentFile loadExperimentFile(const fs::path& path) {
     spec.scenarios.push_back(scenarioFromYaml(entry, lookup, base_dir));
   }
   for (const YamlField& entry : root["planners"].list()) {
-    spec.planners.push_back(plannerFromYaml(entry));
+    spec.planners.push_back(plannerFromYaml(entry, known.planners));
   }
   spec.trials = static_cast<int>(root.getInt("trials", spec.trials, 1, 100000));
   spec.first_seed = static_cast<std::uint64_t>(root.getInt("seed", 1, 0, 1LL << 62));

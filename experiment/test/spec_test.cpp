@@ -15,11 +15,15 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// The names the program passes in from the scene and planner registries.
+const KnownNames kKnown{{"paper-1", "paper-2", "paper-3"}, {"combined", "global", "random", "m2s"}};
+
 ExperimentSpec twoByTwo(int trials) {
   ExperimentSpec spec;
-  const ScenarioLookup none;
+  ScenarioLookup none;
+  none.built_in = kKnown.scenarios;
   spec.scenarios = {parseScenarioEntry("paper-1", none, "test"), parseScenarioEntry("paper-2", none, "test")};
-  spec.planners = {parsePlannerEntry("combined", "test"), parsePlannerEntry("global", "test")};
+  spec.planners = {parsePlannerEntry("combined", kKnown.planners, "test"), parsePlannerEntry("global", kKnown.planners, "test")};
   spec.trials = trials;
   return spec;
 }
@@ -69,6 +73,7 @@ TEST(ExperimentSpec, ShardParsing) {
 TEST(ExperimentSpec, ScenarioEntries) {
   FRUITCOVER_REQUIRE_SHARED_DATA();
   ScenarioLookup lookup;
+  lookup.built_in = kKnown.scenarios;
   lookup.world_dirs = {testing::worldFile("world14").parent_path()};
   const ScenarioSpec by_name = parseScenarioEntry("world19:gantry", lookup, "--scenarios");
   EXPECT_EQ(by_name.name, "world19");
@@ -80,7 +85,7 @@ TEST(ExperimentSpec, ScenarioEntries) {
   const ScenarioSpec renamed = parseScenarioEntry("mine=" + testing::worldFile("world14").string() + ":static", {}, "x");
   EXPECT_EQ(renamed.name, "mine");
   EXPECT_EQ(renamed.base, "static");
-  const ScenarioSpec generated = parseScenarioEntry("paper-3", {}, "x");
+  const ScenarioSpec generated = parseScenarioEntry("paper-3", lookup, "x");
   EXPECT_EQ(generated.generated, "paper-3");
   EXPECT_TRUE(generated.world.empty());
 }
@@ -97,9 +102,9 @@ TEST(ExperimentSpec, BadEntriesNameTheProblem) {
   EXPECT_NE(message("world99").find("neither a built-in scenario"), std::string::npos);
   EXPECT_NE(message("paper-1:tripod").find("'static' or 'gantry'"), std::string::npos);
   EXPECT_NE(message("/no/such.world").find("no such file"), std::string::npos);
-  EXPECT_THROW(parsePlannerEntry("greedy", "--planners"), InputError);
+  EXPECT_THROW(parsePlannerEntry("greedy", kKnown.planners, "--planners"), InputError);
   ExperimentSpec twice = twoByTwo(1);
-  twice.planners.push_back(parsePlannerEntry("global", "x"));
+  twice.planners.push_back(parsePlannerEntry("global", kKnown.planners, "x"));
   EXPECT_THROW(validate(twice, "cmd"), InputError);
 }
 
@@ -135,7 +140,7 @@ TEST(ExperimentSpec, YamlFileWithVariantsAndRelativePaths) {
                   "scenarios:\n  - paper-1\n  - {name: tiny, base: gantry}\n"
                   "planners:\n  - global\n  - {name: m2s-short, planner: combined, options: {m2s-step: 0.03}}\n"
                   "trials: 4\nseed: 11\nbudget: 30\nworld_dirs: [worlds]\njobs: 2\nout: results\n");
-  const ExperimentFile file = loadExperimentFile(dir / "study.yaml");
+  const ExperimentFile file = loadExperimentFile(dir / "study.yaml", kKnown);
   EXPECT_EQ(file.spec.scenarios.size(), 2u);
   EXPECT_EQ(file.spec.scenarios[1].world, fs::absolute(dir / "worlds" / "tiny.yaml").lexically_normal());
   EXPECT_EQ(file.spec.scenarios[1].base, "gantry");
@@ -147,18 +152,18 @@ TEST(ExperimentSpec, YamlFileWithVariantsAndRelativePaths) {
   EXPECT_EQ(file.jobs, 2);
   EXPECT_EQ(fs::path(file.out), fs::absolute(dir / "results"));
   // The canonical text is stable: the same spec gives the same text (resume compares it).
-  EXPECT_EQ(file.spec.toYaml(), loadExperimentFile(dir / "study.yaml").spec.toYaml());
+  EXPECT_EQ(file.spec.toYaml(), loadExperimentFile(dir / "study.yaml", kKnown).spec.toYaml());
 
   writeFileAtomic(dir / "typo.yaml", "scenarios: [paper-1]\nplanners: [global]\ntrails: 3\n");
   try {
-    loadExperimentFile(dir / "typo.yaml");
+    loadExperimentFile(dir / "typo.yaml", kKnown);
     ADD_FAILURE() << "a misspelt field must be an error";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("typo.yaml"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("trails"), std::string::npos) << e.what();
   }
   writeFileAtomic(dir / "option.yaml", "scenarios: [paper-1]\nplanners: [{planner: combined, options: {seed: 3}}]\n");
-  EXPECT_THROW(loadExperimentFile(dir / "option.yaml"), InputError);
+  EXPECT_THROW(loadExperimentFile(dir / "option.yaml", kKnown), InputError);
   fs::remove_all(dir);
 }
 

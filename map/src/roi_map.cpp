@@ -15,20 +15,9 @@
 namespace fruitcover::map {
 
 MapParams MapParams::fromYaml(const YamlField& node) {
-  node.expectOnlyKeys({"resolution", "prob_hit", "prob_miss", "clamp_min", "clamp_max", "roi_hit", "roi_miss",
-                       "roi_threshold", "proximity_max_distance", "proximity_resolution"});
   MapParams p;
-  p.resolution = node.get("resolution", p.resolution, 0.001, 1.0);
-  p.prob_hit = node.get("prob_hit", p.prob_hit, 0.5, 1.0);
-  p.prob_miss = node.get("prob_miss", p.prob_miss, 0.0, 0.5);
-  p.clamp_min = node.get("clamp_min", p.clamp_min, 0.0, 0.5);
-  p.clamp_max = node.get("clamp_max", p.clamp_max, 0.5, 1.0);
-  p.roi.hit = static_cast<float>(node.get("roi_hit", p.roi.hit, 0.0, 10.0));
-  p.roi.miss = static_cast<float>(node.get("roi_miss", p.roi.miss, -10.0, 0.0));
-  p.roi.threshold = static_cast<float>(node.get("roi_threshold", p.roi.threshold, -10.0, 10.0));
-  p.proximity_max_distance = node.get("proximity_max_distance", p.proximity_max_distance, 0.0, 10.0);
-  p.proximity_resolution = node.get("proximity_resolution", p.proximity_resolution, 0.001, 1.0);
-  p.validate(node.source());
+  ConfigReader::read(node, p);
+  p.validate(node.field().empty() ? node.source() : fmt::format("{}: {}", node.source(), node.field()));
   return p;
 }
 
@@ -91,7 +80,7 @@ RoiMap::~RoiMap() = default;
 RoiMap::RoiMap(RoiMap&&) noexcept = default;
 RoiMap& RoiMap::operator=(RoiMap&&) noexcept = default;
 
-InsertStats RoiMap::insert(const perception::LabelledCloud& cloud) {
+InsertStats RoiMap::insert(const LabelledScan& cloud) {
   if (!cloud.roi.empty() && cloud.roi.size() != cloud.points.size()) {
     throw InputError(fmt::format("map insert: {} points but {} ROI labels", cloud.points.size(), cloud.roi.size()));
   }

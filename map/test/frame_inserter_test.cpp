@@ -41,11 +41,11 @@ TEST(WalkRayKeys, MatchesOctoMapComputeRayKeysExactly) {
 }
 
 // Random scans of a room-like scene: points on a few planes and blobs, from several origins.
-std::vector<perception::LabelledCloud> randomScans(int count, std::uint64_t seed) {
+std::vector<LabelledScan> randomScans(int count, std::uint64_t seed) {
   Rng rng(seed);
-  std::vector<perception::LabelledCloud> scans;
+  std::vector<LabelledScan> scans;
   for (int s = 0; s < count; ++s) {
-    perception::LabelledCloud cloud;
+    LabelledScan cloud;
     cloud.origin = Vec3(rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3), rng.uniform(0.5, 1.0));
     for (int i = 0; i < 6000; ++i) {
       const double u = rng.uniform();
@@ -73,7 +73,7 @@ TEST(FrameInserter, SameOccupancyAsStockInsertPointCloud) {
   stock.setProbMiss(0.4);
   stock.setClampingThresMin(0.1192);
   stock.setClampingThresMax(0.971);
-  for (const perception::LabelledCloud& scan : randomScans(4, 5)) {
+  for (const LabelledScan& scan : randomScans(4, 5)) {
     ours.insert(scan);
     octomap::Pointcloud cloud;
     for (const auto& p : scan.points) {
@@ -129,15 +129,15 @@ TEST(FrameInserter, DeterministicWithAnyThreadCount) {
 
 TEST(FrameInserter, NonFiniteAndOutOfTreePointsAreSkipped) {
   RoiMap map;
-  perception::LabelledCloud cloud;
+  LabelledScan cloud;
   cloud.origin = Vec3(0, 0, 0.5);
   cloud.points = {Eigen::Vector3f(std::nanf(""), 0, 0), Eigen::Vector3f(1e6f, 0, 0), Eigen::Vector3f(0.3f, 0, 0.5f)};
   const InsertStats stats = map.insert(cloud);
   EXPECT_EQ(stats.skipped_points, 2U);
   EXPECT_EQ(stats.occupied_updates, 1U);
-  perception::LabelledCloud empty;
+  LabelledScan empty;
   EXPECT_EQ(map.insert(empty).points, 0U);
-  perception::LabelledCloud bad_origin = cloud;
+  LabelledScan bad_origin = cloud;
   bad_origin.origin = Vec3(std::nan(""), 0, 0);
   EXPECT_EQ(map.insert(bad_origin).skipped_points, 3U);
 }

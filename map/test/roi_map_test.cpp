@@ -1,3 +1,4 @@
+#include "fruitcover/perception/scan_builder.hpp"
 #include "fruitcover/core/error.hpp"
 #include "fruitcover/map/roi_map.hpp"
 #include "fruitcover/perception/roi_detector.hpp"
@@ -183,11 +184,11 @@ void expectKnownSpaceMatchesTree(const RoiMap& map, const Aabb& box) {
 TEST(RoiMap, KnownSpaceMirrorsTheTree) {
   const scene::Scene world = scene::builtInScenario("paper-1");
   const sensor::Renderer renderer(world, scene::extractGroundTruth(world));
-  const perception::RoiDetector detector;
+  const perception::ScanBuilder scans(perception::RoiDetectorParams::globalPlanner(), 0.01);
   RoiMap map;
   for (const Vec3& eye : {Vec3(0.2, 0.0, 0.7), Vec3(-0.3, 0.05, 0.6), Vec3(0.6, 0.1, 0.6)}) {
-    const sensor::RgbdFrame frame = renderer.renderRgbd(lookAtPose(eye, Vec3(0.0, 0.56, 0.4)));
-    map.insert(perception::makeLabelledCloud(frame, detector.mask(frame.color), map.resolution()));
+    const sensor::RgbdFrame frame = renderer.renderRgbd(lookAtPose(eye, Vec3(0.0, 0.56, 0.4))).frame;
+    map.insert(scans.build(frame));
   }
   const Aabb box{Vec3(-0.5, 0.2, 0.0), Vec3(0.5, 0.9, 0.8)};
   expectKnownSpaceMatchesTree(map, box);
@@ -212,7 +213,7 @@ TEST(RoiMap, World14FromEightViewsFindsTheFruits) {
                                                  scene::ModelPath{{fruitcover::testing::modelsDir()}}, meshes);
   const scene::GroundTruth truth = scene::extractGroundTruth(world);
   const sensor::Renderer renderer(world, truth);
-  const perception::RoiDetector detector;
+  const perception::ScanBuilder scans(perception::RoiDetectorParams::globalPlanner(), 0.01);
   RoiMap map;
   for (const char* plant : {"capsicum_plant_6", "capsicum_plant_6_0"}) {
     const Vec3 base = world.models[static_cast<std::size_t>(world.findModel(plant))].world_from_model.translation();
@@ -220,8 +221,8 @@ TEST(RoiMap, World14FromEightViewsFindsTheFruits) {
     for (int k = 0; k < 4; ++k) {
       const double a = -std::numbers::pi / 2 + k * std::numbers::pi / 2 + 0.3;
       const Vec3 eye = target + Vec3(0.45 * std::cos(a), 0.45 * std::sin(a), 0.15 * (k % 2 == 0 ? 1 : -1));
-      const sensor::RgbdFrame frame = renderer.renderRgbd(lookAtPose(eye, target));
-      map.insert(perception::makeLabelledCloud(frame, detector.mask(frame.color), map.resolution()));
+      const sensor::RgbdFrame frame = renderer.renderRgbd(lookAtPose(eye, target)).frame;
+      map.insert(scans.build(frame));
     }
   }
   const std::vector<RoiCluster> clusters = map.clusters(10);

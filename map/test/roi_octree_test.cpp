@@ -15,8 +15,8 @@ namespace {
 namespace fs = std::filesystem;
 
 // One ray along +x from the origin to a point 5 cm away, with an ROI flag.
-perception::LabelledCloud ray(bool roi, float x = 0.055f) {
-  perception::LabelledCloud cloud;
+LabelledScan ray(bool roi, float x = 0.055f) {
+  LabelledScan cloud;
   cloud.origin = Vec3(0.005, 0.005, 0.005);
   cloud.points = {Eigen::Vector3f(x, 0.005f, 0.005f)};
   cloud.roi = {static_cast<std::uint8_t>(roi ? 1 : 0)};
@@ -74,7 +74,7 @@ TEST(RoiOcTree, RoiMissesAndThreshold) {
 
 TEST(RoiOcTree, RoiWinsWithinOneScan) {
   RoiMap map;
-  perception::LabelledCloud cloud = ray(false);
+  LabelledScan cloud = ray(false);
   cloud.points.push_back(Eigen::Vector3f(0.056f, 0.006f, 0.004f));  // same voxel, ROI
   cloud.roi.push_back(1);
   map.insert(cloud);

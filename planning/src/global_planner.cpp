@@ -23,33 +23,9 @@ std::string toString(StepOutcome outcome) {
 }
 
 GlobalPlannerParams GlobalPlannerParams::fromYaml(const YamlField& node) {
-  node.expectOnlyKeys({"roi_attempts", "exploration_targets", "min_distance", "max_distance", "gain", "rays_x", "rays_y",
-                       "range", "alpha", "roi_utility_threshold", "min_utility", "max_rounds", "sampling_region"});
   GlobalPlannerParams p;
-  p.sampling.roi_attempts = static_cast<int>(node.getInt("roi_attempts", p.sampling.roi_attempts, 0, 100000));
-  p.sampling.exploration_targets =
-      static_cast<int>(node.getInt("exploration_targets", p.sampling.exploration_targets, 0, 100000));
-  p.sampling.min_distance = node.get("min_distance", p.sampling.min_distance, 0.0, 10.0);
-  p.sampling.max_distance = node.get("max_distance", p.sampling.max_distance, 0.0, 10.0);
-  if (const std::optional<YamlField> gain = node.optional("gain")) {
-    const std::string text = gain->asString();
-    if (text != "bundle" && text != "single-ray") {
-      gain->fail(fmt::format("expected 'bundle' or 'single-ray', got '{}'", text));
-    }
-    p.gain.model = parseGainModel(text, "gain");
-  }
-  p.gain.rays_x = static_cast<int>(node.getInt("rays_x", p.gain.rays_x, 1, 4096));
-  p.gain.rays_y = static_cast<int>(node.getInt("rays_y", p.gain.rays_y, 1, 4096));
-  p.gain.range = node.get("range", p.gain.range, 0.01, 100.0);
-  p.alpha = node.get("alpha", p.alpha, 0.0, 1000.0);
-  p.roi_utility_threshold = node.get("roi_utility_threshold", p.roi_utility_threshold, -1000.0, 1000.0);
-  p.min_utility = node.get("min_utility", p.min_utility, -1000.0, 1000.0);
-  p.max_rounds = static_cast<int>(node.getInt("max_rounds", p.max_rounds, 1, 1000));
-  if (node.has("sampling_region")) {
-    const std::vector<double> v = node["sampling_region"].asDoubles(6);
-    p.sampling_region = Aabb{Vec3(v[0], v[1], v[2]), Vec3(v[3], v[4], v[5])};
-  }
-  p.validate("global planner parameters");
+  ConfigReader::read(node, p);
+  p.validate(node.field().empty() ? node.source() : fmt::format("{}: {}", node.source(), node.field()));
   return p;
 }
 
@@ -65,7 +41,7 @@ void GlobalPlannerParams::validate(const std::string& what) const {
   check(gain.range > 0.0, "range", "a range > 0");
   check(alpha >= 0.0, "alpha", "α ≥ 0");
   check(max_rounds >= 1, "max_rounds", "at least 1");
-  check((sampling_region.max.array() > sampling_region.min.array()).all(), "sampling_region",
+  check(!sampling_region || (sampling_region->max.array() > sampling_region->min.array()).all(), "sampling_region",
         "[xmin, ymin, zmin, xmax, ymax, zmax] with each max > min");
 }
 
@@ -76,6 +52,9 @@ const std::vector<Viewpoint>& CandidateSet::chosen(double roi_threshold) const {
 GlobalPlanner::GlobalPlanner(GlobalPlannerParams params, const sensor::CameraIntrinsics& camera, std::uint64_t seed)
     : params_(std::move(params)), camera_(camera), rng_(seed) {
   params_.validate("global planner parameters");
+  if (!params_.sampling_region) {
+    throw InputError("global planner parameters: sampling_region: not set (give the box where the plants stand)");
+  }
 }
 
 void GlobalPlanner::score(std::vector<Viewpoint>& candidates, const GainEvaluator& gains, const Vec3& camera) const {
@@ -97,7 +76,7 @@ void GlobalPlanner::score(std::vector<Viewpoint>& candidates, const GainEvaluato
 }
 
 CandidateSet GlobalPlanner::sample(const map::RoiMap& map, const RobotInterface& robot) {
-  return sample(map, robot, Frontiers{map.roiFrontiers(), map.generalFrontiers(params_.sampling_region)});
+  return sample(map, robot, Frontiers{map.roiFrontiers(), map.generalFrontiers(*params_.sampling_region)});
 }
 
 CandidateSet GlobalPlanner::sample(const map::RoiMap& map, const RobotInterface& robot, const Frontiers& frontiers) {
@@ -118,7 +97,7 @@ StepReport GlobalPlanner::step(const map::RoiMap& map, RobotInterface& robot) {
   // The map does not change within a step (only moves change it), so its frontiers serve every
   // sampling round.
   const auto frontier_start = std::chrono::steady_clock::now();
-  const Frontiers frontiers{map.roiFrontiers(), map.generalFrontiers(params_.sampling_region)};
+  const Frontiers frontiers{map.roiFrontiers(), map.generalFrontiers(*params_.sampling_region)};
   report.sampling_ms +=
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - frontier_start).count();
   for (int round = 1; round <= params_.max_rounds; ++round) {

@@ -18,17 +18,9 @@ octomap::point3d toPoint(const Vec3& v) {
 
 }  // namespace
 
-GainModel parseGainModel(const std::string& text, const std::string& what) {
-  if (text == "bundle") {
-    return GainModel::RayBundle;
-  }
-  if (text == "single-ray") {
-    return GainModel::SingleRay;
-  }
-  throw InputError(fmt::format("{}: expected 'bundle' or 'single-ray', got '{}'", what, text));
-}
+GainModel parseGainModel(const std::string& text, const std::string& what) { return enumFromString<GainModel>(text, what); }
 
-std::string toString(GainModel model) { return model == GainModel::RayBundle ? "bundle" : "single-ray"; }
+std::string toString(GainModel model) { return enumToString(model); }
 
 GainEvaluator::GainEvaluator(const map::RoiMap& map, const sensor::CameraIntrinsics& camera, GainParams params)
     : map_(map), params_(params), proximity_(map.proximityGrid()) {

@@ -49,44 +49,17 @@ std::optional<double> targetDepth(const sensor::RgbdFrame& frame, const percepti
 }  // namespace
 
 DeltaNormalisation parseDeltaNormalisation(const std::string& text, const std::string& what) {
-  if (text == "relative") {
-    return DeltaNormalisation::RelativeToCentre;
-  }
-  if (text == "image-fraction") {
-    return DeltaNormalisation::ImageFraction;
-  }
-  throw InputError(fmt::format("{}: expected 'relative' or 'image-fraction', got '{}'", what, text));
+  return enumFromString<DeltaNormalisation>(text, what);
 }
+std::string toString(DeltaNormalisation normalisation) { return enumToString(normalisation); }
 
 TargetMatching parseTargetMatching(const std::string& text, const std::string& what) {
-  if (text == "nearest-centre") {
-    return TargetMatching::NearestCentre;
-  }
-  if (text == "parallax") {
-    return TargetMatching::Parallax;
-  }
-  throw InputError(fmt::format("{}: expected 'nearest-centre' or 'parallax', got '{}'", what, text));
+  return enumFromString<TargetMatching>(text, what);
 }
+std::string toString(TargetMatching matching) { return enumToString(matching); }
 
-std::string toString(TargetMatching matching) {
-  return matching == TargetMatching::NearestCentre ? "nearest-centre" : "parallax";
-}
-
-StepMode parseStepMode(const std::string& text, const std::string& what) {
-  if (text == "gradient") {
-    return StepMode::Gradient;
-  }
-  if (text == "orbit") {
-    return StepMode::Orbit;
-  }
-  throw InputError(fmt::format("{}: expected 'gradient' or 'orbit', got '{}'", what, text));
-}
-
-std::string toString(StepMode mode) { return mode == StepMode::Gradient ? "gradient" : "orbit"; }
-
-std::string toString(DeltaNormalisation normalisation) {
-  return normalisation == DeltaNormalisation::RelativeToCentre ? "relative" : "image-fraction";
-}
+StepMode parseStepMode(const std::string& text, const std::string& what) { return enumFromString<StepMode>(text, what); }
+std::string toString(StepMode mode) { return enumToString(mode); }
 
 Vec3 leastSquaresGradient(const Eigen::Matrix<double, 8, 3>& directions, const Eigen::Matrix<double, 8, 1>& delta_f) {
   const Eigen::Matrix3d normal = directions.transpose() * directions;

@@ -1,4 +1,5 @@
 #include "fruitcover/planning/samplers.hpp"
+#include "fruitcover/core/constants.hpp"
 
 #include "fruitcover/map/ray_walk_impl.hpp"
 
@@ -46,7 +47,7 @@ bool keepCandidate(const map::RoiMap& map, const RobotInterface& robot, const Ve
 Vec3 randomDirection(Rng& rng) {
   // Uniform on the sphere: z uniform in [−1, 1] and the azimuth uniform (Archimedes).
   const double z = rng.uniform(-1.0, 1.0);
-  const double a = rng.uniform(0.0, 2.0 * 3.14159265358979323846);
+  const double a = rng.uniform(0.0, 2.0 * kPi);
   const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
   return {r * std::cos(a), r * std::sin(a), z};
 }

@@ -38,7 +38,7 @@ using testing::fruitScene;
 MoveToSeeEstimate estimateFor(const scene::Scene& s, const Pose& camera) {
   const sensor::Renderer renderer(s, scene::extractGroundTruth(s));
   const sensor::ArrayImages images = renderer.renderArray(camera);
-  const sensor::RgbdFrame frame = renderer.renderRgbd(camera);
+  const sensor::RgbdFrame frame = renderer.renderRgbd(camera).frame;
   return estimateMoveToSee(images, &frame, kLayout, MoveToSeeParams{});
 }
 

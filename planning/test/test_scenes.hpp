@@ -2,7 +2,7 @@
 // Scenes and maps shared by the planning tests.
 
 #include "fruitcover/map/roi_map.hpp"
-#include "fruitcover/perception/labelled_cloud.hpp"
+#include "fruitcover/perception/scan_builder.hpp"
 #include "fruitcover/perception/roi_detector.hpp"
 #include "fruitcover/scene/ground_truth.hpp"
 #include "fruitcover/scene/scenarios.hpp"
@@ -47,12 +47,12 @@ inline scene::Scene fruitScene(bool occluded) {
 inline map::RoiMap renderedPaper1Map(int views) {
   const scene::Scene s = scene::builtInScenario("paper-1");
   const sensor::Renderer renderer(s, scene::extractGroundTruth(s));
-  const perception::RoiDetector detector;
+  const perception::ScanBuilder scans(perception::RoiDetectorParams::globalPlanner(), 0.01);
   map::RoiMap m;
   const std::vector<Vec3> eyes = {Vec3(0.2, 0.0, 0.7), Vec3(-0.3, 0.05, 0.6), Vec3(0.6, 0.1, 0.6)};
   for (int i = 0; i < views && i < static_cast<int>(eyes.size()); ++i) {
-    const sensor::RgbdFrame frame = renderer.renderRgbd(lookAtPose(eyes[static_cast<std::size_t>(i)], Vec3(0.0, 0.56, 0.4)));
-    m.insert(perception::makeLabelledCloud(frame, detector.mask(frame.color), 0.01));
+    const sensor::RgbdFrame frame = renderer.renderRgbd(lookAtPose(eyes[static_cast<std::size_t>(i)], Vec3(0.0, 0.56, 0.4))).frame;
+    m.insert(scans.build(frame));
   }
   return m;
 }

@@ -42,7 +42,7 @@ class RenderingCameras : public ObservationSource {
   RenderingCameras(const sensor::Renderer& renderer, const RobotInterface& robot) : renderer_(renderer), robot_(robot) {}
   Observation observe() override {
     const Pose pose = robot_.cameraPose();
-    return {renderer_.renderRgbd(pose), renderer_.renderArray(pose)};
+    return {renderer_.renderRgbd(pose).frame, renderer_.renderArray(pose)};
   }
 
  private:
@@ -52,9 +52,8 @@ class RenderingCameras : public ObservationSource {
 
 scene::Scene occludedFruit() { return testing::fruitScene(true); }
 
-PlannerParams paramsFor(PlannerKind kind) {
+PlannerParams testParams() {
   PlannerParams p;
-  p.kind = kind;
   p.global.sampling_region = Aabb{Vec3(0.25, -0.2, 0.8), Vec3(0.6, 0.2, 1.2)};
   return p;
 }
@@ -66,7 +65,7 @@ TEST(ViewpointPlanner, CombinedMovesToSeeThenPlansGlobally) {
   const sensor::Renderer renderer(s, scene::extractGroundTruth(s));
   TeleportRobot robot(kStart);
   RenderingCameras cameras(renderer, robot);
-  ViewpointPlanner planner(paramsFor(PlannerKind::Combined), sensor::CameraIntrinsics::paperCamera(),
+  ViewpointPlanner planner("combined", testParams(), sensor::CameraIntrinsics::paperCamera(),
                            sensor::CameraArray::paperLayout(), 1);
   planner.start(robot, cameras);
   const PlannerStep first = planner.step(robot, cameras);
@@ -94,28 +93,45 @@ TEST(ViewpointPlanner, CombinedMovesToSeeThenPlansGlobally) {
 TEST(ViewpointPlanner, GlobalAndRandomNeverMoveToSee) {
   const scene::Scene s = occludedFruit();
   const sensor::Renderer renderer(s, scene::extractGroundTruth(s));
-  for (const PlannerKind kind : {PlannerKind::Global, PlannerKind::Random}) {
+  for (const std::string kind : {"global", "random"}) {
     TeleportRobot robot(kStart);
     RenderingCameras cameras(renderer, robot);
-    ViewpointPlanner planner(paramsFor(kind), sensor::CameraIntrinsics::paperCamera(),
+    ViewpointPlanner planner(kind, testParams(), sensor::CameraIntrinsics::paperCamera(),
                              sensor::CameraArray::paperLayout(), 2);
     planner.start(robot, cameras);
     for (int i = 0; i < 2; ++i) {
       const PlannerStep step = planner.step(robot, cameras);
-      ASSERT_TRUE(step.moved) << toString(kind) << ": " << step.message;
+      ASSERT_TRUE(step.moved) << kind << ": " << step.message;
       EXPECT_NE(step.kind, ViewpointKind::MoveToSee);
-      if (kind == PlannerKind::Random) {
+      if (kind == "random") {
         EXPECT_EQ(step.kind, ViewpointKind::Random);
       }
     }
-    EXPECT_EQ(robot.straight_moves, 0) << toString(kind);
+    EXPECT_EQ(robot.straight_moves, 0) << kind;
   }
 }
 
-TEST(ViewpointPlanner, NamesAreChecked) {
-  EXPECT_EQ(parsePlannerKind("m2s", "--planner"), PlannerKind::MoveToSee);
-  EXPECT_EQ(toString(parsePlannerKind("combined", "--planner")), "combined");
-  EXPECT_THROW(parsePlannerKind("greedy", "--planner"), InputError);
+TEST(PlannerRegistry, EveryPlannerIsRegisteredOnceAndNamesAreChecked) {
+  EXPECT_EQ(plannerNames(), (std::vector<std::string>{"combined", "global", "random", "m2s"}));
+  EXPECT_EQ(findPlanner("m2s", "--planner").name, "m2s");
+  EXPECT_TRUE(findPlanner("combined", "--planner").uses_camera_array);
+  EXPECT_FALSE(findPlanner("global", "--planner").uses_camera_array);
+  for (const PlannerInfo& info : plannerRegistry()) {
+    EXPECT_FALSE(info.description.empty()) << info.name;
+    EXPECT_FALSE(info.parameter_sets.empty()) << info.name;
+    EXPECT_NE(info.make(), nullptr) << info.name;
+  }
+  try {
+    findPlanner("greedy", "--planner");
+    FAIL() << "an unknown planner was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("--planner: expected one of combined, global, random, m2s, got 'greedy'"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_THROW(ViewpointPlanner("greedy", testParams(), sensor::CameraIntrinsics::paperCamera(),
+                                sensor::CameraArray::paperLayout(), 1),
+               InputError);
 }
 
 }  // namespace

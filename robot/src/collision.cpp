@@ -241,7 +241,7 @@ CollisionModel::CollisionModel(const RobotModel& robot) : robot_(robot) {
                  {kBase, kCamera},       {kShoulder, kWrist1}, {kShoulder, kWrist2}, {kShoulder, kWrist3},
                  {kShoulder, kCamera},   {kUpperArm, kWrist2}, {kUpperArm, kWrist3}, {kUpperArm, kCamera},
                  {kForearm, kCamera}};
-  if (robot_.dof() == 9) {
+  if (robot_.hasGantry()) {
     for (const int link : {kForearm, kWrist1, kWrist2, kWrist3, kCamera}) {
       self_pairs_.emplace_back(kGantryColumn, link);
     }
@@ -266,7 +266,7 @@ std::vector<Capsule> CollisionModel::capsules(const Configuration& c) const {
   caps[kWrist3] = {world(4, Vec3(0, 0, 0)), world(5, Vec3(0, 0, 0)), 0.045};
   // RGB-D camera and camera array on the flange: about 6 cm deep, 8 cm across.
   caps[kCamera] = {world(5, Vec3(0, 0, 0.015)), world(5, Vec3(0, 0, 0.065)), 0.045};
-  if (robot_.dof() == 9) {
+  if (robot_.hasGantry()) {
     caps[kGantryColumn] = {base * Vec3(0, 0, -0.05), base * Vec3(0, 0, -1.6), 0.06};  // base z points down
   } else {
     caps.resize(kGantryColumn);
@@ -286,8 +286,8 @@ bool CollisionModel::selfCollision(const std::vector<Capsule>& caps) const {
 }
 
 bool CollisionModel::environmentCollision(const std::vector<Capsule>& caps, const ObstacleGrid& obstacles) const {
-  // A static base stands on its pole; a gantry base moves and is checked too.
-  const std::size_t first = robot_.dof() == 9 ? kBase : kShoulder;
+  // A static base stands on its pole; a moving base is checked too.
+  const std::size_t first = robot_.base().baseAxes() > 0 ? kBase : kShoulder;
   for (std::size_t i = first; i < caps.size(); ++i) {
     if (obstacles.capsuleHits(caps[i])) {
       return true;
@@ -315,7 +315,7 @@ std::vector<StaticBox> baseStructure(const RobotModel& robot) {
 Aabb planningRegion(const RobotModel& robot) {
   Configuration lo = robot.base().start;
   Configuration hi = robot.base().start;
-  if (robot.dof() == 9) {
+  if (robot.hasGantry()) {
     lo.head<3>() = robot.base().gantry_lower;
     hi.head<3>() = robot.base().gantry_upper;
   }

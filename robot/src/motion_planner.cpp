@@ -1,5 +1,7 @@
 #include "fruitcover/robot/motion_planner.hpp"
 
+#include "fruitcover/core/constants.hpp"
+
 #include <ompl/base/MotionValidator.h>
 #include <ompl/base/goals/GoalStates.h>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
@@ -318,12 +320,13 @@ bool MotionPlanner::valid(const Configuration& c) const {
 }
 
 bool MotionPlanner::motionValid(const Configuration& a, const Configuration& b) const {
-  // Lever arms: the camera is at most ~1.05 m from any arm joint axis (UR5/UR5e reach + mount);
-  // prismatic joints move it one to one.
+  // Lever arms: the camera moves at most cameraLeverArm() per radian of an arm joint; prismatic
+  // joints move it one to one.
+  const int axes = robot_.base().baseAxes();
+  const double lever = 1.05;  // about the arm's reach and mount; derived from the arm in the next change
   double bound = 0.0;
   for (int i = 0; i < robot_.dof(); ++i) {
-    const bool prismatic = robot_.dof() == 9 && i < 3;
-    bound += std::abs(b[i] - a[i]) * (prismatic ? 1.0 : 1.05);
+    bound += std::abs(b[i] - a[i]) * (i < axes ? 1.0 : lever);
   }
   const int steps = std::max(1, static_cast<int>(std::ceil(bound / settings_.camera_step)));
   for (int k = 1; k <= steps; ++k) {
@@ -415,7 +418,7 @@ void MotionPlanner::appendWindings(const Configuration& c, std::vector<Configura
   for (const int joint : {arm + 0, arm + 3, arm + 4}) {
     const std::size_t n = variants.size();
     for (std::size_t k = 0; k < n; ++k) {
-      for (const double turn : {-2.0 * std::numbers::pi, 2.0 * std::numbers::pi}) {
+      for (const double turn : {-2.0 * kPi, 2.0 * kPi}) {
         Configuration v = variants[k];
         v[joint] += turn;
         if (v[joint] >= robot_.lowerLimits()[joint] && v[joint] <= robot_.upperLimits()[joint]) {

@@ -6,12 +6,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numbers>
-
 namespace fruitcover::robot {
 namespace {
-
-constexpr double kPi = std::numbers::pi;
 
 // ROS base_link → DH base ("base"): a half turn about z.
 const Pose kBaseLinkFromArmBase = poseFromXyzRpy(0, 0, 0, 0, 0, kPi);
@@ -33,6 +29,7 @@ BaseConfig BaseConfig::ceilingGantry() {
   b.world_from_base_link = poseFromXyzRpy(0, 0, 0, kPi, 0, 0);  // hanging: z down
   b.start.resize(9);
   b.start << -0.8, 0.2, 1.69, 0.0, 0.0, 0.0, kPi / 2, -kPi / 2, 0.0;
+  b.workspace_resolution = 0.10;
   return b;
 }
 
@@ -88,9 +85,15 @@ Pose RobotModel::toolFromCamera() {
 
 Pose RobotModel::cameraPose(const Configuration& c) const { return toolPose(c) * toolFromCamera(); }
 
+double RobotModel::cameraLeverArm() const {
+  const UrParams& p = arm_.params();
+  return std::abs(p.a2) + std::abs(p.a3) + std::abs(p.d4) + std::abs(p.d5) + std::abs(p.d6) +
+         toolFromCamera().translation().norm();
+}
+
 Eigen::VectorXd RobotModel::lowerLimits() const {
   Eigen::VectorXd l(dof());
-  if (dof() == 9) {
+  if (hasGantry()) {
     l.head<3>() = base_.gantry_lower;
   }
   l.tail<6>() = arm_.params().lower;
@@ -99,7 +102,7 @@ Eigen::VectorXd RobotModel::lowerLimits() const {
 
 Eigen::VectorXd RobotModel::upperLimits() const {
   Eigen::VectorXd u(dof());
-  if (dof() == 9) {
+  if (hasGantry()) {
     u.head<3>() = base_.gantry_upper;
   }
   u.tail<6>() = arm_.params().upper;
@@ -108,7 +111,7 @@ Eigen::VectorXd RobotModel::upperLimits() const {
 
 Eigen::VectorXd RobotModel::maxVelocity() const {
   Eigen::VectorXd v(dof());
-  if (dof() == 9) {
+  if (hasGantry()) {
     v.head<3>().setConstant(base_.gantry_max_velocity);
   }
   v.tail<6>() = arm_.params().max_velocity;
@@ -119,7 +122,7 @@ Eigen::VectorXd RobotModel::maxAcceleration() const {
   // No acceleration limits were given to the authors' planner; its time parameterisation falls
   // back to 1 rad/s² and 1 m/s² (REFERENCE §3).
   Eigen::VectorXd a = Eigen::VectorXd::Ones(dof());
-  if (dof() == 9) {
+  if (hasGantry()) {
     a.head<3>().setConstant(base_.gantry_max_acceleration);
   }
   return a;

@@ -1,5 +1,7 @@
 #include "fruitcover/robot/ur_kinematics.hpp"
 
+#include "fruitcover/core/constants.hpp"
+
 #include "fruitcover/core/error.hpp"
 
 #include <fmt/format.h>
@@ -10,7 +12,6 @@
 namespace fruitcover::robot {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
 
 double wrapAngle(double a) {
   a = std::remainder(a, 2.0 * kPi);

@@ -1,5 +1,7 @@
 #include "fruitcover/robot/workspace.hpp"
 
+#include "fruitcover/core/constants.hpp"
+
 #include "fruitcover/core/atomic_file.hpp"
 #include "fruitcover/core/error.hpp"
 
@@ -27,18 +29,18 @@ std::uint64_t fnv1a(const void* data, std::size_t n, std::uint64_t h = 146959810
 // Camera positions in the arm's DH base frame for joint 1 = 0 and joints 2–5 on the grid; NaN
 // where the grid value lies outside the arm's limits.
 std::vector<Vec3> armSamples(const UrKinematics& arm, double step) {
-  const int n = static_cast<int>(std::round(2.0 * std::numbers::pi / step));
+  const int n = static_cast<int>(std::round(2.0 * kPi / step));
   std::vector<Vec3> samples(static_cast<std::size_t>(n) * n * n * n);
   const Pose tool_from_camera = RobotModel::toolFromCamera();
   tbb::parallel_for(0, n, [&](int i2) {
     Joints6 q = Joints6::Zero();
-    q[1] = -std::numbers::pi + i2 * step;
+    q[1] = -kPi + i2 * step;
     for (int i3 = 0; i3 < n; ++i3) {
-      q[2] = -std::numbers::pi + i3 * step;
+      q[2] = -kPi + i3 * step;
       for (int i4 = 0; i4 < n; ++i4) {
-        q[3] = -std::numbers::pi + i4 * step;
+        q[3] = -kPi + i4 * step;
         for (int i5 = 0; i5 < n; ++i5) {
-          q[4] = -std::numbers::pi + i5 * step;
+          q[4] = -kPi + i5 * step;
           samples[static_cast<std::size_t>(((i2 * n + i3) * n + i4) * n + i5)] =
               arm.withinLimits(q) ? Vec3((arm.forward(q) * tool_from_camera).translation()) : Vec3::Constant(std::nan(""));
         }
@@ -51,11 +53,11 @@ std::vector<Vec3> armSamples(const UrKinematics& arm, double step) {
 }  // namespace
 
 Workspace Workspace::compute(const RobotModel& robot, double resolution, double step_rad) {
-  if (!(resolution > 0.0) || !(step_rad > 0.0) || step_rad > std::numbers::pi) {
+  if (!(resolution > 0.0) || !(step_rad > 0.0) || step_rad > kPi) {
     throw InputError(fmt::format("workspace: resolution ({}) and step ({}) must be > 0", resolution, step_rad));
   }
   const std::vector<Vec3> samples = armSamples(robot.arm(), step_rad);
-  const int n1 = static_cast<int>(std::round(2.0 * std::numbers::pi / step_rad));
+  const int n1 = static_cast<int>(std::round(2.0 * kPi / step_rad));
   // Bounds: the arm's reach around its base, swept over the gantry box.
   double reach = 0.0;
   for (const Vec3& p : samples) {
@@ -63,7 +65,7 @@ Workspace Workspace::compute(const RobotModel& robot, double resolution, double 
   }
   Configuration lo_config = robot.base().start;
   Configuration hi_config = robot.base().start;
-  if (robot.dof() == 9) {
+  if (robot.hasGantry()) {
     lo_config.head<3>() = robot.base().gantry_lower;
     hi_config.head<3>() = robot.base().gantry_upper;
   }
@@ -79,7 +81,7 @@ Workspace Workspace::compute(const RobotModel& robot, double resolution, double 
   Workspace arm_set = ws;
   const Pose world_from_arm_base = robot.worldFromArmBase(lo_config);
   tbb::parallel_for(0, n1, [&](int i1) {
-    const double q1 = -std::numbers::pi + i1 * step_rad;
+    const double q1 = -kPi + i1 * step_rad;
     const Eigen::Matrix3d turn = Eigen::AngleAxisd(q1, Vec3::UnitZ()).toRotationMatrix();
     for (const Vec3& p : samples) {
       if (!p.allFinite()) {
@@ -142,7 +144,7 @@ Workspace Workspace::loadOrCompute(const RobotModel& robot, double resolution, d
   h = fnv1a(a.lower.data(), 6 * sizeof(double), h);
   h = fnv1a(a.upper.data(), 6 * sizeof(double), h);
   const std::filesystem::path file =
-      cache_dir / fmt::format("workspace-{}-{}-{:016x}.bin", a.name, robot.dof() == 9 ? "gantry" : "static", h);
+      cache_dir / fmt::format("workspace-{}-{}-{:016x}.bin", a.name, robot.base().name(), h);
   std::error_code ec;
   if (std::filesystem::is_regular_file(file, ec)) {
     try {

@@ -1,3 +1,4 @@
+#include "fruitcover/perception/scan_builder.hpp"
 #include "fruitcover/core/rng.hpp"
 #include "fruitcover/perception/roi_detector.hpp"
 #include "fruitcover/robot/motion_planner.hpp"
@@ -20,10 +21,10 @@ struct MappedScene {
   map::RoiMap map;
   MappedScene() {
     const sensor::Renderer renderer(scene, scene::extractGroundTruth(scene));
-    const perception::RoiDetector detector;
+    const perception::ScanBuilder scans(perception::RoiDetectorParams::globalPlanner(), 0.01);
     for (const Vec3& eye : {Vec3(0.2, 0.0, 0.7), Vec3(-0.3, 0.05, 0.6), Vec3(0.6, 0.1, 0.6), Vec3(0.0, 0.1, 0.9)}) {
-      const sensor::RgbdFrame frame = renderer.renderRgbd(lookAtPose(eye, Vec3(0.0, 0.56, 0.4)));
-      map.insert(perception::makeLabelledCloud(frame, detector.mask(frame.color), 0.01));
+      const sensor::RgbdFrame frame = renderer.renderRgbd(lookAtPose(eye, Vec3(0.0, 0.56, 0.4))).frame;
+      map.insert(scans.build(frame));
     }
   }
 };

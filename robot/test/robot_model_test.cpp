@@ -78,8 +78,8 @@ void expectStartSeesFruit(const std::string& world_name, BaseConfig base) {
                                                  scene::ModelPath{{fruitcover::testing::modelsDir()}}, meshes);
   const sensor::Renderer renderer(world, scene::extractGroundTruth(world));
   const RobotModel robot(UrParams::ur5(), std::move(base));
-  const sensor::RgbdFrame frame = renderer.renderRgbd(robot.cameraPose(robot.base().start));
-  EXPECT_GT(cv::countNonZero(frame.labels), 300) << world_name;
+  const sensor::RenderedFrame rendered = renderer.renderRgbd(robot.cameraPose(robot.base().start));
+  EXPECT_GT(cv::countNonZero(rendered.labels), 300) << world_name;
 }
 
 TEST(RobotModel, StartPosesSeeFruit) {

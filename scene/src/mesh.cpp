@@ -1,4 +1,5 @@
 #include "fruitcover/scene/mesh.hpp"
+#include "fruitcover/core/constants.hpp"
 
 #include "fruitcover/core/error.hpp"
 
@@ -124,7 +125,7 @@ TriangleMesh makeCylinder(double radius, double length, const Material& material
   const auto r = static_cast<float>(radius);
   const auto hz = static_cast<float>(0.5 * length);
   const auto ring = [&](int i, float z) {
-    const double a = 2.0 * std::numbers::pi * i / segments;
+    const double a = 2.0 * kPi * i / segments;
     return Eigen::Vector3f(r * static_cast<float>(std::cos(a)), r * static_cast<float>(std::sin(a)), z);
   };
   for (int i = 0; i < segments; ++i) {
@@ -139,8 +140,8 @@ TriangleMesh makeSphere(double radius, const Material& material, int segments, i
   TriangleMesh mesh;
   mesh.materials.push_back(material);
   const auto point = [&](int i, int j) {
-    const double theta = std::numbers::pi * j / rings;
-    const double phi = 2.0 * std::numbers::pi * i / segments;
+    const double theta = kPi * j / rings;
+    const double phi = 2.0 * kPi * i / segments;
     return Eigen::Vector3f(static_cast<float>(radius * std::sin(theta) * std::cos(phi)),
                            static_cast<float>(radius * std::sin(theta) * std::sin(phi)),
                            static_cast<float>(radius * std::cos(theta)));

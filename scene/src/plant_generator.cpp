@@ -1,4 +1,5 @@
 #include "fruitcover/scene/plant_generator.hpp"
+#include "fruitcover/core/constants.hpp"
 
 #include "fruitcover/core/error.hpp"
 #include "fruitcover/core/rng.hpp"
@@ -13,7 +14,6 @@ namespace fruitcover::scene {
 namespace {
 
 using Eigen::Vector3f;
-constexpr double kPi = std::numbers::pi;
 constexpr double kDeg = kPi / 180.0;
 
 double draw(Rng& rng, const Range& r) { return r.lo + (r.hi - r.lo) * rng.uniform(); }

@@ -1,4 +1,5 @@
 #include "fruitcover/scene/scenarios.hpp"
+#include "fruitcover/core/constants.hpp"
 
 #include "fruitcover/core/error.hpp"
 #include "fruitcover/core/rng.hpp"
@@ -51,7 +52,7 @@ void addRoom(Scene& scene, double ceiling_height) {
   floor.diffuse = Eigen::Vector3f(0.53f, 0.52f, 0.50f);
   addBoxModel(scene, "floor", poseFromXyzRpy(0, 0, 0.005, 0, 0, 0), Vec3(7.7, 7.7, 0.01), floor);
   const Material wall = neutralGrey();
-  const double half_pi = std::numbers::pi / 2.0;
+  const double half_pi = kPi / 2.0;
   addBoxModel(scene, "wall_south", poseFromXyzRpy(0, -3.85, 1.4, 0, 0, 0), Vec3(7.5, 0.2, 2.8), wall);
   addBoxModel(scene, "wall_north", poseFromXyzRpy(0, 3.85, 1.4, 0, 0, 0), Vec3(7.5, 0.2, 2.8), wall);
   addBoxModel(scene, "wall_east", poseFromXyzRpy(3.85, 0, 1.4, 0, 0, half_pi), Vec3(7.5, 0.2, 2.8), wall);

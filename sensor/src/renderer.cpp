@@ -124,15 +124,15 @@ Renderer::Renderer(Renderer&&) noexcept = default;
 Renderer& Renderer::operator=(Renderer&&) noexcept = default;
 
 
-RgbdFrame Renderer::renderRgbd(const Pose& camera_pose, std::uint64_t noise_stream) const {
+RenderedFrame Renderer::renderRgbd(const Pose& camera_pose, std::uint64_t noise_stream) const {
   if (!isValidPose(camera_pose)) {
     throw InputError("render: camera pose is not a finite rigid transform");
   }
-  RgbdFrame frame;
-  frame.camera_pose = camera_pose;
-  frame.intrinsics = options_.intrinsics;
-  impl_->trace(options_, camera_pose, true, noise_stream, &frame.color, &frame.depth, &frame.labels);
-  return frame;
+  RenderedFrame rendered;
+  rendered.frame.camera_pose = camera_pose;
+  rendered.frame.intrinsics = options_.intrinsics;
+  impl_->trace(options_, camera_pose, true, noise_stream, &rendered.frame.color, &rendered.frame.depth, &rendered.labels);
+  return rendered;
 }
 
 cv::Mat Renderer::renderColor(const Pose& camera_pose) const {

@@ -45,7 +45,7 @@ TEST(Renderer, DepthOfABoxFaceIsExact) {
   // A wall whose near face is the plane x = 1.2345.
   const Scene s = boxScene({{Vec3(1.2345 + 0.05, 0, 0), Vec3(0.1, 4, 4)}}, false);
   const Renderer renderer(s, scene::extractGroundTruth(s));
-  const RgbdFrame frame = renderer.renderRgbd(Pose::Identity());
+  const RgbdFrame frame = renderer.renderRgbd(Pose::Identity()).frame;
   ASSERT_EQ(frame.depth.rows, 480);
   float max_error = 0.0f;
   for (int v = 0; v < frame.depth.rows; v += 7) {
@@ -59,7 +59,7 @@ TEST(Renderer, DepthOfABoxFaceIsExact) {
 TEST(Renderer, DepthClippedToRange) {
   const Scene s = boxScene({{Vec3(0.1, 0, 0), Vec3(0.02, 0.05, 0.05)}, {Vec3(3.5, 0, 0), Vec3(0.1, 20, 20)}}, false);
   const Renderer renderer(s, scene::extractGroundTruth(s));
-  const RgbdFrame frame = renderer.renderRgbd(Pose::Identity());
+  const RgbdFrame frame = renderer.renderRgbd(Pose::Identity()).frame;
   // The small box at 0.09 m is inside the near clip and invisible; the wall at 3.45 m is beyond
   // the depth range: no return, but it is still seen in colour (not the background grey).
   EXPECT_TRUE(std::isnan(frame.depth.at<float>(240, 320)));
@@ -81,8 +81,9 @@ TEST(Renderer, PointsProjectToPinholePixelInEveryArrayCamera) {
   const CameraArray array = CameraArray::paperLayout();
   for (int i = 0; i < kArrayCameras; ++i) {
     const Pose pose = array.cameraPose(center, i);
-    const RgbdFrame frame = renderer.renderRgbd(pose);
-    const cv::Moments m = cv::moments(frame.labels > 0, true);
+    const RenderedFrame rendered = renderer.renderRgbd(pose);
+    const RgbdFrame& frame = rendered.frame;
+    const cv::Moments m = cv::moments(rendered.labels > 0, true);
     ASSERT_GT(m.m00, 10.0) << "camera " << i;
     const Eigen::Vector2d predicted = frame.intrinsics.project(pose.inverse() * point);
     EXPECT_NEAR(m.m10 / m.m00, predicted.x(), 0.5) << "camera " << i;
@@ -94,15 +95,15 @@ TEST(Renderer, DeterministicAcrossThreadCounts) {
   const Scene s = scene::builtInScenario("paper-1");
   const Renderer renderer(s, scene::extractGroundTruth(s));
   const Pose pose = lookAtPose(Vec3(0.2, 0.0, 0.6), Vec3(0.2, 0.55, 0.4));
-  const RgbdFrame a = renderer.renderRgbd(pose);
-  RgbdFrame b;
+  const RenderedFrame a = renderer.renderRgbd(pose);
+  RenderedFrame b;
   {
     const tbb::global_control one_thread(tbb::global_control::max_allowed_parallelism, 1);
     b = renderer.renderRgbd(pose);
   }
-  EXPECT_EQ(cv::norm(a.color, b.color, cv::NORM_INF), 0.0);
+  EXPECT_EQ(cv::norm(a.frame.color, b.frame.color, cv::NORM_INF), 0.0);
   EXPECT_EQ(cv::norm(a.labels, b.labels, cv::NORM_INF), 0.0);
-  EXPECT_EQ(std::memcmp(a.depth.data, b.depth.data, a.depth.total() * sizeof(float)), 0);
+  EXPECT_EQ(std::memcmp(a.frame.depth.data, b.frame.depth.data, a.frame.depth.total() * sizeof(float)), 0);
   EXPECT_GT(cv::countNonZero(a.labels), 500) << "generated fruits are visible";
 }
 
@@ -112,9 +113,9 @@ TEST(Renderer, DepthNoiseIsSeededAndOffByDefault) {
   noisy.depth_noise_at_1m = 0.002;
   noisy.noise_seed = 9;
   const Renderer renderer(s, scene::extractGroundTruth(s), noisy);
-  const RgbdFrame a = renderer.renderRgbd(Pose::Identity(), 1);
-  const RgbdFrame b = renderer.renderRgbd(Pose::Identity(), 1);
-  const RgbdFrame c = renderer.renderRgbd(Pose::Identity(), 2);
+  const RgbdFrame a = renderer.renderRgbd(Pose::Identity(), 1).frame;
+  const RgbdFrame b = renderer.renderRgbd(Pose::Identity(), 1).frame;
+  const RgbdFrame c = renderer.renderRgbd(Pose::Identity(), 2).frame;
   EXPECT_EQ(std::memcmp(a.depth.data, b.depth.data, a.depth.total() * sizeof(float)), 0);
   EXPECT_NE(std::memcmp(a.depth.data, c.depth.data, a.depth.total() * sizeof(float)), 0);
   cv::Scalar mean;
@@ -145,9 +146,9 @@ TEST(Renderer, RedThresholdFindsFruitOnWorld14) {
   const Vec3 plant = s.models[static_cast<std::size_t>(s.findModel("capsicum_plant_6"))].world_from_model.translation();
   const Vec3 target = plant + Vec3(-0.07, 0.03, 0.38);
   for (const Vec3& offset : {Vec3(0, -0.5, 0.05), Vec3(-0.35, -0.35, 0.1)}) {
-    const RgbdFrame frame = renderer.renderRgbd(lookAtPose(target + offset, target));
-    const cv::Mat mask = redMask(frame.color);
-    const cv::Mat truth_mask = frame.labels > 0;
+    const RenderedFrame rendered = renderer.renderRgbd(lookAtPose(target + offset, target));
+    const cv::Mat mask = redMask(rendered.frame.color);
+    const cv::Mat truth_mask = rendered.labels > 0;
     const double true_positive = cv::countNonZero(mask & truth_mask);
     const double precision = true_positive / std::max(1, cv::countNonZero(mask));
     const double recall = true_positive / std::max(1, cv::countNonZero(truth_mask));

@@ -59,12 +59,12 @@ SimulatedCameras::SimulatedCameras(const sensor::Renderer& renderer, const plann
 
 planning::Observation SimulatedCameras::observe() {
   const Pose pose = robot_.cameraPose();
-  planning::Observation observation{renderer_.renderRgbd(pose, count_), std::nullopt};
+  last_frame_ = renderer_.renderRgbd(pose, count_);
+  planning::Observation observation{last_frame_.frame, std::nullopt};  // shares the image buffers; each frame renders into new ones
   if (with_array_) {
     observation.array = renderer_.renderArray(pose);
   }
   ++count_;
-  last_frame_ = observation.frame;  // shares the image buffers; each frame renders into new ones
   return observation;
 }
 

@@ -32,11 +32,11 @@ struct TargetCheck {
   int px_after = 0;
 };
 
-TargetCheck checkTarget(const perception::RoiDetector& detector, const sensor::RgbdFrame& before,
-                        const sensor::RgbdFrame& after) {
+TargetCheck checkTarget(const perception::RoiDetector& detector, const sensor::RenderedFrame& before,
+                        const sensor::RenderedFrame& after) {
   TargetCheck check;
-  if (before.color.empty() || before.labels.empty() || after.labels.empty()) return check;
-  const perception::RoiDetection detection = detector.detect(before.color);
+  if (before.frame.color.empty() || before.labels.empty() || after.labels.empty()) return check;
+  const perception::RoiDetection detection = detector.detect(before.frame.color);
   if (detection.blobs.empty()) return check;
   cv::Mat inside = cv::Mat::zeros(before.labels.size(), CV_8UC1);
   cv::drawContours(inside, std::vector<std::vector<cv::Point>>{detection.blobs.front().contour}, 0, cv::Scalar(255), cv::FILLED);
@@ -56,6 +56,86 @@ TargetCheck checkTarget(const perception::RoiDetector& detector, const sensor::R
 
 }  // namespace
 
+scene::SceneRequest SceneConfig::request(const std::string& what) const {
+  if (world.empty() == scenario.empty()) {
+    throw InputError(fmt::format("{}: scene: give exactly one of world (a file) and scenario (a built-in name)", what));
+  }
+  scene::SceneRequest request;
+  if (!world.empty()) {
+    request.file = world;
+  } else {
+    request.scenario = scenario;
+  }
+  for (const std::string& folder : model_paths) {
+    std::error_code ec;
+    if (!std::filesystem::is_directory(folder, ec)) {
+      throw InputError(fmt::format("{}: scene.model_paths: {}: not a folder", what, folder));
+    }
+    request.model_path.emplace_back(folder);
+  }
+  request.scenario_seed = scene_seed;
+  return request;
+}
+
+std::string SceneConfig::displayName() const {
+  if (!name.empty()) return name;
+  return world.empty() ? scenario : std::filesystem::path(world).stem().string();
+}
+
+void TrialConfig::validate(const std::string& source) const {
+  camera.validate(fmt::format("{}: camera", source));
+  planner.map.validate(fmt::format("{}: map", source));
+  planner.detector.validate(fmt::format("{}: detector", source));
+  planner.move_to_see.detector.validate(fmt::format("{}: move_to_see.detector", source));
+  planner.global.validate(fmt::format("{}: global_planner", source));
+}
+
+namespace {
+
+// Scene paths in a configuration file are taken from the file's folder, so that a study's files
+// can be moved together; the effective configuration records them absolute.
+void absolutePaths(SceneConfig& scene, const std::filesystem::path& base) {
+  const auto absolute = [&](std::string& path) {
+    if (!path.empty() && std::filesystem::path(path).is_relative()) {
+      path = (base / path).lexically_normal().string();
+    }
+  };
+  absolute(scene.world);
+  for (std::string& folder : scene.model_paths) absolute(folder);
+}
+
+}  // namespace
+
+void readTrialConfig(const std::filesystem::path& path, TrialConfig& config) {
+  TrialConfig read = config;
+  ConfigReader::read(YamlField::loadFile(path), read);
+  absolutePaths(read.scene, std::filesystem::absolute(path).parent_path());
+  read.validate(path.string());
+  config = std::move(read);
+}
+
+void readTrialConfigText(const std::string& text, const std::string& source, TrialConfig& config) {
+  TrialConfig read = config;
+  ConfigReader::read(YamlField::fromString(text, source), read);
+  absolutePaths(read.scene, std::filesystem::current_path());
+  read.validate(source);
+  config = std::move(read);
+}
+
+TrialConfig resolveTrialConfig(const scene::Scene& scene, TrialConfig config) {
+  config.robot.base = robot::baseForScene(scene, config.robot.base == "scene" ? "" : config.robot.base).name();
+  if (!config.planner.global.sampling_region) {
+    config.planner.global.sampling_region = samplingRegionFor(scene);
+  }
+  if (config.scene.name.empty()) config.scene.name = config.scene.displayName();
+  if (config.trial.planner_name.empty()) config.trial.planner_name = config.trial.planner;
+  return config;
+}
+
+std::string trialConfigYaml(const TrialConfig& config, bool comments) {
+  return toYaml(ConfigWriter::tree(config), comments);
+}
+
 Aabb samplingRegionFor(const scene::Scene& scene) {
   const Aabb plants = scene.plantBounds();
   if (plants.empty()) {
@@ -68,20 +148,21 @@ TrialResult runTrial(const scene::Scene& scene, const TrialConfig& config,
                      const std::function<void(double, double)>& progress, map::RoiMap* final_map) {
   const auto start = Clock::now();
   const scene::GroundTruth truth = scene::extractGroundTruth(scene);
-  const robot::RobotModel model(robot::UrParams::byName(config.arm, "arm"), robot::baseForScene(scene, config.base));
-  const double resolution = model.dof() == 9 ? 0.10 : 0.02;  // the paper's workspace resolutions
-  robot::Workspace workspace = robot::Workspace::loadOrCompute(model, resolution, 10.0 * 3.14159265358979323846 / 180.0,
-                                                              robot::Workspace::defaultCacheDir());
-  robot::seedMotionPlanning(config.seed);
+  const robot::RobotModel model(robot::UrParams::byName(config.robot.arm, "robot.arm"),
+                                 robot::BaseConfig::byName(config.robot.base, "robot.base"));
+  robot::Workspace workspace = robot::Workspace::loadOrCompute(model, model.base().workspace_resolution,
+                                                              model.base().workspace_step, robot::Workspace::defaultCacheDir());
+  robot::seedMotionPlanning(config.trial.seed);
   SimulatedRobot robot(scene, model, std::move(workspace), config.motion);
-  const sensor::Renderer renderer(scene, truth);
-  const bool needs_array = config.planner.kind == planning::PlannerKind::Combined ||
-                           config.planner.kind == planning::PlannerKind::MoveToSee;
-  SimulatedCameras cameras(renderer, robot, needs_array);
-  planning::PlannerParams params = config.planner;
-  params.global.sampling_region = samplingRegionFor(scene);
-  planning::ViewpointPlanner planner(params, sensor::CameraIntrinsics::paperCamera(), sensor::CameraArray::paperLayout(),
-                                     config.seed);
+  sensor::RenderOptions render_options;
+  render_options.intrinsics = config.camera;
+  render_options.depth_noise_at_1m = config.simulator.depth_noise_at_1m;
+  render_options.noise_seed = config.trial.seed;
+  const sensor::Renderer renderer(scene, truth, render_options);
+  const planning::PlannerInfo& info = planning::findPlanner(config.trial.planner, "trial.planner");
+  SimulatedCameras cameras(renderer, robot, info.uses_camera_array);
+  planning::ViewpointPlanner planner(config.trial.planner, config.planner, config.camera, render_options.array,
+                                     config.trial.seed);
   planner.start(robot, cameras);
 
   TrialResult result;
@@ -101,17 +182,17 @@ TrialResult runTrial(const scene::Scene& scene, const TrialConfig& config,
     row.metrics = eval::evaluate(planner.map(), truth);
     row.camera = robot.cameraPose();
     row.configuration = robot.configuration();
-    if (config.keep_views) {
+    if (config.trial.views) {
       cv::imencode(".png", renderer.renderColor(row.camera), row.view_png);
     }
     result.rows.push_back(std::move(row));
   };
   record(0, "start", planning::MotionResult{true, "", 0.0, 0.0, 0.0}, 0.0, 0.0, 0.0);
-  const perception::RoiDetector target_detector(params.move_to_see.detector);
+  const perception::RoiDetector target_detector(config.planner.move_to_see.detector);
   int idle = 0;
   result.end_reason = "budget";
-  while (result.rows.back().plan_duration_s < config.budget_s) {
-    const sensor::RgbdFrame before = cameras.lastFrame();
+  while (result.rows.back().plan_duration_s < config.trial.budget_s) {
+    const sensor::RenderedFrame before = cameras.lastFrame();
     const planning::PlannerStep step = planner.step(robot, cameras);
     ++result.steps;
     if (step.moved) {
@@ -124,12 +205,12 @@ TrialResult runTrial(const scene::Scene& scene, const TrialConfig& config,
         result.rows.back().m2s_fruit_px_before = check.px_before;
         result.rows.back().m2s_fruit_px_after = check.px_after;
       }
-    } else if (++idle >= config.max_idle_steps) {
+    } else if (++idle >= config.trial.max_idle_steps) {
       result.end_reason = fmt::format("no motion in {} consecutive steps (last: {})", idle, step.message);
       break;
     }
     if (progress) {
-      progress(result.rows.back().plan_duration_s, config.budget_s);
+      progress(result.rows.back().plan_duration_s, config.trial.budget_s);
     }
   }
   result.wall_time_s = secondsSince(start);
@@ -154,8 +235,40 @@ std::string metricsCsv(const TrialResult& result) {
   return csv;
 }
 
+namespace {
+
+// The configuration tree as JSON, with numbers, bools, strings and nulls typed as in the YAML.
+nlohmann::json toJson(const ConfigNode& node) {
+  switch (node.kind) {
+    case ConfigNode::Kind::Map: {
+      nlohmann::json object = nlohmann::json::object();
+      for (const auto& [key, child] : node.children) object[key] = toJson(child);
+      return object;
+    }
+    case ConfigNode::Kind::Vector3:
+    case ConfigNode::Kind::Box:
+      return node.numbers.empty() ? nlohmann::json(nullptr) : nlohmann::json(node.numbers);
+    case ConfigNode::Kind::StringList:
+      return node.strings;
+    case ConfigNode::Kind::Scalar:
+      break;
+  }
+  return std::visit(
+      [](const auto& v) -> nlohmann::json {
+        using V = std::decay_t<decltype(v)>;
+        if constexpr (std::is_same_v<V, std::monostate>) {
+          return nullptr;
+        } else {
+          return v;
+        }
+      },
+      node.scalar);
+}
+
+}  // namespace
+
 void writeTrialOutputs(const std::filesystem::path& dir, const TrialResult& result, const TrialConfig& config,
-                       const std::string& scene_name, const map::RoiMap* map, const scene::Scene* scene) {
+                       const map::RoiMap* map, const scene::Scene* scene) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) {
@@ -181,6 +294,9 @@ void writeTrialOutputs(const std::filesystem::path& dir, const TrialResult& resu
   }
   writeFileAtomic(dir / "timing.csv", timing);
   writeFileAtomic(dir / "trajectory.csv", trajectory);
+  writeFileAtomic(dir / "config.yaml",
+                  "# The configuration this trial ran (fruitcover run --config config.yaml runs it again)\n" +
+                      trialConfigYaml(config));
   if (map != nullptr) {
     map->save(dir / "map.ot");
     map->exportPly(dir / "map.ply");
@@ -210,15 +326,16 @@ void writeTrialOutputs(const std::filesystem::path& dir, const TrialResult& resu
       {"motions", static_cast<int>(result.rows.size()) - 1},
       {"steps", result.steps},
       {"end_reason", result.end_reason},
-      {"scene", scene_name},
-      {"planner", planning::toString(config.planner.kind)},
-      {"planner_name", config.planner_name.empty() ? planning::toString(config.planner.kind) : config.planner_name},
-      {"seed", config.seed},
-      {"budget_s", config.budget_s},
-      {"arm", config.arm},
-      {"base", config.base.empty() ? "scene" : config.base},
+      {"scene", config.scene.displayName()},
+      {"planner", config.trial.planner},
+      {"planner_name", config.trial.planner_name.empty() ? config.trial.planner : config.trial.planner_name},
+      {"seed", config.trial.seed},
+      {"budget_s", config.trial.budget_s},
+      {"arm", config.robot.arm},
+      {"base", config.robot.base},
       {"version", fmt::format("fruitcover {}", version())},
       {"commit", gitCommit()},
+      {"config", toJson(ConfigWriter::tree(config))},
   };
   // Last: a folder with a summary.json has every other output (the experiment runner relies on it).
   writeFileAtomic(dir / "summary.json", summary.dump(2) + "\n");

@@ -1,3 +1,4 @@
+#include "fruitcover/perception/scan_builder.hpp"
 #include "fruitcover/perception/roi_detector.hpp"
 #include "fruitcover/planning/global_planner.hpp"
 #include "fruitcover/scene/ground_truth.hpp"
@@ -31,12 +32,12 @@ TEST(SimulatedRobot, GlobalPlannerStepsMoveTheArmAndGrowTheMap) {
   SimulatedRobot robot(p.scene, p.model, p.workspace);
   const sensor::Renderer renderer(p.scene, p.truth);
   SimulatedCameras cameras(renderer, robot, false);
-  const perception::RoiDetector detector;
+  const perception::ScanBuilder scans(perception::RoiDetectorParams::globalPlanner(), 0.01);
   map::RoiMap m;
   const auto observe = [&] {
     const planning::Observation o = cameras.observe();
     EXPECT_FALSE(o.array.has_value());
-    m.insert(perception::makeLabelledCloud(o.frame, detector.mask(o.frame.color), m.resolution()));
+    m.insert(scans.build(o.frame));
     robot.updateObstacles(m);
   };
   observe();

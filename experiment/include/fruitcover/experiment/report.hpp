@@ -55,6 +55,7 @@ struct ReportOptions {
   double alpha = 0.05;             ///< significance level of the one-sided tests (bold cells)
   std::string command;             ///< the command that made the report (shown in it)
   std::string notes;               ///< Markdown added as a "Notes" section (what the numbers mean, shortfalls and why)
+  std::vector<std::string> planner_order;  ///< registered planners, in the registry's order (the first leads Table I)
 };
 
 /// One cell comparison of Table I: is planner `a` better than `b` on a metric?
@@ -75,8 +76,9 @@ struct ReportSummary {
   std::size_t trials = 0;
 };
 
-/// Planners in report order: combined, global, random, m2s, then the rest by name.
-std::vector<std::string> orderedPlanners(const std::vector<TrialRecord>& trials);
+/// Planners in report order: those of `registered` (the planner registry's order) first, then the
+/// rest (named variants) by name.
+std::vector<std::string> orderedPlanners(const std::vector<TrialRecord>& trials, const std::vector<std::string>& registered);
 
 /// Writes report.md, report.html, results.json, table1.md and figures/ into `out_dir`, each file
 /// atomically. Throws InputError when there are no trials.

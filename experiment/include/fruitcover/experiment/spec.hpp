@@ -44,8 +44,17 @@ struct ExperimentSpec {
   std::string toYaml() const;
 };
 
-/// Where a bare scenario name not built in is looked for: DIR/NAME.world, then .sdf, then .yaml.
+/// The names of the registries this layer does not link (it runs trials as processes and never
+/// needs the simulator): the built-in scenarios of `scene` and the planners of `planning`, each in
+/// its registry's order. The program fills it from the registries themselves.
+struct KnownNames {
+  std::vector<std::string> scenarios;  ///< built-in scenario names
+  std::vector<std::string> planners;   ///< registered planner names, in report order
+};
+
+/// Where a scenario name is looked up: the built-in scenarios, then DIR/NAME.world, .sdf, .yaml.
 struct ScenarioLookup {
+  std::vector<std::string> built_in;
   std::vector<std::filesystem::path> world_dirs;
 };
 
@@ -54,8 +63,8 @@ struct ScenarioLookup {
 /// followed by ":static" or ":gantry". Throws InputError naming `what`.
 ScenarioSpec parseScenarioEntry(const std::string& entry, const ScenarioLookup& lookup, const std::string& what);
 
-/// Parses one planner entry of the command line: a planner name.
-PlannerSpec parsePlannerEntry(const std::string& entry, const std::string& what);
+/// Parses one planner entry of the command line: a registered planner name.
+PlannerSpec parsePlannerEntry(const std::string& entry, const std::vector<std::string>& planners, const std::string& what);
 
 /// What a YAML experiment file holds: the experiment and, optionally, the runtime choices.
 struct ExperimentFile {
@@ -66,7 +75,7 @@ struct ExperimentFile {
 
 /// Reads an experiment YAML file (fields: scenarios, planners, trials, seed, budget, arm,
 /// model_paths, world_dirs, jobs, out); relative paths are taken from the file's folder.
-ExperimentFile loadExperimentFile(const std::filesystem::path& path);
+ExperimentFile loadExperimentFile(const std::filesystem::path& path, const KnownNames& known);
 
 /// Checks the spec as a whole (at least one scenario and planner, unique names, trials ≥ 1);
 /// throws InputError naming `source`.

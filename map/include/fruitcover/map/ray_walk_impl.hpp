@@ -4,6 +4,11 @@
 // KeyRay. Hand-written because OctoMap only offers the filled KeyRay, whose memory traffic and
 // array-indexed loop make it several times slower than walking in registers.
 
+#include "fruitcover/map/roi_octree.hpp"
+
+#include <octomap/OcTreeKey.h>
+
+#include <algorithm>
 #include <cmath>
 #include <limits>
 

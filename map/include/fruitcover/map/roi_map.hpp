@@ -4,11 +4,11 @@
 /// (voxel states, ROI voxels, frontiers, ray walks, the ROI proximity field, ROI clusters).
 
 #include "fruitcover/core/geometry.hpp"
-#include "fruitcover/core/yaml_fields.hpp"
+#include "fruitcover/core/config.hpp"
 #include "fruitcover/map/frame_inserter.hpp"
 #include "fruitcover/map/known_space.hpp"
 #include "fruitcover/map/roi_octree.hpp"
-#include "fruitcover/perception/labelled_cloud.hpp"
+#include "fruitcover/core/scan.hpp"
 
 #include <octomap/OcTreeKey.h>
 
@@ -34,8 +34,24 @@ struct MapParams {
   double proximity_max_distance = 0.3;  ///< d_max of the paper's weight formula
   double proximity_resolution = 0.05;   ///< grid of the proximity field
 
-  /// Reads the fields above (roi as roi_hit, roi_miss, roi_threshold) from a YAML map node.
+  /// The fields as the `map` section of a configuration names them (roi flat, as roi_hit, ...).
+  template <class Archive>
+  void serialize(Archive& a) {
+    a.visit("resolution", resolution, "voxel edge length (m)", Range{0.001, 1.0});
+    a.visit("prob_hit", prob_hit, "occupancy probability of a scan endpoint", Range{0.5, 1.0});
+    a.visit("prob_miss", prob_miss, "occupancy probability of a voxel a ray passes", Range{0.0, 0.5});
+    a.visit("clamp_min", clamp_min, "lower clamp of the occupancy and ROI values (probability)", Range{0.0, 0.5});
+    a.visit("clamp_max", clamp_max, "upper clamp of the occupancy and ROI values (probability)", Range{0.5, 1.0});
+    a.visit("roi_hit", roi.hit, "ROI log-odds added at an endpoint with a fruit point", Range{0.0, 10.0});
+    a.visit("roi_miss", roi.miss, "ROI log-odds added at an endpoint without one", Range{-10.0, 0.0});
+    a.visit("roi_threshold", roi.threshold, "an occupied voxel is ROI when its ROI log-odds exceed this", Range{-10.0, 10.0});
+    a.visit("proximity_max_distance", proximity_max_distance, "d_max of the proximity weight (m)", Range{0.0, 10.0});
+    a.visit("proximity_resolution", proximity_resolution, "cell size of the proximity grid (m)", Range{0.001, 1.0});
+  }
+  /// Reads a map parameter file (the fields above); errors name the file and the field.
   static MapParams fromYaml(const YamlField& node);
+  /// Throws InputError naming `what` (the file or section the values came from) and the field
+  /// for values that do not fit together.
   void validate(const std::string& what) const;
 };
 
@@ -107,7 +123,7 @@ class RoiMap {
 
   /// Inserts one labelled cloud (free rays, endpoint hits, ROI updates) and updates the ROI set
   /// and the proximity field.
-  InsertStats insert(const perception::LabelledCloud& cloud);
+  InsertStats insert(const LabelledScan& cloud);
   /// Removes everything.
   void clear();
   /// Sets one voxel by hand (occupied: clamped high, free: clamped low, unknown: removed), with its

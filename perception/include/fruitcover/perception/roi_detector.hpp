@@ -2,6 +2,8 @@
 /// @file
 /// Colour-threshold detection of red fruit in camera images (REFERENCE §4 and §6).
 
+#include "fruitcover/core/config.hpp"
+
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 
@@ -28,6 +30,17 @@ struct RoiDetectorParams {
   static RoiDetectorParams moveToSee();
   /// Throws InputError naming `what` for out-of-range values or even kernel sizes.
   void validate(const std::string& what) const;
+
+  template <class Archive>
+  void serialize(Archive& a) {
+    a.visit("hue_min_deg", hue_min_deg, "lower hue bound (degrees; below 0 wraps around red)", Range{-180.0, 360.0});
+    a.visit("hue_max_deg", hue_max_deg, "upper hue bound (degrees)", Range{-180.0, 360.0});
+    a.visit("saturation_min", saturation_min, "minimum saturation (0-255)", Range{0, 255});
+    a.visit("value_min", value_min, "minimum value (brightness, 0-255)", Range{0, 255});
+    a.visit("blur_kernel", blur_kernel, "box blur before thresholding (odd size, 0 = none)", Range{0, 51});
+    a.visit("opening_kernel", opening_kernel, "morphological opening after thresholding (odd size, 0 = none)", Range{0, 51});
+    a.visit("min_blob_area", min_blob_area, "contours smaller than this are not reported (px²)", Range{0.0, 1e7});
+  }
 };
 
 /// One connected region of fruit pixels: its outer contour, area and centre.

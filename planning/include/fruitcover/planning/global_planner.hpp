@@ -26,15 +26,34 @@ struct GlobalPlannerParams {
   double roi_utility_threshold = 0.2;  ///< ROI list used when its best utility exceeds this
   double min_utility = 0.0;            ///< candidates at or below this are never tried
   int max_rounds = 3;                  ///< sampling rounds per step before giving up
-  /// Where general frontiers count (the plants' region); ROI frontiers are taken everywhere.
-  Aabb sampling_region{Vec3::Constant(-1.0), Vec3::Constant(1.0)};
+  /// Where general frontiers count (the plants' region); ROI frontiers are taken everywhere. Not
+  /// set: a trial takes the plants' bounds grown by 10 cm sideways and up; a real robot must set it.
+  std::optional<Aabb> sampling_region;
 
-  /// Reads the fields below from `node` (all optional); unknown keys and bad values are errors
-  /// naming the field: roi_attempts, exploration_targets, min_distance, max_distance, gain
-  /// (bundle | single-ray), rays_x, rays_y, range, alpha, roi_utility_threshold, min_utility,
-  /// max_rounds, sampling_region ([xmin, ymin, zmin, xmax, ymax, zmax]).
+  /// The fields as a planner configuration names them (flat: the sampling and gain settings too).
+  template <class Archive>
+  void serialize(Archive& a) {
+    a.visit("roi_attempts", sampling.roi_attempts, "ROI-targeted draws per sampling round", Range{0, 100000});
+    a.visit("exploration_targets", sampling.exploration_targets, "distinct general frontiers per sampling round",
+            Range{0, 100000});
+    a.visit("min_distance", sampling.min_distance, "closest camera distance from its target (m)", Range{0.0, 10.0});
+    a.visit("max_distance", sampling.max_distance, "farthest camera distance from its target (m)", Range{0.0, 10.0});
+    a.visit("gain", gain.model, "information gain over the field of view's rays or one ray to the target");
+    a.visit("rays_x", gain.rays_x, "rays across the image (bundle gain)", Range{1, 4096});
+    a.visit("rays_y", gain.rays_y, "rays down the image (bundle gain)", Range{1, 4096});
+    a.visit("range", gain.range, "depth where every gain ray ends (m)", Range{0.01, 100.0});
+    a.visit("alpha", alpha, "cost weight of U = IG − α·C (C in metres)", Range{0.0, 1000.0});
+    a.visit("roi_utility_threshold", roi_utility_threshold, "the ROI list is used when its best utility exceeds this",
+            Range{-1000.0, 1000.0});
+    a.visit("min_utility", min_utility, "candidates at or below this utility are never tried", Range{-1000.0, 1000.0});
+    a.visit("max_rounds", max_rounds, "sampling rounds per step before giving up", Range{1, 1000});
+    a.visit("sampling_region", sampling_region,
+            "box where general frontiers count; ~ = the plants' bounds grown by 10 cm sideways and up");
+  }
+  /// Reads a global planner parameter file (the fields above); errors name the file and field.
   static GlobalPlannerParams fromYaml(const YamlField& node);
-  /// Throws InputError naming `what` and the field for values out of range.
+  /// Throws InputError naming `what` (the file or section the values came from) and the field for
+  /// values that do not fit together.
   void validate(const std::string& what) const;
 };
 

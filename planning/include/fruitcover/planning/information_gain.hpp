@@ -5,6 +5,7 @@
 /// the voxels on ray r up to the sensor range and W_r sums, up to the first occupied voxel, the
 /// proximity weight of each unknown voxel (known voxels weigh 0).
 
+#include "fruitcover/core/config.hpp"
 #include "fruitcover/core/geometry.hpp"
 #include "fruitcover/map/roi_map.hpp"
 #include "fruitcover/sensor/camera.hpp"
@@ -21,6 +22,11 @@ enum class GainModel {
   RayBundle,  ///< a grid of rays over the camera's field of view (the paper's)
   SingleRay,  ///< one ray from the camera to the target (the reference code's default)
 };
+
+inline std::span<const EnumName<GainModel>> enumNames(GainModel) {
+  static constexpr EnumName<GainModel> names[] = {{GainModel::RayBundle, "bundle"}, {GainModel::SingleRay, "single-ray"}};
+  return names;
+}
 
 /// "bundle" or "single-ray"; throws InputError naming `what` otherwise.
 GainModel parseGainModel(const std::string& text, const std::string& what);

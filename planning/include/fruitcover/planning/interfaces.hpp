@@ -6,7 +6,7 @@
 
 #include "fruitcover/core/geometry.hpp"
 #include "fruitcover/map/roi_map.hpp"
-#include "fruitcover/sensor/renderer.hpp"
+#include "fruitcover/sensor/frame.hpp"
 
 #include <optional>
 #include <string>

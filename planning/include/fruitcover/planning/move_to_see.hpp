@@ -5,10 +5,11 @@
 /// e.g. around a leaf that hides half of it, and a scalar delta that says whether following it
 /// is worth a step.
 
+#include "fruitcover/core/config.hpp"
 #include "fruitcover/core/geometry.hpp"
 #include "fruitcover/perception/roi_detector.hpp"
 #include "fruitcover/sensor/camera.hpp"
-#include "fruitcover/sensor/renderer.hpp"
+#include "fruitcover/sensor/frame.hpp"
 
 #include <Eigen/Core>
 
@@ -28,6 +29,12 @@ enum class DeltaNormalisation {
   ImageFraction,
 };
 
+inline std::span<const EnumName<DeltaNormalisation>> enumNames(DeltaNormalisation) {
+  static constexpr EnumName<DeltaNormalisation> names[] = {{DeltaNormalisation::RelativeToCentre, "relative"},
+                                                            {DeltaNormalisation::ImageFraction, "image-fraction"}};
+  return names;
+}
+
 /// "relative" or "image-fraction"; throws InputError naming `what` otherwise.
 DeltaNormalisation parseDeltaNormalisation(const std::string& text, const std::string& what);
 std::string toString(DeltaNormalisation normalisation);
@@ -43,6 +50,12 @@ enum class TargetMatching {
   /// Without depth, the target's pixel centre stands in. Default (docs/move_to_see.md).
   Parallax,
 };
+
+inline std::span<const EnumName<TargetMatching>> enumNames(TargetMatching) {
+  static constexpr EnumName<TargetMatching> names[] = {{TargetMatching::NearestCentre, "nearest-centre"},
+                                                        {TargetMatching::Parallax, "parallax"}};
+  return names;
+}
 
 /// "nearest-centre" or "parallax"; throws InputError naming `what` otherwise.
 TargetMatching parseTargetMatching(const std::string& text, const std::string& what);
@@ -62,6 +75,11 @@ enum class StepMode {
   Orbit,
 };
 
+inline std::span<const EnumName<StepMode>> enumNames(StepMode) {
+  static constexpr EnumName<StepMode> names[] = {{StepMode::Gradient, "gradient"}, {StepMode::Orbit, "orbit"}};
+  return names;
+}
+
 /// "gradient" or "orbit"; throws InputError naming `what` otherwise.
 StepMode parseStepMode(const std::string& text, const std::string& what);
 std::string toString(StepMode mode);
@@ -77,6 +95,19 @@ struct MoveToSeeParams {
   DeltaNormalisation normalisation = DeltaNormalisation::RelativeToCentre;
   TargetMatching matching = TargetMatching::Parallax;
   StepMode step_mode = StepMode::Gradient;
+
+  template <class Archive>
+  void serialize(Archive& a) {
+    a.visit("detector", detector, "the 3D Move to See detector of the array images");
+    a.visit("min_contour_area", min_contour_area, "smaller matches in the outer images count as no target (px²)",
+            Range{0.0, 1e7});
+    a.visit("threshold", threshold, "step while delta exceeds this", Range{0.0, 1e6});
+    a.visit("max_moves", max_moves, "steps per global viewpoint", Range{0, 1000});
+    a.visit("step_length", step_length, "camera displacement per step (m)", Range{0.001, 1.0});
+    a.visit("normalisation", normalisation, "how the objective differences are scaled");
+    a.visit("matching", matching, "how the centre image's target is found in the outer images");
+    a.visit("step_mode", step_mode, "how a step follows the gradient");
+  }
 };
 
 /// What 3DMTS makes of one set of array images.

@@ -3,6 +3,7 @@
 /// Collision-free motion planning for the robot with OMPL (RRTConnect in joint space) and a time
 /// parameterisation within the joint velocity and acceleration limits.
 
+#include "fruitcover/core/config.hpp"
 #include "fruitcover/robot/collision.hpp"
 #include "fruitcover/robot/robot_model.hpp"
 
@@ -79,6 +80,18 @@ struct PlannerSettings {
   double straight_step = 0.005;        ///< interpolation step of straight camera moves (m)
   std::size_t max_goal_candidates = 16; ///< valid IK solutions (with windings) given to RRTConnect, nearest first
   double rrt_range = 0.6;              ///< RRTConnect step in joint space (rad); OMPL's default is ~3 here
+
+  template <class Archive>
+  void serialize(Archive& a) {
+    a.visit("time_limit", time_limit, "planning time limit per query (s); a safety net, results do not depend on it",
+            Range{0.01, 3600.0});
+    a.visit("camera_step", camera_step, "collision checks at most this far apart along the camera's path (m)",
+            Range{0.0005, 0.5});
+    a.visit("straight_step", straight_step, "interpolation step of straight camera moves (m)", Range{0.0005, 0.5});
+    a.visit("max_goal_candidates", max_goal_candidates, "valid IK solutions given to RRTConnect, nearest first",
+            Range{1, 1000});
+    a.visit("rrt_range", rrt_range, "RRTConnect step in joint space (rad)", Range{0.001, 10.0});
+  }
 };
 
 /// Plans motions of one robot among the obstacles. Every query is deterministic for a given

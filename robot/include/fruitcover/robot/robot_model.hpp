@@ -3,6 +3,7 @@
 /// The whole robot: a UR arm on its base (static pole or ceiling gantry) with the RGB-D camera
 /// and the camera array on the flange (REFERENCE §2–3).
 
+#include "fruitcover/core/constants.hpp"
 #include "fruitcover/core/geometry.hpp"
 #include "fruitcover/robot/ur_kinematics.hpp"
 
@@ -39,8 +40,18 @@ struct BaseConfig {
   /// starts inside it for every other joint value: postures beyond are cut off from the start by
   /// the pole and the ±π stop, so IK never offers them (RRTConnect would search 5 s in vain).
   /// robot_model_test checks the claim.
-  double shoulder_lift_max = 1.5707963267948966;
+  double shoulder_lift_max = kPi / 2;
   Configuration start;                    ///< start configuration (REFERENCE §3)
+  /// Voxel size of the sampled camera workspace: the paper's 2 cm for the static arm, 10 cm for
+  /// the gantry (whose workspace spans the whole travel).
+  double workspace_resolution = 0.02;
+  /// Joint step of the workspace sampling (the paper's 10°).
+  double workspace_step = degrees(10.0);
+
+  /// Prismatic axes in front of the arm joints: 0 (static pole), 3 (gantry x, y, z).
+  int baseAxes() const { return type == BaseType::CeilingGantry ? 3 : 0; }
+  /// "static" or "gantry", as --base takes it.
+  std::string name() const { return type == BaseType::CeilingGantry ? "gantry" : "static"; }
 
   /// Scenario 1: static pole, start (−π/4, 0, π/4, −π/4, −π/4, 0).
   static BaseConfig staticPole();
@@ -56,7 +67,14 @@ class RobotModel {
  public:
   RobotModel(UrParams arm, BaseConfig base);
 
-  int dof() const { return base_.type == BaseType::CeilingGantry ? 9 : 6; }
+  /// Degrees of freedom: the base's prismatic axes, then the six arm joints.
+  int dof() const { return base_.baseAxes() + 6; }
+  /// The arm hangs from the ceiling gantry (it has a column and moves its base in x, y, z).
+  bool hasGantry() const { return base_.type == BaseType::CeilingGantry; }
+  /// Farthest the camera can be from any arm joint's axis: the arm's link lengths after the first
+  /// joint (|a2| + |a3| + d4 + d5 + d6) plus the camera mount, by the triangle inequality. Bounds
+  /// how far the camera moves for a joint step (motion checks).
+  double cameraLeverArm() const;
   const UrKinematics& arm() const { return arm_; }
   const BaseConfig& base() const { return base_; }
 

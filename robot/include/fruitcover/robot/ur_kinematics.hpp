@@ -7,6 +7,7 @@
 /// Frames: the arm's base frame is the DH frame 0 (z up along joint 1); `tool0` is DH frame 6
 /// (z out of the flange). Poses are `base_from_tool0`.
 
+#include "fruitcover/core/constants.hpp"
 #include "fruitcover/core/geometry.hpp"
 
 #include <Eigen/Core>
@@ -28,9 +29,9 @@ struct UrParams {
   double d4 = 0.0;
   double d5 = 0.0;
   double d6 = 0.0;
-  Joints6 lower = Joints6::Constant(-M_PI);  ///< joint position limits (rad)
-  Joints6 upper = Joints6::Constant(M_PI);
-  Joints6 max_velocity = Joints6::Constant(M_PI);  ///< rad/s
+  Joints6 lower = Joints6::Constant(-kPi);  ///< joint position limits (rad)
+  Joints6 upper = Joints6::Constant(kPi);
+  Joints6 max_velocity = Joints6::Constant(kPi);  ///< rad/s
 
   /// UR5 (CB3), as the authors' simulation ran it: ±π on all joints, 3.15 / 3.2 rad/s.
   static UrParams ur5();

@@ -7,6 +7,7 @@
 /// centres sit at integer coordinates, so pixel (u, v) images the ray through (u, v) — the OpenCV
 /// convention that perception's back-projection uses too.
 
+#include "fruitcover/core/config.hpp"
 #include "fruitcover/core/geometry.hpp"
 
 #include <Eigen/Core>
@@ -40,6 +41,20 @@ struct CameraIntrinsics {
   double horizontalFov() const;
   /// Throws InputError naming `what` for non-positive sizes, focal lengths or a bad depth range.
   void validate(const std::string& what) const;
+
+  /// One set of intrinsics for the simulated camera and for the planner's rays (the `camera`
+  /// section of a trial configuration).
+  template <class Archive>
+  void serialize(Archive& a) {
+    a.visit("width", width, "image width (px)", Range{1, 16384});
+    a.visit("height", height, "image height (px)", Range{1, 16384});
+    a.visit("fx", fx, "focal length in x (px)", Range{1e-3, 1e6});
+    a.visit("fy", fy, "focal length in y (px)", Range{1e-3, 1e6});
+    a.visit("cx", cx, "principal point x (px, pixel centres at integers)", Range{-1e6, 1e6});
+    a.visit("cy", cy, "principal point y (px)", Range{-1e6, 1e6});
+    a.visit("min_depth", min_depth, "nearest depth the camera sees (m)", Range{0.0, 100.0});
+    a.visit("max_depth", max_depth, "farthest depth with a return (m)", Range{0.0, 100.0});
+  }
 };
 
 /// Number of cameras in the 3DMTS array.

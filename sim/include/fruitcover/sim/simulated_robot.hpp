@@ -59,16 +59,16 @@ class SimulatedCameras : public planning::ObservationSource {
 
   planning::Observation observe() override;
   std::size_t observations() const { return count_; }
-  /// The RGB-D frame of the latest observation (with ground-truth labels, for diagnostics the
-  /// planner never sees); empty before the first.
-  const sensor::RgbdFrame& lastFrame() const { return last_frame_; }
+  /// The latest RGB-D frame with its ground-truth labels (for the simulator's own checks, which
+  /// the planner never sees); empty before the first.
+  const sensor::RenderedFrame& lastFrame() const { return last_frame_; }
 
  private:
   const sensor::Renderer& renderer_;
   const planning::RobotInterface& robot_;
   bool with_array_;
   std::size_t count_ = 0;
-  sensor::RgbdFrame last_frame_;
+  sensor::RenderedFrame last_frame_;
 };
 
 }  // namespace fruitcover::sim

@@ -4,8 +4,10 @@
 /// reaches the budget (REFERENCE §7: 120 s of plan duration, not wall time), with the metrics
 /// logged after every executed motion.
 
+#include "fruitcover/core/config.hpp"
 #include "fruitcover/eval/metrics.hpp"
 #include "fruitcover/planning/viewpoint_planner.hpp"
+#include "fruitcover/scene/scenarios.hpp"
 #include "fruitcover/scene/scene.hpp"
 #include "fruitcover/sim/simulated_robot.hpp"
 
@@ -16,20 +18,120 @@
 
 namespace fruitcover::sim {
 
-/// What a trial runs.
-struct TrialConfig {
-  planning::PlannerParams planner;
-  robot::PlannerSettings motion;
-  double budget_s = 120.0;        ///< plan duration at which the trial ends
-  std::uint64_t seed = 1;
+/// The scene a trial runs on (the `scene` section): a world or scene file, or a built-in scenario.
+struct SceneConfig {
+  std::string world;                     ///< .world/.sdf/.yaml file ("" = none)
+  std::string scenario = "paper-1";      ///< built-in scenario ("" = none); exactly one of the two
+  std::vector<std::string> model_paths;  ///< folders for model:// URIs, before GAZEBO_MODEL_PATH
+  std::uint64_t scene_seed = 1;          ///< seed of a built-in scenario's generated plants
+  std::string name;                      ///< name in summary.json and reports ("" = scenario or world stem)
+
+  template <class Archive>
+  void serialize(Archive& a) {
+    a.visit("world", world, "Gazebo SDF world or fruitcover YAML scene (\"\" = use scenario)");
+    a.visit("scenario", scenario, "built-in scene of generated plants (\"\" = use world)");
+    a.visit("model_paths", model_paths, "folders holding Gazebo models for model:// URIs");
+    a.visit("scene_seed", scene_seed, "seed of a built-in scenario's generated plants", Range{0, 4.611686018427388e18});
+    a.visit("name", name, "scene name in summary.json and reports (\"\" = the scenario or the world file's stem)");
+  }
+  /// The request for scene::loadScene; throws InputError naming `what` unless exactly one of
+  /// world and scenario is set.
+  scene::SceneRequest request(const std::string& what) const;
+  /// `name`, else the scenario, else the world file's stem.
+  std::string displayName() const;
+};
+
+/// The arm and its base (the `robot` section).
+struct RobotConfig {
+  std::string arm = "ur5";      ///< ur5 | ur5e
+  std::string base = "scene";   ///< static | gantry | scene (what the scene asks for, else static)
+
+  template <class Archive>
+  void serialize(Archive& a) {
+    a.visit("arm", arm, "UR model", Choices{{"ur5", "ur5e"}});
+    a.visit("base", base, "robot base; scene = what the scene asks for, else static", Choices{{"static", "gantry", "scene"}});
+  }
+};
+
+/// How long a trial runs and what it keeps (the `trial` section).
+struct TrialSettings {
+  std::string planner = "combined";  ///< a registered planner
+  std::string planner_name;          ///< the name reports group the trial by ("" = the planner)
+  std::uint64_t seed = 1;            ///< every random choice of the trial flows from it
+  double budget_s = 120.0;           ///< plan duration at which the trial ends (s)
   /// Consecutive steps without a motion before the trial ends early (the map has nothing left
   /// worth a move, or nothing is reachable); the metrics then stay as they are to the budget.
   int max_idle_steps = 10;
-  std::string arm = "ur5";        ///< ur5 | ur5e
-  std::string base;               ///< "static" | "gantry" | "" (the scene's)
-  std::string planner_name;       ///< the name reports group the trial by ("": the planner kind)
-  bool keep_views = false;        ///< keep the colour image at every viewpoint (views/ of the outputs)
+  bool views = false;                ///< keep the colour image at every viewpoint (views/)
+
+  template <class Archive>
+  void serialize(Archive& a);  // defined in trial.cpp's header part below (needs the planner names)
 };
+
+/// What the simulator adds to the camera (the `simulator` section).
+struct SimulatorSettings {
+  double depth_noise_at_1m = 0.0;  ///< σ of Gaussian depth noise at 1 m (grows with depth²); 0 = none
+
+  template <class Archive>
+  void serialize(Archive& a) {
+    a.visit("depth_noise_at_1m", depth_noise_at_1m, "σ of the simulated depth noise at 1 m (m; grows with depth²)",
+            Range{0.0, 0.1});
+  }
+};
+
+/// Everything a trial runs, declared once: `run --config FILE` reads it, every trial folder keeps
+/// it as config.yaml (and in summary.json), and `run --config <trial>/config.yaml` runs the same
+/// trial again.
+struct TrialConfig {
+  SceneConfig scene;
+  TrialSettings trial;
+  RobotConfig robot;
+  sensor::CameraIntrinsics camera = sensor::CameraIntrinsics::paperCamera();  ///< renderer and planner alike
+  SimulatorSettings simulator;
+  robot::PlannerSettings motion;
+  planning::PlannerParams planner;
+
+  template <class Archive>
+  void serialize(Archive& a) {
+    a.visit("scene", scene, "the scene");
+    a.visit("trial", trial, "the planner, seed and budget");
+    a.visit("robot", robot, "the arm and its base");
+    a.visit("camera", camera, "intrinsics of the RGB-D camera and the array cameras (renderer and planner)");
+    a.visit("simulator", simulator, "what the simulated camera adds");
+    a.visit("motion", motion, "the motion planner");
+    a.visit("map", planner.map, "the ROI octree");
+    a.visit("detector", planner.detector, "the fruit detector of the RGB-D frames the map takes");
+    a.visit("global_planner", planner.global, "the global viewpoint planner");
+    a.visit("move_to_see", planner.move_to_see, "3D Move to See");
+    a.visit("random", planner.random, "the random baseline planner");
+  }
+
+  /// Checks the values that must fit together (each section's validate); throws InputError naming
+  /// `source` and the field.
+  void validate(const std::string& source) const;
+};
+
+template <class Archive>
+void TrialSettings::serialize(Archive& a) {
+  a.visit("planner", planner, "planner, one of the registered ones (fruitcover run --help lists them)",
+          Choices{planning::plannerNames()});
+  a.visit("planner_name", planner_name, "name reports group the trial by (\"\" = the planner)");
+  a.visit("seed", seed, "seed of every random choice", Range{0, 4.611686018427388e18});
+  a.visit("budget", budget_s, "plan duration at which the trial ends (s)", Range{0.1, 1e6});
+  a.visit("max_idle_steps", max_idle_steps, "steps without a motion in a row before the trial ends early", Range{1, 100000});
+  a.visit("views", views, "keep the colour image at every viewpoint in views/");
+}
+
+/// Reads a trial configuration file on top of `config` (sections and fields it does not name keep
+/// their values); relative paths in its scene section are taken from the file's folder.
+void readTrialConfig(const std::filesystem::path& path, TrialConfig& config);
+/// Reads `text` (e.g. one --set override) on top of `config`; `source` names it in errors.
+void readTrialConfigText(const std::string& text, const std::string& source, TrialConfig& config);
+/// The configuration a trial on `scene` actually runs: the base resolved from the scene, the
+/// sampling region from the plants when not set, the names filled in. runTrial runs exactly this.
+TrialConfig resolveTrialConfig(const scene::Scene& scene, TrialConfig config);
+/// The configuration as YAML (with its descriptions as comments): what config.yaml holds.
+std::string trialConfigYaml(const TrialConfig& config, bool comments = true);
 
 /// One row of metrics.csv: the state after an executed motion (row 0: the start view).
 struct TrialRow {
@@ -64,23 +166,25 @@ struct TrialResult {
   int steps = 0;                  ///< planner steps, including those without a motion
 };
 
-/// Runs one trial on `scene` (ground truth for the metrics only; the planner never sees it).
+/// Runs one trial on `scene` (ground truth for the metrics only; the planner never sees it) with
+/// the configuration as resolveTrialConfig gives it (the caller resolves it first).
 /// `progress(plan_duration_s, budget_s)` is called after every step when set; the final map is
 /// moved into `final_map` when it is not null. Seeds OMPL's process-wide generator: run one trial
 /// per process for reproducible results (the experiment runner does).
 TrialResult runTrial(const scene::Scene& scene, const TrialConfig& config,
                      const std::function<void(double, double)>& progress = {}, map::RoiMap* final_map = nullptr);
 
-/// The sampling region the planner is given: the plants' bounds grown by 10 cm sideways and up
-/// (standing in for the region a user configures for a real row).
+/// The sampling region a trial gives the planner when its configuration sets none: the plants'
+/// bounds grown by 10 cm sideways and up (standing in for the region a user configures for a
+/// real row).
 Aabb samplingRegionFor(const scene::Scene& scene);
 
 /// Writes metrics.csv (deterministic: the same seed gives the same bytes), timing.csv (wall
-/// times), trajectory.csv, the map when given (map.ot, map.ply), overview.png when the scene is
-/// given too, views/step-NNN.png for rows with a view and, last, summary.json into `dir`, each
-/// atomically.
+/// times), trajectory.csv, config.yaml (the resolved configuration), the map when given (map.ot,
+/// map.ply), overview.png when the scene is given too, views/step-NNN.png for rows with a view
+/// and, last, summary.json (with the configuration) into `dir`, each atomically.
 void writeTrialOutputs(const std::filesystem::path& dir, const TrialResult& result, const TrialConfig& config,
-                       const std::string& scene_name, const map::RoiMap* map, const scene::Scene* scene = nullptr);
+                       const map::RoiMap* map, const scene::Scene* scene = nullptr);
 
 /// metrics.csv's text (exposed for tests of byte-for-byte reproducibility).
 std::string metricsCsv(const TrialResult& result);

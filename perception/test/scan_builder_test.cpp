@@ -1,5 +1,5 @@
 #include "fruitcover/core/error.hpp"
-#include "fruitcover/perception/labelled_cloud.hpp"
+#include "fruitcover/perception/scan_builder.hpp"
 
 #include <gtest/gtest.h>
 
@@ -17,12 +17,12 @@ sensor::RgbdFrame flatFrame(float depth, const Pose& pose = Pose::Identity()) {
   return frame;
 }
 
-TEST(LabelledCloud, BackProjectsToTheWorld) {
+TEST(LabelledScan, BackProjectsToTheWorld) {
   // Camera at (1, 2, 3) looking along world +y (yaw 90°): a wall at depth 1.5 is the plane y = 3.5.
   const Pose pose = poseFromXyzRpy(1, 2, 3, 0, 0, M_PI / 2);
   const sensor::RgbdFrame frame = flatFrame(1.5f, pose);
-  CloudStats stats;
-  const LabelledCloud cloud = makeLabelledCloud(frame, cv::Mat(), 0.0, &stats);
+  ScanStats stats;
+  const LabelledScan cloud = makeScan(frame, cv::Mat(), 0.0, &stats);
   ASSERT_EQ(cloud.size(), 640U * 480U);
   EXPECT_EQ(stats.valid_pixels, 640U * 480U);
   for (std::size_t i = 0; i < cloud.size(); i += 997) {
@@ -38,12 +38,12 @@ TEST(LabelledCloud, BackProjectsToTheWorld) {
   EXPECT_TRUE(cloud.origin.isApprox(Vec3(1, 2, 3)));
 }
 
-TEST(LabelledCloud, VoxelFilterKeepsOnePointPerVoxelAndRoiWins) {
+TEST(LabelledScan, VoxelFilterKeepsOnePointPerVoxelAndRoiWins) {
   sensor::RgbdFrame frame = flatFrame(0.5f);
   cv::Mat mask = cv::Mat::zeros(480, 640, CV_8UC1);
   mask.at<std::uint8_t>(240, 320) = 255;  // one ROI pixel
-  const LabelledCloud raw = makeLabelledCloud(frame, mask, 0.0);
-  const LabelledCloud filtered = makeLabelledCloud(frame, mask, 0.01);
+  const LabelledScan raw = makeScan(frame, mask, 0.0);
+  const LabelledScan filtered = makeScan(frame, mask, 0.01);
   EXPECT_EQ(raw.roiCount(), 1U);
   EXPECT_EQ(filtered.roiCount(), 1U) << "the voxel holding the ROI pixel is ROI";
   // At 0.5 m the view is 2·0.5·tan 40° = 0.84 m wide, 0.63 m high: about 84 × 63 voxels of 1 cm.
@@ -54,15 +54,15 @@ TEST(LabelledCloud, VoxelFilterKeepsOnePointPerVoxelAndRoiWins) {
   }
 }
 
-TEST(LabelledCloud, InvalidDepthSkipped) {
+TEST(LabelledScan, InvalidDepthSkipped) {
   sensor::RgbdFrame frame = flatFrame(1.0f);
   frame.depth.at<float>(0, 0) = std::numeric_limits<float>::quiet_NaN();
   frame.depth.at<float>(0, 1) = std::numeric_limits<float>::infinity();
   frame.depth.at<float>(0, 2) = -std::numeric_limits<float>::infinity();
   frame.depth.at<float>(0, 3) = 0.05f;  // inside the near clip
   frame.depth.at<float>(0, 4) = 7.0f;   // beyond the range
-  CloudStats stats;
-  const LabelledCloud cloud = makeLabelledCloud(frame, cv::Mat(), 0.0, &stats);
+  ScanStats stats;
+  const LabelledScan cloud = makeScan(frame, cv::Mat(), 0.0, &stats);
   EXPECT_EQ(stats.invalid_pixels, 5U);
   EXPECT_EQ(cloud.size(), 640U * 480U - 5U);
   for (const auto& p : cloud.points) {
@@ -70,15 +70,15 @@ TEST(LabelledCloud, InvalidDepthSkipped) {
   }
 }
 
-TEST(LabelledCloud, EmptyFrameAndBadInput) {
+TEST(LabelledScan, EmptyFrameAndBadInput) {
   sensor::RgbdFrame empty;
-  EXPECT_EQ(makeLabelledCloud(empty, cv::Mat(), 0.01).size(), 0U);
+  EXPECT_EQ(makeScan(empty, cv::Mat(), 0.01).size(), 0U);
   sensor::RgbdFrame frame = flatFrame(1.0f);
   frame.camera_pose.linear() *= 1.01;  // a non-unit quaternion turned into a matrix
-  EXPECT_THROW(makeLabelledCloud(frame, cv::Mat(), 0.01), InputError);
+  EXPECT_THROW(makeScan(frame, cv::Mat(), 0.01), InputError);
   frame = flatFrame(1.0f);
-  EXPECT_THROW(makeLabelledCloud(frame, cv::Mat(10, 10, CV_8UC1), 0.01), InputError);
-  EXPECT_THROW(makeLabelledCloud(frame, cv::Mat(), -1.0), InputError);
+  EXPECT_THROW(makeScan(frame, cv::Mat(10, 10, CV_8UC1), 0.01), InputError);
+  EXPECT_THROW(makeScan(frame, cv::Mat(), -1.0), InputError);
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 #include "fruitcover/scene/ground_truth.hpp"
 #include "fruitcover/scene/scene.hpp"
 #include "fruitcover/sensor/camera.hpp"
+#include "fruitcover/sensor/frame.hpp"
 
 #include <opencv2/core.hpp>
 
@@ -15,19 +16,11 @@
 
 namespace fruitcover::sensor {
 
-/// One RGB-D frame as the simulated camera delivers it.
-struct RgbdFrame {
-  Pose camera_pose = Pose::Identity();  ///< world pose of the camera body frame
-  CameraIntrinsics intrinsics;
-  cv::Mat color;   ///< CV_8UC3, BGR (OpenCV order)
-  cv::Mat depth;   ///< CV_32FC1, metres along the view axis; NaN where there is no return
+/// A rendered RGB-D frame and, beside it, the simulator's ground truth for it: which fruit each
+/// pixel shows. Only the simulator's own checks read `labels`; planners get `frame` alone.
+struct RenderedFrame {
+  RgbdFrame frame;
   cv::Mat labels;  ///< CV_16UC1, ground-truth fruit id per pixel, 0 = no fruit
-};
-
-/// The nine colour images of one camera-array step.
-struct ArrayImages {
-  std::array<Pose, kArrayCameras> poses;
-  std::array<cv::Mat, kArrayCameras> color;  ///< CV_8UC3, BGR
 };
 
 /// Simple shading chosen so that colour thresholds behave as on the authors' Gazebo images:
@@ -65,7 +58,7 @@ class Renderer {
   Renderer& operator=(Renderer&&) noexcept;
 
   /// Colour, depth and labels from `camera_pose`; `noise_stream` varies the depth noise per frame.
-  RgbdFrame renderRgbd(const Pose& camera_pose, std::uint64_t noise_stream = 0) const;
+  RenderedFrame renderRgbd(const Pose& camera_pose, std::uint64_t noise_stream = 0) const;
   /// Colour only, with the given intrinsics' image size.
   cv::Mat renderColor(const Pose& camera_pose) const;
   /// The nine array images with the centre camera at `center_pose`.

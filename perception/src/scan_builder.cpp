@@ -1,4 +1,4 @@
-#include "fruitcover/perception/labelled_cloud.hpp"
+#include "fruitcover/perception/scan_builder.hpp"
 
 #include "fruitcover/core/error.hpp"
 
@@ -8,14 +8,6 @@
 #include <unordered_map>
 
 namespace fruitcover::perception {
-
-std::size_t LabelledCloud::roiCount() const {
-  std::size_t n = 0;
-  for (const std::uint8_t r : roi) {
-    n += r != 0 ? 1 : 0;
-  }
-  return n;
-}
 
 namespace {
 
@@ -35,32 +27,31 @@ std::uint64_t packVoxel(const Eigen::Vector3f& p, double inv_size) {
 
 }  // namespace
 
-LabelledCloud makeLabelledCloud(const sensor::RgbdFrame& frame, const cv::Mat& roi_mask, double voxel_size,
-                                CloudStats* stats) {
+LabelledScan makeScan(const sensor::RgbdFrame& frame, const cv::Mat& roi_mask, double voxel_size, ScanStats* stats) {
   const sensor::CameraIntrinsics& k = frame.intrinsics;
   if (!isValidPose(frame.camera_pose, 1e-5)) {
-    throw InputError("labelled cloud: the camera pose is not a rigid transform (non-finite or non-unit rotation)");
+    throw InputError("scan: the camera pose is not a rigid transform (non-finite or non-unit rotation)");
   }
   if (frame.depth.empty()) {
     if (stats != nullptr) {
-      *stats = CloudStats{};
+      *stats = ScanStats{};
     }
-    return LabelledCloud{frame.camera_pose.translation(), {}, {}};
+    return LabelledScan{frame.camera_pose.translation(), {}, {}};
   }
   if (frame.depth.type() != CV_32FC1 || frame.depth.cols != k.width || frame.depth.rows != k.height) {
-    throw InputError(fmt::format("labelled cloud: depth must be a {}×{} CV_32FC1 image", k.width, k.height));
+    throw InputError(fmt::format("scan: depth must be a {}×{} CV_32FC1 image", k.width, k.height));
   }
   if (!roi_mask.empty() && (roi_mask.type() != CV_8UC1 || roi_mask.size() != frame.depth.size())) {
-    throw InputError("labelled cloud: the ROI mask must be CV_8UC1 of the depth image's size");
+    throw InputError("scan: the ROI mask must be CV_8UC1 of the depth image's size");
   }
   if (!(voxel_size >= 0.0) || !std::isfinite(voxel_size)) {
-    throw InputError(fmt::format("labelled cloud: voxel size must be ≥ 0, got {}", voxel_size));
+    throw InputError(fmt::format("scan: voxel size must be ≥ 0, got {}", voxel_size));
   }
   const Eigen::Matrix3f rotation = frame.camera_pose.linear().cast<float>();
   const Eigen::Vector3f translation = frame.camera_pose.translation().cast<float>();
-  LabelledCloud cloud;
+  LabelledScan cloud;
   cloud.origin = frame.camera_pose.translation();
-  CloudStats local;
+  ScanStats local;
   std::unordered_map<std::uint64_t, std::uint32_t> voxel_index;
   std::vector<VoxelAccumulator> voxels;
   const double inv_size = voxel_size > 0.0 ? 1.0 / voxel_size : 0.0;
@@ -104,6 +95,13 @@ LabelledCloud makeLabelledCloud(const sensor::RgbdFrame& frame, const cv::Mat& r
     *stats = local;
   }
   return cloud;
+}
+
+ScanBuilder::ScanBuilder(RoiDetectorParams detector, double voxel_size)
+    : detector_(std::move(detector)), voxel_size_(voxel_size) {}
+
+LabelledScan ScanBuilder::build(const sensor::RgbdFrame& frame, ScanStats* stats) const {
+  return makeScan(frame, detector_.mask(frame.color), voxel_size_, stats);
 }
 
 }  // namespace fruitcover::perception

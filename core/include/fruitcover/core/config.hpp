@@ -1,0 +1,306 @@
+#pragma once
+/// @file
+/// Parameters declared once. Every parameter set is a plain struct whose defaults are its member
+/// initialisers and which lists its fields, with a one-line description and their limits, in one
+/// member template (after Drake's `Serialize(Archive*)` with `DRAKE_NVP`):
+///
+///     template <class Archive>
+///     void serialize(Archive& a) {
+///       a.visit("resolution", resolution, "voxel edge length (m)", Range{0.001, 1.0});
+///       a.visit("roi", roi, "how scans change the ROI value");  // a nested parameter set
+///     }
+///
+/// The archives below walk that list: `ConfigReader` reads YAML (errors name the file, the field
+/// path and what was expected; unknown keys are errors), `ConfigWriter` gives the values as a tree
+/// that prints as YAML (with the descriptions as comments), as JSON (sim) and as the documentation
+/// table. Nothing else reads or writes parameters, so a field cannot be documented but ignored.
+///
+/// Supported field types: floating point and integer numbers (with a Range), bool, std::string
+/// (optionally restricted to Choices), enums that declare their names (see EnumName), Vec3, Aabb,
+/// std::optional of those (null = not set), std::vector<std::string>, and nested parameter sets.
+
+#include "fruitcover/core/error.hpp"
+#include "fruitcover/core/geometry.hpp"
+#include "fruitcover/core/yaml_fields.hpp"
+
+#include <fmt/format.h>
+
+#include <concepts>
+#include <cstdint>
+#include <limits>
+#include <map>
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <type_traits>
+#include <variant>
+#include <vector>
+
+namespace fruitcover {
+
+/// Inclusive limits of a numeric parameter.
+struct Range {
+  double lo = -std::numeric_limits<double>::max();
+  double hi = std::numeric_limits<double>::max();
+};
+
+/// The allowed values of a string parameter (empty: any string).
+struct Choices {
+  std::vector<std::string> values;
+};
+
+/// One named value of an enum. An enum is a parameter type when a function
+/// `std::span<const EnumName<E>> enumNames(E)` is found for it by argument-dependent lookup.
+template <class E>
+struct EnumName {
+  E value;
+  const char* name;
+};
+
+/// The name of an enum value (from its enumNames table).
+template <class E>
+std::string enumToString(E value) {
+  for (const EnumName<E>& entry : enumNames(E{})) {
+    if (entry.value == value) return entry.name;
+  }
+  return "unknown";
+}
+
+/// The enum value called `text`; throws InputError naming `what` and listing the names otherwise.
+template <class E>
+E enumFromString(const std::string& text, const std::string& what) {
+  std::string names;
+  for (const EnumName<E>& entry : enumNames(E{})) {
+    if (text == entry.name) return entry.value;
+    names += (names.empty() ? "" : ", ") + std::string(entry.name);
+  }
+  throw InputError(fmt::format("{}: expected one of {}, got '{}'", what, names, text));
+}
+
+namespace config {
+
+template <class E>
+concept NamedEnum = std::is_enum_v<E> && requires(E e) { enumNames(e); };
+
+template <class T>
+struct IsOptional : std::false_type {};
+template <class T>
+struct IsOptional<std::optional<T>> : std::true_type {};
+
+}  // namespace config
+
+/// A node of the tree `ConfigWriter` makes: a map of named children, or one value.
+struct ConfigNode {
+  using Scalar = std::variant<std::monostate, double, long long, unsigned long long, bool, std::string>;
+  enum class Kind { Map, Scalar, Vector3, Box, StringList };
+
+  Kind kind = Kind::Map;
+  Scalar scalar;                   ///< Kind::Scalar (monostate = null, i.e. an optional not set)
+  std::vector<double> numbers;     ///< Kind::Vector3 (3) and Kind::Box (6), empty when not set
+  std::vector<std::string> strings;  ///< Kind::StringList
+  std::string doc;                 ///< the field's one-line description
+  std::string type;                ///< "number", "integer", "bool", "string", "choice", ...
+  std::optional<Range> range;      ///< numbers
+  bool single_precision = false;   ///< a float: written with the digits a float needs
+  std::vector<std::string> choices;  ///< choices and enums
+  std::vector<std::pair<std::string, ConfigNode>> children;  ///< Kind::Map, in declaration order
+
+  /// The child called `name`, or null.
+  const ConfigNode* find(std::string_view name) const;
+};
+
+/// YAML text of a tree; with `comments`, each field's description precedes it as a comment.
+std::string toYaml(const ConfigNode& node, bool comments = true);
+/// Markdown table rows "| `path` | default | allowed | description |" of every leaf under `node`,
+/// paths prefixed by `prefix`.
+std::string toMarkdownRows(const ConfigNode& node, const std::string& prefix);
+/// Every leaf's dotted path under `node`.
+std::vector<std::string> leafPaths(const ConfigNode& node, const std::string& prefix = "");
+/// Formats a number the way the writer does: the shortest text that reads back as the same double.
+std::string formatNumber(double value);
+
+/// Reads the fields a parameter set visits from one YAML map; fields that are absent keep their
+/// current value (so reading files and overrides one after another layers them).
+class ConfigReader {
+ public:
+  explicit ConfigReader(const YamlField& node);
+
+  template <class T, class Limit = std::monostate>
+  void visit(const char* name, T& value, const char* /*doc*/, const Limit& limit = {}) {
+    known_.emplace_back(name);
+    const std::optional<YamlField> child = node_.optional(name);
+    if (child) read(*child, value, limit);
+  }
+  /// Throws when the map has a key no visit asked for.
+  void finish() const;
+
+  /// Reads `set` from `node`: every field it visits, and no unknown key.
+  template <class T>
+  static void read(const YamlField& node, T& set) {
+    if (!node.node().IsMap()) node.fail("expected a map of parameters");
+    ConfigReader reader(node);
+    set.serialize(reader);
+    reader.finish();
+  }
+
+ private:
+  static void checkRange(const YamlField& field, double value, const Range& range);
+
+  template <class T, class Limit>
+  static void read(const YamlField& field, T& value, const Limit& limit) {
+    if constexpr (config::IsOptional<T>::value) {
+      if (field.node().IsNull()) {
+        value.reset();
+      } else {
+        typename T::value_type inner = value.value_or(typename T::value_type{});
+        read(field, inner, limit);
+        value = inner;
+      }
+    } else if constexpr (std::is_same_v<T, bool>) {
+      value = field.asBool();
+    } else if constexpr (std::is_floating_point_v<T>) {
+      const double v = field.asDouble();
+      if constexpr (std::is_same_v<Limit, Range>) checkRange(field, v, limit);
+      value = static_cast<T>(v);
+    } else if constexpr (std::is_integral_v<T>) {
+      value = readInteger<T>(field, limit);
+    } else if constexpr (std::is_same_v<T, std::string>) {
+      value = field.asString();
+      if constexpr (std::is_same_v<Limit, Choices>) checkChoice(field, value, limit);
+    } else if constexpr (config::NamedEnum<T>) {
+      value = readEnum<T>(field);
+    } else if constexpr (std::is_same_v<T, Vec3>) {
+      value = field.asVec3();
+    } else if constexpr (std::is_same_v<T, Aabb>) {
+      value = readBox(field);
+    } else if constexpr (std::is_same_v<T, std::vector<std::string>>) {
+      value.clear();
+      for (const YamlField& item : field.list()) value.push_back(item.asString());
+    } else {
+      ConfigReader::read(field, value);
+    }
+  }
+
+  template <class T, class Limit>
+  static T readInteger(const YamlField& field, const Limit& limit) {
+    Range range{static_cast<double>(std::numeric_limits<T>::lowest()), static_cast<double>(std::numeric_limits<T>::max())};
+    if constexpr (std::is_same_v<Limit, Range>) range = limit;
+    if constexpr (std::is_unsigned_v<T>) {
+      return static_cast<T>(readUnsigned(field, range));
+    } else {
+      return static_cast<T>(field.asInt(static_cast<long long>(range.lo), static_cast<long long>(range.hi)));
+    }
+  }
+  static unsigned long long readUnsigned(const YamlField& field, const Range& range);
+  static void checkChoice(const YamlField& field, const std::string& value, const Choices& choices);
+  static Aabb readBox(const YamlField& field);
+
+  template <class E>
+  static E readEnum(const YamlField& field) {
+    const std::string text = field.asString();
+    std::vector<std::string> names;
+    for (const EnumName<E>& entry : enumNames(E{})) {
+      if (text == entry.name) return entry.value;
+      names.emplace_back(entry.name);
+    }
+    field.fail(fmt::format("expected one of {}, got '{}'", fmt::join(names, ", "), text));
+  }
+
+  YamlField node_;
+  std::vector<std::string> known_;
+};
+
+/// Records the fields a parameter set visits, with their values, descriptions and limits.
+class ConfigWriter {
+ public:
+  template <class T, class Limit = std::monostate>
+  void visit(const char* name, const T& value, const char* doc, const Limit& limit = {}) {
+    ConfigNode node;
+    write(node, value, limit);
+    node.doc = doc;
+    root_.children.emplace_back(name, std::move(node));
+  }
+
+  /// The tree of `set` (taken by value: serialize is a non-const member).
+  template <class T>
+  static ConfigNode tree(T set) {
+    ConfigWriter writer;
+    set.serialize(writer);
+    return std::move(writer.root_);
+  }
+
+ private:
+  template <class T, class Limit>
+  static void write(ConfigNode& node, const T& value, const Limit& limit) {
+    if constexpr (config::IsOptional<T>::value) {
+      using Inner = typename T::value_type;
+      write(node, value.value_or(Inner{}), limit);
+      if (!value) {
+        node.scalar = std::monostate{};
+        node.numbers.clear();
+      }
+      node.type = "optional " + node.type;
+    } else if constexpr (std::is_same_v<T, bool>) {
+      node.kind = ConfigNode::Kind::Scalar;
+      node.scalar = value;
+      node.type = "bool";
+    } else if constexpr (std::is_floating_point_v<T>) {
+      node.kind = ConfigNode::Kind::Scalar;
+      node.scalar = static_cast<double>(value);
+      node.single_precision = std::is_same_v<T, float>;
+      node.type = "number";
+      if constexpr (std::is_same_v<Limit, Range>) node.range = limit;
+    } else if constexpr (std::is_integral_v<T>) {
+      node.kind = ConfigNode::Kind::Scalar;
+      if constexpr (std::is_unsigned_v<T>) {
+        node.scalar = static_cast<unsigned long long>(value);
+      } else {
+        node.scalar = static_cast<long long>(value);
+      }
+      node.type = "integer";
+      if constexpr (std::is_same_v<Limit, Range>) node.range = limit;
+    } else if constexpr (std::is_same_v<T, std::string>) {
+      node.kind = ConfigNode::Kind::Scalar;
+      node.scalar = value;
+      node.type = "string";
+      if constexpr (std::is_same_v<Limit, Choices>) {
+        node.choices = limit.values;
+        node.type = "choice";
+      }
+    } else if constexpr (config::NamedEnum<T>) {
+      node.kind = ConfigNode::Kind::Scalar;
+      node.scalar = enumToString(value);
+      node.type = "choice";
+      for (const EnumName<T>& entry : enumNames(T{})) node.choices.emplace_back(entry.name);
+    } else if constexpr (std::is_same_v<T, Vec3>) {
+      node.kind = ConfigNode::Kind::Vector3;
+      node.numbers = {value.x(), value.y(), value.z()};
+      node.type = "[x, y, z]";
+    } else if constexpr (std::is_same_v<T, Aabb>) {
+      node.kind = ConfigNode::Kind::Box;
+      node.numbers = {value.min.x(), value.min.y(), value.min.z(), value.max.x(), value.max.y(), value.max.z()};
+      node.type = "[xmin, ymin, zmin, xmax, ymax, zmax]";
+    } else if constexpr (std::is_same_v<T, std::vector<std::string>>) {
+      node.kind = ConfigNode::Kind::StringList;
+      node.strings = value;
+      node.type = "list of strings";
+    } else {
+      node = tree(value);
+      node.type = "section";
+    }
+  }
+
+  ConfigNode root_;
+};
+
+/// Reads a whole parameter set from a YAML file (every key checked); throws InputError naming the
+/// file and the field.
+template <class T>
+T loadConfigFile(const std::filesystem::path& path, T defaults = {}) {
+  ConfigReader::read(YamlField::loadFile(path), defaults);
+  return defaults;
+}
+
+}  // namespace fruitcover

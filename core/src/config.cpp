@@ -1,0 +1,184 @@
+#include "fruitcover/core/config.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+
+namespace fruitcover {
+
+const ConfigNode* ConfigNode::find(std::string_view name) const {
+  for (const auto& [key, child] : children) {
+    if (key == name) return &child;
+  }
+  return nullptr;
+}
+
+std::string formatNumber(double value) { return fmt::format("{}", value); }
+
+namespace {
+
+std::string plainOrQuoted(const std::string& text, bool plain) {
+  YAML::Emitter out;
+  if (!plain) out << YAML::DoubleQuoted;
+  out << text;
+  return out.c_str();
+}
+
+std::string numberList(const std::vector<double>& numbers) {
+  std::string text = "[";
+  for (std::size_t i = 0; i < numbers.size(); ++i) text += (i ? ", " : "") + formatNumber(numbers[i]);
+  return text + "]";
+}
+
+// The YAML text of a leaf's value.
+std::string valueText(const ConfigNode& node) {
+  switch (node.kind) {
+    case ConfigNode::Kind::Vector3:
+    case ConfigNode::Kind::Box:
+      return node.numbers.empty() ? "~" : numberList(node.numbers);
+    case ConfigNode::Kind::StringList: {
+      std::string text = "[";
+      for (std::size_t i = 0; i < node.strings.size(); ++i) text += (i ? ", " : "") + plainOrQuoted(node.strings[i], false);
+      return text + "]";
+    }
+    case ConfigNode::Kind::Scalar:
+      break;
+    case ConfigNode::Kind::Map:
+      return "{}";
+  }
+  return std::visit(
+      [&](const auto& v) -> std::string {
+        using V = std::decay_t<decltype(v)>;
+        if constexpr (std::is_same_v<V, std::monostate>) {
+          return "~";
+        } else if constexpr (std::is_same_v<V, double>) {
+          return node.single_precision ? fmt::format("{}", static_cast<float>(v)) : formatNumber(v);
+        } else if constexpr (std::is_same_v<V, bool>) {
+          return v ? "true" : "false";
+        } else if constexpr (std::is_same_v<V, std::string>) {
+          return plainOrQuoted(v, !node.choices.empty());
+        } else {
+          return std::to_string(v);
+        }
+      },
+      node.scalar);
+}
+
+void appendYaml(const ConfigNode& node, int indent, bool comments, std::string& out) {
+  const std::string pad(static_cast<std::size_t>(indent), ' ');
+  for (const auto& [key, child] : node.children) {
+    if (comments && !child.doc.empty()) out += pad + "# " + child.doc + "\n";
+    if (child.kind == ConfigNode::Kind::Map && !child.children.empty()) {
+      out += pad + key + ":\n";
+      appendYaml(child, indent + 2, comments, out);
+    } else {
+      out += pad + key + ": " + valueText(child) + "\n";
+    }
+  }
+}
+
+std::string escapeCell(std::string text) {
+  std::string out;
+  for (const char c : text) {
+    if (c == '|') out += "\\";
+    out += c;
+  }
+  return out;
+}
+
+std::string allowedText(const ConfigNode& node) {
+  if (!node.choices.empty()) {
+    std::string text;
+    for (const std::string& c : node.choices) text += (text.empty() ? "" : ", ") + ("`" + c + "`");
+    return text;
+  }
+  if (node.range) {
+    const auto bound = [](double v) {
+      if (v <= -std::numeric_limits<double>::max()) return std::string("−∞");
+      if (v >= std::numeric_limits<double>::max()) return std::string("∞");
+      return formatNumber(v);
+    };
+    return fmt::format("{} [{}, {}]", node.type, bound(node.range->lo), bound(node.range->hi));
+  }
+  return node.type;
+}
+
+}  // namespace
+
+std::string toYaml(const ConfigNode& node, bool comments) {
+  std::string out;
+  appendYaml(node, 0, comments, out);
+  return out;
+}
+
+std::vector<std::string> leafPaths(const ConfigNode& node, const std::string& prefix) {
+  std::vector<std::string> paths;
+  for (const auto& [key, child] : node.children) {
+    const std::string path = prefix.empty() ? key : prefix + "." + key;
+    if (child.kind == ConfigNode::Kind::Map) {
+      for (std::string& p : leafPaths(child, path)) paths.push_back(std::move(p));
+    } else {
+      paths.push_back(path);
+    }
+  }
+  return paths;
+}
+
+std::string toMarkdownRows(const ConfigNode& node, const std::string& prefix) {
+  std::string rows;
+  for (const auto& [key, child] : node.children) {
+    const std::string path = prefix.empty() ? key : prefix + "." + key;
+    if (child.kind == ConfigNode::Kind::Map) {
+      rows += toMarkdownRows(child, path);
+    } else {
+      rows += fmt::format("| `{}` | `{}` | {} | {} |\n", path, escapeCell(valueText(child)), escapeCell(allowedText(child)),
+                          escapeCell(child.doc));
+    }
+  }
+  return rows;
+}
+
+ConfigReader::ConfigReader(const YamlField& node) : node_(node) {}
+
+void ConfigReader::finish() const { node_.expectOnlyKeys(known_); }
+
+void ConfigReader::checkRange(const YamlField& field, double value, const Range& range) {
+  if (value < range.lo || value > range.hi) {
+    field.fail(fmt::format("expected a number in [{}, {}], got {}", formatNumber(range.lo), formatNumber(range.hi),
+                           formatNumber(value)));
+  }
+}
+
+unsigned long long ConfigReader::readUnsigned(const YamlField& field, const Range& range) {
+  // yaml-cpp's unsigned conversion accepts "-1" and wraps it; parse the digits ourselves.
+  const std::string text = field.node().IsScalar() ? field.node().Scalar() : std::string();
+  unsigned long long value = 0;
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (text.empty() || ec != std::errc() || end != text.data() + text.size()) {
+    field.fail(fmt::format("expected a whole number in [{}, {}], got {}", formatNumber(range.lo), formatNumber(range.hi),
+                           text.empty() ? std::string("nothing") : "'" + text + "'"));
+  }
+  if (static_cast<double>(value) < range.lo || static_cast<double>(value) > range.hi) {
+    field.fail(fmt::format("expected a whole number in [{}, {}], got {}", formatNumber(range.lo), formatNumber(range.hi), value));
+  }
+  return value;
+}
+
+void ConfigReader::checkChoice(const YamlField& field, const std::string& value, const Choices& choices) {
+  if (!choices.values.empty() && std::find(choices.values.begin(), choices.values.end(), value) == choices.values.end()) {
+    field.fail(fmt::format("expected one of {}, got '{}'", fmt::join(choices.values, ", "), value));
+  }
+}
+
+Aabb ConfigReader::readBox(const YamlField& field) {
+  const std::vector<double> v = field.asDoubles(6);
+  const Aabb box{Vec3(v[0], v[1], v[2]), Vec3(v[3], v[4], v[5])};
+  if (!(box.max.array() > box.min.array()).all()) {
+    field.fail("expected [xmin, ymin, zmin, xmax, ymax, zmax] with each max > min");
+  }
+  return box;
+}
+
+}  // namespace fruitcover

@@ -1,0 +1,99 @@
+#pragma once
+/// @file
+/// What every viewpoint planner is built from: the shared machinery (`PlannerCore`: the map it
+/// builds, the frame → scan chain, the global planner, 3D Move to See) and the small interface a
+/// planner implements (`PlannerPolicy`: one step at a time). Planners are registered by name in
+/// planner_registry.hpp; a new planner is one file under planning/src/planners/ and one line in
+/// its list.
+
+#include "fruitcover/core/rng.hpp"
+#include "fruitcover/map/roi_map.hpp"
+#include "fruitcover/perception/roi_detector.hpp"
+#include "fruitcover/perception/scan_builder.hpp"
+#include "fruitcover/planning/global_planner.hpp"
+#include "fruitcover/planning/interfaces.hpp"
+#include "fruitcover/planning/move_to_see.hpp"
+#include "fruitcover/planning/viewpoint.hpp"
+
+#include <memory>
+#include <string>
+
+namespace fruitcover::planning {
+
+/// Parameters of the random baseline planner.
+struct RandomPlannerParams {
+  int attempts = 200;  ///< draws per random step before giving up
+
+  template <class Archive>
+  void serialize(Archive& a) {
+    a.visit("attempts", attempts, "draws of a random viewpoint per step before the step gives up", Range{1, 1e6});
+  }
+};
+
+/// Everything a planner is configured by, one parameter set per section of a trial configuration.
+struct PlannerParams {
+  GlobalPlannerParams global;
+  MoveToSeeParams move_to_see;
+  map::MapParams map;
+  /// The detector that labels the RGB-D frames the map takes (the authors' wide red range).
+  perception::RoiDetectorParams detector = perception::RoiDetectorParams::globalPlanner();
+  RandomPlannerParams random;
+};
+
+/// What one planner step executed (or why nothing).
+struct PlannerStep {
+  bool moved = false;
+  ViewpointKind kind = ViewpointKind::Roi;  ///< roi | exploration | m2s | random
+  MotionResult motion;                      ///< the executed motion (or the last failure)
+  Pose camera = Pose::Identity();           ///< camera pose after the step
+  double m2s_delta = 0.0;                   ///< 3DMTS delta asked this step (0 when not asked)
+  double m2s_area_before = 0.0;             ///< centre target area (image fraction) before a 3DMTS step
+  double m2s_area_after = 0.0;              ///< the same after it (the largest target in the new centre image)
+  std::string message;
+};
+
+/// The machinery planners share: the ROI map built from every observation, the global planner and
+/// 3D Move to See. Seeded once; every random choice of a planner flows from it.
+class PlannerCore {
+ public:
+  PlannerCore(PlannerParams params, const sensor::CameraIntrinsics& camera, sensor::CameraArray layout,
+              std::uint64_t seed);
+
+  /// Observes at the camera's current pose, inserts the frame into the map and tells the robot.
+  void integrate(RobotInterface& robot, ObservationSource& cameras);
+  /// One 3D Move to See step when the last observation's array images give a delta above the
+  /// threshold and the robot can make the straight move; `out` says what happened either way.
+  bool tryMoveToSee(RobotInterface& robot, ObservationSource& cameras, PlannerStep& out);
+  /// One global planner step (only the exploration list with `exploration_only`), integrating the
+  /// new view after a motion.
+  PlannerStep globalStep(RobotInterface& robot, ObservationSource& cameras, bool exploration_only);
+
+  const PlannerParams& params() const { return params_; }
+  const sensor::CameraIntrinsics& camera() const { return camera_; }
+  const map::RoiMap& map() const { return map_; }
+  map::RoiMap takeMap() { return std::move(map_); }
+  const Observation& lastObservation() const { return last_; }
+  /// The planner's own generator (for planners that draw, e.g. the random baseline).
+  Rng& rng() { return rng_; }
+
+ private:
+  PlannerParams params_;
+  sensor::CameraIntrinsics camera_;
+  sensor::CameraArray layout_;
+  map::RoiMap map_;
+  GlobalPlanner global_;
+  perception::ScanBuilder scans_;
+  Rng rng_;
+  Observation last_;
+};
+
+/// A planner: decides each step which motion to make, using the core. Stateful (e.g. the combined
+/// planner counts its 3DMTS moves); never throws for planning failures, it reports them.
+class PlannerPolicy {
+ public:
+  virtual ~PlannerPolicy() = default;
+  /// At most one executed motion, its observation integrated through `core`.
+  virtual PlannerStep step(PlannerCore& core, RobotInterface& robot, ObservationSource& cameras) = 0;
+};
+
+}  // namespace fruitcover::planning

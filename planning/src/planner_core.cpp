@@ -1,0 +1,90 @@
+#include "fruitcover/planning/planner.hpp"
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <exception>
+#include <limits>
+
+namespace fruitcover::planning {
+
+PlannerCore::PlannerCore(PlannerParams params, const sensor::CameraIntrinsics& camera, sensor::CameraArray layout,
+                         std::uint64_t seed)
+    : params_(std::move(params)),
+      camera_(camera),
+      layout_(layout),
+      map_(params_.map),
+      global_(params_.global, camera, Rng(seed).fork(1).nextU64()),
+      scans_(params_.detector, params_.map.resolution),
+      rng_(Rng(seed).fork(2)) {}
+
+void PlannerCore::integrate(RobotInterface& robot, ObservationSource& cameras) {
+  last_ = cameras.observe();
+  map_.insert(scans_.build(last_.frame));
+  robot.updateObstacles(map_);
+}
+
+bool PlannerCore::tryMoveToSee(RobotInterface& robot, ObservationSource& cameras, PlannerStep& out) {
+  if (!last_.array) {
+    out.message = "no camera-array images";
+    return false;
+  }
+  const MoveToSeeEstimate e = estimateMoveToSee(*last_.array, &last_.frame, layout_, params_.move_to_see);
+  out.m2s_delta = e.delta;
+  if (e.has_target) {
+    spdlog::debug("3DMTS: objectives {:.5f} | {:.5f} {:.5f} {:.5f} {:.5f} {:.5f} {:.5f} {:.5f} {:.5f}, gradient (body) {:.3f} {:.3f} {:.3f}, delta {:.3f}",
+                  e.objectives[4], e.objectives[0], e.objectives[1], e.objectives[2], e.objectives[3], e.objectives[5],
+                  e.objectives[6], e.objectives[7], e.objectives[8], e.gradient.x(), e.gradient.y(), e.gradient.z(), e.delta);
+  }
+  if (!e.has_target || !(e.delta > params_.move_to_see.threshold)) {
+    out.message = e.has_target ? fmt::format("3DMTS delta {:.3f} at or below the threshold", e.delta) : e.reason;
+    return false;
+  }
+  const Pose goal = moveToSeeStep(robot.cameraPose(), e, params_.move_to_see.step_length, params_.move_to_see.step_mode);
+  MotionResult motion;
+  try {
+    motion = robot.moveStraight(goal);
+  } catch (const std::exception& ex) {
+    motion.failure = fmt::format("robot error: {}", ex.what());
+  }
+  out.motion = motion;
+  if (!motion.ok) {
+    out.message = fmt::format("3DMTS step refused: {}", motion.failure);
+    return false;  // "the robot cannot move in the specified direction": global planning instead
+  }
+  out.moved = true;
+  out.kind = ViewpointKind::MoveToSee;
+  out.m2s_area_before = e.objectives[sensor::kArrayCenter];
+  out.message = fmt::format("3DMTS step (delta {:.3f})", e.delta);
+  integrate(robot, cameras);
+  if (last_.array) {
+    const MoveToSeeEstimate after = estimateMoveToSee(*last_.array, nullptr, layout_, params_.move_to_see);
+    out.m2s_area_after = after.objectives[sensor::kArrayCenter];
+  }
+  out.camera = robot.cameraPose();
+  return true;
+}
+
+PlannerStep PlannerCore::globalStep(RobotInterface& robot, ObservationSource& cameras, bool exploration_only) {
+  PlannerStep out;
+  StepReport report;
+  if (exploration_only) {
+    GlobalPlannerParams p = global_.params();
+    p.roi_utility_threshold = std::numeric_limits<double>::infinity();  // never the ROI list
+    GlobalPlanner exploration(p, camera_, rng_.nextU64());
+    report = exploration.step(map_, robot);
+  } else {
+    report = global_.step(map_, robot);
+  }
+  out.motion = report.motion;
+  out.message = report.message;
+  if (report.outcome == StepOutcome::Moved) {
+    out.moved = true;
+    out.kind = report.chosen->kind;
+    integrate(robot, cameras);
+  }
+  out.camera = robot.cameraPose();
+  return out;
+}
+
+}  // namespace fruitcover::planning
