@@ -5,5 +5,5 @@ fruitcover_add_library(sim
   PRIVATE_DEPS nlohmann_json::nlohmann_json opencv_imgproc opencv_imgcodecs)
 
 fruitcover_add_test(sim_tests
-  SOURCES test/simulated_robot_test.cpp test/overview_test.cpp
+  SOURCES test/simulated_robot_test.cpp test/overview_test.cpp test/trial_config_test.cpp
   DEPS fruitcover::sim fruitcover::perception fruitcover::scene)

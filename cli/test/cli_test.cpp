@@ -1,5 +1,6 @@
 // End-to-end tests of the fruitcover executable: exit codes, outputs and error messages.
 
+#include "cli_support.hpp"
 #include "fruitcover/testsupport/scratch_dir.hpp"
 #include "fruitcover/testsupport/shared_data.hpp"
 
@@ -23,38 +24,10 @@ namespace fs = std::filesystem;
 using fruitcover::testing::gazeboDir;
 using fruitcover::testing::modelsDir;
 using fruitcover::testing::worldFile;
-
-struct Result {
-  int status = -1;
-  std::string output;  // stdout and stderr
-};
-
-Result run(const std::string& args) {
-  const std::string command = std::string(FRUITCOVER_EXE) + " " + args + " 2>&1";
-  Result result;
-  FILE* pipe = popen(command.c_str(), "r");
-  if (pipe == nullptr) {
-    return result;
-  }
-  std::array<char, 4096> buffer{};
-  while (fgets(buffer.data(), buffer.size(), pipe) != nullptr) {
-    result.output += buffer.data();
-  }
-  const int raw = pclose(pipe);
-  result.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : 128 + WTERMSIG(raw);
-  return result;
-}
-
-std::string quoted(const fs::path& p) { return "'" + p.string() + "'"; }
-
-class CliTest : public ::testing::Test {
- protected:
-  void SetUp() override {
-    dir_ = fruitcover::testing::scratchDir("cli_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  fs::path dir_;
-};
+using fruitcover::testing::CliTest;
+using fruitcover::testing::Result;
+using fruitcover::testing::quoted;
+using fruitcover::testing::run;
 
 TEST_F(CliTest, HelpOnEveryCommand) {
   for (const char* sub : {"", "scene-info", "render", "export-scene", "generate-plant", "map", "plan", "run", "experiment",

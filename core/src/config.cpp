@@ -15,6 +15,16 @@ const ConfigNode* ConfigNode::find(std::string_view name) const {
   return nullptr;
 }
 
+const ConfigNode* ConfigNode::findPath(std::string_view path) const {
+  const ConfigNode* node = this;
+  while (node != nullptr && !path.empty()) {
+    const std::size_t dot = path.find('.');
+    node = node->find(path.substr(0, dot));
+    path = dot == std::string_view::npos ? std::string_view() : path.substr(dot + 1);
+  }
+  return node;
+}
+
 std::string formatNumber(double value) { return fmt::format("{}", value); }
 
 namespace {
@@ -95,10 +105,11 @@ std::string allowedText(const ConfigNode& node) {
     return text;
   }
   if (node.range) {
-    const auto bound = [](double v) {
+    const bool integer = node.type == "integer" || node.type == "optional integer";
+    const auto bound = [integer](double v) {
       if (v <= -std::numeric_limits<double>::max()) return std::string("−∞");
       if (v >= std::numeric_limits<double>::max()) return std::string("∞");
-      return formatNumber(v);
+      return integer && std::abs(v) < 1e19 ? fmt::format("{:.0f}", v) : formatNumber(v);
     };
     return fmt::format("{} [{}, {}]", node.type, bound(node.range->lo), bound(node.range->hi));
   }
@@ -106,6 +117,8 @@ std::string allowedText(const ConfigNode& node) {
 }
 
 }  // namespace
+
+std::string ConfigNode::text() const { return valueText(*this); }
 
 std::string toYaml(const ConfigNode& node, bool comments) {
   std::string out;

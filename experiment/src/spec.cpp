@@ -17,8 +17,9 @@ namespace fs = std::filesystem;
 // `fruitcover run` options an experiment's planner entry may set (the rest belong to the
 // experiment itself: scene, seed, budget, arm, output).
 const std::vector<std::string>& allowedRunOptions() {
-  static const std::vector<std::string> options{"m2s-threshold", "m2s-step",    "m2s-moves",     "m2s-matching",
-                                                "m2s-normalisation", "m2s-step-mode", "ig", "planner-config"};
+  static const std::vector<std::string> options{"m2s-threshold", "m2s-step",      "m2s-moves", "m2s-matching",
+                                                "m2s-normalisation", "m2s-step-mode", "ig",        "planner-config",
+                                                "map-config",    "config",        "set"};
   return options;
 }
 
@@ -168,17 +169,19 @@ PlannerSpec plannerFromYaml(const YamlField& field, const std::vector<std::strin
     options->expectOnlyKeys(allowedRunOptions());
     for (const std::string& key : options->keys()) {
       const YamlField value = (*options)[key];
-      if (!value.node().IsScalar()) {
-        value.fail("expected a single value");
+      // `set` may hold several SECTION.KEY=VALUE overrides; every other option one value.
+      const std::vector<YamlField> values = key == "set" && value.node().IsSequence() ? value.list() : std::vector{value};
+      for (const YamlField& item : values) {
+        if (!item.node().IsScalar()) {
+          item.fail("expected a single value");
+        }
+        std::string text = item.asString();
+        if (key.ends_with("config")) {
+          if (fs::path(text).is_relative()) text = (fs::path(field.source()).parent_path() / text).string();
+          text = existingFile(text, fmt::format("{}.options.{}", what, key)).string();
+        }
+        spec.options.emplace_back(key, text);
       }
-      std::string text = value.asString();
-      if (key == "planner-config" && fs::path(text).is_relative()) {
-        text = (fs::path(field.source()).parent_path() / text).string();
-      }
-      if (key == "planner-config") {
-        text = existingFile(text, fmt::format("{}.options.{}", what, key)).string();
-      }
-      spec.options.emplace_back(key, text);
     }
   }
   return spec;

@@ -323,7 +323,7 @@ bool MotionPlanner::motionValid(const Configuration& a, const Configuration& b) 
   // Lever arms: the camera moves at most cameraLeverArm() per radian of an arm joint; prismatic
   // joints move it one to one.
   const int axes = robot_.base().baseAxes();
-  const double lever = 1.05;  // about the arm's reach and mount; derived from the arm in the next change
+  const double lever = robot_.cameraLeverArm();
   double bound = 0.0;
   for (int i = 0; i < robot_.dof(); ++i) {
     bound += std::abs(b[i] - a[i]) * (i < axes ? 1.0 : lever);

@@ -90,3 +90,33 @@ TEST(RobotModel, StartPosesSeeFruit) {
 
 }  // namespace
 }  // namespace fruitcover::robot
+
+namespace fruitcover::robot {
+namespace {
+
+// The lever arm is the arm's own link lengths plus the camera mount, and it really bounds how far
+// the camera moves when one joint turns (the motion checks rely on it).
+TEST(RobotModel, CameraLeverArmComesFromTheArmAndBoundsCameraMotion) {
+  const RobotModel ur5(UrParams::ur5(), BaseConfig::staticPole());
+  EXPECT_DOUBLE_EQ(ur5.cameraLeverArm(), 0.425 + 0.39225 + 0.10915 + 0.09465 + 0.0823 + 0.02);
+  const RobotModel ur5e(UrParams::ur5e(), BaseConfig::ceilingGantry());
+  EXPECT_DOUBLE_EQ(ur5e.cameraLeverArm(), 0.425 + 0.3922 + 0.1333 + 0.0997 + 0.0996 + 0.02);
+  Rng rng(3);
+  double worst = 0.0;
+  for (const RobotModel* robot : {&ur5, &ur5e}) {
+    for (int trial = 0; trial < 2000; ++trial) {
+      Configuration q = robot->base().start;
+      for (int i = robot->dof() - 6; i < robot->dof(); ++i) q[i] = rng.uniform(-kPi, kPi);
+      const int joint = robot->dof() - 6 + static_cast<int>(rng.uniformIndex(6));
+      Configuration moved = q;
+      moved[joint] += 1e-4;
+      const double travel = (robot->cameraPose(moved).translation() - robot->cameraPose(q).translation()).norm();
+      worst = std::max(worst, travel / (1e-4 * robot->cameraLeverArm()));
+    }
+  }
+  EXPECT_LE(worst, 1.0);
+  EXPECT_GT(worst, 0.8) << "the bound should not be far looser than the arm's real reach";
+}
+
+}  // namespace
+}  // namespace fruitcover::robot

@@ -109,6 +109,10 @@ struct ConfigNode {
 
   /// The child called `name`, or null.
   const ConfigNode* find(std::string_view name) const;
+  /// The node at a dotted path ("map.resolution"), or null.
+  const ConfigNode* findPath(std::string_view path) const;
+  /// A leaf's value as YAML text ("0.3", "true", "\"paper-1\"", "[0, 1, 2]", "~").
+  std::string text() const;
 };
 
 /// YAML text of a tree; with `comments`, each field's description precedes it as a comment.
