@@ -31,7 +31,7 @@ using fruitcover::testing::run;
 
 TEST_F(CliTest, HelpOnEveryCommand) {
   for (const char* sub : {"", "scene-info", "render", "export-scene", "generate-plant", "map", "plan", "run", "experiment",
-                          "report"}) {
+                          "report", "config"}) {
     const Result r = run(std::string(sub) + " --help");
     EXPECT_EQ(r.status, 0) << sub << "\n" << r.output;
     EXPECT_NE(r.output.find("Usage"), std::string::npos) << sub;

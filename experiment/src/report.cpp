@@ -3,6 +3,7 @@
 #include "fruitcover/core/atomic_file.hpp"
 #include "fruitcover/core/error.hpp"
 #include "fruitcover/experiment/plot.hpp"
+#include "fruitcover/experiment/report_document.hpp"
 #include "fruitcover/experiment/runner.hpp"
 
 #include <fmt/format.h>
@@ -129,72 +130,6 @@ std::optional<int> paperScenario(const std::string& name) {
   return std::nullopt;
 }
 
-std::string base64(const std::string& bytes) {
-  static const char* table = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  std::string out;
-  out.reserve((bytes.size() + 2) / 3 * 4);
-  for (std::size_t i = 0; i < bytes.size(); i += 3) {
-    const auto byte = [&](std::size_t k) { return k < bytes.size() ? static_cast<unsigned char>(bytes[k]) : 0u; };
-    const unsigned v = (byte(i) << 16) | (byte(i + 1) << 8) | byte(i + 2);
-    out += table[(v >> 18) & 63];
-    out += table[(v >> 12) & 63];
-    out += i + 1 < bytes.size() ? table[(v >> 6) & 63] : '=';
-    out += i + 2 < bytes.size() ? table[v & 63] : '=';
-  }
-  return out;
-}
-
-std::string htmlEscape(const std::string& text) {
-  std::string out;
-  for (const char c : text) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
-
-// A table kept as cells so that Markdown and HTML come from the same data; a cell starting with
-// "**" is bold.
-struct Table {
-  std::vector<std::string> header;
-  std::vector<std::vector<std::string>> rows;
-
-  std::string markdown() const {
-    std::string text = "| " + join(header) + " |\n|";
-    for (std::size_t i = 0; i < header.size(); ++i) text += i < 2 ? "---|" : "---:|";
-    text += "\n";
-    for (const auto& row : rows) text += "| " + join(row) + " |\n";
-    return text;
-  }
-  std::string html() const {
-    std::string text = "<table>\n<tr>";
-    for (const std::string& h : header) text += "<th>" + htmlEscape(h) + "</th>";
-    text += "</tr>\n";
-    for (const auto& row : rows) {
-      text += "<tr>";
-      for (const std::string& cell : row) {
-        const bool bold = cell.rfind("**", 0) == 0;
-        const std::string plain = bold ? cell.substr(2, cell.size() - 4) : cell;
-        text += bold ? "<td><b>" + htmlEscape(plain) + "</b></td>" : "<td>" + htmlEscape(plain) + "</td>";
-      }
-      text += "</tr>\n";
-    }
-    return text + "</table>\n";
-  }
-
- private:
-  static std::string join(const std::vector<std::string>& cells) {
-    std::string text;
-    for (std::size_t i = 0; i < cells.size(); ++i) text += (i ? " | " : "") + cells[i];
-    return text;
-  }
-};
-
 using Group = std::map<std::string, std::map<std::string, std::vector<const TrialRecord*>>>;  // scenario → planner
 
 std::vector<double> finals(const std::vector<const TrialRecord*>& trials, const std::string& key) {
@@ -282,19 +217,10 @@ std::vector<std::string> orderedPlanners(const std::vector<TrialRecord>& trials,
   return ordered;
 }
 
-ReportSummary writeReport(const std::vector<TrialRecord>& trials, const fs::path& out_dir, const ReportOptions& options) {
-  if (trials.empty()) {
-    throw InputError("report: no complete trials found");
-  }
-  ReportSummary summary;
-  summary.trials = trials.size();
-  summary.planners = orderedPlanners(trials, options.planner_order);
-  Group groups;
-  for (const TrialRecord& t : trials) groups[t.scenario][t.planner].push_back(&t);
-  for (const auto& [scenario, _] : groups) summary.scenarios.push_back(scenario);
-  const std::vector<MetricInfo>& metrics = reportMetrics();
+namespace {
 
-  // results.json: final values per scenario, planner and summary.json metric.
+// Final values per scenario, planner and summary.json metric.
+nlohmann::json resultsJson(const Group& groups) {
   nlohmann::json results = {{"scenarios", nlohmann::json::object()}};
   for (const auto& [scenario, by_planner] : groups) {
     for (const auto& [planner, list] : by_planner) {
@@ -310,58 +236,68 @@ ReportSummary writeReport(const std::vector<TrialRecord>& trials, const fs::path
       }
     }
   }
+  return results;
+}
 
-  // Table I: per scenario and metric, every planner's mean ± std; the first planner against each
-  // other one, one-sided in the metric's better direction.
+// Table I: per scenario and metric, every planner's mean ± std; the first planner against each
+// other one, one-sided in the metric's better direction. The comparisons are appended.
+Table tableOne(const Group& groups, const std::vector<std::string>& planners, double alpha,
+               std::vector<Comparison>& comparisons) {
   Table table;
   table.header = {"scenario", "metric"};
-  for (const std::string& p : summary.planners) table.header.push_back(p);
-  const std::string first = summary.planners.front();
-  for (std::size_t i = 1; i < summary.planners.size(); ++i) {
+  for (const std::string& p : planners) table.header.push_back(p);
+  const std::string first = planners.front();
+  for (std::size_t i = 1; i < planners.size(); ++i) {
     table.header.push_back(fmt::format("p ({} better)", first));
-    table.header.push_back(fmt::format("p ({} better)", summary.planners[i]));
+    table.header.push_back(fmt::format("p ({} better)", planners[i]));
   }
   for (const auto& [scenario, by_planner] : groups) {
-    for (const MetricInfo& metric : metrics) {
+    for (const MetricInfo& metric : reportMetrics()) {
       std::vector<std::string> row{scenario, metric.label};
       std::map<std::string, bool> bold;
       std::vector<std::string> p_cells;
       const auto values_of = [&](const std::string& planner) {
         const auto it = by_planner.find(planner);
-        return it == by_planner.end() ? std::vector<double>{} : finals(it->second, metric.key);
-      };
-      for (std::size_t i = 1; i < summary.planners.size(); ++i) {
-        std::vector<double> a = values_of(first);
-        std::vector<double> b = values_of(summary.planners[i]);
+        std::vector<double> values = it == by_planner.end() ? std::vector<double>{} : finals(it->second, metric.key);
         if (!metric.higher_is_better) {
-          for (double& v : a) v = -v;
-          for (double& v : b) v = -v;
+          for (double& v : values) v = -v;
         }
-        Comparison c{scenario, metric.key, first, summary.planners[i], eval::mannWhitneyGreater(a, b).p_value,
-                     eval::mannWhitneyGreater(b, a).p_value};
+        return values;
+      };
+      for (std::size_t i = 1; i < planners.size(); ++i) {
+        const std::vector<double> a = values_of(first);
+        const std::vector<double> b = values_of(planners[i]);
+        const Comparison c{scenario, metric.key, first, planners[i], eval::mannWhitneyGreater(a, b).p_value,
+                           eval::mannWhitneyGreater(b, a).p_value};
         if (a.empty() || b.empty()) {
           p_cells.insert(p_cells.end(), {"–", "–"});
         } else {
-          bold[first] = bold[first] || c.p_a_better < options.alpha;
-          bold[c.b] = bold[c.b] || c.p_b_better < options.alpha;
-          p_cells.push_back(c.p_a_better < options.alpha ? "**" + formatP(c.p_a_better) + "**" : formatP(c.p_a_better));
-          p_cells.push_back(c.p_b_better < options.alpha ? "**" + formatP(c.p_b_better) + "**" : formatP(c.p_b_better));
+          bold[first] = bold[first] || c.p_a_better < alpha;
+          bold[c.b] = bold[c.b] || c.p_b_better < alpha;
+          p_cells.push_back(c.p_a_better < alpha ? "**" + formatP(c.p_a_better) + "**" : formatP(c.p_a_better));
+          p_cells.push_back(c.p_b_better < alpha ? "**" + formatP(c.p_b_better) + "**" : formatP(c.p_b_better));
         }
-        summary.comparisons.push_back(c);
+        comparisons.push_back(c);
       }
-      for (const std::string& planner : summary.planners) {
-        const std::string cell = formatValue(eval::summarize(values_of(planner)), metric.decimals);
+      for (const std::string& planner : planners) {
+        const auto it = by_planner.find(planner);
+        const std::vector<double> values = it == by_planner.end() ? std::vector<double>{} : finals(it->second, metric.key);
+        const std::string cell = formatValue(eval::summarize(values), metric.decimals);
         row.push_back(bold[planner] ? "**" + cell + "**" : cell);
       }
       row.insert(row.end(), p_cells.begin(), p_cells.end());
       table.rows.push_back(std::move(row));
     }
   }
+  return table;
+}
 
-  // Against the paper's Table I, where a scenario stands for one of the paper's.
+// Ours against the paper's Table I, where a scenario stands for one of the paper's; the cells at
+// or below the paper's are appended to `shortfalls`.
+Table againstThePaper(const Group& groups, std::vector<std::string>& shortfalls) {
   Table paper;
   paper.header = {"scenario", "metric", "combined (ours)", "with 3DMTS (paper)", "global (ours)", "global only (paper)"};
-  std::vector<std::string> shortfalls;
+  const std::vector<MetricInfo>& metrics = reportMetrics();
   for (const auto& [scenario, by_planner] : groups) {
     const std::optional<int> number = paperScenario(scenario);
     if (!number) continue;
@@ -383,12 +319,15 @@ ReportSummary writeReport(const std::vector<TrialRecord>& trials, const fs::path
       paper.rows.push_back(std::move(row));
     }
   }
+  return paper;
+}
 
-  // 3D Move to See steps: how often a step raised the target's size.
+// 3D Move to See steps: how often a step raised the target's size.
+Table moveToSeeSteps(const Group& groups, const std::vector<std::string>& planners) {
   Table m2s;
   m2s.header = {"scenario", "planner", "3DMTS steps", "target area raised", "visible target pixels raised (ground truth)"};
   for (const auto& [scenario, by_planner] : groups) {
-    for (const std::string& planner : summary.planners) {
+    for (const std::string& planner : planners) {
       const auto it = by_planner.find(planner);
       if (it == by_planner.end()) continue;
       int steps = 0, area = 0, visible = 0;
@@ -402,68 +341,84 @@ ReportSummary writeReport(const std::vector<TrialRecord>& trials, const fs::path
       m2s.rows.push_back({scenario, planner, std::to_string(steps), share(area), share(visible)});
     }
   }
+  return m2s;
+}
 
-  // Figures: per scenario and metric, mean ± std on the common grid.
-  struct FigureFile {
-    std::string scenario;
-    std::string label;
-    std::string stem;
-  };
+// One figure of the report: a scenario's metric against plan duration.
+struct FigureFile {
+  std::string scenario;
+  std::string label;
+  std::string stem;
+};
+
+// A metric's mean ± std curve of every planner of one scenario on the common grid.
+BandFigure bandFigure(const std::string& scenario, const std::map<std::string, std::vector<const TrialRecord*>>& by_planner,
+                      const std::vector<std::string>& planners, const MetricInfo& metric, double grid_step) {
+  double budget = 0.0;
+  for (const auto& [_, list] : by_planner) {
+    for (const TrialRecord* t : list) budget = std::max(budget, t->budget_s);
+  }
+  const std::vector<double> grid = eval::uniformGrid(budget, grid_step);
+  BandFigure figure;
+  figure.title = fmt::format("{}: {}", scenario, metric.label);
+  figure.x_label = "plan duration (s)";
+  figure.y_label = fmt::format("{} (mean ± std)", metric.label);
+  figure.x_max = budget;
+  double y_max = 0.0;
+  double y_min = 0.0;
+  std::size_t colour = 0;
+  for (const std::string& planner : planners) {
+    const auto it = by_planner.find(planner);
+    const std::size_t this_colour = colour++;
+    if (it == by_planner.end()) continue;
+    BandSeries series;
+    series.label = fmt::format("{} (n = {})", planner, it->second.size());
+    series.rgb = seriesColour(this_colour);
+    series.x = grid;
+    std::vector<std::vector<double>> per_trial;
+    for (const TrialRecord* t : it->second) per_trial.push_back(eval::resampleStep(t->curves.at(metric.key), grid));
+    for (std::size_t g = 0; g < grid.size(); ++g) {
+      std::vector<double> column;
+      for (const auto& values : per_trial) column.push_back(values[g]);
+      const eval::Summary s = eval::summarize(column);
+      series.mean.push_back(s.mean);
+      series.lower.push_back(s.mean - s.std);
+      series.upper.push_back(s.mean + s.std);
+      y_max = std::max(y_max, s.mean + s.std);
+      y_min = std::min(y_min, s.mean - s.std);
+    }
+    figure.series.push_back(std::move(series));
+  }
+  figure.y_min = y_min;
+  figure.y_max = y_max > 0.0 ? y_max * 1.05 : 1.0;
+  if (metric.key == "detected_rois") {
+    // The number of fruits is the ceiling the curves rise to.
+    for (const auto& [_, list] : by_planner) {
+      for (const TrialRecord* t : list) figure.y_max = std::max(figure.y_max, t->final.count("gt_fruits") ? t->final.at("gt_fruits") + 1.0 : 0.0);
+    }
+  } else if (metric.key != "mean_center_error_m") {
+    figure.y_max = std::max(figure.y_max, 1.0);
+  }
+  return figure;
+}
+
+// Draws every figure into out_dir/figures (PNG and SVG).
+std::vector<FigureFile> writeFigures(const Group& groups, const std::vector<std::string>& planners, double grid_step,
+                                     const fs::path& out_dir) {
   std::vector<FigureFile> figures;
   for (const auto& [scenario, by_planner] : groups) {
-    double budget = 0.0;
-    for (const auto& [_, list] : by_planner) {
-      for (const TrialRecord* t : list) budget = std::max(budget, t->budget_s);
-    }
-    const std::vector<double> grid = eval::uniformGrid(budget, options.grid_step_s);
-    for (const MetricInfo& metric : metrics) {
-      BandFigure figure;
-      figure.title = fmt::format("{}: {}", scenario, metric.label);
-      figure.x_label = "plan duration (s)";
-      figure.y_label = fmt::format("{} (mean ± std)", metric.label);
-      figure.x_max = budget;
-      double y_max = 0.0;
-      double y_min = 0.0;
-      std::size_t colour = 0;
-      for (const std::string& planner : summary.planners) {
-        const auto it = by_planner.find(planner);
-        const std::size_t this_colour = colour++;
-        if (it == by_planner.end()) continue;
-        BandSeries series;
-        series.label = fmt::format("{} (n = {})", planner, it->second.size());
-        series.rgb = seriesColour(this_colour);
-        series.x = grid;
-        std::vector<std::vector<double>> per_trial;
-        for (const TrialRecord* t : it->second) per_trial.push_back(eval::resampleStep(t->curves.at(metric.key), grid));
-        for (std::size_t g = 0; g < grid.size(); ++g) {
-          std::vector<double> column;
-          for (const auto& values : per_trial) column.push_back(values[g]);
-          const eval::Summary s = eval::summarize(column);
-          series.mean.push_back(s.mean);
-          series.lower.push_back(s.mean - s.std);
-          series.upper.push_back(s.mean + s.std);
-          y_max = std::max(y_max, s.mean + s.std);
-          y_min = std::min(y_min, s.mean - s.std);
-        }
-        figure.series.push_back(std::move(series));
-      }
-      figure.y_min = y_min;
-      figure.y_max = y_max > 0.0 ? y_max * 1.05 : 1.0;
-      if (metric.key == "detected_rois") {
-        // The number of fruits is the ceiling the curves rise to.
-        for (const auto& [_, list] : by_planner) {
-          for (const TrialRecord* t : list) figure.y_max = std::max(figure.y_max, t->final.count("gt_fruits") ? t->final.at("gt_fruits") + 1.0 : 0.0);
-        }
-      } else if (metric.key != "mean_center_error_m") {
-        figure.y_max = std::max(figure.y_max, 1.0);
-      }
+    for (const MetricInfo& metric : reportMetrics()) {
       const std::string stem = fmt::format("{}-{}", fileSafe(scenario), metric.key);
-      writeBandFigure(figure, out_dir / "figures" / (stem + ".png"), out_dir / "figures" / (stem + ".svg"));
+      writeBandFigure(bandFigure(scenario, by_planner, planners, metric, grid_step), out_dir / "figures" / (stem + ".png"),
+                      out_dir / "figures" / (stem + ".svg"));
       figures.push_back({scenario, metric.label, stem});
     }
   }
+  return figures;
+}
 
-  // report.md and report.html.
+// What the numbers are: counts, the programs that ran them, the statistics used.
+std::string introduction(const std::vector<TrialRecord>& trials, const Group& groups, const ReportOptions& options) {
   std::string counts;
   for (const auto& [scenario, by_planner] : groups) {
     for (const auto& [planner, list] : by_planner) {
@@ -474,83 +429,72 @@ ReportSummary writeReport(const std::vector<TrialRecord>& trials, const fs::path
   for (const TrialRecord& t : trials) programs.insert(t.version + " at commit " + t.commit);
   std::string ran_on;
   for (const std::string& p : programs) ran_on += (ran_on.empty() ? "" : "; ") + p;
-  const std::string intro = fmt::format(
+  return fmt::format(
       "{} trials ({}), run by {}. Values are the final ones of each trial (its summary.json, at the end of the {} s plan-duration "
       "budget); curves are per-trial values held between motions on a {} s grid, mean ± standard deviation over the "
       "trials. p-values: one-sided Mann–Whitney U tests in each metric's better direction (centre error: lower); bold "
       "where p < {}.",
       trials.size(), counts, ran_on, trials.front().budget_s, options.grid_step_s, options.alpha);
-  std::string md = "# fruitcover report\n\n";
-  std::string html =
-      "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>fruitcover report</title><style>"
-      "body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em}table{border-collapse:collapse;margin:1em 0}"
-      "td,th{border:1px solid #bbb;padding:4px 8px;text-align:right}td:first-child,td:nth-child(2),th{text-align:left}"
-      "img{max-width:100%}figure{display:inline-block;width:49%;margin:0}code{background:#eee}</style></head><body>\n"
-      "<h1>fruitcover report</h1>\n";
-  if (!options.command.empty()) {
-    md += fmt::format("Made by `{}`.\n\n", options.command);
-    html += fmt::format("<p>Made by <code>{}</code>.</p>\n", htmlEscape(options.command));
+}
+
+}  // namespace
+
+ReportSummary writeReport(const std::vector<TrialRecord>& trials, const fs::path& out_dir, const ReportOptions& options) {
+  if (trials.empty()) {
+    throw InputError("report: no complete trials found");
   }
-  md += intro + "\n\n## Table I\n\n" + table.markdown() + "\n";
-  html += "<p>" + htmlEscape(intro) + "</p>\n<h2>Table I</h2>\n" + table.html();
+  ReportSummary summary;
+  summary.trials = trials.size();
+  summary.planners = orderedPlanners(trials, options.planner_order);
+  Group groups;
+  for (const TrialRecord& t : trials) groups[t.scenario][t.planner].push_back(&t);
+  for (const auto& [scenario, _] : groups) summary.scenarios.push_back(scenario);
+
+  const Table table = tableOne(groups, summary.planners, options.alpha, summary.comparisons);
+  std::vector<std::string> shortfalls;
+  const Table paper = againstThePaper(groups, shortfalls);
+  const Table m2s = moveToSeeSteps(groups, summary.planners);
+  const std::vector<FigureFile> figures = writeFigures(groups, summary.planners, options.grid_step_s, out_dir);
+
+  ReportDocument doc;
+  doc.title = "fruitcover report";
+  if (!options.command.empty()) doc.blocks.push_back({ReportBlock::Kind::Command, options.command, {}, {}, {}});
+  doc.paragraph(introduction(trials, groups, options));
+  doc.heading("Table I");
+  doc.table(table);
   if (!paper.rows.empty()) {
-    const std::string note =
-        "Ours against the paper's Table I (REFERENCE §7); bold where our mean is higher than the paper's.";
-    md += "## Against the paper\n\n" + note + "\n\n" + paper.markdown() + "\n";
-    html += "<h2>Against the paper</h2>\n<p>" + htmlEscape(note) + "</p>\n" + paper.html();
+    doc.heading("Against the paper");
+    doc.paragraph("Ours against the paper's Table I (REFERENCE §7); bold where our mean is higher than the paper's.");
+    doc.table(paper);
     if (shortfalls.empty()) {
-      md += "Every cell is above the paper's.\n\n";
-      html += "<p>Every cell is above the paper's.</p>\n";
+      doc.paragraph("Every cell is above the paper's.");
     } else {
-      md += "Cells at or below the paper's:\n\n";
-      html += "<p>Cells at or below the paper's:</p><ul>\n";
-      for (const std::string& s : shortfalls) {
-        md += "- " + s + "\n";
-        html += "<li>" + htmlEscape(s) + "</li>\n";
-      }
-      md += "\n";
-      html += "</ul>\n";
+      doc.blocks.push_back({ReportBlock::Kind::List, "Cells at or below the paper's:", {}, shortfalls, {}});
     }
   }
   if (!options.notes.empty()) {
-    md += "## Notes\n\n" + options.notes + (options.notes.back() == '\n' ? "\n" : "\n\n");
-    html += "<h2>Notes</h2>\n";
-    std::istringstream paragraphs(options.notes);
-    std::string line;
-    std::string paragraph;
-    const auto flush = [&] {
-      if (!paragraph.empty()) html += "<p>" + htmlEscape(paragraph) + "</p>\n";
-      paragraph.clear();
-    };
-    while (std::getline(paragraphs, line)) {
-      if (line.empty()) {
-        flush();
-      } else {
-        paragraph += (paragraph.empty() ? "" : " ") + line;
-      }
-    }
-    flush();
+    doc.heading("Notes");
+    doc.blocks.push_back({ReportBlock::Kind::Markdown, options.notes, {}, {}, {}});
   }
   if (!m2s.rows.empty()) {
-    const std::string note =
+    doc.heading("3D Move to See steps");
+    doc.paragraph(
         "Executed 3D Move to See steps, summed over the trials: after how many the centre image's target (the largest "
         "red contour) was larger, and after how many more pixels of the fruit under it were visible (from the "
-        "renderer's labels, which the planner never sees).";
-    md += "## 3D Move to See steps\n\n" + note + "\n\n" + m2s.markdown() + "\n";
-    html += "<h2>3D Move to See steps</h2>\n<p>" + htmlEscape(note) + "</p>\n" + m2s.html();
+        "renderer's labels, which the planner never sees).");
+    doc.table(m2s);
   }
   std::string current;
   for (const FigureFile& f : figures) {
     if (f.scenario != current) {
       current = f.scenario;
-      md += fmt::format("## {}\n\n", current);
-      html += fmt::format("<h2>{}</h2>\n", htmlEscape(current));
+      doc.heading(current);
     }
-    md += fmt::format("![{}: {}](figures/{}.png)\n", f.scenario, f.label, f.stem);
-    html += fmt::format("<figure><img alt=\"{}: {}\" src=\"data:image/png;base64,{}\"></figure>\n", htmlEscape(f.scenario),
-                        htmlEscape(f.label), base64(readFile(out_dir / "figures" / (f.stem + ".png"))));
+    doc.blocks.push_back({ReportBlock::Kind::Figure, fmt::format("{}: {}", f.scenario, f.label), {}, {},
+                          fmt::format("figures/{}.png", f.stem)});
   }
-  html += "</body></html>\n";
+
+  nlohmann::json results = resultsJson(groups);
   nlohmann::json comparisons = nlohmann::json::array();
   for (const Comparison& c : summary.comparisons) {
     comparisons.push_back({{"scenario", c.scenario}, {"metric", c.metric}, {"a", c.a}, {"b", c.b},
@@ -558,9 +502,10 @@ ReportSummary writeReport(const std::vector<TrialRecord>& trials, const fs::path
   }
   results["comparisons"] = comparisons;
   writeFileAtomic(out_dir / "results.json", results.dump(2) + "\n");
-  writeFileAtomic(out_dir / "table1.md", table.markdown() + (paper.rows.empty() ? "" : "\n" + paper.markdown()));
-  writeFileAtomic(out_dir / "report.md", md);
-  writeFileAtomic(out_dir / "report.html", html);
+  writeFileAtomic(out_dir / "table1.md", markdownTable(table) + (paper.rows.empty() ? "" : "\n" + markdownTable(paper)));
+  writeFileAtomic(out_dir / "report.md", renderMarkdown(doc));
+  writeFileAtomic(out_dir / "report.html",
+                  renderHtml(doc, [&](const std::string& figure) { return readFile(out_dir / figure); }));
   return summary;
 }
 

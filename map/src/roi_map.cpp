@@ -1,5 +1,7 @@
 #include "fruitcover/map/roi_map.hpp"
 
+#include "fruitcover/core/config.hpp"
+
 #include "fruitcover/core/atomic_file.hpp"
 #include "fruitcover/core/error.hpp"
 

@@ -1,5 +1,7 @@
 #include "fruitcover/planning/global_planner.hpp"
 
+#include "fruitcover/core/config.hpp"
+
 #include "fruitcover/core/error.hpp"
 
 #include <fmt/format.h>

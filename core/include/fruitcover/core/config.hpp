@@ -21,6 +21,7 @@
 
 #include "fruitcover/core/error.hpp"
 #include "fruitcover/core/geometry.hpp"
+#include "fruitcover/core/parameters.hpp"
 #include "fruitcover/core/yaml_fields.hpp"
 
 #include <fmt/format.h>
@@ -39,45 +40,6 @@
 #include <vector>
 
 namespace fruitcover {
-
-/// Inclusive limits of a numeric parameter.
-struct Range {
-  double lo = -std::numeric_limits<double>::max();
-  double hi = std::numeric_limits<double>::max();
-};
-
-/// The allowed values of a string parameter (empty: any string).
-struct Choices {
-  std::vector<std::string> values;
-};
-
-/// One named value of an enum. An enum is a parameter type when a function
-/// `std::span<const EnumName<E>> enumNames(E)` is found for it by argument-dependent lookup.
-template <class E>
-struct EnumName {
-  E value;
-  const char* name;
-};
-
-/// The name of an enum value (from its enumNames table).
-template <class E>
-std::string enumToString(E value) {
-  for (const EnumName<E>& entry : enumNames(E{})) {
-    if (entry.value == value) return entry.name;
-  }
-  return "unknown";
-}
-
-/// The enum value called `text`; throws InputError naming `what` and listing the names otherwise.
-template <class E>
-E enumFromString(const std::string& text, const std::string& what) {
-  std::string names;
-  for (const EnumName<E>& entry : enumNames(E{})) {
-    if (text == entry.name) return entry.value;
-    names += (names.empty() ? "" : ", ") + std::string(entry.name);
-  }
-  throw InputError(fmt::format("{}: expected one of {}, got '{}'", what, names, text));
-}
 
 namespace config {
 

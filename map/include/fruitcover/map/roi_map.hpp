@@ -4,7 +4,7 @@
 /// (voxel states, ROI voxels, frontiers, ray walks, the ROI proximity field, ROI clusters).
 
 #include "fruitcover/core/geometry.hpp"
-#include "fruitcover/core/config.hpp"
+#include "fruitcover/core/parameters.hpp"
 #include "fruitcover/map/frame_inserter.hpp"
 #include "fruitcover/map/known_space.hpp"
 #include "fruitcover/map/roi_octree.hpp"

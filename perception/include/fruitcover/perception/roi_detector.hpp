@@ -2,7 +2,7 @@
 /// @file
 /// Colour-threshold detection of red fruit in camera images (REFERENCE §4 and §6).
 
-#include "fruitcover/core/config.hpp"
+#include "fruitcover/core/parameters.hpp"
 
 #include <Eigen/Core>
 #include <opencv2/core.hpp>

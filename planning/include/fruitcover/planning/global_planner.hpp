@@ -6,7 +6,7 @@
 /// candidates best first until the robot's motion planner succeeds.
 
 #include "fruitcover/core/rng.hpp"
-#include "fruitcover/core/yaml_fields.hpp"
+#include "fruitcover/core/parameters.hpp"
 #include "fruitcover/planning/information_gain.hpp"
 #include "fruitcover/planning/interfaces.hpp"
 #include "fruitcover/planning/samplers.hpp"

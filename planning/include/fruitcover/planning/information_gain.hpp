@@ -5,7 +5,7 @@
 /// the voxels on ray r up to the sensor range and W_r sums, up to the first occupied voxel, the
 /// proximity weight of each unknown voxel (known voxels weigh 0).
 
-#include "fruitcover/core/config.hpp"
+#include "fruitcover/core/parameters.hpp"
 #include "fruitcover/core/geometry.hpp"
 #include "fruitcover/map/roi_map.hpp"
 #include "fruitcover/sensor/camera.hpp"

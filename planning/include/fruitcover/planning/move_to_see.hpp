@@ -5,7 +5,7 @@
 /// e.g. around a leaf that hides half of it, and a scalar delta that says whether following it
 /// is worth a step.
 
-#include "fruitcover/core/config.hpp"
+#include "fruitcover/core/parameters.hpp"
 #include "fruitcover/core/geometry.hpp"
 #include "fruitcover/perception/roi_detector.hpp"
 #include "fruitcover/sensor/camera.hpp"

@@ -3,7 +3,7 @@
 /// Collision-free motion planning for the robot with OMPL (RRTConnect in joint space) and a time
 /// parameterisation within the joint velocity and acceleration limits.
 
-#include "fruitcover/core/config.hpp"
+#include "fruitcover/core/parameters.hpp"
 #include "fruitcover/robot/collision.hpp"
 #include "fruitcover/robot/robot_model.hpp"
 

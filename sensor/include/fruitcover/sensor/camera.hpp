@@ -7,7 +7,7 @@
 /// centres sit at integer coordinates, so pixel (u, v) images the ray through (u, v) — the OpenCV
 /// convention that perception's back-projection uses too.
 
-#include "fruitcover/core/config.hpp"
+#include "fruitcover/core/parameters.hpp"
 #include "fruitcover/core/geometry.hpp"
 
 #include <Eigen/Core>
