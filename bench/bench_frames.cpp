@@ -2,6 +2,7 @@
 
 #include "bench_frames.hpp"
 
+#include "fruitcover/core/constants.hpp"
 #include "fruitcover/perception/scan_builder.hpp"
 #include "fruitcover/perception/roi_detector.hpp"
 #include "fruitcover/scene/ground_truth.hpp"
@@ -40,7 +41,7 @@ Frames renderFrames(const std::string& world_name) {
   }
   for (int i = 0; i < 10; ++i) {
     const Vec3 target = targets[static_cast<std::size_t>(i) % targets.size()];
-    const double a = 2.0 * std::numbers::pi * i / 10.0;
+    const double a = 2.0 * kPi * i / 10.0;
     const Vec3 eye = target + Vec3((0.4 + 0.02 * i) * std::cos(a), (0.4 + 0.02 * i) * std::sin(a), 0.1 * std::sin(3.0 * a));
     const sensor::RgbdFrame frame = renderer.renderRgbd(lookAtPose(eye, target)).frame;
     frames.clouds.push_back(scans.build(frame));

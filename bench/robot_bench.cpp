@@ -2,6 +2,7 @@
 // viewpoints median ≤ 20 ms, 95th percentile ≤ 200 ms.
 //   build/bench/robot_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 
+#include "fruitcover/core/constants.hpp"
 #include "fruitcover/perception/scan_builder.hpp"
 #include "fruitcover/core/rng.hpp"
 #include "fruitcover/perception/roi_detector.hpp"
@@ -31,7 +32,7 @@ std::vector<Pose> randomTargets(const UrKinematics& kin) {
   for (int n = 0; n < 1024; ++n) {
     Joints6 q;
     for (int i = 0; i < 6; ++i) {
-      q[i] = rng.uniform(-std::numbers::pi, std::numbers::pi);
+      q[i] = rng.uniform(-kPi, kPi);
     }
     targets.push_back(kin.forward(q));
   }
@@ -97,7 +98,7 @@ std::unique_ptr<PlanningScene> makePlanningScene(const char* world_file, BaseCon
   while (ps->viewpoints.size() < 40) {
     const Vec3& plant = plant_centres[rng.uniformIndex(plant_centres.size())];
     const Vec3 target = plant + Vec3(rng.uniform(-0.15, 0.15), rng.uniform(-0.15, 0.15), rng.uniform(0.25, 0.55));
-    const double a = rng.uniform(-std::numbers::pi, std::numbers::pi);
+    const double a = rng.uniform(-kPi, kPi);
     const double r = rng.uniform(0.3, 0.5);
     const Vec3 eye = target + Vec3(r * std::cos(a), r * std::sin(a), rng.uniform(-0.1, 0.25));
     const Pose pose = lookAtPose(eye, target);

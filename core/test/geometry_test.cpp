@@ -1,3 +1,4 @@
+#include "fruitcover/core/constants.hpp"
 #include "fruitcover/core/geometry.hpp"
 
 #include <gtest/gtest.h>
@@ -20,10 +21,10 @@ TEST(Geometry, RpyRoundTrip) {
 
 TEST(Geometry, SdfYawRotatesXIntoY) {
   // SDF: yaw is about the fixed Z axis, applied after roll and pitch.
-  const Pose pose = poseFromXyzRpy(0, 0, 0, 0, 0, std::numbers::pi / 2);
+  const Pose pose = poseFromXyzRpy(0, 0, 0, 0, 0, kPi / 2);
   const Vec3 x = pose.linear() * Vec3::UnitX();
   EXPECT_NEAR(x.y(), 1.0, 1e-12);
-  const Pose roll = poseFromXyzRpy(0, 0, 0, std::numbers::pi / 2, 0, 0);
+  const Pose roll = poseFromXyzRpy(0, 0, 0, kPi / 2, 0, 0);
   EXPECT_NEAR((roll.linear() * Vec3::UnitZ()).y(), -1.0, 1e-12);
 }
 

@@ -1,3 +1,4 @@
+#include "fruitcover/core/constants.hpp"
 #include "fruitcover/perception/scan_builder.hpp"
 #include "fruitcover/core/error.hpp"
 #include "fruitcover/map/roi_map.hpp"
@@ -219,7 +220,7 @@ TEST(RoiMap, World14FromEightViewsFindsTheFruits) {
     const Vec3 base = world.models[static_cast<std::size_t>(world.findModel(plant))].world_from_model.translation();
     const Vec3 target = base + Vec3(-0.07, 0.03, 0.38);
     for (int k = 0; k < 4; ++k) {
-      const double a = -std::numbers::pi / 2 + k * std::numbers::pi / 2 + 0.3;
+      const double a = -kPi / 2 + k * kPi / 2 + 0.3;
       const Vec3 eye = target + Vec3(0.45 * std::cos(a), 0.45 * std::sin(a), 0.15 * (k % 2 == 0 ? 1 : -1));
       const sensor::RgbdFrame frame = renderer.renderRgbd(lookAtPose(eye, target)).frame;
       map.insert(scans.build(frame));

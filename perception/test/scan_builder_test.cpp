@@ -1,3 +1,4 @@
+#include "fruitcover/core/constants.hpp"
 #include "fruitcover/core/error.hpp"
 #include "fruitcover/perception/scan_builder.hpp"
 
@@ -19,7 +20,7 @@ sensor::RgbdFrame flatFrame(float depth, const Pose& pose = Pose::Identity()) {
 
 TEST(LabelledScan, BackProjectsToTheWorld) {
   // Camera at (1, 2, 3) looking along world +y (yaw 90°): a wall at depth 1.5 is the plane y = 3.5.
-  const Pose pose = poseFromXyzRpy(1, 2, 3, 0, 0, M_PI / 2);
+  const Pose pose = poseFromXyzRpy(1, 2, 3, 0, 0, kPi / 2);
   const sensor::RgbdFrame frame = flatFrame(1.5f, pose);
   ScanStats stats;
   const LabelledScan cloud = makeScan(frame, cv::Mat(), 0.0, &stats);

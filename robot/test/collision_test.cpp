@@ -1,3 +1,4 @@
+#include "fruitcover/core/constants.hpp"
 #include "fruitcover/core/rng.hpp"
 #include "fruitcover/robot/collision.hpp"
 #include "fruitcover/scene/ground_truth.hpp"
@@ -100,7 +101,7 @@ TEST(Collision, UpperArmAlongThePoleAlwaysCollides) {
   for (const char* base : {"static", "gantry"}) {
     const BaseConfig config = BaseConfig::byName(base, "base");
     const RobotModel robot(UrParams::ur5(), config);
-    EXPECT_DOUBLE_EQ(robot.upperLimits()[robot.dof() - 5], std::numbers::pi / 2) << base;
+    EXPECT_DOUBLE_EQ(robot.upperLimits()[robot.dof() - 5], kPi / 2) << base;
     ObstacleGrid grid(planningRegion(robot), 0.02);
     for (const StaticBox& b : baseStructure(robot)) {
       grid.addBox(b);
@@ -109,9 +110,9 @@ TEST(Collision, UpperArmAlongThePoleAlwaysCollides) {
     for (int n = 0; n < 2000; ++n) {
       Configuration c = robot.base().start;
       for (int i = robot.dof() - 6; i < robot.dof(); ++i) {
-        c[i] = rng.uniform(-std::numbers::pi, std::numbers::pi);
+        c[i] = rng.uniform(-kPi, kPi);
       }
-      c[robot.dof() - 5] = std::numbers::pi / 2;
+      c[robot.dof() - 5] = kPi / 2;
       ASSERT_TRUE(model.inCollision(c, grid)) << base << ": " << c.transpose();
     }
   }

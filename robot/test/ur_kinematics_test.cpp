@@ -1,3 +1,4 @@
+#include "fruitcover/core/constants.hpp"
 #include "fruitcover/core/error.hpp"
 #include "fruitcover/core/rng.hpp"
 #include "fruitcover/robot/ur_kinematics.hpp"
@@ -9,7 +10,6 @@
 namespace fruitcover::robot {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
 
 TEST(UrKinematics, ZeroPoseMatchesDhGeometry) {
   // At q = 0 the UR arm lies stretched along −x: tool0 at (a2 + a3, −(d4 + d6), d1 − d5).

@@ -1,3 +1,4 @@
+#include "fruitcover/core/constants.hpp"
 #include "fruitcover/testsupport/scratch_dir.hpp"
 #include "fruitcover/core/error.hpp"
 #include "fruitcover/core/rng.hpp"
@@ -14,7 +15,7 @@ namespace fruitcover::robot {
 namespace {
 
 namespace fs = std::filesystem;
-constexpr double kTenDegrees = std::numbers::pi / 18.0;
+constexpr double kTenDegrees = kPi / 18.0;
 
 double reachableShare(const RobotModel& robot, const Workspace& ws, std::uint64_t seed) {
   Rng rng(seed);

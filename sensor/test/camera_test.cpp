@@ -1,3 +1,4 @@
+#include "fruitcover/core/constants.hpp"
 #include "fruitcover/core/error.hpp"
 #include "fruitcover/sensor/camera.hpp"
 
@@ -11,7 +12,7 @@ namespace {
 
 TEST(Camera, PaperIntrinsicsGive80DegreeFov) {
   const CameraIntrinsics k = CameraIntrinsics::paperCamera();
-  EXPECT_NEAR(k.horizontalFov() * 180.0 / std::numbers::pi, 80.0, 0.01);
+  EXPECT_NEAR(k.horizontalFov() * 180.0 / kPi, 80.0, 0.01);
   EXPECT_NO_THROW(k.validate("k"));
 }
 
@@ -47,7 +48,7 @@ TEST(CameraArray, PaperLayoutMatchesReference) {
   EXPECT_TRUE(array.offsets[7].isApprox(Vec3(0.015, 0, -0.027)));   // down
   EXPECT_TRUE(array.offsets[0].isApprox(Vec3(0.030, 0.027, 0.027)));  // up-left corner
   EXPECT_TRUE(array.offsets[8].isApprox(Vec3(0.030, -0.027, -0.027)));
-  const Pose center = poseFromXyzRpy(1, 2, 3, 0, 0, std::numbers::pi / 2);
+  const Pose center = poseFromXyzRpy(1, 2, 3, 0, 0, kPi / 2);
   const Pose left = array.cameraPose(center, 3);
   EXPECT_TRUE(left.linear().isApprox(center.linear()));
   // Yawed by 90°: the camera's left (+y body) is world −x.

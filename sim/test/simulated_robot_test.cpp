@@ -1,3 +1,4 @@
+#include "fruitcover/core/constants.hpp"
 #include "fruitcover/perception/scan_builder.hpp"
 #include "fruitcover/perception/roi_detector.hpp"
 #include "fruitcover/planning/global_planner.hpp"
@@ -16,7 +17,7 @@ struct Paper1 {
   scene::Scene scene = scene::builtInScenario("paper-1");
   scene::GroundTruth truth = scene::extractGroundTruth(scene);
   robot::RobotModel model{robot::UrParams::ur5(), robot::baseForScene(scene, "")};
-  robot::Workspace workspace = robot::Workspace::compute(model, 0.02, 10.0 * std::numbers::pi / 180.0);
+  robot::Workspace workspace = robot::Workspace::compute(model, 0.02, 10.0 * kPi / 180.0);
 };
 
 const Paper1& paper1() {
