@@ -6,6 +6,9 @@
 
 #include <gtest/gtest.h>
 
+#include <sstream>
+#include <string_view>
+
 #include <filesystem>
 #include <fstream>
 
@@ -135,9 +138,10 @@ TEST(RoiOcTree, CorruptFilesGiveClearErrors) {
     }
     return std::string();
   };
-  EXPECT_NE(error(dir / "missing.ot").find("cannot open"), std::string::npos);
+  EXPECT_NE(error(dir / "missing.ot").find("missing.ot: map file not found"), std::string::npos);
+  EXPECT_NE(error(dir).find("is a folder, expected a map file"), std::string::npos);
   std::ofstream(dir / "text.ot") << "hello\n";
-  EXPECT_NE(error(dir / "text.ot").find("not an OctoMap .ot file"), std::string::npos);
+  EXPECT_NE(error(dir / "text.ot").find("not an OctoMap map: the first line is 'hello'"), std::string::npos);
   RoiMap map;
   map.insert(ray(true));
   map.save(dir / "good.ot");
@@ -153,6 +157,77 @@ TEST(RoiOcTree, CorruptFilesGiveClearErrors) {
   other.write((dir / "plain.ot").string());
   EXPECT_NE(error(dir / "plain.ot").find("holds a 'OcTree'"), std::string::npos);
   fs::remove_all(dir);
+}
+
+// A small map's bytes, as save writes them.
+std::string smallMapBytes(const std::string& extension) {
+  RoiMap map;
+  map.insert(ray(true));
+  map.insert(ray(false, 0.085f));
+  std::ostringstream out(std::ios::binary);
+  if (extension == ".bt") return map.tree().binaryOcTreeBytes();
+  map.tree().write(out);
+  return out.str();
+}
+
+std::string loadError(std::string_view bytes) {
+  try {
+    RoiOcTree::readBytes(bytes, "map");
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// The crashes the issue found: garbage after a valid header, truncation, a header alone, and a
+// node stream nested deeper than the tree. Every prefix of a valid file is refused cleanly.
+TEST(RoiOcTree, ReaderRefusesEveryCorruptionWithoutCrashing) {
+  for (const std::string extension : {".ot", ".bt"}) {
+    const std::string good = smallMapBytes(extension);
+    ASSERT_NO_THROW(RoiOcTree::readBytes(good, "map")) << extension;
+    const std::size_t data = good.find("data\n") + 5;
+    for (std::size_t n = 0; n < good.size(); ++n) {
+      EXPECT_NE(loadError(std::string_view(good).substr(0, n)), "") << extension << ": a prefix of " << n << " bytes was accepted";
+    }
+    EXPECT_NE(loadError(good.substr(0, data)).find("truncated"), std::string::npos) << extension << ": header only";
+    EXPECT_NE(loadError(good + "x").find("1 bytes after the last node"), std::string::npos) << extension;
+    std::string garbage = good.substr(0, data);
+    for (int i = 0; i < 20000; ++i) garbage += static_cast<char>(0xFF);
+    EXPECT_NE(loadError(garbage), "") << extension << ": garbage after the header";
+  }
+  // .ot: every node claims child 0 — a chain far deeper than 16 levels.
+  std::string deep = "# Octomap OcTree file\nid RoiOcTree\nsize 100000\nres 0.01\ndata\n";
+  for (int i = 0; i < 100000; ++i) deep += std::string(8, '\0') + '\x01';
+  EXPECT_NE(loadError(deep).find("below the tree's 16 levels"), std::string::npos) << loadError(deep);
+  std::string deep_bt = "# Octomap OcTree binary file\nid OcTree\nsize 100000\nres 0.01\ndata\n";
+  for (int i = 0; i < 100000; ++i) deep_bt += std::string("\x03\x00", 2);
+  EXPECT_NE(loadError(deep_bt).find("leaf level"), std::string::npos) << loadError(deep_bt);
+  EXPECT_NE(loadError("# Octomap OcTree file\nid RoiOcTree\nsize 4000000000\nres 0.01\ndata\nxx").find("claims 4000000000 nodes"),
+            std::string::npos);
+  EXPECT_NE(loadError("# Octomap OcTree file\nid RoiOcTree\nsize -3\nres 0.01\ndata\n").find("size: expected a node count"),
+            std::string::npos);
+  EXPECT_NE(loadError("# Octomap OcTree file\nid RoiOcTree\nsize 1\nres nan\ndata\n").find("res: expected a resolution"),
+            std::string::npos);
+  EXPECT_NE(loadError("# Octomap OcTree file\nsize 1\nres 0.01\ndata\n").find("before the header's id"), std::string::npos);
+}
+
+// A .bt written for octovis reads back with the same occupancy (and no ROI voxels).
+TEST(RoiOcTree, BinaryTreesReadBackWithTheSameOccupancy) {
+  RoiMap map;
+  map.insert(ray(true));
+  map.insert(ray(false, 0.085f));
+  const std::unique_ptr<RoiOcTree> back = RoiOcTree::readBytes(map.tree().binaryOcTreeBytes(), "map.bt");
+  const std::unique_ptr<octomap::OcTree> reference = map.tree().toOcTree();
+  std::size_t leaves = 0;
+  for (auto it = reference->begin_leafs(); it != reference->end_leafs(); ++it) {
+    const RoiOcTreeNode* node = back->search(it.getKey(), static_cast<unsigned>(it.getDepth()));
+    ASSERT_NE(node, nullptr);
+    EXPECT_EQ(back->isNodeOccupied(node), reference->isNodeOccupied(*it));
+    EXPECT_LE(node->roiLogOdds(), 0.0f);
+    ++leaves;
+  }
+  EXPECT_GE(leaves, 5u);
+  EXPECT_EQ(back->size(), reference->size());
 }
 
 TEST(RoiOcTree, PruningNeedsEqualRoiValues) {

@@ -12,6 +12,7 @@
 #include <iosfwd>
 #include <memory>
 #include <string>
+#include <string_view>
 
 namespace fruitcover::map {
 
@@ -70,9 +71,16 @@ class RoiOcTree : public octomap::OccupancyOcTreeBase<RoiOcTreeNode> {
 
   /// Writes the full tree (.ot, both values) atomically.
   void writeFile(const std::filesystem::path& path) const;
-  /// Reads an `.ot` written by writeFile; throws InputError naming the file when it is missing,
-  /// not an OctoMap file, of another tree type or truncated.
+  /// Reads a map file: an `.ot` written by writeFile (occupancy and ROI values), or a standard
+  /// OctoMap `.bt` (occupancy only, e.g. from octomap_server or octovis; no voxel is ROI). Throws
+  /// InputError naming the file and what is wrong when it is missing, not an OctoMap file, of
+  /// another tree type, truncated, longer than its header says or otherwise corrupt.
   static std::unique_ptr<RoiOcTree> readFile(const std::filesystem::path& path);
+  /// The same from bytes in memory; `source` names them in messages. Never trusts the bytes:
+  /// the header is checked line by line, the node stream is read without recursion, with the
+  /// tree's 16 levels, the header's node count and the bytes present as bounds, before or while
+  /// anything is allocated (OctoMap's own readers recurse without a bound).
+  static std::unique_ptr<RoiOcTree> readBytes(std::string_view bytes, const std::string& source);
   /// Writes the occupancy as a standard OctoMap binary tree (.bt, maximum likelihood: free or
   /// occupied), which octovis opens.
   void writeBinaryOcTree(const std::filesystem::path& path) const;
@@ -90,6 +98,9 @@ class RoiOcTree : public octomap::OccupancyOcTreeBase<RoiOcTreeNode> {
   void noteSizeChanged() { size_changed = true; }
 
  protected:
+  // The node streams of .ot and .bt files, read iteratively with every bound checked.
+  void readNodes(std::string_view data, std::size_t expected_nodes, const std::string& source);
+  void readBinaryNodes(std::string_view data, std::size_t expected_nodes, const std::string& source);
   void updateInnerRecurs(RoiOcTreeNode* node, unsigned depth);
   // Returns true when `node` became empty and its parent should drop it.
   bool deleteVoxelRecurs(RoiOcTreeNode* node, unsigned depth, const octomap::OcTreeKey& key, bool& found);
