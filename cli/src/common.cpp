@@ -102,22 +102,4 @@ void ProgressDisplay::finish() {
   }
 }
 
-Pose parseLookAt(const std::string& text, const std::string& option) {
-  const ParsedNumbers parsed = parseFiniteNumbers(text);
-  if (parsed.bad_token) {
-    throw InputError(fmt::format("{} '{}': '{}' is not a finite number", option, text, *parsed.bad_token));
-  }
-  const std::vector<double>& values = parsed.values;
-  if (values.size() != 6) {
-    throw InputError(fmt::format("{} '{}': expected 6 numbers \"ex ey ez tx ty tz\" (eye, then target), got {}", option,
-                                 text, values.size()));
-  }
-  const Vec3 eye(values[0], values[1], values[2]);
-  const Vec3 target(values[3], values[4], values[5]);
-  if ((target - eye).norm() < 1e-6) {
-    throw InputError(fmt::format("{} '{}': eye and target must differ", option, text));
-  }
-  return lookAtPose(eye, target);
-}
-
 }  // namespace fruitcover::cli

@@ -2,6 +2,7 @@
 /// @file
 /// Options and helpers shared by the fruitcover subcommands.
 
+#include "fruitcover/core/text.hpp"
 #include "fruitcover/scene/scenarios.hpp"
 #include "fruitcover/sim/trial.hpp"
 
@@ -35,8 +36,6 @@ struct SceneOptions {
   CLI::Option* seed_option_ = nullptr;
 };
 
-/// Parses "ex ey ez tx ty tz" (eye and target) into a camera pose; throws InputError naming `option`.
-Pose parseLookAt(const std::string& text, const std::string& option);
 
 /// A progress bar on stderr when it is a terminal; otherwise plain lines, each time the fraction
 /// passes another tenth or when `force_line` is set, so that logs stay readable.

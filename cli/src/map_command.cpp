@@ -1,5 +1,6 @@
 #include "common.hpp"
 
+#include "fruitcover/core/atomic_file.hpp"
 #include "fruitcover/core/error.hpp"
 #include "fruitcover/map/roi_map.hpp"
 #include "fruitcover/perception/scan_builder.hpp"
@@ -15,26 +16,7 @@
 namespace fruitcover::cli {
 namespace {
 
-// One "ex ey ez tx ty tz" per line; blank lines and '#' comments are skipped.
-std::vector<Pose> readViews(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) {
-    throw InputError(fmt::format("{}: cannot open views file", path));
-  }
-  std::vector<Pose> views;
-  std::string line;
-  for (int number = 1; std::getline(in, line); ++number) {
-    const std::size_t start = line.find_first_not_of(" \t\r");
-    if (start == std::string::npos || line[start] == '#') {
-      continue;
-    }
-    views.push_back(parseLookAt(line, fmt::format("{}:{}", path, number)));
-  }
-  if (views.empty()) {
-    throw InputError(fmt::format("{}: no views (expected lines \"ex ey ez tx ty tz\")", path));
-  }
-  return views;
-}
+std::vector<Pose> readViews(const std::string& path) { return parseViews(readFile(path), path); }
 
 }  // namespace
 

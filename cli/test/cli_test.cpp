@@ -311,7 +311,7 @@ class CliBadInput : public CliTest {
 TEST_F(CliBadInput, MissingFile) {
   const Result r = run("scene-info --world " + quoted(dir_ / "absent.world"));
   EXPECT_EQ(r.status, 2);
-  EXPECT_NE(r.output.find("absent.world: file not found"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("absent.world: SDF file not found"), std::string::npos) << r.output;
 }
 
 TEST_F(CliBadInput, MalformedXml) {

@@ -1,5 +1,9 @@
 #include "fruitcover/core/text.hpp"
 
+#include "fruitcover/core/error.hpp"
+
+#include <fmt/format.h>
+
 #include <cmath>
 #include <cstdlib>
 #include <sstream>
@@ -20,6 +24,50 @@ ParsedNumbers parseFiniteNumbers(std::string_view text) {
     result.values.push_back(v);
   }
   return result;
+}
+
+Pose parseLookAt(std::string_view text, const std::string& what) {
+  const ParsedNumbers parsed = parseFiniteNumbers(text);
+  if (parsed.bad_token) {
+    throw InputError(fmt::format("{} '{}': '{}' is not a finite number", what, text, *parsed.bad_token));
+  }
+  const std::vector<double>& values = parsed.values;
+  if (values.size() != 6) {
+    throw InputError(fmt::format("{} '{}': expected 6 numbers \"ex ey ez tx ty tz\" (eye, then target), got {}", what,
+                                 text, values.size()));
+  }
+  for (const double v : values) {
+    if (std::abs(v) > kMaxWorldCoordinate) {
+      throw InputError(fmt::format("{} '{}': {} is outside the world (coordinates within ±{} m)", what, text, v,
+                                   kMaxWorldCoordinate));
+    }
+  }
+  const Vec3 eye(values[0], values[1], values[2]);
+  const Vec3 target(values[3], values[4], values[5]);
+  if ((target - eye).norm() < 1e-6) {
+    throw InputError(fmt::format("{} '{}': eye and target must differ", what, text));
+  }
+  return lookAtPose(eye, target);
+}
+
+std::vector<Pose> parseViews(std::string_view text, const std::string& source) {
+  std::vector<Pose> views;
+  std::size_t begin = 0;
+  for (int number = 1; begin <= text.size(); ++number) {
+    std::size_t end = text.find('\n', begin);
+    if (end == std::string_view::npos) end = text.size();
+    const std::string_view line = text.substr(begin, end - begin);
+    begin = end + 1;
+    const std::size_t start = line.find_first_not_of(" \t\r");
+    if (start == std::string_view::npos || line[start] == '#') {
+      continue;
+    }
+    views.push_back(parseLookAt(line, fmt::format("{}:{}", source, number)));
+  }
+  if (views.empty()) {
+    throw InputError(fmt::format("{}: no views (expected lines \"ex ey ez tx ty tz\")", source));
+  }
+  return views;
 }
 
 }  // namespace fruitcover

@@ -1,5 +1,6 @@
 #include "fruitcover/core/yaml_fields.hpp"
 
+#include "fruitcover/core/atomic_file.hpp"
 #include "fruitcover/core/error.hpp"
 
 #include <fmt/format.h>
@@ -8,14 +9,39 @@
 #include <cmath>
 
 namespace fruitcover {
+namespace {
+
+// yaml-cpp keeps a map's duplicate keys and answers lookups with the first, so a key given twice
+// would be silently half-ignored: refuse it, naming the line and the field.
+void rejectDuplicateKeys(const YAML::Node& node, const std::string& source, const std::string& field) {
+  if (node.IsMap()) {
+    std::vector<std::string> seen;
+    for (const auto& entry : node) {
+      const std::string key = entry.first.IsScalar() ? entry.first.Scalar() : std::string("(complex key)");
+      const std::string child = field.empty() ? key : field + "." + key;
+      if (std::find(seen.begin(), seen.end(), key) != seen.end()) {
+        throw InputError(fmt::format("{}: line {}: {}: the key is given twice", source, entry.first.Mark().line + 1, child));
+      }
+      seen.push_back(key);
+      rejectDuplicateKeys(entry.second, source, child);
+    }
+  } else if (node.IsSequence()) {
+    for (std::size_t i = 0; i < node.size(); ++i) rejectDuplicateKeys(node[i], source, fmt::format("{}[{}]", field, i));
+  }
+}
+
+YAML::Node checkedLoad(const std::string& text, const std::string& source) {
+  YAML::Node node = YAML::Load(text);
+  rejectDuplicateKeys(node, source, "");
+  return node;
+}
+
+}  // namespace
 
 YamlField YamlField::loadFile(const std::filesystem::path& path) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) {
-    throw InputError(fmt::format("{}: file not found", path.string()));
-  }
+  const std::string text = readFile(path);
   try {
-    return YamlField(YAML::LoadFile(path.string()), path.string(), "");
+    return YamlField(checkedLoad(text, path.string()), path.string(), "");
   } catch (const YAML::Exception& e) {
     throw InputError(fmt::format("{}: line {}: invalid YAML: {}", path.string(), e.mark.line + 1, e.msg));
   }
@@ -23,7 +49,7 @@ YamlField YamlField::loadFile(const std::filesystem::path& path) {
 
 YamlField YamlField::fromString(const std::string& text, const std::string& source) {
   try {
-    return YamlField(YAML::Load(text), source, "");
+    return YamlField(checkedLoad(text, source), source, "");
   } catch (const YAML::Exception& e) {
     throw InputError(fmt::format("{}: line {}: invalid YAML: {}", source, e.mark.line + 1, e.msg));
   }

@@ -162,13 +162,7 @@ void RoiOcTree::writeFile(const std::filesystem::path& path) const {
 }
 
 std::unique_ptr<RoiOcTree> RoiOcTree::readFile(const std::filesystem::path& path) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) {
-    throw InputError(fmt::format("{}: is a folder, expected a map file (.ot or .bt)", path.string()));
-  }
-  if (!std::filesystem::exists(path, ec)) {
-    throw InputError(fmt::format("{}: map file not found", path.string()));
-  }
+  requireReadableFile(path, "map file (.ot or .bt)");
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     throw InputError(fmt::format("{}: cannot open map file: {}", path.string(), std::strerror(errno)));

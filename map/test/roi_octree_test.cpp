@@ -138,8 +138,8 @@ TEST(RoiOcTree, CorruptFilesGiveClearErrors) {
     }
     return std::string();
   };
-  EXPECT_NE(error(dir / "missing.ot").find("missing.ot: map file not found"), std::string::npos);
-  EXPECT_NE(error(dir).find("is a folder, expected a map file"), std::string::npos);
+  EXPECT_NE(error(dir / "missing.ot").find("missing.ot: map file (.ot or .bt) not found"), std::string::npos);
+  EXPECT_NE(error(dir).find("is a folder, expected a map file (.ot or .bt)"), std::string::npos);
   std::ofstream(dir / "text.ot") << "hello\n";
   EXPECT_NE(error(dir / "text.ot").find("not an OctoMap map: the first line is 'hello'"), std::string::npos);
   RoiMap map;

@@ -1,5 +1,6 @@
 #include "fruitcover/scene/mesh_io.hpp"
 
+#include "fruitcover/core/atomic_file.hpp"
 #include "fruitcover/core/error.hpp"
 
 #include <assimp/Exporter.hpp>
@@ -189,10 +190,7 @@ std::unique_ptr<aiScene> toAssimp(const TriangleMesh& mesh) {
 }  // namespace
 
 TriangleMesh loadMesh(const fs::path& path) {
-  std::error_code ec;
-  if (!fs::is_regular_file(path, ec)) {
-    throw InputError(fmt::format("{}: mesh file not found", path.string()));
-  }
+  requireReadableFile(path, "mesh file");
   Assimp::Importer importer;
   // The shared Collada plants are Z-up like Gazebo's world: keep their axes (REFERENCE §1).
   importer.SetPropertyBool(AI_CONFIG_IMPORT_COLLADA_IGNORE_UP_DIRECTION, true);

@@ -1,5 +1,6 @@
 #include "fruitcover/scene/sdf_loader.hpp"
 
+#include "fruitcover/core/atomic_file.hpp"
 #include "fruitcover/core/error.hpp"
 #include "fruitcover/core/text.hpp"
 
@@ -7,6 +8,7 @@
 #include <spdlog/spdlog.h>
 #include <tinyxml2.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <map>
@@ -65,6 +67,8 @@ class SdfParser {
   SdfParser(const ModelPath& model_path, MeshLibrary& meshes) : model_path_(model_path), meshes_(meshes) {}
 
   Scene parseWorldFile(const fs::path& path) {
+    std::error_code ec;
+    include_chain_.push_back(fs::weakly_canonical(path, ec));
     const std::unique_ptr<SdfFile> file = open(path);
     const XMLElement* sdf = rootSdf(*file);
     Scene scene;
@@ -99,11 +103,13 @@ class SdfParser {
   static std::unique_ptr<SdfFile> open(const fs::path& path) {
     auto file = std::make_unique<SdfFile>();
     file->path = path;
-    std::error_code ec;
-    if (!fs::is_regular_file(path, ec)) {
-      throw InputError(fmt::format("{}: file not found", path.string()));
+    requireReadableFile(path, "SDF file");
+    const tinyxml2::XMLError loaded = file->doc.LoadFile(path.c_str());
+    if (loaded == tinyxml2::XML_ERROR_FILE_NOT_FOUND || loaded == tinyxml2::XML_ERROR_FILE_COULD_NOT_BE_OPENED ||
+        loaded == tinyxml2::XML_ERROR_FILE_READ_ERROR) {
+      throw InputError(fmt::format("{}: cannot read the SDF file", path.string()));
     }
-    if (file->doc.LoadFile(path.c_str()) != tinyxml2::XML_SUCCESS) {
+    if (loaded != tinyxml2::XML_SUCCESS) {
       throw InputError(fmt::format("{}:{}: malformed XML: {}", path.string(), file->doc.ErrorLineNum(),
                                    file->doc.ErrorStr()));
     }
@@ -223,6 +229,19 @@ class SdfParser {
     }
   }
 
+  // The chain of files being included, outermost first: a model that includes itself, directly or
+  // through others, would recurse until the stack overflows.
+  std::vector<fs::path> include_chain_;
+  int model_depth_ = 0;
+  static constexpr std::size_t kMaxIncludeDepth = 32;
+  static constexpr int kMaxModelDepth = 64;
+
+  std::string chainText(const fs::path& last) const {
+    std::string text;
+    for (const fs::path& p : include_chain_) text += p.string() + " → ";
+    return text + last.string();
+  }
+
   void parseInclude(const SdfFile& file, const XMLElement* include, const Pose& parent, const std::string& prefix,
                     Scene& scene) {
     const XMLElement* uri_element = include->FirstChildElement("uri");
@@ -232,6 +251,19 @@ class SdfParser {
     const std::string uri = text(uri_element);
     const fs::path model_dir = resolveModelFolder(file, uri_element, uri);
     const fs::path sdf_path = modelSdfFile(file, uri_element, model_dir);
+    std::error_code ec;
+    const fs::path canonical = fs::weakly_canonical(sdf_path, ec);
+    if (std::find(include_chain_.begin(), include_chain_.end(), canonical) != include_chain_.end()) {
+      fail(file, uri_element, fmt::format("include cycle: {}", chainText(canonical)));
+    }
+    if (include_chain_.size() >= kMaxIncludeDepth) {
+      fail(file, uri_element, fmt::format("includes nested deeper than {}: {}", kMaxIncludeDepth, chainText(canonical)));
+    }
+    include_chain_.push_back(canonical);
+    struct PopOnExit {
+      std::vector<fs::path>& chain;
+      ~PopOnExit() { chain.pop_back(); }
+    } pop{include_chain_};
     const std::unique_ptr<SdfFile> included = open(sdf_path);
     const XMLElement* sdf = rootSdf(*included);
     const XMLElement* model = sdf->FirstChildElement("model");
@@ -326,6 +358,14 @@ class SdfParser {
 
   void parseModel(const SdfFile& file, const XMLElement* element, const Pose& parent, const std::string& prefix,
                   Scene& scene) {
+    if (model_depth_ >= kMaxModelDepth) {
+      fail(file, element, fmt::format("models nested deeper than {}", kMaxModelDepth));
+    }
+    ++model_depth_;
+    struct LeaveOnExit {
+      int& depth;
+      ~LeaveOnExit() { --depth; }
+    } leave{model_depth_};
     Model model;
     model.name = prefix + attribute(element, "name", fmt::format("model_{}", scene.models.size()));
     model.world_from_model = parent * pose(file, element);

@@ -1,11 +1,14 @@
 #include "fruitcover/scene/texture.hpp"
 
+#include "fruitcover/core/atomic_file.hpp"
 #include "fruitcover/core/error.hpp"
 
 #include <fmt/format.h>
 #include <stb/stb_image.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstring>
 
 namespace fruitcover::scene {
 namespace {
@@ -50,20 +53,77 @@ Eigen::Vector3f Texture::meanRgb() const {
   return n == 0 ? Eigen::Vector3f::Zero() : Eigen::Vector3f((sum / (255.0 * static_cast<double>(n))).cast<float>());
 }
 
-std::shared_ptr<const Texture> loadTexture(const std::filesystem::path& path) {
+namespace {
+
+// stb_image reads through these callbacks so that a read past the end of the bytes is noticed:
+// stb_image itself answers it with zeros and decodes a truncated file as if it were whole.
+struct ByteSource {
+  std::string_view bytes;
+  std::size_t pos = 0;
+  bool read_past_end = false;
+};
+
+int readBytes(void* user, char* out, int size) {
+  auto& source = *static_cast<ByteSource*>(user);
+  const std::size_t n = std::min(static_cast<std::size_t>(std::max(size, 0)), source.bytes.size() - source.pos);
+  if (n == 0 && size > 0) source.read_past_end = true;
+  std::memcpy(out, source.bytes.data() + source.pos, n);
+  source.pos += n;
+  return static_cast<int>(n);
+}
+
+void skipBytes(void* user, int n) {
+  auto& source = *static_cast<ByteSource*>(user);
+  if (n < 0) {
+    source.pos -= std::min(source.pos, static_cast<std::size_t>(-static_cast<long long>(n)));
+  } else if (static_cast<std::size_t>(n) > source.bytes.size() - source.pos) {
+    source.read_past_end = true;
+    source.pos = source.bytes.size();
+  } else {
+    source.pos += static_cast<std::size_t>(n);
+  }
+}
+
+int atEnd(void* user) {
+  auto& source = *static_cast<ByteSource*>(user);
+  return source.pos >= source.bytes.size() ? 1 : 0;
+}
+
+const stbi_io_callbacks kCallbacks{readBytes, skipBytes, atEnd};
+
+}  // namespace
+
+Texture decodeTexture(std::string_view bytes, const std::string& source) {
   int width = 0;
   int height = 0;
   int channels = 0;
-  stbi_uc* pixels = stbi_load(path.c_str(), &width, &height, &channels, 4);
-  if (pixels == nullptr) {
-    throw InputError(fmt::format("{}: cannot read texture: {}", path.string(), stbi_failure_reason()));
+  ByteSource info{bytes};
+  if (stbi_info_from_callbacks(&kCallbacks, &info, &width, &height, &channels) == 0) {
+    throw InputError(fmt::format("{}: cannot read texture: {}", source, stbi_failure_reason()));
   }
-  auto texture = std::make_shared<Texture>();
-  texture->width = width;
-  texture->height = height;
-  texture->rgba.assign(pixels, pixels + static_cast<std::size_t>(width) * static_cast<std::size_t>(height) * 4);
+  if (width <= 0 || height <= 0 || width > kMaxTextureSide || height > kMaxTextureSide ||
+      static_cast<long long>(width) * height > kMaxTextureTexels) {
+    throw InputError(fmt::format("{}: texture of {}×{} texels is outside the limits (sides up to {}, {} texels)", source,
+                                 width, height, kMaxTextureSide, kMaxTextureTexels));
+  }
+  ByteSource data{bytes};
+  stbi_uc* pixels = stbi_load_from_callbacks(&kCallbacks, &data, &width, &height, &channels, 4);
+  if (pixels == nullptr) {
+    throw InputError(fmt::format("{}: cannot read texture: {}", source, stbi_failure_reason()));
+  }
+  Texture texture;
+  texture.width = width;
+  texture.height = height;
+  texture.rgba.assign(pixels, pixels + static_cast<std::size_t>(width) * static_cast<std::size_t>(height) * 4);
   stbi_image_free(pixels);
+  if (data.read_past_end) {
+    throw InputError(fmt::format("{}: truncated texture: the file ends before its {}×{} texels do", source, width, height));
+  }
   return texture;
+}
+
+std::shared_ptr<const Texture> loadTexture(const std::filesystem::path& path) {
+  return std::make_shared<const Texture>(decodeTexture(readFile(path), path.string()));
 }
 
 }  // namespace fruitcover::scene

@@ -87,7 +87,7 @@ TEST_F(SdfErrors, MissingFile) {
     loadSdfWorld(dir_ / "nope.world", ModelPath{}, meshes);
     FAIL();
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("nope.world: file not found"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("nope.world: SDF file not found"), std::string::npos);
   }
 }
 

@@ -12,7 +12,13 @@ namespace fruitcover {
 /// an existing file at `path` is left untouched when writing fails.
 void writeFileAtomic(const std::filesystem::path& path, std::string_view bytes);
 
-/// Reads a whole file; throws InputError naming the path if it cannot be read.
+/// Reads a whole file; throws InputError naming the path and the real cause (see
+/// requireReadableFile) if it cannot be read.
 std::string readFile(const std::filesystem::path& path);
+
+/// Throws InputError "PATH: <what> not found" / "is a folder, expected a <what>" / "cannot read:
+/// Permission denied" when `path` cannot be read as a regular file; `what` names the kind of file
+/// expected ("map file", "SDF file").
+void requireReadableFile(const std::filesystem::path& path, std::string_view what = "file");
 
 }  // namespace fruitcover

@@ -2,6 +2,8 @@
 /// @file
 /// Parsing numbers out of user text (SDF element bodies, command-line vectors, views files).
 
+#include "fruitcover/core/geometry.hpp"
+
 #include <optional>
 #include <string>
 #include <string_view>
@@ -17,5 +19,17 @@ struct ParsedNumbers {
 };
 
 ParsedNumbers parseFiniteNumbers(std::string_view text);
+
+/// How far from the world origin a position may be (m): 10 km, far beyond any glasshouse, so that
+/// a typo such as 1e308 is refused instead of overflowing voxel keys downstream.
+inline constexpr double kMaxWorldCoordinate = 1e4;
+
+/// Parses "ex ey ez tx ty tz" (eye, then target) into an upright camera pose; throws InputError
+/// naming `what` for anything but six finite numbers within ±kMaxWorldCoordinate with eye ≠ target.
+Pose parseLookAt(std::string_view text, const std::string& what);
+
+/// Parses a views file: one "ex ey ez tx ty tz" per line, blank lines and '#' comments skipped;
+/// errors name `source` and the line. At least one view is required.
+std::vector<Pose> parseViews(std::string_view text, const std::string& source);
 
 }  // namespace fruitcover

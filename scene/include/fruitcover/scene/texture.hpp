@@ -7,6 +7,8 @@
 #include <cstdint>
 #include <filesystem>
 #include <memory>
+#include <string>
+#include <string_view>
 #include <vector>
 
 namespace fruitcover::scene {
@@ -24,7 +26,15 @@ struct Texture {
   Eigen::Vector3f meanRgb() const;
 };
 
+/// The largest texture accepted, per side and in texels (8192 × 8192: 256 MB as RGBA).
+inline constexpr int kMaxTextureSide = 16384;
+inline constexpr long long kMaxTextureTexels = 8192LL * 8192LL;
+
 /// Reads an image file (TGA, PNG, JPEG, BMP...) as RGBA; throws InputError naming the file.
 std::shared_ptr<const Texture> loadTexture(const std::filesystem::path& path);
+/// Decodes image bytes; `source` names them in errors. Refuses sizes above the limits before
+/// decoding (a 118-byte header must not allocate gigabytes) and files that end before their
+/// pixels do (stb_image would fill the rest with zeros: a plant rendered black).
+Texture decodeTexture(std::string_view bytes, const std::string& source);
 
 }  // namespace fruitcover::scene
