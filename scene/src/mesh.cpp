@@ -5,6 +5,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -86,6 +87,15 @@ void TriangleMesh::validate(const std::string& source) const {
     if (!positions[i].allFinite()) {
       throw InputError(fmt::format("{}: vertex {} has a non-finite coordinate", source, i));
     }
+  }
+  // A mesh whose triangles all have no area draws nothing and has no surface to find fruit on
+  // (assimp makes such a "skeleton" stand-in for a file without geometry).
+  const bool any_area = std::any_of(triangles.begin(), triangles.end(), [&](const std::array<std::uint32_t, 3>& t) {
+    const Eigen::Vector3d a = positions[t[0]].cast<double>();
+    return (positions[t[1]].cast<double>() - a).cross(positions[t[2]].cast<double>() - a).squaredNorm() > 0.0;
+  });
+  if (!any_area) {
+    throw InputError(fmt::format("{}: mesh has no triangle with an area ({} degenerate ones)", source, triangles.size()));
   }
 }
 

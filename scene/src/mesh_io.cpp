@@ -201,6 +201,9 @@ TriangleMesh loadMesh(const fs::path& path) {
   if (scene == nullptr || scene->mRootNode == nullptr) {
     throw InputError(fmt::format("{}: cannot read mesh: {}", path.string(), importer.GetErrorString()));
   }
+  if ((scene->mFlags & AI_SCENE_FLAGS_INCOMPLETE) != 0 || scene->mNumMeshes == 0) {
+    throw InputError(fmt::format("{}: mesh has no triangles (the file holds no geometry)", path.string()));
+  }
   TriangleMesh mesh;
   MaterialConverter converter(*scene, path.parent_path());
   std::vector<std::uint32_t> material_map;

@@ -316,6 +316,12 @@ TriangleMesh generatePlant(const PlantParams& p, std::uint64_t seed) {
               leaf_material);
     }
   }
+  if (static_cast<double>(placed.size()) < p.fruit_count.lo) {
+    throw InputError(fmt::format("fruit_count: only {} fruits fit on this plant (seed {}), at least {} were asked for; "
+                                 "widen fruit_zone, raise height or choose a smaller fruit_size",
+                                 placed.size(), seed, p.fruit_count.lo));
+  }
+
   mesh.validate("generated plant");
   return mesh;
 }

@@ -3,11 +3,16 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
+
 namespace fruitcover::scene {
 namespace {
 
-Range readRange(const YamlField& field, double lo, double hi) {
+Range readRange(const YamlField& field, double lo, double hi, bool whole) {
   const std::vector<double> v = field.asDoubles(2);
+  if (whole && (v[0] != std::floor(v[0]) || v[1] != std::floor(v[1]))) {
+    field.fail(fmt::format("expected whole numbers [lo, hi], got [{}, {}]", v[0], v[1]));
+  }
   if (v[0] > v[1]) {
     field.fail(fmt::format("expected [lo, hi] with lo <= hi, got [{}, {}]", v[0], v[1]));
   }
@@ -33,25 +38,26 @@ struct RangeField {
   Range PlantParams::*member;
   double lo;
   double hi;
+  bool whole = false;  ///< counts: whole numbers only
 };
 
 constexpr RangeField kRangeFields[] = {
     {"height", &PlantParams::height, 0.1, 3.0},
-    {"stem_count", &PlantParams::stem_count, 1, 6},
+    {"stem_count", &PlantParams::stem_count, 1, 6, true},
     {"fork_height", &PlantParams::fork_height, 0.0, 1.0},
     {"stem_radius", &PlantParams::stem_radius, 0.001, 0.05},
     {"stem_lean", &PlantParams::stem_lean, 0, 60},
     {"internode", &PlantParams::internode, 0.01, 0.3},
     {"leaf_length", &PlantParams::leaf_length, 0.01, 0.5},
     {"leaf_width_ratio", &PlantParams::leaf_width_ratio, 0.05, 1.5},
-    {"extra_leaves", &PlantParams::extra_leaves, 0, 6},
+    {"extra_leaves", &PlantParams::extra_leaves, 0, 6, true},
     {"petiole_length", &PlantParams::petiole_length, 0.0, 0.2},
     {"leaf_droop", &PlantParams::leaf_droop, 0, 90},
     {"leaf_elevation", &PlantParams::leaf_elevation, -60, 80},
-    {"fruit_count", &PlantParams::fruit_count, 0, 40},
+    {"fruit_count", &PlantParams::fruit_count, 0, 40, true},
     {"fruit_size", &PlantParams::fruit_size, 0.01, 0.3},
     {"fruit_aspect", &PlantParams::fruit_aspect, 0.3, 3.0},
-    {"fruit_lobes", &PlantParams::fruit_lobes, 2, 6},
+    {"fruit_lobes", &PlantParams::fruit_lobes, 2, 6, true},
     {"peduncle_length", &PlantParams::peduncle_length, 0.0, 0.2},
     {"fruit_zone", &PlantParams::fruit_zone, 0.0, 3.0},
 };
@@ -65,7 +71,7 @@ PlantParams PlantParams::fromYaml(const YamlField& doc) {
   for (const RangeField& f : kRangeFields) {
     allowed.emplace_back(f.name);
     if (const auto field = doc.optional(f.name)) {
-      p.*(f.member) = readRange(*field, f.lo, f.hi);
+      p.*(f.member) = readRange(*field, f.lo, f.hi, f.whole);
     }
   }
   doc.expectOnlyKeys(allowed);
@@ -99,6 +105,9 @@ void PlantParams::validate(const std::string& what) const {
     if (!(r.lo <= r.hi) || r.lo < f.lo || r.hi > f.hi) {
       throw InputError(fmt::format("{}: {}: expected lo <= hi within [{}, {}], got [{}, {}]", what, f.name, f.lo, f.hi,
                                    r.lo, r.hi));
+    }
+    if (f.whole && (r.lo != std::floor(r.lo) || r.hi != std::floor(r.hi))) {
+      throw InputError(fmt::format("{}: {}: expected whole numbers, got [{}, {}]", what, f.name, r.lo, r.hi));
     }
   }
   if (fork_height.hi >= height.lo) {

@@ -2,6 +2,7 @@
 #include "fruitcover/core/constants.hpp"
 
 #include "fruitcover/core/error.hpp"
+#include "fruitcover/core/text.hpp"
 #include "fruitcover/core/rng.hpp"
 #include "fruitcover/core/yaml_fields.hpp"
 #include "fruitcover/scene/sdf_loader.hpp"
@@ -128,6 +129,13 @@ Pose readPose(const YamlField& entry) {
     return Pose::Identity();
   }
   const std::vector<double> v = entry["pose"].asDoubles(6);
+  for (int i = 0; i < 6; ++i) {
+    const double limit = i < 3 ? kMaxWorldCoordinate : 1e3;
+    if (std::abs(v[static_cast<std::size_t>(i)]) > limit) {
+      entry["pose"].fail(fmt::format("{} is not plausible ({} within ±{})", v[static_cast<std::size_t>(i)],
+                                     i < 3 ? "positions" : "angles", limit));
+    }
+  }
   return poseFromXyzRpy(v[0], v[1], v[2], v[3], v[4], v[5]);
 }
 
@@ -168,7 +176,11 @@ void addYamlPlant(Scene& scene, const YamlField& entry, const fs::path& file, co
       params.fruit_count = Range{0, 0};
     }
     const auto seed = static_cast<std::uint64_t>(gen.getInt("seed", 1, 0, std::numeric_limits<long long>::max()));
-    addGeneratedPlant(scene, name, pose, params, seed);
+    try {
+      addGeneratedPlant(scene, name, pose, params, seed);
+    } catch (const InputError& e) {
+      gen.fail(e.what());
+    }
     return;
   }
   Model model;
@@ -181,8 +193,8 @@ void addYamlPlant(Scene& scene, const YamlField& entry, const fs::path& file, co
   visual.shape.uri = entry["mesh"].asString();
   if (entry.has("scale")) {
     visual.shape.scale = entry["scale"].asVec3();
-    if ((visual.shape.scale.array() <= 0).any()) {
-      entry["scale"].fail("scale factors must be > 0");
+    if ((visual.shape.scale.array() <= 0).any() || (visual.shape.scale.array() > 1e3).any()) {
+      entry["scale"].fail("scale factors must be in (0, 1000]");
     }
   }
   const fs::path mesh_path = resolveScenePath(entry["mesh"], file, model_path);
@@ -209,7 +221,11 @@ Scene loadYamlScene(const fs::path& path, const std::vector<fs::path>& model_pat
     scene.base = parseBaseKind(base.asString(), fmt::format("{}: base", path.string()));
   }
   if (doc.has("background")) {
-    scene.background = doc["background"].asVec3().cast<float>();
+    const Vec3 color = doc["background"].asVec3();
+    if ((color.array() < 0.0).any() || (color.array() > 1.0).any()) {
+      doc["background"].fail(fmt::format("expected an RGB colour with components in [0, 1], got {}", formatVec(color)));
+    }
+    scene.background = color.cast<float>();
   }
   if (const auto room = doc.optional("room")) {
     if (room->node().IsMap()) {
@@ -229,11 +245,15 @@ Scene loadYamlScene(const fs::path& path, const std::vector<fs::path>& model_pat
       entry.expectOnlyKeys({"name", "pose", "size", "color"});
       Material material = neutralGrey();
       if (entry.has("color")) {
-        material.diffuse = entry["color"].asVec3().cast<float>().cwiseMax(0.0f).cwiseMin(1.0f);
+        const Vec3 color = entry["color"].asVec3();
+        if ((color.array() < 0.0).any() || (color.array() > 1.0).any()) {
+          entry["color"].fail(fmt::format("expected an RGB colour with components in [0, 1], got {}", formatVec(color)));
+        }
+        material.diffuse = color.cast<float>();
       }
       const Vec3 size = entry["size"].asVec3();
-      if ((size.array() <= 0).any()) {
-        entry["size"].fail("box sizes must be > 0");
+      if ((size.array() <= 0).any() || (size.array() > 1e4).any()) {
+        entry["size"].fail("box sizes must be in (0, 10000] m");
       }
       addBoxModel(scene, entryName(entry, fmt::format("box_{}", scene.models.size())), readPose(entry), size, material);
     }
@@ -254,10 +274,10 @@ Scene loadScene(const SceneRequest& request, MeshLibrary& meshes) {
   const fs::path& file = *request.file;
   std::string ext = file.extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
-  if (ext == ".yaml" || ext == ".yml") {
-    return loadYamlScene(file, request.model_path, meshes);
-  }
-  return loadSdfWorld(file, ModelPath::withEnvironment(request.model_path), meshes);
+  Scene scene = ext == ".yaml" || ext == ".yml" ? loadYamlScene(file, request.model_path, meshes)
+                                                : loadSdfWorld(file, ModelPath::withEnvironment(request.model_path), meshes);
+  validateScene(scene);
+  return scene;
 }
 
 }  // namespace fruitcover::scene

@@ -1,8 +1,11 @@
 #include "fruitcover/scene/scene.hpp"
 
 #include "fruitcover/core/error.hpp"
+#include "fruitcover/core/text.hpp"
 
 #include <fmt/format.h>
+
+#include <set>
 
 namespace fruitcover::scene {
 
@@ -80,6 +83,34 @@ Aabb Scene::plantBounds() const {
     }
   }
   return box;
+}
+
+void validateScene(const Scene& scene) {
+  std::set<std::string> names;
+  for (const Model& model : scene.models) {
+    if (!names.insert(model.name).second) {
+      throw InputError(fmt::format("{}: model '{}' is defined twice (model names must be unique)", scene.source, model.name));
+    }
+    if (!isValidPose(model.world_from_model, 1e-6)) {
+      throw InputError(fmt::format("{}: model '{}': its pose is not a finite rigid transform", scene.source, model.name));
+    }
+  }
+  for (const VisualInstance& instance : scene.visualInstances()) {
+    const Model& model = scene.models[instance.model_index];
+    const std::string& visual = model.visuals[instance.visual_index].name;
+    Aabb box;
+    for (const Eigen::Vector3f& p : instance.mesh->positions) box.extend(instance.world_from_mesh * p.cast<double>());
+    if (!box.min.allFinite() || !box.max.allFinite() || box.min.cwiseAbs().maxCoeff() > kMaxWorldCoordinate ||
+        box.max.cwiseAbs().maxCoeff() > kMaxWorldCoordinate) {
+      throw InputError(fmt::format("{}: model '{}', visual '{}': its geometry reaches beyond the world (±{} m; a scale, "
+                                   "unit or pose too large?)",
+                                   scene.source, model.name, visual, kMaxWorldCoordinate));
+    }
+    if (!(box.size().maxCoeff() > 1e-6)) {
+      throw InputError(fmt::format("{}: model '{}', visual '{}': its geometry collapses to a point (a scale or unit of 0?)",
+                                   scene.source, model.name, visual));
+    }
+  }
 }
 
 int Scene::findModel(const std::string& model_name) const {

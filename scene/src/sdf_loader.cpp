@@ -2,6 +2,7 @@
 
 #include "fruitcover/core/atomic_file.hpp"
 #include "fruitcover/core/error.hpp"
+#include "fruitcover/core/geometry.hpp"
 #include "fruitcover/core/text.hpp"
 
 #include <fmt/format.h>
@@ -144,17 +145,20 @@ class SdfParser {
     return values;
   }
 
-  static double number(const SdfFile& file, const XMLElement* parent, const char* child, bool positive) {
+  // Sizes of shapes and scales: above 0 and at most `most`.
+  static double length(const SdfFile& file, const XMLElement* parent, const char* child, double most = kMaxShapeSize) {
     const XMLElement* element = parent->FirstChildElement(child);
     if (element == nullptr) {
       fail(file, parent, fmt::format("missing <{}>", child));
     }
     const double v = numbers(file, element, 1)[0];
-    if (positive && v <= 0.0) {
-      fail(file, element, fmt::format("expected a number > 0, got {}", v));
+    if (!(v > 0.0) || v > most) {
+      fail(file, element, fmt::format("expected a length in (0, {}] m, got {}", most, v));
     }
     return v;
   }
+  static constexpr double kMaxShapeSize = 1e4;  ///< the world's own extent
+  static constexpr double kMaxScale = 1e3;
 
   // <pose> of `element` relative to its parent frame (identity when absent).
   static Pose pose(const SdfFile& file, const XMLElement* element) {
@@ -171,6 +175,15 @@ class SdfParser {
       }
     }
     const std::vector<double> v = numbers(file, pose_element, 6);
+    for (int i = 0; i < 3; ++i) {
+      if (std::abs(v[static_cast<std::size_t>(i)]) > kMaxWorldCoordinate) {
+        fail(file, pose_element, fmt::format("position {} is outside the world (within ±{} m)", v[static_cast<std::size_t>(i)],
+                                             kMaxWorldCoordinate));
+      }
+      if (std::abs(v[static_cast<std::size_t>(i + 3)]) > 1e3) {
+        fail(file, pose_element, fmt::format("angle {} rad is not plausible (within ±1000 rad)", v[static_cast<std::size_t>(i + 3)]));
+      }
+    }
     return poseFromXyzRpy(v[0], v[1], v[2], v[3], v[4], v[5]);
   }
 
@@ -413,23 +426,26 @@ class SdfParser {
       fail(file, element, "missing <geometry>");
     }
     const XMLElement* shape = geometry->FirstChildElement();
-    if (shape == nullptr || std::string(shape->Name()) == "empty") {
+    if (shape == nullptr) {
+      fail(file, geometry, "expected a shape inside (box, cylinder, sphere, plane, mesh or empty)");
+    }
+    if (std::string(shape->Name()) == "empty") {
       return std::nullopt;
     }
     const std::string kind = shape->Name();
     if (kind == "box") {
       out.shape.kind = ShapeKind::Box;
       out.shape.size = vec3(file, shape, "size");
-      if ((out.shape.size.array() <= 0).any()) {
-        fail(file, shape->FirstChildElement("size"), "box sizes must be > 0");
+      if ((out.shape.size.array() <= 0).any() || (out.shape.size.array() > kMaxShapeSize).any()) {
+        fail(file, shape->FirstChildElement("size"), fmt::format("box sizes must be in (0, {}] m", kMaxShapeSize));
       }
     } else if (kind == "cylinder") {
       out.shape.kind = ShapeKind::Cylinder;
-      out.shape.radius = number(file, shape, "radius", true);
-      out.shape.length = number(file, shape, "length", true);
+      out.shape.radius = length(file, shape, "radius");
+      out.shape.length = length(file, shape, "length");
     } else if (kind == "sphere") {
       out.shape.kind = ShapeKind::Sphere;
-      out.shape.radius = number(file, shape, "radius", true);
+      out.shape.radius = length(file, shape, "radius");
     } else if (kind == "plane") {
       out.shape.kind = ShapeKind::Plane;
       out.shape.normal = shape->FirstChildElement("normal") != nullptr ? vec3(file, shape, "normal") : Vec3::UnitZ();
@@ -438,6 +454,9 @@ class SdfParser {
       }
       const XMLElement* size = shape->FirstChildElement("size");
       const auto s = size != nullptr ? numbers(file, size, 2) : std::vector<double>{100.0, 100.0};
+      if (s[0] < 0.0 || s[1] < 0.0 || s[0] > 1e5 || s[1] > 1e5) {
+        fail(file, size, fmt::format("plane sizes must be in [0, 100000] m, got {} {}", s[0], s[1]));
+      }
       out.shape.size = Vec3(s[0], s[1], 0.0);
     } else if (kind == "mesh") {
       out.shape.kind = ShapeKind::Mesh;
@@ -448,6 +467,11 @@ class SdfParser {
       out.shape.uri = text(uri);
       if (shape->FirstChildElement("scale") != nullptr) {
         out.shape.scale = vec3(file, shape, "scale");
+        if ((out.shape.scale.array() <= 0).any() || (out.shape.scale.array() > kMaxScale).any()) {
+          fail(file, shape->FirstChildElement("scale"),
+               fmt::format("scale factors must be in (0, {}] (mirroring and collapsing scales are not supported), got {}",
+                           kMaxScale, formatVec(out.shape.scale)));
+        }
       }
       if (shape->FirstChildElement("submesh") != nullptr) {
         spdlog::warn("{}:{}: <submesh> is not supported; the whole mesh is used", file.path.string(),

@@ -101,7 +101,7 @@ TEST(YamlScene, ErrorsNameFileAndField) {
   EXPECT_NE(error("plants:\n  - {pose: [0, 0, 0], generate: {}}\n").find("plants[0].pose: expected a list of 6"),
             std::string::npos);
   EXPECT_NE(error("base: wheel\nboxes: [{size: [1, 1, 1]}]\n").find("base: expected 'static' or 'gantry'"), std::string::npos);
-  EXPECT_NE(error("boxes: [{size: [1, -1, 1]}]\n").find("boxes[0].size: box sizes must be > 0"), std::string::npos);
+  EXPECT_NE(error("boxes: [{size: [1, -1, 1]}]\n").find("boxes[0].size: box sizes must be in (0, 10000] m"), std::string::npos);
   EXPECT_NE(error("plants:\n  - {mesh: nothere.dae}\n").find("nothere.dae: mesh file not found"), std::string::npos);
   fs::remove_all(dir);
 }

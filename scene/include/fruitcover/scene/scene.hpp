@@ -78,6 +78,11 @@ struct Scene {
   int findModel(const std::string& name) const;
 };
 
+/// Checks what every loader must guarantee: model names are unique, and every visual lies within
+/// the world (finite, within ±kMaxWorldCoordinate of the origin) and is not collapsed to a point
+/// (a scale or unit of 0). Throws InputError naming the scene's source, the model and the visual.
+void validateScene(const Scene& scene);
+
 /// Builds the visual mesh of a primitive shape (box, cylinder, sphere, plane) with `material`.
 std::shared_ptr<const TriangleMesh> tessellate(const Shape& shape, const Material& material);
 
