@@ -6,12 +6,40 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <unistd.h>
 #include <sstream>
 
 namespace fruitcover::cli {
+
+CLI::Validator finiteRange(double lo, double hi) {
+  return CLI::Validator(
+      [lo, hi](std::string& text) -> std::string {
+        char* end = nullptr;
+        const double v = std::strtod(text.c_str(), &end);
+        if (text.empty() || *end != '\0' || !std::isfinite(v)) {
+          return fmt::format("expected a finite number in [{}, {}], got '{}'", lo, hi, text);
+        }
+        if (v < lo || v > hi) return fmt::format("expected a number in [{}, {}], got {}", lo, hi, text);
+        return std::string();
+      },
+      fmt::format("NUMBER in [{}, {}]", lo, hi));
+}
+
+CLI::Validator seedRange() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        unsigned long long v = 0;
+        const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+        if (text.empty() || ec != std::errc() || end != text.data() + text.size() || v > kMaxSeed) {
+          return fmt::format("expected a seed, a whole number in [0, {}], got '{}'", kMaxSeed, text);
+        }
+        return std::string();
+      },
+      fmt::format("SEED in [0, {}]", kMaxSeed));
+}
 
 void SceneOptions::add(CLI::App& command) {
   world_option_ = command.add_option("--world", world, "Gazebo SDF world (.world, .sdf) or fruitcover YAML scene (.yaml)");
@@ -21,7 +49,8 @@ void SceneOptions::add(CLI::App& command) {
       "--model-path", model_paths,
       "folder holding Gazebo models for model:// URIs (repeatable; GAZEBO_MODEL_PATH is searched after)");
   seed_option_ = command.add_option("--scene-seed", scene_seed, "seed of the generated plants of a built-in scenario")
-                     ->capture_default_str();
+                     ->capture_default_str()
+                     ->check(seedRange());
 }
 
 void SceneOptions::applyTo(sim::SceneConfig& scene) const {

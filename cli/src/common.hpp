@@ -37,6 +37,15 @@ struct SceneOptions {
 };
 
 
+/// The largest seed anywhere (command line, YAML, experiments): 2^62, exact in a double and
+/// in every JSON reader.
+inline constexpr unsigned long long kMaxSeed = 1ULL << 62;
+
+/// CLI11 check: a finite number within [lo, hi] (CLI::Range lets NaN and infinity through).
+CLI::Validator finiteRange(double lo, double hi);
+/// CLI11 check: a seed, a whole number in [0, kMaxSeed] (no sign, no wrap-around).
+CLI::Validator seedRange();
+
 /// A progress bar on stderr when it is a terminal; otherwise plain lines, each time the fraction
 /// passes another tenth or when `force_line` is set, so that logs stay readable.
 class ProgressDisplay {

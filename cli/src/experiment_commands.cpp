@@ -73,9 +73,11 @@ CommandRunner addExperimentCommand(CLI::App& app) {
                       fmt::format("comma-separated: {}", fmt::join(planning::plannerNames(), ", ")));
   auto* trials = command->add_option("--trials", o->trials, "trials (seeds) per scenario and planner")
                      ->capture_default_str()->check(CLI::Range(1, 100000));
-  auto* seed = command->add_option("--seed", o->seed, "seed of the first trial (trial i runs seed + i)")->capture_default_str();
+  auto* seed = command->add_option("--seed", o->seed, "seed of the first trial (trial i runs seed + i)")
+                   ->capture_default_str()
+                   ->check(seedRange());
   auto* budget = command->add_option("--budget", o->budget, "plan duration per trial (s)")
-                     ->capture_default_str()->check(CLI::Range(0.1, 1e6));
+                     ->capture_default_str()->check(finiteRange(0.1, 1e6));
   auto* arm = command->add_option("--arm", o->arm, "ur5 | ur5e")->capture_default_str()->check(CLI::IsMember({"ur5", "ur5e"}));
   command->add_option("--model-path", o->model_paths, "folder of Gazebo models (repeatable)");
   command->add_option("--world-dir", o->world_dirs, "folder where scenario NAME is looked up as NAME.world (repeatable)");
@@ -162,12 +164,13 @@ CommandRunner addReportCommand(CLI::App& app) {
   auto notes = std::make_shared<std::string>();
   command->add_option("dirs", *dirs, "experiment folders (several: shards of one study)")->required();
   command->add_option("--out", *out, "report folder (default: DIR/report of the first folder)");
-  command->add_option("--grid", *grid, "plan-duration grid step of the curves (s)")->capture_default_str()->check(CLI::Range(0.01, 1e4));
-  command->add_option("--alpha", *alpha, "significance level (bold cells)")->capture_default_str()->check(CLI::Range(1e-9, 0.5));
+  command->add_option("--grid", *grid, "plan-duration grid step of the curves (s)")->capture_default_str()->check(finiteRange(0.01, 1e4));
+  command->add_option("--alpha", *alpha, "significance level (bold cells)")->capture_default_str()->check(finiteRange(1e-9, 0.5));
   command->add_option("--notes", *notes, "Markdown file whose text the report shows as its Notes section")
       ->check(CLI::ExistingFile);
   return [=]() {
     std::vector<fs::path> roots(dirs->begin(), dirs->end());
+    requireWritableFile((out->empty() ? roots.front() / "report" : fs::path(*out)) / "report.md");
     std::vector<std::string> warnings;
     const std::vector<experiment::TrialRecord> trials = experiment::loadTrials(roots, warnings);
     for (const std::string& w : warnings) spdlog::warn("{}", w);

@@ -46,7 +46,7 @@ CommandRunner addGeneratePlantCommand(CLI::App& app) {
   auto out = std::make_shared<std::string>();
   command->add_option("--params", *params_file, "YAML file of generator parameters (docs/plant_generator.md)")
       ->check(CLI::ExistingFile);
-  command->add_option("--seed", *seed, "random seed; the same seed gives the same plant")->capture_default_str();
+  command->add_option("--seed", *seed, "random seed; the same seed gives the same plant")->capture_default_str()->check(seedRange());
   command->add_flag("--no-fruits", *no_fruits, "a plant without fruits");
   command->add_option("--out", *out, "output mesh file (.gltf, .glb, .obj, .ply, .stl)")->required();
   return [params_file, seed, no_fruits, out]() {

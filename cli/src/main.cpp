@@ -12,6 +12,7 @@
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
+#include <cstdio>
 #include <map>
 
 int main(int argc, char** argv) {
@@ -46,6 +47,23 @@ int main(int argc, char** argv) {
   add(cli::addReportCommand);
   add(cli::addConfigCommand);
 
+  // An unknown command is named as such (CLI11 would say "A subcommand is required").
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg.empty() || arg[0] == '-') continue;
+    std::string names;
+    bool known = false;
+    for (const CLI::App* sub : app.get_subcommands({})) {
+      names += (names.empty() ? "" : ", ") + sub->get_name();
+      known = known || sub->get_name() == arg;
+    }
+    if (!known) {
+      std::fprintf(stderr, "[error] unknown command '%s' (expected one of: %s; see fruitcover --help)\n", arg.c_str(),
+                   names.c_str());
+      return 2;
+    }
+    break;
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

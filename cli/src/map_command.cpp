@@ -36,12 +36,15 @@ CommandRunner addMapCommand(CLI::App& app) {
   command->add_option("--ply", *ply, "also write the occupied voxels as PLY (ROI voxels red)");
   command->add_option("--bt", *bt, "also write a standard OctoMap binary tree (.bt) for octovis");
   command->add_option("--resolution", *resolution, "voxel size in metres")->capture_default_str()->check(
-      CLI::Range(0.001, 1.0));
+      finiteRange(0.001, 1.0));
   command->add_option("--map-config", *config,
                       "YAML with map parameters (resolution, prob_hit, prob_miss, clamp_min, clamp_max, roi_hit, "
                       "roi_miss, roi_threshold, proximity_max_distance, proximity_resolution); its resolution overrides --resolution");
   return [=]() {
     const std::vector<Pose> views = readViews(*views_file);
+    for (const std::string* file : {out.get(), ply.get(), bt.get()}) {
+      if (!file->empty()) requireWritableFile(*file);
+    }
     scene::MeshLibrary meshes;
     const scene::Scene s = scene::loadScene(options->request(), meshes);
     const scene::GroundTruth truth = scene::extractGroundTruth(s);

@@ -62,7 +62,7 @@ CommandRunner addPlanCommand(CLI::App& app) {
       ->required();
   command->add_option("--map", *map_file, "ROI octree (.ot) whose occupied voxels are obstacles");
   command->add_option("--trajectory", *trajectory, "write the timed trajectory as CSV (every 20 ms)");
-  command->add_option("--seed", *seed, "seed of the motion planner")->capture_default_str();
+  command->add_option("--seed", *seed, "seed of the motion planner")->capture_default_str()->check(seedRange());
   command->add_flag("--straight", *straight, "move the camera on a straight line (falls back to planning)");
   command->add_flag("--json", *json, "print the result as JSON");
   return [=]() {

@@ -47,7 +47,7 @@ CommandRunner addRenderCommand(CLI::App& app) {
       ->required();
   command->add_flag("--array", *array, "also write array_0.png … array_8.png (centre camera = array_4.png)");
   command->add_option("--depth-noise", *noise, "depth noise σ at 1 m in metres (grows with depth²); default none")
-      ->check(CLI::Range(0.0, 0.1));
+      ->check(finiteRange(0.0, 0.1));
   return [options, look_at, out, array, noise]() {
     const Pose pose = parseLookAt(*look_at, "--look-at");
     scene::MeshLibrary meshes;

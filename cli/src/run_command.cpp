@@ -1,5 +1,6 @@
 #include "common.hpp"
 
+#include "fruitcover/core/atomic_file.hpp"
 #include "fruitcover/core/error.hpp"
 #include "fruitcover/planning/planner_registry.hpp"
 #include "fruitcover/sim/trial.hpp"
@@ -133,12 +134,13 @@ void addOptions(CLI::App& command, RunFlags& f) {
   addFlag(command, "--ig", f.ig, "information gain: bundle (field-of-view rays, default) | single-ray (to the target)");
   f.ig.option->check(CLI::IsMember({"bundle", "single-ray"}));
   addFlag(command, "--seed", f.seed, "seed of every random choice (default 1)");
+  f.seed.option->check(seedRange());
   addFlag(command, "--budget", f.budget, "plan duration (s) after which the trial ends (default 120)");
-  f.budget.option->check(CLI::Range(0.1, 1e6));
+  f.budget.option->check(finiteRange(0.1, 1e6));
   addFlag(command, "--m2s-threshold", f.m2s_threshold, "3D Move to See: step while delta exceeds this (default 0.5)");
-  f.m2s_threshold.option->check(CLI::Range(0.0, 1e6));
+  f.m2s_threshold.option->check(finiteRange(0.0, 1e6));
   addFlag(command, "--m2s-step", f.m2s_step, "3D Move to See: camera step length (m, default 0.05)");
-  f.m2s_step.option->check(CLI::Range(0.001, 1.0));
+  f.m2s_step.option->check(finiteRange(0.001, 1.0));
   addFlag(command, "--m2s-moves", f.m2s_moves, "3D Move to See: steps per global viewpoint (default 3)");
   f.m2s_moves.option->check(CLI::Range(0, 1000));
   addFlag(command, "--m2s-matching", f.m2s_matching,
@@ -167,6 +169,9 @@ CommandRunner addRunCommand(CLI::App& app) {
   addOptions(*command, *flags);
   return [flags]() {
     const sim::TrialConfig requested = composeConfig(*flags);
+    // The output folder is checked (and staged) before the work, and replaced whole after it.
+    std::optional<StagedFolder> staged;
+    if (!flags->check) staged.emplace(flags->out);
     scene::MeshLibrary meshes;
     const scene::Scene scene = scene::loadScene(requested.scene.request("the configuration"), meshes);
     const sim::TrialConfig config = sim::resolveTrialConfig(scene, requested);
@@ -181,7 +186,8 @@ CommandRunner addRunCommand(CLI::App& app) {
     const sim::TrialResult result =
         sim::runTrial(scene, config, [&](double done, double total) { progress.update(done, total); }, &final_map);
     progress.finish();
-    sim::writeTrialOutputs(flags->out, result, config, &final_map, &scene);
+    sim::writeTrialOutputs(staged->path(), result, config, &final_map, &scene);
+    staged->commit();
     const sim::TrialRow& last = result.rows.back();
     fmt::print("{} motions, {:.1f} s plan time, {:.1f} s wall ({}): detected ROIs {} / {}, covered ROI volume {:.3f}, "
                "surface coverage {:.3f}\n",

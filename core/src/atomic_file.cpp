@@ -10,6 +10,8 @@
 #include <cstring>
 #include <fstream>
 #include <sstream>
+#include <csignal>
+#include <cstdlib>
 #include <unistd.h>
 
 namespace fruitcover {
@@ -82,6 +84,88 @@ void requireReadableFile(const std::filesystem::path& path, std::string_view wha
   if (::access(path.c_str(), R_OK) != 0) {
     throw InputError(fmt::format("{}: cannot read: {}", path.string(), std::strerror(errno)));
   }
+}
+
+namespace {
+
+// A staging folder's owner, from its name ".NAME.staging-PID"; 0 when it is not one.
+pid_t stagingOwner(const std::string& name, const std::string& prefix) {
+  if (name.rfind(prefix, 0) != 0) return 0;
+  char* end = nullptr;
+  const long pid = std::strtol(name.c_str() + prefix.size(), &end, 10);
+  return (*end == '\0' || std::string_view(end) == ".old") && pid > 0 ? static_cast<pid_t>(pid) : 0;
+}
+
+}  // namespace
+
+StagedFolder::StagedFolder(std::filesystem::path target) : target_(std::move(target)) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (target_.filename().empty()) target_ = target_.parent_path();
+  if (fs::exists(target_, ec) && !fs::is_directory(target_, ec)) {
+    throw InputError(fmt::format("{}: exists and is not a folder; give another output folder", target_.string()));
+  }
+  const fs::path parent = target_.has_parent_path() ? target_.parent_path() : fs::path(".");
+  fs::create_directories(parent, ec);
+  if (ec) {
+    throw InputError(fmt::format("{}: cannot create the output folder: {}", target_.string(), ec.message()));
+  }
+  const std::string prefix = "." + target_.filename().string() + ".staging-";
+  for (const auto& entry : fs::directory_iterator(parent, ec)) {
+    const pid_t owner = stagingOwner(entry.path().filename().string(), prefix);
+    if (owner != 0 && owner != ::getpid() && ::kill(owner, 0) != 0 && errno == ESRCH) {
+      fs::remove_all(entry.path(), ec);  // left by a process that was killed
+    }
+  }
+  staging_ = parent / (prefix + std::to_string(::getpid()));
+  fs::remove_all(staging_, ec);
+  fs::create_directory(staging_, ec);
+  if (ec) {
+    throw InputError(fmt::format("{}: cannot write the output folder: {}", target_.string(), ec.message()));
+  }
+}
+
+StagedFolder::~StagedFolder() {
+  if (!committed_) {
+    std::error_code ec;
+    std::filesystem::remove_all(staging_, ec);
+  }
+}
+
+void StagedFolder::commit() {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path old = staging_.string() + ".old";
+  fs::remove_all(old, ec);
+  if (fs::exists(target_, ec)) {
+    fs::rename(target_, old, ec);
+    if (ec) throw InputError(fmt::format("{}: cannot replace the old folder: {}", target_.string(), ec.message()));
+  }
+  fs::rename(staging_, target_, ec);
+  if (ec) {
+    std::error_code restore;
+    fs::rename(old, target_, restore);
+    throw InputError(fmt::format("{}: cannot move the results into place: {}", target_.string(), ec.message()));
+  }
+  committed_ = true;
+  fs::remove_all(old, ec);
+}
+
+void requireWritableFile(const std::filesystem::path& path) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) {
+    throw InputError(fmt::format("{}: is a folder, expected a file name to write", path.string()));
+  }
+  const fs::path parent = path.has_parent_path() ? path.parent_path() : fs::path(".");
+  fs::create_directories(parent, ec);
+  if (ec) throw InputError(fmt::format("{}: cannot create folder: {}", parent.string(), ec.message()));
+  const fs::path probe = parent / fmt::format(".{}.probe{}", path.filename().string(), ::getpid());
+  errno = 0;
+  const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) throw InputError(fmt::format("{}: cannot write: {}", path.string(), lastError()));
+  ::close(fd);
+  fs::remove(probe, ec);
 }
 
 std::string readFile(const std::filesystem::path& path) {

@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 #include <plplot/plstream.h>
 
+#include <sys/statvfs.h>
 #include <unistd.h>
 
 namespace fruitcover::experiment {
@@ -100,11 +101,17 @@ void draw(const BandFigure& figure, const char* device, const fs::path& file) {
 // PLplot writes the file itself: draw into a temporary name beside the target, then rename.
 void drawAtomically(const BandFigure& figure, const char* device, const fs::path& path) {
   std::error_code ec;
-  fs::create_directories(path.parent_path(), ec);
+  // PLplot ends the process when it cannot open its file: find out first, with the real cause.
+  requireWritableFile(path);
   const fs::path temp = path.parent_path() / fmt::format(".{}.tmp-{}", path.filename().string(), ::getpid());
   draw(figure, device, temp);
   if (!fs::is_regular_file(temp, ec) || fs::file_size(temp, ec) == 0) {
     fs::remove(temp, ec);
+    struct statvfs disk {};
+    if (::statvfs(path.parent_path().c_str(), &disk) == 0 &&
+        static_cast<unsigned long long>(disk.f_bavail) * disk.f_frsize < (1ULL << 20)) {
+      throw InputError(fmt::format("{}: cannot write: no space left on the device", path.string()));
+    }
     throw InputError(fmt::format("{}: PLplot's {} driver wrote nothing (is plplot-driver-cairo installed?)", path.string(), device));
   }
   fs::rename(temp, path, ec);

@@ -449,6 +449,19 @@ ReportSummary writeReport(const std::vector<TrialRecord>& trials, const fs::path
   Group groups;
   for (const TrialRecord& t : trials) groups[t.scenario][t.planner].push_back(&t);
   for (const auto& [scenario, _] : groups) summary.scenarios.push_back(scenario);
+  // Curves and finals of trials with different budgets are not comparable under one label.
+  for (const auto& [scenario, by_planner] : groups) {
+    for (const auto& [planner, list] : by_planner) {
+      for (const TrialRecord* t : list) {
+        if (t->budget_s != list.front()->budget_s) {
+          throw InputError(fmt::format("report: {} / {}: trials ran with different budgets ({} s in {}, {} s in {}); report "
+                                       "them separately or give the variants their own planner names",
+                                       scenario, planner, list.front()->budget_s, list.front()->dir.string(), t->budget_s,
+                                       t->dir.string()));
+        }
+      }
+    }
+  }
 
   const Table table = tableOne(groups, summary.planners, options.alpha, summary.comparisons);
   std::vector<std::string> shortfalls;

@@ -18,7 +18,13 @@
 #include <cstring>
 #include <deque>
 #include <fstream>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <map>
+#include <memory>
+#include <set>
+#include <sstream>
 
 namespace fruitcover::experiment {
 namespace {
@@ -28,36 +34,80 @@ using Clock = std::chrono::steady_clock;
 
 fs::path withSuffix(const fs::path& dir, const char* suffix) { return fs::path(dir.string() + suffix); }
 
-// Holds an exclusive advisory lock on a file for the lifetime of the run: two runs of the same
-// shard into one folder would redo each other's trials.
-class FolderLock {
+// An exclusive advisory lock on a file, held for the lock's lifetime. `wait`: block until it is
+// free (short critical sections); else fail at once when another process holds it.
+class FileLock {
  public:
-  FolderLock(const fs::path& path, const std::string& what) {
+  FileLock(const fs::path& path, bool wait) {
     fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
     if (fd_ < 0) {
       throw InputError(fmt::format("{}: cannot open the lock file: {}", path.string(), std::strerror(errno)));
     }
-    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
-      ::close(fd_);
-      throw InputError(fmt::format("{}: another `fruitcover experiment` is running {} in this folder", path.parent_path().string(), what));
-    }
+    int result = 0;
+    do {
+      result = ::flock(fd_, wait ? LOCK_EX : LOCK_EX | LOCK_NB);
+    } while (result != 0 && errno == EINTR);
+    held_ = result == 0;
   }
-  FolderLock(const FolderLock&) = delete;
-  FolderLock& operator=(const FolderLock&) = delete;
-  ~FolderLock() { ::close(fd_); }
+  FileLock(const FileLock&) = delete;
+  FileLock& operator=(const FileLock&) = delete;
+  ~FileLock() { ::close(fd_); }
+  bool held() const { return held_; }
 
  private:
   int fd_ = -1;
+  bool held_ = false;
 };
 
-std::string lastLine(const fs::path& log) {
+// Takes the lock of this run's shard. Under the folder's own lock, so that two runs cannot both
+// pass the checks: the folder must describe this experiment (or nothing yet), and no run with
+// another shard count may be running (shards of different counts overlap; of the same count,
+// e.g. the tasks of one job array, they are disjoint and may run together).
+std::unique_ptr<FileLock> claimShard(const ExperimentSpec& spec, const fs::path& out_dir, const Shard& shard) {
+  const FileLock folder(out_dir / ".lock", true);
+  const fs::path spec_file = out_dir / "experiment.yaml";
+  const std::string spec_text = spec.toYaml();
+  std::error_code ec;
+  if (fs::exists(spec_file, ec)) {
+    if (readFile(spec_file) != spec_text) {
+      throw InputError(fmt::format("{}: describes a different experiment than this command's; rerun with the same "
+                                   "settings to resume it, or give another --out",
+                                   spec_file.string()));
+    }
+  } else {
+    writeFileAtomic(spec_file, spec_text);
+  }
+  for (const auto& entry : fs::directory_iterator(out_dir, ec)) {
+    const std::string name = entry.path().filename().string();
+    int k = 0;
+    int n = 0;
+    if (std::sscanf(name.c_str(), ".lock-shard-%d-of-%d", &k, &n) != 2 || n == shard.count) continue;
+    if (!FileLock(entry.path(), false).held()) {
+      throw InputError(fmt::format("{}: shard {}/{} of this experiment is running; a run with {} shards would overlap it "
+                                   "(use the same shard count, or wait for it)",
+                                   out_dir.string(), k, n, shard.count));
+    }
+  }
+  auto lock = std::make_unique<FileLock>(out_dir / fmt::format(".lock-shard-{}-of-{}", shard.index, shard.count), false);
+  if (!lock->held()) {
+    throw InputError(fmt::format("{}: another `fruitcover experiment` is running shard {}/{} in this folder",
+                                 out_dir.string(), shard.index, shard.count));
+  }
+  return lock;
+}
+
+// The reason a trial process gave: its last error line (CLI11 follows one with "Run with --help").
+std::string errorLine(const fs::path& log) {
   std::ifstream in(log);
   std::string line;
   std::string last;
+  std::string last_error;
   while (std::getline(in, line)) {
-    if (!line.empty() && line.find("progress:") != 0) last = line;
+    if (line.empty() || line.rfind("progress:", 0) == 0 || line.rfind("Run with --help", 0) == 0) continue;
+    last = line;
+    if (line.rfind("[error]", 0) == 0 || line.rfind("--", 0) == 0) last_error = line;
   }
-  return last;
+  return last_error.empty() ? last : last_error;
 }
 
 // A trial process being run.
@@ -122,21 +172,72 @@ void removeAll(const fs::path& dir) {
 
 bool trialComplete(const fs::path& dir) {
   std::error_code ec;
-  if (!fs::is_regular_file(dir / "summary.json", ec) || !fs::is_regular_file(dir / "metrics.csv", ec)) {
-    return false;
+  for (const char* file : {"summary.json", "metrics.csv", "config.yaml", "map.ot", "trajectory.csv"}) {
+    if (!fs::is_regular_file(dir / file, ec) || fs::file_size(dir / file, ec) == 0) return false;
   }
   try {
     const nlohmann::json summary = nlohmann::json::parse(readFile(dir / "summary.json"));
     for (const char* key : {"detected_rois", "gt_fruits", "covered_roi_volume", "plan_duration_s", "wall_time_s", "scene",
-                            "planner", "seed"}) {
+                            "planner", "seed", "motions"}) {
       if (!summary.contains(key)) return false;
     }
-    const std::string csv = readFile(dir / "metrics.csv");
-    const auto header_end = csv.find('\n');
-    return csv.rfind("step,", 0) == 0 && header_end != std::string::npos && header_end + 1 < csv.size();
+    // metrics.csv must be the one this summary ends: one row per motion and the start, the last
+    // row's detections and plan duration those of the summary.
+    std::istringstream csv(readFile(dir / "metrics.csv"));
+    std::string header;
+    std::getline(csv, header);
+    if (header.rfind("step,", 0) != 0) return false;
+    std::vector<std::string> columns;
+    for (std::istringstream h(header); std::getline(h, columns.emplace_back(), ',');) {
+    }
+    columns.pop_back();
+    std::string line;
+    std::string last;
+    int rows = 0;
+    while (std::getline(csv, line)) {
+      if (line.empty()) continue;
+      ++rows;
+      last = line;
+    }
+    if (rows != summary.at("motions").get<int>() + 1) return false;
+    std::vector<std::string> fields;
+    for (std::istringstream l(last); std::getline(l, fields.emplace_back(), ',');) {
+    }
+    fields.pop_back();
+    if (fields.size() != columns.size()) return false;
+    const auto value = [&](const std::string& name) {
+      const auto it = std::find(columns.begin(), columns.end(), name);
+      return it == columns.end() ? std::nan("") : std::stod(fields[static_cast<std::size_t>(it - columns.begin())]);
+    };
+    return value("detected_rois") == summary.at("detected_rois").get<double>() &&
+           std::abs(value("plan_duration_s") - summary.at("plan_duration_s").get<double>()) < 1e-5;
   } catch (const std::exception&) {
     return false;
   }
+}
+
+std::vector<std::string> preflightFailures(const ExperimentSpec& spec, const std::vector<TrialSpec>& trials,
+                                           const fs::path& executable, const fs::path& scratch) {
+  std::vector<std::string> failures;
+  std::set<std::pair<std::size_t, std::size_t>> checked;
+  std::error_code ec;
+  fs::create_directories(scratch, ec);
+  for (const TrialSpec& trial : trials) {
+    if (!checked.insert({trial.scenario, trial.planner}).second) continue;
+    std::vector<std::string> args = runArguments(spec, trial, scratch / "unused");
+    args.push_back("--check");
+    const fs::path log = scratch / "check.log";
+    const pid_t pid = spawn(executable, args, log);
+    int status = 0;
+    while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+    }
+    if (!(WIFEXITED(status) && WEXITSTATUS(status) == 0)) {
+      failures.push_back(fmt::format("{} / {}: {}", spec.scenarios[trial.scenario].name, spec.planners[trial.planner].name,
+                                     errorLine(log)));
+    }
+  }
+  fs::remove_all(scratch, ec);
+  return failures;
 }
 
 RunReport runExperiment(const ExperimentSpec& spec, const fs::path& out_dir, const RunOptions& options,
@@ -148,19 +249,7 @@ RunReport runExperiment(const ExperimentSpec& spec, const fs::path& out_dir, con
   std::error_code ec;
   fs::create_directories(out_dir, ec);
   if (ec) throw InputError(fmt::format("{}: cannot create the experiment folder: {}", out_dir.string(), ec.message()));
-  const std::string shard_text = fmt::format("shard {}/{}", options.shard.index, options.shard.count);
-  const FolderLock lock(out_dir / fmt::format(".lock-shard-{}-of-{}", options.shard.index, options.shard.count), shard_text);
-  const fs::path spec_file = out_dir / "experiment.yaml";
-  const std::string spec_text = spec.toYaml();
-  if (fs::exists(spec_file, ec)) {
-    if (readFile(spec_file) != spec_text) {
-      throw InputError(fmt::format("{}: describes a different experiment than this command's; rerun with the same "
-                                   "settings to resume it, or give another --out",
-                                   spec_file.string()));
-    }
-  } else {
-    writeFileAtomic(spec_file, spec_text);
-  }
+  const std::unique_ptr<FileLock> lock = claimShard(spec, out_dir, options.shard);
 
   const std::vector<TrialSpec> all = trialList(spec);
   std::deque<std::size_t> queue;
@@ -178,6 +267,17 @@ RunReport runExperiment(const ExperimentSpec& spec, const fs::path& out_dir, con
     removeAll(dir);
     removeAll(withSuffix(dir, ".failed"));
     queue.push_back(trial.index);
+  }
+  // Every scene and planner variant this run needs is checked before the first trial, so a bad
+  // one is one clear error, not every trial of it failing one by one.
+  if (options.preflight && !queue.empty()) {
+    std::vector<TrialSpec> pending;
+    for (const std::size_t index : queue) pending.push_back(all[index]);
+    const std::vector<std::string> failures = preflightFailures(
+        spec, pending, options.executable, out_dir / fmt::format(".check-shard-{}-of-{}", options.shard.index, options.shard.count));
+    if (!failures.empty()) {
+      throw InputError(fmt::format("{}: the experiment cannot run:\n  {}", out_dir.string(), fmt::join(failures, "\n  ")));
+    }
   }
 
   const auto start = Clock::now();
@@ -227,7 +327,7 @@ RunReport runExperiment(const ExperimentSpec& spec, const fs::path& out_dir, con
       const fs::path failed = withSuffix(r.final, ".failed");
       fs::rename(r.partial, failed, ec);
       const std::string reason = exited_ok ? "exit status 0 but incomplete results" : describeStatus(status);
-      report.failures.push_back(fmt::format("{}: {}: {}", failed.string(), reason, lastLine(failed / "run.log")));
+      report.failures.push_back(fmt::format("{}: {}: {}", failed.string(), reason, errorLine(failed / "run.log")));
       ++state.failed;
     }
     state.running = running.size();

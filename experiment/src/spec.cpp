@@ -239,6 +239,13 @@ void validate(const ExperimentSpec& spec, const std::string& source) {
   if (spec.trials < 1) {
     throw InputError(fmt::format("{}: trials: expected at least 1, got {}", source, spec.trials));
   }
+  if (spec.first_seed > (1ULL << 62) - static_cast<std::uint64_t>(spec.trials - 1)) {
+    throw InputError(fmt::format("{}: seed: the last trial's seed {} + {} - 1 exceeds the largest seed 2^62", source,
+                                 spec.first_seed, spec.trials));
+  }
+  if (!(spec.budget_s >= 0.1 && spec.budget_s <= 1e6)) {
+    throw InputError(fmt::format("{}: budget: expected a number in [0.1, 1000000] s, got {}", source, spec.budget_s));
+  }
   std::set<std::string> names;
   for (const ScenarioSpec& s : spec.scenarios) {
     if (!names.insert(s.name).second) {

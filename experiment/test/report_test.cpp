@@ -29,8 +29,11 @@ void writeTrial(const fs::path& dir, const std::string& scene, const std::string
                                   {"mean_surface_coverage", 0.5}, {"mean_center_error_m", 0.01},
                                   {"mean_box_volume_accuracy", 0.8}, {"plan_duration_s", 121.0}, {"wall_time_s", 9.0},
                                   {"scene", scene},              {"planner", planner},       {"planner_name", planner},
-                                  {"seed", seed},                {"budget_s", 120.0}};
+                                  {"seed", seed},                {"budget_s", 120.0},        {"motions", 2}};
   writeFileAtomic(dir / "summary.json", summary.dump(2));
+  writeFileAtomic(dir / "config.yaml", "trial: {seed: " + std::to_string(seed) + "}\n");
+  writeFileAtomic(dir / "trajectory.csv", "step,kind\n0,start\n");
+  writeFileAtomic(dir / "map.ot", "# Octomap OcTree file\n");
 }
 
 TEST(Report, LoadsCompleteTrialsOnceAndSkipsPartialOnes) {
@@ -119,6 +122,18 @@ TEST(Report, TrialCompleteNeedsSummaryAndRows) {
   const fs::path root = testing::scratchDir("report-complete");
   writeTrial(root / "ok", "paper-1", "global", 1, 3, 0.2);
   EXPECT_TRUE(trialComplete(root / "ok"));
+  // A folder whose files do not belong together is not complete: metrics of another run (rows
+  // or final values differing from the summary), or a file missing.
+  writeTrial(root / "other", "paper-1", "global", 2, 5, 0.2);
+  const std::string metrics = readFile(root / "ok" / "metrics.csv");
+  writeFileAtomic(root / "ok" / "metrics.csv", readFile(root / "other" / "metrics.csv"));
+  EXPECT_FALSE(trialComplete(root / "ok")) << "the last row's detections differ from the summary";
+  writeFileAtomic(root / "ok" / "metrics.csv", metrics.substr(0, metrics.rfind('\n', metrics.size() - 2) + 1));
+  EXPECT_FALSE(trialComplete(root / "ok")) << "a row is missing";
+  writeFileAtomic(root / "ok" / "metrics.csv", metrics);
+  EXPECT_TRUE(trialComplete(root / "ok"));
+  fs::remove(root / "ok" / "map.ot");
+  EXPECT_FALSE(trialComplete(root / "ok")) << "the map is missing";
   writeFileAtomic(root / "ok" / "metrics.csv", "step,kind\n");
   EXPECT_FALSE(trialComplete(root / "ok"));
   EXPECT_FALSE(trialComplete(root / "nothing"));

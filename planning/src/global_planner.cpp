@@ -40,6 +40,9 @@ void GlobalPlannerParams::validate(const std::string& what) const {
   check(sampling.min_distance > 0.0 && sampling.min_distance <= sampling.max_distance, "min_distance",
         "0 < min_distance ≤ max_distance");
   check(gain.rays_x >= 1 && gain.rays_y >= 1, "rays_x", "at least one ray in each direction");
+  // The gain of 200 candidates costs rays × candidates walks per step: 4096 rays (64 × 64) is
+  // already 20× the default and keeps a step within seconds; beyond, a trial would not end.
+  check(static_cast<long long>(gain.rays_x) * gain.rays_y <= 4096, "rays_x × rays_y", "at most 4096 rays (e.g. 64 × 64)");
   check(gain.range > 0.0, "range", "a range > 0");
   check(alpha >= 0.0, "alpha", "α ≥ 0");
   check(max_rounds >= 1, "max_rounds", "at least 1");

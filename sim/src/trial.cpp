@@ -83,6 +83,7 @@ std::string SceneConfig::displayName() const {
 }
 
 void TrialConfig::validate(const std::string& source) const {
+  ConfigChecker::check(*this, source);
   camera.validate(fmt::format("{}: camera", source));
   planner.map.validate(fmt::format("{}: map", source));
   planner.detector.validate(fmt::format("{}: detector", source));

@@ -12,6 +12,36 @@ namespace fruitcover {
 /// an existing file at `path` is left untouched when writing fails.
 void writeFileAtomic(const std::filesystem::path& path, std::string_view bytes);
 
+/// Throws InputError naming `path` when a file could not be written there (its folder cannot be
+/// made or written, or it names a folder): checked before long work, not after it.
+void requireWritableFile(const std::filesystem::path& path);
+
+/// A folder of results written in full or not at all. Files go into a fresh staging folder beside
+/// the target (`.NAME.staging-PID`); `commit` moves it into place, replacing what was there, so a
+/// reader never sees old and new files mixed and a kill leaves the old folder as it was. Made
+/// before the work, it also checks that the target can be written, so that a bad --out fails
+/// first, not after minutes of work. Staging folders of processes that no longer run are removed.
+class StagedFolder {
+ public:
+  /// Throws InputError naming `target` when it is a file or its parent cannot be written.
+  explicit StagedFolder(std::filesystem::path target);
+  StagedFolder(const StagedFolder&) = delete;
+  StagedFolder& operator=(const StagedFolder&) = delete;
+  /// Removes the staging folder unless committed.
+  ~StagedFolder();
+
+  /// Where to write.
+  const std::filesystem::path& path() const { return staging_; }
+  const std::filesystem::path& target() const { return target_; }
+  /// Moves the staged files into place; throws InputError naming the target on failure.
+  void commit();
+
+ private:
+  std::filesystem::path target_;
+  std::filesystem::path staging_;
+  bool committed_ = false;
+};
+
 /// Reads a whole file; throws InputError naming the path and the real cause (see
 /// requireReadableFile) if it cannot be read.
 std::string readFile(const std::filesystem::path& path);

@@ -26,6 +26,8 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <cmath>
 #include <concepts>
 #include <cstdint>
 #include <limits>
@@ -259,6 +261,70 @@ class ConfigWriter {
   }
 
   ConfigNode root_;
+};
+
+/// Checks every field of a parameter set against its declaration, however it was set (YAML,
+/// command-line flags, code): numbers finite and within their Range, strings among their
+/// Choices. The first violation throws InputError "<source>: <field path>: expected ...".
+class ConfigChecker {
+ public:
+  ConfigChecker(std::string source, std::string prefix) : source_(std::move(source)), prefix_(std::move(prefix)) {}
+
+  template <class T, class Limit = std::monostate>
+  void visit(const char* name, const T& value, const char* /*doc*/, const Limit& limit = {}) {
+    const std::string path = prefix_.empty() ? name : prefix_ + "." + name;
+    if constexpr (config::IsOptional<T>::value) {
+      if (value) check(path, *value, limit);
+    } else {
+      check(path, value, limit);
+    }
+  }
+
+  /// Checks `set` (by value: serialize is a non-const member); fields are named from `prefix`.
+  template <class T>
+  static void check(T set, const std::string& source, const std::string& prefix = "") {
+    ConfigChecker checker(source, prefix);
+    set.serialize(checker);
+  }
+
+ private:
+  template <class T, class Limit>
+  void check(const std::string& path, const T& value, const Limit& limit) const {
+    if constexpr (std::is_same_v<T, bool> || std::is_same_v<T, std::vector<std::string>> || config::NamedEnum<T>) {
+      return;
+    } else if constexpr (std::is_arithmetic_v<T>) {
+      const double v = static_cast<double>(value);
+      Range range;
+      if constexpr (std::is_same_v<Limit, Range>) range = limit;
+      if (!std::isfinite(v) || v < range.lo || v > range.hi) {
+        const auto text = [](double x) {
+          return std::is_integral_v<T> && std::abs(x) < 1e19 ? fmt::format("{:.0f}", x) : formatNumber(x);
+        };
+        fail(path, fmt::format("expected a number in [{}, {}], got {}", text(range.lo), text(range.hi),
+                               std::isfinite(v) ? text(v) : fmt::format("{}", v)));
+      }
+    } else if constexpr (std::is_same_v<T, std::string>) {
+      if constexpr (std::is_same_v<Limit, Choices>) {
+        if (!limit.values.empty() && std::find(limit.values.begin(), limit.values.end(), value) == limit.values.end()) {
+          fail(path, fmt::format("expected one of {}, got '{}'", fmt::join(limit.values, ", "), value));
+        }
+      }
+    } else if constexpr (std::is_same_v<T, Vec3>) {
+      if (!value.allFinite()) fail(path, "expected finite numbers");
+    } else if constexpr (std::is_same_v<T, Aabb>) {
+      if (!value.min.allFinite() || !value.max.allFinite() || !(value.max.array() > value.min.array()).all()) {
+        fail(path, "expected [xmin, ymin, zmin, xmax, ymax, zmax], finite, with each max > min");
+      }
+    } else {
+      ConfigChecker::check(value, source_, path);
+    }
+  }
+  [[noreturn]] void fail(const std::string& path, const std::string& message) const {
+    throw InputError(fmt::format("{}: {}: {}", source_, path, message));
+  }
+
+  std::string source_;
+  std::string prefix_;
 };
 
 /// Reads a whole parameter set from a YAML file (every key checked); throws InputError naming the

@@ -22,6 +22,9 @@ struct RunOptions {
   std::filesystem::path executable;  ///< the fruitcover program that runs one trial
   int jobs = 1;                      ///< trials running at once (processes)
   Shard shard;                       ///< the slice of the trial list this run does
+  /// Check every (scenario, planner) this run needs with `fruitcover run --check` before the
+  /// first trial (a bad scene or variant option is one clear error, not N failed trials).
+  bool preflight = true;
 };
 
 /// Where a run stands, for a progress display.
@@ -41,14 +44,16 @@ struct RunReport {
   std::vector<std::string> failures;  ///< per failed trial: folder, exit status, last log line
 };
 
-/// True when `dir` holds a complete trial: a parsable summary.json with the final metrics and a
-/// metrics.csv with its header and at least one row.
+/// True when `dir` holds a complete trial: summary.json, metrics.csv, config.yaml, map.ot and
+/// trajectory.csv, non-empty, with metrics.csv holding one row per motion of the summary and its
+/// last row the summary's detections and plan duration (an altered or mixed folder is not).
 bool trialComplete(const std::filesystem::path& dir);
 
 /// Runs every trial of `spec` in `options.shard` that is not complete in `out_dir`. Writes (or, on
 /// a rerun, checks) `out_dir/experiment.yaml`; throws InputError when it describes a different
-/// experiment or when another run holds the same shard of `out_dir`. `progress` is called after
-/// every start and end of a trial.
+/// experiment, when another run holds the same shard of `out_dir` or runs it with another shard
+/// count, or when a scene or planner of the pending trials does not pass `run --check`.
+/// `progress` is called after every start and end of a trial.
 RunReport runExperiment(const ExperimentSpec& spec, const std::filesystem::path& out_dir, const RunOptions& options,
                         const std::function<void(const RunProgress&)>& progress = {});
 
