@@ -6,7 +6,7 @@ add_executable(fruitcover src/main.cpp src/common.cpp src/scene_info_command.cpp
 target_link_libraries(fruitcover PRIVATE fruitcover::experiment fruitcover::sim fruitcover::robot fruitcover::map fruitcover::perception fruitcover::renderer fruitcover::sensor fruitcover::scene fruitcover::planning CLI11::CLI11 nlohmann_json::nlohmann_json
                                          fruitcover_options)
 
-fruitcover_add_test(cli_tests SOURCES test/cli_test.cpp test/config_cli_test.cpp DEPS fruitcover::core nlohmann_json::nlohmann_json)
+fruitcover_add_test(cli_tests SOURCES test/cli_test.cpp test/config_cli_test.cpp test/bad_input_test.cpp DEPS fruitcover::core nlohmann_json::nlohmann_json)
 if(TARGET cli_tests)
   add_dependencies(cli_tests fruitcover)
   target_compile_definitions(cli_tests PRIVATE FRUITCOVER_EXE="$<TARGET_FILE:fruitcover>")

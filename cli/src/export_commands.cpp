@@ -54,7 +54,13 @@ CommandRunner addGeneratePlantCommand(CLI::App& app) {
     if (*no_fruits) {
       params.fruit_count = scene::Range{0, 0};
     }
-    const scene::TriangleMesh plant = scene::generatePlant(params, *seed);
+    const scene::TriangleMesh plant = [&] {
+      try {
+        return scene::generatePlant(params, *seed);
+      } catch (const InputError& e) {
+        throw InputError(fmt::format("{}: {}", params_file->empty() ? "the default plant parameters" : *params_file, e.what()));
+      }
+    }();
     scene::exportMesh(plant, *out);
     scene::Scene s;
     scene::addGeneratedPlant(s, "plant", Pose::Identity(), params, *seed);

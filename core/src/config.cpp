@@ -173,7 +173,9 @@ unsigned long long ConfigReader::readUnsigned(const YamlField& field, const Rang
     field.fail(fmt::format("expected a whole number in [{}, {}], got {}", formatNumber(range.lo), formatNumber(range.hi),
                            text.empty() ? std::string("nothing") : "'" + text + "'"));
   }
-  if (static_cast<double>(value) < range.lo || static_cast<double>(value) > range.hi) {
+  // Compared as integers where the bound is one: 2^62 + 1 and 2^62 are the same double.
+  const bool above = range.hi < 1.8e19 ? value > static_cast<unsigned long long>(range.hi) : false;
+  if (static_cast<double>(value) < range.lo || above) {
     field.fail(fmt::format("expected a whole number in [{}, {}], got {}", formatNumber(range.lo), formatNumber(range.hi), value));
   }
   return value;

@@ -1,0 +1,311 @@
+// Hostile and careless input, one case per defect of the reliability issue: each must exit 2 with a
+// message that names the file (or option) and the field, never crash, never slip through. The
+// table in docs/reliability.md lists the same cases.
+
+#include "cli_support.hpp"
+#include "fruitcover/testsupport/shared_data.hpp"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <csignal>
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <thread>
+#include <unistd.h>
+#include <vector>
+
+namespace {
+
+namespace fs = std::filesystem;
+using fruitcover::testing::CliTest;
+using fruitcover::testing::fileBytes;
+using fruitcover::testing::quoted;
+using fruitcover::testing::Result;
+using fruitcover::testing::run;
+
+void write(const fs::path& path, const std::string& bytes) {
+  fs::create_directories(path.parent_path());
+  std::ofstream(path, std::ios::binary) << bytes;
+}
+
+class BadInput : public CliTest {
+ protected:
+  // Runs `args`, expects exit 2 and every one of `needles` in the output.
+  void expectRefused(const std::string& args, const std::vector<std::string>& needles) {
+    const Result r = run(args);
+    EXPECT_EQ(r.status, 2) << args << "\n" << r.output;
+    for (const std::string& needle : needles) {
+      EXPECT_NE(r.output.find(needle), std::string::npos) << args << "\nexpected: " << needle << "\ngot: " << r.output;
+    }
+    EXPECT_EQ(r.output.find("internal error"), std::string::npos) << r.output;
+  }
+  // A world with one model holding `geometry` as its visual.
+  fs::path worldWith(const std::string& geometry, const std::string& pose = "0 0 0 0 0 0") {
+    const fs::path path = dir_ / "w.world";
+    write(path, "<sdf version='1.6'><world name='w'><model name='m'><pose>" + pose +
+                    "</pose><link name='l'><visual name='v'><geometry>" + geometry +
+                    "</geometry></visual></link></model></world></sdf>");
+    return path;
+  }
+  std::string sceneInfo(const fs::path& world) { return "scene-info --world " + quoted(world) + " --model-path " + quoted(dir_); }
+};
+
+// --- crashes -------------------------------------------------------------------------------
+
+TEST_F(BadInput, CorruptMapFilesGivePlanAClearError) {
+  const std::string header = "# Octomap OcTree file\nid RoiOcTree\nsize 5000\nres 0.01\ndata\n";
+  write(dir_ / "garbage.ot", header + std::string(40000, '\xff'));
+  write(dir_ / "header-only.ot", header);
+  ASSERT_EQ(run("map --scenario paper-1 --views " + quoted(dir_ / "views.txt") + " --out x").status, 2);  // no views yet
+  write(dir_ / "views.txt", "0.2 0.1 0.8 0.23 0.55 0.45\n");
+  ASSERT_EQ(run("map --scenario paper-1 --views " + quoted(dir_ / "views.txt") + " --out " + quoted(dir_ / "good.ot")).status, 0);
+  const std::string good = fileBytes(dir_ / "good.ot");
+  write(dir_ / "cut.ot", good.substr(0, good.size() / 2));
+  const std::string plan = "plan --scenario paper-1 --look-at '0.2 0.1 0.8 0.23 0.55 0.45' --map ";
+  expectRefused(plan + quoted(dir_ / "garbage.ot"), {"garbage.ot", "claims 5000 nodes"});
+  expectRefused(plan + quoted(dir_ / "header-only.ot"), {"header-only.ot", "claims 5000 nodes"});
+  expectRefused(plan + quoted(dir_ / "cut.ot"), {"cut.ot", "nodes"});
+  expectRefused(plan + quoted(dir_), {"is a folder, expected a map file"});
+}
+
+TEST_F(BadInput, SdfIncludeCyclesAndDeepChainsAreNamed) {
+  const auto model = [&](const std::string& name, const std::string& includes) {
+    write(dir_ / name / "model.sdf", "<sdf version='1.6'><model name='" + name + "'><include><uri>model://" + includes +
+                                         "</uri></include></model></sdf>");
+  };
+  model("selfish", "selfish");
+  model("ping", "pong");
+  model("pong", "ping");
+  for (int i = 0; i < 3000; ++i) model("chain" + std::to_string(i), "chain" + std::to_string(i + 1));
+  const auto world = [&](const std::string& name) {
+    const fs::path path = dir_ / (name + ".world");
+    write(path, "<sdf version='1.6'><world name='w'><include><uri>model://" + name + "</uri></include></world></sdf>");
+    return path;
+  };
+  expectRefused(sceneInfo(world("selfish")), {"include cycle", "selfish/model.sdf → ", "selfish/model.sdf"});
+  expectRefused(sceneInfo(world("ping")), {"include cycle", "ping/model.sdf", "pong/model.sdf"});
+  expectRefused(sceneInfo(world("chain0")), {"includes nested deeper than 32", "chain0/model.sdf"});
+}
+
+// --- textures -----------------------------------------------------------------------------
+
+// An uncompressed 24-bit TGA of w × h texels, all red.
+std::string tga(int w, int h, bool with_pixels = true) {
+  std::string bytes(18, '\0');
+  bytes[2] = 2;  // uncompressed true colour
+  bytes[12] = static_cast<char>(w & 0xff);
+  bytes[13] = static_cast<char>(w >> 8);
+  bytes[14] = static_cast<char>(h & 0xff);
+  bytes[15] = static_cast<char>(h >> 8);
+  bytes[16] = 24;
+  if (with_pixels) {
+    for (int i = 0; i < w * h; ++i) bytes += std::string("\x10\x10\xe0", 3);
+  }
+  return bytes;
+}
+
+TEST_F(BadInput, TruncatedAndHugeTexturesAreRefused) {
+  const auto textured = [&](const std::string& texture_bytes) {
+    write(dir_ / "tex.tga", texture_bytes);
+    write(dir_ / "m.mtl", "newmtl red\nKd 1 1 1\nmap_Kd tex.tga\n");
+    write(dir_ / "plant.obj", "mtllib m.mtl\nusemtl red\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nf 1/1 2/2 3/3\n");
+    return sceneInfo(worldWith("<mesh><uri>plant.obj</uri></mesh>"));
+  };
+  ASSERT_EQ(run(textured(tga(64, 64))).status, 0) << run(textured(tga(64, 64))).output;
+  const std::string whole = tga(64, 64);
+  expectRefused(textured(whole.substr(0, whole.size() / 2)), {"tex.tga", "truncated texture"});
+  std::string huge = tga(16000, 16000, false);
+  huge += std::string(100, '\x20');  // 118 bytes that claim 768 MB of texels
+  expectRefused(textured(huge), {"tex.tga", "16000×16000", "outside the limits"});
+}
+
+// --- geometry -----------------------------------------------------------------------------
+
+std::string collada(const std::string& unit, bool with_triangle) {
+  const std::string positions = with_triangle ? "0 0 0 0.1 0 0 0 0.1 0" : "";
+  return "<?xml version='1.0'?><COLLADA xmlns='http://www.collada.org/2005/11/COLLADASchema' version='1.4.1'><asset>"
+         "<unit name='meter' meter='" + unit + "'/><up_axis>Z_UP</up_axis></asset><library_geometries><geometry id='g'>"
+         "<mesh><source id='p'><float_array id='pa' count='" + std::to_string(with_triangle ? 9 : 0) + "'>" + positions +
+         "</float_array><technique_common><accessor source='#pa' count='" + std::to_string(with_triangle ? 3 : 0) +
+         "' stride='3'><param name='X' type='float'/><param name='Y' type='float'/><param name='Z' type='float'/>"
+         "</accessor></technique_common></source><vertices id='v'><input semantic='POSITION' source='#p'/></vertices>"
+         "<triangles count='" + std::to_string(with_triangle ? 1 : 0) + "'><input semantic='VERTEX' source='#v' offset='0'/><p>" +
+         (with_triangle ? "0 1 2" : "") + "</p></triangles></mesh></geometry></library_geometries><library_visual_scenes>"
+         "<visual_scene id='s'><node id='n'><instance_geometry url='#g'/></node></visual_scene></library_visual_scenes>"
+         "<scene><instance_visual_scene url='#s'/></scene></COLLADA>";
+}
+
+TEST_F(BadInput, DegenerateOrAbsurdGeometryIsRefused) {
+  write(dir_ / "empty.dae", collada("1", false));
+  expectRefused(sceneInfo(worldWith("<mesh><uri>empty.dae</uri></mesh>")), {"empty.dae", "no triangles"});
+  write(dir_ / "tri.dae", collada("1", true));
+  ASSERT_EQ(run(sceneInfo(worldWith("<mesh><uri>tri.dae</uri></mesh>"))).status, 0);
+  for (const char* scale : {"0 0 0", "1e30 1 1", "-1 1 1"}) {
+    expectRefused(sceneInfo(worldWith(std::string("<mesh><uri>tri.dae</uri><scale>") + scale + "</scale></mesh>")),
+                  {"w.world", "<scale>", "scale factors must be in (0, 1000]"});
+  }
+  write(dir_ / "unit0.dae", collada("0", true));
+  expectRefused(sceneInfo(worldWith("<mesh><uri>unit0.dae</uri></mesh>")), {"unit0.dae"});
+  write(dir_ / "unit-huge.dae", collada("1e30", true));
+  expectRefused(sceneInfo(worldWith("<mesh><uri>unit-huge.dae</uri></mesh>")), {"model 'm'", "beyond the world"});
+  expectRefused(sceneInfo(worldWith("<box><size>1 1 1</size></box>", "1e308 0 0 0 0 0")),
+                {"w.world", "<pose>", "outside the world"});
+  expectRefused(sceneInfo(worldWith("<plane><normal>0 0 1</normal><size>-5 5</size></plane>")),
+                {"w.world", "<size>", "plane sizes must be in [0, 100000]"});
+  expectRefused(sceneInfo(worldWith("")), {"w.world", "<geometry>", "expected a shape inside"});
+  expectRefused(sceneInfo(worldWith("<sphere><radius>1e300</radius></sphere>")), {"w.world", "<radius>", "(0, 10000]"});
+  expectRefused(sceneInfo(worldWith("<box><size>1e300 1 1</size></box>")), {"w.world", "box sizes must be in (0, 10000]"});
+  write(dir_ / "nan.stl", "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex nan 0 0\nvertex 0 1 0\nendloop\n"
+                          "endfacet\nendsolid t\n");
+  expectRefused(sceneInfo(worldWith("<mesh><uri>nan.stl</uri></mesh>")), {"nan.stl", "non-finite coordinate"});
+}
+
+// --- options ------------------------------------------------------------------------------
+
+TEST_F(BadInput, NanAndOutOfRangeOptionsAreRefused) {
+  const std::string out = " --out " + quoted(dir_ / "o");
+  for (const char* option : {"--budget nan", "--budget inf", "--m2s-threshold nan", "--m2s-step nan"}) {
+    expectRefused(std::string("run ") + option + out, {std::string(option).substr(0, std::string(option).find(' ')), "finite"});
+  }
+  expectRefused("render --scenario paper-1 --look-at '0 0 1 1 0 1' --depth-noise nan" + out, {"--depth-noise", "finite"});
+  expectRefused("report " + quoted(dir_) + " --grid nan", {"--grid", "finite"});
+  expectRefused("report " + quoted(dir_) + " --alpha nan", {"--alpha", "finite"});
+  for (const char* seed : {"-1", "18446744073709551616", "4611686018427387905", "1.5"}) {
+    expectRefused(std::string("run --seed ") + seed + out, {"--seed", "expected a seed"});
+    expectRefused(std::string("experiment --scenarios paper-1 --planners global --seed ") + seed + out, {"--seed"});
+  }
+  // The same limit in YAML.
+  write(dir_ / "study.yaml", "scenarios: [paper-1]\nplanners: [global]\nseed: 4611686018427387905\n");
+  expectRefused("experiment " + quoted(dir_ / "study.yaml") + out, {"study.yaml", "seed"});
+  write(dir_ / "trial.yaml", "trial: {seed: 4611686018427387905}\n");
+  expectRefused("run --check --config " + quoted(dir_ / "trial.yaml"), {"trial.yaml", "trial.seed"});
+  // A pose of 1e308 is bad input (2), not "no motion" (3).
+  expectRefused("plan --scenario paper-1 --look-at '1e308 0 1 0 0 1'", {"--look-at", "outside the world"});
+}
+
+// --- YAML ---------------------------------------------------------------------------------
+
+TEST_F(BadInput, YamlDuplicatesColoursAndCountsAreRefused) {
+  write(dir_ / "dup.yaml", "trial:\n  seed: 1\n  seed: 2\n");
+  expectRefused("run --check --config " + quoted(dir_ / "dup.yaml"), {"dup.yaml", "line 3", "trial.seed", "given twice"});
+  write(dir_ / "twins.yaml", "plants:\n  - {name: a, generate: {seed: 1}}\n  - {name: a, generate: {seed: 2}}\n");
+  expectRefused("scene-info --world " + quoted(dir_ / "twins.yaml"), {"twins.yaml", "model 'a' is defined twice"});
+  write(dir_ / "colour.yaml", "boxes:\n  - {size: [1, 1, 1], color: [2, 0, 0]}\n");
+  expectRefused("scene-info --world " + quoted(dir_ / "colour.yaml"), {"colour.yaml", "boxes[0].color", "[0, 1]"});
+  write(dir_ / "many.yaml", "fruit_count: [20, 20]\n");
+  expectRefused("generate-plant --params " + quoted(dir_ / "many.yaml") + " --out " + quoted(dir_ / "p.obj"),
+                {"many.yaml", "fruit_count", "only", "fit"});
+  write(dir_ / "half.yaml", "fruit_count: [6.5, 7]\n");
+  expectRefused("generate-plant --params " + quoted(dir_ / "half.yaml") + " --out " + quoted(dir_ / "p.obj"),
+                {"half.yaml", "fruit_count", "whole numbers"});
+  write(dir_ / "rays.yaml", "rays_x: 4096\nrays_y: 4096\n");
+  expectRefused("run --check --planner-config " + quoted(dir_ / "rays.yaml"), {"rays.yaml", "rays_x × rays_y", "4096"});
+  write(dir_ / "distances.yaml", "min_distance: 0.6\n");
+  expectRefused("run --check --planner-config " + quoted(dir_ / "distances.yaml"), {"distances.yaml", "min_distance"});
+  write(dir_ / "map.yaml", "clamp_min: 0.6\n");
+  expectRefused("run --check --map-config " + quoted(dir_ / "map.yaml"), {"map.yaml", "clamp_min"});
+}
+
+// --- experiments --------------------------------------------------------------------------
+
+TEST_F(BadInput, ExperimentsCheckScenesAndVariantsBeforeTheFirstTrial) {
+  write(dir_ / "variant.yaml", "scenarios: [paper-1]\nplanners: [global, {name: huge-step, planner: combined, options: "
+                               "{m2s-step: 5}}]\ntrials: 3\nbudget: 4\n");
+  const auto start = std::chrono::steady_clock::now();
+  expectRefused("experiment " + quoted(dir_ / "variant.yaml") + " --out " + quoted(dir_ / "e1"),
+                {"cannot run", "paper-1 / huge-step", "--m2s-step"});
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 30.0);
+  EXPECT_FALSE(fs::exists(dir_ / "e1" / "trials")) << "no trial ran";
+  write(dir_ / "broken.world", "<sdf version='1.6'><world name='w'><model name='m'>");
+  expectRefused("experiment --scenarios " + quoted(dir_ / "broken.world") + " --planners global --trials 2 --budget 4 --out " +
+                    quoted(dir_ / "e2"),
+                {"cannot run", "broken / global", "broken.world", "malformed XML"});
+}
+
+TEST_F(BadInput, ReportRefusesTrialsOfDifferentBudgetsUnderOneLabel) {
+  ASSERT_EQ(run("run --planner global --budget 3 --out " + quoted(dir_ / "r" / "a")).status, 0);
+  ASSERT_EQ(run("run --planner global --budget 4 --seed 2 --out " + quoted(dir_ / "r" / "b")).status, 0);
+  expectRefused("report " + quoted(dir_ / "r"), {"paper-1 / global", "different budgets"});
+}
+
+// --- outputs and concurrency ----------------------------------------------------------------
+
+TEST_F(BadInput, OutputsAreCheckedBeforeTheWork) {
+  write(dir_ / "file", "x");
+  const auto start = std::chrono::steady_clock::now();
+  expectRefused("run --budget 120 --out " + quoted(dir_ / "file"), {"file", "not a folder"});
+  expectRefused("run --budget 120 --out " + quoted(dir_ / "file" / "sub"), {"file/sub", "cannot create"});
+  write(dir_ / "views.txt", "0.2 0.1 0.8 0.23 0.55 0.45\n");
+  expectRefused("map --scenario paper-1 --views " + quoted(dir_ / "views.txt") + " --out " + quoted(dir_ / "file" / "m.ot"),
+                {"file"});
+  expectRefused("report " + quoted(dir_) + " --out " + quoted(dir_ / "file" / "rep"), {"file"});
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 15.0)
+      << "the errors come before any trial runs";
+}
+
+TEST_F(BadInput, AKilledRunLeavesTheOldOutputWholeAndNoTemporaries) {
+  const fs::path out = dir_ / "trial";
+  ASSERT_EQ(run("run --planner global --budget 4 --seed 1 --out " + quoted(out)).status, 0);
+  const std::string metrics = fileBytes(out / "metrics.csv");
+  const std::string summary = fileBytes(out / "summary.json");
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::execl(FRUITCOVER_EXE, FRUITCOVER_EXE, "-q", "run", "--planner", "global", "--budget", "60", "--seed", "2", "--out",
+            out.c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  std::this_thread::sleep_for(std::chrono::seconds(3));
+  ::kill(pid, SIGKILL);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  EXPECT_EQ(fileBytes(out / "metrics.csv"), metrics) << "the old trial is untouched";
+  EXPECT_EQ(fileBytes(out / "summary.json"), summary);
+  // The next run into the folder removes what the killed one left and replaces the trial whole.
+  ASSERT_EQ(run("run --planner global --budget 4 --seed 3 --out " + quoted(out)).status, 0);
+  for (const auto& entry : fs::directory_iterator(dir_)) {
+    EXPECT_EQ(entry.path().filename().string().find(".staging"), std::string::npos) << entry.path();
+  }
+  EXPECT_NE(fileBytes(out / "summary.json").find("\"seed\": 3"), std::string::npos);
+}
+
+TEST_F(BadInput, ExperimentsIntoOneFolderDoNotMix) {
+  const std::string study = "experiment --scenarios paper-1 --planners global --trials 2 --budget 3 --out " + quoted(dir_ / "e");
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    const std::string command = std::string(FRUITCOVER_EXE) + " -q " + study + " --shard 1/1 > /dev/null 2>&1";
+    ::execl("/bin/sh", "sh", "-c", command.c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  expectRefused(study + " --shard 1/2", {"would overlap"});
+  expectRefused("experiment --scenarios paper-1 --planners combined --trials 2 --budget 3 --out " + quoted(dir_ / "e"),
+                {"different experiment"});
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  // An altered trial folder is not complete: the rerun redoes exactly that trial.
+  const fs::path seed1 = dir_ / "e" / "trials" / "paper-1" / "global" / "seed-0001";
+  const fs::path seed2 = dir_ / "e" / "trials" / "paper-1" / "global" / "seed-0002";
+  write(seed1 / "metrics.csv", fileBytes(seed2 / "metrics.csv"));
+  const Result rerun = run(study);
+  EXPECT_EQ(rerun.status, 0) << rerun.output;
+  EXPECT_NE(rerun.output.find("1 complete before, 1 run now"), std::string::npos) << rerun.output;
+}
+
+// --- messages -----------------------------------------------------------------------------
+
+TEST_F(BadInput, MessagesNameTheRealCause) {
+  expectRefused("scene-info --world " + quoted(dir_), {"is a folder, expected a SDF file"});
+  expectRefused("scene-info --world /dev/null", {"/dev/null", "not a regular file"});
+  expectRefused("run --check --config " + quoted(dir_), {quoted(dir_).substr(1, 10)});
+  expectRefused("frobnicate", {"unknown command 'frobnicate'"});
+  write(dir_ / "p.yaml", "alpha: -1\n");
+  expectRefused("run --check --planner-config " + quoted(dir_ / "p.yaml"), {"p.yaml", "alpha"});
+  const Result ok = run("run --check");
+  EXPECT_EQ(ok.output.find("Success"), std::string::npos);
+}
+
+}  // namespace
