@@ -97,7 +97,7 @@ std::unique_ptr<PlanningScene> makePlanningScene(const char* world_file, BaseCon
   Rng rng(21);
   while (ps->viewpoints.size() < 40) {
     const Vec3& plant = plant_centres[rng.uniformIndex(plant_centres.size())];
-    const Vec3 target = plant + Vec3(rng.uniform(-0.15, 0.15), rng.uniform(-0.15, 0.15), rng.uniform(0.25, 0.55));
+    const Vec3 target = plant + rng.uniform3(Vec3(-0.15, -0.15, 0.25), Vec3(0.15, 0.15, 0.55));
     const double a = rng.uniform(-kPi, kPi);
     const double r = rng.uniform(0.3, 0.5);
     const Vec3 eye = target + Vec3(r * std::cos(a), r * std::sin(a), rng.uniform(-0.1, 0.25));

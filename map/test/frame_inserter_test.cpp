@@ -18,11 +18,11 @@ TEST(WalkRayKeys, MatchesOctoMapComputeRayKeysExactly) {
   Rng rng(11);
   octomap::KeyRay stock_ray;
   for (int i = 0; i < 10000; ++i) {
-    const octomap::point3d a(static_cast<float>(rng.uniform(-1, 1)), static_cast<float>(rng.uniform(-1, 1)),
-                             static_cast<float>(rng.uniform(0, 2)));
+    const Eigen::Vector3f pa = rng.uniform3(Vec3(-1, -1, 0), Vec3(1, 1, 2)).cast<float>();
+    const octomap::point3d a(pa.x(), pa.y(), pa.z());
     // Mix long rays with short ones and axis-aligned ones (zero direction components).
-    octomap::point3d b(static_cast<float>(rng.uniform(-1, 1)), static_cast<float>(rng.uniform(-1, 1)),
-                       static_cast<float>(rng.uniform(0, 2)));
+    const Eigen::Vector3f pb = rng.uniform3(Vec3(-1, -1, 0), Vec3(1, 1, 2)).cast<float>();
+    octomap::point3d b(pb.x(), pb.y(), pb.z());
     if (i % 7 == 0) {
       b.y() = a.y();
     }
@@ -46,17 +46,19 @@ std::vector<LabelledScan> randomScans(int count, std::uint64_t seed) {
   std::vector<LabelledScan> scans;
   for (int s = 0; s < count; ++s) {
     LabelledScan cloud;
-    cloud.origin = Vec3(rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3), rng.uniform(0.5, 1.0));
+    cloud.origin = rng.uniform3(Vec3(-0.3, -0.3, 0.5), Vec3(0.3, 0.3, 1.0));
     for (int i = 0; i < 6000; ++i) {
       const double u = rng.uniform();
       Eigen::Vector3f p;
       if (u < 0.4) {
-        p = Eigen::Vector3f(static_cast<float>(rng.uniform(-1, 1)), static_cast<float>(rng.uniform(-1, 1)), 0.0f);
+        p = rng.uniform3(Vec3(-1, -1, 0), Vec3(1, 1, 0)).cast<float>();
       } else if (u < 0.6) {
-        p = Eigen::Vector3f(1.2f, static_cast<float>(rng.uniform(-1, 1)), static_cast<float>(rng.uniform(0, 1.5)));
+        p = rng.uniform3(Vec3(1.2, -1, 0), Vec3(1.2, 1, 1.5)).cast<float>();
       } else {
         const Vec3 c(0.3 * std::cos(s), 0.3 * std::sin(s), 0.5);
-        p = (c + 0.08 * Vec3(rng.normal(), rng.normal(), rng.normal())).cast<float>();
+        const double nx = rng.normal();
+        const double ny = rng.normal();
+        p = (c + 0.08 * Vec3(nx, ny, rng.normal())).cast<float>();
       }
       cloud.points.push_back(p);
       cloud.roi.push_back(u > 0.8 ? 1 : 0);

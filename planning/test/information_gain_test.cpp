@@ -110,8 +110,8 @@ std::vector<Pose> randomViews(int n, std::vector<Vec3>* targets) {
   Rng rng(4);
   std::vector<Pose> poses;
   for (int i = 0; i < n; ++i) {
-    const Vec3 target(rng.uniform(-0.4, 0.4), rng.uniform(0.4, 0.7), rng.uniform(0.2, 0.7));
-    const Vec3 eye = target + Vec3(rng.uniform(-0.4, 0.4), rng.uniform(-0.5, -0.3), rng.uniform(-0.2, 0.3));
+    const Vec3 target = rng.uniform3(Vec3(-0.4, 0.4, 0.2), Vec3(0.4, 0.7, 0.7));
+    const Vec3 eye = target + rng.uniform3(Vec3(-0.4, -0.5, -0.2), Vec3(0.4, -0.3, 0.3));
     poses.push_back(lookAtPose(eye, target));
     targets->push_back(target);
   }

@@ -125,8 +125,8 @@ void ObstacleGrid::clearCellsTouching(const Capsule& capsule, double margin) {
   const double inflate = capsule.radius + margin + 0.5 * std::sqrt(3.0) * cell_;
   const Vec3 lo_p = capsule.a.cwiseMin(capsule.b) - Vec3::Constant(inflate) - region_.min;
   const Vec3 hi_p = capsule.a.cwiseMax(capsule.b) + Vec3::Constant(inflate) - region_.min;
-  const Eigen::Vector3i lo = (lo_p / cell_).array().floor().cast<int>().max(0);
-  const Eigen::Vector3i hi = (hi_p / cell_).array().floor().cast<int>().min(cells_.dims().array() - 1);
+  const Eigen::Vector3i lo = floorToCell(lo_p / cell_).cwiseMax(0);
+  const Eigen::Vector3i hi = floorToCell(hi_p / cell_).cwiseMin(cells_.dims() - Eigen::Vector3i::Ones());
   for (int z = lo.z(); z <= hi.z(); ++z) {
     for (int y = lo.y(); y <= hi.y(); ++y) {
       for (int x = lo.x(); x <= hi.x(); ++x) {
@@ -159,8 +159,8 @@ void ObstacleGrid::addOccupiedVoxels(const map::RoiMap& m) {
     }
     const double half = 0.5 * it.getSize();
     const Vec3 centre(it.getX(), it.getY(), it.getZ());
-    const Eigen::Vector3i a = ((centre - Vec3::Constant(half - 0.25 * res) - region_.min) / cell_).array().floor().cast<int>();
-    const Eigen::Vector3i b = ((centre + Vec3::Constant(half - 0.25 * res) - region_.min) / cell_).array().floor().cast<int>();
+    const Eigen::Vector3i a = floorToCell((centre - Vec3::Constant(half - 0.25 * res) - region_.min) / cell_);
+    const Eigen::Vector3i b = floorToCell((centre + Vec3::Constant(half - 0.25 * res) - region_.min) / cell_);
     for (int z = a.z(); z <= b.z(); ++z) {
       for (int y = a.y(); y <= b.y(); ++y) {
         for (int x = a.x(); x <= b.x(); ++x) {
@@ -180,7 +180,7 @@ bool ObstacleGrid::occupied(const Vec3& p) const {
       return true;
     }
   }
-  const Eigen::Vector3i c = ((p - region_.min) / cell_).array().floor().cast<int>();
+  const Eigen::Vector3i c = floorToCell((p - region_.min) / cell_);
   return cells_.test(c.x(), c.y(), c.z());
 }
 
@@ -198,8 +198,8 @@ bool ObstacleGrid::capsuleHits(const Capsule& capsule) const {
   const double block_inflate = inflate + 0.5 * std::sqrt(3.0) * block_size;
   const Vec3 lo_p = capsule.a.cwiseMin(capsule.b) - Vec3::Constant(inflate) - region_.min;
   const Vec3 hi_p = capsule.a.cwiseMax(capsule.b) + Vec3::Constant(inflate) - region_.min;
-  const Eigen::Vector3i lo = (lo_p / cell_).array().floor().cast<int>().max(0);
-  const Eigen::Vector3i hi = (hi_p / cell_).array().floor().cast<int>().min(cells_.dims().array() - 1);
+  const Eigen::Vector3i lo = floorToCell(lo_p / cell_).cwiseMax(0);
+  const Eigen::Vector3i hi = floorToCell(hi_p / cell_).cwiseMin(cells_.dims() - Eigen::Vector3i::Ones());
   for (int bz = lo.z() / kBlock; bz <= hi.z() / kBlock; ++bz) {
     for (int by = lo.y() / kBlock; by <= hi.y() / kBlock; ++by) {
       for (int bx = lo.x() / kBlock; bx <= hi.x() / kBlock; ++bx) {

@@ -88,7 +88,7 @@ Workspace Workspace::compute(const RobotModel& robot, double resolution, double 
         continue;
       }
       const Vec3 w = world_from_arm_base * (turn * p);
-      const Eigen::Vector3i c = ((w - arm_set.origin_) / resolution).array().floor().cast<int>();
+      const Eigen::Vector3i c = floorToCell((w - arm_set.origin_) / resolution);
       arm_set.cells_.setAtomic(c.x(), c.y(), c.z());
     }
   });

@@ -40,7 +40,7 @@ TEST(Collision, GridTestMatchesEveryCell) {
   Rng rng(5);
   std::vector<Vec3> occupied;
   for (int i = 0; i < 60; ++i) {
-    const Vec3 p(rng.uniform(-0.45, 0.45), rng.uniform(-0.45, 0.45), rng.uniform(0.05, 0.95));
+    const Vec3 p = rng.uniform3(Vec3(-0.45, -0.45, 0.05), Vec3(0.45, 0.45, 0.95));
     map::Key key;
     ASSERT_TRUE(m.keyOf(p, key));
     m.setVoxel(key, map::VoxelState::Occupied);
@@ -51,8 +51,9 @@ TEST(Collision, GridTestMatchesEveryCell) {
   const double half_diagonal = 0.5 * std::sqrt(3.0) * grid.cellSize();
   int hits = 0;
   for (int n = 0; n < 400; ++n) {
-    const Capsule c{Vec3(rng.uniform(-0.5, 0.5), rng.uniform(-0.5, 0.5), rng.uniform(0, 1)),
-                    Vec3(rng.uniform(-0.5, 0.5), rng.uniform(-0.5, 0.5), rng.uniform(0, 1)), rng.uniform(0.01, 0.08)};
+    const Vec3 a = rng.uniform3(Vec3(-0.5, -0.5, 0), Vec3(0.5, 0.5, 1));
+    const Vec3 b = rng.uniform3(Vec3(-0.5, -0.5, 0), Vec3(0.5, 0.5, 1));
+    const Capsule c{a, b, rng.uniform(0.01, 0.08)};
     bool expected = false;
     const Eigen::Vector3i dims = ((region.size()) / grid.cellSize()).array().ceil().cast<int>();
     for (int z = 0; z < dims.z() && !expected; ++z) {

@@ -88,18 +88,28 @@ TEST(MotionPlanner, PlansBetweenViewpointsAroundMappedPlants) {
   const RobotModel robot(UrParams::ur5(), BaseConfig::staticPole());
   ObstacleGrid grid = structureGrid(mapped().scene, robot);
   grid.addOccupiedVoxels(mapped().map);
-  MotionPlanner planner(robot);
+  // The time limit is a safety net, not what the test is about: under the sanitizers' 10× slower
+  // code the default 5 s would cut queries the release build answers in milliseconds.
+  PlannerSettings settings;
+  settings.time_limit = 60.0;
+  MotionPlanner planner(robot, settings);
   planner.setObstacles(&grid);
   Rng rng(5);
   Configuration current = robot.base().start;
   int planned = 0;
+  std::string failures;
   for (int n = 0; n < 12; ++n) {
-    const Vec3 target(rng.uniform(-0.3, 0.25), 0.56, rng.uniform(0.3, 0.55));
+    // z before x: the order GCC evaluated the former one-expression draws in, so the viewpoints
+    // stay the ones this test was written against, now the same under every compiler.
+    const double z = rng.uniform(0.3, 0.55);
+    const double x = rng.uniform(-0.3, 0.25);
+    const Vec3 target(x, 0.56, z);
     const double a = rng.uniform(-2.6, -0.5);
     const Vec3 eye = target + Vec3(0.4 * std::cos(a), 0.4 * std::sin(a), rng.uniform(-0.05, 0.2));
     const MotionPlan plan = planner.planToCamera(current, lookAtPose(eye, target));
     if (!plan.ok()) {
       EXPECT_NE(plan.failure, PlanFailure::InvalidInput) << plan.message;
+      failures += plan.message + "\n";
       continue;
     }
     ++planned;
@@ -108,7 +118,7 @@ TEST(MotionPlanner, PlansBetweenViewpointsAroundMappedPlants) {
     EXPECT_GT(plan.duration(), 0.0);
     current = plan.goal();
   }
-  EXPECT_GE(planned, 8) << "most viewpoints around the plants are reachable";
+  EXPECT_GE(planned, 8) << "most viewpoints around the plants are reachable; failures:\n" << failures;
 }
 
 TEST(MotionPlanner, StraightCameraMove) {

@@ -21,8 +21,7 @@ class RandomPlanner : public PlannerPolicy {
     Rng& rng = core.rng();
     const map::RoiMap& map = core.map();
     for (int attempt = 0; attempt < attempts; ++attempt) {
-      const Vec3 target(rng.uniform(region.min.x(), region.max.x()), rng.uniform(region.min.y(), region.max.y()),
-                        rng.uniform(region.min.z(), region.max.z()));
+      const Vec3 target = rng.uniform3(region.min, region.max);
       const Vec3 direction = randomDirection(rng);
       const Vec3 eye = target + rng.uniform(s.min_distance, s.max_distance) * direction;
       map::Key key;

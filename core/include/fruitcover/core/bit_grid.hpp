@@ -6,10 +6,24 @@
 
 #include <atomic>
 #include <bit>
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
 namespace fruitcover {
+
+/// floor(v) per axis as an int, saturated to ±2^30 (NaN to −2^30): a cell index far outside any
+/// grid instead of the undefined behaviour of casting ±∞ or NaN to int (a point of an empty region
+/// or a stray coordinate). Grids test such indices as outside.
+inline Eigen::Vector3i floorToCell(const Eigen::Vector3d& v) {
+  constexpr double kLimit = 1073741824.0;  // 2^30
+  Eigen::Vector3i cell;
+  for (int i = 0; i < 3; ++i) {
+    const double f = std::floor(v[i]);
+    cell[i] = f >= kLimit ? static_cast<int>(kLimit) : f > -kLimit ? static_cast<int>(f) : -static_cast<int>(kLimit);
+  }
+  return cell;
+}
 
 /// Cells (x, y, z) in [0, dims) stored one bit each, x fastest. Out-of-range cells read as unset
 /// and are ignored when set, so callers can test neighbourhoods near the border without checks.

@@ -33,6 +33,16 @@ class Rng {
   double normal(double mean, double stddev) { return mean + stddev * normal(); }
   /// True with probability p.
   bool bernoulli(double p) { return uniform() < p; }
+  /// Three uniform draws, in the order x, y, z, each in [lo[i], hi[i]). Use it (or one draw per
+  /// statement) instead of several draws in one call's arguments: C++ leaves their order to the
+  /// compiler (GCC and clang differ), and with it the results.
+  template <class Vector>
+  Vector uniform3(const Vector& lo, const Vector& hi) {
+    const double x = uniform(lo[0], hi[0]);
+    const double y = uniform(lo[1], hi[1]);
+    const double z = uniform(lo[2], hi[2]);
+    return Vector(x, y, z);
+  }
 
   std::uint64_t seed() const { return seed_; }
 
