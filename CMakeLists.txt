@@ -14,7 +14,16 @@ option(FRUITCOVER_WERROR "Treat compiler warnings as errors (CI sets this)" OFF)
 option(FRUITCOVER_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(FRUITCOVER_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(FRUITCOVER_BUILD_BENCH "Build the Google Benchmark binaries under bench/" ON)
+option(FRUITCOVER_FUZZ "Build the libFuzzer targets too (clang only; libraries get -fsanitize=fuzzer-no-link)" OFF)
 option(FRUITCOVER_CHECK_LAYERS "Compile every public header alone and test each layer's link closure" ON)
+option(FRUITCOVER_UNITY_BUILD "Compile each target's sources in unity batches (a third of the build time)" ON)
+# Most of a file's compile time here goes to the same heavy headers (Eigen, OctoMap, OMPL, CLI11,
+# spdlog) in every file; batches of 8 compile them once per batch. Files whose anonymous-namespace
+# types are members of a class (GCC's -Wsubobject-linkage in a unity file) opt out one by one.
+if(FRUITCOVER_UNITY_BUILD)
+  set(CMAKE_UNITY_BUILD ON)
+  set(CMAKE_UNITY_BUILD_BATCH_SIZE 8)
+endif()
 
 # The paper authors' assets live beside the project checkout, never inside it.
 set(FRUITCOVER_SHARED_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared" CACHE PATH
@@ -43,6 +52,7 @@ add_subdirectory(cli)
 if(FRUITCOVER_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
+add_subdirectory(fuzz)
 
 # The layering rules (cmake/LayerRules.cmake) checked against what each library really links.
 if(FRUITCOVER_CHECK_LAYERS AND FRUITCOVER_BUILD_TESTS)

@@ -5,7 +5,11 @@ target_compile_options(fruitcover_options INTERFACE -Wall -Wextra -Wpedantic -Ws
                                                     -Wold-style-cast -Wcast-align -Woverloaded-virtual
                                                     # GCC 12 false positive on std::string concatenation at -O3
                                                     # (GCC bug 105329); the warning is reliable on newer compilers.
-                                                    -Wno-restrict)
+                                                    $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>
+                                                    # clang reports, at our call sites, deprecations inside
+                                                    # third-party headers (libstdc++ 12's stable_sort uses
+                                                    # get_temporary_buffer, OctoMap's iterators std::iterator).
+                                                    $<$<CXX_COMPILER_ID:Clang>:-Wno-deprecated-declarations>)
 if(FRUITCOVER_WERROR)
   target_compile_options(fruitcover_options INTERFACE -Werror)
 endif()
@@ -13,8 +17,14 @@ if(FRUITCOVER_SANITIZE)
   # GCC's -Wmaybe-uninitialized gives false positives inside libstdc++ under the sanitizers'
   # instrumentation (GCC documents this); the release build keeps the warning.
   target_compile_options(fruitcover_options INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
-                                                      -fno-sanitize-recover=undefined -Wno-maybe-uninitialized)
+                                                      -fno-sanitize-recover=undefined $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
   target_link_options(fruitcover_options INTERFACE -fsanitize=address,undefined)
+endif()
+if(FRUITCOVER_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "FRUITCOVER_FUZZ needs clang (libFuzzer): configure with CXX=clang++-19")
+  endif()
+  target_compile_options(fruitcover_options INTERFACE -fsanitize=fuzzer-no-link)
 endif()
 
 # fruitcover_check_headers(<target> <include_dir>): compiles every public header under
@@ -35,6 +45,7 @@ function(fruitcover_check_headers target include_dir)
   endforeach()
   if(sources)
     add_library(fruitcover_${target}_header_check OBJECT ${sources})
+    set_target_properties(fruitcover_${target}_header_check PROPERTIES UNITY_BUILD OFF)  # each header alone
     target_link_libraries(fruitcover_${target}_header_check PRIVATE fruitcover_${target} fruitcover_options)
   endif()
 endfunction()

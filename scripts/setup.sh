@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
-# Installs the Debian 12 packages fruitcover needs (only those missing; `apt-get update` once),
+# Installs the Debian 12 packages fruitcover needs (only those missing; `apt-get update` once;
+# clang-19 builds the sanitizer and fuzzing configuration),
 # then configures and builds into the given build folder. Each -dev package below ships the CMake
 # config (or pkg-config file) that cmake/Dependencies.cmake finds; OpenCV's config comes only with
 # the full libopencv-dev.
 #   usage: scripts/setup.sh [BUILD_DIR] [extra cmake arguments...]
+#   FRUITCOVER_BUILD_TARGET=T builds only target T (default: everything).
 set -euo pipefail
 
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -19,6 +21,7 @@ packages=(
   libspdlog-dev libfmt-dev libtbb-dev nlohmann-json3-dev
   libplplot-dev plplot-driver-cairo
   libgtest-dev libgmock-dev libbenchmark-dev
+  clang-19 libclang-rt-19-dev
 )
 
 missing=()
@@ -38,4 +41,6 @@ fi
 
 jobs="$(nproc 2>/dev/null || echo 2)"
 cmake -S "$here" -B "$build_dir" -G Ninja "$@"
-cmake --build "$build_dir" --parallel "$jobs"
+target_args=()
+[[ -n "${FRUITCOVER_BUILD_TARGET:-}" ]] && target_args=(--target "$FRUITCOVER_BUILD_TARGET")
+cmake --build "$build_dir" --parallel "$jobs" "${target_args[@]}"

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # README command 2: set up, build (warnings are errors), and run the whole test suite with ctest,
-# then again under AddressSanitizer + UndefinedBehaviorSanitizer in a second build folder.
+# then the input readers under AddressSanitizer + UndefinedBehaviorSanitizer (clang) in a second
+# build folder, and fuzz every parser for a bounded time.
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 jobs="$(nproc 2>/dev/null || echo 2)"
@@ -21,12 +22,20 @@ rm -rf "$ci_experiment"
 "$here/build/cli/fruitcover" report "$ci_experiment"
 cat "$ci_experiment/report/table1.md"
 
-# Sanitizers: tests only (no benchmarks), RelWithDebInfo for usable reports.
-# -O1 -g1 keeps the instrumented build fast on 2 cores while giving file:line stack traces.
-"$here/scripts/setup.sh" "$here/build-asan" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" -DFRUITCOVER_WERROR=ON \
-  -DFRUITCOVER_SANITIZE=ON -DFRUITCOVER_BUILD_BENCH=OFF
+# Sanitizers and fuzzing: one clang build with ASan + UBSan whose libraries are also instrumented
+# for libFuzzer. It builds what reads users' input (target fruitcover_sanitized: the fuzz targets,
+# the CLI and its tests) and runs, under the sanitizers, the fuzz targets' replay of the seed
+# corpus and the committed regression inputs, and the CLI's bad-input tests; then every libFuzzer
+# target for a bounded time (scripts/fuzz.sh, about 5 minutes). The rest of the suite runs in the
+# release build above only: under ASan on 2 cores it would double the CI time (docs/reliability.md).
+# RelWithDebInfo with -O1 -g1 keeps the instrumented build fast while giving file:line traces.
+FRUITCOVER_BUILD_TARGET=fruitcover_sanitized "$here/scripts/setup.sh" "$here/build-fuzz" \
+  -DCMAKE_C_COMPILER=clang-19 -DCMAKE_CXX_COMPILER=clang++-19 \
+  -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" -DFRUITCOVER_WERROR=ON \
+  -DFRUITCOVER_SANITIZE=ON -DFRUITCOVER_FUZZ=ON -DFRUITCOVER_BUILD_BENCH=OFF -DFRUITCOVER_CHECK_LAYERS=OFF
 # LSAN_OPTIONS: third-party process-lifetime caches only (fontconfig, libltdl, loaded by PLplot's
 # Cairo driver for the report's figures); see scripts/lsan.supp.
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   LSAN_OPTIONS="suppressions=$here/scripts/lsan.supp" \
-  ctest --test-dir "$here/build-asan" --output-on-failure --parallel "$jobs"
+  ctest --test-dir "$here/build-fuzz" --output-on-failure --parallel "$jobs" -R '^(fuzz_|BadInput[.])'
+"$here/scripts/fuzz.sh" --build "$here/build-fuzz" --seconds "${FRUITCOVER_FUZZ_SECONDS:-25}"

@@ -8,6 +8,7 @@ fruitcover_add_library(sensor
   PRIVATE_DEPS opencv_imgcodecs)
 
 add_library(fruitcover_renderer src/renderer.cpp)
+set_source_files_properties(src/renderer.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 add_library(fruitcover::renderer ALIAS fruitcover_renderer)
 target_include_directories(fruitcover_renderer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/renderer/include)
 target_link_libraries(fruitcover_renderer PUBLIC fruitcover::sensor fruitcover::scene PRIVATE fruitcover_options embree TBB::tbb)

@@ -30,9 +30,9 @@ std::string configurationMarkdown() {
   for (const planning::PlannerInfo& info : planning::plannerRegistry()) {
     md += fmt::format("| `{}` | {} | {} |\n", info.name, fmt::join(info.parameter_sets, ", "), info.description);
   }
-  for (const auto& [section, node] : tree.children) {
-    md += fmt::format("\n## `{}`: {}\n\n| key | default | allowed | description |\n|---|---|---|---|\n", section, node.doc);
-    md += toMarkdownRows(node, section);
+  for (const ConfigNode& node : tree.children) {
+    md += fmt::format("\n## `{}`: {}\n\n| key | default | allowed | description |\n|---|---|---|---|\n", node.name, node.doc);
+    md += toMarkdownRows(node, node.name);
   }
   return md;
 }

@@ -34,7 +34,7 @@ TEST_F(CliTest, JsonOnStdoutLogsOnStderr) {
                             quoted(fruitcover::testing::modelsDir());
   const Result info = runSplit("scene-info " + world + " --json", dir_ / "info.err");
   ASSERT_EQ(info.status, 0) << info.errors;
-  EXPECT_NO_THROW(nlohmann::json::parse(info.output)) << info.output.substr(0, 200);
+  EXPECT_TRUE(nlohmann::json::accept(info.output)) << info.output.substr(0, 200);
   EXPECT_NE(info.errors.find("[warning]"), std::string::npos) << "the material warning goes to stderr";
   const Result plan = runSplit("plan " + world + " --look-at '0.2 0.1 0.8 0.23 0.55 0.45' --json", dir_ / "plan.err");
   ASSERT_TRUE(plan.status == 0 || plan.status == 3) << plan.errors;

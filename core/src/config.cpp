@@ -8,9 +8,9 @@
 
 namespace fruitcover {
 
-const ConfigNode* ConfigNode::find(std::string_view name) const {
-  for (const auto& [key, child] : children) {
-    if (key == name) return &child;
+const ConfigNode* ConfigNode::find(std::string_view key) const {
+  for (const ConfigNode& child : children) {
+    if (child.name == key) return &child;
   }
   return nullptr;
 }
@@ -78,7 +78,8 @@ std::string valueText(const ConfigNode& node) {
 
 void appendYaml(const ConfigNode& node, int indent, bool comments, std::string& out) {
   const std::string pad(static_cast<std::size_t>(indent), ' ');
-  for (const auto& [key, child] : node.children) {
+  for (const ConfigNode& child : node.children) {
+    const std::string& key = child.name;
     if (comments && !child.doc.empty()) out += pad + "# " + child.doc + "\n";
     if (child.kind == ConfigNode::Kind::Map && !child.children.empty()) {
       out += pad + key + ":\n";
@@ -128,7 +129,8 @@ std::string toYaml(const ConfigNode& node, bool comments) {
 
 std::vector<std::string> leafPaths(const ConfigNode& node, const std::string& prefix) {
   std::vector<std::string> paths;
-  for (const auto& [key, child] : node.children) {
+  for (const ConfigNode& child : node.children) {
+    const std::string& key = child.name;
     const std::string path = prefix.empty() ? key : prefix + "." + key;
     if (child.kind == ConfigNode::Kind::Map) {
       for (std::string& p : leafPaths(child, path)) paths.push_back(std::move(p));
@@ -141,7 +143,8 @@ std::vector<std::string> leafPaths(const ConfigNode& node, const std::string& pr
 
 std::string toMarkdownRows(const ConfigNode& node, const std::string& prefix) {
   std::string rows;
-  for (const auto& [key, child] : node.children) {
+  for (const ConfigNode& child : node.children) {
+    const std::string& key = child.name;
     const std::string path = prefix.empty() ? key : prefix + "." + key;
     if (child.kind == ConfigNode::Kind::Map) {
       rows += toMarkdownRows(child, path);

@@ -10,13 +10,6 @@
 #include <cmath>
 
 namespace fruitcover::planning {
-namespace {
-
-octomap::point3d toPoint(const Vec3& v) {
-  return {static_cast<float>(v.x()), static_cast<float>(v.y()), static_cast<float>(v.z())};
-}
-
-}  // namespace
 
 GainModel parseGainModel(const std::string& text, const std::string& what) { return enumFromString<GainModel>(text, what); }
 
@@ -80,7 +73,7 @@ double GainEvaluator::rayGain(const Vec3& origin, const Vec3& end) const {
   double weight = 0.0;
   // Weights until the first occupied voxel; after it the walk only counts N_r, which is the
   // whole ray as computeRayKeys returns it.
-  const long long voxels = map::walkRayKeysUntil(map_.tree(), toPoint(origin), toPoint(end), [&](const map::Key& key) {
+  const long long voxels = map::walkRayKeysUntil(map_.tree(), map::toPoint3d(origin), map::toPoint3d(end), [&](const map::Key& key) {
     const std::uint8_t state = reader.get(key);
     if (state == static_cast<std::uint8_t>(map::VoxelState::Occupied)) {
       return false;
@@ -135,7 +128,7 @@ double referenceGain(const map::RoiMap& map, const Vec3& origin, std::span<const
   octomap::KeyRay ray;
   double sum = 0.0;
   for (const Vec3& end : ray_ends) {
-    if (!tree.computeRayKeys(toPoint(origin), toPoint(end), ray) || ray.size() == 0) {
+    if (!tree.computeRayKeys(map::toPoint3d(origin), map::toPoint3d(end), ray) || ray.size() == 0) {
       continue;
     }
     double weight = 0.0;

@@ -10,10 +10,6 @@
 namespace fruitcover::planning {
 namespace {
 
-octomap::point3d toPoint(const Vec3& v) {
-  return {static_cast<float>(v.x()), static_cast<float>(v.y()), static_cast<float>(v.z())};
-}
-
 // The tests every candidate passes, cheapest first; counts the first one that fails.
 bool keepCandidate(const map::RoiMap& map, const RobotInterface& robot, const Vec3& eye, const Vec3& target,
                    const Pose& pose, SamplingStats& stats) {
@@ -76,7 +72,7 @@ bool lineOfSightFree(const map::RoiMap& map, const Vec3& from, const Vec3& to) {
     return false;
   }
   bool free = true;
-  const bool inside = map::walkRayKeys(map.tree(), toPoint(from), toPoint(to), [&](const map::Key& key) {
+  const bool inside = map::walkRayKeys(map.tree(), map::toPoint3d(from), map::toPoint3d(to), [&](const map::Key& key) {
     free = free && reader.get(key) != kOccupied;
   });
   return inside && free;

@@ -14,7 +14,7 @@
 namespace fruitcover::planning {
 namespace {
 
-const sensor::CameraIntrinsics kCamera = sensor::CameraIntrinsics::paperCamera();
+const sensor::CameraIntrinsics kIntrinsics = sensor::CameraIntrinsics::paperCamera();
 
 // A robot for unit tests of the selection logic: its workspace is a box, every pose is reachable
 // unless told otherwise, and its first `failures` motions fail (or throw). It records each try.
@@ -78,7 +78,7 @@ TEST(GlobalPlanner, RoiListOnlyAboveTheThreshold) {
 
 TEST(GlobalPlanner, CandidatesAreScoredAndSorted) {
   ScriptedRobot robot;
-  GlobalPlanner planner(paper1Params(), kCamera, 3);
+  GlobalPlanner planner(paper1Params(), kIntrinsics, 3);
   const CandidateSet set = planner.sample(mapped(), robot);
   ASSERT_GT(set.roi_frontiers, 0U);
   ASSERT_GT(set.general_frontiers, 0U);
@@ -106,13 +106,13 @@ TEST(GlobalPlanner, CandidatesAreScoredAndSorted) {
 
 TEST(GlobalPlanner, FailedMotionFallsThroughToTheNextCandidate) {
   ScriptedRobot reference_robot;
-  GlobalPlanner reference(paper1Params(), kCamera, 5);
+  GlobalPlanner reference(paper1Params(), kIntrinsics, 5);
   const CandidateSet set = reference.sample(mapped(), reference_robot);
   const std::vector<Viewpoint>& list = set.chosen(0.2);
   ASSERT_GE(list.size(), 3U);
   ScriptedRobot robot;
   robot.failures = 2;
-  GlobalPlanner planner(paper1Params(), kCamera, 5);
+  GlobalPlanner planner(paper1Params(), kIntrinsics, 5);
   const StepReport report = planner.step(mapped(), robot);
   EXPECT_EQ(report.outcome, StepOutcome::Moved);
   EXPECT_EQ(report.motions_failed, 2U);
@@ -129,7 +129,7 @@ TEST(GlobalPlanner, SameSeedSameChoiceWithOneOrTwoThreads) {
   for (const int threads : {1, 2, 1}) {
     tbb::task_arena(threads).execute([&] {
       ScriptedRobot robot;
-      GlobalPlanner planner(paper1Params(), kCamera, 11);
+      GlobalPlanner planner(paper1Params(), kIntrinsics, 11);
       const StepReport report = planner.step(mapped(), robot);
       ASSERT_EQ(report.outcome, StepOutcome::Moved) << report.message;
       chosen.push_back(report.chosen->pose);
@@ -139,13 +139,13 @@ TEST(GlobalPlanner, SameSeedSameChoiceWithOneOrTwoThreads) {
   EXPECT_TRUE(chosen[0].isApprox(chosen[1], 0.0));
   EXPECT_TRUE(chosen[0].isApprox(chosen[2], 0.0));
   ScriptedRobot robot;
-  GlobalPlanner other(paper1Params(), kCamera, 12);
+  GlobalPlanner other(paper1Params(), kIntrinsics, 12);
   EXPECT_FALSE(other.step(mapped(), robot).chosen->pose.isApprox(chosen[0]));
 }
 
 TEST(GlobalPlanner, EmptyMapNoReachableCandidateAndFailingRobotAreReported) {
   ScriptedRobot robot;
-  GlobalPlanner planner(paper1Params(), kCamera, 1);
+  GlobalPlanner planner(paper1Params(), kIntrinsics, 1);
   const map::RoiMap empty;
   StepReport report = planner.step(empty, robot);
   EXPECT_EQ(report.outcome, StepOutcome::NoCandidates);

@@ -42,10 +42,10 @@ MoveToSeeEstimate estimateFor(const scene::Scene& s, const Pose& camera) {
   return estimateMoveToSee(images, &frame, kLayout, MoveToSeeParams{});
 }
 
-const Pose kCamera = lookAtPose(Vec3(0.0, 0.0, 1.0), Vec3(0.4, 0.0, 1.0));
+const Pose kCameraPose = lookAtPose(Vec3(0.0, 0.0, 1.0), Vec3(0.4, 0.0, 1.0));
 
 TEST(MoveToSee, HalfHiddenTargetPointsAwayFromTheOccluder) {
-  const MoveToSeeEstimate e = estimateFor(fruitScene(true), kCamera);
+  const MoveToSeeEstimate e = estimateFor(fruitScene(true), kCameraPose);
   ASSERT_TRUE(e.has_target) << e.reason;
   // Right cameras (col 2: −y) see more of the fruit than left ones.
   EXPECT_GT(e.objectives[5], e.objectives[4]);
@@ -57,8 +57,8 @@ TEST(MoveToSee, HalfHiddenTargetPointsAwayFromTheOccluder) {
   // The step goes right and turns back onto the fruit's visible surface.
   ASSERT_TRUE(e.target_point.has_value());
   EXPECT_NEAR(e.target_point->x(), 0.4 - 0.035, 0.02);
-  const Pose next = moveToSeeStep(kCamera, e, 0.05);
-  EXPECT_NEAR((next.translation() - kCamera.translation()).norm(), 0.05, 1e-12);
+  const Pose next = moveToSeeStep(kCameraPose, e, 0.05);
+  EXPECT_NEAR((next.translation() - kCameraPose.translation()).norm(), 0.05, 1e-12);
   EXPECT_LT(next.translation().y(), 0.0);
   const Vec3 to_target = (*e.target_point - next.translation()).normalized();
   EXPECT_GT(next.linear().col(0).dot(to_target), 1.0 - 1e-9);
@@ -69,7 +69,7 @@ TEST(MoveToSee, HalfHiddenTargetPointsAwayFromTheOccluder) {
 }
 
 TEST(MoveToSee, UnoccludedCentredTargetStaysBelowTheThreshold) {
-  const MoveToSeeEstimate e = estimateFor(fruitScene(false), kCamera);
+  const MoveToSeeEstimate e = estimateFor(fruitScene(false), kCameraPose);
   ASSERT_TRUE(e.has_target) << e.reason;
   EXPECT_LT(e.delta, MoveToSeeParams{}.threshold);
   EXPECT_NEAR(e.gradient.y(), 0.0, 0.05 * e.gradient.norm() + 1e-9);  // symmetric: no side preferred
@@ -87,13 +87,13 @@ TEST(MoveToSee, NoTargetInTheCentreImageGivesNoGradient) {
 }
 
 TEST(MoveToSee, OrbitStepGoesAroundTheTargetAtItsDistance) {
-  const MoveToSeeEstimate e = estimateFor(fruitScene(true), kCamera);
+  const MoveToSeeEstimate e = estimateFor(fruitScene(true), kCameraPose);
   ASSERT_TRUE(e.has_target && e.target_point) << e.reason;
-  const double distance = (*e.target_point - kCamera.translation()).norm();
-  const Pose next = moveToSeeStep(kCamera, e, 0.05, StepMode::Orbit);
+  const double distance = (*e.target_point - kCameraPose.translation()).norm();
+  const Pose next = moveToSeeStep(kCameraPose, e, 0.05, StepMode::Orbit);
   EXPECT_NEAR((*e.target_point - next.translation()).norm(), distance, 1e-9);  // on the sphere
   // The chord of a 5 cm step at ~0.37 m: a little under 5 cm, never more.
-  const double moved = (next.translation() - kCamera.translation()).norm();
+  const double moved = (next.translation() - kCameraPose.translation()).norm();
   EXPECT_LE(moved, 0.05 + 1e-12);
   EXPECT_GT(moved, 0.049);
   EXPECT_LT(next.translation().y(), -0.04);  // sideways, away from the board
@@ -104,8 +104,8 @@ TEST(MoveToSee, OrbitStepGoesAroundTheTargetAtItsDistance) {
   EXPECT_GT(after.objectives[4], e.objectives[4]);
   // A gradient along the line of sight has nothing to go around: no move.
   MoveToSeeEstimate along = e;
-  along.gradient_world = *e.target_point - kCamera.translation();
-  EXPECT_TRUE(moveToSeeStep(kCamera, along, 0.05, StepMode::Orbit).isApprox(kCamera));
+  along.gradient_world = *e.target_point - kCameraPose.translation();
+  EXPECT_TRUE(moveToSeeStep(kCameraPose, along, 0.05, StepMode::Orbit).isApprox(kCameraPose));
 }
 
 // Hand-drawn array images: the target (a red disc) where each camera must see it for a point

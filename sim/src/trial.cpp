@@ -243,7 +243,7 @@ nlohmann::json toJson(const ConfigNode& node) {
   switch (node.kind) {
     case ConfigNode::Kind::Map: {
       nlohmann::json object = nlohmann::json::object();
-      for (const auto& [key, child] : node.children) object[key] = toJson(child);
+      for (const ConfigNode& child : node.children) object[child.name] = toJson(child);
       return object;
     }
     case ConfigNode::Kind::Vector3:

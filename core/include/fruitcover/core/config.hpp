@@ -60,6 +60,7 @@ struct ConfigNode {
   using Scalar = std::variant<std::monostate, double, long long, unsigned long long, bool, std::string>;
   enum class Kind { Map, Scalar, Vector3, Box, StringList };
 
+  std::string name;                ///< the field's name in its parent map
   Kind kind = Kind::Map;
   Scalar scalar;                   ///< Kind::Scalar (monostate = null, i.e. an optional not set)
   std::vector<double> numbers;     ///< Kind::Vector3 (3) and Kind::Box (6), empty when not set
@@ -69,10 +70,10 @@ struct ConfigNode {
   std::optional<Range> range;      ///< numbers
   bool single_precision = false;   ///< a float: written with the digits a float needs
   std::vector<std::string> choices;  ///< choices and enums
-  std::vector<std::pair<std::string, ConfigNode>> children;  ///< Kind::Map, in declaration order
+  std::vector<ConfigNode> children;  ///< Kind::Map, in declaration order
 
-  /// The child called `name`, or null.
-  const ConfigNode* find(std::string_view name) const;
+  /// The child called `key`, or null.
+  const ConfigNode* find(std::string_view key) const;
   /// The node at a dotted path ("map.resolution"), or null.
   const ConfigNode* findPath(std::string_view path) const;
   /// A leaf's value as YAML text ("0.3", "true", "\"paper-1\"", "[0, 1, 2]", "~").
@@ -188,7 +189,8 @@ class ConfigWriter {
     ConfigNode node;
     write(node, value, limit);
     node.doc = doc;
-    root_.children.emplace_back(name, std::move(node));
+    node.name = name;
+    root_.children.push_back(std::move(node));
   }
 
   /// The tree of `set` (taken by value: serialize is a non-const member).

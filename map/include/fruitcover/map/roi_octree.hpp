@@ -8,6 +8,8 @@
 #include <octomap/OcTree.h>
 #include <octomap/OccupancyOcTreeBase.h>
 
+#include "fruitcover/core/geometry.hpp"
+
 #include <filesystem>
 #include <iosfwd>
 #include <memory>
@@ -15,6 +17,11 @@
 #include <string_view>
 
 namespace fruitcover::map {
+
+/// A point in OctoMap's single-precision type, for calls into the tree.
+inline octomap::point3d toPoint3d(const Vec3& v) {
+  return {static_cast<float>(v.x()), static_cast<float>(v.y()), static_cast<float>(v.z())};
+}
 
 class RoiOcTree;
 

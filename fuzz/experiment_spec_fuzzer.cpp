@@ -1,0 +1,13 @@
+// Experiment specification files (experiment::loadExperimentFile).
+#include "fuzz_support.hpp"
+#include "fruitcover/experiment/spec.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  static const fruitcover::experiment::KnownNames kKnown{{"paper-1", "paper-2", "paper-3"},
+                                                         {"combined", "global", "random", "m2s"}};
+  return fruitcover::fuzz::run(data, size, [](std::string_view bytes) {
+    const auto file = fruitcover::experiment::loadExperimentFile(fruitcover::fuzz::writeScratch("study.yaml", bytes), kKnown);
+    (void)file.spec.toYaml();
+    (void)fruitcover::experiment::trialList(file.spec).size();
+  });
+}

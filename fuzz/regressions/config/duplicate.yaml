@@ -1,0 +1,3 @@
+trial:
+  seed: 1
+  seed: 2

@@ -1,0 +1,1 @@
+trial: {budget: .nan}

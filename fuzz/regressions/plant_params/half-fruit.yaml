@@ -1,0 +1,1 @@
+fruit_count: [6.5, 7]

@@ -1,0 +1,1 @@
+fruit_count: [20, 20]

@@ -1,0 +1,53 @@
+#!/usr/bin/env bash
+# Runs every libFuzzer target of a fuzz build (clang, ASan + UBSan) for a bounded time each, from
+# the project's seed corpus and the committed regression inputs. Any crash, sanitizer report,
+# leak, timeout or exception other than InputError is a finding: the run fails, and the input is
+# in BUILD/fuzz-work/TARGET/ (crash-*, leak-*, timeout-*), to be committed under
+# fuzz/regressions/TARGET/ once fixed.
+#   usage: scripts/fuzz.sh [--seconds N] [--build DIR] [TARGET...]
+#   CI:    scripts/fuzz.sh --seconds 25            (10 targets, about 5 minutes)
+#   long:  scripts/fuzz.sh --seconds 1800          (the run docs/reliability.md reports)
+set -euo pipefail
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+seconds=25
+build="$here/build-fuzz"
+targets=()
+while (($#)); do
+  case "$1" in
+    --seconds) seconds="$2"; shift 2 ;;
+    --build) build="$2"; shift 2 ;;
+    -h|--help) sed -n '2,11p' "$0"; exit 0 ;;
+    *) targets+=("$1"); shift ;;
+  esac
+done
+if ((${#targets[@]} == 0)); then
+  targets=(map_file texture mesh sdf_world model_config yaml_scene plant_params config experiment_spec views)
+fi
+work="$build/fuzz-work"
+mkdir -p "$work"
+"$build/fuzz/fuzz_corpus" "$work/seeds" > /dev/null
+# stderr of the targets is kept per target; a clean exit of every target is the test.
+ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:${ASAN_OPTIONS:-}" \
+UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:${UBSAN_OPTIONS:-}"
+export ASAN_OPTIONS UBSAN_OPTIONS
+if [[ -f "$here/scripts/lsan.supp" ]]; then export LSAN_OPTIONS="suppressions=$here/scripts/lsan.supp"; fi
+status=0
+printf '%-16s %12s %10s %s\n' target executions per_s result
+for target in "${targets[@]}"; do
+  dir="$work/$target"
+  mkdir -p "$dir/corpus"
+  cp -n "$work/seeds/$target"/* "$dir/corpus/" 2>/dev/null || true
+  inputs=("$dir/corpus")
+  [[ -d "$here/fuzz/regressions/$target" ]] && inputs+=("$here/fuzz/regressions/$target")
+  log="$dir/fuzz.log"
+  if (cd "$dir" && "$build/fuzz/fuzz_$target" -max_total_time="$seconds" -timeout=20 -rss_limit_mb=2560 -max_len=65536 \
+        -print_final_stats=1 -artifact_prefix="$dir/" "${inputs[@]}" > "$log" 2>&1); then
+    result=ok
+  else
+    result="FINDING (see $log)"
+    status=1
+  fi
+  runs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' || echo 0)
+  printf '%-16s %12s %10s %s\n' "$target" "$runs" "$((runs / (seconds > 0 ? seconds : 1)))" "$result"
+done
+exit "$status"
