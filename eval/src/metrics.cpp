@@ -2,119 +2,206 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <tuple>
 
 namespace fruitcover::eval {
 namespace {
 
-// Voxel index range [lo, hi] of the cells whose centres lie in `box` at resolution r.
-std::pair<Eigen::Vector3i, Eigen::Vector3i> cellsOf(const Aabb& box, double r) {
-  const Eigen::Vector3i lo = (box.min / r - Vec3::Constant(0.5)).array().ceil().cast<int>();
-  const Eigen::Vector3i hi = (box.max / r - Vec3::Constant(0.5)).array().floor().cast<int>();
-  return {lo, hi};
+// A voxel index as one sortable integer: 21 bits per axis, offset so that indices within
+// ±2^20 voxels (10 km at 1 cm) are non-negative.
+std::uint64_t pack(int x, int y, int z) {
+  constexpr std::int64_t kOffset = 1 << 20;
+  return (static_cast<std::uint64_t>(x + kOffset) << 42) | (static_cast<std::uint64_t>(y + kOffset) << 21) |
+         static_cast<std::uint64_t>(z + kOffset);
 }
 
-bool centreInside(const Eigen::Vector3i& cell, double r, const Aabb& box) {
-  return box.contains((cell.cast<double>() + Vec3::Constant(0.5)) * r);
+// OctoMap's coordToKey without the tree offset: floor(coordinate × (1 / resolution)), which is
+// what the authors' evaluator calls for the box ends.
+Eigen::Vector3i keyOf(const Vec3& p, double resolution) {
+  const double factor = 1.0 / resolution;
+  return (p * factor).array().floor().cast<int>();
 }
+
+Vec3 centreOf(const Eigen::Vector3i& index, double resolution) {
+  return (index.cast<double>() + Vec3::Constant(0.5)) * resolution;
+}
+
+// The box of a set of voxel centres, centred on `centre`.
+PaperBox boxAround(const Vec3& centre, const Vec3& min_centre, const Vec3& max_centre, double resolution) {
+  PaperBox box;
+  box.center = centre;
+  box.size = max_centre - min_centre;
+  box.lo = keyOf(centre - 0.5 * box.size, resolution);
+  box.hi = keyOf(centre + 0.5 * box.size, resolution);
+  return box;
+}
+
+void appendCells(const PaperBox& box, std::vector<std::uint64_t>& cells) {
+  for (int x = box.lo.x(); x <= box.hi.x(); ++x) {
+    for (int y = box.lo.y(); y <= box.hi.y(); ++y) {
+      for (int z = box.lo.z(); z <= box.hi.z(); ++z) cells.push_back(pack(x, y, z));
+    }
+  }
+}
+
+void sortUnique(std::vector<std::uint64_t>& cells) {
+  std::sort(cells.begin(), cells.end());
+  cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
+}
+
+bool contains(const std::vector<std::uint64_t>& sorted, std::uint64_t cell) {
+  return std::binary_search(sorted.begin(), sorted.end(), cell);
+}
+
+double accuracy(double detected, double truth) { return truth > 0.0 ? 1.0 - std::abs(detected - truth) / truth : 0.0; }
 
 }  // namespace
 
-std::vector<int> matchClusters(const std::vector<map::RoiCluster>& clusters, const std::vector<scene::Fruit>& fruits,
-                               double max_distance) {
+std::vector<int> matchCentres(const std::vector<Vec3>& fruit_centres, const std::vector<Vec3>& cluster_centres,
+                              double max_distance) {
   std::vector<std::tuple<double, std::size_t, std::size_t>> pairs;
-  for (std::size_t c = 0; c < clusters.size(); ++c) {
-    for (std::size_t f = 0; f < fruits.size(); ++f) {
-      const double d = (clusters[c].center - fruits[f].center).norm();
-      if (d < max_distance) {
-        pairs.emplace_back(d, f, c);
-      }
+  pairs.reserve(fruit_centres.size() * cluster_centres.size());
+  for (std::size_t f = 0; f < fruit_centres.size(); ++f) {
+    for (std::size_t c = 0; c < cluster_centres.size(); ++c) {
+      pairs.emplace_back((cluster_centres[c] - fruit_centres[f]).norm(), f, c);
     }
   }
-  std::sort(pairs.begin(), pairs.end());  // ties by fruit, then cluster index: deterministic
-  std::vector<int> fruit_to_cluster(fruits.size(), -1);
-  std::vector<bool> cluster_used(clusters.size(), false);
-  for (const auto& [d, f, c] : pairs) {
-    if (fruit_to_cluster[f] < 0 && !cluster_used[c]) {
+  std::sort(pairs.begin(), pairs.end());
+  std::vector<int> fruit_to_cluster(fruit_centres.size(), -1);
+  std::vector<bool> cluster_taken(cluster_centres.size(), false);
+  for (const auto& [distance, f, c] : pairs) {
+    if (distance > max_distance) break;
+    if (fruit_to_cluster[f] < 0 && !cluster_taken[c]) {
       fruit_to_cluster[f] = static_cast<int>(c);
-      cluster_used[c] = true;
+      cluster_taken[c] = true;
     }
   }
   return fruit_to_cluster;
 }
 
-Metrics evaluate(const map::RoiMap& map, const scene::GroundTruth& truth, const MetricParams& params) {
+PaperBox clusterBox(const map::RoiMap& map, const map::RoiCluster& cluster) {
+  Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity());
+  Vec3 hi = -lo;
+  Vec3 sum = Vec3::Zero();
+  for (const map::Key& key : cluster.voxels) {
+    const Vec3 c = map.centerOf(key);
+    lo = lo.cwiseMin(c);
+    hi = hi.cwiseMax(c);
+    sum += c;
+  }
+  const Vec3 mean = cluster.voxels.empty() ? Vec3::Zero() : Vec3(sum / static_cast<double>(cluster.voxels.size()));
+  return boxAround(mean, cluster.voxels.empty() ? mean : lo, cluster.voxels.empty() ? mean : hi, map.resolution());
+}
+
+PaperBox fruitBox(const scene::Fruit& fruit, double resolution) {
+  scene::Fruit local = fruit;
+  for (auto& triangle : local.triangles) {
+    for (Vec3& p : triangle) p -= fruit.plant_origin;
+  }
+  const Eigen::Vector3i offset = keyOf(fruit.plant_origin, resolution);
+  Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity());
+  Vec3 hi = -lo;
+  for (const scene::VoxelIndex& v : local.surfaceVoxels(resolution)) {
+    const Vec3 c = centreOf(v + offset, resolution);
+    lo = lo.cwiseMin(c);
+    hi = hi.cwiseMax(c);
+  }
+  if (!lo.allFinite()) return boxAround(fruit.center, fruit.center, fruit.center, resolution);
+  return boxAround(0.5 * (lo + hi), lo, hi, resolution);
+}
+
+Evaluator::Evaluator(const scene::GroundTruth& truth, double resolution, const MetricParams& params)
+    : truth_(&truth), resolution_(resolution), params_(params) {
+  for (const scene::Fruit& fruit : truth.fruits) {
+    fruit_boxes_.push_back(fruitBox(fruit, resolution));
+    appendCells(fruit_boxes_.back(), truth_cells_);
+    std::vector<Vec3> centres;
+    for (const scene::VoxelIndex& v : fruit.surfaceVoxels(resolution)) centres.push_back(centreOf(v, resolution));
+    surface_voxel_centres_.push_back(std::move(centres));
+  }
+  sortUnique(truth_cells_);
+}
+
+Metrics Evaluator::evaluate(const map::RoiMap& map) const {
+  const scene::GroundTruth& truth = *truth_;
   Metrics m;
-  const double r = map.resolution();
-  const std::vector<map::RoiCluster> clusters = map.clusters(params.min_cluster_voxels);
+  const std::vector<map::RoiCluster> clusters = map.clusters(params_.min_cluster_voxels);
   m.clusters = static_cast<int>(clusters.size());
   m.gt_fruits = static_cast<int>(truth.fruits.size());
-  const std::vector<int> match = matchClusters(clusters, truth.fruits, params.match_distance);
 
-  // Covered ROI volume on the map's voxel grid, over the cells of the fruits' union.
-  Aabb all;
-  for (const scene::Fruit& f : truth.fruits) {
-    all.extend(f.box.min);
-    all.extend(f.box.max);
+  std::vector<PaperBox> cluster_boxes;
+  std::vector<std::uint64_t> cluster_cells;
+  for (const map::RoiCluster& cluster : clusters) {
+    cluster_boxes.push_back(clusterBox(map, cluster));
+    appendCells(cluster_boxes.back(), cluster_cells);
   }
-  std::size_t gt_cells = 0;
-  std::size_t covered_cells = 0;
-  if (!truth.fruits.empty()) {
-    const auto [lo, hi] = cellsOf(all, r);
-    for (int z = lo.z(); z <= hi.z(); ++z) {
-      for (int y = lo.y(); y <= hi.y(); ++y) {
-        for (int x = lo.x(); x <= hi.x(); ++x) {
-          const Eigen::Vector3i cell(x, y, z);
-          const bool in_gt = std::any_of(truth.fruits.begin(), truth.fruits.end(),
-                                         [&](const scene::Fruit& f) { return centreInside(cell, r, f.box); });
-          if (!in_gt) {
-            continue;
-          }
-          ++gt_cells;
-          covered_cells += std::any_of(clusters.begin(), clusters.end(),
-                                       [&](const map::RoiCluster& c) { return centreInside(cell, r, c.box); })
-                               ? 1
-                               : 0;
-        }
-      }
-    }
+  sortUnique(cluster_cells);
+  const auto inside = static_cast<std::size_t>(std::count_if(
+      cluster_cells.begin(), cluster_cells.end(), [&](std::uint64_t cell) { return contains(truth_cells_, cell); }));
+  m.covered_roi_volume =
+      truth_cells_.empty() ? 0.0 : static_cast<double>(inside) / static_cast<double>(truth_cells_.size());
+  m.false_roi_volume = cluster_cells.empty() ? 0.0
+                                             : static_cast<double>(cluster_cells.size() - inside) /
+                                                   static_cast<double>(cluster_cells.size());
+  for (const map::Key& key : map.roiVoxels()) {
+    const Eigen::Vector3i index = keyOf(map.centerOf(key), resolution_);
+    (contains(truth_cells_, pack(index.x(), index.y(), index.z())) ? m.roi_voxels_inside : m.roi_voxels_outside) += 1;
   }
-  m.covered_roi_volume = gt_cells > 0 ? static_cast<double>(covered_cells) / static_cast<double>(gt_cells) : 0.0;
+
+  std::vector<Vec3> fruit_centres;
+  for (const PaperBox& box : fruit_boxes_) fruit_centres.push_back(box.center);
+  std::vector<Vec3> cluster_centres;
+  for (const PaperBox& box : cluster_boxes) cluster_centres.push_back(box.center);
+  const std::vector<int> match = matchCentres(fruit_centres, cluster_centres, params_.match_distance);
 
   double coverage_sum = 0.0;
-  double error_sum = 0.0;
+  double distance_sum = 0.0;
   double accuracy_sum = 0.0;
+  double error_sum = 0.0;
+  double box_accuracy_sum = 0.0;
   for (std::size_t i = 0; i < truth.fruits.size(); ++i) {
     const scene::Fruit& fruit = truth.fruits[i];
     FruitScore score;
     score.fruit_id = fruit.id;
-    const std::vector<scene::VoxelIndex> surface = fruit.surfaceVoxels(r);
-    std::size_t seen = 0;
-    for (const scene::VoxelIndex& v : surface) {
+    const std::vector<Vec3>& surface = surface_voxel_centres_[i];
+    const auto seen = std::count_if(surface.begin(), surface.end(), [&](const Vec3& c) {
       map::Key key;
-      if (map.keyOf((v.cast<double>() + Vec3::Constant(0.5)) * r, key) && map.isRoi(key)) {
-        ++seen;
-      }
-    }
+      return map.keyOf(c, key) && map.isRoi(key);
+    });
     score.surface_coverage = surface.empty() ? 0.0 : static_cast<double>(seen) / static_cast<double>(surface.size());
-    if (match[i] >= 0) {
-      const map::RoiCluster& c = clusters[static_cast<std::size_t>(match[i])];
-      score.detected = true;
-      score.center_error = (c.center - fruit.center).norm();
-      const double v_gt = fruit.box.size().prod();
-      const double v_det = c.box.size().prod();
-      score.box_volume_accuracy = v_gt > 0.0 ? 1.0 - std::abs(v_det - v_gt) / v_gt : 0.0;
-      ++m.detected_rois;
-      error_sum += score.center_error;
-      accuracy_sum += score.box_volume_accuracy;
-    }
     coverage_sum += score.surface_coverage;
+    if (match[i] >= 0) {
+      const auto c = static_cast<std::size_t>(match[i]);
+      score.detected = true;
+      score.cluster = match[i];
+      score.match_distance = (cluster_boxes[c].center - fruit_boxes_[i].center).norm();
+      score.volume_accuracy = accuracy(cluster_boxes[c].volume(), fruit_boxes_[i].volume());
+      score.center_error = (clusters[c].center - fruit.center).norm();
+      score.box_volume_accuracy = accuracy(clusters[c].box.size().prod(), fruit.box.size().prod());
+      ++m.detected_rois;
+      m.detected_rois_ma0 += score.volume_accuracy > 0.0 ? 1 : 0;
+      m.detected_rois_ma50 += score.volume_accuracy > 0.5 ? 1 : 0;
+      distance_sum += score.match_distance;
+      accuracy_sum += score.volume_accuracy;
+      error_sum += score.center_error;
+      box_accuracy_sum += score.box_volume_accuracy;
+    }
     m.fruits.push_back(score);
   }
+  m.false_positive_clusters = m.clusters - m.detected_rois;
   m.mean_surface_coverage = truth.fruits.empty() ? 0.0 : coverage_sum / static_cast<double>(truth.fruits.size());
-  m.mean_center_error = m.detected_rois > 0 ? error_sum / m.detected_rois : 0.0;
-  m.mean_box_volume_accuracy = m.detected_rois > 0 ? accuracy_sum / m.detected_rois : 0.0;
+  if (m.detected_rois > 0) {
+    m.mean_match_distance = distance_sum / m.detected_rois;
+    m.mean_volume_accuracy = accuracy_sum / m.detected_rois;
+    m.mean_center_error = error_sum / m.detected_rois;
+    m.mean_box_volume_accuracy = box_accuracy_sum / m.detected_rois;
+  }
   return m;
+}
+
+Metrics evaluate(const map::RoiMap& map, const scene::GroundTruth& truth, const MetricParams& params) {
+  return Evaluator(truth, map.resolution(), params).evaluate(map);
 }
 
 }  // namespace fruitcover::eval

@@ -108,14 +108,108 @@ TEST(Metrics, SmallClustersAreNotDetections) {
 }
 
 TEST(Metrics, GreedyMatchingTakesTheClosestPairFirst) {
-  std::vector<scene::Fruit> fruits = {sphereFruit(1, Vec3(0.0, 0.0, 0.0), 0.03), sphereFruit(2, Vec3(0.1, 0.0, 0.0), 0.03)};
-  std::vector<map::RoiCluster> clusters(2);
-  clusters[0].center = fruits[0].center + Vec3(0.06, 0, 0);  // 6 cm from fruit 1, 4 cm from fruit 2
-  clusters[1].center = fruits[1].center + Vec3(0.01, 0, 0);  // 1 cm from fruit 2
-  const std::vector<int> match = matchClusters(clusters, fruits, 0.2);
+  const std::vector<Vec3> fruits = {Vec3(0.0, 0.0, 0.0), Vec3(0.1, 0.0, 0.0)};
+  const std::vector<Vec3> clusters = {fruits[0] + Vec3(0.06, 0, 0),   // 6 cm from fruit 1, 4 cm from fruit 2
+                                      fruits[1] + Vec3(0.01, 0, 0)};  // 1 cm from fruit 2
+  const std::vector<int> match = matchCentres(fruits, clusters, 0.2);
   EXPECT_EQ(match[1], 1);  // the closest pair first
   EXPECT_EQ(match[0], 0);  // then fruit 1 takes what is left
-  EXPECT_EQ(matchClusters(clusters, fruits, 0.005)[0], -1);
+  EXPECT_EQ(matchCentres(fruits, clusters, 0.005)[0], -1);
+  EXPECT_EQ(matchCentres(fruits, clusters, 0.06)[0], 0) << "a pair exactly at the limit is not farther than it";
+}
+
+// The surface of the axis-aligned box [lo, hi] as 12 triangles, a fruit of plant origin `origin`.
+scene::Fruit boxFruit(int id, const Vec3& lo, const Vec3& hi, const Vec3& origin = Vec3::Zero()) {
+  scene::Fruit f;
+  f.id = id;
+  f.plant = "plant";
+  f.plant_origin = origin;
+  const auto corner = [&](int i) { return Vec3(i & 1 ? hi.x() : lo.x(), i & 2 ? hi.y() : lo.y(), i & 4 ? hi.z() : lo.z()); };
+  // Two triangles per face; faces by the axis they are normal to and the side.
+  const int faces[6][4] = {{0, 2, 6, 4}, {1, 3, 7, 5}, {0, 1, 5, 4}, {2, 3, 7, 6}, {0, 1, 3, 2}, {4, 5, 7, 6}};
+  for (const auto& q : faces) {
+    f.triangles.push_back({corner(q[0]), corner(q[1]), corner(q[2])});
+    f.triangles.push_back({corner(q[0]), corner(q[2]), corner(q[3])});
+  }
+  f.box.extend(lo);
+  f.box.extend(hi);
+  f.center = f.box.center();
+  return f;
+}
+
+void roiVoxel(map::RoiMap& m, int x, int y, int z) {
+  const double r = m.resolution();
+  markRoi(m, Vec3((x + 0.5) * r, (y + 0.5) * r, (z + 0.5) * r));
+}
+
+// The authors' evaluator (REFERENCE §7) on a map built by hand, every number counted by hand.
+// Resolution 1 cm; the fruit is the surface of a 4 cm cube whose faces pass through the centres
+// of voxels 0 and 4: its voxels are the shell of the 5×5×5 block, its truth cells the block.
+TEST(PaperEvaluator, CountsCellsVoxelsAndMatchesByHand) {
+  const scene::GroundTruth truth = truthOf({boxFruit(1, Vec3::Constant(0.005), Vec3::Constant(0.045))});
+  map::RoiMap m;
+  ASSERT_DOUBLE_EQ(m.resolution(), 0.01);
+  const Evaluator evaluator(truth, m.resolution());
+  const PaperBox& fruit = evaluator.fruitBoxes().front();
+  EXPECT_EQ(fruit.lo, Eigen::Vector3i(0, 0, 0));
+  EXPECT_EQ(fruit.hi, Eigen::Vector3i(4, 4, 4));
+  EXPECT_NEAR(fruit.size.x(), 0.04, 1e-12) << "max − min of the voxel centres, one voxel less than the block";
+
+  // Cluster A: the 3×3×3 block of voxels 1..3, inside the truth; 27 cells.
+  for (int x = 1; x <= 3; ++x)
+    for (int y = 1; y <= 3; ++y)
+      for (int z = 1; z <= 3; ++z) roiVoxel(m, x, y, z);
+  // Cluster B: 2×2×3 voxels at x 10..11, 10 cm away: matched to nothing (the fruit took A); 12 cells.
+  for (int x = 10; x <= 11; ++x)
+    for (int y = 0; y <= 1; ++y)
+      for (int z = 0; z <= 2; ++z) roiVoxel(m, x, y, z);
+  // A lone ROI voxel outside: no cluster (under 10 voxels), but an ROI voxel outside the truth.
+  roiVoxel(m, 30, 30, 30);
+
+  const Metrics r = evaluator.evaluate(m);
+  EXPECT_EQ(r.clusters, 2);
+  EXPECT_EQ(r.detected_rois, 1);
+  EXPECT_EQ(r.false_positive_clusters, 1);
+  EXPECT_DOUBLE_EQ(r.covered_roi_volume, 27.0 / 125.0);
+  EXPECT_DOUBLE_EQ(r.false_roi_volume, 12.0 / 39.0);
+  EXPECT_EQ(r.roi_voxels_inside, 27);
+  EXPECT_EQ(r.roi_voxels_outside, 13);
+  // Volume accuracy of A: sizes 2 cm vs 4 cm: 1 − |8 − 64| / 64 = 0.125, above 0 and not above 0.5.
+  EXPECT_NEAR(r.fruits.front().volume_accuracy, 0.125, 1e-9);
+  EXPECT_NEAR(r.mean_volume_accuracy, 0.125, 1e-9);
+  EXPECT_EQ(r.detected_rois_ma0, 1);
+  EXPECT_EQ(r.detected_rois_ma50, 0);
+  EXPECT_NEAR(r.mean_match_distance, 0.0, 1e-12) << "A's mean is the truth box's middle";
+  EXPECT_EQ(r.fruits.front().cluster, 0);
+}
+
+TEST(PaperEvaluator, ClusterCellsAreCentredOnTheMeanNotTheBoxMiddle) {
+  map::RoiMap m;
+  // An L: a row of 3 voxels along x at y = z = 0, and a 3×3 wall at x = 0 over y 1..3, z 0..2.
+  for (int x = 0; x <= 2; ++x) roiVoxel(m, x, 0, 0);
+  for (int y = 1; y <= 3; ++y)
+    for (int z = 0; z <= 2; ++z) roiVoxel(m, 0, y, z);
+  const std::vector<map::RoiCluster> clusters = m.clusters(10);
+  ASSERT_EQ(clusters.size(), 1U);
+  const PaperBox box = clusterBox(m, clusters.front());
+  // Means: x (10 × 0.5 + 1.5 + 2.5) / 12 = 0.75 cm, y 2.0 cm, z 1.25 cm; sizes 2, 3, 2 cm.
+  EXPECT_NEAR(box.center.x(), 0.0075, 1e-12);
+  EXPECT_NEAR(box.center.y(), 0.02, 1e-12);
+  EXPECT_NEAR(box.center.z(), 0.0125, 1e-12);
+  EXPECT_EQ(box.lo, Eigen::Vector3i(-1, 0, 0)) << "x from key(-0.25 cm): one cell before the voxels";
+  EXPECT_EQ(box.hi, Eigen::Vector3i(1, 3, 2));
+}
+
+TEST(PaperEvaluator, FruitsShiftByTheirPlantPositionInWholeVoxels) {
+  // The plant stands at x = 1.007 m; its fruit's faces pass through x = 1.012 and 1.052 m. In the
+  // world frame those are voxels 101..105; the authors voxelise in the plant frame (0.005 ..
+  // 0.045: voxels 0..4) and add floor(100.7) = 100 voxels: 100..104.
+  const Vec3 origin(1.007, 0.0, 0.0);
+  const scene::Fruit fruit = boxFruit(1, origin + Vec3::Constant(0.005), origin + Vec3::Constant(0.045), origin);
+  const PaperBox box = fruitBox(fruit, 0.01);
+  EXPECT_EQ(box.lo, Eigen::Vector3i(100, 0, 0));
+  EXPECT_EQ(box.hi, Eigen::Vector3i(104, 4, 4));
+  EXPECT_EQ(fruit.surfaceVoxels(0.01).front().x(), 101) << "the world-frame voxelisation differs";
 }
 
 }  // namespace

@@ -149,6 +149,8 @@ const std::vector<MetricInfo>& reportMetrics() {
       {"mean_surface_coverage", "mean_surface_coverage", "fruit surface coverage", true, 2},
       {"mean_box_volume_accuracy", "mean_box_volume_accuracy", "box-volume accuracy", true, 2},
       {"mean_center_error_m", "mean_center_error_m", "centre error (m)", false, 3},
+      {"false_roi_volume", "false_roi_volume", "false ROI volume", false, 2},
+      {"false_positive_clusters", "false_positive_clusters", "false-positive clusters", false, 1},
   };
   return metrics;
 }

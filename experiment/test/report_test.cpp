@@ -20,14 +20,14 @@ void writeTrial(const fs::path& dir, const std::string& scene, const std::string
   std::string csv =
       "step,kind,motion_duration_s,motion_length,plan_duration_s,plan_length,m2s_delta,m2s_area_before,m2s_area_after,"
       "detected_rois,gt_fruits,clusters,covered_roi_volume,mean_surface_coverage,mean_center_error_m,"
-      "mean_box_volume_accuracy\n";
-  csv += fmt::format("0,start,0,0,0,0,0,0,0,0,14,0,0,0,0,0\n");
-  csv += fmt::format("1,roi,60,1,60,1,0,0,0,{},14,{},{},0.5,0.01,0.8\n", detected, detected, covered);
-  csv += fmt::format("2,exploration,61,1,121,2,0,0,0,{},14,{},{},0.5,0.01,0.8\n", detected, detected, covered);
+      "mean_box_volume_accuracy,false_roi_volume,false_positive_clusters\n";
+  csv += fmt::format("0,start,0,0,0,0,0,0,0,0,14,0,0,0,0,0,0,0\n");
+  csv += fmt::format("1,roi,60,1,60,1,0,0,0,{},14,{},{},0.5,0.01,0.8,0.1,0\n", detected, detected, covered);
+  csv += fmt::format("2,exploration,61,1,121,2,0,0,0,{},14,{},{},0.5,0.01,0.8,0.1,0\n", detected, detected, covered);
   writeFileAtomic(dir / "metrics.csv", csv);
   const nlohmann::json summary = {{"detected_rois", detected}, {"gt_fruits", 14},        {"covered_roi_volume", covered},
                                   {"mean_surface_coverage", 0.5}, {"mean_center_error_m", 0.01},
-                                  {"mean_box_volume_accuracy", 0.8}, {"plan_duration_s", 121.0}, {"wall_time_s", 9.0},
+                                  {"mean_box_volume_accuracy", 0.8}, {"false_roi_volume", 0.1}, {"false_positive_clusters", 0}, {"plan_duration_s", 121.0}, {"wall_time_s", 9.0},
                                   {"scene", scene},              {"planner", planner},       {"planner_name", planner},
                                   {"seed", seed},                {"budget_s", 120.0},        {"motions", 2}};
   writeFileAtomic(dir / "summary.json", summary.dump(2));

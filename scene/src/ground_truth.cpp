@@ -166,6 +166,7 @@ GroundTruth extractGroundTruth(const Scene& scene, const FruitMaterialPattern& p
       Fruit fruit;
       fruit.id = static_cast<int>(truth.fruits.size()) + 1;
       fruit.plant = model.name;
+      fruit.plant_origin = model.world_from_model.translation();
       for (const std::size_t t : component) {
         std::array<Vec3, 3> tri;
         for (int c = 0; c < 3; ++c) {

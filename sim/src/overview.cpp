@@ -156,9 +156,10 @@ cv::Mat drawOverview(const scene::Scene& scene, const scene::GroundTruth& truth,
   for (const TrialRow& row : result.rows) region.extend(row.camera.translation());
   region = Aabb{region.min - Vec3::Constant(0.05), region.max + Vec3::Constant(0.05)};
   const std::vector<map::RoiCluster> clusters = map.clusters(metric_params.min_cluster_voxels);
+  // Detected by the same evaluation as the trial's metrics (the authors' matching).
   std::vector<bool> detected(truth.fruits.size(), false);
-  const std::vector<int> match = eval::matchClusters(clusters, truth.fruits, metric_params.match_distance);
-  for (std::size_t f = 0; f < match.size(); ++f) detected[f] = match[f] >= 0;
+  const eval::Metrics metrics = eval::evaluate(map, truth, metric_params);
+  for (std::size_t f = 0; f < metrics.fruits.size() && f < detected.size(); ++f) detected[f] = metrics.fruits[f].detected;
   // Side view along the plants' longer horizontal extent, seen from the smaller-coordinate side.
   const Aabb plants = scene.plantBounds();
   const bool along_x = plants.max.x() - plants.min.x() >= plants.max.y() - plants.min.y();

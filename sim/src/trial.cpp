@@ -166,6 +166,7 @@ TrialResult runTrial(const scene::Scene& scene, const TrialConfig& config,
                                      config.trial.seed);
   planner.start(robot, cameras);
 
+  const eval::Evaluator evaluator(truth, planner.map().resolution());
   TrialResult result;
   const auto record = [&](int step, const std::string& kind, const planning::MotionResult& motion, double delta,
                           double area_before, double area_after) {
@@ -180,7 +181,7 @@ TrialResult runTrial(const scene::Scene& scene, const TrialConfig& config,
     row.m2s_delta = delta;
     row.m2s_area_before = area_before;
     row.m2s_area_after = area_after;
-    row.metrics = eval::evaluate(planner.map(), truth);
+    row.metrics = evaluator.evaluate(planner.map());
     row.camera = robot.cameraPose();
     row.configuration = robot.configuration();
     if (config.trial.views) {
@@ -225,13 +226,18 @@ std::string metricsCsv(const TrialResult& result) {
   std::string csv =
       "step,kind,motion_duration_s,motion_length,plan_duration_s,plan_length,m2s_delta,m2s_area_before,m2s_area_after,"
       "m2s_fruit,m2s_fruit_px_before,m2s_fruit_px_after,detected_rois,gt_fruits,clusters,covered_roi_volume,mean_surface_coverage,mean_center_error_m,"
-      "mean_box_volume_accuracy\n";
+      "mean_box_volume_accuracy,detected_rois_ma0,detected_rois_ma50,false_positive_clusters,false_roi_volume,"
+      "roi_voxels_inside,roi_voxels_outside,mean_match_distance_m,mean_volume_accuracy\n";
   for (const TrialRow& r : result.rows) {
-    csv += fmt::format("{},{},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{},{},{},{},{},{},{:.6f},{:.6f},{:.6f},{:.6f}\n",
+    const eval::Metrics& m = r.metrics;
+    csv += fmt::format("{},{},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{},{},{},{},{},{},{:.6f},{:.6f},{:.6f},{:.6f},",
                        r.step, r.kind, r.motion_duration_s, r.motion_length, r.plan_duration_s, r.plan_length, r.m2s_delta,
                        r.m2s_area_before, r.m2s_area_after, r.m2s_fruit, r.m2s_fruit_px_before, r.m2s_fruit_px_after,
-                       r.metrics.detected_rois, r.metrics.gt_fruits, r.metrics.clusters, r.metrics.covered_roi_volume,
-                       r.metrics.mean_surface_coverage, r.metrics.mean_center_error, r.metrics.mean_box_volume_accuracy);
+                       m.detected_rois, m.gt_fruits, m.clusters, m.covered_roi_volume, m.mean_surface_coverage,
+                       m.mean_center_error, m.mean_box_volume_accuracy);
+    csv += fmt::format("{},{},{},{:.6f},{},{},{:.6f},{:.6f}\n", m.detected_rois_ma0, m.detected_rois_ma50,
+                       m.false_positive_clusters, m.false_roi_volume, m.roi_voxels_inside, m.roi_voxels_outside,
+                       m.mean_match_distance, m.mean_volume_accuracy);
   }
   return csv;
 }
@@ -321,6 +327,15 @@ void writeTrialOutputs(const std::filesystem::path& dir, const TrialResult& resu
       {"mean_surface_coverage", last.metrics.mean_surface_coverage},
       {"mean_center_error_m", last.metrics.mean_center_error},
       {"mean_box_volume_accuracy", last.metrics.mean_box_volume_accuracy},
+      {"detected_rois_ma0", last.metrics.detected_rois_ma0},
+      {"detected_rois_ma50", last.metrics.detected_rois_ma50},
+      {"clusters", last.metrics.clusters},
+      {"false_positive_clusters", last.metrics.false_positive_clusters},
+      {"false_roi_volume", last.metrics.false_roi_volume},
+      {"roi_voxels_inside", last.metrics.roi_voxels_inside},
+      {"roi_voxels_outside", last.metrics.roi_voxels_outside},
+      {"mean_match_distance_m", last.metrics.mean_match_distance},
+      {"mean_volume_accuracy", last.metrics.mean_volume_accuracy},
       {"plan_duration_s", last.plan_duration_s},
       {"plan_length", last.plan_length},
       {"wall_time_s", result.wall_time_s},

@@ -1,12 +1,14 @@
 #pragma once
 /// @file
-/// Fruit coverage metrics: the paper's detected ROIs and covered ROI volume (REFERENCE §7), and
-/// ours for fruit size estimation (surface coverage, centre error, box-volume accuracy).
+/// Fruit coverage metrics. The paper's names (detected ROIs, covered ROI volume, and what the
+/// authors also logged) are computed exactly as the authors' published evaluator computes them
+/// (REFERENCE §7); ours for fruit size estimation keep their own names (surface coverage, centre
+/// error against the mesh, box-volume accuracy against the mesh's box).
 
 #include "fruitcover/map/roi_map.hpp"
 #include "fruitcover/scene/ground_truth.hpp"
 
-#include <optional>
+#include <cstdint>
 #include <vector>
 
 namespace fruitcover::eval {
@@ -14,36 +16,91 @@ namespace fruitcover::eval {
 /// Metric parameters (REFERENCE §7).
 struct MetricParams {
   std::size_t min_cluster_voxels = 10;  ///< clusters smaller than this are not detections
-  double match_distance = 0.2;          ///< centre distance below which a cluster may match a fruit (m)
+  double match_distance = 0.2;          ///< centre distance up to which a cluster may match a fruit (m)
+};
+
+/// An axis-aligned box as the authors' evaluator describes fruits and clusters: a centre and the
+/// extent of the voxel centres (max − min, one voxel less than the voxels' outer extent), with
+/// the inclusive key range [lo, hi] from key(centre − size/2) to key(centre + size/2).
+struct PaperBox {
+  Vec3 center = Vec3::Zero();
+  Vec3 size = Vec3::Zero();
+  Eigen::Vector3i lo = Eigen::Vector3i::Zero();
+  Eigen::Vector3i hi = Eigen::Vector3i::Zero();
+
+  /// The authors' volume: the product of the three sizes (m³; 0 for a flat box).
+  double volume() const { return size.prod(); }
 };
 
 /// Per ground-truth fruit.
 struct FruitScore {
   int fruit_id = 0;
-  bool detected = false;              ///< matched one-to-one to a cluster
-  double center_error = 0.0;          ///< m, when detected
-  double box_volume_accuracy = 0.0;   ///< 1 − |V_det − V_gt| / V_gt, when detected (may be < 0)
+  bool detected = false;              ///< matched one-to-one to a cluster (the authors' matching)
+  int cluster = -1;                   ///< index into the evaluated clusters, when detected
+  double match_distance = 0.0;        ///< m, the authors' centre distance (cluster mean to voxel-box middle)
+  double volume_accuracy = 0.0;       ///< the authors' 1 − |V_det − V_gt| / V_gt of the PaperBoxes (may be < 0)
+  double center_error = 0.0;          ///< m, ours: cluster mean to the mesh's box centre
+  double box_volume_accuracy = 0.0;   ///< ours: 1 − |V_det − V_gt| / V_gt, voxel cubes vs the mesh's box
   double surface_coverage = 0.0;      ///< share of its surface voxels that the map holds as ROI
 };
 
 /// All metrics of one map against the ground truth.
 struct Metrics {
-  int detected_rois = 0;              ///< the paper's "detected ROIs": matched fruits
+  // The paper's names, as the authors' evaluator computes them.
+  int detected_rois = 0;              ///< matched fruits
+  int detected_rois_ma0 = 0;          ///< matches with volume accuracy > 0
+  int detected_rois_ma50 = 0;         ///< matches with volume accuracy > 0.5
   int gt_fruits = 0;
   int clusters = 0;                   ///< clusters of at least min_cluster_voxels
-  double covered_roi_volume = 0.0;    ///< the paper's: |∪ cluster boxes ∩ ∪ fruit boxes| / |∪ fruit boxes|
+  int false_positive_clusters = 0;    ///< clusters matched to no fruit
+  double covered_roi_volume = 0.0;    ///< |cluster cells ∩ truth cells| / |truth cells|
+  double false_roi_volume = 0.0;      ///< |cluster cells outside the truth cells| / |cluster cells|
+  std::int64_t roi_voxels_inside = 0;   ///< the map's ROI voxels inside the truth cells
+  std::int64_t roi_voxels_outside = 0;  ///< and outside them
+  double mean_match_distance = 0.0;   ///< m, the authors' mean centre distance over matches
+  double mean_volume_accuracy = 0.0;  ///< the authors' mean volume accuracy over matches
+  // Ours.
   double mean_surface_coverage = 0.0; ///< over all fruits
-  double mean_center_error = 0.0;     ///< over detected fruits (0 when none)
+  double mean_center_error = 0.0;     ///< m, over detected fruits (0 when none)
   double mean_box_volume_accuracy = 0.0;  ///< over detected fruits (0 when none)
   std::vector<FruitScore> fruits;
 };
 
-/// Matches clusters to fruits one-to-one, greedily by ascending centre distance, accepting only
-/// pairs closer than `max_distance`; returns, per fruit, the index of its cluster or −1.
-std::vector<int> matchClusters(const std::vector<map::RoiCluster>& clusters, const std::vector<scene::Fruit>& fruits,
-                               double max_distance);
+/// Matches clusters to fruits one-to-one as the authors do: every (fruit, cluster) pair by
+/// ascending centre distance (ties by fruit, then cluster index), stopping at the first pair
+/// farther than `max_distance`, accepting a pair when neither side is taken. Returns, per fruit,
+/// the index of its cluster or −1.
+std::vector<int> matchCentres(const std::vector<Vec3>& fruit_centres, const std::vector<Vec3>& cluster_centres,
+                              double max_distance);
 
-/// Computes every metric of `map` against `truth`.
+/// The authors' box of a cluster: centre = mean of the voxel centres, size = their extent.
+PaperBox clusterBox(const map::RoiMap& map, const map::RoiCluster& cluster);
+
+/// The authors' box of a fruit at `resolution`: its triangles voxelised in its plant's frame,
+/// shifted by the plant's position in whole voxels; centre = middle of the voxel centres' box.
+PaperBox fruitBox(const scene::Fruit& fruit, double resolution);
+
+/// Evaluates maps of one resolution against one ground truth; the fruits' voxelisations are
+/// computed once, so a trial evaluates after every motion at the cost of the map's side only.
+class Evaluator {
+ public:
+  Evaluator(const scene::GroundTruth& truth, double resolution, const MetricParams& params = {});
+
+  /// Every metric of `map` (whose resolution must be the evaluator's).
+  Metrics evaluate(const map::RoiMap& map) const;
+
+  const std::vector<PaperBox>& fruitBoxes() const { return fruit_boxes_; }
+
+ private:
+  const scene::GroundTruth* truth_;
+  double resolution_;
+  MetricParams params_;
+  std::vector<PaperBox> fruit_boxes_;
+  std::vector<std::uint64_t> truth_cells_;                 ///< sorted, unique packed keys
+  std::vector<std::vector<Vec3>> surface_voxel_centres_;   ///< per fruit, world frame
+};
+
+/// Computes every metric of `map` against `truth` (an Evaluator used once).
 Metrics evaluate(const map::RoiMap& map, const scene::GroundTruth& truth, const MetricParams& params = {});
 
 }  // namespace fruitcover::eval

@@ -40,6 +40,9 @@ struct Fruit {
   std::string plant;          ///< name of the model it belongs to
   Aabb box;                   ///< world-frame bounds
   Vec3 center = Vec3::Zero();  ///< centre of `box`
+  /// World position of its plant model's frame: the authors' evaluator voxelises each fruit in
+  /// its plant's frame and shifts it by this position in whole voxels (REFERENCE §7).
+  Vec3 plant_origin = Vec3::Zero();
   std::vector<std::array<Vec3, 3>> triangles;  ///< world-frame surface
 
   double surfaceArea() const;
