@@ -111,7 +111,11 @@ std::vector<std::string> YamlField::keys() const {
   }
   std::vector<std::string> result;
   for (const auto& entry : node_) {
-    result.push_back(entry.first.as<std::string>());
+    // A key may be any YAML node (`[1, 2]: x`, `? {a: b}`); ours are names.
+    if (!entry.first.IsScalar()) {
+      fail("expected plain names as keys, got a list or map as a key");
+    }
+    result.push_back(entry.first.Scalar());
   }
   return result;
 }

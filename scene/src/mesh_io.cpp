@@ -13,6 +13,8 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <stdexcept>
+#include <string>
 #include <map>
 #include <unistd.h>
 
@@ -187,7 +189,27 @@ std::unique_ptr<aiScene> toAssimp(const TriangleMesh& mesh) {
   return scene;
 }
 
+// The assertion assimp failed during the current thread's load, if any.
+thread_local std::string assimp_assertion;
+
 }  // namespace
+}  // namespace fruitcover::scene
+
+// Debian's assimp 5.2 is built with ASSIMP_BUILD_DEBUG: a malformed file can fail one of its
+// internal assertions (seen: TriangulateProcess on a truncated PLY), whose handler prints and
+// calls abort(). Assimp 5.3 added setAiAssertHandler for this; 5.2 has none. This definition takes
+// the handler's place (the executable's definition interposes the library's; scene/CMakeLists.txt
+// exports it from every executable) and throws, which Importer::ReadFile catches: the load then
+// fails like that of any other malformed file, and loadMesh names the assertion.
+namespace Assimp {
+__attribute__((visibility("default"))) void aiAssertViolation(const char* expression, const char* file, int line);
+void aiAssertViolation(const char* expression, const char* file, int line) {
+  fruitcover::scene::assimp_assertion = fmt::format("assimp's check '{}' failed ({}:{})", expression, file, line);
+  throw std::runtime_error(fruitcover::scene::assimp_assertion);
+}
+}  // namespace Assimp
+
+namespace fruitcover::scene {
 
 TriangleMesh loadMesh(const fs::path& path) {
   requireReadableFile(path, "mesh file");
@@ -195,9 +217,13 @@ TriangleMesh loadMesh(const fs::path& path) {
   // The shared Collada plants are Z-up like Gazebo's world: keep their axes (REFERENCE §1).
   importer.SetPropertyBool(AI_CONFIG_IMPORT_COLLADA_IGNORE_UP_DIRECTION, true);
   importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);
+  assimp_assertion.clear();
   const aiScene* scene =
       importer.ReadFile(path.string(), aiProcess_Triangulate | aiProcess_JoinIdenticalVertices |
                                            aiProcess_SortByPType | aiProcess_ValidateDataStructure);
+  if (!assimp_assertion.empty()) {
+    throw InputError(fmt::format("{}: cannot read mesh: malformed file ({})", path.string(), assimp_assertion));
+  }
   if (scene == nullptr || scene->mRootNode == nullptr) {
     throw InputError(fmt::format("{}: cannot read mesh: {}", path.string(), importer.GetErrorString()));
   }
