@@ -21,6 +21,13 @@ RoiDetectorParams RoiDetectorParams::moveToSee() {
   return p;
 }
 
+RoiDetectorParams RoiDetectorParams::redOnly() {
+  RoiDetectorParams p;
+  p.hue_max_deg = 42.0;
+  p.saturation_min = 150;
+  return p;
+}
+
 void RoiDetectorParams::validate(const std::string& what) const {
   if (!(hue_min_deg >= -180.0 && hue_max_deg <= 360.0 && hue_min_deg <= hue_max_deg &&
         hue_max_deg - hue_min_deg <= 360.0)) {
@@ -104,6 +111,42 @@ RoiDetection RoiDetector::detect(const cv::Mat& bgr) const {
   std::stable_sort(detection.blobs.begin(), detection.blobs.end(),
                    [](const Blob& a, const Blob& b) { return a.area > b.area; });
   return detection;
+}
+
+double PixelScore::precision() const {
+  const std::int64_t detected = true_positives + false_positives;
+  return detected > 0 ? static_cast<double>(true_positives) / static_cast<double>(detected) : 1.0;
+}
+
+double PixelScore::recall() const {
+  const std::int64_t fruit = true_positives + false_negatives;
+  return fruit > 0 ? static_cast<double>(true_positives) / static_cast<double>(fruit) : 1.0;
+}
+
+PixelScore& PixelScore::operator+=(const PixelScore& other) {
+  true_positives += other.true_positives;
+  false_positives += other.false_positives;
+  false_negatives += other.false_negatives;
+  return *this;
+}
+
+PixelScore scorePixels(const cv::Mat& detected, const cv::Mat& truth) {
+  if (detected.type() != CV_8UC1 || truth.type() != CV_8UC1 || detected.size() != truth.size()) {
+    throw InputError("scorePixels: expected two single-channel 8-bit masks of one size");
+  }
+  PixelScore score;
+  for (int y = 0; y < detected.rows; ++y) {
+    const std::uint8_t* d = detected.ptr<std::uint8_t>(y);
+    const std::uint8_t* t = truth.ptr<std::uint8_t>(y);
+    for (int x = 0; x < detected.cols; ++x) {
+      const bool is_detected = d[x] != 0;
+      const bool is_fruit = t[x] != 0;
+      score.true_positives += is_detected && is_fruit ? 1 : 0;
+      score.false_positives += is_detected && !is_fruit ? 1 : 0;
+      score.false_negatives += !is_detected && is_fruit ? 1 : 0;
+    }
+  }
+  return score;
 }
 
 }  // namespace fruitcover::perception

@@ -267,59 +267,79 @@ TriangleMesh generatePlant(const PlantParams& p, std::uint64_t seed) {
     }
   }
 
-  // Fruits hang from nodes in the fruit zone, not touching each other or the stems.
-  const int fruit_count = drawInt(rng, p.fruit_count);
-  std::vector<std::size_t> candidates;
-  for (std::size_t i = 0; i < nodes.size(); ++i) {
-    if (nodes[i].position.z() >= p.fruit_zone.lo && nodes[i].position.z() <= p.fruit_zone.hi) {
-      candidates.push_back(i);
+  // Fruits hang from nodes in the fruit zone, not touching each other or the stems; distractors
+  // (fruits of other colours, never ground truth) hang the same way after them, so a plant's red
+  // fruits are the same with or without distractors.
+  const auto nodesBetween = [&](double lo, double hi) {
+    std::vector<std::size_t> within;
+    for (std::size_t i = 0; i < nodes.size(); ++i) {
+      if (nodes[i].position.z() >= lo && nodes[i].position.z() <= hi) within.push_back(i);
     }
-  }
+    return within;
+  };
   std::vector<PlacedFruit> placed;
-  for (int attempt = 0; attempt < 400 && static_cast<int>(placed.size()) < fruit_count && !candidates.empty();
-       ++attempt) {
-    const Node& node = nodes[candidates[rng.uniformIndex(candidates.size())]];
-    const double size = draw(rng, p.fruit_size);
-    const double aspect = draw(rng, p.fruit_aspect);
-    const int lobes = drawInt(rng, p.fruit_lobes);
-    const double radius = 0.5 * (aspect >= 1.0 ? size / aspect : size);
-    const double height = aspect >= 1.0 ? size : size * aspect;
-    const double side = node.azimuth + (2.0 * rng.uniform() - 1.0) * 1.4;
-    const Vec3 outward(std::cos(side), std::sin(side), 0.0);
-    const double peduncle = draw(rng, p.peduncle_length);
-    // The peduncle leaves the node outward and bends down; the fruit hangs below its end, set off
-    // from the stem by its own radius.
-    const Vec3 bend = node.position + (node.radius + 0.6 * peduncle) * outward + Vec3(0, 0, 0.005);
-    const Vec3 fruit_top = bend + (radius * 0.9) * outward - (0.6 * peduncle) * Vec3::UnitZ();
-    const Vec3 axis = (-Vec3::UnitZ() + 0.25 * (2.0 * rng.uniform() - 1.0) * outward).normalized();
-    const Vec3 center = fruit_top + 0.5 * height * axis;
-    const double bound = 0.5 * std::sqrt(height * height + 4.0 * radius * radius);
-    const bool clear = std::all_of(placed.begin(), placed.end(), [&](const PlacedFruit& other) {
-      return (other.center - center).norm() > 1.1 * (bound + other.radius);
-    });
-    if (!clear || fruit_top.z() - height < 0.05) {
-      continue;
+  const auto hang = [&](int count, const std::vector<std::size_t>& candidates, const auto& material_of) {
+    int hung = 0;
+    for (int attempt = 0; attempt < 400 && hung < count && !candidates.empty(); ++attempt) {
+      const Node& node = nodes[candidates[rng.uniformIndex(candidates.size())]];
+      const double size = draw(rng, p.fruit_size);
+      const double aspect = draw(rng, p.fruit_aspect);
+      const int lobes = drawInt(rng, p.fruit_lobes);
+      const double radius = 0.5 * (aspect >= 1.0 ? size / aspect : size);
+      const double height = aspect >= 1.0 ? size : size * aspect;
+      const double side = node.azimuth + (2.0 * rng.uniform() - 1.0) * 1.4;
+      const Vec3 outward(std::cos(side), std::sin(side), 0.0);
+      const double peduncle = draw(rng, p.peduncle_length);
+      // The peduncle leaves the node outward and bends down; the fruit hangs below its end, set
+      // off from the stem by its own radius.
+      const Vec3 bend = node.position + (node.radius + 0.6 * peduncle) * outward + Vec3(0, 0, 0.005);
+      const Vec3 fruit_top = bend + (radius * 0.9) * outward - (0.6 * peduncle) * Vec3::UnitZ();
+      const Vec3 axis = (-Vec3::UnitZ() + 0.25 * (2.0 * rng.uniform() - 1.0) * outward).normalized();
+      const Vec3 center = fruit_top + 0.5 * height * axis;
+      const double bound = 0.5 * std::sqrt(height * height + 4.0 * radius * radius);
+      const bool clear = std::all_of(placed.begin(), placed.end(), [&](const PlacedFruit& other) {
+        return (other.center - center).norm() > 1.1 * (bound + other.radius);
+      });
+      if (!clear || fruit_top.z() - height < 0.05) {
+        continue;
+      }
+      placed.push_back({center, bound});
+      addTube(mesh, {node.position, bend, fruit_top + 0.1 * height * axis}, {0.0035, 0.003, 0.003}, stem_material, 6);
+      const std::uint32_t material = mesh.addMaterial(material_of(hung++));
+      addFruit(mesh, rng, fruit_top, axis, size, aspect, lobes, material);
+      if (rng.bernoulli(p.occluded_fraction)) {
+        // A leaf from the same node whose blade passes in front of the fruit, seen from outside.
+        const double leaf_length = std::max(2.2 * radius + 0.04, draw(rng, p.leaf_length));
+        const Vec3 in_front = center + (radius + 0.018) * outward;
+        const Vec3 offset = in_front - node.position;
+        const double azimuth = std::atan2(offset.y(), offset.x()) + 0.35 * (2.0 * rng.uniform() - 1.0);
+        const double elevation = std::clamp(std::atan2(offset.z(), offset.head<2>().norm()), -70.0 * kDeg, 10.0 * kDeg);
+        addLeaf(mesh, rng, p, node.position + 0.01 * outward, azimuth, elevation, leaf_length, stem_material,
+                leaf_material);
+      }
     }
-    placed.push_back({center, bound});
-    addTube(mesh, {node.position, bend, fruit_top + 0.1 * height * axis}, {0.0035, 0.003, 0.003}, stem_material, 6);
-    const std::uint32_t fruit_material = mesh.addMaterial(Material{
-        fmt::format("fruit_{}", placed.size() - 1), "", jittered(rng, p.fruit_color, p.color_jitter), nullptr});
-    addFruit(mesh, rng, fruit_top, axis, size, aspect, lobes, fruit_material);
-    if (rng.bernoulli(p.occluded_fraction)) {
-      // A leaf from the same node whose blade passes in front of the fruit, seen from outside.
-      const double leaf_length = std::max(2.2 * radius + 0.04, draw(rng, p.leaf_length));
-      const Vec3 in_front = center + (radius + 0.018) * outward;
-      const Vec3 offset = in_front - node.position;
-      const double azimuth = std::atan2(offset.y(), offset.x()) + 0.35 * (2.0 * rng.uniform() - 1.0);
-      const double elevation = std::clamp(std::atan2(offset.z(), offset.head<2>().norm()), -70.0 * kDeg, 10.0 * kDeg);
-      addLeaf(mesh, rng, p, node.position + 0.01 * outward, azimuth, elevation, leaf_length, stem_material,
-              leaf_material);
+    return hung;
+  };
+  const int fruit_count = drawInt(rng, p.fruit_count);
+  const int fruits_hung = hang(fruit_count, nodesBetween(p.fruit_zone.lo, p.fruit_zone.hi), [&](int k) {
+    return Material{fmt::format("fruit_{}", k), "", jittered(rng, p.fruit_color, p.color_jitter), nullptr};
+  });
+  if (p.distractor_count.hi > 0 && !p.distractor_colors.empty()) {
+    // Distractors may hang anywhere from 10 cm up, around the red fruits, which took their places first.
+    const int hung = hang(drawInt(rng, p.distractor_count), nodesBetween(0.1, p.height.hi), [&](int k) {
+      const Eigen::Vector3f& colour = p.distractor_colors[static_cast<std::size_t>(k) % p.distractor_colors.size()];
+      return Material{fmt::format("distractor_{}", k), "", jittered(rng, colour, p.color_jitter), nullptr};
+    });
+    if (static_cast<double>(hung) < p.distractor_count.lo) {
+      throw InputError(fmt::format("distractor_count: only {} distractors fit beside the fruits on this plant (seed "
+                                   "{}), at least {} were asked for",
+                                   hung, seed, p.distractor_count.lo));
     }
   }
-  if (static_cast<double>(placed.size()) < p.fruit_count.lo) {
+  if (static_cast<double>(fruits_hung) < p.fruit_count.lo) {
     throw InputError(fmt::format("fruit_count: only {} fruits fit on this plant (seed {}), at least {} were asked for; "
                                  "widen fruit_zone, raise height or choose a smaller fruit_size",
-                                 placed.size(), seed, p.fruit_count.lo));
+                                 fruits_hung, seed, p.fruit_count.lo));
   }
 
   mesh.validate("generated plant");

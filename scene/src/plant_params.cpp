@@ -60,6 +60,7 @@ constexpr RangeField kRangeFields[] = {
     {"fruit_lobes", &PlantParams::fruit_lobes, 2, 6, true},
     {"peduncle_length", &PlantParams::peduncle_length, 0.0, 0.2},
     {"fruit_zone", &PlantParams::fruit_zone, 0.0, 3.0},
+    {"distractor_count", &PlantParams::distractor_count, 0, 40, true},
 };
 
 }  // namespace
@@ -67,7 +68,7 @@ constexpr RangeField kRangeFields[] = {
 PlantParams PlantParams::fromYaml(const YamlField& doc) {
   PlantParams p;
   std::vector<std::string> allowed = {"leaf_skip", "occluded_fraction", "stem_color", "leaf_color", "fruit_color",
-                                      "color_jitter"};
+                                      "color_jitter", "distractor_colors"};
   for (const RangeField& f : kRangeFields) {
     allowed.emplace_back(f.name);
     if (const auto field = doc.optional(f.name)) {
@@ -86,6 +87,11 @@ PlantParams PlantParams::fromYaml(const YamlField& doc) {
   }
   if (const auto f = doc.optional("fruit_color")) {
     p.fruit_color = readColor(*f);
+  }
+  if (const auto f = doc.optional("distractor_colors")) {
+    p.distractor_colors.clear();
+    for (const YamlField& colour : f->list()) p.distractor_colors.push_back(readColor(colour));
+    if (p.distractor_colors.empty()) f->fail("expected a list of one or more RGB colours");
   }
   p.validate(doc.source());
   return p;
@@ -109,6 +115,9 @@ void PlantParams::validate(const std::string& what) const {
     if (f.whole && (r.lo != std::floor(r.lo) || r.hi != std::floor(r.hi))) {
       throw InputError(fmt::format("{}: {}: expected whole numbers, got [{}, {}]", what, f.name, r.lo, r.hi));
     }
+  }
+  if (distractor_count.hi > 0 && distractor_colors.empty()) {
+    throw InputError(fmt::format("{}: distractor_colors: expected one or more colours for the distractors", what));
   }
   if (fork_height.hi >= height.lo) {
     throw InputError(fmt::format("{}: fork_height: must stay below height ({} >= {})", what, fork_height.hi, height.lo));

@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string_view>
 #include <numbers>
 
 namespace fruitcover::scene {
@@ -34,16 +35,23 @@ void addBoxModel(Scene& scene, const std::string& name, const Pose& pose, const 
   scene.models.push_back(std::move(model));
 }
 
-PlantParams scenarioPlantParams(bool with_fruits) {
+PlantParams scenarioPlantParams(bool with_fruits, bool distractors) {
   PlantParams params;
   // The paper's plants carry 7 fruits each (14 / 28 / 42 per scenario).
   params.fruit_count = with_fruits ? Range{7, 7} : Range{0, 0};
+  // The -distractors variants: every plant, fruitless ones too, also carries one yellow and one
+  // green fruit that no red-fruit planner should map; the red fruits stay those of the base scenario.
+  if (distractors) params.distractor_count = Range{2, 2};
   return params;
 }
 
+constexpr std::string_view kDistractorSuffix = "-distractors";
+
 }  // namespace
 
-std::vector<std::string> scenarioNames() { return {"paper-1", "paper-2", "paper-3"}; }
+std::vector<std::string> scenarioNames() {
+  return {"paper-1", "paper-2", "paper-3", "paper-1-distractors", "paper-2-distractors", "paper-3-distractors"};
+}
 
 void addRoom(Scene& scene, double ceiling_height) {
   Material floor = neutralGrey();
@@ -81,14 +89,16 @@ Scene builtInScenario(const std::string& name, std::uint64_t seed) {
   Scene scene;
   scene.name = name;
   scene.source = "built-in scenario " + name;
+  const bool distractors = name.size() > kDistractorSuffix.size() && name.ends_with(kDistractorSuffix);
+  const std::string layout = distractors ? name.substr(0, name.size() - kDistractorSuffix.size()) : name;
   const Rng rng(seed);
   std::uint64_t plant_index = 0;
   const auto plant = [&](const std::string& plant_name, const Vec3& position, bool fruits) {
     Rng plant_rng = rng.fork(plant_index++);
     addGeneratedPlant(scene, plant_name, poseFromXyzRpy(position.x(), position.y(), position.z(), 0, 0, 0),
-                      scenarioPlantParams(fruits), plant_rng.nextU64());
+                      scenarioPlantParams(fruits, distractors), plant_rng.nextU64());
   };
-  if (name == "paper-1") {
+  if (layout == "paper-1") {
     scene.base = BaseKind::StaticPole;
     addRoom(scene, 2.9);
     // world14's positions, sunk plants included (REFERENCE §1).
@@ -96,7 +106,7 @@ Scene builtInScenario(const std::string& name, std::uint64_t seed) {
     plant("plant_1", Vec3(-0.295838, 0.568187, -0.047382), true);
     plant("plant_2", Vec3(0.605944, 0.625759, -0.072361), false);
     plant("plant_3", Vec3(0.798067, 0.256554, -0.180212), false);
-  } else if (name == "paper-2") {
+  } else if (layout == "paper-2") {
     scene.base = BaseKind::CeilingGantry;
     addRoom(scene, 4.0);
     int k = 0;
@@ -105,7 +115,7 @@ Scene builtInScenario(const std::string& name, std::uint64_t seed) {
         plant(fmt::format("plant_{}", k++), Vec3(x, y, 0.030814), true);
       }
     }
-  } else if (name == "paper-3") {
+  } else if (layout == "paper-3") {
     scene.base = BaseKind::CeilingGantry;
     addRoom(scene, 4.0);
     const double xs[] = {-0.75, 0.75};

@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -95,6 +97,17 @@ TEST(PlantGenerator, ParamsFromYamlAreChecked) {
     EXPECT_NE(std::string(e.what()).find("bad.yaml: fruit_size: expected [lo, hi] with lo <= hi"), std::string::npos)
         << e.what();
   }
+  std::ofstream(dir / "distract.yaml") << "distractor_count: [3, 3]\ndistractor_colors: [[0.6, 0.6, 0.1]]\n";
+  const PlantParams distract = PlantParams::fromFile(dir / "distract.yaml");
+  EXPECT_EQ(distract.distractor_colors.size(), 1U);
+  const TriangleMesh plant = generatePlant(distract, 1);
+  EXPECT_EQ(std::count_if(plant.materials.begin(), plant.materials.end(),
+                          [](const Material& m) { return m.name.rfind("distractor_", 0) == 0; }),
+            3);
+  EXPECT_EQ(truthOf(plant).fruits.size(), truthOf(generatePlant(PlantParams(), 1)).fruits.size())
+      << "distractors are not fruits";
+  std::ofstream(dir / "no-colours.yaml") << "distractor_count: [1, 1]\ndistractor_colors: []\n";
+  EXPECT_THROW(PlantParams::fromFile(dir / "no-colours.yaml"), InputError);
   std::ofstream(dir / "typo.yaml") << "fruit_cuont: [1, 2]\n";
   EXPECT_THROW(PlantParams::fromFile(dir / "typo.yaml"), InputError);
   fs::remove_all(dir);

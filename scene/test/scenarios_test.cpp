@@ -30,6 +30,28 @@ TEST(Scenarios, PaperLayouts) {
   }
 }
 
+// The -distractors variants add a yellow and a green fruit to every plant, none of them ground
+// truth, and keep the base scenario's red fruits exactly.
+TEST(Scenarios, DistractorVariantsKeepTheRedFruits) {
+  for (const char* base : {"paper-1", "paper-3"}) {
+    const Scene plain = builtInScenario(base);
+    const Scene with = builtInScenario(std::string(base) + "-distractors");
+    const GroundTruth plain_truth = extractGroundTruth(plain);
+    const GroundTruth with_truth = extractGroundTruth(with);
+    ASSERT_EQ(with_truth.fruits.size(), plain_truth.fruits.size()) << base;
+    for (std::size_t i = 0; i < plain_truth.fruits.size(); ++i) {
+      EXPECT_EQ(with_truth.fruits[i].triangles, plain_truth.fruits[i].triangles) << base << " fruit " << i;
+    }
+    std::size_t distractors = 0;
+    for (const Model& model : with.models) {
+      for (const Element& visual : model.visuals) {
+        for (const Material& m : visual.shape.mesh->materials) distractors += m.name.rfind("distractor_", 0) == 0 ? 1 : 0;
+      }
+    }
+    EXPECT_EQ(distractors, 2 * with.plantCount()) << base;
+  }
+}
+
 TEST(Scenarios, Paper3IsACheckerboard) {
   const Scene scene = builtInScenario("paper-3");
   const GroundTruth truth = extractGroundTruth(scene);

@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -28,6 +29,10 @@ struct RoiDetectorParams {
   /// The original 3D Move to See detector: OpenCV hue 0–12 or 168–180 (0–24°, 336–360°),
   /// S ≥ 120, V ≥ 50, 5×5 blur, opening.
   static RoiDetectorParams moveToSee();
+  /// Red only (docs/perception.md): hue −28°…+42°, S ≥ 150, V ≥ 30. The shared red textures lie
+  /// at hue 2°…45° (99 % ≤ 41°) with S ≥ 184 for 99 % of their texels; the stem texture starts at
+  /// 44° (99 % ≥ 66°, S 117–166); yellow fruit (VG07frt0) is centred at 56°.
+  static RoiDetectorParams redOnly();
   /// Throws InputError naming `what` for out-of-range values or even kernel sizes.
   void validate(const std::string& what) const;
 
@@ -71,5 +76,22 @@ class RoiDetector {
  private:
   RoiDetectorParams params_;
 };
+
+/// Per-pixel agreement of a detection mask with the truth (e.g. a rendered label image's fruit
+/// pixels): what detection quality is measured in.
+struct PixelScore {
+  std::int64_t true_positives = 0;   ///< fruit pixels detected
+  std::int64_t false_positives = 0;  ///< other pixels detected
+  std::int64_t false_negatives = 0;  ///< fruit pixels missed
+
+  /// Detected pixels that are fruit (1 when nothing was detected).
+  double precision() const;
+  /// Fruit pixels that were detected (1 when there was no fruit).
+  double recall() const;
+  PixelScore& operator+=(const PixelScore& other);
+};
+
+/// Compares two CV_8UC1 masks of one size (non-zero = fruit); throws InputError otherwise.
+PixelScore scorePixels(const cv::Mat& detected, const cv::Mat& truth);
 
 }  // namespace fruitcover::perception

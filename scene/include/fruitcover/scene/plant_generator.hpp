@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <vector>
 
 namespace fruitcover::scene {
 
@@ -42,6 +43,11 @@ struct PlantParams {
   Range peduncle_length{0.015, 0.035};
   Range fruit_zone{0.22, 0.62};     ///< heights (m above the plant origin) where fruits hang
   double occluded_fraction = 0.4;   ///< share of fruits that get a leaf in front of them
+  /// Distractors: fruits of other colours (unripe green, yellow varieties) hung like fruits after
+  /// them, never ground truth (materials "distractor_<k>"); a red-fruit detector must ignore them.
+  Range distractor_count{0, 0};     ///< whole numbers
+  /// Colours the distractors take in turn: VG07frt0's yellow (162, 154, 35), an unripe green.
+  std::vector<Eigen::Vector3f> distractor_colors{{0.635f, 0.604f, 0.137f}, {0.30f, 0.50f, 0.10f}};
 
   Eigen::Vector3f stem_color{0.40f, 0.46f, 0.16f};   ///< like VG07brn1 (101, 118, 40)
   Eigen::Vector3f leaf_color{0.24f, 0.33f, 0.08f};   ///< like VG07lef1/2 (60, 82, 20)
