@@ -13,6 +13,9 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <cstdlib>
+#include <iterator>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <map>
@@ -189,6 +192,96 @@ std::unique_ptr<aiScene> toAssimp(const TriangleMesh& mesh) {
   return scene;
 }
 
+// Assimp 5.2's PLY reader can loop forever on a malformed file (seen by fuzzing: an ASCII vertex
+// record with one number instead of three, in a file cut short). No library checks a PLY file's
+// records against its header, so this does, before assimp sees the file: every element's records
+// must be there, and an ASCII record must hold as many numbers as its properties say.
+struct PlyElement {
+  std::string name;
+  std::int64_t count = 0;
+  int scalars = 0;         ///< scalar properties
+  int lists = 0;           ///< list properties
+  int binary_bytes = 0;    ///< bytes of the scalars and the list counts, in a binary file
+};
+
+int plyTypeBytes(const std::string& type) {
+  static const std::map<std::string, int> kBytes = {
+      {"char", 1}, {"uchar", 1}, {"int8", 1}, {"uint8", 1}, {"short", 2}, {"ushort", 2}, {"int16", 2},
+      {"uint16", 2}, {"int", 4}, {"uint", 4}, {"int32", 4}, {"uint32", 4}, {"float", 4}, {"float32", 4},
+      {"double", 8}, {"float64", 8}};
+  const auto it = kBytes.find(type);
+  return it == kBytes.end() ? -1 : it->second;
+}
+
+void checkPlyRecords(const fs::path& path, const std::string& bytes) {
+  const auto fail = [&](const std::string& why) {
+    throw InputError(fmt::format("{}: malformed PLY file: {}", path.string(), why));
+  };
+  std::istringstream in(bytes);
+  std::string line;
+  std::string format;
+  std::vector<PlyElement> elements;
+  bool ended = false;
+  while (!ended && std::getline(in, line)) {
+    std::istringstream words(line);
+    std::string keyword;
+    words >> keyword;
+    if (keyword == "format") {
+      words >> format;
+    } else if (keyword == "element") {
+      PlyElement e;
+      if (!(words >> e.name >> e.count) || e.count < 0) fail(fmt::format("bad element line '{}'", line));
+      elements.push_back(e);
+    } else if (keyword == "property") {
+      if (elements.empty()) fail("a property before any element");
+      std::string type;
+      words >> type;
+      PlyElement& e = elements.back();
+      if (type == "list") {
+        std::string count_type;
+        words >> count_type;
+        ++e.lists;
+        e.binary_bytes += std::max(0, plyTypeBytes(count_type));
+      } else {
+        ++e.scalars;
+        e.binary_bytes += std::max(0, plyTypeBytes(type));
+      }
+    } else if (keyword == "end_header") {
+      ended = true;
+    }
+  }
+  if (!ended) fail("no end_header line");
+  if (format != "ascii") {
+    // Binary: every record needs at least its scalars and list counts.
+    const auto remaining = static_cast<std::int64_t>(bytes.size()) - static_cast<std::int64_t>(in.tellg());
+    std::int64_t needed = 0;
+    for (const PlyElement& e : elements) {
+      if (e.binary_bytes > 0 && e.count > remaining / e.binary_bytes) fail(fmt::format("the header's {} '{}' records do not fit in the file", e.count, e.name));
+      needed += e.count * e.binary_bytes;
+      if (needed > remaining) fail("the header's records do not fit in the file");
+    }
+    return;
+  }
+  for (const PlyElement& e : elements) {
+    for (std::int64_t k = 0; k < e.count; ++k) {
+      if (!std::getline(in, line)) fail(fmt::format("the file ends after {} of {} '{}' records", k, e.count, e.name));
+      std::istringstream words(line);
+      std::vector<std::string> tokens{std::istream_iterator<std::string>(words), std::istream_iterator<std::string>()};
+      const auto n = static_cast<std::int64_t>(tokens.size());
+      bool ok = n >= e.scalars + e.lists;
+      if (ok && e.lists == 1) {
+        // One list (the usual face "vertex_indices"): scalars, then its count and entries.
+        char* end = nullptr;
+        const long long entries = std::strtoll(tokens[static_cast<std::size_t>(e.scalars)].c_str(), &end, 10);
+        ok = end != nullptr && *end == '\0' && entries >= 0 && entries <= 1000 && n == e.scalars + 1 + entries;
+      } else if (ok && e.lists == 0) {
+        ok = n == e.scalars;
+      }
+      if (!ok) fail(fmt::format("'{}' record {} has {} values, which its properties do not allow", e.name, k, n));
+    }
+  }
+}
+
 // The assertion assimp failed during the current thread's load, if any.
 thread_local std::string assimp_assertion;
 
@@ -213,6 +306,7 @@ namespace fruitcover::scene {
 
 TriangleMesh loadMesh(const fs::path& path) {
   requireReadableFile(path, "mesh file");
+  if (const std::string bytes = readFile(path); bytes.rfind("ply", 0) == 0) checkPlyRecords(path, bytes);
   Assimp::Importer importer;
   // The shared Collada plants are Z-up like Gazebo's world: keep their axes (REFERENCE §1).
   importer.SetPropertyBool(AI_CONFIG_IMPORT_COLLADA_IGNORE_UP_DIRECTION, true);
