@@ -32,6 +32,25 @@ std::string tga(int w, int h, bool rle) {
   return bytes;
 }
 
+// The map files that once crashed OctoMap's reader or slipped through ours, made here rather than
+// committed (maps are data files): ctest replays them with the rest of the corpus.
+void mapRegressions(const fs::path& dir, const std::string& small_map) {
+  const std::string header = "# Octomap OcTree file\nid RoiOcTree\nsize 5000\nres 0.01\ndata\n";
+  writeFileAtomic(dir / "regression-header-only.ot", header);
+  writeFileAtomic(dir / "regression-no-data-line.ot", "# Octomap OcTree file\nid RoiOcTree\nsize 1\nres 0.01\n");
+  writeFileAtomic(dir / "regression-garbage-after-header.ot", header + std::string(20000, '\xff'));
+  writeFileAtomic(dir / "regression-truncated.ot", small_map.substr(0, small_map.size() / 2));
+  // 2000 nodes each with only its first child: a chain far deeper than the tree's 16 levels.
+  std::string chain_ot = "# Octomap OcTree file\nid RoiOcTree\nsize 2000\nres 0.01\ndata\n";
+  std::string chain_bt = "# Octomap OcTree binary file\nid OcTree\nsize 2000\nres 0.01\ndata\n";
+  for (int i = 0; i < 2000; ++i) {
+    chain_ot += std::string(8, '\0') + '\x01';  // value and ROI log-odds (zero), child bits
+    chain_bt += std::string("\x03\x00", 2);      // .bt: child 0 is an inner node
+  }
+  writeFileAtomic(dir / "regression-deep-chain.ot", chain_ot);
+  writeFileAtomic(dir / "regression-deep-chain.bt", chain_bt);
+}
+
 void maps(const fs::path& dir) {
   fruitcover::map::RoiMap map;
   fruitcover::LabelledScan scan;
@@ -44,6 +63,7 @@ void maps(const fs::path& dir) {
   map.save(dir / "small.ot");
   map.exportBinaryOcTree(dir / "small.bt");
   fruitcover::map::RoiMap().save(dir / "empty.ot");
+  mapRegressions(dir, fruitcover::readFile(dir / "small.ot"));
 }
 
 void textures(const fs::path& dir) {
