@@ -1,6 +1,6 @@
 # perception: red-fruit detection in images (OpenCV) and the map's input scans made from frames.
 fruitcover_add_library(perception
-  SOURCES src/roi_detector.cpp src/scan_builder.cpp
+  SOURCES src/roi_detector.cpp src/scan_builder.cpp src/fruit_segmentation.cpp
   DEPS fruitcover::sensor opencv_core
   PRIVATE_DEPS opencv_imgproc)
 

@@ -111,9 +111,19 @@ PaperBox fruitBox(const scene::Fruit& fruit, double resolution) {
   return boxAround(0.5 * (lo + hi), lo, hi, resolution);
 }
 
+double enclosedVolume(const std::vector<std::array<Vec3, 3>>& triangles) {
+  // Centred on the first vertex: the same value for a closed surface, less cancellation.
+  if (triangles.empty()) return 0.0;
+  const Vec3 o = triangles.front()[0];
+  double six_volume = 0.0;
+  for (const auto& t : triangles) six_volume += (t[0] - o).dot((t[1] - o).cross(t[2] - o));
+  return std::abs(six_volume) / 6.0;
+}
+
 Evaluator::Evaluator(const scene::GroundTruth& truth, double resolution, const MetricParams& params)
     : truth_(&truth), resolution_(resolution), params_(params) {
   for (const scene::Fruit& fruit : truth.fruits) {
+    true_volumes_.push_back(enclosedVolume(fruit.triangles));
     fruit_boxes_.push_back(fruitBox(fruit, resolution));
     appendCells(fruit_boxes_.back(), truth_cells_);
     std::vector<Vec3> centres;
@@ -190,6 +200,7 @@ Metrics Evaluator::evaluate(const map::RoiMap& map) const {
     m.fruits.push_back(score);
   }
   m.false_positive_clusters = m.clusters - m.detected_rois;
+  evaluateInstances(map, m);
   m.mean_surface_coverage = truth.fruits.empty() ? 0.0 : coverage_sum / static_cast<double>(truth.fruits.size());
   if (m.detected_rois > 0) {
     m.mean_match_distance = distance_sum / m.detected_rois;
@@ -198,6 +209,41 @@ Metrics Evaluator::evaluate(const map::RoiMap& map) const {
     m.mean_box_volume_accuracy = box_accuracy_sum / m.detected_rois;
   }
   return m;
+}
+
+void Evaluator::evaluateInstances(const map::RoiMap& map, Metrics& m) const {
+  const std::vector<map::FruitInstance> instances = map.fruitInstances();
+  m.instances = static_cast<int>(instances.size());
+  std::vector<Vec3> fruit_centres;
+  for (const scene::Fruit& fruit : truth_->fruits) fruit_centres.push_back(fruit.center);
+  std::vector<Vec3> instance_centres;
+  for (const map::FruitInstance& instance : instances) instance_centres.push_back(instance.center());
+  const std::vector<int> match = matchCentres(fruit_centres, instance_centres, params_.instance_match_distance);
+  m.instance_scores.resize(instances.size());
+  for (std::size_t k = 0; k < instances.size(); ++k) m.instance_scores[k].id = instances[k].id;
+  double error_sum = 0.0;
+  double volume_error_sum = 0.0;
+  for (std::size_t i = 0; i < m.fruits.size(); ++i) {
+    FruitScore& score = m.fruits[i];
+    score.true_volume = true_volumes_[i];
+    if (match[i] < 0) continue;
+    const map::FruitInstance& instance = instances[static_cast<std::size_t>(match[i])];
+    score.instance = instance.id;
+    score.instance_center_error = (instance.center() - truth_->fruits[i].center).norm();
+    score.instance_volume_error = score.true_volume > 0.0 ? std::abs(instance.volume - score.true_volume) / score.true_volume : 0.0;
+    InstanceScore& is = m.instance_scores[static_cast<std::size_t>(match[i])];
+    is.fruit_id = score.fruit_id;
+    is.center_error = score.instance_center_error;
+    is.volume_error = score.instance_volume_error;
+    ++m.detected_fruits;
+    error_sum += score.instance_center_error;
+    volume_error_sum += score.instance_volume_error;
+  }
+  m.false_positive_instances = m.instances - m.detected_fruits;
+  if (m.detected_fruits > 0) {
+    m.mean_instance_center_error = error_sum / m.detected_fruits;
+    m.mean_instance_volume_error = volume_error_sum / m.detected_fruits;
+  }
 }
 
 Metrics evaluate(const map::RoiMap& map, const scene::GroundTruth& truth, const MetricParams& params) {

@@ -151,6 +151,10 @@ const std::vector<MetricInfo>& reportMetrics() {
       {"mean_center_error_m", "mean_center_error_m", "centre error (m)", false, 3},
       {"false_roi_volume", "false_roi_volume", "false ROI volume", false, 2},
       {"false_positive_clusters", "false_positive_clusters", "false-positive clusters", false, 1},
+      {"detected_fruits", "detected_fruits", "detected fruits (instances)", true, 1},
+      {"false_positive_instances", "false_positive_instances", "false-positive instances", false, 2},
+      {"mean_instance_center_error_m", "mean_instance_center_error_m", "instance centre error (m)", false, 4},
+      {"mean_instance_volume_error", "mean_instance_volume_error", "instance volume error", false, 3},
   };
   return metrics;
 }
@@ -303,10 +307,17 @@ Table againstThePaper(const Group& groups, std::vector<std::string>& shortfalls)
   for (const auto& [scenario, by_planner] : groups) {
     const std::optional<int> number = paperScenario(scenario);
     if (!number) continue;
+    std::vector<std::pair<PaperRow, std::string>> cells;  // the paper's cell and the metric of ours it is set against
     for (const PaperRow& reference : paperTable()) {
       if (reference.scenario != *number) continue;
-      const MetricInfo& metric = *std::find_if(metrics.begin(), metrics.end(), [&](const MetricInfo& m) { return m.key == reference.metric; });
-      std::vector<std::string> row{fmt::format("{} (paper's {})", scenario, *number), metric.label};
+      cells.emplace_back(reference, reference.metric);
+      // fruitcover's fruit instances beside the paper's clusters.
+      if (reference.metric == "detected_rois") cells.emplace_back(reference, "detected_fruits");
+    }
+    for (const auto& [reference, ours_key] : cells) {
+      const MetricInfo& metric = *std::find_if(metrics.begin(), metrics.end(), [&, key = ours_key](const MetricInfo& m) { return m.key == key; });
+      std::vector<std::string> row{fmt::format("{} (paper's {})", scenario, *number),
+                                   ours_key == reference.metric ? metric.label : metric.label + " vs the paper's detected ROIs"};
       for (const auto& [planner, cell] : {std::pair{"combined", reference.combined}, std::pair{"global", reference.global}}) {
         const auto it = by_planner.find(planner);
         const eval::Summary ours = it == by_planner.end() ? eval::Summary{} : eval::summarize(finals(it->second, metric.key));

@@ -75,7 +75,8 @@ RoiMap::RoiMap(MapParams params)
     : params_(params),
       tree_(makeTree(params)),
       inserter_(std::make_unique<FrameInserter>()),
-      known_(std::make_unique<KnownSpace>()) {
+      known_(std::make_unique<KnownSpace>()),
+      instances_(std::make_unique<FruitInstanceTracker>(params.instances)) {
   params_.validate("map parameters");
 }
 RoiMap::~RoiMap() = default;
@@ -90,6 +91,7 @@ InsertStats RoiMap::insert(const LabelledScan& cloud) {
   InsertStats stats = inserter_->insert(*tree_, cloud.origin, cloud.points, cloud.roi, params_.roi, -1.0, &transitions, known_.get());
   const auto start = std::chrono::steady_clock::now();
   applyTransitions(transitions);
+  instances_->insert(*tree_, cloud);
   stats.proximity_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   return stats;
 }
@@ -129,6 +131,7 @@ void RoiMap::applyTransitions(const std::vector<RoiTransition>& transitions) {
 void RoiMap::clear() {
   tree_->clear();
   known_->clear();
+  instances_->clear();
   roi_voxels_.clear();
   roi_cells_.clear();
   proximity_.clear();
@@ -492,11 +495,19 @@ RoiMap RoiMap::load(const std::filesystem::path& path, MapParams params) {
 
 void RoiMap::exportBinaryOcTree(const std::filesystem::path& path) const { tree_->writeBinaryOcTree(path); }
 
+std::vector<FruitInstance> RoiMap::fruitInstances() const { return instances_->instances(*tree_, roi_voxels_); }
+
 void RoiMap::exportPly(const std::filesystem::path& path) const {
   struct Vertex {
     float x, y, z;
     std::uint8_t r, g, b;
+    std::int32_t instance;
   };
+  const std::vector<FruitInstance> fruits = fruitInstances();
+  std::unordered_map<Key, std::int32_t, Key::KeyHash> instance_of;
+  for (const FruitInstance& fruit : fruits) {
+    for (const Key& key : fruit.voxels) instance_of[key] = fruit.id;
+  }
   std::vector<Vertex> vertices;
   const unsigned depth_max = tree_->getTreeDepth();
   for (auto it = tree_->begin_leafs(), end = tree_->end_leafs(); it != end; ++it) {
@@ -508,10 +519,12 @@ void RoiMap::exportPly(const std::filesystem::path& path) const {
     for (unsigned z = 0; z < size; ++z) {
       for (unsigned y = 0; y < size; ++y) {
         for (unsigned x = 0; x < size; ++x) {
-          const Vec3 c = centerOf(offsetKey(lo, static_cast<int>(x), static_cast<int>(y), static_cast<int>(z)));
+          const Key key = offsetKey(lo, static_cast<int>(x), static_cast<int>(y), static_cast<int>(z));
+          const Vec3 c = centerOf(key);
+          const auto instance = instance_of.find(key);
           vertices.push_back({static_cast<float>(c.x()), static_cast<float>(c.y()), static_cast<float>(c.z()),
                               static_cast<std::uint8_t>(roi ? 220 : 160), static_cast<std::uint8_t>(roi ? 30 : 160),
-                              static_cast<std::uint8_t>(roi ? 30 : 160)});
+                              static_cast<std::uint8_t>(roi ? 30 : 160), instance == instance_of.end() ? 0 : instance->second});
         }
       }
     }
@@ -519,11 +532,21 @@ void RoiMap::exportPly(const std::filesystem::path& path) const {
   std::string bytes = fmt::format(
       "ply\nformat binary_little_endian 1.0\ncomment fruitcover ROI map: occupied voxel centres, ROI red\n"
       "element vertex {}\nproperty float x\nproperty float y\nproperty float z\n"
-      "property uchar red\nproperty uchar green\nproperty uchar blue\nend_header\n",
-      vertices.size());
+      "property uchar red\nproperty uchar green\nproperty uchar blue\nproperty int instance\n"
+      "element fruit {}\nproperty int id\nproperty float x\nproperty float y\nproperty float z\n"
+      "property float axis_a\nproperty float axis_b\nproperty float axis_c\nproperty float epsilon1\nproperty float epsilon2\n"
+      "property float volume\nproperty int voxels\nproperty float surface_seen\nend_header\n",
+      vertices.size(), fruits.size());
+  const auto append = [&bytes](const auto& value) { bytes.append(reinterpret_cast<const char*>(&value), sizeof(value)); };
   for (const Vertex& v : vertices) {
-    bytes.append(reinterpret_cast<const char*>(&v.x), 12);
-    bytes.append(reinterpret_cast<const char*>(&v.r), 3);
+    append(v.x), append(v.y), append(v.z), append(v.r), append(v.g), append(v.b), append(v.instance);
+  }
+  for (const FruitInstance& f : fruits) {
+    append(static_cast<std::int32_t>(f.id));
+    for (int i = 0; i < 3; ++i) append(static_cast<float>(f.shape.center[i]));
+    for (int i = 0; i < 3; ++i) append(static_cast<float>(f.shape.axes[i]));
+    append(static_cast<float>(f.shape.epsilon1)), append(static_cast<float>(f.shape.epsilon2));
+    append(static_cast<float>(f.volume)), append(static_cast<std::int32_t>(f.voxels.size())), append(static_cast<float>(f.surface_seen));
   }
   writeFileAtomic(path, bytes);
 }

@@ -15,7 +15,7 @@ PlannerCore::PlannerCore(PlannerParams params, const sensor::CameraIntrinsics& c
       layout_(layout),
       map_(params_.map),
       global_(params_.global, camera, Rng(seed).fork(1).nextU64()),
-      scans_(params_.detector, params_.map.resolution),
+      scans_(params_.detector, params_.map.resolution, params_.segmentation),
       rng_(Rng(seed).fork(2)) {}
 
 void PlannerCore::integrate(RobotInterface& robot, ObservationSource& cameras) {

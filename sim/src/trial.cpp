@@ -222,12 +222,29 @@ TrialResult runTrial(const scene::Scene& scene, const TrialConfig& config,
   return result;
 }
 
+std::string fruitsCsv(const std::vector<map::FruitInstance>& instances, const eval::Metrics& metrics) {
+  std::string csv =
+      "id,center_x,center_y,center_z,axis_a,axis_b,axis_c,epsilon1,epsilon2,volume_m3,voxels,surface_seen,fit_rms_m,"
+      "fruit_id,center_error_m,volume_error\n";
+  for (std::size_t k = 0; k < instances.size(); ++k) {
+    const map::FruitInstance& f = instances[k];
+    const eval::InstanceScore score = k < metrics.instance_scores.size() ? metrics.instance_scores[k] : eval::InstanceScore{};
+    csv += fmt::format("{},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.4f},{:.4f},{:.9f},{},{:.4f},{:.6f},{},", f.id,
+                       f.shape.center.x(), f.shape.center.y(), f.shape.center.z(), f.shape.axes.x(), f.shape.axes.y(),
+                       f.shape.axes.z(), f.shape.epsilon1, f.shape.epsilon2, f.volume, f.voxels.size(), f.surface_seen,
+                       f.fit_rms, score.fruit_id);
+    csv += score.fruit_id != 0 ? fmt::format("{:.6f},{:.6f}\n", score.center_error, score.volume_error) : std::string(",\n");
+  }
+  return csv;
+}
+
 std::string metricsCsv(const TrialResult& result) {
   std::string csv =
       "step,kind,motion_duration_s,motion_length,plan_duration_s,plan_length,m2s_delta,m2s_area_before,m2s_area_after,"
       "m2s_fruit,m2s_fruit_px_before,m2s_fruit_px_after,detected_rois,gt_fruits,clusters,covered_roi_volume,mean_surface_coverage,mean_center_error_m,"
       "mean_box_volume_accuracy,detected_rois_ma0,detected_rois_ma50,false_positive_clusters,false_roi_volume,"
-      "roi_voxels_inside,roi_voxels_outside,mean_match_distance_m,mean_volume_accuracy\n";
+      "roi_voxels_inside,roi_voxels_outside,mean_match_distance_m,mean_volume_accuracy,instances,detected_fruits,"
+      "false_positive_instances,mean_instance_center_error_m,mean_instance_volume_error\n";
   for (const TrialRow& r : result.rows) {
     const eval::Metrics& m = r.metrics;
     csv += fmt::format("{},{},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{},{},{},{},{},{},{:.6f},{:.6f},{:.6f},{:.6f},",
@@ -235,9 +252,11 @@ std::string metricsCsv(const TrialResult& result) {
                        r.m2s_area_before, r.m2s_area_after, r.m2s_fruit, r.m2s_fruit_px_before, r.m2s_fruit_px_after,
                        m.detected_rois, m.gt_fruits, m.clusters, m.covered_roi_volume, m.mean_surface_coverage,
                        m.mean_center_error, m.mean_box_volume_accuracy);
-    csv += fmt::format("{},{},{},{:.6f},{},{},{:.6f},{:.6f}\n", m.detected_rois_ma0, m.detected_rois_ma50,
+    csv += fmt::format("{},{},{},{:.6f},{},{},{:.6f},{:.6f},", m.detected_rois_ma0, m.detected_rois_ma50,
                        m.false_positive_clusters, m.false_roi_volume, m.roi_voxels_inside, m.roi_voxels_outside,
                        m.mean_match_distance, m.mean_volume_accuracy);
+    csv += fmt::format("{},{},{},{:.6f},{:.6f}\n", m.instances, m.detected_fruits, m.false_positive_instances,
+                       m.mean_instance_center_error, m.mean_instance_volume_error);
   }
   return csv;
 }
@@ -304,9 +323,31 @@ void writeTrialOutputs(const std::filesystem::path& dir, const TrialResult& resu
   writeFileAtomic(dir / "config.yaml",
                   "# The configuration this trial ran (fruitcover run --config config.yaml runs it again)\n" +
                       trialConfigYaml(config));
+  nlohmann::json fruits = nlohmann::json::array();
   if (map != nullptr) {
     map->save(dir / "map.ot");
     map->exportPly(dir / "map.ply");
+    const std::vector<map::FruitInstance> instances = map->fruitInstances();
+    writeFileAtomic(dir / "fruits.csv", fruitsCsv(instances, result.rows.back().metrics));
+    for (std::size_t k = 0; k < instances.size(); ++k) {
+      const map::FruitInstance& f = instances[k];
+      const auto& scores = result.rows.back().metrics.instance_scores;
+      nlohmann::json entry = {{"id", f.id},
+                              {"center", {f.shape.center.x(), f.shape.center.y(), f.shape.center.z()}},
+                              {"axes", {f.shape.axes.x(), f.shape.axes.y(), f.shape.axes.z()}},
+                              {"epsilon", {f.shape.epsilon1, f.shape.epsilon2}},
+                              {"volume_m3", f.volume},
+                              {"voxels", f.voxels.size()},
+                              {"surface_seen", f.surface_seen}};
+      if (k < scores.size() && scores[k].fruit_id != 0) {
+        entry["fruit_id"] = scores[k].fruit_id;
+        entry["center_error_m"] = scores[k].center_error;
+        entry["volume_error"] = scores[k].volume_error;
+      } else {
+        entry["fruit_id"] = nullptr;
+      }
+      fruits.push_back(std::move(entry));
+    }
     if (scene != nullptr) {
       std::vector<std::uint8_t> png;
       cv::imencode(".png", drawOverview(*scene, scene::extractGroundTruth(*scene), result, *map), png);
@@ -336,6 +377,12 @@ void writeTrialOutputs(const std::filesystem::path& dir, const TrialResult& resu
       {"roi_voxels_outside", last.metrics.roi_voxels_outside},
       {"mean_match_distance_m", last.metrics.mean_match_distance},
       {"mean_volume_accuracy", last.metrics.mean_volume_accuracy},
+      {"instances", last.metrics.instances},
+      {"detected_fruits", last.metrics.detected_fruits},
+      {"false_positive_instances", last.metrics.false_positive_instances},
+      {"mean_instance_center_error_m", last.metrics.mean_instance_center_error},
+      {"mean_instance_volume_error", last.metrics.mean_instance_volume_error},
+      {"fruits", fruits},
       {"plan_duration_s", last.plan_duration_s},
       {"plan_length", last.plan_length},
       {"wall_time_s", result.wall_time_s},

@@ -16,11 +16,14 @@
 namespace fruitcover {
 
 /// World-frame points from one origin, one ROI flag each (1 = fruit). Usually voxel-filtered on
-/// the map's grid by the one who makes it.
+/// the map's grid by the one who makes it. Fruit points may also carry the fruit *segment* they
+/// belong to in this scan (a per-frame instance id from the image, 1, 2, …; 0 = none), which the
+/// map associates with the fruit instances it already holds.
 struct LabelledScan {
   Vec3 origin = Vec3::Zero();  ///< sensor origin in the world frame
   std::vector<Eigen::Vector3f> points;
   std::vector<std::uint8_t> roi;  ///< 1 = fruit, per point; empty = no ROI information
+  std::vector<std::uint16_t> segment;  ///< per point, this scan's fruit segment (0 = none); empty = not segmented
 
   std::size_t size() const { return points.size(); }
   std::size_t roiCount() const {

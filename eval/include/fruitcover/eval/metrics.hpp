@@ -8,6 +8,7 @@
 #include "fruitcover/map/roi_map.hpp"
 #include "fruitcover/scene/ground_truth.hpp"
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -17,6 +18,9 @@ namespace fruitcover::eval {
 struct MetricParams {
   std::size_t min_cluster_voxels = 10;  ///< clusters smaller than this are not detections
   double match_distance = 0.2;          ///< centre distance up to which a cluster may match a fruit (m)
+  /// Centre distance up to which a fruit instance may match a fruit (m): well inside the smallest
+  /// fruit here (5 cm across), so an instance spanning two touching fruits matches neither.
+  double instance_match_distance = 0.025;
 };
 
 /// An axis-aligned box as the authors' evaluator describes fruits and clusters: a centre and the
@@ -42,6 +46,19 @@ struct FruitScore {
   double center_error = 0.0;          ///< m, ours: cluster mean to the mesh's box centre
   double box_volume_accuracy = 0.0;   ///< ours: 1 − |V_det − V_gt| / V_gt, voxel cubes vs the mesh's box
   double surface_coverage = 0.0;      ///< share of its surface voxels that the map holds as ROI
+  // By instance (fruitcover's own fruit list).
+  double true_volume = 0.0;           ///< m³, enclosed by its mesh
+  int instance = 0;                   ///< id of the instance matched one-to-one to it (0 = none)
+  double instance_center_error = 0.0; ///< m, fitted centre to the mesh's box centre
+  double instance_volume_error = 0.0; ///< |V_fit − V_mesh| / V_mesh
+};
+
+/// Per fruit instance of the map.
+struct InstanceScore {
+  int id = 0;
+  int fruit_id = 0;  ///< matched fruit (0 = a false positive)
+  double center_error = 0.0;  ///< m, when matched
+  double volume_error = 0.0;  ///< relative, when matched
 };
 
 /// All metrics of one map against the ground truth.
@@ -63,8 +80,20 @@ struct Metrics {
   double mean_surface_coverage = 0.0; ///< over all fruits
   double mean_center_error = 0.0;     ///< m, over detected fruits (0 when none)
   double mean_box_volume_accuracy = 0.0;  ///< over detected fruits (0 when none)
+  // By instance: the map's fruit instances matched one-to-one to the fruits by centre distance.
+  int instances = 0;                  ///< fruit instances the map reports
+  int detected_fruits = 0;            ///< fruits matched to an instance
+  int false_positive_instances = 0;   ///< instances matched to no fruit
+  double mean_instance_center_error = 0.0;  ///< m, over matched fruits
+  double mean_instance_volume_error = 0.0;  ///< relative, over matched fruits
   std::vector<FruitScore> fruits;
+  std::vector<InstanceScore> instance_scores;  ///< in the order of RoiMap::fruitInstances
 };
+
+/// The volume a closed triangle surface encloses (divergence theorem; m³ for metre vertices).
+/// Meshes that are not quite closed give the volume of their cone from the origin; the absolute
+/// value is returned so that the winding does not matter.
+double enclosedVolume(const std::vector<std::array<Vec3, 3>>& triangles);
 
 /// Matches clusters to fruits one-to-one as the authors do: every (fruit, cluster) pair by
 /// ascending centre distance (ties by fruit, then cluster index), stopping at the first pair
@@ -92,10 +121,13 @@ class Evaluator {
   const std::vector<PaperBox>& fruitBoxes() const { return fruit_boxes_; }
 
  private:
+  void evaluateInstances(const map::RoiMap& map, Metrics& m) const;
+
   const scene::GroundTruth* truth_;
   double resolution_;
   MetricParams params_;
   std::vector<PaperBox> fruit_boxes_;
+  std::vector<double> true_volumes_;
   std::vector<std::uint64_t> truth_cells_;                 ///< sorted, unique packed keys
   std::vector<std::vector<Vec3>> surface_voxel_centres_;   ///< per fruit, world frame
 };

@@ -6,6 +6,7 @@
 #include "fruitcover/core/geometry.hpp"
 #include "fruitcover/core/parameters.hpp"
 #include "fruitcover/map/frame_inserter.hpp"
+#include "fruitcover/map/fruit_instances.hpp"
 #include "fruitcover/map/known_space.hpp"
 #include "fruitcover/map/roi_octree.hpp"
 #include "fruitcover/core/scan.hpp"
@@ -33,6 +34,7 @@ struct MapParams {
   RoiUpdateRule roi;          ///< ROI hit/miss and threshold (> 0: one net ROI hit)
   double proximity_max_distance = 0.3;  ///< d_max of the paper's weight formula
   double proximity_resolution = 0.05;   ///< grid of the proximity field
+  InstanceParams instances;             ///< fruit instance association (instance_* fields)
 
   /// The fields as the `map` section of a configuration names them (roi flat, as roi_hit, ...).
   template <class Archive>
@@ -47,6 +49,20 @@ struct MapParams {
     a.visit("roi_threshold", roi.threshold, "an occupied voxel is ROI when its ROI log-odds exceed this", Range{-10.0, 10.0});
     a.visit("proximity_max_distance", proximity_max_distance, "d_max of the proximity weight (m)", Range{0.0, 10.0});
     a.visit("proximity_resolution", proximity_resolution, "cell size of the proximity grid (m)", Range{0.001, 1.0});
+    a.visit("instance_assign_share", instances.assign_share,
+            "a frame's fruit segment joins the instance holding this share of its labelled voxels", Range{0.0, 1.0});
+    a.visit("instance_labelled_share", instances.labelled_share,
+            "a segment with less than this share of voxels already labelled starts a new instance", Range{0.0, 1.0});
+    a.visit("instance_overlap_share", instances.overlap_share,
+            "a second instance holding this share of a segment's labelled voxels gets a vote to merge", Range{0.0, 1.0});
+    a.visit("instance_min_segment_voxels", instances.min_segment_voxels,
+            "segments with fewer voxels add points but are not associated", Range{1, 1e6});
+    a.visit("instance_explained_share", instances.explained_share,
+            "a fruit part with this share of its points on a larger touching part's fitted shape joins it", Range{0.0, 1.0});
+    a.visit("instance_min_surface_seen", instances.min_surface_seen,
+            "fruit instances with less of their fitted surface near their voxels are not reported", Range{0.0, 1.0});
+    a.visit("instance_min_voxels", instances.min_voxels, "fruit instances with fewer ROI voxels are not reported",
+            Range{1, 1e6});
   }
   /// Reads a map parameter file (the fields above); errors name the file and the field.
   static MapParams fromYaml(const YamlField& node);
@@ -177,6 +193,12 @@ class RoiMap {
 
   /// ROI clusters of at least `min_voxels` voxels, largest first.
   std::vector<RoiCluster> clusters(std::size_t min_voxels = 10) const;
+  /// The fruit instances over the current ROI voxels, each with its fitted shape, sorted by id
+  /// (FruitInstanceTracker). Scans without fruit segments give instances only where ROI voxels
+  /// were never segmented, one per connected part. Not stored in .ot files: a loaded map starts
+  /// with no segment evidence.
+  std::vector<FruitInstance> fruitInstances() const;
+  const FruitInstanceTracker& instanceTracker() const { return *instances_; }
   MapCounts counts() const;
 
   /// Saves the tree (.ot, both values) atomically.
@@ -185,7 +207,9 @@ class RoiMap {
   static RoiMap load(const std::filesystem::path& path, MapParams params = {});
   /// Standard OcTree binary (.bt) for octovis.
   void exportBinaryOcTree(const std::filesystem::path& path) const;
-  /// PLY of the occupied voxel centres, ROI voxels red, others grey.
+  /// PLY of the occupied voxel centres, ROI voxels red, others grey, each with its fruit instance
+  /// id (0 = none), and a `fruit` element listing the instances (id, centre, semi-axes, exponents,
+  /// volume, voxels, surface seen).
   void exportPly(const std::filesystem::path& path) const;
 
  private:
@@ -198,6 +222,7 @@ class RoiMap {
   std::unique_ptr<RoiOcTree> tree_;
   std::unique_ptr<FrameInserter> inserter_;
   std::unique_ptr<KnownSpace> known_;
+  std::unique_ptr<FruitInstanceTracker> instances_;
   KeySet roi_voxels_;
   std::unordered_map<std::uint64_t, std::uint32_t> roi_cells_;  // proximity cell → ROI voxels in it
   std::unordered_map<std::uint64_t, float> proximity_;          // proximity cell → distance to nearest ROI cell

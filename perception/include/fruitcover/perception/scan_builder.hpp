@@ -6,6 +6,7 @@
 
 #include "fruitcover/core/geometry.hpp"
 #include "fruitcover/core/scan.hpp"
+#include "fruitcover/perception/fruit_segmentation.hpp"
 #include "fruitcover/perception/roi_detector.hpp"
 #include "fruitcover/sensor/frame.hpp"
 
@@ -36,20 +37,29 @@ struct ScanStats {
 LabelledScan makeScan(const sensor::RgbdFrame& frame, const cv::Mat& roi_mask, double voxel_size,
                       ScanStats* stats = nullptr);
 
-/// The frame → detector → scan chain with its settings fixed: what every caller that turns camera
-/// frames into map input uses.
+/// As above, and each point carries its fruit segment from `segments` (CV_16UC1 as segmentFruit
+/// gives, or empty for none): a voxel-filtered point takes the segment most of its fruit pixels
+/// have (ties: the one seen first).
+LabelledScan makeScan(const sensor::RgbdFrame& frame, const cv::Mat& roi_mask, const cv::Mat& segments,
+                      double voxel_size, ScanStats* stats = nullptr);
+
+/// The frame → detector → segmentation → scan chain with its settings fixed: what every caller
+/// that turns camera frames into map input uses.
 class ScanBuilder {
  public:
-  ScanBuilder(RoiDetectorParams detector, double voxel_size);
+  ScanBuilder(RoiDetectorParams detector, double voxel_size, SegmentationParams segmentation = {});
 
-  /// The fruit mask of the frame's colour image and the voxel-filtered scan it labels.
+  /// The fruit mask of the frame's colour image, its segments (when enabled) and the
+  /// voxel-filtered scan they label.
   LabelledScan build(const sensor::RgbdFrame& frame, ScanStats* stats = nullptr) const;
   const RoiDetector& detector() const { return detector_; }
+  const SegmentationParams& segmentation() const { return segmentation_; }
   double voxelSize() const { return voxel_size_; }
 
  private:
   RoiDetector detector_;
   double voxel_size_;
+  SegmentationParams segmentation_;
 };
 
 }  // namespace fruitcover::perception

@@ -35,8 +35,12 @@ struct PlannerParams {
   GlobalPlannerParams global;
   MoveToSeeParams move_to_see;
   map::MapParams map;
-  /// The detector that labels the RGB-D frames the map takes (the authors' wide red range).
-  perception::RoiDetectorParams detector = perception::RoiDetectorParams::globalPlanner();
+  /// The detector that labels the RGB-D frames the map takes: red only (docs/perception.md); the
+  /// authors' wide range, which also takes yellow fruit and brown stems, is
+  /// RoiDetectorParams::globalPlanner().
+  perception::RoiDetectorParams detector = perception::RoiDetectorParams::redOnly();
+  /// How each frame's fruit mask is split into fruit segments for the map's instances.
+  perception::SegmentationParams segmentation;
   RandomPlannerParams random;
 };
 

@@ -101,6 +101,7 @@ struct TrialConfig {
     a.visit("motion", motion, "the motion planner");
     a.visit("map", planner.map, "the ROI octree");
     a.visit("detector", planner.detector, "the fruit detector of the RGB-D frames the map takes");
+    a.visit("segmentation", planner.segmentation, "how each frame's fruit pixels are split into fruits for the map's instances");
     a.visit("global_planner", planner.global, "the global viewpoint planner");
     a.visit("move_to_see", planner.move_to_see, "3D Move to See");
     a.visit("random", planner.random, "the random baseline planner");
@@ -181,12 +182,15 @@ Aabb samplingRegionFor(const scene::Scene& scene);
 
 /// Writes metrics.csv (deterministic: the same seed gives the same bytes), timing.csv (wall
 /// times), trajectory.csv, config.yaml (the resolved configuration), the map when given (map.ot,
-/// map.ply), overview.png when the scene is given too, views/step-NNN.png for rows with a view
+/// map.ply, fruits.csv), overview.png when the scene is given too, views/step-NNN.png for rows with a view
 /// and, last, summary.json (with the configuration) into `dir`, each atomically.
 void writeTrialOutputs(const std::filesystem::path& dir, const TrialResult& result, const TrialConfig& config,
                        const map::RoiMap* map, const scene::Scene* scene = nullptr);
 
 /// metrics.csv's text (exposed for tests of byte-for-byte reproducibility).
 std::string metricsCsv(const TrialResult& result);
+/// fruits.csv's text: one row per fruit instance (id, fitted centre, semi-axes, exponents, volume,
+/// voxels, surface seen, fit RMS) with the fruit it matched and its errors (empty when none).
+std::string fruitsCsv(const std::vector<map::FruitInstance>& instances, const eval::Metrics& metrics);
 
 }  // namespace fruitcover::sim

@@ -1,0 +1,110 @@
+#pragma once
+/// @file
+/// Which fruit each ROI voxel belongs to. Every scan's fruit segments (one per fruit visible in
+/// the frame, perception/fruit_segmentation.hpp) are associated with the instances the map holds
+/// by the votes of their voxels; the voxels then vote for the instance they were given. Evidence
+/// for merging and splitting accumulates over frames:
+/// - two segments of one frame that pick the same instance split it (the weaker one starts a new
+///   instance), and any two instances seen as separate segments of one frame gain a "separate" vote;
+/// - one segment that covers two instances gives them a "same" vote;
+/// - instances are reported merged when their "same" votes outnumber their "separate" votes, or
+///   when their voxels touch and they were never seen apart more often than together (one fruit
+///   first seen from two sides that no frame has shown whole yet).
+/// A touching pair is one blob in the voxel grid but two segments in most frames, so it stays two
+/// fruits; one fruit cut in two by a stem in a few frames is whole in the others and merges back.
+
+#include "fruitcover/core/geometry.hpp"
+#include "fruitcover/core/parameters.hpp"
+#include "fruitcover/core/scan.hpp"
+#include "fruitcover/map/roi_octree.hpp"
+#include "fruitcover/map/shape_fit.hpp"
+
+#include <octomap/OcTreeKey.h>
+
+#include <cstdint>
+#include <map>
+#include <unordered_map>
+#include <utility>
+#include <vector>
+
+namespace fruitcover::map {
+
+/// Association and reporting rules of fruit instances (in the `map` section as instance_*).
+struct InstanceParams {
+  double assign_share = 0.5;      ///< a segment joins the instance holding this share of its labelled voxels
+  double labelled_share = 0.3;    ///< … when at least this share of its voxels is labelled at all (else it starts one)
+  double overlap_share = 0.2;     ///< a second instance holding this share of a segment's labelled voxels gets a "same" vote
+  int min_segment_voxels = 3;     ///< smaller segments only add points to the voxels' current instances
+  double explained_share = 0.6;   ///< a part with this share of its points on a larger neighbour's shape joins it
+  /// Instances whose fitted shape has less of its surface near their voxels are not reported:
+  /// their points do not support a closed shape (a fruit seen from one side has about half).
+  double min_surface_seen = 0.15;
+  int min_voxels = 10;            ///< instances with fewer ROI voxels are not reported (as clusters, REFERENCE §7)
+};
+
+/// One fruit as the map holds it.
+struct FruitInstance {
+  int id = 0;                      ///< stable over a trial (the lowest id of a merged set)
+  std::vector<octomap::OcTreeKey> voxels;  ///< the map's ROI voxels that belong to it
+  Superellipsoid shape;            ///< fitted to the mean observed point of each voxel
+  double fit_rms = 0.0;            ///< RMS distance of those points to the shape (m)
+  double volume = 0.0;             ///< of the shape (m³)
+  double surface_seen = 0.0;       ///< share of the shape's surface within a voxel of an observed one
+  Aabb box;                        ///< union of its voxel cubes
+
+  Vec3 center() const { return shape.center; }
+};
+
+/// The instance labels of the map's ROI voxels; RoiMap owns one and feeds it every scan.
+class FruitInstanceTracker {
+ public:
+  explicit FruitInstanceTracker(InstanceParams params = {});
+
+  /// Associates the fruit segments of `scan` (a scan without segments only adds points).
+  void insert(const RoiOcTree& tree, const LabelledScan& scan);
+  /// The instances over the map's current ROI voxels: unlabelled ROI voxels join the instance of
+  /// a 26-neighbour; each instance's 26-connected parts are reported apart; sorted by id.
+  std::vector<FruitInstance> instances(const RoiOcTree& tree, const octomap::KeySet& roi_voxels,
+                                       const ShapeFitParams& fit = {}) const;
+  void clear();
+  /// Instance ids created so far (merged or not).
+  int createdInstances() const { return next_id_ - 1; }
+  const InstanceParams& params() const { return params_; }
+
+ private:
+  struct VoxelRecord {
+    Eigen::Vector3d point_sum = Eigen::Vector3d::Zero();
+    std::uint32_t points = 0;
+    std::vector<std::pair<int, std::uint32_t>> votes;  ///< (instance, votes), few entries
+  };
+  struct InstanceEvidence {
+    Eigen::Vector3d view_sum = Eigen::Vector3d::Zero();  ///< sum of unit view directions onto it
+  };
+  /// One connected part of an instance's voxels while instances are put together.
+  struct Candidate {
+    int id = 0;
+    std::vector<octomap::OcTreeKey> members;
+    std::vector<Vec3> points;
+    Vec3 view_sum = Vec3::Zero();
+    ShapeFitResult fit;
+    int merged_into = -1;
+  };
+  using KeyIndex = std::unordered_map<octomap::OcTreeKey, int, octomap::OcTreeKey::KeyHash>;
+  int labelOf(const VoxelRecord& record, const std::vector<int>& root) const;
+  std::vector<int> mergedRoots() const;
+  Vec3 observedPoint(const RoiOcTree& tree, const octomap::OcTreeKey& key) const;
+  static ShapeFitResult fitCandidate(const Candidate& c, const ShapeFitParams& fit);
+  void mergeExplainedParts(std::vector<Candidate>& candidates, const KeyIndex& part,
+                           const std::vector<std::size_t>& candidate_of, double resolution, const ShapeFitParams& fit) const;
+  /// Share of `points` inside `shape` or within `tolerance` of its surface (radial distance).
+  static double explainedShare(const Superellipsoid& shape, const std::vector<Vec3>& points, double tolerance);
+  static FruitInstance makeInstance(const RoiOcTree& tree, const Candidate& c);
+
+  InstanceParams params_;
+  std::unordered_map<octomap::OcTreeKey, VoxelRecord, octomap::OcTreeKey::KeyHash> voxels_;
+  std::map<std::pair<int, int>, std::pair<int, int>> pair_votes_;  ///< (a < b) → (same, separate)
+  std::vector<InstanceEvidence> evidence_;  ///< index id − 1
+  int next_id_ = 1;
+};
+
+}  // namespace fruitcover::map

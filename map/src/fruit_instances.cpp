@@ -1,0 +1,459 @@
+#include "fruitcover/map/fruit_instances.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <deque>
+#include <numeric>
+#include <set>
+#include <unordered_set>
+
+namespace fruitcover::map {
+namespace {
+
+using Key = octomap::OcTreeKey;
+using KeyHash = octomap::OcTreeKey::KeyHash;
+
+bool instanceKeyLess(const Key& a, const Key& b) {
+  return std::tie(a[2], a[1], a[0]) < std::tie(b[2], b[1], b[0]);
+}
+
+template <class Visit>
+void forEachInstanceNeighbour(const Key& key, Visit&& visit) {
+  for (int dz = -1; dz <= 1; ++dz) {
+    for (int dy = -1; dy <= 1; ++dy) {
+      for (int dx = -1; dx <= 1; ++dx) {
+        if (dx == 0 && dy == 0 && dz == 0) continue;
+        visit(Key(static_cast<octomap::key_type>(key[0] + dx), static_cast<octomap::key_type>(key[1] + dy),
+                  static_cast<octomap::key_type>(key[2] + dz)));
+      }
+    }
+  }
+}
+
+int findInstanceRoot(std::vector<int>& parent, int id) {
+  while (parent[static_cast<std::size_t>(id)] != id) {
+    parent[static_cast<std::size_t>(id)] = parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(id)])];
+    id = parent[static_cast<std::size_t>(id)];
+  }
+  return id;
+}
+
+// Directions spread evenly over the sphere (a Fibonacci lattice), for surface sampling.
+const std::vector<Vec3>& instanceSurfaceDirections() {
+  static const std::vector<Vec3> directions = [] {
+    constexpr int kCount = 256;
+    std::vector<Vec3> out;
+    out.reserve(kCount);
+    const double golden = M_PI * (3.0 - std::sqrt(5.0));
+    for (int i = 0; i < kCount; ++i) {
+      const double z = 1.0 - (2.0 * i + 1.0) / kCount;
+      const double r = std::sqrt(1.0 - z * z);
+      out.emplace_back(r * std::cos(golden * i), r * std::sin(golden * i), z);
+    }
+    return out;
+  }();
+  return directions;
+}
+
+}  // namespace
+
+FruitInstanceTracker::FruitInstanceTracker(InstanceParams params) : params_(params) {}
+
+void FruitInstanceTracker::clear() {
+  voxels_.clear();
+  pair_votes_.clear();
+  evidence_.clear();
+  next_id_ = 1;
+}
+
+std::vector<int> FruitInstanceTracker::mergedRoots() const {
+  std::vector<int> parent(static_cast<std::size_t>(next_id_));
+  std::iota(parent.begin(), parent.end(), 0);
+  const auto unite = [&parent](int a, int b) {
+    const int ra = findInstanceRoot(parent, a);
+    const int rb = findInstanceRoot(parent, b);
+    parent[static_cast<std::size_t>(std::max(ra, rb))] = std::min(ra, rb);
+  };
+  const auto flatten = [&parent, this] {
+    for (int id = 0; id < next_id_; ++id) parent[static_cast<std::size_t>(id)] = findInstanceRoot(parent, id);
+  };
+  // First: pairs that more frames saw as one segment than as two.
+  for (const auto& [pair, votes] : pair_votes_) {
+    if (votes.first > votes.second) unite(pair.first, pair.second);
+  }
+  flatten();
+  // Then: instances whose voxels touch and that were never seen apart more often than together
+  // (a fruit first seen from two sides that no frame has yet shown whole).
+  std::unordered_map<Key, int, KeyHash> labels;
+  labels.reserve(voxels_.size());
+  for (const auto& [key, record] : voxels_) {
+    const int l = labelOf(record, parent);
+    if (l != 0) labels.emplace(key, l);
+  }
+  std::set<std::pair<int, int>> adjacent;
+  for (const auto& [key, l] : labels) {
+    forEachInstanceNeighbour(key, [&, l = l](const Key& n) {
+      const auto it = labels.find(n);
+      if (it != labels.end() && it->second != l) adjacent.insert(std::minmax(l, it->second));
+    });
+  }
+  if (adjacent.empty()) return parent;
+  std::map<std::pair<int, int>, std::pair<int, int>> votes_between;
+  for (const auto& [pair, votes] : pair_votes_) {
+    const int a = parent[static_cast<std::size_t>(pair.first)];
+    const int b = parent[static_cast<std::size_t>(pair.second)];
+    if (a == b) continue;
+    auto& total = votes_between[std::minmax(a, b)];
+    total.first += votes.first;
+    total.second += votes.second;
+  }
+  for (const std::pair<int, int>& pair : adjacent) {
+    const auto it = votes_between.find(pair);
+    if (it == votes_between.end() || it->second.first >= it->second.second) unite(pair.first, pair.second);
+  }
+  flatten();
+  return parent;
+}
+
+int FruitInstanceTracker::labelOf(const VoxelRecord& record, const std::vector<int>& root) const {
+  int best = 0;
+  std::uint32_t best_votes = 0;
+  for (std::size_t i = 0; i < record.votes.size(); ++i) {
+    const int r = root[static_cast<std::size_t>(record.votes[i].first)];
+    std::uint32_t total = 0;
+    for (const auto& [id, votes] : record.votes) {
+      if (root[static_cast<std::size_t>(id)] == r) total += votes;
+    }
+    if (total > best_votes || (total == best_votes && r < best)) {
+      best = r;
+      best_votes = total;
+    }
+  }
+  return best;
+}
+
+void FruitInstanceTracker::insert(const RoiOcTree& tree, const LabelledScan& scan) {
+  if (scan.roi.size() != scan.points.size()) return;
+  const bool segmented = scan.segment.size() == scan.points.size();
+  std::map<std::uint16_t, std::vector<Key>> segments;
+  std::map<std::uint16_t, Eigen::Vector3d> segment_sum;
+  for (std::size_t i = 0; i < scan.points.size(); ++i) {
+    if (scan.roi[i] == 0) continue;
+    Key key;
+    const Eigen::Vector3f& p = scan.points[i];
+    if (!p.allFinite() || !tree.coordToKeyChecked(octomap::point3d(p.x(), p.y(), p.z()), key)) continue;
+    VoxelRecord& record = voxels_[key];
+    record.point_sum += p.cast<double>();
+    ++record.points;
+    if (segmented && scan.segment[i] != 0) {
+      segments[scan.segment[i]].push_back(key);
+      auto [it, inserted] = segment_sum.emplace(scan.segment[i], Eigen::Vector3d::Zero());
+      it->second += p.cast<double>();
+    }
+  }
+  if (segments.empty()) return;
+  const std::vector<int> root = mergedRoots();
+
+  // Each segment's votes over the instances its voxels hold.
+  struct Choice {
+    std::uint16_t segment = 0;
+    std::vector<std::pair<int, std::uint32_t>> counts;  // by votes, descending
+    std::uint32_t labelled = 0;
+    int instance = 0;
+    std::uint32_t votes = 0;
+    std::vector<int> same;  // other instances this segment covers
+    std::size_t size = 0;
+    bool known() const { return labelled > 0; }
+  };
+  std::vector<Choice> choices;
+  for (auto& [segment, keys] : segments) {
+    std::sort(keys.begin(), keys.end(), instanceKeyLess);
+    keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+    if (static_cast<int>(keys.size()) < params_.min_segment_voxels) continue;
+    std::map<int, std::uint32_t> tally;
+    for (const Key& key : keys) {
+      const int label = labelOf(voxels_.at(key), root);
+      if (label != 0) ++tally[label];
+    }
+    Choice choice;
+    choice.segment = segment;
+    choice.size = keys.size();
+    choice.counts.assign(tally.begin(), tally.end());
+    std::stable_sort(choice.counts.begin(), choice.counts.end(), [](const auto& a, const auto& b) { return a.second > b.second; });
+    for (const auto& [id, n] : choice.counts) choice.labelled += n;
+    if (choice.labelled < params_.labelled_share * static_cast<double>(keys.size())) {
+      choice.labelled = 0;  // mostly new voxels: a new fruit, or one seen from a new side
+      choice.counts.clear();
+    }
+    if (choice.known() && choice.counts.front().second >= params_.assign_share * choice.labelled) {
+      choice.instance = choice.counts.front().first;
+      choice.votes = choice.counts.front().second;
+      for (std::size_t k = 1; k < choice.counts.size(); ++k) {
+        if (choice.counts[k].second >= params_.overlap_share * choice.labelled) choice.same.push_back(choice.counts[k].first);
+      }
+    }
+    choices.push_back(std::move(choice));
+  }
+  // Two segments of one frame are two fruits: the segment with fewer votes for a contested
+  // instance takes its next instance not taken in this frame, else a new one.
+  std::stable_sort(choices.begin(), choices.end(), [](const Choice& a, const Choice& b) { return a.votes > b.votes; });
+  std::unordered_set<int> taken;
+  for (Choice& choice : choices) {
+    if (choice.instance != 0 && taken.insert(choice.instance).second) continue;
+    choice.instance = 0;
+    choice.same.clear();
+    for (const auto& [id, n] : choice.counts) {
+      if (n >= params_.overlap_share * choice.labelled && !taken.count(id)) {
+        choice.instance = id;
+        break;
+      }
+    }
+    if (choice.instance == 0) {
+      choice.instance = next_id_++;
+      evidence_.emplace_back();
+    }
+    taken.insert(choice.instance);
+  }
+  for (std::size_t i = 0; i < choices.size(); ++i) {
+    for (const int other : choices[i].same) {
+      if (!taken.count(other)) ++pair_votes_[std::minmax(choices[i].instance, other)].first;
+    }
+    for (std::size_t j = i + 1; j < choices.size(); ++j) {
+      ++pair_votes_[std::minmax(choices[i].instance, choices[j].instance)].second;
+    }
+  }
+  const std::vector<int> new_root = mergedRoots();
+  for (const Choice& choice : choices) {
+    const std::vector<Key>& keys = segments.at(choice.segment);
+    for (const Key& key : keys) {
+      VoxelRecord& record = voxels_.at(key);
+      // A voxel of an instance this segment merely overlaps keeps voting for its own.
+      int target = choice.instance;
+      const int current = labelOf(record, new_root);
+      if (std::find(choice.same.begin(), choice.same.end(), current) != choice.same.end()) target = current;
+      auto it = std::find_if(record.votes.begin(), record.votes.end(), [&](const auto& v) { return v.first == target; });
+      if (it == record.votes.end()) {
+        record.votes.emplace_back(target, 1);
+      } else {
+        ++it->second;
+      }
+    }
+    const Eigen::Vector3d mean = segment_sum.at(choice.segment) / static_cast<double>(keys.size());
+    const Eigen::Vector3d view = mean - scan.origin;
+    if (view.norm() > 1e-9) evidence_[static_cast<std::size_t>(choice.instance - 1)].view_sum += view.normalized();
+  }
+}
+
+std::vector<FruitInstance> FruitInstanceTracker::instances(const RoiOcTree& tree, const octomap::KeySet& roi_voxels,
+                                                           const ShapeFitParams& fit) const {
+  std::vector<Key> keys(roi_voxels.begin(), roi_voxels.end());
+  std::sort(keys.begin(), keys.end(), instanceKeyLess);
+  const std::vector<int> root = mergedRoots();
+  std::unordered_map<Key, int, KeyHash> label;
+  label.reserve(keys.size());
+  std::deque<Key> frontier;
+  for (const Key& key : keys) {
+    const auto it = voxels_.find(key);
+    const int l = it == voxels_.end() ? 0 : labelOf(it->second, root);
+    label[key] = l;
+    if (l != 0) frontier.push_back(key);
+  }
+  // Unlabelled ROI voxels join the instance of the labelled region they touch (breadth first,
+  // so each takes its nearest labelled voxel's instance; keys in sorted order break ties).
+  while (!frontier.empty()) {
+    const Key key = frontier.front();
+    frontier.pop_front();
+    const int l = label.at(key);
+    forEachInstanceNeighbour(key, [&](const Key& n) {
+      const auto it = label.find(n);
+      if (it != label.end() && it->second == 0) {
+        it->second = l;
+        frontier.push_back(n);
+      }
+    });
+  }
+  // Parts: 26-connected components of equal label; voxels never reached by a segment form their
+  // own instances, and the parts of one instance after the largest get ids of their own.
+  std::unordered_map<Key, int, KeyHash> part;
+  std::vector<std::vector<Key>> parts;
+  std::vector<int> part_label;
+  for (const Key& seed : keys) {
+    if (part.count(seed)) continue;
+    const int l = label.at(seed);
+    std::vector<Key> members{seed};
+    part[seed] = static_cast<int>(parts.size());
+    for (std::size_t i = 0; i < members.size(); ++i) {
+      forEachInstanceNeighbour(members[i], [&](const Key& n) {
+        const auto it = label.find(n);
+        if (it != label.end() && it->second == l && !part.count(n)) {
+          part[n] = static_cast<int>(parts.size());
+          members.push_back(n);
+        }
+      });
+    }
+    std::sort(members.begin(), members.end(), instanceKeyLess);
+    parts.push_back(std::move(members));
+    part_label.push_back(l);
+  }
+  std::vector<std::size_t> order(parts.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    if (part_label[a] != part_label[b]) return part_label[a] < part_label[b];
+    return parts[a].size() > parts[b].size();
+  });
+  const double resolution = tree.getResolution();
+  std::vector<Candidate> candidates;
+  std::vector<std::size_t> candidate_of(parts.size());
+  int extra_id = next_id_;
+  int previous_label = -1;
+  for (const std::size_t p : order) {
+    const int l = part_label[p];
+    const bool first_part = l != 0 && l != previous_label;
+    previous_label = l;
+    Candidate c;
+    c.id = first_part ? l : extra_id++;
+    c.members = parts[p];
+    for (const Key& key : c.members) c.points.push_back(observedPoint(tree, key));
+    if (first_part) {
+      for (int k = 1; k < next_id_; ++k) {
+        if (root[static_cast<std::size_t>(k)] == l) c.view_sum += evidence_[static_cast<std::size_t>(k - 1)].view_sum;
+      }
+    }
+    c.fit = fitCandidate(c, fit);
+    candidate_of[p] = candidates.size();
+    candidates.push_back(std::move(c));
+  }
+  mergeExplainedParts(candidates, part, candidate_of, resolution, fit);
+  std::vector<FruitInstance> out;
+  for (const Candidate& c : candidates) {
+    if (c.merged_into >= 0 || static_cast<int>(c.members.size()) < params_.min_voxels) continue;
+    FruitInstance instance = makeInstance(tree, c);
+    if (instance.surface_seen >= params_.min_surface_seen) out.push_back(std::move(instance));
+  }
+  std::sort(out.begin(), out.end(), [](const FruitInstance& a, const FruitInstance& b) { return a.id < b.id; });
+  return out;
+}
+
+Vec3 FruitInstanceTracker::observedPoint(const RoiOcTree& tree, const Key& key) const {
+  const auto it = voxels_.find(key);
+  if (it != voxels_.end() && it->second.points > 0) return it->second.point_sum / it->second.points;
+  const octomap::point3d c = tree.keyToCoord(key);
+  return Vec3(c.x(), c.y(), c.z());
+}
+
+ShapeFitResult FruitInstanceTracker::fitCandidate(const Candidate& c, const ShapeFitParams& fit) {
+  const Vec3 view = c.view_sum.norm() > 1e-9 ? Vec3(c.view_sum.normalized()) : Vec3::Zero();
+  return fitSuperellipsoid(c.points, view, fit);
+}
+
+void FruitInstanceTracker::mergeExplainedParts(std::vector<Candidate>& candidates,
+                                               const KeyIndex& part,
+                                               const std::vector<std::size_t>& candidate_of, double resolution,
+                                               const ShapeFitParams& fit) const {
+  // Parts within two voxels of each other, by candidate: a fruit's far side may be cut off from
+  // its near side by a ring of voxels not (yet) ROI.
+  std::vector<std::set<std::size_t>> adjacent(candidates.size());
+  for (std::size_t i = 0; i < candidates.size(); ++i) {
+    for (const Key& key : candidates[i].members) {
+      for (int dz = -2; dz <= 2; ++dz) {
+        for (int dy = -2; dy <= 2; ++dy) {
+          for (int dx = -2; dx <= 2; ++dx) {
+            const Key n(static_cast<octomap::key_type>(key[0] + dx), static_cast<octomap::key_type>(key[1] + dy),
+                        static_cast<octomap::key_type>(key[2] + dz));
+            const auto it = part.find(n);
+            if (it == part.end()) continue;
+            const std::size_t j = candidate_of[static_cast<std::size_t>(it->second)];
+            if (j != i) adjacent[i].insert(j);
+          }
+        }
+      }
+    }
+  }
+  // A part whose points mostly lie on (or in) the shape fitted to a larger neighbour is more of
+  // that fruit: another side of it, seen apart because of its own lobes or a leaf across it. A
+  // second fruit touching the first lies mostly off its surface, so it stays apart.
+  for (int pass = 0; pass < 3; ++pass) {
+    std::vector<std::size_t> by_size(candidates.size());
+    std::iota(by_size.begin(), by_size.end(), 0);
+    std::stable_sort(by_size.begin(), by_size.end(),
+                     [&](std::size_t a, std::size_t b) { return candidates[a].members.size() < candidates[b].members.size(); });
+    bool changed = false;
+    for (const std::size_t b : by_size) {
+      Candidate& small = candidates[b];
+      if (small.merged_into >= 0) continue;
+      std::size_t best = b;
+      double best_share = 0.0;
+      for (const std::size_t a : adjacent[b]) {
+        const Candidate& large = candidates[a];
+        if (large.merged_into >= 0 || large.members.size() < small.members.size() || large.points.size() < 6) continue;
+        // A part whose own centre lies inside the neighbour's shape is part of it even when its
+        // points stray (a lobe or the stem end the neighbour's fit does not follow).
+        const bool centre_inside = small.points.size() >= 6 && large.fit.shape.insideOutside(small.fit.shape.center) < 1.0;
+        const double share = centre_inside ? 1.0 : explainedShare(large.fit.shape, small.points, resolution);
+        if (share > best_share) {
+          best_share = share;
+          best = a;
+        }
+      }
+      if (best == b || best_share < params_.explained_share) continue;
+      Candidate& large = candidates[best];
+      large.members.insert(large.members.end(), small.members.begin(), small.members.end());
+      std::sort(large.members.begin(), large.members.end(), instanceKeyLess);
+      large.points.insert(large.points.end(), small.points.begin(), small.points.end());
+      large.view_sum += small.view_sum;
+      large.fit = fitCandidate(large, fit);
+      small.merged_into = static_cast<int>(best);
+      for (const std::size_t c : adjacent[b]) {
+        if (c == best) continue;
+        adjacent[best].insert(c);
+        adjacent[c].erase(b);
+        adjacent[c].insert(best);
+      }
+      adjacent[best].erase(b);
+      changed = true;
+    }
+    if (!changed) break;
+  }
+}
+
+double FruitInstanceTracker::explainedShare(const Superellipsoid& shape, const std::vector<Vec3>& points, double tolerance) {
+  if (points.empty()) return 0.0;
+  int explained = 0;
+  for (const Vec3& p : points) {
+    const double f = shape.insideOutside(p);
+    const double distance = (p - shape.center).norm() * std::abs(1.0 - std::pow(std::max(f, 1e-12), -shape.epsilon1 / 2.0));
+    explained += (f <= 1.0 || distance <= tolerance) ? 1 : 0;
+  }
+  return static_cast<double>(explained) / static_cast<double>(points.size());
+}
+
+FruitInstance FruitInstanceTracker::makeInstance(const RoiOcTree& tree, const Candidate& c) {
+  FruitInstance instance;
+  instance.id = c.id;
+  instance.voxels = c.members;
+  instance.shape = c.fit.shape;
+  instance.fit_rms = c.fit.rms_residual;
+  instance.volume = c.fit.shape.volume();
+  const double resolution = tree.getResolution();
+  for (const Key& key : c.members) {
+    const octomap::point3d p = tree.keyToCoord(key);
+    const Vec3 centre(p.x(), p.y(), p.z());
+    instance.box.extend(centre - Vec3::Constant(resolution / 2));
+    instance.box.extend(centre + Vec3::Constant(resolution / 2));
+  }
+  const std::unordered_set<Key, KeyHash> member_set(c.members.begin(), c.members.end());
+  int seen = 0;
+  for (const Vec3& direction : instanceSurfaceDirections()) {
+    const Vec3 s = instance.shape.radialSurfacePoint(direction);
+    Key key;
+    if (!tree.coordToKeyChecked(octomap::point3d(s.x(), s.y(), s.z()), key)) continue;
+    bool near = member_set.count(key) > 0;
+    if (!near) forEachInstanceNeighbour(key, [&](const Key& n) { near = near || member_set.count(n) > 0; });
+    seen += near ? 1 : 0;
+  }
+  instance.surface_seen = static_cast<double>(seen) / static_cast<double>(instanceSurfaceDirections().size());
+  return instance;
+}
+
+}  // namespace fruitcover::map

@@ -1,0 +1,168 @@
+#include "fruitcover/map/shape_fit.hpp"
+
+#include <Eigen/Dense>
+#include <unsupported/Eigen/LevenbergMarquardt>
+#include <unsupported/Eigen/NumericalDiff>
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+namespace fruitcover::map {
+namespace {
+
+constexpr double kMinExponent = 0.1;
+constexpr double kExponentSpan = 1.8;  // ε in (0.1, 1.9): beyond that the shape has cusps
+
+double powAbs(double x, double p) { return std::pow(std::max(std::abs(x), 1e-12), p); }
+
+// Barr's F in the shape's own frame.
+double insideOutsideLocal(const Vec3& p, const Vec3& axes, double e1, double e2) {
+  const double xy = powAbs(p.x() / axes.x(), 2.0 / e2) + powAbs(p.y() / axes.y(), 2.0 / e2);
+  return std::pow(xy, e2 / e1) + powAbs(p.z() / axes.z(), 2.0 / e1);
+}
+
+double sigmoid(double t) { return 1.0 / (1.0 + std::exp(-t)); }
+double logit(double s) { return std::log(s / (1.0 - s)); }
+
+// Parameters: centre (3), log semi-axes (3), rotation vector (3), logit of the exponents (2).
+
+Superellipsoid decode(const Eigen::VectorXd& x, const ShapeFitParams& params) {
+  Superellipsoid s;
+  s.center = x.segment<3>(0);
+  for (int i = 0; i < 3; ++i) s.axes[i] = std::clamp(std::exp(x[3 + i]), params.min_axis, params.max_axis);
+  const Vec3 w = x.segment<3>(6);
+  s.rotation = w.norm() > 1e-12 ? Eigen::AngleAxisd(w.norm(), w.normalized()).toRotationMatrix() : Eigen::Matrix3d::Identity();
+  s.epsilon1 = kMinExponent + kExponentSpan * sigmoid(x[9]);
+  s.epsilon2 = kMinExponent + kExponentSpan * sigmoid(x[10]);
+  return s;
+}
+
+// Radial Euclidean distance to the surface (Solina and Bajcsy's d = |p|·|1 − F^(−ε₁/2)|, signed)
+// per point, then the priors scaled so that they weigh like every point being the prior's
+// distance off the surface.
+struct FitResiduals : Eigen::DenseFunctor<double> {
+  FitResiduals(std::span<const Vec3> points, const ShapeFitParams& params)
+      : Eigen::DenseFunctor<double>(11, static_cast<int>(points.size()) + 5), points_(points), params_(params) {}
+
+  int operator()(const Eigen::VectorXd& x, Eigen::VectorXd& residuals) const {
+    const Superellipsoid s = decode(x, params_);
+    const Eigen::Matrix3d to_local = s.rotation.transpose();
+    const auto n = static_cast<Eigen::Index>(points_.size());
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const Vec3 local = to_local * (points_[static_cast<std::size_t>(i)] - s.center);
+      const double f = insideOutsideLocal(local, s.axes, s.epsilon1, s.epsilon2);
+      residuals[i] = local.norm() * (1.0 - std::pow(std::max(f, 1e-12), -s.epsilon1 / 2.0));
+    }
+    const double weight = std::sqrt(static_cast<double>(n));
+    const double mean_log = (x[3] + x[4] + x[5]) / 3.0;
+    for (int k = 0; k < 3; ++k) {
+      residuals[n + k] = weight * params_.axis_prior * (x[3 + k] - mean_log) / 0.2;
+    }
+    residuals[n + 3] = weight * params_.exponent_prior * (s.epsilon1 - 1.0) / 0.3;
+    residuals[n + 4] = weight * params_.exponent_prior * (s.epsilon2 - 1.0) / 0.3;
+    return 0;
+  }
+
+  std::span<const Vec3> points_;
+  ShapeFitParams params_;
+};
+
+Superellipsoid fallbackSphere(std::span<const Vec3> points, const Vec3& view_direction, const ShapeFitParams& params) {
+  Aabb box;
+  Vec3 mean = Vec3::Zero();
+  for (const Vec3& p : points) {
+    box.extend(p);
+    mean += p;
+  }
+  Superellipsoid s;
+  if (points.empty()) return s;
+  mean /= static_cast<double>(points.size());
+  const double radius = std::clamp(0.5 * (box.max - box.min).maxCoeff(), params.min_axis, params.max_axis);
+  s.axes = Vec3::Constant(radius);
+  // Seen from one side, the surface points lie on the near half: the centre is behind them.
+  s.center = mean + 0.5 * radius * view_direction;
+  return s;
+}
+
+}  // namespace
+
+double Superellipsoid::insideOutside(const Vec3& point) const {
+  return insideOutsideLocal(rotation.transpose() * (point - center), axes, epsilon1, epsilon2);
+}
+
+Vec3 Superellipsoid::radialSurfacePoint(const Vec3& direction) const {
+  const Vec3 local = rotation.transpose() * direction;
+  const double f = insideOutsideLocal(local, axes, epsilon1, epsilon2);
+  return center + direction * std::pow(std::max(f, 1e-300), -epsilon1 / 2.0);
+}
+
+double Superellipsoid::volume() const {
+  const auto beta = [](double a, double b) { return std::exp(std::lgamma(a) + std::lgamma(b) - std::lgamma(a + b)); };
+  return 2.0 * axes.prod() * epsilon1 * epsilon2 * beta(epsilon1 / 2.0 + 1.0, epsilon1) * beta(epsilon2 / 2.0, epsilon2 / 2.0);
+}
+
+bool fitSphere(std::span<const Vec3> points, Vec3& center, double& radius) {
+  if (points.size() < 4) return false;
+  Vec3 mean = Vec3::Zero();
+  for (const Vec3& p : points) mean += p;
+  mean /= static_cast<double>(points.size());
+  // Centred coordinates keep the normal equations well conditioned.
+  Eigen::MatrixXd a(static_cast<Eigen::Index>(points.size()), 4);
+  Eigen::VectorXd b(static_cast<Eigen::Index>(points.size()));
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const Vec3 q = points[i] - mean;
+    a.row(static_cast<Eigen::Index>(i)) << 2.0 * q.x(), 2.0 * q.y(), 2.0 * q.z(), 1.0;
+    b[static_cast<Eigen::Index>(i)] = q.squaredNorm();
+  }
+  const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(a);
+  if (qr.rank() < 4) return false;
+  const Eigen::Vector4d x = qr.solve(b);
+  const double r2 = x.head<3>().squaredNorm() + x[3];
+  if (!(r2 > 0.0) || !x.allFinite()) return false;
+  center = mean + x.head<3>();
+  radius = std::sqrt(r2);
+  return true;
+}
+
+ShapeFitResult fitSuperellipsoid(std::span<const Vec3> points, const Vec3& view_direction, const ShapeFitParams& params) {
+  ShapeFitResult result;
+  result.shape = fallbackSphere(points, view_direction, params);
+  if (points.size() < 6) return result;
+  Superellipsoid start = result.shape;
+  Vec3 sphere_center;
+  double sphere_radius = 0.0;
+  // A sphere fit to a nearly flat patch runs off to a huge radius; keep the fallback start then.
+  if (fitSphere(points, sphere_center, sphere_radius) && sphere_radius >= params.min_axis && sphere_radius <= params.max_axis &&
+      (view_direction.isZero() || (sphere_center - start.center).norm() < 2.0 * sphere_radius)) {
+    start.center = sphere_center;
+    start.axes = Vec3::Constant(sphere_radius);
+  }
+  Eigen::VectorXd x(11);
+  x.segment<3>(0) = start.center;
+  for (int i = 0; i < 3; ++i) x[3 + i] = std::log(start.axes[i]);
+  x.segment<3>(6).setZero();
+  x[9] = logit((1.0 - kMinExponent) / kExponentSpan);
+  x[10] = x[9];
+  const FitResiduals residuals(points, params);
+  Eigen::NumericalDiff<FitResiduals> differentiated(residuals);
+  Eigen::LevenbergMarquardt<Eigen::NumericalDiff<FitResiduals>> optimiser(differentiated);
+  optimiser.setMaxfev(params.max_evaluations);
+  const Eigen::LevenbergMarquardtSpace::Status status = optimiser.minimize(x);
+  if (!x.allFinite()) return result;
+  const Superellipsoid fitted = decode(x, params);
+  // A small patch lets the optimiser inflate the shape; a fit far larger than its points' extent
+  // is not evidence of size, so the placed sphere stands.
+  Aabb box;
+  for (const Vec3& p : points) box.extend(p);
+  if (fitted.axes.maxCoeff() > 1.5 * (box.max - box.min).maxCoeff()) return result;
+  result.shape = fitted;
+  result.converged = status != Eigen::LevenbergMarquardtSpace::TooManyFunctionEvaluation &&
+                     status != Eigen::LevenbergMarquardtSpace::ImproperInputParameters;
+  Eigen::VectorXd r(residuals.values());
+  residuals(x, r);
+  result.rms_residual = std::sqrt(r.head(static_cast<Eigen::Index>(points.size())).squaredNorm() / static_cast<double>(points.size()));
+  return result;
+}
+
+}  // namespace fruitcover::map
