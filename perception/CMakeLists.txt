@@ -5,5 +5,5 @@ fruitcover_add_library(perception
   PRIVATE_DEPS opencv_imgproc)
 
 fruitcover_add_test(perception_tests
-  SOURCES test/roi_detector_test.cpp test/scan_builder_test.cpp test/detection_quality_test.cpp
+  SOURCES test/roi_detector_test.cpp test/scan_builder_test.cpp test/detection_quality_test.cpp test/fruit_segmentation_test.cpp
   DEPS fruitcover::perception fruitcover::renderer opencv_imgproc)

@@ -171,10 +171,14 @@ void FruitInstanceTracker::insert(const RoiOcTree& tree, const LabelledScan& sca
     std::sort(keys.begin(), keys.end(), instanceKeyLess);
     keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
     if (static_cast<int>(keys.size()) < params_.min_segment_voxels) continue;
+    // Every vote of the segment's voxels counts, not only each voxel's winner: an instance split
+    // off in an earlier frame is then found again while its voxels still lean the old way.
     std::map<int, std::uint32_t> tally;
+    std::size_t labelled_keys = 0;
     for (const Key& key : keys) {
-      const int label = labelOf(voxels_.at(key), root);
-      if (label != 0) ++tally[label];
+      const VoxelRecord& record = voxels_.at(key);
+      labelled_keys += record.votes.empty() ? 0 : 1;
+      for (const auto& [id, votes] : record.votes) tally[root[static_cast<std::size_t>(id)]] += votes;
     }
     Choice choice;
     choice.segment = segment;
@@ -182,7 +186,7 @@ void FruitInstanceTracker::insert(const RoiOcTree& tree, const LabelledScan& sca
     choice.counts.assign(tally.begin(), tally.end());
     std::stable_sort(choice.counts.begin(), choice.counts.end(), [](const auto& a, const auto& b) { return a.second > b.second; });
     for (const auto& [id, n] : choice.counts) choice.labelled += n;
-    if (choice.labelled < params_.labelled_share * static_cast<double>(keys.size())) {
+    if (static_cast<double>(labelled_keys) < params_.labelled_share * static_cast<double>(keys.size())) {
       choice.labelled = 0;  // mostly new voxels: a new fruit, or one seen from a new side
       choice.counts.clear();
     }
@@ -195,9 +199,14 @@ void FruitInstanceTracker::insert(const RoiOcTree& tree, const LabelledScan& sca
     }
     choices.push_back(std::move(choice));
   }
-  // Two segments of one frame are two fruits: the segment with fewer votes for a contested
-  // instance takes its next instance not taken in this frame, else a new one.
-  std::stable_sort(choices.begin(), choices.end(), [](const Choice& a, const Choice& b) { return a.votes > b.votes; });
+  // Two segments of one frame are two fruits: a contested instance goes to the segment whose
+  // votes are most purely for it (then the one with more); the other takes its next instance not
+  // taken in this frame, else a new one.
+  const auto purity = [](const Choice& c) { return c.labelled > 0 ? static_cast<double>(c.votes) / c.labelled : 0.0; };
+  std::stable_sort(choices.begin(), choices.end(), [&](const Choice& a, const Choice& b) {
+    if (purity(a) != purity(b)) return purity(a) > purity(b);
+    return a.votes > b.votes;
+  });
   std::unordered_set<int> taken;
   for (Choice& choice : choices) {
     if (choice.instance != 0 && taken.insert(choice.instance).second) continue;
@@ -215,10 +224,13 @@ void FruitInstanceTracker::insert(const RoiOcTree& tree, const LabelledScan& sca
     }
     taken.insert(choice.instance);
   }
+  // An overlapped instance that another segment of this frame took is not the same fruit: this
+  // segment's voxels that still lean to it (an earlier frame's merged segment) are claimed.
+  for (Choice& choice : choices) {
+    std::erase_if(choice.same, [&](int other) { return taken.count(other) > 0; });
+  }
   for (std::size_t i = 0; i < choices.size(); ++i) {
-    for (const int other : choices[i].same) {
-      if (!taken.count(other)) ++pair_votes_[std::minmax(choices[i].instance, other)].first;
-    }
+    for (const int other : choices[i].same) ++pair_votes_[std::minmax(choices[i].instance, other)].first;
     for (std::size_t j = i + 1; j < choices.size(); ++j) {
       ++pair_votes_[std::minmax(choices[i].instance, choices[j].instance)].second;
     }
@@ -325,6 +337,7 @@ std::vector<FruitInstance> FruitInstanceTracker::instances(const RoiOcTree& tree
     candidates.push_back(std::move(c));
   }
   mergeExplainedParts(candidates, part, candidate_of, resolution, fit);
+  splitElongated(candidates, extra_id, fit);
   std::vector<FruitInstance> out;
   for (const Candidate& c : candidates) {
     if (c.merged_into >= 0 || static_cast<int>(c.members.size()) < params_.min_voxels) continue;
@@ -414,6 +427,57 @@ void FruitInstanceTracker::mergeExplainedParts(std::vector<Candidate>& candidate
       changed = true;
     }
     if (!changed) break;
+  }
+}
+
+void FruitInstanceTracker::splitElongated(std::vector<Candidate>& candidates, int& next_extra_id, const ShapeFitParams& fit) const {
+  // Two touching fruits that no frame has shown apart are one part; its fitted shape is then about
+  // twice as long as it is wide, which no fruit here is (aspect ≤ 1.3). Split such a part in two
+  // along its long axis (2-means on the projection), and keep the split when both halves are
+  // fruit-like.
+  const std::size_t count = candidates.size();
+  for (std::size_t i = 0; i < count; ++i) {
+    if (candidates[i].merged_into >= 0 || static_cast<int>(candidates[i].members.size()) < 2 * params_.min_voxels) continue;
+    const Superellipsoid& shape = candidates[i].fit.shape;
+    Eigen::Index longest = 0;
+    const double ratio = shape.axes.maxCoeff(&longest) / shape.axes.minCoeff();
+    if (ratio < params_.split_aspect) continue;
+    const Vec3 axis = shape.rotation.col(longest);
+    std::vector<double> t;
+    for (const Vec3& p : candidates[i].points) t.push_back((p - shape.center).dot(axis));
+    double lo = -0.5 * shape.axes[longest];
+    double hi = 0.5 * shape.axes[longest];
+    for (int iteration = 0; iteration < 10; ++iteration) {
+      double sum_lo = 0.0, sum_hi = 0.0;
+      int n_lo = 0, n_hi = 0;
+      for (const double v : t) {
+        if (std::abs(v - lo) <= std::abs(v - hi)) {
+          sum_lo += v, ++n_lo;
+        } else {
+          sum_hi += v, ++n_hi;
+        }
+      }
+      if (n_lo == 0 || n_hi == 0) break;
+      lo = sum_lo / n_lo;
+      hi = sum_hi / n_hi;
+    }
+    Candidate a = candidates[i];
+    Candidate b = candidates[i];
+    a.members.clear(), a.points.clear(), b.members.clear(), b.points.clear();
+    for (std::size_t k = 0; k < t.size(); ++k) {
+      Candidate& side = std::abs(t[k] - lo) <= std::abs(t[k] - hi) ? a : b;
+      side.members.push_back(candidates[i].members[k]);
+      side.points.push_back(candidates[i].points[k]);
+    }
+    if (static_cast<int>(a.members.size()) < params_.min_voxels || static_cast<int>(b.members.size()) < params_.min_voxels) continue;
+    a.fit = fitCandidate(a, fit);
+    b.fit = fitCandidate(b, fit);
+    const auto aspect = [](const Candidate& c) { return c.fit.shape.axes.maxCoeff() / c.fit.shape.axes.minCoeff(); };
+    if (aspect(a) >= ratio || aspect(b) >= ratio) continue;
+    if (a.members.size() < b.members.size()) std::swap(a, b);  // the larger half keeps the id
+    b.id = next_extra_id++;
+    candidates[i] = std::move(a);
+    candidates.push_back(std::move(b));
   }
 }
 

@@ -35,6 +35,7 @@ struct InstanceParams {
   double labelled_share = 0.3;    ///< … when at least this share of its voxels is labelled at all (else it starts one)
   double overlap_share = 0.2;     ///< a second instance holding this share of a segment's labelled voxels gets a "same" vote
   int min_segment_voxels = 3;     ///< smaller segments only add points to the voxels' current instances
+  double split_aspect = 1.7;      ///< a part whose fitted shape is this much longer than wide is split in two
   double explained_share = 0.6;   ///< a part with this share of its points on a larger neighbour's shape joins it
   /// Instances whose fitted shape has less of its surface near their voxels are not reported:
   /// their points do not support a closed shape (a fruit seen from one side has about half).
@@ -96,6 +97,7 @@ class FruitInstanceTracker {
   static ShapeFitResult fitCandidate(const Candidate& c, const ShapeFitParams& fit);
   void mergeExplainedParts(std::vector<Candidate>& candidates, const KeyIndex& part,
                            const std::vector<std::size_t>& candidate_of, double resolution, const ShapeFitParams& fit) const;
+  void splitElongated(std::vector<Candidate>& candidates, int& next_extra_id, const ShapeFitParams& fit) const;
   /// Share of `points` inside `shape` or within `tolerance` of its surface (radial distance).
   static double explainedShare(const Superellipsoid& shape, const std::vector<Vec3>& points, double tolerance);
   static FruitInstance makeInstance(const RoiOcTree& tree, const Candidate& c);

@@ -57,6 +57,8 @@ struct MapParams {
             "a second instance holding this share of a segment's labelled voxels gets a vote to merge", Range{0.0, 1.0});
     a.visit("instance_min_segment_voxels", instances.min_segment_voxels,
             "segments with fewer voxels add points but are not associated", Range{1, 1e6});
+    a.visit("instance_split_aspect", instances.split_aspect,
+            "a fruit part whose fitted shape is this much longer than wide is split in two", Range{1.0, 100.0});
     a.visit("instance_explained_share", instances.explained_share,
             "a fruit part with this share of its points on a larger touching part's fitted shape joins it", Range{0.0, 1.0});
     a.visit("instance_min_surface_seen", instances.min_surface_seen,

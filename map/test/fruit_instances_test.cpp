@@ -1,0 +1,200 @@
+#include "fruitcover/map/fruit_instances.hpp"
+#include "fruitcover/map/roi_map.hpp"
+#include "fruitcover/map/shape_fit.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+namespace fruitcover::map {
+namespace {
+
+std::vector<Vec3> fibonacciSphere(const Vec3& c, const Vec3& axes, int n) {
+  std::vector<Vec3> out;
+  const double golden = std::numbers::pi * (3.0 - std::sqrt(5.0));
+  for (int i = 0; i < n; ++i) {
+    const double z = 1.0 - (2.0 * i + 1.0) / n;
+    const double r = std::sqrt(1.0 - z * z);
+    out.push_back(c + Vec3(r * std::cos(golden * i), r * std::sin(golden * i), z).cwiseProduct(axes));
+  }
+  return out;
+}
+
+TEST(ShapeFit, EllipsoidVolumeIsExact) {
+  Superellipsoid s;
+  s.axes = Vec3(0.01, 0.02, 0.03);
+  // ε₁ = ε₂ = 1: 2abc · B(3/2, 1) · B(1/2, 1/2) = 2abc · 2/3 · π = 4/3 π abc.
+  EXPECT_NEAR(s.volume(), 4.0 / 3.0 * std::numbers::pi * 6e-6, 1e-18);
+  // ε → 0 tends to the box 8abc; ε₂ = 1, ε₁ → 0 to the cylinder 2πabc... at 0.1 already close.
+  s.epsilon1 = 0.1;
+  s.epsilon2 = 0.1;
+  EXPECT_NEAR(s.volume() / (8.0 * 6e-6), 1.0, 0.05);
+}
+
+TEST(ShapeFit, SurfacePointsOfTheShapeItself) {
+  Superellipsoid s;
+  s.center = Vec3(0.1, 0.2, 0.3);
+  s.axes = Vec3(0.02, 0.03, 0.04);
+  s.epsilon1 = 0.7;
+  s.epsilon2 = 1.3;
+  for (const Vec3& d : {Vec3(1, 0, 0), Vec3(0.3, -0.5, 0.8), Vec3(-1, -1, -1)}) {
+    EXPECT_NEAR(s.insideOutside(s.radialSurfacePoint(d)), 1.0, 1e-9);
+  }
+  EXPECT_NEAR((s.radialSurfacePoint(Vec3(0, 0, 5)) - s.center).norm(), 0.04, 1e-12);
+}
+
+TEST(ShapeFit, WholeSphereIsRecovered) {
+  const Vec3 c(0.4, -0.2, 0.6);
+  const std::vector<Vec3> points = fibonacciSphere(c, Vec3::Constant(0.03), 300);
+  Vec3 centre;
+  double radius = 0.0;
+  ASSERT_TRUE(fitSphere(points, centre, radius));
+  EXPECT_NEAR((centre - c).norm(), 0.0, 1e-9);  // exact points: the algebraic fit is exact
+  EXPECT_NEAR(radius, 0.03, 1e-9);
+  const ShapeFitResult fit = fitSuperellipsoid(points, Vec3::Zero());
+  EXPECT_LT((fit.shape.center - c).norm(), 2e-4);
+  EXPECT_NEAR(fit.shape.volume() / (4.0 / 3.0 * std::numbers::pi * std::pow(0.03, 3)), 1.0, 0.02);
+  EXPECT_LT(fit.rms_residual, 2e-4);
+}
+
+TEST(ShapeFit, HalfAnEllipsoidSeenFromOneSideGivesItsCentreAndSize) {
+  // The side facing a camera on −x, with 1.5 mm of noise-like wobble (deterministic).
+  const Vec3 c(0.0, 0.0, 0.5);
+  const Vec3 axes(0.030, 0.032, 0.036);
+  std::vector<Vec3> half;
+  int i = 0;
+  for (const Vec3& p : fibonacciSphere(c, axes, 600)) {
+    if (p.x() - c.x() < 0.0) half.push_back(p + (p - c).normalized() * 0.0015 * std::sin(1.7 * i++));
+  }
+  const ShapeFitResult fit = fitSuperellipsoid(half, Vec3(1, 0, 0));
+  // The far half is unconstrained: the fit may grow backwards until the priors hold it. Measured
+  // 5.4 mm and +28 %; whole-trial maps see more than half of most fruits (docs/metrics.md).
+  EXPECT_LT((fit.shape.center - c).norm(), 0.006);
+  const double truth = 4.0 / 3.0 * std::numbers::pi * axes.prod();
+  EXPECT_NEAR(fit.shape.volume() / truth, 1.0, 0.3);
+}
+
+TEST(ShapeFit, TooFewPointsGiveASphereBehindThem) {
+  const std::vector<Vec3> points{Vec3(0, 0, 0), Vec3(0.02, 0, 0), Vec3(0, 0.02, 0)};
+  const ShapeFitResult fit = fitSuperellipsoid(points, Vec3(0, 0, 1));
+  EXPECT_FALSE(fit.converged);
+  EXPECT_DOUBLE_EQ(fit.shape.axes.x(), 0.01);
+  EXPECT_GT(fit.shape.center.z(), 0.0);
+}
+
+// Points of a sphere's side facing `eye`, as one camera frame would give them.
+void visibleSide(const Vec3& c, double r, const Vec3& eye, std::uint16_t segment, LabelledScan& scan) {
+  for (const Vec3& p : fibonacciSphere(c, Vec3::Constant(r), 4000)) {
+    if ((p - c).dot(eye - p) <= 0.0) continue;
+    scan.points.push_back(p.cast<float>());
+    scan.roi.push_back(1);
+    scan.segment.push_back(segment);
+  }
+}
+
+LabelledScan frameOf(const Vec3& eye) {
+  LabelledScan scan;
+  scan.origin = eye;
+  return scan;
+}
+
+// Two fruits of 3 cm radius whose surfaces are 7.5 mm apart, like the VG07_6 pairs: one 26-connected
+// blob of ROI voxels at 1 cm.
+const Vec3 kLeft(0.0, -0.03375, 0.5);
+const Vec3 kRight(0.0, 0.03375, 0.5);
+
+TEST(FruitInstances, TouchingFruitsSeenApartAreTwoInstances) {
+  RoiMap map;
+  for (const Vec3& eye : {Vec3(-0.4, 0.0, 0.5), Vec3(-0.3, -0.2, 0.6), Vec3(-0.3, 0.2, 0.4), Vec3(0.0, 0.0, 0.9)}) {
+    LabelledScan scan = frameOf(eye);
+    visibleSide(kLeft, 0.03, eye, 1, scan);
+    visibleSide(kRight, 0.03, eye, 2, scan);
+    map.insert(scan);
+  }
+  ASSERT_EQ(map.clusters().size(), 1U);  // what the paper's clustering sees: one blob
+  const std::vector<FruitInstance> fruits = map.fruitInstances();
+  ASSERT_EQ(fruits.size(), 2U);
+  const double truth = 4.0 / 3.0 * std::numbers::pi * std::pow(0.03, 3);
+  for (const FruitInstance& f : fruits) {
+    const Vec3 c = f.center().y() < 0.0 ? kLeft : kRight;
+    EXPECT_LT((f.center() - c).norm(), 0.005) << "instance " << f.id;
+    EXPECT_NEAR(f.volume / truth, 1.0, 0.2) << "instance " << f.id;
+    EXPECT_GT(f.surface_seen, 0.3);
+  }
+}
+
+TEST(FruitInstances, OneSegmentOverBothFirstIsSplitWhenFramesShowThemApart) {
+  RoiMap map;
+  LabelledScan merged = frameOf(Vec3(-0.4, 0.0, 0.5));
+  visibleSide(kLeft, 0.03, merged.origin, 1, merged);
+  visibleSide(kRight, 0.03, merged.origin, 1, merged);  // the first frame's segmentation failed
+  map.insert(merged);
+  ASSERT_EQ(map.fruitInstances().size(), 1U);
+  for (int k = 0; k < 4; ++k) {
+    LabelledScan scan = frameOf(Vec3(-0.4, 0.05 * (k - 1.5), 0.5 + 0.02 * k));
+    visibleSide(kLeft, 0.03, scan.origin, 1, scan);
+    visibleSide(kRight, 0.03, scan.origin, 2, scan);
+    map.insert(scan);
+  }
+  const std::vector<FruitInstance> fruits = map.fruitInstances();
+  ASSERT_EQ(fruits.size(), 2U);
+  EXPECT_LT(std::abs(fruits[0].center().y()) - 0.03375, 0.006);
+  EXPECT_LT(fruits[0].center().y() * fruits[1].center().y(), 0.0);  // one each side
+}
+
+TEST(FruitInstances, APairNoFrameShowsApartIsSplitByItsShape) {
+  // Every frame's segmentation fails (one segment over both): the part's fitted shape is twice as
+  // long as it is wide, so it is split along its long axis.
+  RoiMap map;
+  for (const Vec3& eye : {Vec3(-0.4, 0.0, 0.5), Vec3(-0.3, 0.0, 0.8), Vec3(-0.3, 0.0, 0.2)}) {
+    LabelledScan scan = frameOf(eye);
+    visibleSide(kLeft, 0.03, eye, 1, scan);
+    visibleSide(kRight, 0.03, eye, 1, scan);
+    map.insert(scan);
+  }
+  const std::vector<FruitInstance> fruits = map.fruitInstances();
+  ASSERT_EQ(fruits.size(), 2U);
+  EXPECT_LT(fruits[0].center().y() * fruits[1].center().y(), 0.0);
+  for (const FruitInstance& f : fruits) EXPECT_LT(std::abs(std::abs(f.center().y()) - 0.03375), 0.01);
+}
+
+TEST(FruitInstances, OneFruitCutByAStemInOneFrameStaysOne) {
+  RoiMap map;
+  const Vec3 c(0.0, 0.0, 0.5);
+  const Vec3 eye(-0.4, 0.0, 0.5);
+  LabelledScan cut = frameOf(eye);
+  visibleSide(c, 0.03, eye, 0, cut);
+  for (std::size_t i = 0; i < cut.points.size(); ++i) cut.segment[i] = cut.points[i].z() < 0.5f ? 1 : 2;
+  map.insert(cut);
+  for (const Vec3& e : {Vec3(-0.35, 0.1, 0.5), Vec3(-0.35, -0.1, 0.55), Vec3(-0.3, 0.0, 0.7)}) {
+    LabelledScan whole = frameOf(e);
+    visibleSide(c, 0.03, e, 1, whole);
+    map.insert(whole);
+  }
+  const std::vector<FruitInstance> fruits = map.fruitInstances();
+  ASSERT_EQ(fruits.size(), 1U);
+  EXPECT_LT((fruits[0].center() - c).norm(), 0.005);
+}
+
+TEST(FruitInstances, ClearForgetsEverythingAndUnsegmentedScansGiveOnePerPart) {
+  RoiMap map;
+  LabelledScan scan = frameOf(Vec3(-0.4, 0.0, 0.5));
+  visibleSide(Vec3(0, 0, 0.5), 0.03, scan.origin, 1, scan);
+  visibleSide(Vec3(0, 0.3, 0.5), 0.03, scan.origin, 2, scan);
+  map.insert(scan);
+  EXPECT_EQ(map.fruitInstances().size(), 2U);
+  EXPECT_EQ(map.instanceTracker().createdInstances(), 2);
+  map.clear();
+  EXPECT_TRUE(map.fruitInstances().empty());
+  EXPECT_EQ(map.instanceTracker().createdInstances(), 0);
+  scan.segment.clear();  // e.g. a PointCloud2 with ROI flags only
+  map.insert(scan);
+  const std::vector<FruitInstance> parts = map.fruitInstances();
+  ASSERT_EQ(parts.size(), 2U);
+  EXPECT_GT(parts[0].id, 0);
+  EXPECT_NE(parts[0].id, parts[1].id);
+}
+
+}  // namespace
+}  // namespace fruitcover::map
