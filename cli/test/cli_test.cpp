@@ -167,7 +167,7 @@ TEST_F(CliTest, RunWritesOutputsAndReproducesMetricsBytes) {
   const Result first = run("run --budget 8 --planner combined --seed 3 --views --out " + quoted(dir_ / "a"));
   ASSERT_EQ(first.status, 0) << first.output;
   for (const char* name : {"metrics.csv", "summary.json", "trajectory.csv", "timing.csv", "map.ot", "map.ply",
-                           "overview.png", "views/step-000-start.png"}) {
+                           "fruits.csv", "overview.png", "views/step-000-start.png"}) {
     EXPECT_TRUE(fs::is_regular_file(dir_ / "a" / name)) << name;
   }
   std::ifstream summary_file(dir_ / "a" / "summary.json");
@@ -180,6 +180,23 @@ TEST_F(CliTest, RunWritesOutputsAndReproducesMetricsBytes) {
   EXPECT_EQ(summary["seed"], 3);
   EXPECT_GE(summary["plan_duration_s"].get<double>(), 8.0);
   EXPECT_GT(summary["detected_rois"].get<int>(), 0);
+  // The fruit list: one summary entry and one fruits.csv row per instance, in the same order.
+  ASSERT_TRUE(summary["fruits"].is_array());
+  EXPECT_EQ(summary["fruits"].size(), summary["instances"].get<std::size_t>());
+  EXPECT_GT(summary["instances"].get<int>(), 0);
+  {
+    std::ifstream fruits_file(dir_ / "a" / "fruits.csv");
+    std::string line;
+    std::getline(fruits_file, line);
+    EXPECT_EQ(line.rfind("id,center_x,center_y,center_z,axis_a,axis_b,axis_c,", 0), 0U) << line;
+    std::size_t rows = 0;
+    while (std::getline(fruits_file, line)) {
+      if (line.empty()) continue;
+      EXPECT_EQ(line.substr(0, line.find(',')), std::to_string(summary["fruits"][rows]["id"].get<int>()));
+      ++rows;
+    }
+    EXPECT_EQ(rows, summary["fruits"].size());
+  }
   const Result second = run("run --budget 8 --planner combined --seed 3 --out " + quoted(dir_ / "b"));
   ASSERT_EQ(second.status, 0) << second.output;
   const auto bytes = [](const fs::path& p) {

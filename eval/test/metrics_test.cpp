@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 namespace fruitcover::eval {
 namespace {
 
@@ -51,6 +53,67 @@ void roiBlob(map::RoiMap& m, const Vec3& c, int n) {
       }
     }
   }
+}
+
+// ROI voxels of a spherical shell: centres between r − res/2 and r + res/2 from c.
+void roiShell(map::RoiMap& m, const Vec3& c, double r) {
+  const double res = m.resolution();
+  for (double x = c.x() - r - res; x <= c.x() + r + res; x += res) {
+    for (double y = c.y() - r - res; y <= c.y() + r + res; y += res) {
+      for (double z = c.z() - r - res; z <= c.z() + r + res; z += res) {
+        map::Key k;
+        ASSERT_TRUE(m.keyOf(Vec3(x, y, z), k));
+        const double d = (m.centerOf(k) - c).norm();
+        if (std::abs(d - r) <= res / 2) m.setVoxel(k, map::VoxelState::Occupied, true);
+      }
+    }
+  }
+}
+
+TEST(Metrics, EnclosedVolumeOfAClosedMeshIsExact) {
+  // The unit cube as 12 outward triangles, shifted off the origin.
+  std::vector<std::array<Vec3, 3>> cube;
+  const auto quad = [&](Vec3 a, Vec3 b, Vec3 c, Vec3 d) {
+    const Vec3 o(2, 3, 4);
+    cube.push_back({o + a, o + b, o + c});
+    cube.push_back({o + a, o + c, o + d});
+  };
+  quad({0, 0, 0}, {0, 1, 0}, {1, 1, 0}, {1, 0, 0});
+  quad({0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1});
+  quad({0, 0, 0}, {1, 0, 0}, {1, 0, 1}, {0, 0, 1});
+  quad({0, 1, 0}, {0, 1, 1}, {1, 1, 1}, {1, 1, 0});
+  quad({0, 0, 0}, {0, 0, 1}, {0, 1, 1}, {0, 1, 0});
+  quad({1, 0, 0}, {1, 1, 0}, {1, 1, 1}, {1, 0, 1});
+  EXPECT_NEAR(enclosedVolume(cube), 1.0, 1e-14);
+  // A tessellated sphere holds a little less than the sphere it approximates.
+  const scene::Fruit f = sphereFruit(1, Vec3(0.1, 0.2, 0.5), 0.03);
+  const double sphere = 4.0 / 3.0 * M_PI * std::pow(0.03, 3);
+  EXPECT_LT(enclosedVolume(f.triangles), sphere);
+  EXPECT_GT(enclosedVolume(f.triangles), 0.95 * sphere);
+}
+
+TEST(Metrics, InstancesAreMatchedOneToOneAndTheRestAreFalsePositives) {
+  const Vec3 c(0.205, 0.305, 0.505);
+  const scene::GroundTruth truth = truthOf({sphereFruit(1, c, 0.03), sphereFruit(2, Vec3(1.0, 0.3, 0.5), 0.03)});
+  map::RoiMap m;
+  roiShell(m, c, 0.03);                   // fruit 1, seen all round
+  roiBlob(m, Vec3(0.6, 0.3, 0.5), 3);     // 27 voxels on no fruit
+  const Metrics metrics = Evaluator(truth, m.resolution()).evaluate(m);
+  EXPECT_EQ(metrics.instances, 2);
+  EXPECT_EQ(metrics.detected_fruits, 1);
+  EXPECT_EQ(metrics.false_positive_instances, 1);
+  ASSERT_EQ(metrics.fruits.size(), 2U);
+  EXPECT_NE(metrics.fruits[0].instance, 0);
+  EXPECT_EQ(metrics.fruits[1].instance, 0);
+  // Voxel centres of the shell straddle the surface, so the fit lands on it: within 2 mm, and the
+  // volume within 20 % (hand-set voxels carry no observed points, only 1 cm centres; measured 15.8 %).
+  EXPECT_LT(metrics.fruits[0].instance_center_error, 0.002);
+  EXPECT_LT(metrics.fruits[0].instance_volume_error, 0.2);
+  EXPECT_DOUBLE_EQ(metrics.mean_instance_center_error, metrics.fruits[0].instance_center_error);
+  EXPECT_GT(metrics.fruits[0].true_volume, 0.0);
+  int matched = 0;
+  for (const InstanceScore& s : metrics.instance_scores) matched += s.fruit_id == 1 ? 1 : 0;
+  EXPECT_EQ(matched, 1);
 }
 
 TEST(Metrics, PerfectMapScoresOneAndFindsEveryFruit) {

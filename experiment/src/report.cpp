@@ -42,11 +42,19 @@ std::map<std::string, eval::Curve> readCurves(const fs::path& csv_path, TrialRec
   };
   const std::size_t time_column = column("plan_duration_s");
   std::map<std::string, std::size_t> columns;
-  for (const MetricInfo& m : reportMetrics()) columns[m.key] = column(m.column);
   const auto optional_column = [&](const std::string& name) {
     const auto it = std::find(header.begin(), header.end(), name);
     return it == header.end() ? std::optional<std::size_t>{} : std::optional<std::size_t>(static_cast<std::size_t>(it - header.begin()));
   };
+  // Metrics added after trials were run (the instance columns) are optional: older trials still
+  // load, without those curves.
+  for (const MetricInfo& m : reportMetrics()) {
+    if (m.required) {
+      columns[m.key] = column(m.column);
+    } else if (const std::optional<std::size_t> c = optional_column(m.column)) {
+      columns[m.key] = *c;
+    }
+  }
   const std::optional<std::size_t> kind_column = optional_column("kind");
   const std::optional<std::size_t> area_before = optional_column("m2s_area_before");
   const std::optional<std::size_t> area_after = optional_column("m2s_area_after");
@@ -151,10 +159,10 @@ const std::vector<MetricInfo>& reportMetrics() {
       {"mean_center_error_m", "mean_center_error_m", "centre error (m)", false, 3},
       {"false_roi_volume", "false_roi_volume", "false ROI volume", false, 2},
       {"false_positive_clusters", "false_positive_clusters", "false-positive clusters", false, 1},
-      {"detected_fruits", "detected_fruits", "detected fruits (instances)", true, 1},
-      {"false_positive_instances", "false_positive_instances", "false-positive instances", false, 2},
-      {"mean_instance_center_error_m", "mean_instance_center_error_m", "instance centre error (m)", false, 4},
-      {"mean_instance_volume_error", "mean_instance_volume_error", "instance volume error", false, 3},
+      {"detected_fruits", "detected_fruits", "detected fruits (instances)", true, 1, false},
+      {"false_positive_instances", "false_positive_instances", "false-positive instances", false, 2, false},
+      {"mean_instance_center_error_m", "mean_instance_center_error_m", "instance centre error (m)", false, 4, false},
+      {"mean_instance_volume_error", "mean_instance_volume_error", "instance volume error", false, 3, false},
   };
   return metrics;
 }
@@ -389,7 +397,11 @@ BandFigure bandFigure(const std::string& scenario, const std::map<std::string, s
     series.rgb = seriesColour(this_colour);
     series.x = grid;
     std::vector<std::vector<double>> per_trial;
-    for (const TrialRecord* t : it->second) per_trial.push_back(eval::resampleStep(t->curves.at(metric.key), grid));
+    for (const TrialRecord* t : it->second) {
+      const auto curve = t->curves.find(metric.key);
+      if (curve != t->curves.end()) per_trial.push_back(eval::resampleStep(curve->second, grid));
+    }
+    if (per_trial.empty()) continue;
     for (std::size_t g = 0; g < grid.size(); ++g) {
       std::vector<double> column;
       for (const auto& values : per_trial) column.push_back(values[g]);

@@ -84,6 +84,7 @@ TEST(FruitSegmentation, VoxelFilteredPointsTakeTheirPixelsMajoritySegment) {
   sensor::RgbdFrame frame;
   frame.intrinsics = sensor::CameraIntrinsics::fromHorizontalFov(8, 6, 1.0);
   frame.camera_pose = Pose::Identity();
+  frame.camera_pose.translation() = Vec3(5, 5, 5);  // every point in voxel (0, 0, 0) of a 10 m grid
   frame.depth = cv::Mat(6, 8, CV_32FC1, cv::Scalar(1.0f));
   const cv::Mat mask(6, 8, CV_8UC1, cv::Scalar(255));
   cv::Mat segments(6, 8, CV_16UC1, cv::Scalar(1));

@@ -22,6 +22,7 @@ struct MetricInfo {
   std::string label;               ///< axis and table text
   bool higher_is_better = true;
   int decimals = 2;                ///< in tables
+  bool required = true;            ///< false: trials from before the metric existed load without it
 };
 
 /// The metrics with curves and table rows: the paper's two first, then ours.
