@@ -92,10 +92,11 @@ std::vector<int> FruitInstanceTracker::mergedRoots() const {
     if (l != 0) labels.emplace(key, l);
   }
   std::set<std::pair<int, int>> adjacent;
-  for (const auto& [key, l] : labels) {
-    forEachInstanceNeighbour(key, [&, l = l](const Key& n) {
+  for (const auto& entry : labels) {
+    const int own = entry.second;
+    forEachInstanceNeighbour(entry.first, [&](const Key& n) {
       const auto it = labels.find(n);
-      if (it != labels.end() && it->second != l) adjacent.insert(std::minmax(l, it->second));
+      if (it != labels.end() && it->second != own) adjacent.insert(std::minmax(own, it->second));
     });
   }
   if (adjacent.empty()) return parent;
