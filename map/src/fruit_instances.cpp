@@ -297,7 +297,8 @@ std::vector<FruitInstance> FruitInstanceTracker::instances(const RoiOcTree& tree
     std::vector<Key> members{seed};
     part[seed] = static_cast<int>(parts.size());
     for (std::size_t i = 0; i < members.size(); ++i) {
-      forEachInstanceNeighbour(members[i], [&](const Key& n) {
+      const Key current = members[i];  // a copy: the visitor appends to `members`
+      forEachInstanceNeighbour(current, [&](const Key& n) {
         const auto it = label.find(n);
         if (it != label.end() && it->second == l && !part.count(n)) {
           part[n] = static_cast<int>(parts.size());
