@@ -66,7 +66,22 @@ void maps(const fs::path& dir) {
   mapRegressions(dir, fruitcover::readFile(dir / "small.ot"));
 }
 
+// The textures that once crashed a reader or slipped through ours, made here rather than
+// committed: a 16000² header with 100 bytes of texels, a 64² RLE image cut after its first packet,
+// and a 64² raw image cut after 2045 of its 4096 texels.
+void textureRegressions(const fs::path& dir) {
+  std::string huge = tga(0, 0, false);
+  huge[12] = '\x80', huge[13] = '\x3e', huge[14] = '\x80', huge[15] = '\x3e';
+  writeFileAtomic(dir / "regression-huge-header.tga", huge + std::string(100, ' '));
+  std::string rle = tga(64, 64, true).substr(0, 18);
+  writeFileAtomic(dir / "regression-truncated-rle.tga", rle + std::string("\x85\x10\x10\xe0", 4));
+  std::string raw = tga(64, 64, false).substr(0, 18);
+  for (int i = 0; i < 2045; ++i) raw += std::string("\x10\x10\xe0", 3);
+  writeFileAtomic(dir / "regression-truncated.tga", raw);
+}
+
 void textures(const fs::path& dir) {
+  textureRegressions(dir);
   writeFileAtomic(dir / "raw.tga", tga(4, 3, false));
   writeFileAtomic(dir / "rle.tga", tga(3, 2, true));
   const cv::Mat image(5, 4, CV_8UC3, cv::Scalar(20, 60, 200));
@@ -102,6 +117,12 @@ void meshes(const fs::path& dir, const fs::path& scratch) {
       "0 0 1</matrix><instance_geometry url='#g'/></node></visual_scene></library_visual_scenes><scene>"
       "<instance_visual_scene url='#s'/></scene></COLLADA>";
   writeFileAtomic(dir / "triangle.dae", std::string(1, '\0') + collada);
+  // Regression (made here, not committed): a COLLADA scene whose only node holds no geometry.
+  writeFileAtomic(dir / "regression-no-geometry.dae",
+                  std::string(1, '\0') +
+                      "<?xml version='1.0'?><COLLADA xmlns='http://www.collada.org/2005/11/COLLADASchema' version='1.4.1'>"
+                  "<asset><unit name='meter' meter='1'/></asset><library_visual_scenes><visual_scene id='s'><node id='n'/>"
+                  "</visual_scene></library_visual_scenes><scene><instance_visual_scene url='#s'/></scene></COLLADA>");
 }
 
 void worlds(const fs::path& dir) {
