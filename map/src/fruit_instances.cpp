@@ -327,6 +327,7 @@ std::vector<FruitInstance> FruitInstanceTracker::instances(const RoiOcTree& tree
     previous_label = l;
     Candidate c;
     c.id = first_part ? l : extra_id++;
+    c.label = l;
     c.members = parts[p];
     for (const Key& key : c.members) c.points.push_back(observedPoint(tree, key));
     if (first_part) {
@@ -339,7 +340,9 @@ std::vector<FruitInstance> FruitInstanceTracker::instances(const RoiOcTree& tree
     candidates.push_back(std::move(c));
   }
   mergeExplainedParts(candidates, part, candidate_of, resolution, fit);
+  mergeFragments(candidates, root, resolution, fit);
   splitElongated(candidates, extra_id, fit);
+  refineTouching(candidates, resolution, fit);
   std::vector<FruitInstance> out;
   for (const Candidate& c : candidates) {
     if (c.merged_into >= 0 || static_cast<int>(c.members.size()) < params_.min_voxels) continue;
@@ -414,7 +417,6 @@ void FruitInstanceTracker::mergeExplainedParts(std::vector<Candidate>& candidate
       if (best == b || best_share < params_.explained_share) continue;
       Candidate& large = candidates[best];
       large.members.insert(large.members.end(), small.members.begin(), small.members.end());
-      std::sort(large.members.begin(), large.members.end(), instanceKeyLess);
       large.points.insert(large.points.end(), small.points.begin(), small.points.end());
       large.view_sum += small.view_sum;
       large.fit = fitCandidate(large, fit);
@@ -429,6 +431,152 @@ void FruitInstanceTracker::mergeExplainedParts(std::vector<Candidate>& candidate
       changed = true;
     }
     if (!changed) break;
+  }
+}
+
+int FruitInstanceTracker::separateVotes(const std::vector<int>& root, int a, int b) const {
+  if (a == 0 || b == 0 || a == b) return 0;
+  int separate = 0;
+  for (const auto& [pair, votes] : pair_votes_) {
+    const int ra = root[static_cast<std::size_t>(pair.first)];
+    const int rb = root[static_cast<std::size_t>(pair.second)];
+    if ((ra == a && rb == b) || (ra == b && rb == a)) separate += votes.second;
+  }
+  return separate;
+}
+
+void FruitInstanceTracker::mergeFragments(std::vector<Candidate>& candidates, const std::vector<int>& root,
+                                          double resolution, const ShapeFitParams& fit) const {
+  // A fruit behind a leaf is seen in pieces (left and right of the leaf, above and below it) that
+  // no frame shows together, with a gap between them wider than mergeExplainedParts' two voxels.
+  // Two such parts belong together when one fruit-sized, fruit-shaped surface explains both; two
+  // fruits side by side need a shape longer than any fruit, or were seen apart in some frame.
+  const auto boxOf = [](const Candidate& c) {
+    Aabb box;
+    for (const Vec3& p : c.points) box.extend(p);
+    return box;
+  };
+  const auto gapBetween = [](const Aabb& a, const Aabb& b) {
+    const Vec3 gap = (a.min - b.max).cwiseMax(b.min - a.max).cwiseMax(0.0);
+    return gap.norm();
+  };
+  ShapeFitParams fruit_sized = fit;
+  fruit_sized.max_axis = std::min(fit.max_axis, params_.max_semi_axis);
+  for (int pass = 0; pass < 4; ++pass) {
+    struct Proposal {
+      std::size_t a = 0, b = 0;
+      ShapeFitResult fit;
+    };
+    std::vector<Proposal> proposals;
+    std::vector<Aabb> boxes;
+    for (const Candidate& c : candidates) boxes.push_back(boxOf(c));
+    for (std::size_t i = 0; i < candidates.size(); ++i) {
+      if (candidates[i].merged_into >= 0 || candidates[i].points.size() < 3) continue;
+      for (std::size_t j = i + 1; j < candidates.size(); ++j) {
+        if (candidates[j].merged_into >= 0 || candidates[j].points.size() < 3) continue;
+        if (gapBetween(boxes[i], boxes[j]) > params_.fragment_gap) continue;
+        if (separateVotes(root, candidates[i].label, candidates[j].label) > 0) continue;
+        Candidate joined;
+        joined.points = candidates[i].points;
+        joined.points.insert(joined.points.end(), candidates[j].points.begin(), candidates[j].points.end());
+        joined.view_sum = candidates[i].view_sum + candidates[j].view_sum;
+        // The joined shape is held to fruit size: a partial surface says little about size, and a
+        // shape free to grow would explain two fruits' pieces by one large sphere.
+        Proposal proposal{i, j, fitCandidate(joined, fruit_sized)};
+        const Superellipsoid& shape = proposal.fit.shape;
+        if (shape.axes.maxCoeff() >= params_.split_aspect * shape.axes.minCoeff()) continue;
+        // Most points of each part on the joined surface (not merely inside it).
+        if (surfaceShare(shape, candidates[i].points, resolution) < params_.fragment_share ||
+            surfaceShare(shape, candidates[j].points, resolution) < params_.fragment_share) {
+          continue;
+        }
+        proposals.push_back(std::move(proposal));
+      }
+    }
+    if (proposals.empty()) break;
+    std::stable_sort(proposals.begin(), proposals.end(),
+                     [](const Proposal& x, const Proposal& y) { return x.fit.rms_residual < y.fit.rms_residual; });
+    std::vector<bool> used(candidates.size(), false);
+    for (Proposal& proposal : proposals) {
+      if (used[proposal.a] || used[proposal.b]) continue;
+      used[proposal.a] = used[proposal.b] = true;
+      const bool a_larger = candidates[proposal.a].members.size() >= candidates[proposal.b].members.size();
+      Candidate& large = candidates[a_larger ? proposal.a : proposal.b];
+      Candidate& small = candidates[a_larger ? proposal.b : proposal.a];
+      large.members.insert(large.members.end(), small.members.begin(), small.members.end());
+      large.points.insert(large.points.end(), small.points.begin(), small.points.end());
+      large.view_sum += small.view_sum;
+      large.fit = proposal.fit;
+      if (large.label == 0) large.label = small.label;
+      small.merged_into = static_cast<int>(a_larger ? proposal.a : proposal.b);
+    }
+  }
+}
+
+void FruitInstanceTracker::refineTouching(std::vector<Candidate>& candidates, double resolution, const ShapeFitParams& fit) const {
+  // Two touching fruits seen side by side show no depth edge at their contact, so the voxels along
+  // it go to whichever fruit a frame's merged segment was given. Each fruit's shape, fitted
+  // robustly so that such voxels do not pull it, then claims the voxels on its own surface.
+  KeyIndex owner;
+  for (std::size_t i = 0; i < candidates.size(); ++i) {
+    if (candidates[i].merged_into >= 0 || static_cast<int>(candidates[i].members.size()) < params_.min_voxels) continue;
+    for (const Key& key : candidates[i].members) owner[key] = static_cast<int>(i);
+  }
+  std::vector<std::set<std::size_t>> touching(candidates.size());
+  for (const auto& [key, i] : owner) {
+    forEachInstanceNeighbour(key, [&](const Key& n) {
+      const auto it = owner.find(n);
+      if (it != owner.end() && it->second != i) touching[static_cast<std::size_t>(i)].insert(static_cast<std::size_t>(it->second));
+    });
+  }
+  ShapeFitParams robust = fit;
+  robust.robust_scale = 0.5 * resolution;
+  for (std::size_t i = 0; i < candidates.size(); ++i) {
+    if (!touching[i].empty()) candidates[i].fit = fitCandidate(candidates[i], robust);
+  }
+  for (int round = 0; round < 2; ++round) {
+    std::vector<std::vector<std::pair<std::size_t, std::size_t>>> incoming(candidates.size());  // (source, index)
+    std::vector<std::vector<bool>> leaving(candidates.size());
+    bool moved = false;
+    for (std::size_t i = 0; i < candidates.size(); ++i) {
+      if (touching[i].empty()) continue;
+      const Candidate& c = candidates[i];
+      leaving[i].assign(c.points.size(), false);
+      for (std::size_t k = 0; k < c.points.size(); ++k) {
+        const double own = std::abs(radialDistance(c.fit.shape, c.points[k]));
+        if (own <= resolution) continue;
+        std::size_t best = i;
+        double best_distance = 0.5 * resolution;
+        for (const std::size_t j : touching[i]) {
+          const double d = std::abs(radialDistance(candidates[j].fit.shape, c.points[k]));
+          if (d <= best_distance) best = j, best_distance = d;
+        }
+        if (best == i) continue;
+        incoming[best].emplace_back(i, k);
+        leaving[i][k] = true;
+        moved = true;
+      }
+    }
+    if (!moved) break;
+    const std::vector<Candidate> before = candidates;
+    for (std::size_t i = 0; i < candidates.size(); ++i) {
+      if (touching[i].empty()) continue;
+      Candidate& c = candidates[i];
+      c.members.clear();
+      c.points.clear();
+      for (std::size_t k = 0; k < before[i].points.size(); ++k) {
+        if (leaving[i][k]) continue;
+        c.members.push_back(before[i].members[k]);
+        c.points.push_back(before[i].points[k]);
+      }
+      for (const auto& [source, k] : incoming[i]) {
+        c.members.push_back(before[source].members[k]);
+        c.points.push_back(before[source].points[k]);
+      }
+    }
+    for (std::size_t i = 0; i < candidates.size(); ++i) {
+      if (!touching[i].empty()) candidates[i].fit = fitCandidate(candidates[i], robust);
+    }
   }
 }
 
@@ -483,13 +631,14 @@ void FruitInstanceTracker::splitElongated(std::vector<Candidate>& candidates, in
   }
 }
 
-double FruitInstanceTracker::explainedShare(const Superellipsoid& shape, const std::vector<Vec3>& points, double tolerance) {
+double FruitInstanceTracker::explainedShare(const Superellipsoid& shape, const std::vector<Vec3>& points, double tolerance,
+                                            bool inside_counts) {
   if (points.empty()) return 0.0;
   int explained = 0;
   for (const Vec3& p : points) {
     const double f = shape.insideOutside(p);
     const double distance = (p - shape.center).norm() * std::abs(1.0 - std::pow(std::max(f, 1e-12), -shape.epsilon1 / 2.0));
-    explained += (f <= 1.0 || distance <= tolerance) ? 1 : 0;
+    explained += ((inside_counts && f <= 1.0) || distance <= tolerance) ? 1 : 0;
   }
   return static_cast<double>(explained) / static_cast<double>(points.size());
 }
@@ -498,6 +647,7 @@ FruitInstance FruitInstanceTracker::makeInstance(const RoiOcTree& tree, const Ca
   FruitInstance instance;
   instance.id = c.id;
   instance.voxels = c.members;
+  std::sort(instance.voxels.begin(), instance.voxels.end(), instanceKeyLess);
   instance.shape = c.fit.shape;
   instance.fit_rms = c.fit.rms_residual;
   instance.volume = c.fit.shape.volume();

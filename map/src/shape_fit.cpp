@@ -42,8 +42,8 @@ Superellipsoid decode(const Eigen::VectorXd& x, const ShapeFitParams& params) {
 // per point, then the priors scaled so that they weigh like every point being the prior's
 // distance off the surface.
 struct FitResiduals : Eigen::DenseFunctor<double> {
-  FitResiduals(std::span<const Vec3> points, const ShapeFitParams& params)
-      : Eigen::DenseFunctor<double>(11, static_cast<int>(points.size()) + 5), points_(points), params_(params) {}
+  FitResiduals(std::span<const Vec3> points, std::span<const double> weights, const ShapeFitParams& params)
+      : Eigen::DenseFunctor<double>(11, static_cast<int>(points.size()) + 6), points_(points), weights_(weights), params_(params) {}
 
   int operator()(const Eigen::VectorXd& x, Eigen::VectorXd& residuals) const {
     const Superellipsoid s = decode(x, params_);
@@ -53,6 +53,7 @@ struct FitResiduals : Eigen::DenseFunctor<double> {
       const Vec3 local = to_local * (points_[static_cast<std::size_t>(i)] - s.center);
       const double f = insideOutsideLocal(local, s.axes, s.epsilon1, s.epsilon2);
       residuals[i] = local.norm() * (1.0 - std::pow(std::max(f, 1e-12), -s.epsilon1 / 2.0));
+      if (!weights_.empty()) residuals[i] *= weights_[static_cast<std::size_t>(i)];
     }
     const double weight = std::sqrt(static_cast<double>(n));
     const double mean_log = (x[3] + x[4] + x[5]) / 3.0;
@@ -61,10 +62,12 @@ struct FitResiduals : Eigen::DenseFunctor<double> {
     }
     residuals[n + 3] = weight * params_.exponent_prior * (s.epsilon1 - 1.0) / 0.3;
     residuals[n + 4] = weight * params_.exponent_prior * (s.epsilon2 - 1.0) / 0.3;
+    residuals[n + 5] = weight * params_.size_prior * (mean_log - std::log(params_.typical_axis)) / 0.3;
     return 0;
   }
 
   std::span<const Vec3> points_;
+  std::span<const double> weights_;  ///< square roots of the points' weights; empty: all 1
   ShapeFitParams params_;
 };
 
@@ -125,7 +128,10 @@ bool fitSphere(std::span<const Vec3> points, Vec3& center, double& radius) {
   return true;
 }
 
-ShapeFitResult fitSuperellipsoid(std::span<const Vec3> points, const Vec3& view_direction, const ShapeFitParams& params) {
+namespace {
+
+ShapeFitResult fitWeighted(std::span<const Vec3> points, std::span<const double> weights, const Vec3& view_direction,
+                           const ShapeFitParams& params) {
   ShapeFitResult result;
   result.shape = fallbackSphere(points, view_direction, params);
   if (points.size() < 6) return result;
@@ -144,7 +150,7 @@ ShapeFitResult fitSuperellipsoid(std::span<const Vec3> points, const Vec3& view_
   x.segment<3>(6).setZero();
   x[9] = logit((1.0 - kMinExponent) / kExponentSpan);
   x[10] = x[9];
-  const FitResiduals residuals(points, params);
+  const FitResiduals residuals(points, weights, params);
   Eigen::NumericalDiff<FitResiduals> differentiated(residuals);
   Eigen::LevenbergMarquardt<Eigen::NumericalDiff<FitResiduals>> optimiser(differentiated);
   optimiser.setMaxfev(params.max_evaluations);
@@ -159,10 +165,36 @@ ShapeFitResult fitSuperellipsoid(std::span<const Vec3> points, const Vec3& view_
   result.shape = fitted;
   result.converged = status != Eigen::LevenbergMarquardtSpace::TooManyFunctionEvaluation &&
                      status != Eigen::LevenbergMarquardtSpace::ImproperInputParameters;
-  Eigen::VectorXd r(residuals.values());
-  residuals(x, r);
+  const FitResiduals unweighted(points, {}, params);
+  Eigen::VectorXd r(unweighted.values());
+  unweighted(x, r);
   result.rms_residual = std::sqrt(r.head(static_cast<Eigen::Index>(points.size())).squaredNorm() / static_cast<double>(points.size()));
   return result;
+}
+
+}  // namespace
+
+ShapeFitResult fitSuperellipsoid(std::span<const Vec3> points, const Vec3& view_direction, const ShapeFitParams& params) {
+  ShapeFitResult result = fitWeighted(points, {}, view_direction, params);
+  // Iteratively reweighted least squares with Cauchy weights 1 / (1 + (d/s)²): points of a
+  // touching neighbour that came with the part pull a plain least-squares shape towards them;
+  // down-weighted, they leave the fruit's own surface to decide. Huber's weights fall too slowly
+  // for points a few millimetres off (measured in ShapeFit.RobustFitLeavesANeighboursCapOut).
+  if (params.robust_scale <= 0.0 || points.size() < 6) return result;
+  std::vector<double> weights(points.size(), 1.0);
+  for (int round = 0; round < 3; ++round) {
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      const double u = radialDistance(result.shape, points[i]) / params.robust_scale;
+      weights[i] = 1.0 / std::sqrt(1.0 + u * u);
+    }
+    result = fitWeighted(points, weights, view_direction, params);
+  }
+  return result;
+}
+
+double radialDistance(const Superellipsoid& shape, const Vec3& point) {
+  const double f = shape.insideOutside(point);
+  return (point - shape.center).norm() * (1.0 - std::pow(std::max(f, 1e-12), -shape.epsilon1 / 2.0));
 }
 
 }  // namespace fruitcover::map

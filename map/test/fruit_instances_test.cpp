@@ -75,6 +75,26 @@ TEST(ShapeFit, HalfAnEllipsoidSeenFromOneSideGivesItsCentreAndSize) {
   EXPECT_NEAR(fit.shape.volume() / truth, 1.0, 0.3);
 }
 
+TEST(ShapeFit, RobustFitLeavesANeighboursCapOut) {
+  // A whole fruit plus the facing cap of a fruit 7.5 mm above it (a fifth of the points), as a
+  // part takes them when side views show no depth edge at the contact.
+  const Vec3 c(0.0, 0.0, 0.5);
+  std::vector<Vec3> points = fibonacciSphere(c, Vec3::Constant(0.03), 300);
+  for (const Vec3& p : fibonacciSphere(c + Vec3(0, 0, 0.0675), Vec3::Constant(0.03), 300)) {
+    if (p.z() < c.z() + 0.0675 - 0.022) points.push_back(p);
+  }
+  const double cap_share = 1.0 - 300.0 / static_cast<double>(points.size());
+  ASSERT_GT(cap_share, 0.1);
+  ASSERT_LT(cap_share, 0.3);
+  ShapeFitParams params;
+  const ShapeFitResult plain = fitSuperellipsoid(points, Vec3::Zero(), params);
+  params.robust_scale = 0.005;
+  const ShapeFitResult robust = fitSuperellipsoid(points, Vec3::Zero(), params);
+  EXPECT_GT((plain.shape.center - c).norm(), 0.003);  // pulled up towards the cap (measured 3.3 mm)
+  EXPECT_LT((robust.shape.center - c).norm(), 0.5 * (plain.shape.center - c).norm());  // measured 1.2 mm
+  EXPECT_LT(robust.shape.axes.maxCoeff(), 0.036);
+}
+
 TEST(ShapeFit, TooFewPointsGiveASphereBehindThem) {
   const std::vector<Vec3> points{Vec3(0, 0, 0), Vec3(0.02, 0, 0), Vec3(0, 0.02, 0)};
   const ShapeFitResult fit = fitSuperellipsoid(points, Vec3(0, 0, 1));
@@ -175,6 +195,43 @@ TEST(FruitInstances, OneFruitCutByAStemInOneFrameStaysOne) {
   const std::vector<FruitInstance> fruits = map.fruitInstances();
   ASSERT_EQ(fruits.size(), 1U);
   EXPECT_LT((fruits[0].center() - c).norm(), 0.005);
+}
+
+TEST(FruitInstances, OneFruitSeenInPiecesAroundALeafIsOne) {
+  // A leaf hides a vertical strip 3 cm wide across the fruit's middle from every camera: frames
+  // from the left see its left piece, frames from the right its right piece, a gap between them.
+  RoiMap map;
+  const Vec3 c(0.0, 0.0, 0.5);
+  for (const Vec3& eye : {Vec3(-0.35, -0.25, 0.5), Vec3(-0.3, -0.3, 0.6), Vec3(-0.35, 0.25, 0.5), Vec3(-0.3, 0.3, 0.4)}) {
+    LabelledScan scan = frameOf(eye);
+    visibleSide(c, 0.03, eye, 1, scan);
+    LabelledScan piece = frameOf(eye);
+    for (std::size_t i = 0; i < scan.points.size(); ++i) {
+      if (std::abs(scan.points[i].y()) < 0.015f) continue;
+      piece.points.push_back(scan.points[i]);
+      piece.roi.push_back(1);
+      piece.segment.push_back(1);
+    }
+    map.insert(piece);
+  }
+  const std::vector<FruitInstance> fruits = map.fruitInstances();
+  ASSERT_EQ(fruits.size(), 1U);
+  EXPECT_LT((fruits[0].center() - c).norm(), 0.005);
+}
+
+TEST(FruitInstances, TwoFruitsEachSeenFromItsOwnSideStayTwo) {
+  // Fruits 9 cm apart, never in one frame: one shape through both would be 15 cm long.
+  RoiMap map;
+  const Vec3 left(0.0, -0.045, 0.5);
+  const Vec3 right(0.0, 0.045, 0.5);
+  for (const auto& [centre, eye] : {std::pair{left, Vec3(-0.35, -0.2, 0.5)}, std::pair{right, Vec3(-0.35, 0.2, 0.5)}}) {
+    LabelledScan scan = frameOf(eye);
+    visibleSide(centre, 0.03, eye, 1, scan);
+    map.insert(scan);
+  }
+  const std::vector<FruitInstance> fruits = map.fruitInstances();
+  ASSERT_EQ(fruits.size(), 2U);
+  EXPECT_LT(fruits[0].center().y() * fruits[1].center().y(), 0.0);
 }
 
 TEST(FruitInstances, ClearForgetsEverythingAndUnsegmentedScansGiveOnePerPart) {

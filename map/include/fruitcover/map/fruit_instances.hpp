@@ -37,6 +37,11 @@ struct InstanceParams {
   int min_segment_voxels = 3;     ///< smaller segments only add points to the voxels' current instances
   double split_aspect = 1.7;      ///< a part whose fitted shape is this much longer than wide is split in two
   double explained_share = 0.6;   ///< a part with this share of its points on a larger neighbour's shape joins it
+  /// Parts of a fruit seen around a leaf lie apart with a gap between them; two parts within this
+  /// gap (m) that no frame showed as separate segments join when one compact shape fits both.
+  double fragment_gap = 0.045;
+  double max_semi_axis = 0.05;    ///< … a shape with a longer semi-axis (m) spans two fruits
+  double fragment_share = 0.85;   ///< … and that has this share of each part's points within a voxel of its surface
   /// Instances whose fitted shape has less of its surface near their voxels are not reported:
   /// their points do not support a closed shape (a fruit seen from one side has about half).
   double min_surface_seen = 0.15;
@@ -84,7 +89,8 @@ class FruitInstanceTracker {
   /// One connected part of an instance's voxels while instances are put together.
   struct Candidate {
     int id = 0;
-    std::vector<octomap::OcTreeKey> members;
+    int label = 0;  ///< the (merged) instance its voxels vote for; 0 for voxels no segment reached
+    std::vector<octomap::OcTreeKey> members;  ///< paired with `points` by index
     std::vector<Vec3> points;
     Vec3 view_sum = Vec3::Zero();
     ShapeFitResult fit;
@@ -97,9 +103,19 @@ class FruitInstanceTracker {
   static ShapeFitResult fitCandidate(const Candidate& c, const ShapeFitParams& fit);
   void mergeExplainedParts(std::vector<Candidate>& candidates, const KeyIndex& part,
                            const std::vector<std::size_t>& candidate_of, double resolution, const ShapeFitParams& fit) const;
+  void mergeFragments(std::vector<Candidate>& candidates, const std::vector<int>& root, double resolution,
+                      const ShapeFitParams& fit) const;
+  /// Frames that showed instances `a` and `b` (roots) as separate segments.
+  int separateVotes(const std::vector<int>& root, int a, int b) const;
   void splitElongated(std::vector<Candidate>& candidates, int& next_extra_id, const ShapeFitParams& fit) const;
-  /// Share of `points` inside `shape` or within `tolerance` of its surface (radial distance).
-  static double explainedShare(const Superellipsoid& shape, const std::vector<Vec3>& points, double tolerance);
+  void refineTouching(std::vector<Candidate>& candidates, double resolution, const ShapeFitParams& fit) const;
+  /// Share of `points` inside `shape` (when `inside_counts`) or within `tolerance` of its surface
+  /// (radial distance).
+  static double explainedShare(const Superellipsoid& shape, const std::vector<Vec3>& points, double tolerance,
+                               bool inside_counts = true);
+  static double surfaceShare(const Superellipsoid& shape, const std::vector<Vec3>& points, double tolerance) {
+    return explainedShare(shape, points, tolerance, false);
+  }
   static FruitInstance makeInstance(const RoiOcTree& tree, const Candidate& c);
 
   InstanceParams params_;

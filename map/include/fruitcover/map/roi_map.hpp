@@ -61,6 +61,12 @@ struct MapParams {
             "a fruit part whose fitted shape is this much longer than wide is split in two", Range{1.0, 100.0});
     a.visit("instance_explained_share", instances.explained_share,
             "a fruit part with this share of its points on a larger touching part's fitted shape joins it", Range{0.0, 1.0});
+    a.visit("instance_fragment_gap", instances.fragment_gap,
+            "fruit parts never seen apart within this gap (m) join when one compact shape explains both", Range{0.0, 1.0});
+    a.visit("instance_max_semi_axis", instances.max_semi_axis,
+            "a joined shape with a longer semi-axis (m) is two fruits, not one", Range{0.001, 1.0});
+    a.visit("instance_fragment_share", instances.fragment_share,
+            "… when this share of each part's points lies within a voxel of the joined surface", Range{0.0, 1.0});
     a.visit("instance_min_surface_seen", instances.min_surface_seen,
             "fruit instances with less of their fitted surface near their voxels are not reported", Range{0.0, 1.0});
     a.visit("instance_min_voxels", instances.min_voxels, "fruit instances with fewer ROI voxels are not reported",

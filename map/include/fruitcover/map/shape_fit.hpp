@@ -36,9 +36,15 @@ struct Superellipsoid {
 struct ShapeFitParams {
   double axis_prior = 0.001;      ///< m of residual per point for a 20 % spread of the log semi-axes
   double exponent_prior = 0.001;  ///< m of residual per point for ε 0.3 away from 1
+  /// A fruit seen from one side or in fragments does not show its size; the mean log semi-axis is
+  /// held weakly towards `typical_axis` (m of residual per point for a 30 % spread; 0 turns it off).
+  double size_prior = 0.001;
+  double typical_axis = 0.033;    ///< semi-axis of a typical fruit (m): sweet peppers and tomatoes, 24–45 mm
   double min_axis = 0.005;        ///< semi-axes are kept in [min_axis, max_axis] (m)
   double max_axis = 0.15;
   int max_evaluations = 400;      ///< residual evaluations of the optimiser
+  /// Scale s (m) of a robust fit (Cauchy weights, three reweighting rounds); 0 fits plain least squares.
+  double robust_scale = 0.0;
 };
 
 /// The outcome of a fit.
@@ -47,6 +53,10 @@ struct ShapeFitResult {
   double rms_residual = 0.0;  ///< RMS radial distance of the points to the surface (m)
   bool converged = false;     ///< the optimiser ended on a tolerance, not on its evaluation limit
 };
+
+/// Signed radial distance (m) of `point` to the surface of `shape` along the ray from its centre
+/// (Solina and Bajcsy's measure; negative inside).
+double radialDistance(const Superellipsoid& shape, const Vec3& point);
 
 /// Least-squares sphere through `points` (algebraic fit |p|² = 2 c·p + k); false when the points
 /// are too few (< 4) or degenerate (on a plane or a line).
