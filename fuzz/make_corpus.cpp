@@ -93,6 +93,23 @@ void textures(const fs::path& dir) {
   writeFileAtomic(dir / "small.bmp", std::string(bmp.begin(), bmp.end()));
 }
 
+// The meshes that once crashed, leaked or hung a reader or slipped through ours, made here rather
+// than committed. Each starts with the fuzz target's format byte (2: .ply, 3: .stl).
+void meshRegressions(const fs::path& dir, const std::string& plant_ply, const std::string& plant_stl) {
+  // Cut at 64 KiB: a PLY inside its vertex records fails an assertion in Debian's assimp 5.2; an
+  // ASCII STL inside a facet makes assimp leak the mesh it was building.
+  writeFileAtomic(dir / "regression-truncated-ply-assimp-assert.ply", plant_ply.substr(0, 65536));
+  writeFileAtomic(dir / "regression-truncated-stl-assimp-leak.stl", plant_stl.substr(0, 65536));
+  // A header whose end_header line is misspelt: assimp's PLY reader loops forever.
+  writeFileAtomic(dir / "regression-ply-no-end-header.ply",
+                  "\x02ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+                  "element face 1\nproperty list uchar int vertex_index\nend_hgader\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
+  // An ASCII STL with a nan coordinate.
+  writeFileAtomic(dir / "regression-nan.stl",
+                  "\x03solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex nan 0 0\nvertex 0 1 0\nendloop\n"
+                  "endfacet\nendsolid t\n");
+}
+
 void meshes(const fs::path& dir, const fs::path& scratch) {
   fruitcover::scene::PlantParams params;
   params.height = {0.3, 0.3};
@@ -106,6 +123,7 @@ void meshes(const fs::path& dir, const fs::path& scratch) {
     fruitcover::scene::exportMesh(plant, file);
     writeFileAtomic(dir / (std::string("plant") + extensions[i]), std::string(1, static_cast<char>(i)) + fruitcover::readFile(file));
   }
+  meshRegressions(dir, fruitcover::readFile(dir / "plant.ply"), fruitcover::readFile(dir / "plant.stl"));
   const std::string collada =
       "<?xml version='1.0'?><COLLADA xmlns='http://www.collada.org/2005/11/COLLADASchema' version='1.4.1'><asset><unit "
       "name='inch' meter='0.0254'/><up_axis>Z_UP</up_axis></asset><library_geometries><geometry id='g'><mesh><source "

@@ -192,10 +192,10 @@ std::unique_ptr<aiScene> toAssimp(const TriangleMesh& mesh) {
   return scene;
 }
 
-// Assimp 5.2's PLY reader can loop forever on a malformed file (seen by fuzzing: an ASCII vertex
-// record with one number instead of three, in a file cut short). No library checks a PLY file's
-// records against its header, so this does, before assimp sees the file: every element's records
-// must be there, and an ASCII record must hold as many numbers as its properties say.
+// Assimp 5.2's PLY reader can loop forever on a malformed file (seen by fuzzing: a header whose
+// end_header line is misspelt). No library checks a PLY file's header and records, so this does,
+// before assimp sees the file: the header must end, every element's records must be there, and an
+// ASCII record must hold as many numbers as its properties say.
 struct PlyElement {
   std::string name;
   std::int64_t count = 0;
