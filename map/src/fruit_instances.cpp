@@ -523,10 +523,11 @@ void FruitInstanceTracker::refineTouching(std::vector<Candidate>& candidates, do
     for (const Key& key : candidates[i].members) owner[key] = static_cast<int>(i);
   }
   std::vector<std::set<std::size_t>> touching(candidates.size());
-  for (const auto& [key, i] : owner) {
-    forEachInstanceNeighbour(key, [&](const Key& n) {
+  for (const auto& entry : owner) {
+    const int own = entry.second;  // not a structured binding: clang 14 cannot capture those
+    forEachInstanceNeighbour(entry.first, [&](const Key& n) {
       const auto it = owner.find(n);
-      if (it != owner.end() && it->second != i) touching[static_cast<std::size_t>(i)].insert(static_cast<std::size_t>(it->second));
+      if (it != owner.end() && it->second != own) touching[static_cast<std::size_t>(own)].insert(static_cast<std::size_t>(it->second));
     });
   }
   ShapeFitParams robust = fit;

@@ -497,13 +497,14 @@ void RoiMap::exportBinaryOcTree(const std::filesystem::path& path) const { tree_
 
 std::vector<FruitInstance> RoiMap::fruitInstances() const { return instances_->instances(*tree_, roi_voxels_); }
 
-void RoiMap::exportPly(const std::filesystem::path& path) const {
+void RoiMap::exportPly(const std::filesystem::path& path) const { exportPly(path, fruitInstances()); }
+
+void RoiMap::exportPly(const std::filesystem::path& path, const std::vector<FruitInstance>& fruits) const {
   struct Vertex {
     float x, y, z;
     std::uint8_t r, g, b;
     std::int32_t instance;
   };
-  const std::vector<FruitInstance> fruits = fruitInstances();
   std::unordered_map<Key, std::int32_t, Key::KeyHash> instance_of;
   for (const FruitInstance& fruit : fruits) {
     for (const Key& key : fruit.voxels) instance_of[key] = fruit.id;

@@ -326,8 +326,8 @@ void writeTrialOutputs(const std::filesystem::path& dir, const TrialResult& resu
   nlohmann::json fruits = nlohmann::json::array();
   if (map != nullptr) {
     map->save(dir / "map.ot");
-    map->exportPly(dir / "map.ply");
     const std::vector<map::FruitInstance> instances = map->fruitInstances();
+    map->exportPly(dir / "map.ply", instances);
     writeFileAtomic(dir / "fruits.csv", fruitsCsv(instances, result.rows.back().metrics));
     for (std::size_t k = 0; k < instances.size(); ++k) {
       const map::FruitInstance& f = instances[k];

@@ -219,6 +219,8 @@ class RoiMap {
   /// id (0 = none), and a `fruit` element listing the instances (id, centre, semi-axes, exponents,
   /// volume, voxels, surface seen).
   void exportPly(const std::filesystem::path& path) const;
+  /// The same with instances already computed by fruitInstances() (they take a shape fit each).
+  void exportPly(const std::filesystem::path& path, const std::vector<FruitInstance>& fruits) const;
 
  private:
   void applyTransitions(const std::vector<RoiTransition>& transitions);
