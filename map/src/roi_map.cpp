@@ -36,6 +36,7 @@ void MapParams::validate(const std::string& what) const {
         "0 < clamp_min < 0.5 < clamp_max < 1");
   check(proximity_max_distance >= 0.0, "proximity_max_distance", "a distance ≥ 0");
   check(proximity_resolution > 0.0, "proximity_resolution", "a grid size > 0");
+  check(shape_fit.min_axis < shape_fit.max_axis, "shape_min_axis/shape_max_axis", "shape_min_axis < shape_max_axis");
 }
 
 namespace {
@@ -495,7 +496,9 @@ RoiMap RoiMap::load(const std::filesystem::path& path, MapParams params) {
 
 void RoiMap::exportBinaryOcTree(const std::filesystem::path& path) const { tree_->writeBinaryOcTree(path); }
 
-std::vector<FruitInstance> RoiMap::fruitInstances() const { return instances_->instances(*tree_, roi_voxels_); }
+std::vector<FruitInstance> RoiMap::fruitInstances() const {
+  return instances_->instances(*tree_, roi_voxels_, params_.shape_fit);
+}
 
 void RoiMap::exportPly(const std::filesystem::path& path) const { exportPly(path, fruitInstances()); }
 

@@ -35,6 +35,7 @@ struct MapParams {
   double proximity_max_distance = 0.3;  ///< d_max of the paper's weight formula
   double proximity_resolution = 0.05;   ///< grid of the proximity field
   InstanceParams instances;             ///< fruit instance association (instance_* fields)
+  ShapeFitParams shape_fit;             ///< each instance's superellipsoid fit (shape_* fields)
 
   /// The fields as the `map` section of a configuration names them (roi flat, as roi_hit, ...).
   template <class Archive>
@@ -71,6 +72,17 @@ struct MapParams {
             "fruit instances with less of their fitted surface near their voxels are not reported", Range{0.0, 1.0});
     a.visit("instance_min_voxels", instances.min_voxels, "fruit instances with fewer ROI voxels are not reported",
             Range{1, 1e6});
+    a.visit("shape_axis_prior", shape_fit.axis_prior,
+            "fruit shape fit: residual (m per point) of a 20 % spread of the log semi-axes (towards a sphere)", Range{0.0, 1.0});
+    a.visit("shape_exponent_prior", shape_fit.exponent_prior,
+            "fruit shape fit: residual (m per point) of superellipsoid exponents 0.3 away from 1", Range{0.0, 1.0});
+    a.visit("shape_size_prior", shape_fit.size_prior,
+            "fruit shape fit: residual (m per point) of a mean semi-axis 30 % off shape_typical_axis; 0 turns it off",
+            Range{0.0, 1.0});
+    a.visit("shape_typical_axis", shape_fit.typical_axis, "fruit shape fit: semi-axis of a typical fruit (m)",
+            Range{0.001, 1.0});
+    a.visit("shape_min_axis", shape_fit.min_axis, "fruit shape fit: smallest semi-axis (m)", Range{0.0001, 1.0});
+    a.visit("shape_max_axis", shape_fit.max_axis, "fruit shape fit: largest semi-axis (m)", Range{0.0001, 10.0});
   }
   /// Reads a map parameter file (the fields above); errors name the file and the field.
   static MapParams fromYaml(const YamlField& node);
