@@ -637,9 +637,8 @@ double FruitInstanceTracker::explainedShare(const Superellipsoid& shape, const s
   if (points.empty()) return 0.0;
   int explained = 0;
   for (const Vec3& p : points) {
-    const double f = shape.insideOutside(p);
-    const double distance = (p - shape.center).norm() * std::abs(1.0 - std::pow(std::max(f, 1e-12), -shape.epsilon1 / 2.0));
-    explained += ((inside_counts && f <= 1.0) || distance <= tolerance) ? 1 : 0;
+    const double distance = radialDistance(shape, p);  // negative inside
+    explained += ((inside_counts && distance <= 0.0) || std::abs(distance) <= tolerance) ? 1 : 0;
   }
   return static_cast<double>(explained) / static_cast<double>(points.size());
 }
