@@ -318,7 +318,6 @@ std::vector<FruitInstance> FruitInstanceTracker::instances(const RoiOcTree& tree
   });
   const double resolution = tree.getResolution();
   std::vector<Candidate> candidates;
-  std::vector<std::size_t> candidate_of(parts.size());
   int extra_id = next_id_;
   int previous_label = -1;
   for (const std::size_t p : order) {
@@ -336,12 +335,13 @@ std::vector<FruitInstance> FruitInstanceTracker::instances(const RoiOcTree& tree
       }
     }
     c.fit = fitCandidate(c, fit);
-    candidate_of[p] = candidates.size();
     candidates.push_back(std::move(c));
   }
-  mergeExplainedParts(candidates, part, candidate_of, resolution, fit);
+  mergeExplainedParts(candidates, resolution, fit);
   mergeFragments(candidates, root, resolution, fit);
-  splitElongated(candidates, extra_id, fit);
+  splitElongated(candidates, extra_id, resolution, fit);
+  // A split may leave a half that is a piece of the neighbouring fruit, cut off with the pair.
+  mergeExplainedParts(candidates, resolution, fit);
   refineTouching(candidates, resolution, fit);
   std::vector<FruitInstance> out;
   for (const Candidate& c : candidates) {
@@ -365,23 +365,27 @@ ShapeFitResult FruitInstanceTracker::fitCandidate(const Candidate& c, const Shap
   return fitSuperellipsoid(c.points, view, fit);
 }
 
-void FruitInstanceTracker::mergeExplainedParts(std::vector<Candidate>& candidates,
-                                               const KeyIndex& part,
-                                               const std::vector<std::size_t>& candidate_of, double resolution,
+void FruitInstanceTracker::mergeExplainedParts(std::vector<Candidate>& candidates, double resolution,
                                                const ShapeFitParams& fit) const {
-  // Parts within two voxels of each other, by candidate: a fruit's far side may be cut off from
-  // its near side by a ring of voxels not (yet) ROI.
+  KeyIndex owner;
+  for (std::size_t i = 0; i < candidates.size(); ++i) {
+    if (candidates[i].merged_into >= 0) continue;
+    for (const Key& key : candidates[i].members) owner[key] = static_cast<int>(i);
+  }
+  // Parts within two voxels of each other: a fruit's far side may be cut off from its near side
+  // by a ring of voxels not (yet) ROI.
   std::vector<std::set<std::size_t>> adjacent(candidates.size());
   for (std::size_t i = 0; i < candidates.size(); ++i) {
+    if (candidates[i].merged_into >= 0) continue;
     for (const Key& key : candidates[i].members) {
       for (int dz = -2; dz <= 2; ++dz) {
         for (int dy = -2; dy <= 2; ++dy) {
           for (int dx = -2; dx <= 2; ++dx) {
             const Key n(static_cast<octomap::key_type>(key[0] + dx), static_cast<octomap::key_type>(key[1] + dy),
                         static_cast<octomap::key_type>(key[2] + dz));
-            const auto it = part.find(n);
-            if (it == part.end()) continue;
-            const std::size_t j = candidate_of[static_cast<std::size_t>(it->second)];
+            const auto it = owner.find(n);
+            if (it == owner.end()) continue;
+            const auto j = static_cast<std::size_t>(it->second);
             if (j != i) adjacent[i].insert(j);
           }
         }
@@ -414,7 +418,10 @@ void FruitInstanceTracker::mergeExplainedParts(std::vector<Candidate>& candidate
           best = a;
         }
       }
-      if (best == b || best_share < params_.explained_share) continue;
+      if (best == b || best_share < params_.explained_share) {
+        changed = dissolveBetweenNeighbours(candidates, adjacent, b, resolution, fit) || changed;
+        continue;
+      }
       Candidate& large = candidates[best];
       large.members.insert(large.members.end(), small.members.begin(), small.members.end());
       large.points.insert(large.points.end(), small.points.begin(), small.points.end());
@@ -432,6 +439,65 @@ void FruitInstanceTracker::mergeExplainedParts(std::vector<Candidate>& candidate
     }
     if (!changed) break;
   }
+}
+
+bool FruitInstanceTracker::dissolveBetweenNeighbours(std::vector<Candidate>& candidates,
+                                                     std::vector<std::set<std::size_t>>& adjacent, std::size_t b,
+                                                     double resolution, const ShapeFitParams& fit) const {
+  // Two stacked fruits seen from a side where no depth edge parts them give one image segment
+  // across both: its upper half lies on the upper fruit's surface and its lower half on the lower
+  // one's, so no single neighbour explains it. When two larger neighbours' shapes together explain
+  // it, each voxel goes to the neighbour whose surface is nearer.
+  const Candidate& small = candidates[b];
+  const auto surfaceDistance = [](const Superellipsoid& shape, const Vec3& p) {
+    return std::max(radialDistance(shape, p), 0.0);  // inside counts as on it, as in explainedShare
+  };
+  const auto usable = [&](std::size_t a) {
+    const Candidate& c = candidates[a];
+    return c.merged_into < 0 && c.members.size() >= small.members.size() && c.points.size() >= 6;
+  };
+  std::size_t best_a = b;
+  std::size_t best_b = b;
+  double best_share = 0.0;
+  for (const std::size_t first : adjacent[b]) {
+    if (!usable(first)) continue;
+    for (const std::size_t second : adjacent[b]) {
+      if (second <= first || !usable(second)) continue;
+      int explained = 0;
+      for (const Vec3& p : small.points) {
+        const double d = std::min(surfaceDistance(candidates[first].fit.shape, p), surfaceDistance(candidates[second].fit.shape, p));
+        explained += d <= resolution ? 1 : 0;
+      }
+      const double share = static_cast<double>(explained) / static_cast<double>(small.points.size());
+      if (share > best_share) {
+        best_share = share;
+        best_a = first;
+        best_b = second;
+      }
+    }
+  }
+  if (best_a == b || best_share < params_.straddle_share) return false;
+  Candidate& upper = candidates[best_a];
+  Candidate& lower = candidates[best_b];
+  for (std::size_t i = 0; i < small.members.size(); ++i) {
+    const Vec3& p = small.points[i];
+    Candidate& to = surfaceDistance(upper.fit.shape, p) <= surfaceDistance(lower.fit.shape, p) ? upper : lower;
+    to.members.push_back(small.members[i]);
+    to.points.push_back(p);
+  }
+  upper.fit = fitCandidate(upper, fit);
+  lower.fit = fitCandidate(lower, fit);
+  candidates[b].merged_into = static_cast<int>(best_a);
+  for (const std::size_t c : adjacent[b]) {
+    adjacent[c].erase(b);
+    for (const std::size_t into : {best_a, best_b}) {
+      if (c == into) continue;
+      adjacent[into].insert(c);
+      adjacent[c].insert(into);
+    }
+  }
+  adjacent[b].clear();
+  return true;
 }
 
 int FruitInstanceTracker::separateVotes(const std::vector<int>& root, int a, int b) const {
@@ -581,7 +647,27 @@ void FruitInstanceTracker::refineTouching(std::vector<Candidate>& candidates, do
   }
 }
 
-void FruitInstanceTracker::splitElongated(std::vector<Candidate>& candidates, int& next_extra_id, const ShapeFitParams& fit) const {
+void FruitInstanceTracker::refineSplit(Candidate& a, Candidate& b, double resolution, const ShapeFitParams& fit) {
+  std::vector<Vec3> points = a.points;
+  points.insert(points.end(), b.points.begin(), b.points.end());
+  std::vector<octomap::OcTreeKey> members = a.members;
+  members.insert(members.end(), b.members.begin(), b.members.end());
+  std::vector<bool> second(a.points.size(), false);
+  second.resize(points.size(), true);
+  ShapeFitParams robust = fit;
+  robust.robust_scale = 0.5 * resolution;
+  const Vec3 view = a.view_sum.norm() > 1e-9 ? Vec3(a.view_sum.normalized()) : Vec3::Zero();
+  second = splitBetweenTwoShapes(points, second, view, robust);
+  a.members.clear(), a.points.clear(), b.members.clear(), b.points.clear();
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    Candidate& side = second[k] ? b : a;
+    side.members.push_back(members[k]);
+    side.points.push_back(points[k]);
+  }
+}
+
+void FruitInstanceTracker::splitElongated(std::vector<Candidate>& candidates, int& next_extra_id, double resolution,
+                                         const ShapeFitParams& fit) const {
   // Two touching fruits that no frame has shown apart are one part; its fitted shape is then about
   // twice as long as it is wide, which no fruit here is (aspect ≤ 1.3). Split such a part in two
   // along its long axis (2-means on the projection), and keep the split when both halves are
@@ -620,6 +706,8 @@ void FruitInstanceTracker::splitElongated(std::vector<Candidate>& candidates, in
       side.members.push_back(candidates[i].members[k]);
       side.points.push_back(candidates[i].points[k]);
     }
+    if (static_cast<int>(a.members.size()) < params_.min_voxels || static_cast<int>(b.members.size()) < params_.min_voxels) continue;
+    refineSplit(a, b, resolution, fit);
     if (static_cast<int>(a.members.size()) < params_.min_voxels || static_cast<int>(b.members.size()) < params_.min_voxels) continue;
     a.fit = fitCandidate(a, fit);
     b.fit = fitCandidate(b, fit);

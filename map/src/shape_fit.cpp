@@ -197,4 +197,28 @@ double radialDistance(const Superellipsoid& shape, const Vec3& point) {
   return (point - shape.center).norm() * (1.0 - std::pow(std::max(f, 1e-12), -shape.epsilon1 / 2.0));
 }
 
+std::vector<bool> splitBetweenTwoShapes(std::span<const Vec3> points, std::vector<bool> second, const Vec3& view_direction,
+                                        const ShapeFitParams& params, int max_rounds) {
+  // k-means with superellipsoids: a cut across the long axis of a tilted fit runs diagonally
+  // through the contact of two stacked fruits and leaves a cap of each with the other. Each side's
+  // shape (fitted robustly when `params` says so, so that the cap does not pull it) takes the
+  // points nearer its surface, until no point changes sides.
+  for (int round = 0; round < max_rounds; ++round) {
+    std::vector<Vec3> first_points;
+    std::vector<Vec3> second_points;
+    for (std::size_t k = 0; k < points.size(); ++k) (second[k] ? second_points : first_points).push_back(points[k]);
+    if (first_points.size() < 6 || second_points.size() < 6) break;
+    const Superellipsoid first_shape = fitSuperellipsoid(first_points, view_direction, params).shape;
+    const Superellipsoid second_shape = fitSuperellipsoid(second_points, view_direction, params).shape;
+    bool moved = false;
+    for (std::size_t k = 0; k < points.size(); ++k) {
+      const bool nearer_second = std::abs(radialDistance(second_shape, points[k])) < std::abs(radialDistance(first_shape, points[k]));
+      moved = moved || nearer_second != second[k];
+      second[k] = nearer_second;
+    }
+    if (!moved) break;
+  }
+  return second;
+}
+
 }  // namespace fruitcover::map

@@ -95,6 +95,31 @@ TEST(ShapeFit, RobustFitLeavesANeighboursCapOut) {
   EXPECT_LT(robust.shape.axes.maxCoeff(), 0.036);
 }
 
+TEST(ShapeFit, TwoShapeSplitMovesTheCapsAcrossATiltedCut) {
+  // Two stacked fruits 7.5 mm apart, cut by a plane tilted 30° and 1.2 cm off their contact, as
+  // 2-means along the long axis of a tilted fit cuts them: one side holds a cap of the other fruit.
+  const Vec3 lower(0.0, 0.0, 0.5);
+  const Vec3 upper(0.0, 0.0, 0.5675);
+  std::vector<Vec3> points = fibonacciSphere(lower, Vec3::Constant(0.03), 400);
+  const std::vector<Vec3> upper_points = fibonacciSphere(upper, Vec3::Constant(0.03), 400);
+  points.insert(points.end(), upper_points.begin(), upper_points.end());
+  const Vec3 normal = Vec3(std::sin(std::numbers::pi / 6), 0.0, std::cos(std::numbers::pi / 6));
+  std::vector<bool> cut;
+  int wrong_before = 0;
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    cut.push_back((points[k] - Vec3(0.0, 0.0, 0.546)).dot(normal) > 0.0);
+    wrong_before += cut.back() != (k >= 400) ? 1 : 0;
+  }
+  ASSERT_GT(wrong_before, 40);  // the premise: the cut is wrong for over 5 % of the points (measured 76)
+  ShapeFitParams params;
+  params.robust_scale = 0.005;
+  const std::vector<bool> sides = splitBetweenTwoShapes(points, cut, Vec3::Zero(), params);
+  int wrong_after = 0;
+  for (std::size_t k = 0; k < points.size(); ++k) wrong_after += sides[k] != (k >= 400) ? 1 : 0;
+  // Points where the spheres nearly touch are almost equally near both surfaces; measured 0.
+  EXPECT_LE(wrong_after, 4);
+}
+
 TEST(ShapeFit, TooFewPointsGiveASphereBehindThem) {
   const std::vector<Vec3> points{Vec3(0, 0, 0), Vec3(0.02, 0, 0), Vec3(0, 0.02, 0)};
   const ShapeFitResult fit = fitSuperellipsoid(points, Vec3(0, 0, 1));
@@ -103,14 +128,18 @@ TEST(ShapeFit, TooFewPointsGiveASphereBehindThem) {
   EXPECT_GT(fit.shape.center.z(), 0.0);
 }
 
-// Points of a sphere's side facing `eye`, as one camera frame would give them.
-void visibleSide(const Vec3& c, double r, const Vec3& eye, std::uint16_t segment, LabelledScan& scan) {
-  for (const Vec3& p : fibonacciSphere(c, Vec3::Constant(r), 4000)) {
+// Points of an ellipsoid's side facing `eye`, as one camera frame would give them.
+void visibleSide(const Vec3& c, const Vec3& axes, const Vec3& eye, std::uint16_t segment, LabelledScan& scan) {
+  for (const Vec3& p : fibonacciSphere(c, axes, 4000)) {
     if ((p - c).dot(eye - p) <= 0.0) continue;
     scan.points.push_back(p.cast<float>());
     scan.roi.push_back(1);
     scan.segment.push_back(segment);
   }
+}
+
+void visibleSide(const Vec3& c, double r, const Vec3& eye, std::uint16_t segment, LabelledScan& scan) {
+  visibleSide(c, Vec3::Constant(r), eye, segment, scan);
 }
 
 LabelledScan frameOf(const Vec3& eye) {
@@ -232,6 +261,42 @@ TEST(FruitInstances, TwoFruitsEachSeenFromItsOwnSideStayTwo) {
   const std::vector<FruitInstance> fruits = map.fruitInstances();
   ASSERT_EQ(fruits.size(), 2U);
   EXPECT_LT(fruits[0].center().y() * fruits[1].center().y(), 0.0);
+}
+
+TEST(FruitInstances, ABandSeenAcrossStackedFruitsIsSharedOutBetweenThem) {
+  // Capsicum fruits hang one above the other, 7.5 mm apart. Frames from one side show them apart;
+  // from the other side leaves hide all but a band across their contact, which shows no depth
+  // edge and comes as one segment. No voxel of the band was labelled before, so it starts an
+  // instance of its own, half on each fruit, which must end shared out between the two.
+  RoiMap map;
+  const Vec3 lower(0.0, 0.0, 0.5);
+  const Vec3 upper(0.0, 0.0, 0.5675);
+  const double contact = 0.53375;
+  for (const Vec3& eye : {Vec3(-0.4, 0.0, 0.53), Vec3(-0.4, -0.1, 0.6), Vec3(-0.4, 0.1, 0.45)}) {
+    LabelledScan scan = frameOf(eye);
+    visibleSide(lower, 0.03, eye, 1, scan);
+    visibleSide(upper, 0.03, eye, 2, scan);
+    map.insert(scan);
+  }
+  for (const Vec3& eye : {Vec3(0.4, 0.0, contact), Vec3(0.35, 0.15, contact), Vec3(0.35, -0.15, contact)}) {
+    LabelledScan whole = frameOf(eye);
+    visibleSide(lower, 0.03, eye, 1, whole);
+    visibleSide(upper, 0.03, eye, 1, whole);
+    LabelledScan band = frameOf(eye);
+    for (std::size_t i = 0; i < whole.points.size(); ++i) {
+      if (std::abs(whole.points[i].z() - contact) > 0.025 || whole.points[i].x() < 0.01f) continue;
+      band.points.push_back(whole.points[i]);
+      band.roi.push_back(1);
+      band.segment.push_back(1);
+    }
+    map.insert(band);
+  }
+  const std::vector<FruitInstance> fruits = map.fruitInstances();
+  ASSERT_EQ(fruits.size(), 2U);
+  for (const FruitInstance& f : fruits) {
+    const Vec3 truth = f.center().z() < contact ? lower : upper;
+    EXPECT_LT((f.center() - truth).norm(), 0.005) << "instance " << f.id;
+  }
 }
 
 TEST(FruitInstances, ClearForgetsEverythingAndUnsegmentedScansGiveOnePerPart) {

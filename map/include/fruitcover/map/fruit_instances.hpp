@@ -23,6 +23,7 @@
 
 #include <cstdint>
 #include <map>
+#include <set>
 #include <unordered_map>
 #include <utility>
 #include <vector>
@@ -37,6 +38,9 @@ struct InstanceParams {
   int min_segment_voxels = 3;     ///< smaller segments only add points to the voxels' current instances
   double split_aspect = 1.7;      ///< a part whose fitted shape is this much longer than wide is split in two
   double explained_share = 0.6;   ///< a part with this share of its points on a larger neighbour's shape joins it
+  /// A part that no single neighbour explains but two larger neighbours' shapes do, for this share
+  /// of its points, is shared out between them (a segment across two touching fruits).
+  double straddle_share = 0.75;
   /// Parts of a fruit seen around a leaf lie apart with a gap between them; two parts within this
   /// gap (m) that no frame showed as separate segments join when one compact shape fits both.
   double fragment_gap = 0.045;
@@ -101,13 +105,19 @@ class FruitInstanceTracker {
   std::vector<int> mergedRoots() const;
   Vec3 observedPoint(const RoiOcTree& tree, const octomap::OcTreeKey& key) const;
   static ShapeFitResult fitCandidate(const Candidate& c, const ShapeFitParams& fit);
-  void mergeExplainedParts(std::vector<Candidate>& candidates, const KeyIndex& part,
-                           const std::vector<std::size_t>& candidate_of, double resolution, const ShapeFitParams& fit) const;
+  void mergeExplainedParts(std::vector<Candidate>& candidates, double resolution, const ShapeFitParams& fit) const;
   void mergeFragments(std::vector<Candidate>& candidates, const std::vector<int>& root, double resolution,
                       const ShapeFitParams& fit) const;
+  /// Shares out part `b` between the two larger neighbours whose shapes explain it together;
+  /// false when no pair does.
+  bool dissolveBetweenNeighbours(std::vector<Candidate>& candidates, std::vector<std::set<std::size_t>>& adjacent,
+                                 std::size_t b, double resolution, const ShapeFitParams& fit) const;
   /// Frames that showed instances `a` and `b` (roots) as separate segments.
   int separateVotes(const std::vector<int>& root, int a, int b) const;
-  void splitElongated(std::vector<Candidate>& candidates, int& next_extra_id, const ShapeFitParams& fit) const;
+  void splitElongated(std::vector<Candidate>& candidates, int& next_extra_id, double resolution,
+                      const ShapeFitParams& fit) const;
+  /// Moves points between the two halves of a split to the half whose surface is nearer.
+  static void refineSplit(Candidate& a, Candidate& b, double resolution, const ShapeFitParams& fit);
   void refineTouching(std::vector<Candidate>& candidates, double resolution, const ShapeFitParams& fit) const;
   /// Share of `points` inside `shape` (when `inside_counts`) or within `tolerance` of its surface
   /// (radial distance).

@@ -62,6 +62,10 @@ struct MapParams {
             "a fruit part whose fitted shape is this much longer than wide is split in two", Range{1.0, 100.0});
     a.visit("instance_explained_share", instances.explained_share,
             "a fruit part with this share of its points on a larger touching part's fitted shape joins it", Range{0.0, 1.0});
+    a.visit("instance_straddle_share", instances.straddle_share,
+            "a fruit part with this share of its points on two larger touching parts' shapes together is shared out "
+            "between them",
+            Range{0.0, 1.0});
     a.visit("instance_fragment_gap", instances.fragment_gap,
             "fruit parts never seen apart within this gap (m) join when one compact shape explains both", Range{0.0, 1.0});
     a.visit("instance_max_semi_axis", instances.max_semi_axis,

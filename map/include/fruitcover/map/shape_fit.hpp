@@ -11,6 +11,7 @@
 #include <Eigen/Geometry>
 
 #include <span>
+#include <vector>
 
 namespace fruitcover::map {
 
@@ -66,5 +67,12 @@ bool fitSphere(std::span<const Vec3> points, Vec3& center, double& radius);
 /// cameras into the fruit; zero when unknown). Needs at least 6 points; with fewer, or when the
 /// sphere start is degenerate, the result is a sphere around the points' box placed behind them.
 ShapeFitResult fitSuperellipsoid(std::span<const Vec3> points, const Vec3& view_direction, const ShapeFitParams& params = {});
+
+/// Splits `points` between two shapes: starting from `second` (true for the points of the second
+/// side), each side's shape, fitted as `fitSuperellipsoid` does, takes the points nearer its
+/// surface, for at most `max_rounds` rounds or until no point moves. Returns the final sides;
+/// they stay as they are once a side has fewer than 6 points.
+std::vector<bool> splitBetweenTwoShapes(std::span<const Vec3> points, std::vector<bool> second, const Vec3& view_direction,
+                                        const ShapeFitParams& params, int max_rounds = 3);
 
 }  // namespace fruitcover::map
