@@ -1,9 +1,9 @@
 # What each library may link, directly or through others. The layers follow the data's way
-# (core → scene → sensor → perception → map → robot → planning → eval → sim → experiment → cli);
+# (core → scene → sensor → perception → map → robot → planning → eval → session → sim → experiment → cli);
 # a layer reaches only layers below it, and only those it uses. The `layering` test compares these
 # rules with the link closure CMake computes for every target (layers.txt in the build folder).
 
-set(FRUITCOVER_LAYERS core scene sensor renderer perception map robot planning statistics eval sim experiment)
+set(FRUITCOVER_LAYERS core scene sensor renderer perception map robot planning statistics eval session sim experiment)
 
 # fruitcover layers each layer may reach.
 set(allowed_core "")
@@ -16,7 +16,8 @@ set(allowed_robot core scene map)
 set(allowed_planning core sensor perception map)
 set(allowed_statistics "")
 set(allowed_eval core scene map)
-set(allowed_sim core scene sensor renderer perception map robot planning eval)
+set(allowed_session core scene sensor perception map robot planning)
+set(allowed_sim core scene sensor renderer perception map robot planning eval session)
 set(allowed_experiment core statistics)
 
 # Third-party libraries a layer must not reach (the simulator's and the map's heavy ones).
@@ -27,5 +28,7 @@ set(forbidden_perception ${simulator_libraries} octomap ompl)
 set(forbidden_map ${simulator_libraries} opencv_core ompl)
 set(forbidden_robot embree opencv_core)
 set(forbidden_planning ${simulator_libraries} ompl)
+# A session runs on a real arm too: no renderer (Embree) and no simulator.
+set(forbidden_session embree)
 set(forbidden_statistics ${simulator_libraries} octomap opencv_core ompl tbb yaml-cpp)
 set(forbidden_experiment ${simulator_libraries} octomap opencv_core ompl)

@@ -1,7 +1,7 @@
 # sim: the simulator's implementations of the planning interfaces (robot, cameras) and trials.
 fruitcover_add_library(sim
   SOURCES src/simulated_robot.cpp src/trial.cpp src/overview.cpp
-  DEPS fruitcover::planning fruitcover::robot fruitcover::renderer fruitcover::perception fruitcover::eval
+  DEPS fruitcover::session fruitcover::planning fruitcover::robot fruitcover::renderer fruitcover::perception fruitcover::eval
   PRIVATE_DEPS nlohmann_json::nlohmann_json opencv_imgproc opencv_imgcodecs)
 
 fruitcover_add_test(sim_tests

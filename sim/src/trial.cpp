@@ -84,11 +84,7 @@ std::string SceneConfig::displayName() const {
 
 void TrialConfig::validate(const std::string& source) const {
   ConfigChecker::check(*this, source);
-  camera.validate(fmt::format("{}: camera", source));
-  planner.map.validate(fmt::format("{}: map", source));
-  planner.detector.validate(fmt::format("{}: detector", source));
-  planner.move_to_see.detector.validate(fmt::format("{}: move_to_see.detector", source));
-  planner.global.validate(fmt::format("{}: global_planner", source));
+  RunConfig::validate(source);
 }
 
 namespace {

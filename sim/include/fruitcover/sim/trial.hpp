@@ -9,6 +9,7 @@
 #include "fruitcover/planning/viewpoint_planner.hpp"
 #include "fruitcover/scene/scenarios.hpp"
 #include "fruitcover/scene/scene.hpp"
+#include "fruitcover/session/run_config.hpp"
 #include "fruitcover/sim/simulated_robot.hpp"
 
 #include <filesystem>
@@ -17,6 +18,9 @@
 #include <vector>
 
 namespace fruitcover::sim {
+
+using session::RobotConfig;
+using session::TrialSettings;
 
 /// The scene a trial runs on (the `scene` section): a world or scene file, or a built-in scenario.
 struct SceneConfig {
@@ -41,33 +45,6 @@ struct SceneConfig {
   std::string displayName() const;
 };
 
-/// The arm and its base (the `robot` section).
-struct RobotConfig {
-  std::string arm = "ur5";      ///< ur5 | ur5e
-  std::string base = "scene";   ///< static | gantry | scene (what the scene asks for, else static)
-
-  template <class Archive>
-  void serialize(Archive& a) {
-    a.visit("arm", arm, "UR model", Choices{{"ur5", "ur5e"}});
-    a.visit("base", base, "robot base; scene = what the scene asks for, else static", Choices{{"static", "gantry", "scene"}});
-  }
-};
-
-/// How long a trial runs and what it keeps (the `trial` section).
-struct TrialSettings {
-  std::string planner = "combined";  ///< a registered planner
-  std::string planner_name;          ///< the name reports group the trial by ("" = the planner)
-  std::uint64_t seed = 1;            ///< every random choice of the trial flows from it
-  double budget_s = 120.0;           ///< plan duration at which the trial ends (s)
-  /// Consecutive steps without a motion before the trial ends early (the map has nothing left
-  /// worth a move, or nothing is reachable); the metrics then stay as they are to the budget.
-  int max_idle_steps = 10;
-  bool views = false;                ///< keep the colour image at every viewpoint (views/)
-
-  template <class Archive>
-  void serialize(Archive& a);  // defined in trial.cpp's header part below (needs the planner names)
-};
-
 /// What the simulator adds to the camera (the `simulator` section).
 struct SimulatorSettings {
   double depth_noise_at_1m = 0.0;  ///< σ of Gaussian depth noise at 1 m (grows with depth²); 0 = none
@@ -82,29 +59,15 @@ struct SimulatorSettings {
 /// Everything a trial runs, declared once: `run --config FILE` reads it, every trial folder keeps
 /// it as config.yaml (and in summary.json), and `run --config <trial>/config.yaml` runs the same
 /// trial again.
-struct TrialConfig {
+struct TrialConfig : session::RunConfig {
   SceneConfig scene;
-  TrialSettings trial;
-  RobotConfig robot;
-  sensor::CameraIntrinsics camera = sensor::CameraIntrinsics::paperCamera();  ///< renderer and planner alike
   SimulatorSettings simulator;
-  robot::PlannerSettings motion;
-  planning::PlannerParams planner;
 
   template <class Archive>
   void serialize(Archive& a) {
     a.visit("scene", scene, "the scene");
-    a.visit("trial", trial, "the planner, seed and budget");
-    a.visit("robot", robot, "the arm and its base");
-    a.visit("camera", camera, "intrinsics of the RGB-D camera and the array cameras (renderer and planner)");
     a.visit("simulator", simulator, "what the simulated camera adds");
-    a.visit("motion", motion, "the motion planner");
-    a.visit("map", planner.map, "the ROI octree");
-    a.visit("detector", planner.detector, "the fruit detector of the RGB-D frames the map takes");
-    a.visit("segmentation", planner.segmentation, "how each frame's fruit pixels are split into fruits for the map's instances");
-    a.visit("global_planner", planner.global, "the global viewpoint planner");
-    a.visit("move_to_see", planner.move_to_see, "3D Move to See");
-    a.visit("random", planner.random, "the random baseline planner");
+    RunConfig::serialize(a);
   }
 
   /// Checks the values that must fit together (each section's validate); throws InputError naming
@@ -112,16 +75,6 @@ struct TrialConfig {
   void validate(const std::string& source) const;
 };
 
-template <class Archive>
-void TrialSettings::serialize(Archive& a) {
-  a.visit("planner", planner, "planner, one of the registered ones (fruitcover run --help lists them)",
-          Choices{planning::plannerNames()});
-  a.visit("planner_name", planner_name, "name reports group the trial by (\"\" = the planner)");
-  a.visit("seed", seed, "seed of every random choice", Range{0, 4.611686018427388e18});
-  a.visit("budget", budget_s, "plan duration at which the trial ends (s)", Range{0.1, 1e6});
-  a.visit("max_idle_steps", max_idle_steps, "steps without a motion in a row before the trial ends early", Range{1, 100000});
-  a.visit("views", views, "keep the colour image at every viewpoint in views/");
-}
 
 /// Reads a trial configuration file on top of `config` (sections and fields it does not name keep
 /// their values); relative paths in its scene section are taken from the file's folder.

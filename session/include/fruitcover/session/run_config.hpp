@@ -1,0 +1,82 @@
+#pragma once
+/// @file
+/// What a planner session on an arm runs, wherever the arm is: the planner, seed and budget, the
+/// arm, the camera, the motion planner and every planner parameter. A trial adds its scene and
+/// what the simulated camera adds (`sim::TrialConfig`); the ROS planner node and the Python
+/// package read the same sections from the same files, so each parameter is declared once.
+
+#include "fruitcover/core/config.hpp"
+#include "fruitcover/planning/planner.hpp"
+#include "fruitcover/planning/planner_registry.hpp"
+#include "fruitcover/robot/motion_planner.hpp"
+#include "fruitcover/sensor/camera.hpp"
+
+#include <cstdint>
+#include <string>
+
+namespace fruitcover::session {
+
+/// The arm and its base (the `robot` section).
+struct RobotConfig {
+  std::string arm = "ur5";      ///< ur5 | ur5e
+  std::string base = "scene";   ///< static | gantry | scene (what the scene asks for, else static)
+
+  template <class Archive>
+  void serialize(Archive& a) {
+    a.visit("arm", arm, "UR model", Choices{{"ur5", "ur5e"}});
+    a.visit("base", base, "robot base; scene = what the scene asks for, else static", Choices{{"static", "gantry", "scene"}});
+  }
+};
+
+/// How long a session runs and what it keeps (the `trial` section).
+struct TrialSettings {
+  std::string planner = "combined";  ///< a registered planner
+  std::string planner_name;          ///< the name reports group the trial by ("" = the planner)
+  std::uint64_t seed = 1;            ///< every random choice of the trial flows from it
+  double budget_s = 120.0;           ///< plan duration at which the trial ends (s)
+  /// Consecutive steps without a motion before the trial ends early (the map has nothing left
+  /// worth a move, or nothing is reachable); the metrics then stay as they are to the budget.
+  int max_idle_steps = 10;
+  bool views = false;                ///< keep the colour image at every viewpoint (views/)
+
+  template <class Archive>
+  void serialize(Archive& a) {
+    a.visit("planner", planner, "planner, one of the registered ones (fruitcover run --help lists them)",
+            Choices{planning::plannerNames()});
+    a.visit("planner_name", planner_name, "name reports group the trial by (\"\" = the planner)");
+    a.visit("seed", seed, "seed of every random choice", Range{0, 4.611686018427388e18});
+    a.visit("budget", budget_s, "plan duration at which the trial ends (s)", Range{0.1, 1e6});
+    a.visit("max_idle_steps", max_idle_steps, "steps without a motion in a row before the trial ends early",
+            Range{1, 100000});
+    a.visit("views", views, "keep the colour image at every viewpoint in views/");
+  }
+};
+
+/// The sections every planner session reads, in the order config.yaml writes them.
+struct RunConfig {
+  TrialSettings trial;
+  RobotConfig robot;
+  sensor::CameraIntrinsics camera = sensor::CameraIntrinsics::paperCamera();  ///< renderer and planner alike
+  robot::PlannerSettings motion;
+  planning::PlannerParams planner;
+
+  template <class Archive>
+  void serialize(Archive& a) {
+    a.visit("trial", trial, "the planner, seed and budget");
+    a.visit("robot", robot, "the arm and its base");
+    a.visit("camera", camera, "intrinsics of the RGB-D camera and the array cameras (renderer and planner)");
+    a.visit("motion", motion, "the motion planner");
+    a.visit("map", planner.map, "the ROI octree");
+    a.visit("detector", planner.detector, "the fruit detector of the RGB-D frames the map takes");
+    a.visit("segmentation", planner.segmentation, "how each frame's fruit pixels are split into fruits for the map's instances");
+    a.visit("global_planner", planner.global, "the global viewpoint planner");
+    a.visit("move_to_see", planner.move_to_see, "3D Move to See");
+    a.visit("random", planner.random, "the random baseline planner");
+  }
+
+  /// Checks the values that must fit together (each section's validate); throws InputError naming
+  /// `source` and the field.
+  void validate(const std::string& source) const;
+};
+
+}  // namespace fruitcover::session
