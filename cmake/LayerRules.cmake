@@ -3,7 +3,7 @@
 # a layer reaches only layers below it, and only those it uses. The `layering` test compares these
 # rules with the link closure CMake computes for every target (layers.txt in the build folder).
 
-set(FRUITCOVER_LAYERS core scene sensor renderer perception map robot planning statistics eval session sim experiment)
+set(FRUITCOVER_LAYERS core scene sensor renderer perception map robot planning statistics eval session sim experiment ros_bridge)
 
 # fruitcover layers each layer may reach.
 set(allowed_core "")
@@ -19,6 +19,7 @@ set(allowed_eval core scene map)
 set(allowed_session core scene sensor perception map robot planning)
 set(allowed_sim core scene sensor renderer perception map robot planning eval session)
 set(allowed_experiment core statistics)
+set(allowed_ros_bridge core scene sensor perception map robot planning session)
 
 # Third-party libraries a layer must not reach (the simulator's and the map's heavy ones).
 set(simulator_libraries embree assimp tinyxml2 stb)
@@ -30,5 +31,6 @@ set(forbidden_robot embree opencv_core)
 set(forbidden_planning ${simulator_libraries} ompl)
 # A session runs on a real arm too: no renderer (Embree) and no simulator.
 set(forbidden_session embree)
+set(forbidden_ros_bridge embree)
 set(forbidden_statistics ${simulator_libraries} octomap opencv_core ompl tbb yaml-cpp)
 set(forbidden_experiment ${simulator_libraries} octomap opencv_core ompl)

@@ -502,17 +502,12 @@ std::vector<FruitInstance> RoiMap::fruitInstances() const {
 
 void RoiMap::exportPly(const std::filesystem::path& path) const { exportPly(path, fruitInstances()); }
 
-void RoiMap::exportPly(const std::filesystem::path& path, const std::vector<FruitInstance>& fruits) const {
-  struct Vertex {
-    float x, y, z;
-    std::uint8_t r, g, b;
-    std::int32_t instance;
-  };
-  std::unordered_map<Key, std::int32_t, Key::KeyHash> instance_of;
+std::vector<OccupiedVoxel> RoiMap::occupiedVoxels(const std::vector<FruitInstance>& fruits) const {
+  std::unordered_map<Key, int, Key::KeyHash> instance_of;
   for (const FruitInstance& fruit : fruits) {
     for (const Key& key : fruit.voxels) instance_of[key] = fruit.id;
   }
-  std::vector<Vertex> vertices;
+  std::vector<OccupiedVoxel> voxels;
   const unsigned depth_max = tree_->getTreeDepth();
   for (auto it = tree_->begin_leafs(), end = tree_->end_leafs(); it != end; ++it) {
     if (!tree_->isNodeOccupied(*it)) {
@@ -524,14 +519,26 @@ void RoiMap::exportPly(const std::filesystem::path& path, const std::vector<Frui
       for (unsigned y = 0; y < size; ++y) {
         for (unsigned x = 0; x < size; ++x) {
           const Key key = offsetKey(lo, static_cast<int>(x), static_cast<int>(y), static_cast<int>(z));
-          const Vec3 c = centerOf(key);
           const auto instance = instance_of.find(key);
-          vertices.push_back({static_cast<float>(c.x()), static_cast<float>(c.y()), static_cast<float>(c.z()),
-                              static_cast<std::uint8_t>(roi ? 220 : 160), static_cast<std::uint8_t>(roi ? 30 : 160),
-                              static_cast<std::uint8_t>(roi ? 30 : 160), instance == instance_of.end() ? 0 : instance->second});
+          voxels.push_back({centerOf(key), roi, instance == instance_of.end() ? 0 : instance->second});
         }
       }
     }
+  }
+  return voxels;
+}
+
+void RoiMap::exportPly(const std::filesystem::path& path, const std::vector<FruitInstance>& fruits) const {
+  struct Vertex {
+    float x, y, z;
+    std::uint8_t r, g, b;
+    std::int32_t instance;
+  };
+  std::vector<Vertex> vertices;
+  for (const OccupiedVoxel& v : occupiedVoxels(fruits)) {
+    const auto [r, g, b] = v.color();
+    vertices.push_back({static_cast<float>(v.center.x()), static_cast<float>(v.center.y()), static_cast<float>(v.center.z()), r,
+                        g, b, static_cast<std::int32_t>(v.instance)});
   }
   std::string bytes = fmt::format(
       "ply\nformat binary_little_endian 1.0\ncomment fruitcover ROI map: occupied voxel centres, ROI red\n"

@@ -13,6 +13,8 @@
 
 #include <octomap/OcTreeKey.h>
 
+#include <array>
+#include <cstdint>
 #include <filesystem>
 #include <functional>
 #include <memory>
@@ -151,6 +153,18 @@ struct MapCounts {
   std::size_t tree_nodes = 0;
 };
 
+/// One occupied voxel of the map, as map.ply and the ROS map cloud list them.
+struct OccupiedVoxel {
+  Vec3 center = Vec3::Zero();
+  bool roi = false;  ///< ROI log-odds above the threshold
+  int instance = 0;  ///< fruit instance id, 0 = none
+
+  /// Its colour in map.ply and the ROS map cloud: ROI red, others grey.
+  std::array<std::uint8_t, 3> color() const {
+    return roi ? std::array<std::uint8_t, 3>{220, 30, 30} : std::array<std::uint8_t, 3>{160, 160, 160};
+  }
+};
+
 /// The ROI map. Owns its tree and the derived structures (ROI key set, proximity field), which
 /// `clear` and `load` reset together — the reference code never cleared its proximity structure
 /// between trials; this one cannot leak ROIs from an earlier map.
@@ -237,6 +251,9 @@ class RoiMap {
   void exportPly(const std::filesystem::path& path) const;
   /// The same with instances already computed by fruitInstances() (they take a shape fit each).
   void exportPly(const std::filesystem::path& path, const std::vector<FruitInstance>& fruits) const;
+  /// Every occupied voxel (leaves larger than a voxel expanded), in the tree's leaf order, with
+  /// the instance of `fruits` it belongs to: what map.ply and the ROS map cloud show.
+  std::vector<OccupiedVoxel> occupiedVoxels(const std::vector<FruitInstance>& fruits) const;
 
  private:
   void applyTransitions(const std::vector<RoiTransition>& transitions);
