@@ -1,0 +1,31 @@
+#pragma once
+/// @file
+/// ROS 1 messages to and from the bridge's plain values (C++17: the ROS side of the facade).
+
+#include "fruitcover/ros_bridge/messages.hpp"
+
+#include <geometry_msgs/Transform.h>
+#include <sensor_msgs/CameraInfo.h>
+#include <sensor_msgs/Image.h>
+#include <sensor_msgs/PointCloud2.h>
+#include <trajectory_msgs/JointTrajectory.h>
+
+#include <string>
+#include <vector>
+
+namespace fruitcover::ros_nodes {
+
+ros_bridge::ImageMsg fromRos(const sensor_msgs::Image& image);
+ros_bridge::CameraInfoMsg fromRos(const sensor_msgs::CameraInfo& info);
+ros_bridge::TransformMsg fromRos(const geometry_msgs::Transform& transform);
+
+sensor_msgs::Image toRos(const ros_bridge::ImageMsg& image);
+sensor_msgs::CameraInfo toRos(const ros_bridge::CameraInfoMsg& info);
+geometry_msgs::Transform toRos(const ros_bridge::TransformMsg& transform);
+/// The trajectory with its header left for the caller (stamp 0 starts it on arrival).
+trajectory_msgs::JointTrajectory toRos(const ros_bridge::JointTrajectoryMsg& trajectory);
+/// The map cloud as PointCloud2 with fields x, y, z (float32), rgb (packed float32, as RViz
+/// reads it), roi (uint8) and instance (int32); unordered (height 1), dense.
+sensor_msgs::PointCloud2 toRos(const std::vector<ros_bridge::MapPointMsg>& cloud, const std::string& frame_id);
+
+}  // namespace fruitcover::ros_nodes
