@@ -1,10 +1,11 @@
 #pragma once
 /// @file
 /// The simulator's side of the planning interfaces: a UR arm on its base that plans with OMPL
-/// around the scene's structure and the map's occupied voxels and "executes" a motion by moving
-/// to the trajectory's end, and cameras that render what it sees.
+/// around the scene's structure and the map's occupied voxels (session::PlannedArm) and
+/// "executes" a motion by moving to the trajectory's end, and cameras that render what it sees.
 
 #include "fruitcover/planning/interfaces.hpp"
+#include "fruitcover/session/planned_arm.hpp"
 #include "fruitcover/robot/motion_planner.hpp"
 #include "fruitcover/robot/workspace.hpp"
 #include "fruitcover/scene/scene.hpp"
@@ -21,32 +22,20 @@ struct ExecutedMotion {
 };
 
 /// The simulated arm. Its state is the configuration; a successful motion moves it to the
-/// trajectory's end and is kept in `history`. Workspace, planner and obstacles are its own.
-class SimulatedRobot : public planning::RobotInterface {
+/// trajectory's end and is kept in `history`. Planning is the PlannedArm's, as on a real arm.
+class SimulatedRobot : public session::PlannedArm {
  public:
   /// `scene` gives the static structure (not the plants: the planner learns them from the map).
   SimulatedRobot(const scene::Scene& scene, robot::RobotModel model, robot::Workspace workspace,
                  robot::PlannerSettings settings = {});
 
-  Pose cameraPose() const override;
-  bool inWorkspace(const Vec3& camera_position) const override;
-  bool reachable(const Pose& camera) const override;
-  planning::MotionResult moveTo(const Pose& camera) override;
-  planning::MotionResult moveStraight(const Pose& camera) override;
-  void updateObstacles(const map::RoiMap& map) override;
-
-  const robot::RobotModel& model() const { return model_; }
-  const robot::Configuration& configuration() const { return configuration_; }
+  robot::Configuration configuration() const override { return configuration_; }
   const std::vector<ExecutedMotion>& history() const { return history_; }
 
- private:
-  planning::MotionResult execute(const robot::MotionPlan& plan);
+ protected:
+  std::string execute(const robot::MotionPlan& plan) override;
 
-  robot::RobotModel model_;
-  robot::Workspace workspace_;
-  robot::ObstacleGrid structure_;  ///< static boxes only
-  robot::ObstacleGrid obstacles_;  ///< structure + the map's occupied voxels
-  robot::MotionPlanner planner_;
+ private:
   robot::Configuration configuration_;
   std::vector<ExecutedMotion> history_;
 };

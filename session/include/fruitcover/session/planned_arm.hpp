@@ -1,0 +1,50 @@
+#pragma once
+/// @file
+/// The planner's view of an arm that plans its own motions: a UR arm on its base that plans with
+/// OMPL around the static structure and the map's occupied voxels, as in every trial. Where the
+/// arm is and how a planned motion is carried out is the subclass's: the simulator moves to the
+/// trajectory's end, the ROS planner node sends it to the arm's controller and waits for arrival.
+
+#include "fruitcover/planning/interfaces.hpp"
+#include "fruitcover/robot/collision.hpp"
+#include "fruitcover/robot/motion_planner.hpp"
+#include "fruitcover/robot/workspace.hpp"
+
+#include <string>
+
+namespace fruitcover::session {
+
+/// An arm behind the planning interface that plans its motions itself.
+class PlannedArm : public planning::RobotInterface {
+ public:
+  /// `structure` holds the static obstacles (the plants are not among them: the planner learns
+  /// them from the map).
+  PlannedArm(robot::RobotModel model, robot::Workspace workspace, robot::ObstacleGrid structure,
+             robot::PlannerSettings settings = {});
+
+  Pose cameraPose() const override;
+  bool inWorkspace(const Vec3& camera_position) const override;
+  bool reachable(const Pose& camera) const override;
+  planning::MotionResult moveTo(const Pose& camera) override;
+  planning::MotionResult moveStraight(const Pose& camera) override;
+  void updateObstacles(const map::RoiMap& map) override;
+
+  const robot::RobotModel& model() const { return model_; }
+  /// Where the arm is now.
+  virtual robot::Configuration configuration() const = 0;
+
+ protected:
+  /// Carries out a planned motion; "" when the arm got to its end, else why not.
+  virtual std::string execute(const robot::MotionPlan& plan) = 0;
+
+ private:
+  planning::MotionResult carryOut(const robot::MotionPlan& plan);
+
+  robot::RobotModel model_;
+  robot::Workspace workspace_;
+  robot::ObstacleGrid structure_;  ///< static boxes only
+  robot::ObstacleGrid obstacles_;  ///< structure + the map's occupied voxels
+  robot::MotionPlanner planner_;
+};
+
+}  // namespace fruitcover::session

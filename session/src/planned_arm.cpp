@@ -1,0 +1,52 @@
+#include "fruitcover/session/planned_arm.hpp"
+
+namespace fruitcover::session {
+
+PlannedArm::PlannedArm(robot::RobotModel model, robot::Workspace workspace, robot::ObstacleGrid structure,
+                       robot::PlannerSettings settings)
+    : model_(std::move(model)),
+      workspace_(std::move(workspace)),
+      structure_(std::move(structure)),
+      obstacles_(structure_),
+      planner_(model_, settings) {
+  planner_.setObstacles(&obstacles_);
+}
+
+Pose PlannedArm::cameraPose() const { return model_.cameraPose(configuration()); }
+
+bool PlannedArm::inWorkspace(const Vec3& camera_position) const { return workspace_.contains(camera_position); }
+
+bool PlannedArm::reachable(const Pose& camera) const { return !model_.inverseCamera(camera, configuration()).empty(); }
+
+planning::MotionResult PlannedArm::carryOut(const robot::MotionPlan& plan) {
+  planning::MotionResult result;
+  result.planning_s = plan.planning_seconds;
+  if (!plan.ok()) {
+    result.failure = robot::toString(plan.failure);
+    if (!plan.message.empty()) {
+      result.failure += ": " + plan.message;
+    }
+    return result;
+  }
+  result.failure = execute(plan);
+  result.ok = result.failure.empty();
+  if (result.ok) {
+    result.duration_s = plan.duration();
+    result.joint_length = plan.jointLength();
+  }
+  return result;
+}
+
+planning::MotionResult PlannedArm::moveTo(const Pose& camera) { return carryOut(planner_.planToCamera(configuration(), camera)); }
+
+planning::MotionResult PlannedArm::moveStraight(const Pose& camera) {
+  return carryOut(planner_.straightCameraMove(configuration(), camera));
+}
+
+void PlannedArm::updateObstacles(const map::RoiMap& map) {
+  obstacles_ = structure_;
+  obstacles_.addOccupiedVoxels(map);
+  robot::clearAroundArm(obstacles_, planner_.collision(), configuration());
+}
+
+}  // namespace fruitcover::session
