@@ -10,6 +10,9 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
+# fruitcover's libraries are static. Defined before any find_package: catkin's CMake modules (ROS)
+# define BUILD_SHARED_LIBS as ON when nobody has, which would turn every library shared.
+option(BUILD_SHARED_LIBS "Build fruitcover's libraries as shared libraries" OFF)
 option(FRUITCOVER_WERROR "Treat compiler warnings as errors (CI sets this)" OFF)
 option(FRUITCOVER_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(FRUITCOVER_BUILD_TESTS "Build the GoogleTest suites" ON)

@@ -53,21 +53,7 @@ struct RunFlags {
 
 // Applies "section.key=value" as a one-key YAML document, so it is checked like a file's value.
 void applySet(const std::string& text, sim::TrialConfig& config) {
-  const auto equals = text.find('=');
-  if (equals == std::string::npos || equals == 0) {
-    throw InputError(fmt::format("--set '{}': expected SECTION.KEY=VALUE, e.g. global_planner.alpha=0.3", text));
-  }
-  const std::string path = text.substr(0, equals);
-  std::string yaml;
-  std::string indent;
-  std::size_t begin = 0;
-  for (std::size_t dot = path.find('.'); dot != std::string::npos; dot = path.find('.', begin)) {
-    yaml += indent + path.substr(begin, dot - begin) + ":\n";
-    indent += "  ";
-    begin = dot + 1;
-  }
-  yaml += indent + path.substr(begin) + ": " + text.substr(equals + 1) + "\n";
-  sim::readTrialConfigText(yaml, fmt::format("--set {}", text), config);
+  sim::readTrialConfigText(assignmentAsYaml(text, "--set"), fmt::format("--set {}", text), config);
 }
 
 // Defaults, then --config files in order, then the per-set files, then the flags given, then --set.

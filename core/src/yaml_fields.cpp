@@ -207,4 +207,21 @@ std::string YamlField::getString(const std::string& key, const std::string& fall
   return has(key) ? (*this)[key].asString() : fallback;
 }
 
+std::string assignmentAsYaml(const std::string& text, const std::string& what) {
+  const auto equals = text.find('=');
+  if (equals == std::string::npos || equals == 0) {
+    throw InputError(fmt::format("{} '{}': expected SECTION.KEY=VALUE, e.g. global_planner.alpha=0.3", what, text));
+  }
+  const std::string path = text.substr(0, equals);
+  std::string yaml;
+  std::string indent;
+  std::size_t begin = 0;
+  for (std::size_t dot = path.find('.'); dot != std::string::npos; dot = path.find('.', begin)) {
+    yaml += indent + path.substr(begin, dot - begin) + ":\n";
+    indent += "  ";
+    begin = dot + 1;
+  }
+  return yaml + indent + path.substr(begin) + ": " + text.substr(equals + 1) + "\n";
+}
+
 }  // namespace fruitcover

@@ -18,12 +18,10 @@ int colorChannels(const std::string& encoding) {
   return 0;
 }
 
-// Checks an image's size, step and data length against the camera info.
-void checkImage(const ImageMsg& image, const CameraInfoMsg& info, std::size_t pixel_bytes, const std::string& what,
-                const std::string& field) {
-  if (image.width != info.width || image.height != info.height) {
-    throw InputError(fmt::format("{}: {}: {}×{} pixels, but the camera info says {}×{}", what, field, image.width,
-                                 image.height, info.width, info.height));
+// Checks an image's step and data length against its own size.
+void checkImage(const ImageMsg& image, std::size_t pixel_bytes, const std::string& what, const std::string& field) {
+  if (image.width == 0 || image.height == 0) {
+    throw InputError(fmt::format("{}: {}: empty image ({}×{})", what, field, image.width, image.height));
   }
   if (image.step < image.width * pixel_bytes) {
     throw InputError(fmt::format("{}: {}.step: {} bytes per row, expected at least {}", what, field, image.step,
@@ -33,35 +31,22 @@ void checkImage(const ImageMsg& image, const CameraInfoMsg& info, std::size_t pi
     throw InputError(fmt::format("{}: {}.data: {} bytes, expected step × height = {}", what, field, image.data.size(),
                                  static_cast<std::size_t>(image.step) * image.height));
   }
-  if (image.is_bigendian && pixel_bytes > 1) {
-    throw InputError(fmt::format("{}: {}: big-endian images are not supported", what, field));
+}
+
+void checkSize(const ImageMsg& image, const CameraInfoMsg& info, const std::string& what, const std::string& field) {
+  if (image.width != info.width || image.height != info.height) {
+    throw InputError(fmt::format("{}: {}: {}×{} pixels, but the camera info says {}×{}", what, field, image.width,
+                                 image.height, info.width, info.height));
   }
 }
 
-cv::Mat colorFrom(const ImageMsg& image, const CameraInfoMsg& info, const std::string& what) {
-  const int channels = colorChannels(image.encoding);
-  if (channels == 0) {
-    throw InputError(fmt::format("{}: color.encoding: '{}', expected rgb8, bgr8, rgba8 or bgra8", what, image.encoding));
-  }
-  checkImage(image, info, static_cast<std::size_t>(channels), what, "color");
-  const bool rgb_order = image.encoding[0] == 'r';
-  cv::Mat bgr(static_cast<int>(image.height), static_cast<int>(image.width), CV_8UC3);
-  for (int v = 0; v < bgr.rows; ++v) {
-    const std::uint8_t* in = image.data.data() + static_cast<std::size_t>(v) * image.step;
-    auto* out = bgr.ptr<cv::Vec3b>(v);
-    for (int u = 0; u < bgr.cols; ++u, in += channels) {
-      out[u] = rgb_order ? cv::Vec3b(in[2], in[1], in[0]) : cv::Vec3b(in[0], in[1], in[2]);
-    }
-  }
-  return bgr;
-}
-
-cv::Mat depthFrom(const ImageMsg& image, const CameraInfoMsg& info, const std::string& what) {
+cv::Mat depthFrom(const ImageMsg& image, const std::string& what) {
   const bool metres = image.encoding == "32FC1";
   if (!metres && image.encoding != "16UC1") {
     throw InputError(fmt::format("{}: depth.encoding: '{}', expected 32FC1 (m) or 16UC1 (mm)", what, image.encoding));
   }
-  checkImage(image, info, metres ? 4 : 2, what, "depth");
+  checkImage(image, metres ? 4 : 2, what, "depth");
+  if (image.is_bigendian) throw InputError(fmt::format("{}: depth: big-endian depth images are not supported", what));
   const float no_return = std::numeric_limits<float>::quiet_NaN();
   cv::Mat depth(static_cast<int>(image.height), static_cast<int>(image.width), CV_32FC1);
   for (int v = 0; v < depth.rows; ++v) {
@@ -83,6 +68,24 @@ cv::Mat depthFrom(const ImageMsg& image, const CameraInfoMsg& info, const std::s
 }
 
 }  // namespace
+
+cv::Mat bgrImageFrom(const ImageMsg& image, const std::string& what, const std::string& field) {
+  const int channels = colorChannels(image.encoding);
+  if (channels == 0) {
+    throw InputError(fmt::format("{}: {}.encoding: '{}', expected rgb8, bgr8, rgba8 or bgra8", what, field, image.encoding));
+  }
+  checkImage(image, static_cast<std::size_t>(channels), what, field);
+  const bool rgb_order = image.encoding[0] == 'r';
+  cv::Mat bgr(static_cast<int>(image.height), static_cast<int>(image.width), CV_8UC3);
+  for (int v = 0; v < bgr.rows; ++v) {
+    const std::uint8_t* in = image.data.data() + static_cast<std::size_t>(v) * image.step;
+    auto* out = bgr.ptr<cv::Vec3b>(v);
+    for (int u = 0; u < bgr.cols; ++u, in += channels) {
+      out[u] = rgb_order ? cv::Vec3b(in[2], in[1], in[0]) : cv::Vec3b(in[0], in[1], in[2]);
+    }
+  }
+  return bgr;
+}
 
 Pose poseFrom(const TransformMsg& transform, const std::string& what) {
   const auto& q = transform.rotation_xyzw;
@@ -141,8 +144,10 @@ CameraInfoMsg cameraInfoFrom(const sensor::CameraIntrinsics& k) {
 sensor::RgbdFrame rgbdFrameFrom(const RgbdMsg& message, const sensor::CameraIntrinsics& depth_range, const std::string& what) {
   sensor::RgbdFrame frame;
   frame.intrinsics = intrinsicsFrom(message.info, depth_range, what);
-  frame.color = colorFrom(message.color, message.info, what);
-  frame.depth = depthFrom(message.depth, message.info, what);
+  checkSize(message.color, message.info, what, "color");
+  checkSize(message.depth, message.info, what, "depth");
+  frame.color = bgrImageFrom(message.color, what, "color");
+  frame.depth = depthFrom(message.depth, what);
   frame.camera_pose = poseFrom(message.world_from_optical, what + ": camera pose") * opticalFromBody();
   return frame;
 }

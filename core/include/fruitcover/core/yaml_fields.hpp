@@ -66,4 +66,8 @@ class YamlField {
   std::string field_;
 };
 
+/// "section.key=value" (as `run --set` takes it) as a one-key YAML document, so that it is read and
+/// checked like a file's value; InputError naming `what` without a '=' after a key.
+std::string assignmentAsYaml(const std::string& text, const std::string& what);
+
 }  // namespace fruitcover

@@ -34,6 +34,8 @@ CameraInfoMsg cameraInfoFrom(const sensor::CameraIntrinsics& intrinsics);
 /// 32FC1 in metres or 16UC1 in millimetres (0 and non-finite values are no return), both of the
 /// camera info's size; the pose converted from the optical frame to the body frame.
 sensor::RgbdFrame rgbdFrameFrom(const RgbdMsg& message, const sensor::CameraIntrinsics& depth_range, const std::string& what);
+/// A colour image (rgb8, bgr8, rgba8, bgra8) as CV_8UC3 BGR; errors name `what` and `field`.
+cv::Mat bgrImageFrom(const ImageMsg& image, const std::string& what, const std::string& field);
 /// A colour image (CV_8UC3 BGR) as bgr8, a depth image (CV_32FC1, m) as 32FC1.
 ImageMsg colorImageFrom(const cv::Mat& bgr);
 ImageMsg depthImageFrom(const cv::Mat& depth);

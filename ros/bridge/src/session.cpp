@@ -1,0 +1,231 @@
+#include "fruitcover/ros_bridge/session.hpp"
+
+#include "fruitcover/core/error.hpp"
+#include "fruitcover/core/yaml_fields.hpp"
+#include "fruitcover/planning/viewpoint_planner.hpp"
+#include "fruitcover/robot/collision.hpp"
+#include "fruitcover/robot/workspace.hpp"
+#include "fruitcover/ros_bridge/convert.hpp"
+#include "fruitcover/scene/scenarios.hpp"
+#include "fruitcover/session/planned_arm.hpp"
+#include "fruitcover/session/run_config.hpp"
+
+#include <fmt/format.h>
+
+#include <filesystem>
+
+namespace fruitcover::ros_bridge {
+namespace {
+
+// The file's sections a session reads; a trial's scene and simulator sections are skipped, so
+// that one configuration file serves the simulator and the robot.
+session::RunConfig readRunConfig(const SessionOptions& options) {
+  session::RunConfig config;
+  std::string source = "defaults";
+  if (!options.config_file.empty()) {
+    const YamlField file = YamlField::loadFile(options.config_file);
+    if (!file.node().IsMap()) file.fail("expected a map of configuration sections");
+    YAML::Node sections = YAML::Clone(file.node());
+    sections.remove("scene");
+    sections.remove("simulator");
+    ConfigReader::read(YamlField(sections, options.config_file, ""), config);
+    source = options.config_file;
+  }
+  for (const std::string& text : options.overrides) {
+    const std::string what = fmt::format("override {}", text);
+    ConfigReader::read(YamlField::fromString(assignmentAsYaml(text, "override"), what), config);
+  }
+  ConfigChecker::check(config, source);
+  config.validate(source);
+  if (!config.planner.global.sampling_region) {
+    throw InputError(fmt::format("{}: global_planner.sampling_region: a robot session must set the box where general "
+                                 "frontiers count (the plants' row), e.g. [xmin, ymin, zmin, xmax, ymax, zmax]",
+                                 source));
+  }
+  return config;
+}
+
+robot::RobotModel robotModelFor(const session::RunConfig& config, const SessionOptions& options) {
+  const std::string base_name = config.robot.base == "scene" ? "static" : config.robot.base;
+  robot::BaseConfig base = robot::BaseConfig::byName(base_name, "robot.base");
+  if (base.type == robot::BaseType::StaticPole) {
+    base.world_from_base_link = poseFrom(options.world_from_base_link, "world_from_base_link");
+  }
+  return robot::RobotModel(robot::UrParams::byName(config.robot.arm, "robot.arm"), base);
+}
+
+robot::ObstacleGrid structureFor(const SessionOptions& options, const robot::RobotModel& model) {
+  scene::Scene structure;
+  if (!options.structure_world.empty() || !options.structure_scenario.empty()) {
+    scene::SceneRequest request;
+    if (!options.structure_world.empty()) request.file = options.structure_world;
+    if (!options.structure_scenario.empty()) request.scenario = options.structure_scenario;
+    for (const std::string& folder : options.model_paths) request.model_path.emplace_back(folder);
+    scene::MeshLibrary meshes;
+    structure = scene::loadScene(request, meshes);
+  }
+  return robot::structureObstacles(structure, model);
+}
+
+}  // namespace
+
+// Named (not anonymous) namespace: PlannerSession::Impl holds these as members.
+namespace detail {
+
+// The arm as the hooks reach it: it plans like every PlannedArm and sends the plan out.
+class HookedArm : public session::PlannedArm {
+ public:
+  HookedArm(robot::RobotModel model, robot::Workspace workspace, robot::ObstacleGrid structure, robot::PlannerSettings settings,
+            const RobotHooks& hooks, double period)
+      : PlannedArm(model, std::move(workspace), std::move(structure), settings),
+        hooks_(hooks),
+        joint_names_(defaultJointNames(model)),
+        period_(period) {}
+
+  robot::Configuration configuration() const override {
+    const std::vector<double> q = hooks_.joint_positions();
+    if (q.size() != joint_names_.size()) {
+      throw InputError(fmt::format("joint states: {} positions, expected {} ({})", q.size(), joint_names_.size(),
+                                   fmt::join(joint_names_, ", ")));
+    }
+    return Eigen::Map<const Eigen::VectorXd>(q.data(), static_cast<Eigen::Index>(q.size()));
+  }
+  const std::vector<std::string>& jointNames() const { return joint_names_; }
+
+ protected:
+  std::string execute(const robot::MotionPlan& plan) override {
+    return hooks_.execute(trajectoryMessageFrom(plan.trajectory, joint_names_, period_));
+  }
+
+ private:
+  const RobotHooks& hooks_;
+  std::vector<std::string> joint_names_;
+  double period_;
+};
+
+// The cameras as the hooks reach them.
+class HookedCameras : public planning::ObservationSource {
+ public:
+  HookedCameras(const RobotHooks& hooks, const sensor::CameraIntrinsics& camera, bool with_array)
+      : hooks_(hooks), camera_(camera), with_array_(with_array), layout_(sensor::CameraArray::paperLayout()) {}
+
+  planning::Observation observe() override {
+    planning::Observation observation{rgbdFrameFrom(hooks_.observe(), camera_, "rgbd"), std::nullopt};
+    if (with_array_ && hooks_.observe_array) {
+      if (const std::optional<ArrayMsg> array = hooks_.observe_array()) observation.array = arrayImagesFrom(*array);
+    }
+    return observation;
+  }
+
+ private:
+  sensor::ArrayImages arrayImagesFrom(const ArrayMsg& message) const {
+    sensor::ArrayImages images;
+    const Pose center = poseFrom(message.world_from_center_optical, "array: centre camera pose") * opticalFromBody();
+    for (int i = 0; i < sensor::kArrayCameras; ++i) {
+      const auto index = static_cast<std::size_t>(i);
+      const ImageMsg& color = message.color[index];
+      if (color.width != static_cast<std::uint32_t>(camera_.width) || color.height != static_cast<std::uint32_t>(camera_.height)) {
+        throw InputError(fmt::format("array image {}: {}×{} pixels, expected the camera's {}×{}", i, color.width, color.height,
+                                     camera_.width, camera_.height));
+      }
+      images.color[index] = bgrImageFrom(color, fmt::format("array image {}", i), "color");
+      images.poses[index] = layout_.cameraPose(center, i);
+    }
+    return images;
+  }
+
+  const RobotHooks& hooks_;
+  sensor::CameraIntrinsics camera_;
+  bool with_array_;
+  sensor::CameraArray layout_;
+};
+
+}  // namespace detail
+
+struct PlannerSession::Impl {
+  Impl(const SessionOptions& options, RobotHooks robot_hooks)
+      : hooks(std::move(robot_hooks)),
+        config(readRunConfig(options)),
+        model(robotModelFor(config, options)),
+        arm(model, loadWorkspace(model), structureFor(options, model), config.motion, hooks, options.trajectory_period),
+        cameras(hooks, config.camera, planning::findPlanner(config.trial.planner, "trial.planner").uses_camera_array),
+        planner(config.trial.planner, config.planner, config.camera, sensor::CameraArray::paperLayout(), config.trial.seed) {}
+
+  static robot::Workspace loadWorkspace(const robot::RobotModel& model) {
+    return robot::Workspace::loadOrCompute(model, model.base().workspace_resolution, model.base().workspace_step,
+                                           robot::Workspace::defaultCacheDir());
+  }
+
+  RobotHooks hooks;  // before the arm and the cameras, which hold references to it
+  session::RunConfig config;
+  robot::RobotModel model;
+  detail::HookedArm arm;
+  detail::HookedCameras cameras;
+  planning::ViewpointPlanner planner;
+  double plan_duration_s = 0.0;
+};
+
+PlannerSession::PlannerSession(const SessionOptions& options, RobotHooks hooks) {
+  if (!hooks.execute || !hooks.joint_positions || !hooks.observe) {
+    throw std::invalid_argument("PlannerSession: the execute, joint_positions and observe hooks are required");
+  }
+  impl_ = std::make_unique<Impl>(options, std::move(hooks));
+  robot::seedMotionPlanning(impl_->config.trial.seed);
+}
+
+PlannerSession::~PlannerSession() = default;
+
+std::vector<std::string> PlannerSession::jointNames() const { return impl_->arm.jointNames(); }
+
+std::string PlannerSession::configurationYaml() const { return toYaml(ConfigWriter::tree(impl_->config)); }
+
+void PlannerSession::start() { impl_->planner.start(impl_->arm, impl_->cameras); }
+
+StepMsg PlannerSession::step() {
+  const planning::PlannerStep step = impl_->planner.step(impl_->arm, impl_->cameras);
+  if (step.moved) impl_->plan_duration_s += step.motion.duration_s;
+  StepMsg out;
+  out.moved = step.moved;
+  out.kind = planning::toString(step.kind);
+  out.message = step.message;
+  out.motion_duration_s = step.moved ? step.motion.duration_s : 0.0;
+  out.plan_duration_s = impl_->plan_duration_s;
+  out.camera_optical = transformFrom(step.camera * opticalFromBody().inverse());
+  return out;
+}
+
+bool PlannerSession::finished() const { return impl_->plan_duration_s >= impl_->config.trial.budget_s; }
+
+double PlannerSession::planDuration() const { return impl_->plan_duration_s; }
+
+std::vector<MapPointMsg> PlannerSession::mapCloud() const {
+  return mapCloudFrom(impl_->planner.map(), impl_->planner.map().fruitInstances());
+}
+
+std::vector<FruitMsg> PlannerSession::fruits() const {
+  std::vector<FruitMsg> out;
+  for (const map::FruitInstance& f : impl_->planner.map().fruitInstances()) {
+    const Eigen::Quaterniond q(f.shape.rotation);
+    out.push_back({f.id,
+                   {f.shape.center.x(), f.shape.center.y(), f.shape.center.z()},
+                   {f.shape.axes.x(), f.shape.axes.y(), f.shape.axes.z()},
+                   {q.x(), q.y(), q.z(), q.w()},
+                   f.volume,
+                   static_cast<int>(f.voxels.size()),
+                   f.surface_seen});
+  }
+  return out;
+}
+
+void PlannerSession::saveMap(const std::string& path) const {
+  const std::string extension = std::filesystem::path(path).extension().string();
+  if (extension == ".ot") {
+    impl_->planner.map().save(path);
+  } else if (extension == ".bt") {
+    impl_->planner.map().exportBinaryOcTree(path);
+  } else {
+    throw InputError(fmt::format("{}: expected a .ot or .bt file name", path));
+  }
+}
+
+}  // namespace fruitcover::ros_bridge

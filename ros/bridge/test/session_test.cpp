@@ -1,0 +1,112 @@
+// A planner session driven through the facade's hooks, with the simulator's renderer behind them
+// as the robot: it must run the very trial `fruitcover run` runs in-process (same motions, same
+// camera poses), so that whatever differs over ROS is the transport's, not the bridge's.
+
+#include "fruitcover/core/atomic_file.hpp"
+#include "fruitcover/core/error.hpp"
+#include "fruitcover/ros_bridge/convert.hpp"
+#include "fruitcover/ros_bridge/session.hpp"
+#include "fruitcover/scene/scenarios.hpp"
+#include "fruitcover/sensor/renderer.hpp"
+#include "fruitcover/sim/trial.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+namespace fruitcover::ros_bridge {
+namespace {
+
+// The simulated robot as a ROS driver would present it: trajectories jump to their end, images
+// come as messages.
+struct RenderedRobot {
+  RenderedRobot(const scene::Scene& scene, const robot::RobotModel& robot_model)
+      : model(robot_model), renderer(scene, scene::extractGroundTruth(scene), {}), q(robot_model.base().start) {}
+
+  RobotHooks hooks() {
+    RobotHooks h;
+    h.execute = [this](const JointTrajectoryMsg& trajectory) {
+      const std::vector<double>& end = trajectory.points.back().positions;
+      q = Eigen::Map<const Eigen::VectorXd>(end.data(), static_cast<Eigen::Index>(end.size()));
+      ++motions;
+      return std::string();
+    };
+    h.joint_positions = [this] { return std::vector<double>(q.data(), q.data() + q.size()); };
+    h.observe = [this] { return rgbdMessageFrom(renderer.renderRgbd(model.cameraPose(q), observations++).frame); };
+    h.observe_array = [this]() -> std::optional<ArrayMsg> {
+      const sensor::ArrayImages images = renderer.renderArray(model.cameraPose(q));
+      ArrayMsg array;
+      for (std::size_t i = 0; i < array.color.size(); ++i) array.color[i] = colorImageFrom(images.color[i]);
+      array.world_from_center_optical = transformFrom(model.cameraPose(q) * opticalFromBody().inverse());
+      return array;
+    };
+    return h;
+  }
+
+  robot::RobotModel model;
+  sensor::Renderer renderer;
+  robot::Configuration q;
+  std::uint64_t observations = 0;
+  int motions = 0;
+};
+
+TEST(PlannerSession, RunsTheSameTrialAsTheSimulatorThroughItsHooks) {
+  const scene::Scene scene = scene::builtInScenario("paper-1");
+  sim::TrialConfig config;
+  config.trial.planner = "combined";
+  config.trial.seed = 3;
+  config.trial.budget_s = 15.0;
+  const sim::TrialConfig resolved = sim::resolveTrialConfig(scene, config);
+  const sim::TrialResult trial = sim::runTrial(scene, resolved);
+
+  const std::filesystem::path file = std::filesystem::temp_directory_path() / "fruitcover_session_test.yaml";
+  writeFileAtomic(file, sim::trialConfigYaml(resolved));  // a trial's config.yaml, scene section and all
+  const robot::RobotModel model(robot::UrParams::ur5(), robot::BaseConfig::staticPole());
+  RenderedRobot robot(scene, model);
+  SessionOptions options;
+  options.config_file = file.string();
+  options.structure_scenario = "paper-1";
+  options.world_from_base_link = transformFrom(model.base().world_from_base_link);
+  PlannerSession session(options, robot.hooks());
+  EXPECT_EQ(session.jointNames().front(), "shoulder_pan_joint");
+  session.start();
+  std::vector<Pose> cameras;
+  int idle = 0;
+  while (!session.finished() && idle < resolved.trial.max_idle_steps) {
+    const StepMsg step = session.step();
+    idle = step.moved ? 0 : idle + 1;
+    if (step.moved) cameras.push_back(poseFrom(step.camera_optical, "step") * opticalFromBody());
+  }
+  ASSERT_EQ(cameras.size() + 1, trial.rows.size());  // row 0 is the start view
+  ASSERT_GE(cameras.size(), 3U);
+  for (std::size_t i = 0; i < cameras.size(); ++i) {
+    // The images cross the facade unchanged and poses within rounding of the quaternions.
+    EXPECT_TRUE(cameras[i].isApprox(trial.rows[i + 1].camera, 1e-9)) << "motion " << i + 1;
+  }
+  EXPECT_NEAR(session.planDuration(), trial.rows.back().plan_duration_s, 1e-9);
+  EXPECT_FALSE(session.fruits().empty());
+  EXPECT_FALSE(session.mapCloud().empty());
+  std::filesystem::remove(file);
+}
+
+TEST(PlannerSession, ARobotSessionMustSayWhereThePlantsAre) {
+  const robot::RobotModel model(robot::UrParams::ur5(), robot::BaseConfig::staticPole());
+  RenderedRobot robot(scene::builtInScenario("paper-1"), model);
+  SessionOptions options;  // defaults: no sampling region
+  try {
+    PlannerSession session(options, robot.hooks());
+    FAIL() << "expected an error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("global_planner.sampling_region"), std::string::npos) << e.what();
+  }
+  options.overrides = {"global_planner.sampling_region=[0, 0, 0, 1, 1, 1]", "trial.planner=nonsense"};
+  try {
+    PlannerSession session(options, robot.hooks());
+    FAIL() << "expected an error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("trial.planner"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace fruitcover::ros_bridge
