@@ -83,12 +83,8 @@ class HookedArm : public session::PlannedArm {
         period_(period) {}
 
   robot::Configuration configuration() const override {
-    const std::vector<double> q = hooks_.joint_positions();
-    if (q.size() != joint_names_.size()) {
-      throw InputError(fmt::format("joint states: {} positions, expected {} ({})", q.size(), joint_names_.size(),
-                                   fmt::join(joint_names_, ", ")));
-    }
-    return Eigen::Map<const Eigen::VectorXd>(q.data(), static_cast<Eigen::Index>(q.size()));
+    const JointStateMsg state = hooks_.joint_state();
+    return configurationFrom(state.names, state.positions, joint_names_, "joint states");
   }
   const std::vector<std::string>& jointNames() const { return joint_names_; }
 
@@ -166,8 +162,8 @@ struct PlannerSession::Impl {
 };
 
 PlannerSession::PlannerSession(const SessionOptions& options, RobotHooks hooks) {
-  if (!hooks.execute || !hooks.joint_positions || !hooks.observe) {
-    throw std::invalid_argument("PlannerSession: the execute, joint_positions and observe hooks are required");
+  if (!hooks.execute || !hooks.joint_state || !hooks.observe) {
+    throw std::invalid_argument("PlannerSession: the execute, joint_state and observe hooks are required");
   }
   impl_ = std::make_unique<Impl>(options, std::move(hooks));
   robot::seedMotionPlanning(impl_->config.trial.seed);

@@ -12,6 +12,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 
 namespace fruitcover::ros_bridge {
@@ -31,7 +32,13 @@ struct RenderedRobot {
       ++motions;
       return std::string();
     };
-    h.joint_positions = [this] { return std::vector<double>(q.data(), q.data() + q.size()); };
+    h.joint_state = [this] {
+      // As a driver publishes it: its own joint order (reversed here), the bridge reorders by name.
+      JointStateMsg state{defaultJointNames(model), std::vector<double>(q.data(), q.data() + q.size())};
+      std::reverse(state.names.begin(), state.names.end());
+      std::reverse(state.positions.begin(), state.positions.end());
+      return state;
+    };
     h.observe = [this] { return rgbdMessageFrom(renderer.renderRgbd(model.cameraPose(q), observations++).frame); };
     h.observe_array = [this]() -> std::optional<ArrayMsg> {
       const sensor::ArrayImages images = renderer.renderArray(model.cameraPose(q));

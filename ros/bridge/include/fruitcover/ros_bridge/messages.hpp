@@ -59,6 +59,12 @@ struct JointTrajectoryMsg {
   std::vector<TrajectoryPointMsg> points;
 };
 
+/// The position part of sensor_msgs/JointState: joints by name, in any order, extra ones allowed.
+struct JointStateMsg {
+  std::vector<std::string> names;
+  std::vector<double> positions;
+};
+
 /// One point of the map cloud (sensor_msgs/PointCloud2 fields x, y, z, rgb, roi, instance).
 struct MapPointMsg {
   float x = 0.0f;

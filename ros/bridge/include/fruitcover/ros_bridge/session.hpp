@@ -28,8 +28,8 @@ struct ArrayMsg {
 struct RobotHooks {
   /// Sends a trajectory to the arm and waits until it arrived (or failed): "" on arrival, else why not.
   std::function<std::string(const JointTrajectoryMsg&)> execute;
-  /// The arm's joint positions now, in `PlannerSession::jointNames()` order.
-  std::function<std::vector<double>()> joint_positions;
+  /// The arm's latest joint state (it must name every joint of `PlannerSession::jointNames()`).
+  std::function<JointStateMsg()> joint_state;
   /// An RGB-D observation taken after the call (the arm at rest).
   std::function<RgbdMsg()> observe;
   /// The camera array's images after the call; empty when the robot has no array.
