@@ -3,7 +3,7 @@
 # a layer reaches only layers below it, and only those it uses. The `layering` test compares these
 # rules with the link closure CMake computes for every target (layers.txt in the build folder).
 
-set(FRUITCOVER_LAYERS core scene sensor renderer perception map robot planning statistics eval session sim experiment ros_bridge)
+set(FRUITCOVER_LAYERS core scene sensor renderer perception map robot planning statistics eval session sim experiment ros_bridge ros_sim_bridge)
 
 # fruitcover layers each layer may reach.
 set(allowed_core "")
@@ -20,6 +20,7 @@ set(allowed_session core scene sensor perception map robot planning)
 set(allowed_sim core scene sensor renderer perception map robot planning eval session)
 set(allowed_experiment core statistics)
 set(allowed_ros_bridge core scene sensor perception map robot planning session)
+set(allowed_ros_sim_bridge core scene sensor renderer perception map robot planning eval session sim ros_bridge)
 
 # Third-party libraries a layer must not reach (the simulator's and the map's heavy ones).
 set(simulator_libraries embree assimp tinyxml2 stb)

@@ -1,7 +1,9 @@
 # ros: fruitcover on a real arm through ROS 1. `bridge` (C++20, no ROS) converts between the ROS
 # messages, kept as plain C++17 values, and fruitcover's types; the ROS nodes (C++17, because ROS 1
-# message headers do not compile as C++20) only fill and read those values.
+# message headers do not compile as C++20) only fill and read those values. `sim_bridge` is the
+# simulator as a robot, for the simulator node; the planner side never links it.
 add_subdirectory(bridge)
+add_subdirectory(sim_bridge)
 
 # AUTO builds the nodes where Debian's ROS 1 packages are installed; ON requires them (the
 # README's test command, which installs them); OFF never builds them.
