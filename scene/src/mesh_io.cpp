@@ -11,6 +11,7 @@
 #include <assimp/scene.h>
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
+#include <tinyxml2.h>
 
 #include <algorithm>
 #include <cstdlib>
@@ -18,6 +19,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <vector>
 #include <map>
 #include <unistd.h>
 
@@ -192,6 +194,43 @@ std::unique_ptr<aiScene> toAssimp(const TriangleMesh& mesh) {
   return scene;
 }
 
+// Assimp 5.2's Collada reader dereferences null on an <*_array> element without a readable
+// `count` (seen by fuzzing: a float_array whose attribute name was corrupted). No library checks
+// a Collada file's arrays before assimp reads it, so this does, with tinyxml2: every array
+// element needs a count that matches the values it holds.
+void checkColladaArrays(const fs::path& path, const std::string& bytes) {
+  tinyxml2::XMLDocument document;
+  if (document.Parse(bytes.data(), bytes.size()) != tinyxml2::XML_SUCCESS) {
+    throw InputError(fmt::format("{}: malformed Collada file: {} (line {})", path.string(), document.ErrorStr(),
+                                 document.ErrorLineNum()));
+  }
+  std::vector<const tinyxml2::XMLElement*> stack{document.RootElement()};
+  while (!stack.empty()) {
+    const tinyxml2::XMLElement* element = stack.back();
+    stack.pop_back();
+    if (element == nullptr) continue;
+    const std::string name = element->Name();
+    if (name.size() > 6 && name.compare(name.size() - 6, 6, "_array") == 0) {
+      unsigned count = 0;
+      if (element->QueryUnsignedAttribute("count", &count) != tinyxml2::XML_SUCCESS) {
+        throw InputError(fmt::format("{}: malformed Collada file: <{}> on line {} has no count", path.string(), name,
+                                     element->GetLineNum()));
+      }
+      std::istringstream values(element->GetText() != nullptr ? element->GetText() : "");
+      const auto held = static_cast<std::size_t>(std::distance(std::istream_iterator<std::string>(values),
+                                                               std::istream_iterator<std::string>()));
+      if (held != count) {
+        throw InputError(fmt::format("{}: malformed Collada file: <{}> on line {} says count {} but holds {} values",
+                                     path.string(), name, element->GetLineNum(), count, held));
+      }
+    }
+    for (const tinyxml2::XMLElement* child = element->FirstChildElement(); child != nullptr;
+         child = child->NextSiblingElement()) {
+      stack.push_back(child);
+    }
+  }
+}
+
 // Assimp 5.2's PLY reader can loop forever on a malformed file (seen by fuzzing: a header whose
 // end_header line is misspelt). No library checks a PLY file's header and records, so this does,
 // before assimp sees the file: the header must end, every element's records must be there, and an
@@ -306,7 +345,11 @@ namespace fruitcover::scene {
 
 TriangleMesh loadMesh(const fs::path& path) {
   requireReadableFile(path, "mesh file");
-  if (const std::string bytes = readFile(path); bytes.rfind("ply", 0) == 0) checkPlyRecords(path, bytes);
+  if (const std::string bytes = readFile(path); bytes.rfind("ply", 0) == 0) {
+    checkPlyRecords(path, bytes);
+  } else if (bytes.find("<COLLADA") < 4096) {  // npos when absent
+    checkColladaArrays(path, bytes);
+  }
   Assimp::Importer importer;
   // The shared Collada plants are Z-up like Gazebo's world: keep their axes (REFERENCE §1).
   importer.SetPropertyBool(AI_CONFIG_IMPORT_COLLADA_IGNORE_UP_DIRECTION, true);
