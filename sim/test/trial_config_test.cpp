@@ -2,6 +2,7 @@
 // round trip is exact, and resolving fills in only what was left unset.
 
 #include "fruitcover/core/error.hpp"
+#include "fruitcover/core/yaml_fields.hpp"
 #include "fruitcover/scene/scenarios.hpp"
 #include "fruitcover/sim/trial.hpp"
 
@@ -40,18 +41,8 @@ std::string alternative(const std::string& path, const ConfigNode& leaf) {
   return fmt::format("{:.0f}", integer + step <= range.hi ? integer + step : integer - step);
 }
 
-// "a.b.c: value" as nested YAML.
-std::string yamlAt(const std::string& path, const std::string& value) {
-  std::string yaml;
-  std::string indent;
-  std::size_t begin = 0;
-  for (std::size_t dot = path.find('.'); dot != std::string::npos; dot = path.find('.', begin)) {
-    yaml += indent + path.substr(begin, dot - begin) + ":\n";
-    indent += "  ";
-    begin = dot + 1;
-  }
-  return yaml + indent + path.substr(begin) + ": " + value + "\n";
-}
+// "a.b.c: value" as nested YAML, as `run --set a.b.c=value` gives it.
+std::string yamlAt(const std::string& path, const std::string& value) { return assignmentAsYaml(path + "=" + value, "test"); }
 
 TEST(TrialConfig, EveryDocumentedKeyReachesTheConfigurationATrialRuns) {
   const scene::Scene scene = scene::builtInScenario("paper-1");

@@ -152,27 +152,25 @@ sensor::RgbdFrame rgbdFrameFrom(const RgbdMsg& message, const sensor::CameraIntr
   return frame;
 }
 
-ImageMsg colorImageFrom(const cv::Mat& bgr) {
+namespace {
+
+// A continuous-row copy of `mat` (any element type) as an image message of `encoding`.
+ImageMsg imageFrom(const cv::Mat& mat, const std::string& encoding) {
   ImageMsg image;
-  image.width = static_cast<std::uint32_t>(bgr.cols);
-  image.height = static_cast<std::uint32_t>(bgr.rows);
-  image.encoding = "bgr8";
-  image.step = image.width * 3;
+  image.width = static_cast<std::uint32_t>(mat.cols);
+  image.height = static_cast<std::uint32_t>(mat.rows);
+  image.encoding = encoding;
+  image.step = static_cast<std::uint32_t>(mat.cols * mat.elemSize());
   image.data.resize(static_cast<std::size_t>(image.step) * image.height);
-  for (int v = 0; v < bgr.rows; ++v) std::memcpy(image.data.data() + static_cast<std::size_t>(v) * image.step, bgr.ptr(v), image.step);
+  for (int v = 0; v < mat.rows; ++v) std::memcpy(image.data.data() + static_cast<std::size_t>(v) * image.step, mat.ptr(v), image.step);
   return image;
 }
 
-ImageMsg depthImageFrom(const cv::Mat& depth) {
-  ImageMsg image;
-  image.width = static_cast<std::uint32_t>(depth.cols);
-  image.height = static_cast<std::uint32_t>(depth.rows);
-  image.encoding = "32FC1";
-  image.step = image.width * 4;
-  image.data.resize(static_cast<std::size_t>(image.step) * image.height);
-  for (int v = 0; v < depth.rows; ++v) std::memcpy(image.data.data() + static_cast<std::size_t>(v) * image.step, depth.ptr(v), image.step);
-  return image;
-}
+}  // namespace
+
+ImageMsg colorImageFrom(const cv::Mat& bgr) { return imageFrom(bgr, "bgr8"); }
+
+ImageMsg depthImageFrom(const cv::Mat& depth) { return imageFrom(depth, "32FC1"); }
 
 RgbdMsg rgbdMessageFrom(const sensor::RgbdFrame& frame) {
   RgbdMsg message;
