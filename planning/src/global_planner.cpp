@@ -114,7 +114,8 @@ StepReport GlobalPlanner::step(const map::RoiMap& map, RobotInterface& robot) {
     report.general_frontiers = set.general_frontiers;
     report.roi_candidates = set.roi.size();
     report.exploration_candidates = set.exploration.size();
-    for (const Viewpoint& candidate : set.chosen(params_.roi_utility_threshold)) {
+    report.candidates = set.chosen(params_.roi_utility_threshold);
+    for (const Viewpoint& candidate : report.candidates) {
       if (!(candidate.utility > params_.min_utility)) {
         break;  // sorted: nothing better follows
       }

@@ -78,6 +78,8 @@ PlannerStep PlannerCore::globalStep(RobotInterface& robot, ObservationSource& ca
   }
   out.motion = report.motion;
   out.message = report.message;
+  out.chosen = report.chosen;
+  out.candidates = std::move(report.candidates);
   if (report.outcome == StepOutcome::Moved) {
     out.moved = true;
     out.kind = report.chosen->kind;

@@ -70,6 +70,8 @@ std::string toString(StepOutcome outcome);
 struct StepReport {
   StepOutcome outcome = StepOutcome::NoCandidates;
   std::optional<Viewpoint> chosen;  ///< the viewpoint reached
+  /// The list the last round tried from, best first (for displays: RViz markers, the viewer).
+  std::vector<Viewpoint> candidates;
   MotionResult motion;              ///< the successful motion (or the last failure)
   std::size_t roi_frontiers = 0;
   std::size_t general_frontiers = 0;

@@ -54,6 +54,10 @@ struct PlannerStep {
   double m2s_area_before = 0.0;             ///< centre target area (image fraction) before a 3DMTS step
   double m2s_area_after = 0.0;              ///< the same after it (the largest target in the new centre image)
   std::string message;
+  /// The global planner's viewpoint reached this step (none for 3D Move to See and random steps).
+  std::optional<Viewpoint> chosen;
+  /// The global planner's candidates of the list it tried, best first (empty without a global step).
+  std::vector<Viewpoint> candidates;
 };
 
 /// The machinery planners share: the ROI map built from every observation, the global planner and
