@@ -363,7 +363,7 @@ MotionPlan MotionPlanner::planToAnyOf(const Configuration& start, const std::vec
   // Straight joint-space motions first, nearest goal first: most viewpoint changes need no search.
   for (const Configuration& goal : goals) {
     if (motionValid(start, goal)) {
-      plan.trajectory = Trajectory::throughWaypoints({start, goal}, robot_.maxVelocity(), robot_.maxAcceleration());
+      plan.trajectory = Trajectory::throughWaypoints({start, goal}, maxVelocity(), maxAcceleration());
       plan.planning_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
       return plan;
     }
@@ -403,7 +403,7 @@ MotionPlan MotionPlanner::planToAnyOf(const Configuration& start, const std::vec
   for (std::size_t i = 0; i < path.getStateCount(); ++i) {
     waypoints.push_back(fromState(path.getState(i), dof));
   }
-  plan.trajectory = Trajectory::throughWaypoints(waypoints, robot_.maxVelocity(), robot_.maxAcceleration());
+  plan.trajectory = Trajectory::throughWaypoints(waypoints, maxVelocity(), maxAcceleration());
   plan.planning_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
   return plan;
 }
@@ -500,7 +500,7 @@ MotionPlan MotionPlanner::straightCameraMove(const Configuration& start, const P
   }
   if (ok) {
     MotionPlan plan;
-    plan.trajectory = Trajectory::alongPath(path, robot_.maxVelocity(), robot_.maxAcceleration());
+    plan.trajectory = Trajectory::alongPath(path, maxVelocity(), maxAcceleration());
     plan.planning_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
     return plan;
   }

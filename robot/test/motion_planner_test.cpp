@@ -136,6 +136,28 @@ TEST(MotionPlanner, StraightCameraMove) {
   expectWithinLimits(plan, robot, planner);
 }
 
+TEST(MotionPlanner, VelocityAndAccelerationScalingSlowTheSameMotion) {
+  const RobotModel robot(UrParams::ur5(), BaseConfig::staticPole());
+  const ObstacleGrid grid = structureGrid(mapped().scene, robot);
+  const Pose from = robot.cameraPose(robot.base().start);
+  Pose to = from;
+  to.translation() += from.linear() * Vec3(0.0, 0.04, 0.03);
+  MotionPlanner full(robot);
+  full.setObstacles(&grid);
+  PlannerSettings slow_settings;
+  slow_settings.velocity_scaling = 0.5;
+  slow_settings.acceleration_scaling = 0.25;
+  MotionPlanner slow(robot, slow_settings);
+  slow.setObstacles(&grid);
+  const MotionPlan a = full.straightCameraMove(robot.base().start, to);
+  const MotionPlan b = slow.straightCameraMove(robot.base().start, to);
+  ASSERT_TRUE(a.ok() && b.ok());
+  // The same path; half the velocity and a quarter of the acceleration take exactly twice as long
+  // (a time-optimal profile under limits v, a lasts T; under v/2, a/4 it lasts 2T).
+  ASSERT_EQ(a.trajectory.waypoints().size(), b.trajectory.waypoints().size());
+  EXPECT_NEAR(b.trajectory.duration(), 2.0 * a.trajectory.duration(), 1e-9 * a.trajectory.duration());
+}
+
 TEST(MotionPlanner, FailuresAreReportedNotThrown) {
   const RobotModel robot(UrParams::ur5(), BaseConfig::staticPole());
   MotionPlanner planner(robot);

@@ -80,6 +80,10 @@ struct PlannerSettings {
   double straight_step = 0.005;        ///< interpolation step of straight camera moves (m)
   std::size_t max_goal_candidates = 16; ///< valid IK solutions (with windings) given to RRTConnect, nearest first
   double rrt_range = 0.6;              ///< RRTConnect step in joint space (rad); OMPL's default is ~3 here
+  /// Fractions of the joints' velocity and acceleration limits the trajectories use: below 1 on a
+  /// real arm's first runs (as MoveIt's scaling factors), 1 in trials (the paper's timing).
+  double velocity_scaling = 1.0;
+  double acceleration_scaling = 1.0;
 
   template <class Archive>
   void serialize(Archive& a) {
@@ -91,6 +95,10 @@ struct PlannerSettings {
     a.visit("max_goal_candidates", max_goal_candidates, "valid IK solutions given to RRTConnect, nearest first",
             Range{1, 1000});
     a.visit("rrt_range", rrt_range, "RRTConnect step in joint space (rad)", Range{0.001, 10.0});
+    a.visit("velocity_scaling", velocity_scaling, "fraction of the joints' velocity limits trajectories use (below 1 on a real arm's first runs)",
+            Range{0.01, 1.0});
+    a.visit("acceleration_scaling", acceleration_scaling, "fraction of the joints' acceleration limits trajectories use",
+            Range{0.01, 1.0});
   }
 };
 
@@ -128,6 +136,9 @@ class MotionPlanner {
   void appendWindings(const Configuration& c, std::vector<Configuration>& out) const;
   // Plans from a valid start to whichever of the valid `goals` RRTConnect reaches first.
   MotionPlan planToAnyOf(const Configuration& start, const std::vector<Configuration>& goals) const;
+  // The joints' limits as the settings scale them.
+  Eigen::VectorXd maxVelocity() const { return settings_.velocity_scaling * robot_.maxVelocity(); }
+  Eigen::VectorXd maxAcceleration() const { return settings_.acceleration_scaling * robot_.maxAcceleration(); }
 
   PlannerSettings settings_;
   CollisionModel collision_;
