@@ -1,5 +1,7 @@
 #include "fruitcover/eval/metrics.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -248,6 +250,22 @@ void Evaluator::evaluateInstances(const map::RoiMap& map, Metrics& m) const {
 
 Metrics evaluate(const map::RoiMap& map, const scene::GroundTruth& truth, const MetricParams& params) {
   return Evaluator(truth, map.resolution(), params).evaluate(map);
+}
+
+std::string fruitsCsv(const std::vector<map::FruitInstance>& instances, const std::vector<InstanceScore>& scores) {
+  std::string csv =
+      "id,center_x,center_y,center_z,axis_a,axis_b,axis_c,epsilon1,epsilon2,volume_m3,voxels,surface_seen,fit_rms_m,"
+      "fruit_id,center_error_m,volume_error\n";
+  for (std::size_t k = 0; k < instances.size(); ++k) {
+    const map::FruitInstance& f = instances[k];
+    const InstanceScore score = k < scores.size() ? scores[k] : InstanceScore{};
+    csv += fmt::format("{},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.4f},{:.4f},{:.9f},{},{:.4f},{:.6f},{},", f.id,
+                       f.shape.center.x(), f.shape.center.y(), f.shape.center.z(), f.shape.axes.x(), f.shape.axes.y(),
+                       f.shape.axes.z(), f.shape.epsilon1, f.shape.epsilon2, f.volume, f.voxels.size(), f.surface_seen,
+                       f.fit_rms, score.fruit_id);
+    csv += score.fruit_id != 0 ? fmt::format("{:.6f},{:.6f}\n", score.center_error, score.volume_error) : std::string(",\n");
+  }
+  return csv;
 }
 
 }  // namespace fruitcover::eval

@@ -218,20 +218,29 @@ TrialResult runTrial(const scene::Scene& scene, const TrialConfig& config,
   return result;
 }
 
-std::string fruitsCsv(const std::vector<map::FruitInstance>& instances, const eval::Metrics& metrics) {
-  std::string csv =
-      "id,center_x,center_y,center_z,axis_a,axis_b,axis_c,epsilon1,epsilon2,volume_m3,voxels,surface_seen,fit_rms_m,"
-      "fruit_id,center_error_m,volume_error\n";
-  for (std::size_t k = 0; k < instances.size(); ++k) {
-    const map::FruitInstance& f = instances[k];
-    const eval::InstanceScore score = k < metrics.instance_scores.size() ? metrics.instance_scores[k] : eval::InstanceScore{};
-    csv += fmt::format("{},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.4f},{:.4f},{:.9f},{},{:.4f},{:.6f},{},", f.id,
-                       f.shape.center.x(), f.shape.center.y(), f.shape.center.z(), f.shape.axes.x(), f.shape.axes.y(),
-                       f.shape.axes.z(), f.shape.epsilon1, f.shape.epsilon2, f.volume, f.voxels.size(), f.surface_seen,
-                       f.fit_rms, score.fruit_id);
-    csv += score.fruit_id != 0 ? fmt::format("{:.6f},{:.6f}\n", score.center_error, score.volume_error) : std::string(",\n");
-  }
-  return csv;
+nlohmann::json metricsJson(const eval::Metrics& m) {
+  return {
+      {"detected_rois", m.detected_rois},
+      {"gt_fruits", m.gt_fruits},
+      {"covered_roi_volume", m.covered_roi_volume},
+      {"mean_surface_coverage", m.mean_surface_coverage},
+      {"mean_center_error_m", m.mean_center_error},
+      {"mean_box_volume_accuracy", m.mean_box_volume_accuracy},
+      {"detected_rois_ma0", m.detected_rois_ma0},
+      {"detected_rois_ma50", m.detected_rois_ma50},
+      {"clusters", m.clusters},
+      {"false_positive_clusters", m.false_positive_clusters},
+      {"false_roi_volume", m.false_roi_volume},
+      {"roi_voxels_inside", m.roi_voxels_inside},
+      {"roi_voxels_outside", m.roi_voxels_outside},
+      {"mean_match_distance_m", m.mean_match_distance},
+      {"mean_volume_accuracy", m.mean_volume_accuracy},
+      {"instances", m.instances},
+      {"detected_fruits", m.detected_fruits},
+      {"false_positive_instances", m.false_positive_instances},
+      {"mean_instance_center_error_m", m.mean_instance_center_error},
+      {"mean_instance_volume_error", m.mean_instance_volume_error}
+  };
 }
 
 std::string metricsCsv(const TrialResult& result) {
@@ -324,7 +333,7 @@ void writeTrialOutputs(const std::filesystem::path& dir, const TrialResult& resu
     map->save(dir / "map.ot");
     const std::vector<map::FruitInstance> instances = map->fruitInstances();
     map->exportPly(dir / "map.ply", instances);
-    writeFileAtomic(dir / "fruits.csv", fruitsCsv(instances, result.rows.back().metrics));
+    writeFileAtomic(dir / "fruits.csv", eval::fruitsCsv(instances, result.rows.back().metrics.instance_scores));
     for (std::size_t k = 0; k < instances.size(); ++k) {
       const map::FruitInstance& f = instances[k];
       const auto& scores = result.rows.back().metrics.instance_scores;
@@ -357,27 +366,8 @@ void writeTrialOutputs(const std::filesystem::path& dir, const TrialResult& resu
     }
   }
   const TrialRow& last = result.rows.back();
-  nlohmann::json summary = {
-      {"detected_rois", last.metrics.detected_rois},
-      {"gt_fruits", last.metrics.gt_fruits},
-      {"covered_roi_volume", last.metrics.covered_roi_volume},
-      {"mean_surface_coverage", last.metrics.mean_surface_coverage},
-      {"mean_center_error_m", last.metrics.mean_center_error},
-      {"mean_box_volume_accuracy", last.metrics.mean_box_volume_accuracy},
-      {"detected_rois_ma0", last.metrics.detected_rois_ma0},
-      {"detected_rois_ma50", last.metrics.detected_rois_ma50},
-      {"clusters", last.metrics.clusters},
-      {"false_positive_clusters", last.metrics.false_positive_clusters},
-      {"false_roi_volume", last.metrics.false_roi_volume},
-      {"roi_voxels_inside", last.metrics.roi_voxels_inside},
-      {"roi_voxels_outside", last.metrics.roi_voxels_outside},
-      {"mean_match_distance_m", last.metrics.mean_match_distance},
-      {"mean_volume_accuracy", last.metrics.mean_volume_accuracy},
-      {"instances", last.metrics.instances},
-      {"detected_fruits", last.metrics.detected_fruits},
-      {"false_positive_instances", last.metrics.false_positive_instances},
-      {"mean_instance_center_error_m", last.metrics.mean_instance_center_error},
-      {"mean_instance_volume_error", last.metrics.mean_instance_volume_error},
+  nlohmann::json summary = metricsJson(last.metrics);
+  summary.update({
       {"fruits", fruits},
       {"plan_duration_s", last.plan_duration_s},
       {"plan_length", last.plan_length},
@@ -395,7 +385,7 @@ void writeTrialOutputs(const std::filesystem::path& dir, const TrialResult& resu
       {"version", fmt::format("fruitcover {}", version())},
       {"commit", gitCommit()},
       {"config", toJson(ConfigWriter::tree(config))},
-  };
+  });
   // Last: a folder with a summary.json has every other output (the experiment runner relies on it).
   writeFileAtomic(dir / "summary.json", summary.dump(2) + "\n");
 }

@@ -135,4 +135,9 @@ class Evaluator {
 /// Computes every metric of `map` against `truth` (an Evaluator used once).
 Metrics evaluate(const map::RoiMap& map, const scene::GroundTruth& truth, const MetricParams& params = {});
 
+/// fruits.csv's text: one row per fruit instance (id, fitted centre, semi-axes, exponents, volume,
+/// voxels, surface seen, fit RMS) with the fruit it matched and its errors, from `scores` in the
+/// instances' order (empty columns where there is no score or no match, as on a real robot).
+std::string fruitsCsv(const std::vector<map::FruitInstance>& instances, const std::vector<InstanceScore>& scores = {});
+
 }  // namespace fruitcover::eval

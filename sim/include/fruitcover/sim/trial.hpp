@@ -6,6 +6,8 @@
 
 #include "fruitcover/core/config.hpp"
 #include "fruitcover/eval/metrics.hpp"
+
+#include <nlohmann/json_fwd.hpp>
 #include "fruitcover/planning/viewpoint_planner.hpp"
 #include "fruitcover/scene/scenarios.hpp"
 #include "fruitcover/scene/scene.hpp"
@@ -140,10 +142,10 @@ Aabb samplingRegionFor(const scene::Scene& scene);
 void writeTrialOutputs(const std::filesystem::path& dir, const TrialResult& result, const TrialConfig& config,
                        const map::RoiMap* map, const scene::Scene* scene = nullptr);
 
+/// The metrics as summary.json names them (the fruit list and the run's facts aside).
+nlohmann::json metricsJson(const eval::Metrics& metrics);
+
 /// metrics.csv's text (exposed for tests of byte-for-byte reproducibility).
 std::string metricsCsv(const TrialResult& result);
-/// fruits.csv's text: one row per fruit instance (id, fitted centre, semi-axes, exponents, volume,
-/// voxels, surface seen, fit RMS) with the fruit it matched and its errors (empty when none).
-std::string fruitsCsv(const std::vector<map::FruitInstance>& instances, const eval::Metrics& metrics);
 
 }  // namespace fruitcover::sim
