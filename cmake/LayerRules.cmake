@@ -19,7 +19,7 @@ set(allowed_eval core scene map)
 set(allowed_session core scene sensor perception map robot planning)
 set(allowed_sim core scene sensor renderer perception map robot planning eval session)
 set(allowed_experiment core statistics)
-set(allowed_ros_bridge core scene sensor perception map robot planning session)
+set(allowed_ros_bridge core scene sensor perception map robot planning eval session)
 set(allowed_ros_sim_bridge core scene sensor renderer perception map robot planning eval session sim ros_bridge)
 
 # Third-party libraries a layer must not reach (the simulator's and the map's heavy ones).

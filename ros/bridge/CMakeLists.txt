@@ -1,7 +1,7 @@
 fruitcover_add_library(ros_bridge
   SOURCES src/convert.cpp src/session.cpp
   DEPS fruitcover::robot fruitcover::map fruitcover::sensor
-  PRIVATE_DEPS fruitcover::session fruitcover::planning opencv_core)
+  PRIVATE_DEPS fruitcover::session fruitcover::planning fruitcover::eval opencv_core)
 
 # messages.hpp and session.hpp are what the C++17 ROS nodes include: they must compile as C++17
 # with nothing of fruitcover.

@@ -2,6 +2,7 @@
 
 #include "fruitcover/core/error.hpp"
 #include "fruitcover/core/yaml_fields.hpp"
+#include "fruitcover/eval/metrics.hpp"
 #include "fruitcover/planning/viewpoint_planner.hpp"
 #include "fruitcover/robot/collision.hpp"
 #include "fruitcover/robot/workspace.hpp"
@@ -12,6 +13,8 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 
 namespace fruitcover::ros_bridge {
@@ -106,7 +109,9 @@ class HookedCameras : public planning::ObservationSource {
       : hooks_(hooks), camera_(camera), with_array_(with_array), layout_(sensor::CameraArray::paperLayout()) {}
 
   planning::Observation observe() override {
-    planning::Observation observation{rgbdFrameFrom(hooks_.observe(), camera_, "rgbd"), std::nullopt};
+    const RgbdMsg message = hooks_.observe();
+    checkIntrinsics(message.info);
+    planning::Observation observation{rgbdFrameFrom(message, camera_, "rgbd"), std::nullopt};
     if (with_array_ && hooks_.observe_array) {
       if (const std::optional<ArrayMsg> array = hooks_.observe_array()) observation.array = arrayImagesFrom(*array);
     }
@@ -114,6 +119,27 @@ class HookedCameras : public planning::ObservationSource {
   }
 
  private:
+  // The planner scores views with the configured camera; images of another camera would be
+  // integrated right (their own intrinsics) but planned for wrongly, so they are refused.
+  void checkIntrinsics(const CameraInfoMsg& info) const {
+    const auto differs = [](double a, double b) { return std::abs(a - b) > 0.005 * std::max(std::abs(b), 1.0); };
+    const std::array<std::pair<const char*, std::pair<double, double>>, 6> fields{{
+        {"width", {info.width, camera_.width}},
+        {"height", {info.height, camera_.height}},
+        {"fx", {info.k[0], camera_.fx}},
+        {"fy", {info.k[4], camera_.fy}},
+        {"cx", {info.k[2], camera_.cx}},
+        {"cy", {info.k[5], camera_.cy}},
+    }};
+    for (const auto& [name, values] : fields) {
+      if (differs(values.first, values.second)) {
+        throw InputError(fmt::format("rgbd camera_info: {} is {}, but the configuration's camera.{} is {}: set the camera "
+                                     "section to the camera's intrinsics (within 0.5 %)",
+                                     name, values.first, name, values.second));
+      }
+    }
+  }
+
   sensor::ArrayImages arrayImagesFrom(const ArrayMsg& message) const {
     sensor::ArrayImages images;
     const Pose center = poseFrom(message.world_from_center_optical, "array: centre camera pose") * opticalFromBody();
@@ -145,7 +171,12 @@ struct PlannerSession::Impl {
         model(robotModelFor(config, options)),
         arm(model, loadWorkspace(model), structureFor(options, model), config.motion, hooks, options.trajectory_period),
         cameras(hooks, config.camera, planning::findPlanner(config.trial.planner, "trial.planner").uses_camera_array),
-        planner(config.trial.planner, config.planner, config.camera, sensor::CameraArray::paperLayout(), config.trial.seed) {}
+        planner(makePlanner()) {}
+
+  std::unique_ptr<planning::ViewpointPlanner> makePlanner() const {
+    return std::make_unique<planning::ViewpointPlanner>(config.trial.planner, config.planner, config.camera,
+                                                        sensor::CameraArray::paperLayout(), config.trial.seed);
+  }
 
   static robot::Workspace loadWorkspace(const robot::RobotModel& model) {
     return robot::Workspace::loadOrCompute(model, model.base().workspace_resolution, model.base().workspace_step,
@@ -157,7 +188,7 @@ struct PlannerSession::Impl {
   robot::RobotModel model;
   detail::HookedArm arm;
   detail::HookedCameras cameras;
-  planning::ViewpointPlanner planner;
+  std::unique_ptr<planning::ViewpointPlanner> planner;
   double plan_duration_s = 0.0;
 };
 
@@ -175,10 +206,28 @@ std::vector<std::string> PlannerSession::jointNames() const { return impl_->arm.
 
 std::string PlannerSession::configurationYaml() const { return toYaml(ConfigWriter::tree(impl_->config)); }
 
-void PlannerSession::start() { impl_->planner.start(impl_->arm, impl_->cameras); }
+void PlannerSession::start() { impl_->planner->start(impl_->arm, impl_->cameras); }
+
+void PlannerSession::reset() {
+  impl_->planner = impl_->makePlanner();
+  impl_->plan_duration_s = 0.0;
+  robot::seedMotionPlanning(impl_->config.trial.seed);
+}
+
+namespace {
+
+ViewpointMsg viewpointMessageFrom(const planning::Viewpoint& viewpoint) {
+  return {transformFrom(viewpoint.pose * opticalFromBody().inverse()),
+          {viewpoint.target.x(), viewpoint.target.y(), viewpoint.target.z()},
+          planning::toString(viewpoint.kind),
+          viewpoint.gain,
+          viewpoint.utility};
+}
+
+}  // namespace
 
 StepMsg PlannerSession::step() {
-  const planning::PlannerStep step = impl_->planner.step(impl_->arm, impl_->cameras);
+  const planning::PlannerStep step = impl_->planner->step(impl_->arm, impl_->cameras);
   if (step.moved) impl_->plan_duration_s += step.motion.duration_s;
   StepMsg out;
   out.moved = step.moved;
@@ -187,6 +236,10 @@ StepMsg PlannerSession::step() {
   out.motion_duration_s = step.moved ? step.motion.duration_s : 0.0;
   out.plan_duration_s = impl_->plan_duration_s;
   out.camera_optical = transformFrom(step.camera * opticalFromBody().inverse());
+  out.has_chosen = step.chosen.has_value();
+  if (step.chosen) out.chosen = viewpointMessageFrom(*step.chosen);
+  out.candidates.reserve(step.candidates.size());
+  for (const planning::Viewpoint& v : step.candidates) out.candidates.push_back(viewpointMessageFrom(v));
   return out;
 }
 
@@ -195,12 +248,12 @@ bool PlannerSession::finished() const { return impl_->plan_duration_s >= impl_->
 double PlannerSession::planDuration() const { return impl_->plan_duration_s; }
 
 std::vector<MapPointMsg> PlannerSession::mapCloud() const {
-  return mapCloudFrom(impl_->planner.map(), impl_->planner.map().fruitInstances());
+  return mapCloudFrom(impl_->planner->map(), impl_->planner->map().fruitInstances());
 }
 
 std::vector<FruitMsg> PlannerSession::fruits() const {
   std::vector<FruitMsg> out;
-  for (const map::FruitInstance& f : impl_->planner.map().fruitInstances()) {
+  for (const map::FruitInstance& f : impl_->planner->map().fruitInstances()) {
     const Eigen::Quaterniond q(f.shape.rotation);
     out.push_back({f.id,
                    {f.shape.center.x(), f.shape.center.y(), f.shape.center.z()},
@@ -213,12 +266,28 @@ std::vector<FruitMsg> PlannerSession::fruits() const {
   return out;
 }
 
+std::vector<std::array<float, 3>> PlannerSession::roiFrontiers() const {
+  const map::RoiMap& map = impl_->planner->map();
+  std::vector<std::array<float, 3>> out;
+  for (const map::Key& key : map.roiFrontiers()) {
+    const Vec3 c = map.centerOf(key);
+    out.push_back({static_cast<float>(c.x()), static_cast<float>(c.y()), static_cast<float>(c.z())});
+  }
+  return out;
+}
+
+double PlannerSession::resolution() const { return impl_->planner->map().resolution(); }
+
+std::string PlannerSession::fruitsCsv() const {
+  return eval::fruitsCsv(impl_->planner->map().fruitInstances());
+}
+
 void PlannerSession::saveMap(const std::string& path) const {
   const std::string extension = std::filesystem::path(path).extension().string();
   if (extension == ".ot") {
-    impl_->planner.map().save(path);
+    impl_->planner->map().save(path);
   } else if (extension == ".bt") {
-    impl_->planner.map().exportBinaryOcTree(path);
+    impl_->planner->map().exportBinaryOcTree(path);
   } else {
     throw InputError(fmt::format("{}: expected a .ot or .bt file name", path));
   }

@@ -12,6 +12,8 @@
 
 #include <gtest/gtest.h>
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <filesystem>
 
@@ -94,6 +96,81 @@ TEST(PlannerSession, RunsTheSameTrialAsTheSimulatorThroughItsHooks) {
   EXPECT_FALSE(session.fruits().empty());
   EXPECT_FALSE(session.mapCloud().empty());
   std::filesystem::remove(file);
+}
+
+// A session on paper-1 with a sampling region, for the tests below.
+SessionOptions paperSession(const robot::RobotModel& model, const std::vector<std::string>& extra = {}) {
+  const sim::TrialConfig resolved = sim::resolveTrialConfig(scene::builtInScenario("paper-1"), sim::TrialConfig{});
+  SessionOptions options;
+  const Aabb& region = *resolved.planner.global.sampling_region;
+  options.overrides = {fmt::format("global_planner.sampling_region=[{}, {}, {}, {}, {}, {}]", region.min.x(), region.min.y(),
+                                   region.min.z(), region.max.x(), region.max.y(), region.max.z()),
+                       "trial.planner=global"};
+  options.overrides.insert(options.overrides.end(), extra.begin(), extra.end());
+  options.structure_scenario = "paper-1";
+  options.world_from_base_link = transformFrom(model.base().world_from_base_link);
+  return options;
+}
+
+TEST(PlannerSession, AGlobalStepReportsItsCandidatesAndTheViewItReached) {
+  const robot::RobotModel model(robot::UrParams::ur5(), robot::BaseConfig::staticPole());
+  RenderedRobot robot(scene::builtInScenario("paper-1"), model);
+  PlannerSession session(paperSession(model), robot.hooks());
+  session.start();
+  const StepMsg step = session.step();
+  ASSERT_TRUE(step.moved) << step.message;
+  ASSERT_TRUE(step.has_chosen);
+  ASSERT_FALSE(step.candidates.empty());
+  // Best first, and the one reached is among them where the camera ended up.
+  for (std::size_t i = 1; i < step.candidates.size(); ++i) {
+    EXPECT_GE(step.candidates[i - 1].utility, step.candidates[i].utility);
+  }
+  EXPECT_EQ(step.chosen.kind, step.kind);
+  const Pose chosen = poseFrom(step.chosen.camera_optical, "chosen");
+  EXPECT_TRUE(chosen.isApprox(poseFrom(step.camera_optical, "camera"), 1e-6));
+  const bool listed = std::any_of(step.candidates.begin(), step.candidates.end(), [&](const ViewpointMsg& v) {
+    return poseFrom(v.camera_optical, "candidate").isApprox(chosen, 1e-12);
+  });
+  EXPECT_TRUE(listed);
+  EXPECT_FALSE(session.roiFrontiers().empty());
+}
+
+TEST(PlannerSession, ResetStartsOverWithTheSameChoices) {
+  const robot::RobotModel model(robot::UrParams::ur5(), robot::BaseConfig::staticPole());
+  RenderedRobot robot(scene::builtInScenario("paper-1"), model);
+  PlannerSession session(paperSession(model), robot.hooks());
+  const robot::Configuration start = robot.q;
+  session.start();
+  const StepMsg first = session.step();
+  ASSERT_TRUE(first.moved);
+  session.reset();
+  EXPECT_EQ(session.planDuration(), 0.0);
+  EXPECT_TRUE(session.mapCloud().empty());
+  robot.q = start;  // the arm back where it began
+  session.start();
+  const StepMsg again = session.step();
+  ASSERT_TRUE(again.moved);
+  EXPECT_TRUE(poseFrom(again.camera_optical, "again").isApprox(poseFrom(first.camera_optical, "first"), 1e-12));
+  EXPECT_EQ(again.motion_duration_s, first.motion_duration_s);
+}
+
+TEST(PlannerSession, ImagesOfAnotherCameraThanConfiguredAreRefused) {
+  const robot::RobotModel model(robot::UrParams::ur5(), robot::BaseConfig::staticPole());
+  RenderedRobot robot(scene::builtInScenario("paper-1"), model);
+  RobotHooks hooks = robot.hooks();
+  const auto render = hooks.observe;
+  hooks.observe = [render] {
+    RgbdMsg message = render();
+    message.info.k[0] *= 1.02;  // fx 2 % off the configured camera's
+    return message;
+  };
+  PlannerSession session(paperSession(model), hooks);
+  try {
+    session.start();
+    FAIL() << "expected an error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("camera.fx"), std::string::npos) << e.what();
+  }
 }
 
 TEST(PlannerSession, ARobotSessionMustSayWhereThePlantsAre) {

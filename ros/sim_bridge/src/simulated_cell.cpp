@@ -170,4 +170,9 @@ TransformMsg SimulatedCell::worldFromOptical() const {
   return transformFrom(impl_->model.cameraPose(impl_->q) * opticalFromBody().inverse());
 }
 
+TransformMsg SimulatedCell::baseLinkFromOptical() const {
+  return transformFrom(impl_->model.base().world_from_base_link.inverse() * impl_->model.cameraPose(impl_->q) *
+                       opticalFromBody().inverse());
+}
+
 }  // namespace fruitcover::ros_bridge

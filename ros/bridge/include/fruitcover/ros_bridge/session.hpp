@@ -54,6 +54,16 @@ struct SessionOptions {
   double trajectory_period = 0.05;
 };
 
+/// A viewpoint the global planner scored: where the camera's optical frame would be, the point
+/// it looks at and its score.
+struct ViewpointMsg {
+  TransformMsg camera_optical;
+  std::array<double, 3> target{};
+  std::string kind;  ///< roi | exploration
+  double gain = 0.0;
+  double utility = 0.0;
+};
+
 /// What one step did.
 struct StepMsg {
   bool moved = false;
@@ -62,6 +72,9 @@ struct StepMsg {
   double motion_duration_s = 0.0;
   double plan_duration_s = 0.0;  ///< summed over the session
   TransformMsg camera_optical;   ///< the camera's optical frame after the step
+  bool has_chosen = false;       ///< a global-planner viewpoint was reached (`chosen` holds it)
+  ViewpointMsg chosen;
+  std::vector<ViewpointMsg> candidates;  ///< the list the global planner tried from, best first
 };
 
 /// One fruit instance of the map.
@@ -92,12 +105,20 @@ class PlannerSession {
   void start();
   /// One planner step: at most one motion, then its observation integrated.
   StepMsg step();
+  /// Starts over: an empty map, no plan duration, the seed's first choices again; call `start` next.
+  void reset();
   /// The summed plan duration reached the configured budget.
   bool finished() const;
   double planDuration() const;
 
   std::vector<MapPointMsg> mapCloud() const;
   std::vector<FruitMsg> fruits() const;
+  /// Centres of the map's ROI frontier voxels (free voxels beside unknown next to fruit).
+  std::vector<std::array<float, 3>> roiFrontiers() const;
+  /// The map's voxel edge (m).
+  double resolution() const;
+  /// fruits.csv of the map's fruit instances (as `fruitcover run` writes it, without ground truth).
+  std::string fruitsCsv() const;
   /// Saves the map: .ot (occupancy and ROI log-odds) or .bt (occupancy, for octovis), atomically.
   void saveMap(const std::string& path) const;
 

@@ -48,6 +48,9 @@ class SimulatedCell {
   /// tf: the static base's base_link in the world, and the RGB-D camera's optical frame.
   TransformMsg worldFromBaseLink() const;
   TransformMsg worldFromOptical() const;
+  /// The RGB-D camera's optical frame in base_link (what the arm's tf chain gives); the array's
+  /// centre camera is there too.
+  TransformMsg baseLinkFromOptical() const;
 
  private:
   struct Impl;
