@@ -8,6 +8,11 @@ add_executable(fruitcover src/main.cpp src/common.cpp src/scene_info_command.cpp
 set_target_properties(fruitcover PROPERTIES UNITY_BUILD_BATCH_SIZE 5)
 target_link_libraries(fruitcover PRIVATE fruitcover::experiment fruitcover::sim fruitcover::robot fruitcover::map fruitcover::perception fruitcover::renderer fruitcover::sensor fruitcover::scene fruitcover::planning CLI11::CLI11 nlohmann_json::nlohmann_json
                                          fruitcover_options)
+# `map --bag` reads rosbags where the ROS 1 nodes are built (ros/nodes: fruitcover_ros_bag).
+if(TARGET fruitcover_ros_bag)
+  target_link_libraries(fruitcover PRIVATE fruitcover_ros_bag fruitcover::ros_bridge fruitcover::session)
+  target_compile_definitions(fruitcover PRIVATE FRUITCOVER_HAVE_ROS_BAG)
+endif()
 
 fruitcover_add_test(cli_tests SOURCES test/cli_test.cpp test/config_cli_test.cpp test/bad_input_test.cpp DEPS fruitcover::core nlohmann_json::nlohmann_json)
 if(TARGET cli_tests)

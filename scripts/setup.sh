@@ -24,9 +24,10 @@ packages=(
   clang-19 libclang-rt-19-dev
   # ROS 1 (Debian's Noetic-compatible packages, ~170 packages): the ROS nodes, roscore and rosbag;
   # the python3-*-msgs packages let `rostopic echo` read fruitcover's topics.
-  ros-core-dev libroscpp-dev librosbag-dev libmessage-filters-dev libtf2-ros-dev
+  ros-core-dev libroscpp-dev librosbag-dev libmessage-filters-dev libtf2-ros-dev libtf2-msgs-dev libros-rosgraph-msgs-dev
   libstd-msgs-dev libstd-srvs-dev libsensor-msgs-dev libgeometry-msgs-dev libtrajectory-msgs-dev libvisualization-msgs-dev
   python3-rosbag python3-sensor-msgs python3-geometry-msgs python3-trajectory-msgs python3-visualization-msgs python3-std-srvs
+  python3-rostopic python3-rosservice python3-rosparam
 )
 
 missing=()

@@ -1,0 +1,281 @@
+// fruitcover_ros_sim: the simulator as a ROS robot. It loads the same scenes as `fruitcover run`,
+// publishes what a UR arm with an RGB-D camera and the 3×3 camera array publishes (joint states,
+// tf, colour, registered depth, camera info, array images) at a camera's rates, and executes the
+// joint trajectories it receives in time, as ros_control's joint trajectory controller does.
+// C++17: ROS 1 message headers do not compile as C++20; it reaches fruitcover through the
+// C++17-clean SimulatedCell.
+
+#include "fruitcover/ros_bridge/simulated_cell.hpp"
+#include "ros_messages.hpp"
+
+#include <ros/ros.h>
+#include <rosgraph_msgs/Clock.h>
+#include <sensor_msgs/JointState.h>
+#include <tf2_ros/static_transform_broadcaster.h>
+#include <tf2_ros/transform_broadcaster.h>
+
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <optional>
+#include <thread>
+
+namespace fruitcover::ros_nodes {
+namespace {
+
+using ros_bridge::SimulatedCell;
+
+// The node's parameters, read once at start; every one is documented in docs/ros.md.
+struct SimParams {
+  std::string config;                  // trial configuration file ("" = defaults: scenario paper-1)
+  std::vector<std::string> overrides;  // "section.key=value", as `run --set`
+  std::string clock = "wall";          // wall | sim (publishes /clock)
+  double real_time_factor = 1.0;       // sim clock: simulated seconds per wall second
+  double joint_state_rate = 100.0;     // Hz, also the tf rate and the simulation tick
+  double rgbd_rate = 15.0;             // Hz
+  double array_rate = 5.0;             // Hz, 0 = no array
+  bool render_while_moving = true;     // false: no images while the arm moves (saves CPU)
+  std::string write_config;            // where to write the resolved configuration for the planner
+  std::string world_frame = "world";
+  std::string base_frame = "base_link";
+  std::string camera_frame = "camera_color_optical_frame";
+  std::string array_frame = "array_center_optical_frame";
+  std::string trajectory_topic = "scaled_pos_joint_traj_controller/command";
+};
+
+template <typename T>
+void readParam(const ros::NodeHandle& nh, const std::string& name, T& value) {
+  nh.param(name, value, value);
+}
+
+SimParams readParams(const ros::NodeHandle& nh) {
+  SimParams p;
+  readParam(nh, "config", p.config);
+  readParam(nh, "overrides", p.overrides);
+  readParam(nh, "clock", p.clock);
+  readParam(nh, "real_time_factor", p.real_time_factor);
+  readParam(nh, "joint_state_rate", p.joint_state_rate);
+  readParam(nh, "rgbd_rate", p.rgbd_rate);
+  readParam(nh, "array_rate", p.array_rate);
+  readParam(nh, "render_while_moving", p.render_while_moving);
+  readParam(nh, "write_config", p.write_config);
+  readParam(nh, "world_frame", p.world_frame);
+  readParam(nh, "base_frame", p.base_frame);
+  readParam(nh, "camera_frame", p.camera_frame);
+  readParam(nh, "array_frame", p.array_frame);
+  readParam(nh, "trajectory_topic", p.trajectory_topic);
+  const std::string node = ros::this_node::getName();
+  if (p.clock != "wall" && p.clock != "sim") {
+    throw std::runtime_error(node + "/clock: '" + p.clock + "', expected wall or sim");
+  }
+  if (!(p.real_time_factor > 0.0 && p.real_time_factor <= 100.0)) {
+    throw std::runtime_error(node + "/real_time_factor: expected a number in (0, 100]");
+  }
+  if (!(p.joint_state_rate >= 1.0 && p.joint_state_rate <= 1000.0)) {
+    throw std::runtime_error(node + "/joint_state_rate: expected 1…1000 Hz");
+  }
+  if (!(p.rgbd_rate > 0.0 && p.rgbd_rate <= p.joint_state_rate)) {
+    throw std::runtime_error(node + "/rgbd_rate: expected more than 0 Hz and at most joint_state_rate");
+  }
+  if (!(p.array_rate >= 0.0 && p.array_rate <= p.joint_state_rate)) {
+    throw std::runtime_error(node + "/array_rate: expected 0 (no array) up to joint_state_rate");
+  }
+  return p;
+}
+
+// Writes `text` to `path` through a temporary file and a rename, so that a planner waiting for
+// the file never reads half of it.
+void writeFileAtomic(const std::string& path, const std::string& text) {
+  const std::string temporary = path + ".part";
+  {
+    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
+    out << text;
+    if (!out.flush()) throw std::runtime_error(path + ": cannot write the resolved configuration");
+  }
+  if (std::rename(temporary.c_str(), path.c_str()) != 0) {
+    throw std::runtime_error(path + ": cannot rename " + temporary + " into place");
+  }
+}
+
+geometry_msgs::TransformStamped stamped(const ros_bridge::TransformMsg& transform, const std::string& parent,
+                                        const std::string& child, const ros::Time& stamp) {
+  geometry_msgs::TransformStamped out;
+  out.header.stamp = stamp;
+  out.header.frame_id = parent;
+  out.child_frame_id = child;
+  out.transform = toRos(transform);
+  return out;
+}
+
+// What the node publishes, and the images it last rendered (reused while the arm stands still:
+// the scene is static, so a new render at rest would give the same picture).
+class SimNode {
+ public:
+  SimNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh, SimParams params)
+      : params_(std::move(params)), cell_(ros_bridge::CellOptions{params_.config, params_.overrides}) {
+    if (!params_.write_config.empty()) writeFileAtomic(params_.write_config, cell_.configurationYaml());
+    if (params_.clock == "sim") clock_pub_ = nh.advertise<rosgraph_msgs::Clock>("/clock", 10);
+    joint_pub_ = nh.advertise<sensor_msgs::JointState>("joint_states", 10);
+    color_pub_ = nh.advertise<sensor_msgs::Image>("camera/color/image_raw", 2);
+    depth_pub_ = nh.advertise<sensor_msgs::Image>("camera/aligned_depth_to_color/image_raw", 2);
+    info_pub_ = nh.advertise<sensor_msgs::CameraInfo>("camera/color/camera_info", 2);
+    for (int i = 0; i < 9; ++i) {
+      array_pubs_.push_back(nh.advertise<sensor_msgs::Image>("array/camera_" + std::to_string(i) + "/image_raw", 2));
+    }
+    trajectory_sub_ = nh.subscribe(params_.trajectory_topic, 5, &SimNode::onTrajectory, this);
+    (void)private_nh;
+  }
+
+  void run() {
+    const auto wall_start = std::chrono::steady_clock::now();
+    const double tick = 1.0 / params_.joint_state_rate;
+    const double start_time = params_.clock == "sim" ? 1.0 : ros::Time::now().toSec();
+    sim_time_ = start_time;
+    publishClock();
+    static_broadcaster_.sendTransform(
+        stamped(cell_.worldFromBaseLink(), params_.world_frame, params_.base_frame, ros::Time(sim_time_)));
+    ROS_INFO("fruitcover_ros_sim: %zu joints, %s clock, trajectories on %s", cell_.jointNames().size(),
+             params_.clock.c_str(), ros::NodeHandle().resolveName(params_.trajectory_topic).c_str());
+    double next_rgbd = sim_time_;
+    double next_array = sim_time_;
+    std::uint64_t ticks = 0;
+    while (ros::ok()) {
+      ros::spinOnce();
+      const bool was_moving = cell_.moving();
+      cell_.advance(sim_time_);
+      if (was_moving && !cell_.moving()) images_stale_ = array_stale_ = true;  // arrived: a fresh render
+      if (cell_.moving()) images_stale_ = array_stale_ = true;
+      const ros::Time stamp(sim_time_);
+      publishJointsAndTf(stamp);
+      if (sim_time_ >= next_rgbd) {
+        publishRgbd(stamp);
+        next_rgbd += 1.0 / params_.rgbd_rate;
+        if (next_rgbd < sim_time_) next_rgbd = sim_time_;  // rendering fell behind: skip frames, never burst
+      }
+      if (params_.array_rate > 0.0 && sim_time_ >= next_array) {
+        publishArray(stamp);
+        next_array += 1.0 / params_.array_rate;
+        if (next_array < sim_time_) next_array = sim_time_;
+      }
+      ++ticks;
+      if (params_.clock == "sim") {
+        // Simulated time advances one tick per iteration, paced at real_time_factor on the wall.
+        sim_time_ = start_time + static_cast<double>(ticks) * tick;
+        publishClock();
+        const auto due = wall_start + std::chrono::duration<double>((sim_time_ - start_time) / params_.real_time_factor);
+        std::this_thread::sleep_until(due);
+      } else {
+        const auto due = wall_start + std::chrono::duration<double>(static_cast<double>(ticks) * tick);
+        std::this_thread::sleep_until(due);
+        sim_time_ = ros::Time::now().toSec();
+      }
+    }
+  }
+
+ private:
+  void onTrajectory(const trajectory_msgs::JointTrajectory& message) {
+    ros_bridge::JointTrajectoryMsg trajectory;
+    trajectory.joint_names = message.joint_names;
+    for (const trajectory_msgs::JointTrajectoryPoint& p : message.points) {
+      trajectory.points.push_back({p.positions, p.velocities, p.time_from_start.toSec()});
+    }
+    // ros_control's convention: a zero stamp starts the trajectory now, a stamp in the future then.
+    const double start = message.header.stamp.isZero() ? sim_time_ : std::max(sim_time_, message.header.stamp.toSec());
+    try {
+      cell_.execute(trajectory, start);
+      ROS_DEBUG("trajectory of %zu points, %.2f s", trajectory.points.size(),
+                trajectory.points.empty() ? 0.0 : trajectory.points.back().time_from_start);
+    } catch (const std::exception& e) {
+      ROS_ERROR("fruitcover_ros_sim: trajectory refused: %s", e.what());
+    }
+  }
+
+  void publishClock() {
+    if (params_.clock != "sim") return;
+    rosgraph_msgs::Clock clock;
+    clock.clock = ros::Time(sim_time_);
+    clock_pub_.publish(clock);
+  }
+
+  void publishJointsAndTf(const ros::Time& stamp) {
+    const ros_bridge::JointStateMsg state = cell_.jointState();
+    sensor_msgs::JointState joints;
+    joints.header.stamp = stamp;
+    joints.name = state.names;
+    joints.position = state.positions;
+    joint_pub_.publish(joints);
+    // The array's centre camera is where the RGB-D camera is (the paper's rig), in its own frame.
+    const ros_bridge::TransformMsg optical = cell_.baseLinkFromOptical();
+    std::vector<geometry_msgs::TransformStamped> transforms;
+    transforms.push_back(stamped(optical, params_.base_frame, params_.camera_frame, stamp));
+    if (params_.array_rate > 0.0) transforms.push_back(stamped(optical, params_.base_frame, params_.array_frame, stamp));
+    broadcaster_.sendTransform(transforms);
+  }
+
+  void publishRgbd(const ros::Time& stamp) {
+    if (cell_.moving() && !params_.render_while_moving) return;
+    if (images_stale_ || !last_rgbd_) {
+      last_rgbd_ = cell_.renderRgbd();
+      images_stale_ = false;
+    }
+    sensor_msgs::Image color = toRos(last_rgbd_->color);
+    sensor_msgs::Image depth = toRos(last_rgbd_->depth);
+    sensor_msgs::CameraInfo info = toRos(last_rgbd_->info);
+    for (std_msgs::Header* header : {&color.header, &depth.header, &info.header}) {
+      header->stamp = stamp;
+      header->frame_id = params_.camera_frame;
+    }
+    color_pub_.publish(color);
+    depth_pub_.publish(depth);
+    info_pub_.publish(info);
+  }
+
+  void publishArray(const ros::Time& stamp) {
+    if (cell_.moving() && !params_.render_while_moving) return;
+    if (array_stale_ || !last_array_) {
+      last_array_ = cell_.renderArray();
+      array_stale_ = false;
+    }
+    for (std::size_t i = 0; i < array_pubs_.size(); ++i) {
+      sensor_msgs::Image image = toRos(last_array_->color[i]);
+      image.header.stamp = stamp;
+      image.header.frame_id = params_.array_frame;
+      array_pubs_[i].publish(image);
+    }
+  }
+
+  SimParams params_;
+  SimulatedCell cell_;
+  double sim_time_ = 0.0;
+  bool images_stale_ = true;
+  bool array_stale_ = true;
+  std::optional<ros_bridge::RgbdMsg> last_rgbd_;
+  std::optional<ros_bridge::ArrayMsg> last_array_;
+  ros::Publisher clock_pub_, joint_pub_, color_pub_, depth_pub_, info_pub_;
+  std::vector<ros::Publisher> array_pubs_;
+  ros::Subscriber trajectory_sub_;
+  tf2_ros::TransformBroadcaster broadcaster_;
+  tf2_ros::StaticTransformBroadcaster static_broadcaster_;
+};
+
+}  // namespace
+}  // namespace fruitcover::ros_nodes
+
+int main(int argc, char** argv) {
+  ros::init(argc, argv, "fruitcover_sim");
+  ros::NodeHandle nh;
+  ros::NodeHandle private_nh("~");
+  try {
+    // The simulated clock's source keeps wall time itself; nodes started after it follow /clock.
+    std::string clock = "wall";
+    private_nh.param("clock", clock, clock);
+    if (clock == "sim") ros::param::set("/use_sim_time", true);
+    fruitcover::ros_nodes::SimNode node(nh, private_nh, fruitcover::ros_nodes::readParams(private_nh));
+    node.run();
+  } catch (const std::exception& e) {
+    ROS_FATAL("fruitcover_ros_sim: %s", e.what());
+    std::fprintf(stderr, "fruitcover_ros_sim: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
