@@ -39,6 +39,7 @@ struct BagOptions {
   double min_interval = 0.0;
 };
 
+#ifdef FRUITCOVER_HAVE_ROS_BAG
 // The run configuration a recorded map is built with: the one the planner recorded in the bag
 // (so that a replay gives the live map), else the defaults; then --config files, then --set.
 session::RunConfig bagRunConfig(const BagOptions& o, const std::string& recorded) {
@@ -64,6 +65,7 @@ session::RunConfig bagRunConfig(const BagOptions& o, const std::string& recorded
   config.validate(source);
   return config;
 }
+#endif
 
 int runMapFromBag(const BagOptions& o, const SceneOptions& scene_options, bool scene_given, const std::string& out,
                   const std::string& ply, const std::string& bt) {

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include <chrono>
 #include <exception>
 #include <limits>
 
@@ -20,8 +21,18 @@ PlannerCore::PlannerCore(PlannerParams params, const sensor::CameraIntrinsics& c
 
 void PlannerCore::integrate(RobotInterface& robot, ObservationSource& cameras) {
   last_ = cameras.observe();
-  map_.insert(scans_.build(last_.frame));
+  using Clock = std::chrono::steady_clock;
+  const auto ms = [](Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
+  const auto start = Clock::now();
+  const LabelledScan scan = scans_.build(last_.frame);
+  const auto built = Clock::now();
+  const map::InsertStats stats = map_.insert(scan);
+  const auto inserted = Clock::now();
   robot.updateObstacles(map_);
+  const auto done = Clock::now();
+  last_integrate_ms_ = ms(start, done);
+  spdlog::debug("integrate: scan {:.1f} ms ({} points), insert {:.1f} ms (raycast {:.1f}, update {:.1f}), obstacles {:.1f} ms",
+                ms(start, built), scan.size(), ms(built, inserted), stats.raycast_ms, stats.update_ms, ms(inserted, done));
 }
 
 bool PlannerCore::tryMoveToSee(RobotInterface& robot, ObservationSource& cameras, PlannerStep& out) {

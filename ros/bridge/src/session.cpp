@@ -204,6 +204,14 @@ PlannerSession::~PlannerSession() = default;
 
 std::vector<std::string> PlannerSession::jointNames() const { return impl_->arm.jointNames(); }
 
+void PlannerSession::checkConfiguration(const SessionOptions& options) { (void)readRunConfig(options); }
+
+CameraInfoMsg PlannerSession::cameraInfo() const { return cameraInfoFrom(impl_->config.camera); }
+
+bool PlannerSession::usesCameraArray() const {
+  return planning::findPlanner(impl_->config.trial.planner, "trial.planner").uses_camera_array;
+}
+
 std::string PlannerSession::configurationYaml() const { return toYaml(ConfigWriter::tree(impl_->config)); }
 
 void PlannerSession::start() { impl_->planner->start(impl_->arm, impl_->cameras); }
@@ -235,6 +243,7 @@ StepMsg PlannerSession::step() {
   out.message = step.message;
   out.motion_duration_s = step.moved ? step.motion.duration_s : 0.0;
   out.plan_duration_s = impl_->plan_duration_s;
+  out.integrate_ms = step.moved ? impl_->planner->lastIntegrateMs() : 0.0;
   out.camera_optical = transformFrom(step.camera * opticalFromBody().inverse());
   out.has_chosen = step.chosen.has_value();
   if (step.chosen) out.chosen = viewpointMessageFrom(*step.chosen);

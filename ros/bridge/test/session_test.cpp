@@ -177,6 +177,7 @@ TEST(PlannerSession, ARobotSessionMustSayWhereThePlantsAre) {
   const robot::RobotModel model(robot::UrParams::ur5(), robot::BaseConfig::staticPole());
   RenderedRobot robot(scene::builtInScenario("paper-1"), model);
   SessionOptions options;  // defaults: no sampling region
+  EXPECT_THROW(PlannerSession::checkConfiguration(options), InputError);  // before any hook or tf
   try {
     PlannerSession session(options, robot.hooks());
     FAIL() << "expected an error";

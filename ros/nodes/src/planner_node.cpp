@@ -11,6 +11,7 @@
 #include "fruitcover/ros_bridge/session.hpp"
 #include "ros_messages.hpp"
 
+#include <boost/make_shared.hpp>
 #include <geometry_msgs/PoseStamped.h>
 #include <message_filters/subscriber.h>
 #include <message_filters/sync_policies/approximate_time.h>
@@ -70,6 +71,8 @@ struct NodeParams {
   std::string output_dir;            // map.ot, fruits.csv, steps.csv, latency.json, configuration.yaml
   std::string record_bag;            // record the session to this rosbag ("" = no recording)
   std::string map_file = "fruitcover_map.ot";  // what ~save_map writes (.ot or .bt), read at each call
+  std::string cloud_topic;            // an organized PointCloud2 instead of colour + depth + info ("" = images)
+  bool lazy_subscriptions = true;    // subscribe to the images only while observing (no image traffic while planning)
 };
 
 template <typename T>
@@ -98,6 +101,8 @@ NodeParams readParams(const ros::NodeHandle& nh) {
   readParam(nh, "output_dir", p.output_dir);
   readParam(nh, "record_bag", p.record_bag);
   readParam(nh, "map_file", p.map_file);
+  readParam(nh, "lazy_subscriptions", p.lazy_subscriptions);
+  readParam(nh, "cloud_topic", p.cloud_topic);
   const std::string node = ros::this_node::getName();
   const auto require = [&](bool ok, const std::string& name, const std::string& expected) {
     if (!ok) throw std::runtime_error(node + "/" + name + ": expected " + expected);
@@ -200,10 +205,10 @@ class PlannerNode {
         rgbd_sync_(RgbdPolicy(10), color_sub_, depth_sub_, info_sub_) {
     rgbd_sync_.registerCallback(&PlannerNode::onRgbd, this);
     joint_sub_ = nh.subscribe("joint_states", 20, &PlannerNode::onJointState, this);
-    for (std::size_t i = 0; i < array_.size(); ++i) {
-      array_subs_.push_back(nh.subscribe<sensor_msgs::Image>(
-          "array/camera_" + std::to_string(i) + "/image_raw", 2,
-          [this, i](const sensor_msgs::ImageConstPtr& image) { onArrayImage(i, image); }));
+    if (params_.lazy_subscriptions || !params_.cloud_topic.empty()) unsubscribeRgbd();
+    if (!params_.lazy_subscriptions) {
+      subscribeRgbd();
+      subscribeArray();
     }
     trajectory_pub_ = nh.advertise<trajectory_msgs::JointTrajectory>(params_.trajectory_topic, 2);
     planned_pub_ = private_nh.advertise<trajectory_msgs::JointTrajectory>("planned_trajectory", 2);
@@ -228,6 +233,7 @@ class PlannerNode {
     options.structure_scenario = params_.structure_scenario;
     options.model_paths = params_.model_paths;
     options.trajectory_period = params_.trajectory_period;
+    PlannerSession::checkConfiguration(options);  // bad input named before waiting for the robot
     options.world_from_base_link = lookup(params_.world_frame, params_.base_frame, ros::Time(0), 30.0);
     ros_bridge::RobotHooks hooks;
     hooks.execute = [this](const JointTrajectoryMsg& trajectory) { return execute(trajectory); };
@@ -283,6 +289,11 @@ class PlannerNode {
               const sensor_msgs::CameraInfoConstPtr& info) {
     std::lock_guard<std::mutex> lock(mutex_);
     rgbd_ = RgbdSample{color, depth, info};
+    arrived_.notify_all();
+  }
+  void onCloud(const sensor_msgs::PointCloud2ConstPtr& cloud) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    cloud_ = cloud;
     arrived_.notify_all();
   }
   void onJointState(const sensor_msgs::JointStateConstPtr& state) {
@@ -401,6 +412,37 @@ class PlannerNode {
     if (!params_.output_dir.empty()) writeOutputs();
   }
 
+  // --- image subscriptions: while observing only, with lazy_subscriptions ---
+  // Images stream at tens of megabytes a second; receiving them while the planner computes costs
+  // both processes CPU on the way from an observation to the next motion.
+  void subscribeRgbd() {
+    if (!params_.cloud_topic.empty()) {
+      if (!cloud_sub_) cloud_sub_ = nh_.subscribe(params_.cloud_topic, 2, &PlannerNode::onCloud, this);
+      return;
+    }
+    color_sub_.subscribe();
+    depth_sub_.subscribe();
+    info_sub_.subscribe();
+  }
+  void unsubscribeRgbd() {
+    cloud_sub_.shutdown();
+    color_sub_.unsubscribe();
+    depth_sub_.unsubscribe();
+    info_sub_.unsubscribe();
+  }
+  void subscribeArray() {
+    if (!array_subs_.empty()) return;
+    for (std::size_t i = 0; i < array_.size(); ++i) {
+      array_subs_.push_back(nh_.subscribe<sensor_msgs::Image>(
+          "array/camera_" + std::to_string(i) + "/image_raw", 2,
+          [this, i](const sensor_msgs::ImageConstPtr& image) { onArrayImage(i, image); }));
+    }
+  }
+  void unsubscribeArray() {
+    for (ros::Subscriber& subscriber : array_subs_) subscriber.shutdown();
+    array_subs_.clear();
+  }
+
   // --- hooks (called by the session from the planning loop) ---
   JointStateMsg jointState() {
     std::unique_lock<std::mutex> lock(mutex_);
@@ -409,6 +451,7 @@ class PlannerNode {
   }
 
   std::string execute(const JointTrajectoryMsg& trajectory) {
+    if (trajectory.points.empty()) return "an empty trajectory";
     if (!step_latency_ && last_observation_) {
       step_latency_ = std::chrono::duration<double>(SteadyClock::now() - *last_observation_).count();
     }
@@ -453,13 +496,12 @@ class PlannerNode {
 
   RgbdMsg observe() {
     const ros::Time wanted = ros::Time::now() + ros::Duration(params_.settle_time);
-    RgbdSample sample;
-    {
-      std::unique_lock<std::mutex> lock(mutex_);
-      waitFor(lock, params_.settle_time + params_.observation_timeout,
-              [&] { return rgbd_ && rgbd_->color->header.stamp >= wanted; }, "an RGB-D image after the arm arrived");
-      sample = *rgbd_;
+    if (params_.lazy_subscriptions) {
+      subscribeRgbd();
+      if (session_->usesCameraArray()) subscribeArray();  // connecting while the RGB-D frame comes
     }
+    RgbdSample sample = params_.cloud_topic.empty() ? waitForImages(wanted) : waitForCloud(wanted);
+    if (params_.lazy_subscriptions) unsubscribeRgbd();
     RgbdMsg message;
     message.color = fromRos(*sample.color);
     message.depth = fromRos(*sample.depth);
@@ -471,8 +513,47 @@ class PlannerNode {
     return message;
   }
 
+  RgbdSample waitForImages(const ros::Time& wanted) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    try {
+      waitFor(lock, params_.settle_time + params_.observation_timeout,
+              [&] { return rgbd_ && rgbd_->color->header.stamp >= wanted; }, "an RGB-D image after the arm arrived");
+    } catch (const std::runtime_error& e) {
+      // Images stamped on another clock than this node's are the usual cause: say so.
+      if (!rgbd_) throw std::runtime_error(std::string(e.what()) + " (none at all: check the topics' remapping)");
+      throw std::runtime_error(std::string(e.what()) + " (wanted a stamp after " + std::to_string(wanted.toSec()) +
+                               " s, the latest is " + std::to_string(rgbd_->color->header.stamp.toSec()) +
+                               " s: do the camera and this node share a clock? /use_sim_time must match)");
+    }
+    return *rgbd_;
+  }
+
+  // A cloud camera's observation as the images the rest of the node (and the recording) reads.
+  RgbdSample waitForCloud(const ros::Time& wanted) {
+    sensor_msgs::PointCloud2ConstPtr cloud;
+    {
+      std::unique_lock<std::mutex> lock(mutex_);
+      waitFor(lock, params_.settle_time + params_.observation_timeout,
+              [&] { return cloud_ && cloud_->header.stamp >= wanted; }, "a point cloud after the arm arrived");
+      cloud = cloud_;
+    }
+    const RgbdMsg message = rgbdFromCloud(*cloud, session_->cameraInfo(), nh_.resolveName(params_.cloud_topic));
+    const auto stamped = [&](auto m) {
+      m.header = cloud->header;
+      return boost::make_shared<const decltype(m)>(m);
+    };
+    return RgbdSample{stamped(toRos(message.color)), stamped(toRos(message.depth)), stamped(toRos(message.info))};
+  }
+
   std::optional<ArrayMsg> observeArray() {
     const ros::Time wanted = ros::Time::now();
+    subscribeArray();
+    struct Unsubscribe {
+      PlannerNode& node;
+      ~Unsubscribe() {
+        if (node.params_.lazy_subscriptions) node.unsubscribeArray();
+      }
+    } unsubscribe{*this};
     std::array<sensor_msgs::ImageConstPtr, 9> images;
     {
       std::unique_lock<std::mutex> lock(mutex_);
@@ -609,7 +690,7 @@ class PlannerNode {
     if (r.latency_s) std::snprintf(latency, sizeof latency, "%.4f", *r.latency_s);
     std::ostringstream line;
     line << r.index << ',' << r.step.kind << ',' << (r.step.moved ? 1 : 0) << ',' << r.step.motion_duration_s << ','
-         << r.step.plan_duration_s << ',' << latency << ',' << r.wall_s << ",\"";
+         << r.step.plan_duration_s << ',' << latency << ',' << r.step.integrate_ms / 1000.0 << ',' << r.wall_s << ",\"";
     for (const char c : r.step.message) line << (c == '"' ? '\'' : c);
     line << '"';
     return line.str();
@@ -619,7 +700,7 @@ class PlannerNode {
     const std::string& dir = params_.output_dir;
     session_->saveMap(dir + "/map.ot");
     writeFileAtomic(dir + "/fruits.csv", session_->fruitsCsv());
-    std::string csv = "step,kind,moved,motion_duration_s,plan_duration_s,latency_s,wall_s,message\n";
+    std::string csv = "step,kind,moved,motion_duration_s,plan_duration_s,latency_s,integrate_s,wall_s,message\n";
     std::vector<double> global, m2s;
     for (const StepRecord& r : steps_) {
       csv += stepLine(r) + "\n";
@@ -697,6 +778,8 @@ class PlannerNode {
   std::optional<RgbdSample> rgbd_;
   sensor_msgs::JointStateConstPtr joints_;
   std::array<sensor_msgs::ImageConstPtr, 9> array_;
+  sensor_msgs::PointCloud2ConstPtr cloud_;
+  ros::Subscriber cloud_sub_;
 
   std::atomic<bool> running_{false};
   std::atomic<bool> step_once_{false};

@@ -3,6 +3,8 @@
 #include <sensor_msgs/point_cloud2_iterator.h>
 
 #include <cstring>
+#include <stdexcept>
+#include <string>
 
 namespace fruitcover::ros_nodes {
 
@@ -94,6 +96,53 @@ sensor_msgs::PointCloud2 toRos(const std::vector<ros_bridge::MapPointMsg>& cloud
     *roi = p.roi;
     *instance = p.instance;
     ++x, ++rgb, ++roi, ++instance;
+  }
+  return out;
+}
+
+ros_bridge::RgbdMsg rgbdFromCloud(const sensor_msgs::PointCloud2& cloud, const ros_bridge::CameraInfoMsg& info,
+                                  const std::string& topic) {
+  if (cloud.height <= 1) {
+    throw std::runtime_error(topic + ": height " + std::to_string(cloud.height) +
+                             ": an organized cloud (one point per pixel) is needed, the fruit detector works on the image");
+  }
+  if (cloud.width != info.width || cloud.height != info.height) {
+    throw std::runtime_error(topic + ": " + std::to_string(cloud.width) + "×" + std::to_string(cloud.height) +
+                             " points, expected the configured camera's " + std::to_string(info.width) + "×" +
+                             std::to_string(info.height));
+  }
+  const auto field = [&](const std::string& name) -> const sensor_msgs::PointField* {
+    for (const sensor_msgs::PointField& f : cloud.fields) {
+      if (f.name == name) return &f;
+    }
+    return nullptr;
+  };
+  const sensor_msgs::PointField* z = field("z");
+  if (!z || z->datatype != sensor_msgs::PointField::FLOAT32) throw std::runtime_error(topic + ": fields: no float32 'z'");
+  const sensor_msgs::PointField* color = field("rgb") ? field("rgb") : field("rgba");
+  if (!color || (color->datatype != sensor_msgs::PointField::FLOAT32 && color->datatype != sensor_msgs::PointField::UINT32)) {
+    throw std::runtime_error(topic + ": fields: no packed 'rgb' or 'rgba' (float32 or uint32)");
+  }
+  if (cloud.is_bigendian) throw std::runtime_error(topic + ": big-endian clouds are not supported");
+  if (static_cast<std::size_t>(cloud.row_step) * cloud.height > cloud.data.size() || cloud.point_step < 4 ||
+      z->offset + 4 > cloud.point_step || color->offset + 4 > cloud.point_step ||
+      static_cast<std::size_t>(cloud.point_step) * cloud.width > cloud.row_step) {
+    throw std::runtime_error(topic + ": data, row_step and point_step do not fit width × height");
+  }
+  ros_bridge::RgbdMsg out;
+  out.info = info;
+  out.color = {cloud.width, cloud.height, "bgr8", false, cloud.width * 3, {}};
+  out.depth = {cloud.width, cloud.height, "32FC1", false, cloud.width * 4, {}};
+  out.color.data.resize(static_cast<std::size_t>(out.color.step) * cloud.height);
+  out.depth.data.resize(static_cast<std::size_t>(out.depth.step) * cloud.height);
+  for (std::uint32_t v = 0; v < cloud.height; ++v) {
+    for (std::uint32_t u = 0; u < cloud.width; ++u) {
+      const std::uint8_t* point = cloud.data.data() + static_cast<std::size_t>(v) * cloud.row_step +
+                                  static_cast<std::size_t>(u) * cloud.point_step;
+      std::memcpy(out.depth.data.data() + static_cast<std::size_t>(v) * out.depth.step + 4 * u, point + z->offset, 4);
+      // Packed colour as PCL writes it: 0x00RRGGBB, little-endian bytes b, g, r.
+      std::memcpy(out.color.data.data() + static_cast<std::size_t>(v) * out.color.step + 3 * u, point + color->offset, 3);
+    }
   }
   return out;
 }

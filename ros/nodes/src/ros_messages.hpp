@@ -28,4 +28,11 @@ trajectory_msgs::JointTrajectory toRos(const ros_bridge::JointTrajectoryMsg& tra
 /// reads it), roi (uint8) and instance (int32); unordered (height 1), dense.
 sensor_msgs::PointCloud2 toRos(const std::vector<ros_bridge::MapPointMsg>& cloud, const std::string& frame_id);
 
+/// An organized RGB-D camera cloud (fields x, y, z as float32 in the camera's optical frame and a
+/// packed `rgb` or `rgba`, one point per pixel) as the colour and depth images of an observation
+/// with the configured intrinsics `info` (the pose is left to the caller). std::runtime_error
+/// naming the field on a cloud of another size, unorganized or without those fields.
+ros_bridge::RgbdMsg rgbdFromCloud(const sensor_msgs::PointCloud2& cloud, const ros_bridge::CameraInfoMsg& info,
+                                  const std::string& topic);
+
 }  // namespace fruitcover::ros_nodes

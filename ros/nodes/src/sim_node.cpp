@@ -14,6 +14,7 @@
 #include <tf2_ros/static_transform_broadcaster.h>
 #include <tf2_ros/transform_broadcaster.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <fstream>
@@ -129,7 +130,9 @@ class SimNode {
   void run() {
     const auto wall_start = std::chrono::steady_clock::now();
     const double tick = 1.0 / params_.joint_state_rate;
-    const double start_time = params_.clock == "sim" ? 1.0 : ros::Time::now().toSec();
+    // Wall mode reads the wall clock itself: a /use_sim_time left on the master by an earlier
+    // simulated-clock run must not stop its time.
+    const double start_time = params_.clock == "sim" ? 1.0 : ros::WallTime::now().toSec();
     sim_time_ = start_time;
     publishClock();
     static_broadcaster_.sendTransform(
@@ -167,7 +170,7 @@ class SimNode {
       } else {
         const auto due = wall_start + std::chrono::duration<double>(static_cast<double>(ticks) * tick);
         std::this_thread::sleep_until(due);
-        sim_time_ = ros::Time::now().toSec();
+        sim_time_ = ros::WallTime::now().toSec();
       }
     }
   }
@@ -212,8 +215,11 @@ class SimNode {
     broadcaster_.sendTransform(transforms);
   }
 
+  // Nobody listening (the planner subscribes while it observes): nothing rendered or sent, and
+  // the next listener gets a fresh render.
   void publishRgbd(const ros::Time& stamp) {
     if (cell_.moving() && !params_.render_while_moving) return;
+    if (color_pub_.getNumSubscribers() + depth_pub_.getNumSubscribers() + info_pub_.getNumSubscribers() == 0) return;
     if (images_stale_ || !last_rgbd_) {
       last_rgbd_ = cell_.renderRgbd();
       images_stale_ = false;
@@ -232,6 +238,9 @@ class SimNode {
 
   void publishArray(const ros::Time& stamp) {
     if (cell_.moving() && !params_.render_while_moving) return;
+    const bool listened = std::any_of(array_pubs_.begin(), array_pubs_.end(),
+                                      [](const ros::Publisher& p) { return p.getNumSubscribers() > 0; });
+    if (!listened) return;
     if (array_stale_ || !last_array_) {
       last_array_ = cell_.renderArray();
       array_stale_ = false;
@@ -269,7 +278,12 @@ int main(int argc, char** argv) {
     // The simulated clock's source keeps wall time itself; nodes started after it follow /clock.
     std::string clock = "wall";
     private_nh.param("clock", clock, clock);
-    if (clock == "sim") ros::param::set("/use_sim_time", true);
+    if (clock == "sim") {
+      ros::param::set("/use_sim_time", true);
+    } else if (bool sim_time = false; ros::param::get("/use_sim_time", sim_time) && sim_time) {
+      ROS_WARN("fruitcover_ros_sim: /use_sim_time was left true (an earlier simulated-clock run?); set false for the wall clock");
+      ros::param::set("/use_sim_time", false);
+    }
     fruitcover::ros_nodes::SimNode node(nh, private_nh, fruitcover::ros_nodes::readParams(private_nh));
     node.run();
   } catch (const std::exception& e) {

@@ -64,8 +64,7 @@ class Processes:
             log.close()
 
     def dump_logs(self):
-        for name, _, log in self.started:
-            log.flush()
+        for name, _, _ in self.started:
             text = (self.log_dir / f"{name}.log").read_text(errors="replace")
             print(f"----- {name} (last 40 lines) -----\n" + "\n".join(text.splitlines()[-40:]), file=sys.stderr)
 
@@ -108,6 +107,8 @@ def main():
         "PATH": "/usr/bin:" + env.get("PATH", ""),
     })
     (tmp / "trial.yaml").write_text(TRIAL_CONFIG)
+    for stale in ("resolved.yaml", "session.bag"):  # a kept folder's: the planner must wait for this run's
+        (tmp / stale).unlink(missing_ok=True)
     processes = Processes(env, tmp)
     ok = False
     try:
@@ -115,6 +116,17 @@ def main():
         processes.start("roscore", ["roscore", "-p", str(port)])
         wait_for_master(env["ROS_MASTER_URI"], 40.0)
         print(f"roscore ready on port {port} after {time.monotonic() - started:.1f} s", flush=True)
+        # Bad input first: a missing configuration file is named, and the node exits non-zero.
+        missing = tmp / "no_such_config.yaml"
+        bad = subprocess.run([args.planner, f"_config:={missing}", "__name:=bad_planner"], env=env, capture_output=True,
+                             text=True, timeout=60)
+        if bad.returncode == 0 or str(missing) not in bad.stderr:
+            raise RuntimeError(f"a missing config gave status {bad.returncode} and stderr {bad.stderr!r}")
+        bad = subprocess.run([args.sim, "_clock:=sundial", "__name:=bad_sim"], env=env, capture_output=True, text=True,
+                             timeout=60)
+        if bad.returncode == 0 or "clock" not in bad.stderr:
+            raise RuntimeError(f"a bad clock parameter gave status {bad.returncode} and stderr {bad.stderr!r}")
+        print("bad input: named and refused by both nodes", flush=True)
         # The simulator first: it sets /use_sim_time and writes the resolved configuration the
         # planner plans with (the scene's sampling region included).
         processes.start("sim", [args.sim, f"_config:={tmp / 'trial.yaml'}", "_clock:=sim", "_real_time_factor:=1.0",
@@ -172,6 +184,9 @@ def main():
         print(f"FAILED: {error}", file=sys.stderr)
         processes.stop_all()
         processes.dump_logs()
+        if not args.keep:
+            print(f"(outputs kept in {tmp})", file=sys.stderr)
+            args.keep = str(tmp)
     finally:
         processes.stop_all()
         if ok and not args.keep:

@@ -4,6 +4,10 @@
 #include "ros_messages.hpp"
 
 #include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <limits>
 #include <ros/serialization.h>
 #include <sensor_msgs/point_cloud2_iterator.h>
 
@@ -68,6 +72,65 @@ TEST(RosMessages, TheMapCloudHasRvizsLayout) {
   EXPECT_FLOAT_EQ(x[1], 0.1f);
   EXPECT_EQ(*roi, 0);
   EXPECT_EQ(*instance, 0);
+}
+
+// A camera's organized cloud (x, y, z, packed rgb as the RealSense driver writes it).
+sensor_msgs::PointCloud2 organizedCloud(std::uint32_t width, std::uint32_t height) {
+  sensor_msgs::PointCloud2 cloud;
+  cloud.width = width;
+  cloud.height = height;
+  sensor_msgs::PointCloud2Modifier modifier(cloud);
+  modifier.setPointCloud2FieldsByString(2, "xyz", "rgb");
+  modifier.resize(static_cast<std::size_t>(width) * height);
+  cloud.width = width;  // resize() makes it one row
+  cloud.height = height;
+  cloud.row_step = width * cloud.point_step;
+  sensor_msgs::PointCloud2Iterator<float> z(cloud, "z");
+  sensor_msgs::PointCloud2Iterator<std::uint8_t> rgb(cloud, "rgb");
+  for (std::uint32_t i = 0; i < width * height; ++i, ++z, ++rgb) {
+    *z = i == 1 ? std::numeric_limits<float>::quiet_NaN() : 0.5f + 0.1f * static_cast<float>(i);
+    rgb[0] = 10;   // b
+    rgb[1] = 20;   // g
+    rgb[2] = static_cast<std::uint8_t>(200 + i);  // r
+  }
+  return cloud;
+}
+
+TEST(RosMessages, AnOrganizedCloudBecomesTheColourAndDepthImages) {
+  ros_bridge::CameraInfoMsg info;
+  info.width = 3;
+  info.height = 2;
+  info.k = {2, 0, 1, 0, 2, 1, 0, 0, 1};
+  const ros_bridge::RgbdMsg frame = rgbdFromCloud(organizedCloud(3, 2), info, "/cloud");
+  ASSERT_EQ(frame.color.encoding, "bgr8");
+  ASSERT_EQ(frame.depth.encoding, "32FC1");
+  ASSERT_EQ(frame.color.data.size(), 18U);
+  for (std::uint32_t i = 0; i < 6; ++i) {
+    EXPECT_EQ(frame.color.data[3 * i], 10);
+    EXPECT_EQ(frame.color.data[3 * i + 1], 20);
+    EXPECT_EQ(frame.color.data[3 * i + 2], 200 + i);
+    float depth = 0.0f;
+    std::memcpy(&depth, frame.depth.data.data() + 4 * i, 4);
+    if (i == 1) {
+      EXPECT_TRUE(std::isnan(depth));  // no return stays no return
+    } else {
+      EXPECT_EQ(depth, 0.5f + 0.1f * static_cast<float>(i));
+    }
+  }
+  EXPECT_EQ(frame.info.k[0], 2.0);
+
+  sensor_msgs::PointCloud2 flat = organizedCloud(6, 1);
+  info.width = 6;
+  info.height = 1;
+  try {
+    rgbdFromCloud(flat, info, "/cloud");
+    FAIL() << "expected an error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("organized"), std::string::npos) << e.what();
+  }
+  info.width = 4;
+  info.height = 2;
+  EXPECT_THROW(rgbdFromCloud(organizedCloud(3, 2), info, "/cloud"), std::runtime_error);  // another size
 }
 
 }  // namespace

@@ -81,6 +81,8 @@ class PlannerCore {
   const map::RoiMap& map() const { return map_; }
   map::RoiMap takeMap() { return std::move(map_); }
   const Observation& lastObservation() const { return last_; }
+  /// Wall time of the last integration (scan building, map insertion, obstacle update), ms.
+  double lastIntegrateMs() const { return last_integrate_ms_; }
   /// The planner's own generator (for planners that draw, e.g. the random baseline).
   Rng& rng() { return rng_; }
 
@@ -93,6 +95,7 @@ class PlannerCore {
   perception::ScanBuilder scans_;
   Rng rng_;
   Observation last_;
+  double last_integrate_ms_ = 0.0;
 };
 
 /// A planner: decides each step which motion to make, using the core. Stateful (e.g. the combined

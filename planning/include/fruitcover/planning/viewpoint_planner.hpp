@@ -32,6 +32,8 @@ class ViewpointPlanner {
   const PlannerParams& params() const { return core_.params(); }
   /// The latest observation (after `start`).
   const Observation& lastObservation() const { return core_.lastObservation(); }
+  /// Wall time of the last observation's integration into the map (ms; timing, not results).
+  double lastIntegrateMs() const { return core_.lastIntegrateMs(); }
 
  private:
   const PlannerInfo* info_;

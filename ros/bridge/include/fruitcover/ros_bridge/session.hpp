@@ -71,6 +71,7 @@ struct StepMsg {
   std::string message;  ///< the planner's one-line account
   double motion_duration_s = 0.0;
   double plan_duration_s = 0.0;  ///< summed over the session
+  double integrate_ms = 0.0;     ///< wall time integrating the step's new observation into the map
   TransformMsg camera_optical;   ///< the camera's optical frame after the step
   bool has_chosen = false;       ///< a global-planner viewpoint was reached (`chosen` holds it)
   ViewpointMsg chosen;
@@ -97,8 +98,16 @@ class PlannerSession {
   PlannerSession(const PlannerSession&) = delete;
   PlannerSession& operator=(const PlannerSession&) = delete;
 
+  /// Reads and checks the options' configuration alone (std::runtime_error naming the file and the
+  /// field), so that a node reports bad input before it waits for the robot's tf.
+  static void checkConfiguration(const SessionOptions& options);
+
   /// The arm's joints as the hooks name them (gantry axes first when it has them).
   std::vector<std::string> jointNames() const;
+  /// The configured RGB-D camera's intrinsics (what a cloud-only camera's images are read with).
+  CameraInfoMsg cameraInfo() const;
+  /// The planner reads the camera array (3D Move to See): the observe_array hook is called.
+  bool usesCameraArray() const;
   /// The configuration the session runs, as YAML (what config.yaml holds for a trial).
   std::string configurationYaml() const;
   /// Observes at the current pose and integrates it; call once before `step`.
