@@ -809,15 +809,18 @@ int main(int argc, char** argv) {
   ros::AsyncSpinner spinner(2);
   spinner.start();
   int status = 0;
+  std::unique_ptr<fruitcover::ros_nodes::PlannerNode> node;
   try {
-    fruitcover::ros_nodes::PlannerNode node(nh, private_nh, fruitcover::ros_nodes::readParams(private_nh));
-    status = node.run();
+    node = std::make_unique<fruitcover::ros_nodes::PlannerNode>(nh, private_nh, fruitcover::ros_nodes::readParams(private_nh));
+    status = node->run();
   } catch (const std::exception& e) {
     ROS_FATAL("fruitcover_ros_planner: %s", e.what());
     std::fprintf(stderr, "fruitcover_ros_planner: %s\n", e.what());
     status = 1;
   }
+  // The spinner's threads run the node's callbacks: stop them before the node goes away.
   spinner.stop();
+  node.reset();
   ros::shutdown();
   return status;
 }
