@@ -19,3 +19,6 @@ target_link_libraries(robot_bench PRIVATE fruitcover::robot fruitcover::percepti
 
 fruitcover_add_bench(planning_bench planning_bench.cpp)
 target_link_libraries(planning_bench PRIVATE fruitcover_bench_frames fruitcover::planning)
+
+fruitcover_add_bench(environment_bench environment_bench.cpp)
+target_link_libraries(environment_bench PRIVATE fruitcover::sim)

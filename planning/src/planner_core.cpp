@@ -35,6 +35,18 @@ void PlannerCore::integrate(RobotInterface& robot, ObservationSource& cameras) {
                 ms(start, built), scan.size(), ms(built, inserted), stats.raycast_ms, stats.update_ms, ms(inserted, done));
 }
 
+MotionResult PlannerCore::moveAndObserve(RobotInterface& robot, ObservationSource& cameras, const Pose& camera) {
+  MotionResult motion;
+  try {
+    motion = robot.moveTo(camera);
+  } catch (const std::exception& e) {
+    motion.ok = false;
+    motion.failure = fmt::format("robot error: {}", e.what());
+  }
+  if (motion.ok) integrate(robot, cameras);
+  return motion;
+}
+
 bool PlannerCore::tryMoveToSee(RobotInterface& robot, ObservationSource& cameras, PlannerStep& out) {
   if (!last_.array) {
     out.message = "no camera-array images";

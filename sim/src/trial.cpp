@@ -298,6 +298,52 @@ nlohmann::json toJson(const ConfigNode& node) {
 
 }  // namespace
 
+nlohmann::json trialSummary(const TrialResult& result, const TrialConfig& config,
+                            const std::vector<map::FruitInstance>* instances) {
+  nlohmann::json fruits = nlohmann::json::array();
+  const auto& scores = result.rows.back().metrics.instance_scores;
+  for (std::size_t k = 0; instances != nullptr && k < instances->size(); ++k) {
+    const map::FruitInstance& f = (*instances)[k];
+    nlohmann::json entry = {{"id", f.id},
+                            {"center", {f.shape.center.x(), f.shape.center.y(), f.shape.center.z()}},
+                            {"axes", {f.shape.axes.x(), f.shape.axes.y(), f.shape.axes.z()}},
+                            {"epsilon", {f.shape.epsilon1, f.shape.epsilon2}},
+                            {"volume_m3", f.volume},
+                            {"voxels", f.voxels.size()},
+                            {"surface_seen", f.surface_seen}};
+    if (k < scores.size() && scores[k].fruit_id != 0) {
+      entry["fruit_id"] = scores[k].fruit_id;
+      entry["center_error_m"] = scores[k].center_error;
+      entry["volume_error"] = scores[k].volume_error;
+    } else {
+      entry["fruit_id"] = nullptr;
+    }
+    fruits.push_back(std::move(entry));
+  }
+  const TrialRow& last = result.rows.back();
+  nlohmann::json summary = metricsJson(last.metrics);
+  summary.update({
+      {"fruits", fruits},
+      {"plan_duration_s", last.plan_duration_s},
+      {"plan_length", last.plan_length},
+      {"wall_time_s", result.wall_time_s},
+      {"motions", static_cast<int>(result.rows.size()) - 1},
+      {"steps", result.steps},
+      {"end_reason", result.end_reason},
+      {"scene", config.scene.displayName()},
+      {"planner", config.trial.planner},
+      {"planner_name", config.trial.planner_name.empty() ? config.trial.planner : config.trial.planner_name},
+      {"seed", config.trial.seed},
+      {"budget_s", config.trial.budget_s},
+      {"arm", config.robot.arm},
+      {"base", config.robot.base},
+      {"version", fmt::format("fruitcover {}", version())},
+      {"commit", gitCommit()},
+      {"config", toJson(ConfigWriter::tree(config))},
+  });
+  return summary;
+}
+
 void writeTrialOutputs(const std::filesystem::path& dir, const TrialResult& result, const TrialConfig& config,
                        const map::RoiMap* map, const scene::Scene* scene) {
   std::error_code ec;
@@ -328,31 +374,12 @@ void writeTrialOutputs(const std::filesystem::path& dir, const TrialResult& resu
   writeFileAtomic(dir / "config.yaml",
                   "# The configuration this trial ran (fruitcover run --config config.yaml runs it again)\n" +
                       trialConfigYaml(config));
-  nlohmann::json fruits = nlohmann::json::array();
+  std::vector<map::FruitInstance> instances;
   if (map != nullptr) {
     map->save(dir / "map.ot");
-    const std::vector<map::FruitInstance> instances = map->fruitInstances();
+    instances = map->fruitInstances();
     map->exportPly(dir / "map.ply", instances);
     writeFileAtomic(dir / "fruits.csv", eval::fruitsCsv(instances, result.rows.back().metrics.instance_scores));
-    for (std::size_t k = 0; k < instances.size(); ++k) {
-      const map::FruitInstance& f = instances[k];
-      const auto& scores = result.rows.back().metrics.instance_scores;
-      nlohmann::json entry = {{"id", f.id},
-                              {"center", {f.shape.center.x(), f.shape.center.y(), f.shape.center.z()}},
-                              {"axes", {f.shape.axes.x(), f.shape.axes.y(), f.shape.axes.z()}},
-                              {"epsilon", {f.shape.epsilon1, f.shape.epsilon2}},
-                              {"volume_m3", f.volume},
-                              {"voxels", f.voxels.size()},
-                              {"surface_seen", f.surface_seen}};
-      if (k < scores.size() && scores[k].fruit_id != 0) {
-        entry["fruit_id"] = scores[k].fruit_id;
-        entry["center_error_m"] = scores[k].center_error;
-        entry["volume_error"] = scores[k].volume_error;
-      } else {
-        entry["fruit_id"] = nullptr;
-      }
-      fruits.push_back(std::move(entry));
-    }
     if (scene != nullptr) {
       std::vector<std::uint8_t> png;
       cv::imencode(".png", drawOverview(*scene, scene::extractGroundTruth(*scene), result, *map), png);
@@ -365,27 +392,7 @@ void writeTrialOutputs(const std::filesystem::path& dir, const TrialResult& resu
                       std::string_view(reinterpret_cast<const char*>(r.view_png.data()), r.view_png.size()));
     }
   }
-  const TrialRow& last = result.rows.back();
-  nlohmann::json summary = metricsJson(last.metrics);
-  summary.update({
-      {"fruits", fruits},
-      {"plan_duration_s", last.plan_duration_s},
-      {"plan_length", last.plan_length},
-      {"wall_time_s", result.wall_time_s},
-      {"motions", static_cast<int>(result.rows.size()) - 1},
-      {"steps", result.steps},
-      {"end_reason", result.end_reason},
-      {"scene", config.scene.displayName()},
-      {"planner", config.trial.planner},
-      {"planner_name", config.trial.planner_name.empty() ? config.trial.planner : config.trial.planner_name},
-      {"seed", config.trial.seed},
-      {"budget_s", config.trial.budget_s},
-      {"arm", config.robot.arm},
-      {"base", config.robot.base},
-      {"version", fmt::format("fruitcover {}", version())},
-      {"commit", gitCommit()},
-      {"config", toJson(ConfigWriter::tree(config))},
-  });
+  const nlohmann::json summary = trialSummary(result, config, map != nullptr ? &instances : nullptr);
   // Last: a folder with a summary.json has every other output (the experiment runner relies on it).
   writeFileAtomic(dir / "summary.json", summary.dump(2) + "\n");
 }

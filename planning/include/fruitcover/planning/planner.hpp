@@ -76,6 +76,12 @@ class PlannerCore {
   /// new view after a motion.
   PlannerStep globalStep(RobotInterface& robot, ObservationSource& cameras, bool exploration_only);
 
+  /// Moves to a view chosen outside the planner (a Python policy, a user) and integrates the new
+  /// observation when the motion succeeds; a refused motion changes nothing.
+  MotionResult moveAndObserve(RobotInterface& robot, ObservationSource& cameras, const Pose& camera);
+  /// One sampling round of the global planner at the current state (its generator advances).
+  CandidateSet sampleCandidates(const RobotInterface& robot) { return global_.sample(map_, robot); }
+
   const PlannerParams& params() const { return params_; }
   const sensor::CameraIntrinsics& camera() const { return camera_; }
   const map::RoiMap& map() const { return map_; }

@@ -25,6 +25,13 @@ class ViewpointPlanner {
   /// Never throws for planning failures; they are reported.
   PlannerStep step(RobotInterface& robot, ObservationSource& cameras);
 
+  /// A view chosen outside the planner: moved to and observed (PlannerCore::moveAndObserve).
+  MotionResult moveAndObserve(RobotInterface& robot, ObservationSource& cameras, const Pose& camera) {
+    return core_.moveAndObserve(robot, cameras, camera);
+  }
+  /// The global planner's scored candidates at the current state (a sampling round).
+  CandidateSet sampleCandidates(const RobotInterface& robot) { return core_.sampleCandidates(robot); }
+
   const PlannerInfo& info() const { return *info_; }
   const map::RoiMap& map() const { return core_.map(); }
   /// Moves the map out (at the end of a trial); the planner must not be stepped afterwards.

@@ -142,6 +142,11 @@ Aabb samplingRegionFor(const scene::Scene& scene);
 void writeTrialOutputs(const std::filesystem::path& dir, const TrialResult& result, const TrialConfig& config,
                        const map::RoiMap* map, const scene::Scene* scene = nullptr);
 
+/// summary.json's content: the final metrics, the fruit list (when `instances` are given: the
+/// final map's, in the order of the metrics' instance scores), and the run's facts and configuration.
+nlohmann::json trialSummary(const TrialResult& result, const TrialConfig& config,
+                            const std::vector<map::FruitInstance>* instances);
+
 /// The metrics as summary.json names them (the fruit list and the run's facts aside).
 nlohmann::json metricsJson(const eval::Metrics& metrics);
 
