@@ -13,6 +13,8 @@ endif()
 # fruitcover's libraries are static. Defined before any find_package: catkin's CMake modules (ROS)
 # define BUILD_SHARED_LIBS as ON when nobody has, which would turn every library shared.
 option(BUILD_SHARED_LIBS "Build fruitcover's libraries as shared libraries" OFF)
+# Position-independent code: the static libraries also go into the Python extension module.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 option(FRUITCOVER_WERROR "Treat compiler warnings as errors (CI sets this)" OFF)
 option(FRUITCOVER_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(FRUITCOVER_BUILD_TESTS "Build the GoogleTest suites" ON)
@@ -55,6 +57,7 @@ add_subdirectory(experiment)
 # ros before cli: `fruitcover map --bag` links the ROS side's rosbag reader when it is built.
 add_subdirectory(ros)
 add_subdirectory(cli)
+add_subdirectory(python)
 if(FRUITCOVER_BUILD_BENCH)
   add_subdirectory(bench)
 endif()

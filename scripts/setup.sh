@@ -28,6 +28,8 @@ packages=(
   libstd-msgs-dev libstd-srvs-dev libsensor-msgs-dev libgeometry-msgs-dev libtrajectory-msgs-dev libvisualization-msgs-dev
   python3-rosbag python3-sensor-msgs python3-geometry-msgs python3-trajectory-msgs python3-visualization-msgs python3-std-srvs
   python3-rostopic python3-rosservice python3-rosparam
+  # Python: the fruitcover package (pybind11), its tests (pytest) and examples (NumPy, matplotlib).
+  pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib
 )
 
 missing=()

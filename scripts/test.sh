@@ -10,7 +10,7 @@ if [[ ! -d "$here/../shared/gazebo" ]]; then
   echo "fruitcover test: shared test data missing at $here/../shared/gazebo; the tests that read it will fail" >&2
 fi
 
-"$here/scripts/setup.sh" "$here/build" -DFRUITCOVER_WERROR=ON -DFRUITCOVER_ROS=ON
+"$here/scripts/setup.sh" "$here/build" -DFRUITCOVER_WERROR=ON -DFRUITCOVER_ROS=ON -DFRUITCOVER_PYTHON=ON
 ctest --test-dir "$here/build" --output-on-failure --parallel "$jobs"
 
 # A short experiment and its report, as a user runs them (issue 7): 2 trials x 2 planners on the
@@ -32,7 +32,7 @@ cat "$ci_experiment/report/table1.md"
 FRUITCOVER_BUILD_TARGET=fruitcover_sanitized "$here/scripts/setup.sh" "$here/build-fuzz" \
   -DCMAKE_C_COMPILER=clang-19 -DCMAKE_CXX_COMPILER=clang++-19 \
   -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" -DFRUITCOVER_WERROR=ON \
-  -DFRUITCOVER_SANITIZE=ON -DFRUITCOVER_FUZZ=ON -DFRUITCOVER_BUILD_BENCH=OFF -DFRUITCOVER_CHECK_LAYERS=OFF -DFRUITCOVER_ROS=OFF
+  -DFRUITCOVER_SANITIZE=ON -DFRUITCOVER_FUZZ=ON -DFRUITCOVER_BUILD_BENCH=OFF -DFRUITCOVER_CHECK_LAYERS=OFF -DFRUITCOVER_ROS=OFF -DFRUITCOVER_PYTHON=OFF
 # LSAN_OPTIONS: third-party process-lifetime caches only (fontconfig, libltdl, loaded by PLplot's
 # Cairo driver for the report's figures); see scripts/lsan.supp.
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \

@@ -1,0 +1,111 @@
+"""Whole trials and the environment from Python: the CLI's results, determinism, no leaks."""
+import subprocess
+
+import numpy as np
+import pytest
+
+import fruitcover
+
+SMALL_CAMERA = ["camera.width=80", "camera.height=60", "camera.fx=47.67", "camera.fy=47.67", "camera.cx=40.5",
+                "camera.cy=30.5"]
+
+
+def test_the_readme_one_liner():
+    summary = fruitcover.run_trial(scenario="paper-1", planner="combined", budget=30, seed=1)
+    assert isinstance(summary["detected_rois"], int)
+    assert 10 <= summary["detected_rois"] <= 14
+    assert summary["plan_duration_s"] >= 30.0
+    assert summary["planner"] == "combined" and summary["seed"] == 1
+    assert summary["config"]["trial"]["budget"] == 30
+    assert summary["fruits"] and "center" in summary["fruits"][0]
+
+
+def test_metrics_csv_is_byte_identical_to_the_cli(tmp_path, cli):
+    fruitcover.run_trial(scenario="paper-1", planner="global", budget=20, seed=3, out=str(tmp_path / "py"))
+    subprocess.run([cli, "-q", "run", "--scenario", "paper-1", "--planner", "global", "--budget", "20", "--seed", "3",
+                    "--out", str(tmp_path / "cli")], check=True, stdout=subprocess.DEVNULL)
+    ours = (tmp_path / "py" / "metrics.csv").read_bytes()
+    theirs = (tmp_path / "cli" / "metrics.csv").read_bytes()
+    assert ours == theirs
+    assert (tmp_path / "py" / "summary.json").exists() and (tmp_path / "py" / "map.ot").exists()
+
+
+def test_environment_shapes_and_planner_steps_match_the_trial():
+    summary = fruitcover.run_trial(scenario="paper-1", planner="global", budget=15, seed=2)
+    env = fruitcover.Environment(scenario="paper-1", planner="global", budget=15, seed=2, candidates=False)
+    observation, info = env.reset()
+    assert observation["color"].shape == (480, 640, 3) and observation["color"].dtype == np.uint8
+    assert observation["depth"].dtype == np.float32
+    assert observation["pose"].shape == (4, 4) and observation["joints"].shape == (6,)
+    assert info["plan_duration"] == 0.0
+    start_value = env.metrics()["covered_roi_volume"]
+    rewards, truncated, idle = [], False, 0
+    while not truncated and idle < 10:
+        observation, reward, terminated, truncated, info = env.step("planner")
+        idle = 0 if info["moved"] else idle + 1
+        rewards.append(reward)
+    assert env.plan_duration == pytest.approx(summary["plan_duration_s"], abs=0.0)
+    assert env.metrics()["covered_roi_volume"] == summary["covered_roi_volume"]
+    # Rewards are the metric's gains: they sum to its final value less its value after reset.
+    assert sum(rewards) == pytest.approx(env.metrics()["covered_roi_volume"] - start_value, abs=1e-12)
+
+
+def test_candidates_poses_and_errors():
+    env = fruitcover.Environment(scenario="paper-1", planner="global", budget=60, seed=4, images=False)
+    _, info = env.reset()
+    candidates = info["candidates"]
+    assert candidates and {"pose", "target", "kind", "gain", "cost", "utility"} <= set(candidates[0])
+    assert candidates[0]["pose"].shape == (4, 4)
+    _, reward, _, _, info = env.step(0)
+    assert info["moved"], info["message"]
+    np.testing.assert_allclose(env._observation()["pose"][:3, 3], candidates[0]["pose"][:3, 3], atol=1e-6)
+    assert reward == pytest.approx(info["reward"])
+    # A pose the arm cannot reach: refused, nothing changes.
+    far = np.eye(4)
+    far[:3, 3] = [5.0, 5.0, 5.0]
+    before = env.plan_duration
+    _, reward, _, _, info = env.step(far)
+    assert not info["moved"] and info["message"] and reward == 0.0 and env.plan_duration == before
+    with pytest.raises(fruitcover.InputError, match="candidate 99999"):
+        env.step(99999)
+    with pytest.raises(ValueError, match="candidate -1"):
+        env.step(-1)
+    with pytest.raises(TypeError, match="action"):
+        env.step(1.5)
+    with pytest.raises(fruitcover.InputError, match="happiness"):
+        fruitcover.Environment(scenario="paper-1", reward="happiness")
+
+
+def test_same_seed_same_episode():
+    def episode(seed):
+        env = fruitcover.Environment(scenario="paper-1", planner="global", budget=20, seed=seed, images=False)
+        env.reset()
+        rewards = [env.step(0)[1] for _ in range(3)]
+        return rewards, env.metrics()
+    first, second, other = episode(5), episode(5), episode(6)
+    assert first == second
+    assert other != first
+
+
+def rss_mb():
+    with open("/proc/self/statm") as statm:
+        return int(statm.read().split()[1]) * 4096 / 1e6
+
+
+def test_no_leak_across_a_thousand_steps():
+    # A tiny camera keeps 1,000 real steps (plan, move, render, insert, evaluate) short; going back
+    # and forth between two views keeps the map from growing, so memory must stay flat.
+    env = fruitcover.Environment(scenario="paper-1", planner="global", budget=1e6, seed=1, set=SMALL_CAMERA,
+                                 candidates=False)
+    observation, _ = env.reset()
+    start = observation["pose"]
+    other = start.copy()
+    other[:3, 3] += start[:3, :3] @ np.array([0.0, 0.03, 0.0])
+    memory = []
+    for i in range(1000):
+        observation, _, _, _, info = env.step(other if i % 2 == 0 else start)
+        assert info["moved"], info["message"]
+        assert observation["color"].shape == (60, 80, 3)
+        if i in (200, 999):
+            memory.append(rss_mb())
+    assert memory[1] - memory[0] < 10.0, f"RSS grew from {memory[0]:.1f} to {memory[1]:.1f} MB over 800 steps"
