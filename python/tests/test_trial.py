@@ -109,3 +109,15 @@ def test_no_leak_across_a_thousand_steps():
         if i in (200, 999):
             memory.append(rss_mb())
     assert memory[1] - memory[0] < 10.0, f"RSS grew from {memory[0]:.1f} to {memory[1]:.1f} MB over 800 steps"
+
+
+def test_trials_in_one_process_do_not_depend_on_what_ran_before(tmp_path, cli):
+    # Motion planning draws from generators seeded per query: a trial run after others in the same
+    # process gives the metrics.csv it gives alone (a bug once: OMPL's global seed takes only once).
+    fruitcover.run_trial(scenario="paper-2", planner="combined", budget=20, seed=9)
+    fruitcover.run_trial(scenario="paper-1", planner="global", budget=25, seed=7, out=str(tmp_path / "second"))
+    fruitcover.run_trial(scenario="paper-1", planner="global", budget=25, seed=7, out=str(tmp_path / "third"))
+    assert (tmp_path / "second" / "metrics.csv").read_bytes() == (tmp_path / "third" / "metrics.csv").read_bytes()
+    subprocess.run([cli, "-q", "run", "--scenario", "paper-1", "--planner", "global", "--budget", "25", "--seed", "7",
+                    "--out", str(tmp_path / "alone")], check=True, stdout=subprocess.DEVNULL)
+    assert (tmp_path / "third" / "metrics.csv").read_bytes() == (tmp_path / "alone" / "metrics.csv").read_bytes()

@@ -9,11 +9,13 @@
 #include <ompl/geometric/SimpleSetup.h>
 #include <ompl/geometric/planners/rrt/RRTConnect.h>
 #include <ompl/util/Console.h>
+#include <ompl/datastructures/NearestNeighborsLinear.h>
 #include <ompl/util/RandomNumbers.h>
 
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <numbers>
@@ -41,8 +43,54 @@ std::string toString(PlanFailure failure) {
   return "unknown";
 }
 
+namespace {
+
+// OMPL seeds every generator it creates from one process-wide sequence that can be seeded only
+// before its first generator exists (ompl::RNG::setSeed warns and does nothing afterwards), so a
+// second trial, episode or session in the same process would plan differently from the first.
+// Every generator a query uses is therefore seeded locally instead, from the seed given here and
+// the query's number since then: the same seed gives the same motions whatever ran before.
+std::atomic<std::uint64_t> g_motion_seed{1};
+std::atomic<std::uint64_t> g_motion_query{0};
+
+std::uint_fast32_t nextQuerySeed() {
+  std::uint64_t x = g_motion_seed.load() + 0x9E3779B97F4A7C15ULL * (g_motion_query.fetch_add(1) + 1);
+  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ULL;  // splitmix64 finaliser
+  x = (x ^ (x >> 27)) * 0x94D049BB133111EBULL;
+  x ^= x >> 31;
+  return static_cast<std::uint_fast32_t>(x & 0xFFFFFFFFULL) | 1U;
+}
+
+// The generators of one RRTConnect query, each seeded from the query's seed.
+class SeededSampler : public ob::RealVectorStateSampler {
+ public:
+  SeededSampler(const ob::StateSpace* space, std::uint_fast32_t seed) : RealVectorStateSampler(space) {
+    rng_.setLocalSeed(seed);
+  }
+};
+
+class SeededRrtConnect : public og::RRTConnect {
+ public:
+  SeededRrtConnect(const ob::SpaceInformationPtr& si, std::uint_fast32_t seed) : RRTConnect(si) {
+    rng_.setLocalSeed(seed ^ 0x5bd1e995U);
+    // Linear nearest neighbours: GNAT's pivot selection draws from an unseeded generator, and the
+    // trees of these queries stay small (hundreds of states).
+    setNearestNeighbors<ompl::NearestNeighborsLinear>();
+  }
+};
+
+class SeededSimplifier : public og::PathSimplifier {
+ public:
+  SeededSimplifier(const ob::SpaceInformationPtr& si, std::uint_fast32_t seed) : PathSimplifier(si) {
+    rng_.setLocalSeed(seed ^ 0x27d4eb2fU);
+  }
+};
+
+}  // namespace
+
 void seedMotionPlanning(std::uint64_t seed) {
-  ompl::RNG::setSeed(static_cast<std::uint_fast32_t>(seed & 0xFFFFFFFFULL) | 1U);
+  g_motion_seed.store(seed);
+  g_motion_query.store(0);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -368,12 +416,16 @@ MotionPlan MotionPlanner::planToAnyOf(const Configuration& start, const std::vec
       return plan;
     }
   }
+  const std::uint_fast32_t query_seed = nextQuerySeed();
+  ompl_->space->setStateSamplerAllocator([query_seed](const ob::StateSpace* space) -> ob::StateSamplerPtr {
+    return std::make_shared<SeededSampler>(space, query_seed);
+  });
   og::SimpleSetup setup(ompl_->space);
   const int dof = robot_.dof();
   setup.setStateValidityChecker([this, dof](const ob::State* s) { return valid(fromState(s, dof)); });
   const ob::SpaceInformationPtr si = setup.getSpaceInformation();
   si->setMotionValidator(std::make_shared<CameraStepMotionValidator>(si, *this, dof));
-  auto rrt = std::make_shared<og::RRTConnect>(si);
+  auto rrt = std::make_shared<SeededRrtConnect>(si, query_seed);
   rrt->setRange(settings_.rrt_range);
   setup.setPlanner(rrt);
   ob::ScopedState<> start_state(ompl_->space);
@@ -396,7 +448,7 @@ MotionPlan MotionPlanner::planToAnyOf(const Configuration& start, const std::vec
   // Shortcutting with a fixed number of attempts (not a time budget), so results do not depend on
   // the machine's speed.
   og::PathGeometric& path = setup.getSolutionPath();
-  og::PathSimplifier simplifier(si);
+  SeededSimplifier simplifier(si, query_seed);
   simplifier.reduceVertices(path);
   simplifier.shortcutPath(path);
   std::vector<Configuration> waypoints;

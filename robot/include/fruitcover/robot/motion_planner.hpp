@@ -103,8 +103,9 @@ struct PlannerSettings {
 };
 
 /// Plans motions of one robot among the obstacles. Every query is deterministic for a given
-/// seed sequence: OMPL's own generator must be seeded once per process with `seedMotionPlanning`
-/// (OMPL keeps that seed process-wide), and the time limit is only a safety net.
+/// seed sequence: each query's generators are seeded from the seed `seedMotionPlanning` set and the
+/// number of queries since, whatever ran before in the process, and the time limit is only a
+/// safety net.
 class MotionPlanner {
  public:
   MotionPlanner(const RobotModel& robot, PlannerSettings settings = {});
@@ -147,7 +148,9 @@ class MotionPlanner {
   std::unique_ptr<Ompl> ompl_;
 };
 
-/// Seeds OMPL's process-wide random generator; call once, before the first planner exists.
+/// Starts the motion planners' seed sequence: the queries after this call draw from `seed` and
+/// their count since (a trial, an episode or a session calls it at its start; calling it again
+/// replays the same sequence).
 void seedMotionPlanning(std::uint64_t seed);
 
 }  // namespace fruitcover::robot
