@@ -252,41 +252,70 @@ int plyTypeBytes(const std::string& type) {
   return it == kBytes.end() ? -1 : it->second;
 }
 
+// The header is held to the PLY specification, line by line: assimp's own header parser is
+// lenient (it skips what it does not understand, takes counts from the middle of tokens and
+// several format lines), so a header this check read one way could make assimp allocate for
+// records the file does not hold (found by CI's mesh fuzzing: a 15 KB file, 4.5 GB of allocation).
 void checkPlyRecords(const fs::path& path, const std::string& bytes) {
   const auto fail = [&](const std::string& why) {
     throw InputError(fmt::format("{}: malformed PLY file: {}", path.string(), why));
+  };
+  const auto printable = [](const std::string& text) {
+    return std::all_of(text.begin(), text.end(), [](char c) { return c == '\t' || c == '\r' || (c >= 32 && c < 127); });
+  };
+  const auto digits = [](const std::string& text) {
+    return !text.empty() && text.size() <= 12 && std::all_of(text.begin(), text.end(), [](char c) { return c >= '0' && c <= '9'; });
   };
   std::istringstream in(bytes);
   std::string line;
   std::string format;
   std::vector<PlyElement> elements;
   bool ended = false;
+  int number = 0;
   while (!ended && std::getline(in, line)) {
+    ++number;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (!printable(line)) fail(fmt::format("header line {} holds bytes that are not text", number));
     std::istringstream words(line);
-    std::string keyword;
-    words >> keyword;
-    if (keyword == "format") {
-      words >> format;
+    const std::vector<std::string> tokens{std::istream_iterator<std::string>(words), std::istream_iterator<std::string>()};
+    const std::string keyword = tokens.empty() ? "" : tokens[0];
+    const auto bad = [&](const std::string& expected) {
+      fail(fmt::format("header line {} '{}': expected {}", number, line, expected));
+    };
+    if (number == 1) {
+      if (line != "ply") bad("ply");
+    } else if (number == 2) {
+      if (tokens.size() != 3 || keyword != "format" ||
+          (tokens[1] != "ascii" && tokens[1] != "binary_little_endian" && tokens[1] != "binary_big_endian") ||
+          tokens[2] != "1.0") {
+        bad("format ascii|binary_little_endian|binary_big_endian 1.0");
+      }
+      format = tokens[1];
+    } else if (keyword == "comment" || keyword == "obj_info") {
+      continue;
     } else if (keyword == "element") {
+      if (tokens.size() != 3 || !digits(tokens[2])) bad("element NAME COUNT");
       PlyElement e;
-      if (!(words >> e.name >> e.count) || e.count < 0) fail(fmt::format("bad element line '{}'", line));
+      e.name = tokens[1];
+      e.count = std::stoll(tokens[2]);
       elements.push_back(e);
     } else if (keyword == "property") {
-      if (elements.empty()) fail("a property before any element");
-      std::string type;
-      words >> type;
+      if (elements.empty()) fail(fmt::format("header line {}: a property before any element", number));
       PlyElement& e = elements.back();
-      if (type == "list") {
-        std::string count_type;
-        words >> count_type;
+      if (tokens.size() == 5 && tokens[1] == "list") {
+        if (plyTypeBytes(tokens[2]) < 0 || plyTypeBytes(tokens[3]) < 0) bad("property list COUNT_TYPE TYPE NAME");
         ++e.lists;
-        e.binary_bytes += std::max(0, plyTypeBytes(count_type));
-      } else {
+        e.binary_bytes += plyTypeBytes(tokens[2]);
+      } else if (tokens.size() == 3 && plyTypeBytes(tokens[1]) > 0) {
         ++e.scalars;
-        e.binary_bytes += std::max(0, plyTypeBytes(type));
+        e.binary_bytes += plyTypeBytes(tokens[1]);
+      } else {
+        bad("property TYPE NAME or property list COUNT_TYPE TYPE NAME");
       }
-    } else if (keyword == "end_header") {
+    } else if (keyword == "end_header" && tokens.size() == 1) {
       ended = true;
+    } else {
+      bad("comment, obj_info, element, property or end_header");
     }
   }
   if (!ended) fail("no end_header line");

@@ -132,5 +132,36 @@ TEST(MeshIo, BadFilesGiveClearErrors) {
   fs::remove_all(dir);
 }
 
+// PLY headers are held to the specification before assimp reads them: its lenient header parser
+// once took a count out of a garbled line and allocated 4.5 GB for a 15 KB file (mesh fuzzing).
+TEST(MeshIo, PlyHeadersOutsideTheSpecificationAreRefused) {
+  const fs::path dir = ::fruitcover::testing::scratchDir("mesh_ply_header");
+  fs::create_directories(dir);
+  const std::string good_body = "property float x\nproperty float y\nproperty float z\nelement face 1\n"
+                                "property list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+  std::ofstream(dir / "good.ply") << "ply\nformat ascii 1.0\ncomment made by hand\nelement vertex 3\n" << good_body;
+  EXPECT_EQ(loadMesh(dir / "good.ply").triangleCount(), 1U);
+  std::ofstream(dir / "crlf.ply") << "ply\r\nformat ascii 1.0\r\nelement vertex 3\r\n" << good_body;
+  EXPECT_EQ(loadMesh(dir / "crlf.ply").triangleCount(), 1U);
+  const std::pair<const char*, std::string> bad[] = {
+      {"format", "ply\nformat asc 1.0\nelement vertex 3\n" + good_body},
+      {"element NAME COUNT", "ply\nformat ascii 1.0\nelement vertex 3QQ\n" + good_body},
+      {"not text", "ply\nformat ascii 1.0\nelement vert\x82\x82 3\n" + good_body},
+      {"comment, obj_info", "ply\nformat ascii 1.0\nformat ascii 1.0\nelement vertex 3\n" + good_body},
+      {"property TYPE NAME", "ply\nformat ascii 1.0\nelement vertex 3\nproperty quaternion q\n" + good_body},
+  };
+  for (const auto& [expected, text] : bad) {
+    std::ofstream(dir / "bad.ply", std::ios::binary | std::ios::trunc) << text;
+    try {
+      loadMesh(dir / "bad.ply");
+      FAIL() << "accepted: " << expected;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(expected), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("malformed PLY file"), std::string::npos) << e.what();
+    }
+  }
+  fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace fruitcover::scene
