@@ -2,7 +2,7 @@
 add_executable(fruitcover src/main.cpp src/common.cpp src/scene_info_command.cpp src/render_command.cpp
                           src/export_commands.cpp
                           src/map_command.cpp src/plan_command.cpp src/run_command.cpp src/experiment_commands.cpp
-                          src/config_command.cpp)
+                          src/config_command.cpp src/view_command.cpp)
 # Each command file spends most of its compile time on the same header-only CLI11 (Debian's 2.1
 # has no compiled mode): two unity batches, one per core on CI's 2 (alone: 500 s, batched: 35 s).
 set_target_properties(fruitcover PROPERTIES UNITY_BUILD_BATCH_SIZE 5)

@@ -30,6 +30,8 @@ packages=(
   python3-rostopic python3-rosservice python3-rosparam
   # Python: the fruitcover package (pybind11), its tests (pytest) and examples (NumPy, matplotlib).
   pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib
+  # The trial viewer: three.js (inlined into each page) and chromium for its headless browser test.
+  libjs-three chromium
 )
 
 missing=()

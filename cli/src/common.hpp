@@ -72,6 +72,7 @@ CommandRunner addPlanCommand(CLI::App& app);
 CommandRunner addRunCommand(CLI::App& app);
 CommandRunner addExperimentCommand(CLI::App& app);
 CommandRunner addReportCommand(CLI::App& app);
+CommandRunner addViewCommand(CLI::App& app);
 CommandRunner addConfigCommand(CLI::App& app);
 
 }  // namespace fruitcover::cli

@@ -45,6 +45,7 @@ int main(int argc, char** argv) {
   add(cli::addRunCommand);
   add(cli::addExperimentCommand);
   add(cli::addReportCommand);
+  add(cli::addViewCommand);
   add(cli::addConfigCommand);
 
   // An unknown command is named as such (CLI11 would say "A subcommand is required").

@@ -47,6 +47,7 @@ struct RunFlags {
   Flag<double> budget, m2s_threshold, m2s_step;
   Flag<int> m2s_moves;
   bool views = false;
+  bool no_viewer = false;
   bool check = false;
   std::string out = "out/run";
 };
@@ -77,6 +78,7 @@ sim::TrialConfig composeConfig(const RunFlags& f) {
   if (f.seed.given()) config.trial.seed = f.seed.value;
   if (f.budget.given()) config.trial.budget_s = f.budget.value;
   if (f.views) config.trial.views = true;
+  if (f.no_viewer) config.trial.viewer = false;
   if (f.base.given()) config.robot.base = f.base.value;
   if (f.arm.given()) config.robot.arm = f.arm.value;
   planning::MoveToSeeParams& m2s = config.planner.move_to_see;
@@ -140,6 +142,7 @@ void addOptions(CLI::App& command, RunFlags& f) {
   addFlag(command, "--name", f.name, "scene name in summary.json and reports (default: the scenario or the world file's stem)");
   addFlag(command, "--planner-name", f.planner_name, "planner name in summary.json and reports (default: --planner)");
   command.add_flag("--views", f.views, "also write the colour image at every viewpoint into views/");
+  command.add_flag("--no-viewer", f.no_viewer, "do not write viewer.html (the trial as an interactive 3D page)");
   command.add_flag("--check", f.check,
                    "load the scene, resolve and check the configuration, print it as YAML on stdout, and stop");
   command.add_option("--out", f.out, "output folder")->capture_default_str();
@@ -180,8 +183,8 @@ CommandRunner addRunCommand(CLI::App& app) {
                result.rows.size() - 1, last.plan_duration_s, result.wall_time_s, result.end_reason,
                last.metrics.detected_rois, last.metrics.gt_fruits, last.metrics.covered_roi_volume,
                last.metrics.mean_surface_coverage);
-    spdlog::info("wrote {}/metrics.csv, summary.json, config.yaml, trajectory.csv, timing.csv, map.ot, map.ply, overview.png{}",
-                 flags->out, config.trial.views ? ", views/" : "");
+    spdlog::info("wrote {}/metrics.csv, summary.json, config.yaml, trajectory.csv, timing.csv, map.ot, map.ply, overview.png{}{}",
+                 flags->out, config.trial.viewer ? ", viewer.html" : "", config.trial.views ? ", views/" : "");
     return 0;
   };
 }

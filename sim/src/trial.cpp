@@ -5,8 +5,10 @@
 #include "fruitcover/core/version.hpp"
 #include "fruitcover/scene/ground_truth.hpp"
 #include "fruitcover/sim/overview.hpp"
+#include "fruitcover/sim/viewer.hpp"
 
 #include <fmt/format.h>
+#include <spdlog/spdlog.h>
 #include <nlohmann/json.hpp>
 
 #include <opencv2/imgcodecs.hpp>
@@ -390,6 +392,14 @@ void writeTrialOutputs(const std::filesystem::path& dir, const TrialResult& resu
     if (!r.view_png.empty()) {
       writeFileAtomic(dir / "views" / fmt::format("step-{:03d}-{}.png", r.step, r.kind),
                       std::string_view(reinterpret_cast<const char*>(r.view_png.data()), r.view_png.size()));
+    }
+  }
+  if (map != nullptr && scene != nullptr && config.trial.viewer) {
+    try {
+      const scene::GroundTruth truth = scene::extractGroundTruth(*scene);
+      writeFileAtomic(dir / "viewer.html", viewerHtml({config.scene.displayName(), map, &truth, metricsCsv(result), trajectory}));
+    } catch (const InputError& e) {
+      spdlog::warn("no viewer.html: {}", e.what());  // three.js missing: the trial's results stand without it
     }
   }
   const nlohmann::json summary = trialSummary(result, config, map != nullptr ? &instances : nullptr);

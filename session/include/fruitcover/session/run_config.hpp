@@ -38,6 +38,7 @@ struct TrialSettings {
   /// worth a move, or nothing is reachable); the metrics then stay as they are to the budget.
   int max_idle_steps = 10;
   bool views = false;                ///< keep the colour image at every viewpoint (views/)
+  bool viewer = true;                ///< write viewer.html, the trial as an interactive 3D page
 
   template <class Archive>
   void serialize(Archive& a) {
@@ -49,6 +50,7 @@ struct TrialSettings {
     a.visit("max_idle_steps", max_idle_steps, "steps without a motion in a row before the trial ends early",
             Range{1, 100000});
     a.visit("views", views, "keep the colour image at every viewpoint in views/");
+    a.visit("viewer", viewer, "write viewer.html, the trial as a self-contained interactive 3D page (three.js)");
   }
 };
 

@@ -1,0 +1,34 @@
+#pragma once
+/// @file
+/// A trial (or a map) as one self-contained interactive 3D page: three.js and the data inlined, so
+/// it opens from file:// anywhere with no server or network. It shows the occupied and ROI voxels,
+/// the fruit instances' fitted shapes, the true fruit boxes coloured detected or missed, the camera
+/// path with a frustum per viewpoint coloured by step kind, and the metrics against plan duration,
+/// with a slider that steps through the trial motion by motion.
+
+#include "fruitcover/map/roi_map.hpp"
+#include "fruitcover/scene/ground_truth.hpp"
+#include "fruitcover/scene/scene.hpp"
+
+#include <filesystem>
+#include <string>
+
+namespace fruitcover::sim {
+
+/// What a page is made of; only the map is required.
+struct ViewerInput {
+  std::string title;
+  const map::RoiMap* map = nullptr;
+  const scene::GroundTruth* truth = nullptr;  ///< the true fruits, to colour detected and missed
+  std::string metrics_csv;                    ///< a trial's metrics.csv (the curve and the slider)
+  std::string trajectory_csv;                 ///< a trial's trajectory.csv (the camera path)
+};
+
+/// The folder holding three.min.js and examples/js/controls/OrbitControls.js: FRUITCOVER_THREE_DIR
+/// when set, else Debian's libjs-three. InputError naming what to install when missing.
+std::filesystem::path threeJsDir();
+
+/// The page's HTML.
+std::string viewerHtml(const ViewerInput& input);
+
+}  // namespace fruitcover::sim

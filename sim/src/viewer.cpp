@@ -1,0 +1,346 @@
+#include "fruitcover/sim/viewer.hpp"
+
+#include "fruitcover/core/atomic_file.hpp"
+#include "fruitcover/core/error.hpp"
+#include "fruitcover/eval/metrics.hpp"
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <cstdlib>
+#include <sstream>
+
+namespace fruitcover::sim {
+namespace {
+
+using nlohmann::json;
+
+// A CSV table as {column: [values]} (numbers where they parse, else strings).
+json csvColumns(const std::string& text) {
+  json out = json::object();
+  std::istringstream in(text);
+  std::string line;
+  if (!std::getline(in, line)) return out;
+  std::vector<std::string> names;
+  {
+    std::istringstream header(line);
+    for (std::string name; std::getline(header, name, ',');) names.push_back(name);
+  }
+  for (const std::string& name : names) out[name] = json::array();
+  while (std::getline(in, line)) {
+    if (line.empty()) continue;
+    std::istringstream cells(line);
+    std::size_t column = 0;
+    for (std::string cell; std::getline(cells, cell, ',') && column < names.size(); ++column) {
+      char* end = nullptr;
+      const double value = std::strtod(cell.c_str(), &end);
+      if (!cell.empty() && end != nullptr && *end == '\0' && std::isfinite(value)) {
+        out[names[column]].push_back(value);
+      } else {
+        out[names[column]].push_back(cell);
+      }
+    }
+    for (; column < names.size(); ++column) out[names[column]].push_back(nullptr);
+  }
+  return out;
+}
+
+std::array<double, 3> triple(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
+
+json voxelData(const map::RoiMap& map, const std::vector<map::FruitInstance>& instances) {
+  // Voxel centres as whole millimetres: a third of the size of decimal metres in the page.
+  json positions = json::array();
+  json roi = json::array();
+  json instance = json::array();
+  const std::vector<map::OccupiedVoxel> voxels = map.occupiedVoxels(instances);
+  for (std::size_t i = 0; i < voxels.size(); ++i) {
+    for (int k = 0; k < 3; ++k) positions.push_back(std::lround(voxels[i].center[k] * 1000.0));
+    if (voxels[i].roi) {
+      roi.push_back(i);
+      instance.push_back(voxels[i].instance);
+    }
+  }
+  return {{"resolution", map.resolution()}, {"positions_mm", positions}, {"roi", roi}, {"roi_instance", instance}};
+}
+
+json instanceData(const std::vector<map::FruitInstance>& instances, const eval::Metrics* metrics) {
+  json out = json::array();
+  for (std::size_t k = 0; k < instances.size(); ++k) {
+    const map::FruitInstance& f = instances[k];
+    json rotation = json::array();
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) rotation.push_back(f.shape.rotation(r, c));
+    }
+    json entry = {{"id", f.id},         {"center", triple(f.shape.center)}, {"axes", triple(f.shape.axes)},
+                  {"rotation", rotation}, {"volume_m3", f.volume},          {"voxels", f.voxels.size()},
+                  {"surface_seen", f.surface_seen}};
+    if (metrics != nullptr && k < metrics->instance_scores.size()) entry["fruit_id"] = metrics->instance_scores[k].fruit_id;
+    out.push_back(std::move(entry));
+  }
+  return out;
+}
+
+json truthData(const scene::GroundTruth& truth, const eval::Metrics& metrics) {
+  json out = json::array();
+  for (std::size_t i = 0; i < truth.fruits.size(); ++i) {
+    const scene::Fruit& f = truth.fruits[i];
+    json entry = {{"id", f.id}, {"plant", f.plant}, {"box_min", triple(f.box.min)}, {"box_max", triple(f.box.max)}};
+    if (i < metrics.fruits.size()) {
+      const eval::FruitScore& s = metrics.fruits[i];
+      entry["detected"] = s.instance != 0;
+      entry["detected_roi"] = s.detected;
+      entry["instance"] = s.instance;
+      entry["surface_seen"] = s.surface_coverage;
+      entry["center_error_m"] = s.instance != 0 ? json(s.instance_center_error) : json(nullptr);
+      entry["volume_error"] = s.instance != 0 ? json(s.instance_volume_error) : json(nullptr);
+    }
+    out.push_back(std::move(entry));
+  }
+  return out;
+}
+
+// The page's script: reads window.FRUITCOVER_DATA, draws, and reports what it drew.
+constexpr const char* kViewerScript = R"JS(
+(function () {
+  const D = window.FRUITCOVER_DATA;
+  const state = { step: 0, counts: {} };
+  const renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
+  const view = document.getElementById('view');
+  renderer.setPixelRatio(window.devicePixelRatio || 1);
+  renderer.setSize(view.clientWidth, view.clientHeight);
+  view.appendChild(renderer.domElement);
+  const scene = new THREE.Scene();
+  scene.background = new THREE.Color(0xf4f4f0);
+  const camera = new THREE.PerspectiveCamera(45, view.clientWidth / view.clientHeight, 0.01, 100);
+  camera.up.set(0, 0, 1);
+  scene.add(new THREE.HemisphereLight(0xffffff, 0x888888, 0.9));
+  const sun = new THREE.DirectionalLight(0xffffff, 0.5); sun.position.set(1, -2, 3); scene.add(sun);
+  const layers = {};
+  function layer(name) { const g = new THREE.Group(); g.name = name; scene.add(g); layers[name] = g; return g; }
+
+  // Voxels: one instanced cube per occupied voxel; ROI voxels red.
+  const vox = D.voxels, n = vox.positions_mm.length / 3, roiSet = new Set(vox.roi);
+  const box = new THREE.Box3();    // what the first view frames: fruit, ROI voxels and the camera path
+  const all = new THREE.Box3();
+  // Occupied voxels as one point cloud (hundreds of thousands stay responsive, also in software
+  // WebGL); ROI voxels, a few thousand, as instanced cubes.
+  function voxelIds(pick) { const ids = []; for (let i = 0; i < n; ++i) if (pick(i)) ids.push(i); return ids; }
+  function position(i) { return new THREE.Vector3(vox.positions_mm[3 * i] / 1000, vox.positions_mm[3 * i + 1] / 1000, vox.positions_mm[3 * i + 2] / 1000); }
+  const plain = voxelIds(function (i) { return !roiSet.has(i); });
+  const cloud = new Float32Array(plain.length * 3);
+  plain.forEach(function (i, k) { const p = position(i); all.expandByPoint(p); cloud[3 * k] = p.x; cloud[3 * k + 1] = p.y; cloud[3 * k + 2] = p.z; });
+  const cloudGeometry = new THREE.BufferGeometry();
+  cloudGeometry.setAttribute('position', new THREE.BufferAttribute(cloud, 3));
+  layer('occupied voxels').add(new THREE.Points(cloudGeometry, new THREE.PointsMaterial({ color: 0x8a8a80, size: vox.resolution, sizeAttenuation: true })));
+  const roiIds = voxelIds(function (i) { return roiSet.has(i); });
+  if (roiIds.length) {
+    const s = vox.resolution * 0.95;
+    const mesh = new THREE.InstancedMesh(new THREE.BoxBufferGeometry(s, s, s), new THREE.MeshLambertMaterial({ color: 0xd02020 }), roiIds.length);
+    const m = new THREE.Matrix4();
+    roiIds.forEach(function (i, k) { const p = position(i); box.expandByPoint(p); m.makeTranslation(p.x, p.y, p.z); mesh.setMatrixAt(k, m); });
+    layer('ROI voxels').add(mesh);
+  }
+  state.counts.roi_voxels = roiIds.length;
+  state.counts.voxels = plain.length + roiIds.length;
+
+  // Fruit instances: fitted ellipsoids.
+  const inst = layer('fruit instances');
+  (D.instances || []).forEach(function (f) {
+    const g = new THREE.Mesh(new THREE.SphereBufferGeometry(1, 16, 12),
+      new THREE.MeshLambertMaterial({ color: f.fruit_id ? 0xff8c00 : 0x8000ff, transparent: true, opacity: 0.55 }));
+    const r = f.rotation, basis = new THREE.Matrix4();
+    basis.set(r[0], r[1], r[2], 0, r[3], r[4], r[5], 0, r[6], r[7], r[8], 0, 0, 0, 0, 1);
+    g.quaternion.setFromRotationMatrix(basis); g.scale.set(f.axes[0], f.axes[1], f.axes[2]);
+    g.position.set(f.center[0], f.center[1], f.center[2]); g.userData = { instance: f }; inst.add(g);
+  });
+  state.counts.instances = (D.instances || []).length;
+
+  // True fruit boxes: green detected, blue missed; clickable.
+  const truthGroup = layer('true fruits'), pickable = [];
+  (D.truth || []).forEach(function (f) {
+    const size = [0, 1, 2].map(function (k) { return f.box_max[k] - f.box_min[k]; });
+    const geometry = new THREE.BoxBufferGeometry(size[0], size[1], size[2]);
+    const edges = new THREE.LineSegments(new THREE.EdgesGeometry(geometry),
+      new THREE.LineBasicMaterial({ color: f.detected ? 0x10a010 : 0x1040ff }));
+    const solid = new THREE.Mesh(geometry, new THREE.MeshBasicMaterial({ visible: false }));
+    [edges, solid].forEach(function (o) { o.position.set((f.box_min[0] + f.box_max[0]) / 2, (f.box_min[1] + f.box_max[1]) / 2, (f.box_min[2] + f.box_max[2]) / 2); truthGroup.add(o); });
+    solid.userData = { fruit: f }; pickable.push(solid);
+    box.expandByPoint(new THREE.Vector3(f.box_min[0], f.box_min[1], f.box_min[2]));
+    box.expandByPoint(new THREE.Vector3(f.box_max[0], f.box_max[1], f.box_max[2]));
+  });
+  state.counts.fruits = (D.truth || []).length;
+  state.counts.detected_fruits = (D.truth || []).filter(function (f) { return f.detected; }).length;
+
+  // Camera path and one frustum per viewpoint, by step kind.
+  const kinds = { start: 0x202020, roi: 0xe07000, exploration: 0x2060e0, m2s: 0x10a0a0, random: 0x909090 };
+  const path = layer('camera path'), frusta = [];
+  const T = D.trajectory || {}, steps = (T.step || []).length;
+  const points = [];
+  for (let i = 0; i < steps; ++i) {
+    const p = new THREE.Vector3(T.camera_x[i], T.camera_y[i], T.camera_z[i]);
+    points.push(p); box.expandByPoint(p);
+    const q = new THREE.Quaternion(T.qx[i], T.qy[i], T.qz[i], T.qw[i]);
+    const d = 0.05, w = 0.03, h = 0.022;  // camera body frame: x forward, y left, z up
+    const corners = [[d, w, h], [d, -w, h], [d, -w, -h], [d, w, -h]].map(function (c) { return new THREE.Vector3(c[0], c[1], c[2]); });
+    const segs = [];
+    corners.forEach(function (c, k) { segs.push(new THREE.Vector3(), c, c, corners[(k + 1) % 4]); });
+    const g = new THREE.BufferGeometry().setFromPoints(segs);
+    const f = new THREE.LineSegments(g, new THREE.LineBasicMaterial({ color: kinds[T.kind[i]] !== undefined ? kinds[T.kind[i]] : 0x000000 }));
+    f.position.copy(p); f.quaternion.copy(q); path.add(f); frusta.push(f);
+  }
+  const line = new THREE.Line(new THREE.BufferGeometry().setFromPoints(points), new THREE.LineBasicMaterial({ color: 0x404040 }));
+  path.add(line);
+  state.counts.viewpoints = steps;
+
+  // Camera framing and controls.
+  if (box.isEmpty()) box.copy(all);
+  const center = box.isEmpty() ? new THREE.Vector3() : box.getCenter(new THREE.Vector3());
+  const extent = box.isEmpty() ? 1 : box.getSize(new THREE.Vector3()).length();
+  camera.position.set(center.x + extent * 0.2, center.y - extent * 1.1, center.z + extent * 0.6);
+  const controls = new THREE.OrbitControls(camera, renderer.domElement);
+  controls.target.copy(center); controls.update();
+
+  // Layer toggles.
+  const toggles = document.getElementById('layers');
+  Object.keys(layers).forEach(function (name) {
+    const label = document.createElement('label'), box = document.createElement('input');
+    box.type = 'checkbox'; box.checked = true; box.onchange = function () { layers[name].visible = box.checked; draw(); };
+    label.appendChild(box); label.appendChild(document.createTextNode(' ' + name)); toggles.appendChild(label);
+  });
+
+  // Metrics: the curve of covered ROI volume and detected fruits against plan duration.
+  const M = D.metrics || {}, rows = (M.step || []).length;
+  const chart = document.getElementById('chart'), ctx = chart.getContext('2d');
+  function drawChart() {
+    ctx.clearRect(0, 0, chart.width, chart.height);
+    if (!rows) return;
+    const tmax = Math.max(1e-6, M.plan_duration_s[rows - 1]), W = chart.width - 30, H = chart.height - 20;
+    function X(t) { return 25 + W * t / tmax; }
+    [['covered_roi_volume', '#d02020', 1], ['detected_fruits', '#10a010', Math.max(1, M.gt_fruits ? M.gt_fruits[0] : 1)]].forEach(function (c) {
+      if (!M[c[0]]) return;
+      ctx.strokeStyle = c[1]; ctx.beginPath();
+      for (let i = 0; i < rows; ++i) { const x = X(M.plan_duration_s[i]), y = 5 + H * (1 - M[c[0]][i] / c[2]); if (i) ctx.lineTo(x, y); else ctx.moveTo(x, y); }
+      ctx.stroke();
+    });
+    ctx.strokeStyle = '#000'; ctx.beginPath(); const x = X(M.plan_duration_s[Math.min(state.step, rows - 1)]); ctx.moveTo(x, 0); ctx.lineTo(x, H + 5); ctx.stroke();
+    ctx.fillStyle = '#333'; ctx.font = '11px sans-serif'; ctx.fillText('plan duration (s) → ' + tmax.toFixed(1), 25, chart.height - 3);
+  }
+
+  const slider = document.getElementById('step'), readout = document.getElementById('readout');
+  function setStep(k) {
+    state.step = Math.max(0, Math.min(k, Math.max(steps, rows) - 1));
+    slider.value = state.step;
+    frusta.forEach(function (f, i) { f.visible = i <= state.step; });
+    const r = Math.min(state.step, rows - 1);
+    state.metrics = {};
+    if (rows) Object.keys(M).forEach(function (key) { state.metrics[key] = M[key][r]; });
+    state.counts.viewpoints_shown = Math.min(state.step + 1, steps);
+    readout.textContent = rows ? ('motion ' + state.step + ' of ' + (rows - 1) + ': plan duration ' + Number(state.metrics.plan_duration_s).toFixed(1) +
+      ' s, covered ROI volume ' + Number(state.metrics.covered_roi_volume).toFixed(3) + ', detected fruits ' + state.metrics.detected_fruits +
+      ' / ' + state.metrics.gt_fruits) : 'a map (no trial)';
+    drawChart(); draw(); report();
+  }
+  slider.max = Math.max(0, Math.max(steps, rows) - 1);
+  slider.oninput = function () { setStep(parseInt(slider.value, 10)); };
+
+  // Clicking a true fruit shows its metrics.
+  const ray = new THREE.Raycaster(), info = document.getElementById('fruit');
+  renderer.domElement.addEventListener('click', function (e) {
+    const r = renderer.domElement.getBoundingClientRect();
+    ray.setFromCamera(new THREE.Vector2((e.clientX - r.left) / r.width * 2 - 1, -(e.clientY - r.top) / r.height * 2 + 1), camera);
+    const hit = ray.intersectObjects(pickable)[0];
+    if (!hit) return;
+    const f = hit.object.userData.fruit;
+    info.textContent = 'fruit ' + f.id + ' (' + f.plant + '): ' + (f.detected ? 'detected as instance ' + f.instance +
+      ', centre error ' + (1000 * f.center_error_m).toFixed(1) + ' mm, volume error ' + (100 * f.volume_error).toFixed(1) + ' %' : 'missed') +
+      ', surface seen ' + (100 * f.surface_seen).toFixed(0) + ' %';
+  });
+
+  function report() {
+    window.fruitcoverViewer = { counts: state.counts, step: state.step, metrics: state.metrics, setStep: setStep };
+    document.getElementById('state').textContent = JSON.stringify({ counts: state.counts, step: state.step, metrics: state.metrics });
+  }
+  function draw() { renderer.render(scene, camera); }
+  controls.addEventListener('change', draw);
+  window.addEventListener('resize', function () {
+    camera.aspect = view.clientWidth / view.clientHeight; camera.updateProjectionMatrix(); renderer.setSize(view.clientWidth, view.clientHeight); draw();
+  });
+  const hash = /step=(\d+)/.exec(window.location.hash);
+  setStep(hash ? parseInt(hash[1], 10) : Math.max(steps, rows) - 1);
+  requestAnimationFrame(function () { draw(); document.body.dataset.ready = '1'; report(); });
+})();
+)JS";
+
+std::string htmlEscaped(const std::string& text) {
+  std::string out;
+  for (const char c : text) {
+    switch (c) {
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '&': out += "&amp;"; break;
+      case '"': out += "&quot;"; break;
+      default: out += c;
+    }
+  }
+  return out;
+}
+
+std::string readText(const std::filesystem::path& path) {
+  requireReadableFile(path, "three.js file");
+  return readFile(path);
+}
+
+// "</script" inside inlined text would end the script element early.
+std::string scriptSafe(std::string text) {
+  for (std::size_t at = text.find("</script"); at != std::string::npos; at = text.find("</script", at + 2)) {
+    text.replace(at, 2, "<\\/");
+  }
+  return text;
+}
+
+}  // namespace
+
+std::filesystem::path threeJsDir() {
+  if (const char* dir = std::getenv("FRUITCOVER_THREE_DIR"); dir != nullptr && *dir != '\0') return dir;
+  const std::filesystem::path debian = "/usr/share/javascript/three";
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(debian / "three.min.js", ec)) {
+    throw InputError("the viewer needs three.js: install Debian's libjs-three (scripts/setup.sh does) or set "
+                     "FRUITCOVER_THREE_DIR to a folder with three.min.js and examples/js/controls/OrbitControls.js");
+  }
+  return debian;
+}
+
+std::string viewerHtml(const ViewerInput& input) {
+  if (input.map == nullptr) throw std::invalid_argument("viewerHtml: no map");
+  const std::vector<map::FruitInstance> instances = input.map->fruitInstances();
+  json data = {{"title", input.title}, {"voxels", voxelData(*input.map, instances)}};
+  std::optional<eval::Metrics> metrics;
+  if (input.truth != nullptr) {
+    metrics = eval::Evaluator(*input.truth, input.map->resolution()).evaluate(*input.map);
+    data["truth"] = truthData(*input.truth, *metrics);
+  }
+  data["instances"] = instanceData(instances, metrics ? &*metrics : nullptr);
+  if (!input.metrics_csv.empty()) data["metrics"] = csvColumns(input.metrics_csv);
+  if (!input.trajectory_csv.empty()) data["trajectory"] = csvColumns(input.trajectory_csv);
+  const std::filesystem::path three = threeJsDir();
+  const std::string title = htmlEscaped(input.title);
+  std::string html = "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>" + title +
+                     " — fruitcover</title>\n<style>body{margin:0;font:13px sans-serif;display:flex;height:100vh}"
+                     "#view{flex:1}#side{width:330px;padding:8px;overflow:auto;background:#fff}"
+                     "#layers label{display:block}#state{display:none}canvas#chart{border:1px solid #ccc}</style></head>\n"
+                     "<body><div id=\"view\"></div><div id=\"side\"><h3>" + title + "</h3>"
+                     "<div id=\"layers\"></div><p><input id=\"step\" type=\"range\" min=\"0\" value=\"0\" style=\"width:100%\">"
+                     "<br><span id=\"readout\"></span></p><canvas id=\"chart\" width=\"310\" height=\"160\"></canvas>"
+                     "<p style=\"color:#666\">red: covered ROI volume; green: detected fruits. Boxes: true fruits, green "
+                     "detected, blue missed; orange shapes: fruit instances. Frusta: orange ROI, blue exploration, teal "
+                     "3D Move to See. Click a box for its fruit.</p><p id=\"fruit\"></p><pre id=\"state\"></pre></div>\n";
+  html += "<script>" + scriptSafe(readText(three / "three.min.js")) + "</script>\n";
+  html += "<script>" + scriptSafe(readText(three / "examples/js/controls/OrbitControls.js")) + "</script>\n";
+  html += "<script>window.FRUITCOVER_DATA = " + scriptSafe(data.dump()) + ";</script>\n";
+  html += "<script>" + std::string(kViewerScript) + "</script>\n</body></html>\n";
+  return html;
+}
+
+}  // namespace fruitcover::sim

@@ -1,0 +1,98 @@
+#!/usr/bin/python3
+"""The trial viewer in a real browser (Debian's chromium, headless, WebGL through SwiftShader).
+
+Runs a short paper-1 trial with `fruitcover run` (which writes viewer.html), loads the page at the
+end of the trial and at motion 1 with `chromium --dump-dom`, and reads what the page reports
+(window.fruitcoverViewer, mirrored into #state): the counts of fruits, detected fruits, instances,
+viewpoints and voxels must be the trial's (summary.json, trajectory.csv), and the metrics at each
+step metrics.csv's rows. Then a screenshot, kept as an artifact, must not be blank or one colour.
+Also `fruitcover view` on the same folder must give the same page data.
+"""
+import argparse
+import csv
+import html
+import json
+import pathlib
+import re
+import subprocess
+import sys
+import time
+
+CHROMIUM = ["chromium", "--headless", "--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
+            "--hide-scrollbars", "--window-size=1200,800", "--virtual-time-budget=10000"]
+
+
+def page_state(page, step=None):
+    url = page.resolve().as_uri() + (f"#step={step}" if step is not None else "")
+    start = time.monotonic()
+    result = subprocess.run(CHROMIUM + ["--dump-dom", url], capture_output=True, text=True, timeout=120)
+    elapsed = time.monotonic() - start
+    dom = result.stdout
+    if 'data-ready="1"' not in dom:
+        raise AssertionError(f"the page never set data-ready (chromium status {result.returncode}): "
+                             f"{result.stderr[-2000:]}")
+    match = re.search(r'<pre id="state">(.*?)</pre>', dom, re.S)
+    if not match:
+        raise AssertionError("the page reported no state")
+    return json.loads(html.unescape(match.group(1))), elapsed
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--cli", required=True)
+    parser.add_argument("--out", required=True, help="folder for the trial and the screenshot (kept)")
+    args = parser.parse_args()
+    out = pathlib.Path(args.out)
+    trial = out / "trial"
+    subprocess.run([args.cli, "-q", "run", "--scenario", "paper-1", "--planner", "combined", "--budget", "20", "--seed", "1",
+                    "--out", str(trial)], check=True, stdout=subprocess.DEVNULL)
+    page = trial / "viewer.html"
+    summary = json.loads((trial / "summary.json").read_text())
+    with open(trial / "metrics.csv") as f:
+        rows = list(csv.DictReader(f))
+    size_mb = page.stat().st_size / 1e6
+    end, first_load = page_state(page)
+    counts = end["counts"]
+    expected = {"fruits": summary["gt_fruits"], "detected_fruits": summary["detected_fruits"],
+                "instances": summary["instances"], "viewpoints": summary["motions"] + 1}
+    failures = [f"{key}: page {counts.get(key)}, trial {value}" for key, value in expected.items() if counts.get(key) != value]
+    if counts.get("voxels", 0) <= counts.get("roi_voxels", 0) or counts.get("roi_voxels", 0) == 0:
+        failures.append(f"voxels {counts.get('voxels')}, ROI voxels {counts.get('roi_voxels')}")
+    last = rows[-1]
+    if end["step"] != len(rows) - 1 or abs(end["metrics"]["covered_roi_volume"] - float(last["covered_roi_volume"])) > 1e-6:
+        failures.append(f"at the end: step {end['step']} metrics {end['metrics'].get('covered_roi_volume')}, "
+                        f"metrics.csv {last['covered_roi_volume']}")
+    one, _ = page_state(page, step=1)
+    if one["step"] != 1 or one["counts"]["viewpoints_shown"] != 2 or \
+            abs(one["metrics"]["covered_roi_volume"] - float(rows[1]["covered_roi_volume"])) > 1e-6 or \
+            one["metrics"]["detected_fruits"] != int(rows[1]["detected_fruits"]):
+        failures.append(f"at motion 1: {one}, metrics.csv row 1 {rows[1]['covered_roi_volume']}")
+    # `fruitcover view` rebuilds the page from the folder's files: the same voxels, path and metrics
+    # (fruit instances are refitted from the saved map, which keeps no per-frame segments).
+    again = out / "view.html"
+    subprocess.run([args.cli, "-q", "view", str(trial), "--out", str(again)], check=True, stdout=subprocess.DEVNULL)
+    data = lambda p: json.loads(re.search(r"window\.FRUITCOVER_DATA = (.*?);</script>", p.read_text(), re.S).group(1))
+    ours, theirs = data(again), data(page)
+    for what, a, b in (("voxel positions", ours["voxels"]["positions_mm"], theirs["voxels"]["positions_mm"]),
+                       ("ROI voxels", ours["voxels"]["roi"], theirs["voxels"]["roi"]),
+                       ("metrics", ours["metrics"], theirs["metrics"]), ("path", ours["trajectory"], theirs["trajectory"])):
+        if a != b:
+            failures.append(f"fruitcover view wrote other {what} than run's viewer.html")
+    screenshot = out / "viewer.png"
+    subprocess.run(CHROMIUM + [f"--screenshot={screenshot}", page.resolve().as_uri()], capture_output=True, timeout=120)
+    import matplotlib.image
+    import numpy as np
+    pixels = matplotlib.image.imread(str(screenshot))[:, :840, :3]  # the 3D view, left of the side panel
+    colours = len(np.unique((pixels * 255).astype(np.uint8).reshape(-1, 3), axis=0))
+    if pixels.std() < 0.02 or colours < 50:
+        failures.append(f"the screenshot looks blank: std {pixels.std():.4f}, {colours} colours")
+    print(f"viewer.html {size_mb:.1f} MB, first load {first_load:.1f} s (chromium start included); counts {counts}; "
+          f"screenshot {screenshot} ({colours} colours)")
+    if failures:
+        print("FAILED: " + "; ".join(failures), file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
