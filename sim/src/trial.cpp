@@ -180,6 +180,12 @@ TrialResult runTrial(const scene::Scene& scene, const TrialConfig& config,
     row.m2s_area_before = area_before;
     row.m2s_area_after = area_after;
     row.metrics = evaluator.evaluate(planner.map());
+    if (config.trial.viewer) {
+      for (const map::OccupiedVoxel& v : planner.map().occupiedVoxels({})) {
+        map::Key key;
+        if (planner.map().keyOf(v.center, key)) result.voxel_first_row.emplace(viewerVoxelKey(key), step);
+      }
+    }
     row.camera = robot.cameraPose();
     row.configuration = robot.configuration();
     if (config.trial.views) {
@@ -397,7 +403,7 @@ void writeTrialOutputs(const std::filesystem::path& dir, const TrialResult& resu
   if (map != nullptr && scene != nullptr && config.trial.viewer) {
     try {
       const scene::GroundTruth truth = scene::extractGroundTruth(*scene);
-      writeFileAtomic(dir / "viewer.html", viewerHtml({config.scene.displayName(), map, &truth, metricsCsv(result), trajectory}));
+      writeFileAtomic(dir / "viewer.html", viewerHtml({config.scene.displayName(), map, &truth, metricsCsv(result), trajectory, &result.voxel_first_row}));
     } catch (const InputError& e) {
       spdlog::warn("no viewer.html: {}", e.what());  // three.js missing: the trial's results stand without it
     }

@@ -3,6 +3,7 @@
 #include "fruitcover/core/atomic_file.hpp"
 #include "fruitcover/core/error.hpp"
 #include "fruitcover/eval/metrics.hpp"
+#include "fruitcover/sim/trial.hpp"
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -48,20 +49,29 @@ json csvColumns(const std::string& text) {
 
 std::array<double, 3> triple(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
 
-json voxelData(const map::RoiMap& map, const std::vector<map::FruitInstance>& instances) {
+json voxelData(const map::RoiMap& map, const std::vector<map::FruitInstance>& instances,
+               const std::unordered_map<std::uint64_t, int>* first_row) {
   // Voxel centres as whole millimetres: a third of the size of decimal metres in the page.
   json positions = json::array();
   json roi = json::array();
   json instance = json::array();
+  json rows = json::array();
   const std::vector<map::OccupiedVoxel> voxels = map.occupiedVoxels(instances);
   for (std::size_t i = 0; i < voxels.size(); ++i) {
     for (int k = 0; k < 3; ++k) positions.push_back(std::lround(voxels[i].center[k] * 1000.0));
+    if (first_row != nullptr) {
+      map::Key key;
+      const auto it = map.keyOf(voxels[i].center, key) ? first_row->find(sim::viewerVoxelKey(key)) : first_row->end();
+      rows.push_back(it == first_row->end() ? 0 : it->second);
+    }
     if (voxels[i].roi) {
       roi.push_back(i);
       instance.push_back(voxels[i].instance);
     }
   }
-  return {{"resolution", map.resolution()}, {"positions_mm", positions}, {"roi", roi}, {"roi_instance", instance}};
+  json out = {{"resolution", map.resolution()}, {"positions_mm", positions}, {"roi", roi}, {"roi_instance", instance}};
+  if (first_row != nullptr) out["first_row"] = rows;
+  return out;
 }
 
 json instanceData(const std::vector<map::FruitInstance>& instances, const eval::Metrics* metrics) {
@@ -127,19 +137,31 @@ constexpr const char* kViewerScript = R"JS(
   // WebGL); ROI voxels, a few thousand, as instanced cubes.
   function voxelIds(pick) { const ids = []; for (let i = 0; i < n; ++i) if (pick(i)) ids.push(i); return ids; }
   function position(i) { return new THREE.Vector3(vox.positions_mm[3 * i] / 1000, vox.positions_mm[3 * i + 1] / 1000, vox.positions_mm[3 * i + 2] / 1000); }
-  const plain = voxelIds(function (i) { return !roiSet.has(i); });
+  // With first_row (a trial's), voxels appear at the motion after which they were first occupied.
+  const firstRow = vox.first_row || null;
+  function byRow(ids) { if (firstRow) ids.sort(function (a, b) { return firstRow[a] - firstRow[b]; }); return ids; }
+  function countsUpTo(ids) { return function (k) { if (!firstRow) return ids.length; let c = 0; while (c < ids.length && firstRow[ids[c]] <= k) ++c; return c; }; }
+  const plain = byRow(voxelIds(function (i) { return !roiSet.has(i); }));
+  const plainUpTo = countsUpTo(plain);
   const cloud = new Float32Array(plain.length * 3);
   plain.forEach(function (i, k) { const p = position(i); all.expandByPoint(p); cloud[3 * k] = p.x; cloud[3 * k + 1] = p.y; cloud[3 * k + 2] = p.z; });
   const cloudGeometry = new THREE.BufferGeometry();
   cloudGeometry.setAttribute('position', new THREE.BufferAttribute(cloud, 3));
   layer('occupied voxels').add(new THREE.Points(cloudGeometry, new THREE.PointsMaterial({ color: 0x8a8a80, size: vox.resolution, sizeAttenuation: true })));
-  const roiIds = voxelIds(function (i) { return roiSet.has(i); });
+  const roiIds = byRow(voxelIds(function (i) { return roiSet.has(i); }));
+  const roiUpTo = countsUpTo(roiIds);
+  let roiMesh = null;
   if (roiIds.length) {
     const s = vox.resolution * 0.95;
     const mesh = new THREE.InstancedMesh(new THREE.BoxBufferGeometry(s, s, s), new THREE.MeshLambertMaterial({ color: 0xd02020 }), roiIds.length);
     const m = new THREE.Matrix4();
     roiIds.forEach(function (i, k) { const p = position(i); box.expandByPoint(p); m.makeTranslation(p.x, p.y, p.z); mesh.setMatrixAt(k, m); });
-    layer('ROI voxels').add(mesh);
+    layer('ROI voxels').add(mesh); roiMesh = mesh;
+  }
+  function showMapAt(k) {
+    cloudGeometry.setDrawRange(0, plainUpTo(k));
+    if (roiMesh) roiMesh.count = roiUpTo(k);
+    state.counts.voxels_shown = plainUpTo(k) + roiUpTo(k);
   }
   state.counts.roi_voxels = roiIds.length;
   state.counts.voxels = plain.length + roiIds.length;
@@ -232,6 +254,7 @@ constexpr const char* kViewerScript = R"JS(
     state.step = Math.max(0, Math.min(k, Math.max(steps, rows) - 1));
     slider.value = state.step;
     frusta.forEach(function (f, i) { f.visible = i <= state.step; });
+    showMapAt(state.step);
     const r = Math.min(state.step, rows - 1);
     state.metrics = {};
     if (rows) Object.keys(M).forEach(function (key) { state.metrics[key] = M[key][r]; });
@@ -268,7 +291,11 @@ constexpr const char* kViewerScript = R"JS(
   });
   const hash = /step=(\d+)/.exec(window.location.hash);
   setStep(hash ? parseInt(hash[1], 10) : Math.max(steps, rows) - 1);
-  requestAnimationFrame(function () { draw(); document.body.dataset.ready = '1'; report(); });
+  requestAnimationFrame(function () {
+    draw();
+    state.counts.first_frame_ms = Math.round(performance.now());  // from navigation start
+    document.body.dataset.ready = '1'; report();
+  });
 })();
 )JS";
 
@@ -315,7 +342,7 @@ std::filesystem::path threeJsDir() {
 std::string viewerHtml(const ViewerInput& input) {
   if (input.map == nullptr) throw std::invalid_argument("viewerHtml: no map");
   const std::vector<map::FruitInstance> instances = input.map->fruitInstances();
-  json data = {{"title", input.title}, {"voxels", voxelData(*input.map, instances)}};
+  json data = {{"title", input.title}, {"voxels", voxelData(*input.map, instances, input.voxel_first_row)}};
   std::optional<eval::Metrics> metrics;
   if (input.truth != nullptr) {
     metrics = eval::Evaluator(*input.truth, input.map->resolution()).evaluate(*input.map);

@@ -67,6 +67,9 @@ def main():
             abs(one["metrics"]["covered_roi_volume"] - float(rows[1]["covered_roi_volume"])) > 1e-6 or \
             one["metrics"]["detected_fruits"] != int(rows[1]["detected_fruits"]):
         failures.append(f"at motion 1: {one}, metrics.csv row 1 {rows[1]['covered_roi_volume']}")
+    if not 0 < one["counts"]["voxels_shown"] < end["counts"]["voxels_shown"] == counts["voxels"]:
+        failures.append(f"the map does not grow with the slider: {one['counts']['voxels_shown']} voxels at motion 1, "
+                        f"{end['counts']['voxels_shown']} at the end of {counts['voxels']}")
     # `fruitcover view` rebuilds the page from the folder's files: the same voxels, path and metrics
     # (fruit instances are refitted from the saved map, which keeps no per-frame segments).
     again = out / "view.html"
@@ -86,7 +89,10 @@ def main():
     colours = len(np.unique((pixels * 255).astype(np.uint8).reshape(-1, 3), axis=0))
     if pixels.std() < 0.02 or colours < 50:
         failures.append(f"the screenshot looks blank: std {pixels.std():.4f}, {colours} colours")
-    print(f"viewer.html {size_mb:.1f} MB, first load {first_load:.1f} s (chromium start included); counts {counts}; "
+    if counts.get("first_frame_ms", 1e9) > 3000 or size_mb > 15:
+        failures.append(f"budgets: first frame {counts.get('first_frame_ms')} ms (≤ 3000), page {size_mb:.1f} MB (≤ 15)")
+    print(f"viewer.html {size_mb:.1f} MB, first frame {counts.get('first_frame_ms')} ms after navigation, "
+          f"{first_load:.1f} s with chromium's start; counts {counts}; "
           f"screenshot {screenshot} ({colours} colours)")
     if failures:
         print("FAILED: " + "; ".join(failures), file=sys.stderr)

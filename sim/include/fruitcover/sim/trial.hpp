@@ -17,6 +17,7 @@
 #include <filesystem>
 #include <functional>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 namespace fruitcover::sim {
@@ -120,13 +121,21 @@ struct TrialResult {
   std::string end_reason;         ///< "budget" or why it stopped early
   double wall_time_s = 0.0;
   int steps = 0;                  ///< planner steps, including those without a motion
+  /// For the viewer's replay (when trial.viewer): the row after which each voxel of the map was
+  /// first occupied, by packed key (viewerVoxelKey).
+  std::unordered_map<std::uint64_t, int> voxel_first_row;
 };
+
+/// A map key packed into one number (the key of TrialResult::voxel_first_row).
+inline std::uint64_t viewerVoxelKey(const map::Key& k) {
+  return std::uint64_t{k[0]} | (std::uint64_t{k[1]} << 16U) | (std::uint64_t{k[2]} << 32U);
+}
 
 /// Runs one trial on `scene` (ground truth for the metrics only; the planner never sees it) with
 /// the configuration as resolveTrialConfig gives it (the caller resolves it first).
 /// `progress(plan_duration_s, budget_s)` is called after every step when set; the final map is
 /// moved into `final_map` when it is not null. Seeds OMPL's process-wide generator: run one trial
-/// per process for reproducible results (the experiment runner does).
+/// per process or not: motion planning is seeded per query (seedMotionPlanning).
 TrialResult runTrial(const scene::Scene& scene, const TrialConfig& config,
                      const std::function<void(double, double)>& progress = {}, map::RoiMap* final_map = nullptr);
 

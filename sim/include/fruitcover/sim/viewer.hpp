@@ -11,7 +11,9 @@
 #include "fruitcover/scene/scene.hpp"
 
 #include <filesystem>
+#include <cstdint>
 #include <string>
+#include <unordered_map>
 
 namespace fruitcover::sim {
 
@@ -22,6 +24,9 @@ struct ViewerInput {
   const scene::GroundTruth* truth = nullptr;  ///< the true fruits, to colour detected and missed
   std::string metrics_csv;                    ///< a trial's metrics.csv (the curve and the slider)
   std::string trajectory_csv;                 ///< a trial's trajectory.csv (the camera path)
+  /// The row after which each voxel was first occupied (TrialResult::voxel_first_row): the slider
+  /// then shows the map as it grew; without it the final map stays up.
+  const std::unordered_map<std::uint64_t, int>* voxel_first_row = nullptr;
 };
 
 /// The folder holding three.min.js and examples/js/controls/OrbitControls.js: FRUITCOVER_THREE_DIR
