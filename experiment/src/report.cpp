@@ -532,6 +532,22 @@ ReportSummary writeReport(const std::vector<TrialRecord>& trials, const fs::path
                           fmt::format("figures/{}.png", f.stem)});
   }
 
+  // Each trial's viewer.html, by scenario: linked, one embedded per scenario.
+  std::map<std::string, std::vector<std::string>> viewers;
+  for (const TrialRecord& t : trials) {
+    std::error_code ec;
+    const std::filesystem::path page = t.dir / "viewer.html";
+    if (!std::filesystem::is_regular_file(page, ec)) continue;
+    const std::filesystem::path relative = std::filesystem::relative(page, out_dir, ec);
+    viewers[t.scenario].push_back((ec ? std::filesystem::absolute(page) : relative).generic_string());
+  }
+  for (auto& [scenario, pages] : viewers) {
+    std::sort(pages.begin(), pages.end());
+    doc.blocks.push_back({ReportBlock::Kind::Viewers,
+                          fmt::format("{}: the trials in 3D (viewer.html in each trial folder; the first below)", scenario),
+                          {}, pages, {}});
+  }
+
   nlohmann::json results = resultsJson(groups);
   nlohmann::json comparisons = nlohmann::json::array();
   for (const Comparison& c : summary.comparisons) {

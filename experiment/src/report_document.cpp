@@ -113,6 +113,11 @@ std::string renderMarkdown(const ReportDocument& document) {
         md += "\n";
         break;
       case ReportBlock::Kind::Figure: md += fmt::format("![{}]({})\n", block.text, block.figure); break;
+      case ReportBlock::Kind::Viewers:
+        md += block.text + "\n\n";
+        for (const std::string& item : block.items) md += fmt::format("- [{}]({})\n", item, item);
+        md += "\n";
+        break;
     }
   }
   return md;
@@ -137,6 +142,18 @@ std::string renderHtml(const ReportDocument& document, const std::function<std::
       case ReportBlock::Kind::Figure:
         html += fmt::format("<figure><img alt=\"{}\" src=\"data:image/png;base64,{}\"></figure>\n", htmlEscape(block.text),
                             base64(png_bytes(block.figure)));
+        break;
+      case ReportBlock::Kind::Viewers:
+        // The pages stay in their trial folders (several MB each): linked, and the first embedded.
+        html += "<p>" + htmlEscape(block.text) + "</p><ul>\n";
+        for (const std::string& item : block.items) {
+          html += fmt::format("<li><a href=\"{0}\">{0}</a></li>\n", htmlEscape(item));
+        }
+        html += "</ul>\n";
+        if (!block.items.empty()) {
+          html += fmt::format("<iframe src=\"{}\" style=\"width:100%;height:640px;border:1px solid #ccc\"></iframe>\n",
+                              htmlEscape(block.items.front()));
+        }
         break;
     }
   }

@@ -34,6 +34,7 @@ void writeTrial(const fs::path& dir, const std::string& scene, const std::string
   writeFileAtomic(dir / "config.yaml", "trial: {seed: " + std::to_string(seed) + "}\n");
   writeFileAtomic(dir / "trajectory.csv", "step,kind\n0,start\n");
   writeFileAtomic(dir / "map.ot", "# Octomap OcTree file\n");
+  writeFileAtomic(dir / "viewer.html", "<!DOCTYPE html><html></html>\n");
 }
 
 TEST(Report, LoadsCompleteTrialsOnceAndSkipsPartialOnes) {
@@ -101,6 +102,11 @@ TEST(Report, TableResultsAndFigures) {
   EXPECT_NE(html.find("data:image/png;base64,iVBORw0KGgo"), std::string::npos);  // figures inside, not linked
   EXPECT_EQ(html.find("src=\"figures/"), std::string::npos);
   EXPECT_NE(html.find("<p>A second &lt;paragraph&gt;.</p>"), std::string::npos);
+  // Every trial's viewer linked, one embedded per scenario, by paths relative to the report.
+  EXPECT_NE(html.find("<a href=\"../trials/world14/combined/seed-0001/viewer.html\">"), std::string::npos);
+  EXPECT_NE(html.find("<a href=\"../trials/world14/global/seed-0008/viewer.html\">"), std::string::npos);
+  EXPECT_NE(html.find("<iframe src=\"../trials/world14/combined/seed-0001/viewer.html\""), std::string::npos);
+  EXPECT_EQ(html.find("<iframe", html.find("<iframe") + 1), std::string::npos);  // one scenario, one embedded
   EXPECT_NE(readFile(root / "report" / "report.md").find("## Notes\n\nWhy the cells fall short."), std::string::npos);
   EXPECT_NE(readFile(root / "report" / "report.md").find("![world14: detected ROIs](figures/world14-detected_rois.png)"),
             std::string::npos);

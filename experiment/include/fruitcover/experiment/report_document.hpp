@@ -26,6 +26,7 @@ struct ReportBlock {
     Table,      ///< `table`
     List,       ///< `items` as a bulleted list, after `text` as its lead-in paragraph
     Figure,     ///< a PNG figure `figure` (a path relative to the report) with alt text `text`
+    Viewers,    ///< links to trials' viewer pages (`items`: relative paths), the first embedded; `text` leads in
   };
   Kind kind = Kind::Paragraph;
   std::string text;
