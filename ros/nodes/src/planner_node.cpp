@@ -75,11 +75,6 @@ struct NodeParams {
   bool lazy_subscriptions = true;    // subscribe to the images only while observing (no image traffic while planning)
 };
 
-template <typename T>
-void readParam(const ros::NodeHandle& nh, const std::string& name, T& value) {
-  nh.param(name, value, value);
-}
-
 NodeParams readParams(const ros::NodeHandle& nh) {
   NodeParams p;
   readParam(nh, "config", p.config);
@@ -113,17 +108,6 @@ NodeParams readParams(const ros::NodeHandle& nh) {
   require(p.settle_time >= 0.0 && p.settle_time <= 10.0, "settle_time", "0…10 s");
   require(p.observation_timeout > 0.0 && p.observation_timeout <= 600.0, "observation_timeout", "more than 0 and at most 600 s");
   return p;
-}
-
-// Writes through a temporary file and a rename, so that nothing already written is half-replaced.
-void writeFileAtomic(const std::string& path, const std::string& text) {
-  const std::string temporary = path + ".part";
-  {
-    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-    out << text;
-    if (!out.flush()) throw std::runtime_error(path + ": cannot write");
-  }
-  if (std::rename(temporary.c_str(), path.c_str()) != 0) throw std::runtime_error(path + ": cannot rename " + temporary);
 }
 
 double percentile(std::vector<double> values, double q) {
@@ -243,7 +227,7 @@ class PlannerNode {
     session_ = std::make_unique<PlannerSession>(options, hooks);
     if (!params_.output_dir.empty()) {
       ::mkdir(params_.output_dir.c_str(), 0755);
-      writeFileAtomic(params_.output_dir + "/configuration.yaml", session_->configurationYaml());
+      writeTextAtomic(params_.output_dir + "/configuration.yaml", session_->configurationYaml());
     }
     if (!params_.record_bag.empty()) openBag();
     ROS_INFO("fruitcover_ros_planner: %s, trajectories on %s%s", running_ ? "running" : "waiting for ~start",
@@ -699,14 +683,14 @@ class PlannerNode {
   void writeOutputs() const {
     const std::string& dir = params_.output_dir;
     session_->saveMap(dir + "/map.ot");
-    writeFileAtomic(dir + "/fruits.csv", session_->fruitsCsv());
+    writeTextAtomic(dir + "/fruits.csv", session_->fruitsCsv());
     std::string csv = "step,kind,moved,motion_duration_s,plan_duration_s,latency_s,integrate_s,wall_s,message\n";
     std::vector<double> global, m2s;
     for (const StepRecord& r : steps_) {
       csv += stepLine(r) + "\n";
       if (r.latency_s) (r.step.kind == "m2s" ? m2s : global).push_back(*r.latency_s);
     }
-    writeFileAtomic(dir + "/steps.csv", csv);
+    writeTextAtomic(dir + "/steps.csv", csv);
     const auto summary = [](const std::vector<double>& v) {
       char text[160];
       std::snprintf(text, sizeof text, "{\"n\": %zu, \"median_s\": %.4f, \"p95_s\": %.4f}", v.size(),
@@ -715,7 +699,7 @@ class PlannerNode {
     };
     char budget[64];
     std::snprintf(budget, sizeof budget, "%.6f", session_->planDuration());
-    writeFileAtomic(dir + "/latency.json", "{\"global\": " + summary(global) + ", \"m2s\": " + summary(m2s) +
+    writeTextAtomic(dir + "/latency.json", "{\"global\": " + summary(global) + ", \"m2s\": " + summary(m2s) +
                                                ", \"plan_duration_s\": " + budget + "}\n");
     ROS_INFO("latency observation → motion: global step median %.3f s (p95 %.3f, %zu), 3DMTS median %.3f s (p95 %.3f, %zu)",
              percentile(global, 0.5), percentile(global, 0.95), global.size(), percentile(m2s, 0.5), percentile(m2s, 0.95),

@@ -2,11 +2,25 @@
 
 #include <sensor_msgs/point_cloud2_iterator.h>
 
+#include <cstdio>
 #include <cstring>
+#include <fstream>
 #include <stdexcept>
 #include <string>
 
 namespace fruitcover::ros_nodes {
+
+void writeTextAtomic(const std::string& path, const std::string& text) {
+  const std::string temporary = path + ".part";
+  {
+    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
+    out << text;
+    if (!out.flush()) throw std::runtime_error(path + ": cannot write");
+  }
+  if (std::rename(temporary.c_str(), path.c_str()) != 0) {
+    throw std::runtime_error(path + ": cannot rename " + temporary + " into place");
+  }
+}
 
 ros_bridge::ImageMsg fromRos(const sensor_msgs::Image& image) {
   return {image.width, image.height, image.encoding, image.is_bigendian != 0, image.step, image.data};

@@ -13,7 +13,21 @@
 #include <string>
 #include <vector>
 
+#include <ros/node_handle.h>
+
 namespace fruitcover::ros_nodes {
+
+/// A private parameter, its current value as the default (the nodes' parameters are declared with
+/// their defaults in their parameter structs).
+template <typename T>
+void readParam(const ros::NodeHandle& nh, const std::string& name, T& value) {
+  nh.param(name, value, value);
+}
+
+/// Writes `text` to `path` through a temporary file and a rename, so that a reader (the planner
+/// waiting for the simulator's configuration, a user) never sees half of it; std::runtime_error
+/// naming the file otherwise.
+void writeTextAtomic(const std::string& path, const std::string& text);
 
 ros_bridge::ImageMsg fromRos(const sensor_msgs::Image& image);
 ros_bridge::CameraInfoMsg fromRos(const sensor_msgs::CameraInfo& info);

@@ -44,11 +44,6 @@ struct SimParams {
   std::string trajectory_topic = "scaled_pos_joint_traj_controller/command";
 };
 
-template <typename T>
-void readParam(const ros::NodeHandle& nh, const std::string& name, T& value) {
-  nh.param(name, value, value);
-}
-
 SimParams readParams(const ros::NodeHandle& nh) {
   SimParams p;
   readParam(nh, "config", p.config);
@@ -84,20 +79,6 @@ SimParams readParams(const ros::NodeHandle& nh) {
   return p;
 }
 
-// Writes `text` to `path` through a temporary file and a rename, so that a planner waiting for
-// the file never reads half of it.
-void writeFileAtomic(const std::string& path, const std::string& text) {
-  const std::string temporary = path + ".part";
-  {
-    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-    out << text;
-    if (!out.flush()) throw std::runtime_error(path + ": cannot write the resolved configuration");
-  }
-  if (std::rename(temporary.c_str(), path.c_str()) != 0) {
-    throw std::runtime_error(path + ": cannot rename " + temporary + " into place");
-  }
-}
-
 geometry_msgs::TransformStamped stamped(const ros_bridge::TransformMsg& transform, const std::string& parent,
                                         const std::string& child, const ros::Time& stamp) {
   geometry_msgs::TransformStamped out;
@@ -114,7 +95,7 @@ class SimNode {
  public:
   SimNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh, SimParams params)
       : params_(std::move(params)), cell_(ros_bridge::CellOptions{params_.config, params_.overrides}) {
-    if (!params_.write_config.empty()) writeFileAtomic(params_.write_config, cell_.configurationYaml());
+    if (!params_.write_config.empty()) writeTextAtomic(params_.write_config, cell_.configurationYaml());
     if (params_.clock == "sim") clock_pub_ = nh.advertise<rosgraph_msgs::Clock>("/clock", 10);
     joint_pub_ = nh.advertise<sensor_msgs::JointState>("joint_states", 10);
     color_pub_ = nh.advertise<sensor_msgs::Image>("camera/color/image_raw", 2);
