@@ -31,6 +31,7 @@ CommandRunner addViewCommand(CLI::App& app) {
     sim::ViewerInput input;
     std::optional<map::RoiMap> roi_map;
     std::optional<scene::GroundTruth> truth;
+    std::optional<robot::RobotModel> robot;
     scene::MeshLibrary meshes;
     fs::path target;
     if (!trial_dir->empty()) {
@@ -47,6 +48,7 @@ CommandRunner addViewCommand(CLI::App& app) {
       input.title = config.scene.displayName();
       input.metrics_csv = readFile(dir / "metrics.csv");
       input.trajectory_csv = readFile(dir / "trajectory.csv");
+      robot = sim::trialRobot(config);
       target = out->empty() ? dir / "viewer.html" : fs::path(*out);
     } else if (!map_file->empty()) {
       requireReadableFile(*map_file, "map file");
@@ -62,6 +64,7 @@ CommandRunner addViewCommand(CLI::App& app) {
     requireWritableFile(target);
     input.map = &*roi_map;
     if (truth) input.truth = &*truth;
+    if (robot) input.robot = &*robot;
     const std::string html = sim::viewerHtml(input);
     writeFileAtomic(target, html);
     spdlog::info("wrote {} ({:.1f} MB)", target.string(), static_cast<double>(html.size()) / 1e6);

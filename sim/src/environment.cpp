@@ -32,8 +32,7 @@ CoverageEnvironment::CoverageEnvironment(TrialConfig config, std::string reward_
     : config_(std::move(config)),
       scene_(scene::loadScene(config_.scene.request("the environment's configuration"), meshes_)),
       truth_(scene::extractGroundTruth(scene_)),
-      model_(robot::UrParams::byName(resolved(scene_, config_).robot.arm, "robot.arm"),
-             robot::BaseConfig::byName(resolved(scene_, config_).robot.base, "robot.base")),
+      model_(trialRobot(resolved(scene_, config_))),
       workspace_(robot::Workspace::loadOrCompute(model_, model_.base().workspace_resolution, model_.base().workspace_step,
                                                  robot::Workspace::defaultCacheDir())),
       reward_metric_(std::move(reward_metric)) {

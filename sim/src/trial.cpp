@@ -143,12 +143,16 @@ Aabb samplingRegionFor(const scene::Scene& scene) {
   return Aabb{plants.min - Vec3(0.1, 0.1, 0.0), plants.max + Vec3(0.1, 0.1, 0.1)};
 }
 
+robot::RobotModel trialRobot(const TrialConfig& config) {
+  return robot::RobotModel(robot::UrParams::byName(config.robot.arm, "robot.arm"),
+                           robot::BaseConfig::byName(config.robot.base, "robot.base"));
+}
+
 TrialResult runTrial(const scene::Scene& scene, const TrialConfig& config,
                      const std::function<void(double, double)>& progress, map::RoiMap* final_map) {
   const auto start = Clock::now();
   const scene::GroundTruth truth = scene::extractGroundTruth(scene);
-  const robot::RobotModel model(robot::UrParams::byName(config.robot.arm, "robot.arm"),
-                                 robot::BaseConfig::byName(config.robot.base, "robot.base"));
+  const robot::RobotModel model = trialRobot(config);
   robot::Workspace workspace = robot::Workspace::loadOrCompute(model, model.base().workspace_resolution,
                                                               model.base().workspace_step, robot::Workspace::defaultCacheDir());
   robot::seedMotionPlanning(config.trial.seed);
@@ -403,7 +407,9 @@ void writeTrialOutputs(const std::filesystem::path& dir, const TrialResult& resu
   if (map != nullptr && scene != nullptr && config.trial.viewer) {
     try {
       const scene::GroundTruth truth = scene::extractGroundTruth(*scene);
-      writeFileAtomic(dir / "viewer.html", viewerHtml({config.scene.displayName(), map, &truth, metricsCsv(result), trajectory, &result.voxel_first_row}));
+      const robot::RobotModel model = trialRobot(config);
+      writeFileAtomic(dir / "viewer.html", viewerHtml({config.scene.displayName(), map, &truth, metricsCsv(result), trajectory,
+                                                       &result.voxel_first_row, &model}));
     } catch (const InputError& e) {
       spdlog::warn("no viewer.html: {}", e.what());  // three.js missing: the trial's results stand without it
     }

@@ -3,6 +3,7 @@
 #include "fruitcover/core/atomic_file.hpp"
 #include "fruitcover/core/error.hpp"
 #include "fruitcover/eval/metrics.hpp"
+#include "fruitcover/robot/collision.hpp"
 #include "fruitcover/sim/trial.hpp"
 
 #include <fmt/format.h>
@@ -110,6 +111,41 @@ json truthData(const scene::GroundTruth& truth, const eval::Metrics& metrics) {
   return out;
 }
 
+// The robot at each trajectory row: its link capsules ([ax, ay, az, bx, by, bz, radius] per link)
+// from the row's q columns, and its fixed structure (the pole as a box, the gantry's travel as a box
+// of the arm base's reach). Rows without a full configuration get no arm.
+json robotData(const robot::RobotModel& robot, const json& trajectory) {
+  const robot::CollisionModel collision(robot);
+  json poses = json::array();
+  const std::size_t rows = trajectory.contains("step") ? trajectory["step"].size() : 0;
+  for (std::size_t row = 0; row < rows; ++row) {
+    robot::Configuration q(robot.dof());
+    bool complete = true;
+    for (int i = 0; i < robot.dof() && complete; ++i) {
+      const std::string column = fmt::format("q{}", i + 1);
+      complete = trajectory.contains(column) && row < trajectory[column].size() && trajectory[column][row].is_number();
+      if (complete) q[i] = trajectory[column][row].get<double>();
+    }
+    json links = json::array();
+    if (complete) {
+      for (const robot::Capsule& c : collision.capsules(q)) {
+        links.push_back({c.a.x(), c.a.y(), c.a.z(), c.b.x(), c.b.y(), c.b.z(), c.radius});
+      }
+    }
+    poses.push_back(std::move(links));
+  }
+  json boxes = json::array();
+  for (const robot::StaticBox& b : robot::baseStructure(robot)) {
+    boxes.push_back({{"center", triple(b.pose.translation())}, {"size", triple(b.size)}, {"kind", "pole"}});
+  }
+  if (robot.hasGantry()) {
+    const Vec3 lo = robot.base().gantry_lower;
+    const Vec3 hi = robot.base().gantry_upper;
+    boxes.push_back({{"center", triple(0.5 * (lo + hi))}, {"size", triple(hi - lo)}, {"kind", "gantry travel"}});
+  }
+  return {{"base", robot.base().name()}, {"links_by_row", poses}, {"structure", boxes}};
+}
+
 // The page's script: reads window.FRUITCOVER_DATA, draws, and reports what it drew.
 constexpr const char* kViewerScript = R"JS(
 (function () {
@@ -215,6 +251,48 @@ constexpr const char* kViewerScript = R"JS(
   path.add(line);
   state.counts.viewpoints = steps;
 
+  // The robot: its fixed structure, and the arm's link capsules at the motion the slider shows.
+  const R = D.robot || null, robotGroup = layer('robot');
+  let armAt = function () {};
+  state.counts.robot_structure = 0;
+  if (R) {
+    R.structure.forEach(function (b) {
+      const g = new THREE.BoxBufferGeometry(b.size[0], b.size[1], b.size[2]);
+      const o = b.kind === 'pole' ? new THREE.Mesh(g, new THREE.MeshLambertMaterial({ color: 0x707070 }))
+                                  : new THREE.LineSegments(new THREE.EdgesGeometry(g), new THREE.LineBasicMaterial({ color: 0x707070 }));
+      o.position.set(b.center[0], b.center[1], b.center[2]); robotGroup.add(o);
+      if (b.kind === 'pole') all.expandByPoint(o.position);
+      state.counts.robot_structure += 1;
+    });
+    const arm = new THREE.Group(); robotGroup.add(arm);
+    const metal = new THREE.MeshLambertMaterial({ color: 0x9ab0c8 });
+    const cylinder = new THREE.CylinderBufferGeometry(1, 1, 1, 16), ball = new THREE.SphereBufferGeometry(1, 16, 12);
+    const yAxis = new THREE.Vector3(0, 1, 0);
+    // One cylinder and two balls per link, made once and moved by the slider (three r111 has no Group.clear).
+    const parts = [];
+    const maxLinks = Math.max.apply(null, [0].concat(R.links_by_row.map(function (l) { return l.length; })));
+    for (let k = 0; k < maxLinks; ++k) {
+      const part = [new THREE.Mesh(cylinder, metal), new THREE.Mesh(ball, metal), new THREE.Mesh(ball, metal)];
+      part.forEach(function (m) { arm.add(m); }); parts.push(part);
+    }
+    armAt = function (k) {
+      const links = R.links_by_row[Math.min(k, R.links_by_row.length - 1)] || [];
+      parts.forEach(function (part, i) {
+        const c = links[i];
+        part.forEach(function (m) { m.visible = !!c; });
+        if (!c) return;
+        const a = new THREE.Vector3(c[0], c[1], c[2]), b = new THREE.Vector3(c[3], c[4], c[5]), d = b.clone().sub(a);
+        const body = part[0];
+        body.scale.set(c[6], Math.max(d.length(), 1e-6), c[6]);
+        body.quaternion.setFromUnitVectors(yAxis, d.length() > 1e-9 ? d.clone().normalize() : yAxis);
+        body.position.copy(a).addScaledVector(d, 0.5);
+        part[1].scale.setScalar(c[6]); part[1].position.copy(a);
+        part[2].scale.setScalar(c[6]); part[2].position.copy(b);
+      });
+      state.counts.robot_links = links.length;
+    };
+  }
+
   // Camera framing and controls.
   if (box.isEmpty()) box.copy(all);
   const center = box.isEmpty() ? new THREE.Vector3() : box.getCenter(new THREE.Vector3());
@@ -255,6 +333,7 @@ constexpr const char* kViewerScript = R"JS(
     slider.value = state.step;
     frusta.forEach(function (f, i) { f.visible = i <= state.step; });
     showMapAt(state.step);
+    armAt(state.step);
     const r = Math.min(state.step, rows - 1);
     state.metrics = {};
     if (rows) Object.keys(M).forEach(function (key) { state.metrics[key] = M[key][r]; });
@@ -281,8 +360,9 @@ constexpr const char* kViewerScript = R"JS(
   });
 
   function report() {
-    window.fruitcoverViewer = { counts: state.counts, step: state.step, metrics: state.metrics, setStep: setStep };
-    document.getElementById('state').textContent = JSON.stringify({ counts: state.counts, step: state.step, metrics: state.metrics });
+    const errors = window.fruitcoverErrors || [];
+    window.fruitcoverViewer = { counts: state.counts, step: state.step, metrics: state.metrics, errors: errors, setStep: setStep };
+    document.getElementById('state').textContent = JSON.stringify({ counts: state.counts, step: state.step, metrics: state.metrics, errors: errors });
   }
   function draw() { renderer.render(scene, camera); }
   controls.addEventListener('change', draw);
@@ -351,6 +431,7 @@ std::string viewerHtml(const ViewerInput& input) {
   data["instances"] = instanceData(instances, metrics ? &*metrics : nullptr);
   if (!input.metrics_csv.empty()) data["metrics"] = csvColumns(input.metrics_csv);
   if (!input.trajectory_csv.empty()) data["trajectory"] = csvColumns(input.trajectory_csv);
+  if (input.robot != nullptr) data["robot"] = robotData(*input.robot, data.value("trajectory", json::object()));
   const std::filesystem::path three = threeJsDir();
   const std::string title = htmlEscaped(input.title);
   std::string html = "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>" + title +
@@ -362,7 +443,13 @@ std::string viewerHtml(const ViewerInput& input) {
                      "<br><span id=\"readout\"></span></p><canvas id=\"chart\" width=\"310\" height=\"160\"></canvas>"
                      "<p style=\"color:#666\">red: covered ROI volume; green: detected fruits. Boxes: true fruits, green "
                      "detected, blue missed; orange shapes: fruit instances. Frusta: orange ROI, blue exploration, teal "
-                     "3D Move to See. Click a box for its fruit.</p><p id=\"fruit\"></p><pre id=\"state\"></pre></div>\n";
+                     "3D Move to See. Grey: the robot (its collision capsules). Click a box for its fruit.</p><p id=\"fruit\"></p><pre id=\"state\"></pre></div>\n";
+  // First: collect uncaught errors and console warnings/errors, so a test (or a user) can read them
+  // from the page's reported state.
+  html += "<script>window.fruitcoverErrors = [];window.addEventListener('error', function (e) { "
+          "window.fruitcoverErrors.push(String(e.message)); });['error', 'warn'].forEach(function (level) { "
+          "const original = console[level]; console[level] = function () { window.fruitcoverErrors.push(level + ': ' + "
+          "Array.prototype.join.call(arguments, ' ')); original.apply(console, arguments); }; });</script>\n";
   html += "<script>" + scriptSafe(readText(three / "three.min.js")) + "</script>\n";
   html += "<script>" + scriptSafe(readText(three / "examples/js/controls/OrbitControls.js")) + "</script>\n";
   html += "<script>window.FRUITCOVER_DATA = " + scriptSafe(data.dump()) + ";</script>\n";

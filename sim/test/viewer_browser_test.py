@@ -5,8 +5,10 @@ Runs a short paper-1 trial with `fruitcover run` (which writes viewer.html), loa
 end of the trial and at motion 1 with `chromium --dump-dom`, and reads what the page reports
 (window.fruitcoverViewer, mirrored into #state): the counts of fruits, detected fruits, instances,
 viewpoints and voxels must be the trial's (summary.json, trajectory.csv), and the metrics at each
-step metrics.csv's rows. Then a screenshot, kept as an artifact, must not be blank or one colour.
-Also `fruitcover view` on the same folder must give the same page data.
+step metrics.csv's rows; the arm is drawn at every motion; the page logs no console message and
+reports no error. Then a screenshot, kept as an artifact, must not be blank or one colour. Also
+`fruitcover view` on the same folder must give the same page data, and `fruitcover view --map` on
+the trial's map must load in the browser with the trial's voxels and fruits.
 """
 import argparse
 import csv
@@ -19,7 +21,8 @@ import sys
 import time
 
 CHROMIUM = ["chromium", "--headless", "--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
-            "--hide-scrollbars", "--window-size=1200,800", "--virtual-time-budget=10000"]
+            "--hide-scrollbars", "--window-size=1200,800", "--virtual-time-budget=10000",
+            "--enable-logging=stderr", "--v=0"]  # the page's console messages on stderr, as "CONSOLE" lines
 
 
 def page_state(page, step=None):
@@ -34,17 +37,25 @@ def page_state(page, step=None):
     match = re.search(r'<pre id="state">(.*?)</pre>', dom, re.S)
     if not match:
         raise AssertionError("the page reported no state")
-    return json.loads(html.unescape(match.group(1))), elapsed
+    state = json.loads(html.unescape(match.group(1)))
+    # Chromium prints every console message and uncaught exception as an INFO:CONSOLE line (without
+    # its level); the page logs nothing of its own, so any such line is a failure.
+    console = [line for line in result.stderr.splitlines() if ":CONSOLE" in line]
+    if console or state.get("errors"):
+        raise AssertionError(f"{url}: console messages {console[:5]}, page errors {state.get('errors')}")
+    return state, elapsed
 
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--cli", required=True)
     parser.add_argument("--out", required=True, help="folder for the trial and the screenshot (kept)")
+    parser.add_argument("--scenario", default="paper-1", help="built-in scene (paper-3: the 12-plant budget check)")
+    parser.add_argument("--budget", default="20", help="plan-duration budget of the trial (s)")
     args = parser.parse_args()
     out = pathlib.Path(args.out)
     trial = out / "trial"
-    subprocess.run([args.cli, "-q", "run", "--scenario", "paper-1", "--planner", "combined", "--budget", "20", "--seed", "1",
+    subprocess.run([args.cli, "-q", "run", "--scenario", args.scenario, "--planner", "combined", "--budget", args.budget, "--seed", "1",
                     "--out", str(trial)], check=True, stdout=subprocess.DEVNULL)
     page = trial / "viewer.html"
     summary = json.loads((trial / "summary.json").read_text())
@@ -67,6 +78,9 @@ def main():
             abs(one["metrics"]["covered_roi_volume"] - float(rows[1]["covered_roi_volume"])) > 1e-6 or \
             one["metrics"]["detected_fruits"] != int(rows[1]["detected_fruits"]):
         failures.append(f"at motion 1: {one}, metrics.csv row 1 {rows[1]['covered_roi_volume']}")
+    if counts.get("robot_links", 0) < 8 or counts.get("robot_structure", 0) != 1 or one["counts"].get("robot_links") != counts["robot_links"]:
+        failures.append(f"the robot: {counts.get('robot_links')} links at the end, {one['counts'].get('robot_links')} at motion 1, "
+                        f"{counts.get('robot_structure')} base structures (8 capsules and the pole or the gantry's travel)")
     if not 0 < one["counts"]["voxels_shown"] < end["counts"]["voxels_shown"] == counts["voxels"]:
         failures.append(f"the map does not grow with the slider: {one['counts']['voxels_shown']} voxels at motion 1, "
                         f"{end['counts']['voxels_shown']} at the end of {counts['voxels']}")
@@ -81,6 +95,18 @@ def main():
                        ("metrics", ours["metrics"], theirs["metrics"]), ("path", ours["trajectory"], theirs["trajectory"])):
         if a != b:
             failures.append(f"fruitcover view wrote other {what} than run's viewer.html")
+    if sorted(f["voxels"] for f in ours["instances"]) != sorted(f["voxels"] for f in theirs["instances"]):
+        failures.append("fruitcover view found other fruit instances (voxel sets) than run's viewer.html")
+    if ours["robot"]["links_by_row"] != theirs["robot"]["links_by_row"]:
+        failures.append("fruitcover view drew the arm elsewhere than run's viewer.html")
+    # A map alone (no trial): the map's voxels, the scene's fruits, no path and no robot.
+    map_page = out / "map.html"
+    subprocess.run([args.cli, "-q", "view", "--map", str(trial / "map.ot"), "--scenario", args.scenario, "--out", str(map_page)],
+                   check=True, stdout=subprocess.DEVNULL)
+    alone, _ = page_state(map_page)
+    if alone["counts"]["voxels"] != counts["voxels"] or alone["counts"]["fruits"] != counts["fruits"] or \
+            alone["counts"]["viewpoints"] != 0 or alone["counts"]["instances"] != counts["instances"]:
+        failures.append(f"view --map: {alone['counts']}, the trial's page {counts}")
     screenshot = out / "viewer.png"
     subprocess.run(CHROMIUM + [f"--screenshot={screenshot}", page.resolve().as_uri()], capture_output=True, timeout=120)
     import matplotlib.image

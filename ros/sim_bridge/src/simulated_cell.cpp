@@ -87,7 +87,7 @@ struct SimulatedCell::Impl {
       : requested(readCellConfig(options)),
         scene(scene::loadScene(requested.scene.request(options.config_file.empty() ? "defaults" : options.config_file), meshes)),
         config(sim::resolveTrialConfig(scene, requested)),
-        model(robot::UrParams::byName(config.robot.arm, "robot.arm"), robot::BaseConfig::byName(config.robot.base, "robot.base")),
+        model(sim::trialRobot(config)),
         renderer(scene, scene::extractGroundTruth(scene), renderOptions(config)),
         joints(defaultJointNames(model)),
         q(model.base().start) {}

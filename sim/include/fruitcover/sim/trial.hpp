@@ -89,6 +89,9 @@ void readTrialConfigText(const std::string& text, const std::string& source, Tri
 TrialConfig resolveTrialConfig(const scene::Scene& scene, TrialConfig config);
 /// The configuration as YAML (with its descriptions as comments): what config.yaml holds.
 std::string trialConfigYaml(const TrialConfig& config, bool comments = true);
+/// The robot a (resolved) configuration names: robot.arm on robot.base. InputError naming the field
+/// for an unknown name.
+robot::RobotModel trialRobot(const TrialConfig& config);
 
 /// One row of metrics.csv: the state after an executed motion (row 0: the start view).
 struct TrialRow {

@@ -4,9 +4,10 @@
 /// it opens from file:// anywhere with no server or network. It shows the occupied and ROI voxels,
 /// the fruit instances' fitted shapes, the true fruit boxes coloured detected or missed, the camera
 /// path with a frustum per viewpoint coloured by step kind, and the metrics against plan duration,
-/// with a slider that steps through the trial motion by motion.
+/// with a slider that steps through the trial motion by motion, the arm moving with it.
 
 #include "fruitcover/map/roi_map.hpp"
+#include "fruitcover/robot/robot_model.hpp"
 #include "fruitcover/scene/ground_truth.hpp"
 #include "fruitcover/scene/scene.hpp"
 
@@ -27,6 +28,9 @@ struct ViewerInput {
   /// The row after which each voxel was first occupied (TrialResult::voxel_first_row): the slider
   /// then shows the map as it grew; without it the final map stays up.
   const std::unordered_map<std::uint64_t, int>* voxel_first_row = nullptr;
+  /// The robot, to draw its base (pole or gantry travel) and the arm's link capsules (the collision
+  /// model the planner checks) at each trajectory row's configuration (the q columns).
+  const robot::RobotModel* robot = nullptr;
 };
 
 /// The folder holding three.min.js and examples/js/controls/OrbitControls.js: FRUITCOVER_THREE_DIR
