@@ -32,6 +32,8 @@ packages=(
   pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib
   # The trial viewer: three.js (inlined into each page) and chromium for its headless browser test.
   libjs-three chromium
+  # Slurm: `experiment --slurm` and its test on a real single-node cluster (scripts/slurm-local.sh).
+  slurmctld slurmd slurm-client munge
 )
 
 missing=()

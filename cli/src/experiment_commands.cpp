@@ -4,6 +4,7 @@
 #include "fruitcover/core/error.hpp"
 #include "fruitcover/experiment/report.hpp"
 #include "fruitcover/experiment/runner.hpp"
+#include "fruitcover/experiment/slurm.hpp"
 #include "fruitcover/planning/planner_registry.hpp"
 
 #include <fmt/format.h>
@@ -43,6 +44,79 @@ fs::path selfExecutable() {
   return self;
 }
 
+// What `experiment --slurm` was asked for.
+struct SlurmRequest {
+  int tasks = 0;  ///< 0: one per trial, at most 1000
+  int jobs_per_task = 1;
+  std::vector<std::string> sbatch_args;
+  bool wait = false;
+  bool print_script = false;
+};
+
+std::string taskTable(const std::vector<experiment::ArrayTaskState>& tasks, int count) {
+  std::string table = "task\tshard\tstate\texit_code\tsignal\n";
+  for (const experiment::ArrayTaskState& t : tasks) {
+    table += fmt::format("{}\t{}/{}\t{}\t{}\t{}\n", t.task, t.task + 1, count, t.state, t.exit_code, t.signal);
+  }
+  return table;
+}
+
+// Writes DIR/experiment.yaml and the job-array script for the shards with work left, then prints
+// the script or submits it (and, with `wait`, follows it to the end).
+int submitToSlurm(const experiment::ExperimentSpec& spec, const std::string& out, const SlurmRequest& request) {
+  const std::size_t trials = experiment::trialList(spec).size();
+  experiment::SlurmArray array;
+  array.executable = selfExecutable();
+  array.out_dir = fs::absolute(out).lexically_normal();
+  array.tasks = request.tasks > 0 ? request.tasks : static_cast<int>(std::min<std::size_t>(trials, 1000));
+  array.jobs_per_task = request.jobs_per_task;
+  array.sbatch_args = request.sbatch_args;
+  array.job_name = "fruitcover-" + array.out_dir.filename().string();
+  experiment::prepareExperimentFolder(spec, array.out_dir);
+  const std::vector<int> pending = experiment::incompleteTasks(spec, array.out_dir, array.tasks);
+  if (pending.empty()) {
+    fmt::print("{}: all {} trials are complete; nothing to submit (fruitcover report {})\n", out, trials, out);
+    return 0;
+  }
+  const std::string script = experiment::arrayScript(array, pending);
+  const fs::path script_file = experiment::slurmFolder(array.out_dir) / "array.sbatch";
+  // Slurm fails a task whose log file cannot be opened: the folder must exist before any submission.
+  std::error_code ec;
+  fs::create_directories(experiment::slurmFolder(array.out_dir) / "logs", ec);
+  if (ec) throw InputError(fmt::format("{}: cannot create the Slurm log folder: {}", out, ec.message()));
+  if (request.print_script) {
+    fmt::print("{}", script);
+    return 0;
+  }
+  // Once here, not in every task after it waited in the queue: a bad scene or option is one error now.
+  experiment::checkExperiment(spec, array.out_dir, array.executable);
+  writeFileAtomic(script_file, script);
+  const std::string job = experiment::submitArray(script_file);
+  spdlog::info("submitted job {}: array tasks {} of {} ({} trials), script {}, logs {}/logs", job,
+               experiment::arrayRange(pending), array.tasks, trials, script_file.string(),
+               experiment::slurmFolder(array.out_dir).string());
+  if (!request.wait) {
+    fmt::print("{}\n", job);
+    return 0;
+  }
+  ProgressDisplay display;
+  const std::vector<experiment::ArrayTaskState> final = experiment::waitForArray(
+      job, std::chrono::milliseconds(1000), [&](const std::vector<experiment::ArrayTaskState>& tasks) {
+        const auto finished = std::count_if(tasks.begin(), tasks.end(), [](const auto& t) { return t.finished(); });
+        const auto running = std::count_if(tasks.begin(), tasks.end(), [](const auto& t) { return t.state == "RUNNING"; });
+        display.update(tasks.empty() ? 1.0 : static_cast<double>(finished) / static_cast<double>(tasks.size()),
+                       fmt::format("job {}: {}/{} tasks finished, {} running", job, finished, tasks.size(), running), true);
+      });
+  display.finish();
+  fmt::print("job {}\n{}", job, taskTable(final, array.tasks));
+  const bool all_ok = !final.empty() && std::all_of(final.begin(), final.end(), [](const auto& t) { return t.succeeded(); });
+  if (!all_ok) {
+    spdlog::error("job {}: not every task completed (logs in {}/logs); rerun the same command to resubmit the "
+                  "shards with trials left", job, experiment::slurmFolder(array.out_dir).string());
+  }
+  return all_ok ? 0 : 1;
+}
+
 }  // namespace
 
 CommandRunner addExperimentCommand(CLI::App& app) {
@@ -63,6 +137,11 @@ CommandRunner addExperimentCommand(CLI::App& app) {
     int jobs = 0;
     std::string shard = "1/1";
     std::string out;
+    bool slurm = false;
+    int tasks = 0;
+    std::vector<std::string> sbatch_args;
+    bool wait = false;
+    bool print_script = false;
   };
   auto o = std::make_shared<Options>();
   command->add_option("config", o->file, "YAML file with the same fields (command-line options override it)");
@@ -82,8 +161,22 @@ CommandRunner addExperimentCommand(CLI::App& app) {
   command->add_option("--model-path", o->model_paths, "folder of Gazebo models (repeatable)");
   command->add_option("--world-dir", o->world_dirs, "folder where scenario NAME is looked up as NAME.world (repeatable)");
   command->add_option("--jobs", o->jobs, "trials running at once (default: the YAML's, else 1)")->check(CLI::Range(1, 1024));
-  command->add_option("--shard", o->shard, "run only slice K of N of the trial list (K/N, for job arrays)")->capture_default_str();
+  auto* shard = command->add_option("--shard", o->shard, "run only slice K of N of the trial list (K/N, for job arrays)")->capture_default_str();
   command->add_option("--out", o->out, "experiment folder (default: the YAML's out)");
+  auto* slurm = command->add_flag("--slurm", o->slurm,
+                                  "submit the experiment to Slurm as a job array (one shard per array task, into --out) "
+                                  "instead of running it here; see docs/cluster.md");
+  slurm->excludes(shard);
+  command->add_option("--tasks", o->tasks, "--slurm: array tasks N (default: one per trial, at most 1000)")
+      ->check(CLI::Range(1, 100000))->needs(slurm);
+  command->add_option("--sbatch-arg", o->sbatch_args,
+                      "--slurm: an sbatch option for the script, e.g. --sbatch-arg=--time=01:00:00 (repeatable)")
+      ->needs(slurm);
+  command->add_flag("--wait", o->wait, "--slurm: follow the array until it ends; report each task's state and exit code")
+      ->needs(slurm);
+  command->add_flag("--print-script", o->print_script,
+                    "--slurm: print the job-array script instead of submitting it (DIR/experiment.yaml is written)")
+      ->needs(slurm);
   return [=]() {
     experiment::ExperimentFile file;
     if (!o->file.empty()) {
@@ -124,6 +217,8 @@ CommandRunner addExperimentCommand(CLI::App& app) {
     experiment::validate(spec, o->file.empty() ? "the command line" : o->file);
     const std::string out = !o->out.empty() ? o->out : file.out;
     if (out.empty()) throw InputError("--out: the experiment folder is required (or 'out' in the YAML file)");
+    if (o->slurm) return submitToSlurm(spec, out, SlurmRequest{o->tasks, o->jobs > 0 ? o->jobs : file.jobs > 0 ? file.jobs : 1,
+                                                                 o->sbatch_args, o->wait, o->print_script});
     experiment::RunOptions run;
     run.executable = selfExecutable();
     run.jobs = o->jobs > 0 ? o->jobs : file.jobs > 0 ? file.jobs : 1;

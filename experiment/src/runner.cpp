@@ -63,8 +63,8 @@ class FileLock {
 // pass the checks: the folder must describe this experiment (or nothing yet), and no run with
 // another shard count may be running (shards of different counts overlap; of the same count,
 // e.g. the tasks of one job array, they are disjoint and may run together).
-std::unique_ptr<FileLock> claimShard(const ExperimentSpec& spec, const fs::path& out_dir, const Shard& shard) {
-  const FileLock folder(out_dir / ".lock", true);
+// Under the folder's lock: experiment.yaml written, or checked to describe `spec`.
+void writeOrCheckSpec(const ExperimentSpec& spec, const fs::path& out_dir) {
   const fs::path spec_file = out_dir / "experiment.yaml";
   const std::string spec_text = spec.toYaml();
   std::error_code ec;
@@ -77,6 +77,12 @@ std::unique_ptr<FileLock> claimShard(const ExperimentSpec& spec, const fs::path&
   } else {
     writeFileAtomic(spec_file, spec_text);
   }
+}
+
+std::unique_ptr<FileLock> claimShard(const ExperimentSpec& spec, const fs::path& out_dir, const Shard& shard) {
+  const FileLock folder(out_dir / ".lock", true);
+  writeOrCheckSpec(spec, out_dir);
+  std::error_code ec;
   for (const auto& entry : fs::directory_iterator(out_dir, ec)) {
     const std::string name = entry.path().filename().string();
     int k = 0;
@@ -240,15 +246,29 @@ std::vector<std::string> preflightFailures(const ExperimentSpec& spec, const std
   return failures;
 }
 
-RunReport runExperiment(const ExperimentSpec& spec, const fs::path& out_dir, const RunOptions& options,
-                        const std::function<void(const RunProgress&)>& progress) {
+void prepareExperimentFolder(const ExperimentSpec& spec, const fs::path& out_dir) {
   validate(spec, out_dir.string());
-  if (options.jobs < 1) {
-    throw InputError(fmt::format("--jobs: expected at least 1, got {}", options.jobs));
-  }
   std::error_code ec;
   fs::create_directories(out_dir, ec);
   if (ec) throw InputError(fmt::format("{}: cannot create the experiment folder: {}", out_dir.string(), ec.message()));
+  const FileLock folder(out_dir / ".lock", true);
+  writeOrCheckSpec(spec, out_dir);
+}
+
+void checkExperiment(const ExperimentSpec& spec, const fs::path& out_dir, const fs::path& executable) {
+  const std::vector<std::string> failures = preflightFailures(spec, trialList(spec), executable, out_dir / ".check-submission");
+  if (!failures.empty()) {
+    throw InputError(fmt::format("{}: the experiment cannot run:\n  {}", out_dir.string(), fmt::join(failures, "\n  ")));
+  }
+}
+
+RunReport runExperiment(const ExperimentSpec& spec, const fs::path& out_dir, const RunOptions& options,
+                        const std::function<void(const RunProgress&)>& progress) {
+  if (options.jobs < 1) {
+    throw InputError(fmt::format("--jobs: expected at least 1, got {}", options.jobs));
+  }
+  prepareExperimentFolder(spec, out_dir);
+  std::error_code ec;
   const std::unique_ptr<FileLock> lock = claimShard(spec, out_dir, options.shard);
 
   const std::vector<TrialSpec> all = trialList(spec);

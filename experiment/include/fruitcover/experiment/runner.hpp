@@ -49,6 +49,15 @@ struct RunReport {
 /// last row the summary's detections and plan duration (an altered or mixed folder is not).
 bool trialComplete(const std::filesystem::path& dir);
 
+/// Creates `out_dir` and writes `out_dir/experiment.yaml`, or checks that the one there describes
+/// `spec` (InputError otherwise): what a run, or a job array's submission, starts with.
+void prepareExperimentFolder(const ExperimentSpec& spec, const std::filesystem::path& out_dir);
+
+/// Checks every (scenario, planner) of `spec` with `executable run --check` (InputError listing
+/// the ones that fail): what a job array's submission does once, before any task waits in a queue.
+void checkExperiment(const ExperimentSpec& spec, const std::filesystem::path& out_dir,
+                     const std::filesystem::path& executable);
+
 /// Runs every trial of `spec` in `options.shard` that is not complete in `out_dir`. Writes (or, on
 /// a rerun, checks) `out_dir/experiment.yaml`; throws InputError when it describes a different
 /// experiment, when another run holds the same shard of `out_dir` or runs it with another shard
