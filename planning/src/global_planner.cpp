@@ -5,6 +5,7 @@
 #include "fruitcover/core/error.hpp"
 
 #include <fmt/format.h>
+#include <spdlog/spdlog.h>
 
 #include <algorithm>
 #include <chrono>
@@ -105,7 +106,8 @@ StepReport GlobalPlanner::step(const map::RoiMap& map, RobotInterface& robot) {
   const Frontiers frontiers{map.roiFrontiers(), map.generalFrontiers(*params_.sampling_region)};
   report.sampling_ms +=
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - frontier_start).count();
-  for (int round = 1; round <= params_.max_rounds; ++round) {
+  int timed_out = 0;
+  for (int round = 1; round <= params_.max_rounds && timed_out < params_.max_timed_out_motions; ++round) {
     report.rounds = round;
     const auto start = std::chrono::steady_clock::now();
     const CandidateSet set = sample(map, robot, frontiers);
@@ -116,6 +118,7 @@ StepReport GlobalPlanner::step(const map::RoiMap& map, RobotInterface& robot) {
     report.exploration_candidates = set.exploration.size();
     report.candidates = set.chosen(params_.roi_utility_threshold);
     for (const Viewpoint& candidate : report.candidates) {
+      if (timed_out >= params_.max_timed_out_motions) break;
       if (!(candidate.utility > params_.min_utility)) {
         break;  // sorted: nothing better follows
       }
@@ -139,6 +142,9 @@ StepReport GlobalPlanner::step(const map::RoiMap& map, RobotInterface& robot) {
         return report;
       }
       ++report.motions_failed;
+      if (motion.timed_out) ++timed_out;
+      spdlog::debug("global: candidate {} (round {}, utility {:.3f}) failed after {:.2f} s of planning: {}", report.motions_tried,
+                    round, candidate.utility, motion.planning_s, motion.failure);
     }
   }
   report.outcome = report.motions_tried > 0 ? StepOutcome::AllMotionsFailed : StepOutcome::NoCandidates;

@@ -21,6 +21,7 @@ bool PlannedArm::reachable(const Pose& camera) const { return !model_.inverseCam
 planning::MotionResult PlannedArm::carryOut(const robot::MotionPlan& plan) {
   planning::MotionResult result;
   result.planning_s = plan.planning_seconds;
+  result.timed_out = plan.failure == robot::PlanFailure::TimedOut;
   if (!plan.ok()) {
     result.failure = robot::toString(plan.failure);
     if (!plan.message.empty()) {

@@ -26,6 +26,10 @@ struct GlobalPlannerParams {
   double roi_utility_threshold = 0.2;  ///< ROI list used when its best utility exceeds this
   double min_utility = 0.0;            ///< candidates at or below this are never tried
   int max_rounds = 3;                  ///< sampling rounds per step before giving up
+  /// Candidates whose motion planning ran out of its time limit, per step, before the step gives
+  /// up: each costs the whole limit, and a goal RRTConnect cannot reach in it is almost always
+  /// enclosed by the plants (successful plans take ≤ 3 s, most ≤ 0.1 s; docs/performance.md).
+  int max_timed_out_motions = 2;
   /// Where general frontiers count (the plants' region); ROI frontiers are taken everywhere. Not
   /// set: a trial takes the plants' bounds grown by 10 cm sideways and up; a real robot must set it.
   std::optional<Aabb> sampling_region;
@@ -47,6 +51,8 @@ struct GlobalPlannerParams {
             Range{-1000.0, 1000.0});
     a.visit("min_utility", min_utility, "candidates at or below this utility are never tried", Range{-1000.0, 1000.0});
     a.visit("max_rounds", max_rounds, "sampling rounds per step before giving up", Range{1, 1000});
+    a.visit("max_timed_out_motions", max_timed_out_motions,
+            "candidates per step whose motion planning may run out of time before the step gives up", Range{1, 100000});
     a.visit("sampling_region", sampling_region,
             "box where general frontiers count; ~ = the plants' bounds grown by 10 cm sideways and up");
   }

@@ -20,6 +20,7 @@ struct MotionResult {
   double duration_s = 0.0;    ///< trajectory duration: what the plan-length budget counts
   double joint_length = 0.0;  ///< L1 joint-space length (rad, plus m for a gantry)
   double planning_s = 0.0;    ///< wall time spent planning
+  bool timed_out = false;     ///< the motion planner ran out of its time limit (no path found)
 };
 
 /// The arm carrying the cameras, as the planner may use it.
