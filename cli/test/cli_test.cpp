@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <csignal>
 #include <thread>
 #include <sys/wait.h>
@@ -196,6 +197,34 @@ TEST_F(CliTest, RunWritesOutputsAndReproducesMetricsBytes) {
       ++rows;
     }
     EXPECT_EQ(rows, summary["fruits"].size());
+  }
+  // timing.csv: the wall time by phase of every row, in disjoint intervals within the row's period,
+  // so they add up to at most the row's wall time (1 ms of rounding per column allowed).
+  {
+    std::ifstream timing_file(dir_ / "a" / "timing.csv");
+    std::string line;
+    std::getline(timing_file, line);
+    EXPECT_EQ(line, "step,wall_time_s,render_ms,array_render_ms,detection_ms,scan_building_ms,map_insert_ms,obstacles_ms,"
+                    "move_to_see_ms,frontiers_ms,proximity_ms,sampling_ms,gain_ms,motion_planning_ms,metrics_ms,output_ms");
+    double previous_wall = 0.0;
+    std::size_t rows = 0;
+    while (std::getline(timing_file, line)) {
+      std::istringstream cells(line);
+      std::vector<double> values;
+      for (std::string cell; std::getline(cells, cell, ',');) values.push_back(std::stod(cell));
+      ASSERT_EQ(values.size(), 16U) << line;
+      double phases = 0.0;
+      for (std::size_t i = 2; i < values.size(); ++i) {
+        EXPECT_GE(values[i], 0.0) << line;
+        phases += values[i];
+      }
+      EXPECT_LE(phases, 1000.0 * (values[1] - previous_wall) + 14.0) << line;
+      EXPECT_GT(values[2], 0.0) << "every row renders the RGB-D frame: " << line;
+      EXPECT_GT(values[6], 0.0) << "every row inserts its frame: " << line;
+      previous_wall = values[1];
+      ++rows;
+    }
+    EXPECT_EQ(rows, summary["motions"].get<std::size_t>() + 1);
   }
   const Result second = run("run --budget 8 --planner combined --seed 3 --out " + quoted(dir_ / "b"));
   ASSERT_EQ(second.status, 0) << second.output;

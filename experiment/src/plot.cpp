@@ -6,6 +6,9 @@
 #include <fmt/format.h>
 #include <plplot/plstream.h>
 
+#include <algorithm>
+#include <type_traits>
+
 #include <sys/statvfs.h>
 #include <unistd.h>
 
@@ -98,13 +101,87 @@ void draw(const BandFigure& figure, const char* device, const fs::path& file) {
              line_styles.data(), line_widths.data(), nullptr, nullptr, nullptr, nullptr);
 }
 
+void drawBars(const StackedBars& bars, const char* device, const fs::path& file) {
+  plstream pls;
+  pls.sdev(device);
+  pls.sfnam(file.c_str());
+  pls.scmap0n(static_cast<PLINT>(3 + bars.parts.size()));
+  pls.scolbg(255, 255, 255);
+  pls.scol0(kAxisColour, 0, 0, 0);
+  pls.scol0(kGridColour, 210, 210, 210);
+  // Past Tol's 12 colours: greys and a brown, so that no two parts share a colour.
+  static const std::array<std::array<int, 3>, 4> more{{{90, 90, 90}, {150, 150, 150}, {140, 90, 40}, {20, 20, 20}}};
+  for (std::size_t i = 0; i < bars.parts.size(); ++i) {
+    const auto c = i < 12 ? seriesColour(i) : more[(i - 12) % more.size()];
+    pls.scol0(static_cast<PLINT>(3 + i), c[0], c[1], c[2]);
+  }
+  const auto rows = static_cast<PLINT>(bars.rows.size());
+  pls.spage(0, 0, 900, 260 + 40 * rows, 0, 0);
+  pls.init();
+  double x_max = 0.0;
+  for (const auto& row : bars.values) {
+    double sum = 0.0;
+    for (const double v : row) sum += v;
+    x_max = std::max(x_max, sum);
+  }
+  pls.adv(0);
+  pls.vpor(0.28, 0.72, 0.12, 0.88);  // room for the bar labels on the left, the legend on the right
+  pls.wind(0.0, x_max > 0 ? 1.05 * x_max : 1.0, 0.0, static_cast<PLFLT>(rows));
+  pls.col0(kGridColour);
+  pls.box("g", 0.0, 0, "", 0.0, 0);
+  pls.col0(kAxisColour);
+  pls.box("bcnt", 0.0, 0, "bc", 0.0, 0);
+  pls.lab(plainText(bars.x_label).c_str(), "", plainText(bars.title).c_str());
+  for (PLINT r = 0; r < rows; ++r) {
+    const PLFLT y0 = rows - r - 0.8;
+    const PLFLT y1 = rows - r - 0.2;
+    PLFLT x = 0.0;
+    for (std::size_t p = 0; p < bars.parts.size() && p < bars.values[static_cast<std::size_t>(r)].size(); ++p) {
+      const PLFLT w = bars.values[static_cast<std::size_t>(r)][p];
+      if (!(w > 0)) continue;
+      PLFLT xs[4] = {x, x + w, x + w, x};
+      PLFLT ys[4] = {y0, y0, y1, y1};
+      pls.col0(static_cast<PLINT>(3 + p));
+      pls.fill(4, xs, ys);
+      x += w;
+    }
+    pls.col0(kAxisColour);
+    pls.mtex("lv", 0.8, (rows - r - 0.5) / static_cast<PLFLT>(rows), 1.0, plainText(bars.rows[static_cast<std::size_t>(r)]).c_str());
+  }
+  const auto n = static_cast<PLINT>(bars.parts.size());
+  std::vector<PLINT> opts(bars.parts.size(), PL_LEGEND_COLOR_BOX);
+  std::vector<PLINT> text_colours(bars.parts.size(), kAxisColour);
+  std::vector<PLINT> box_colours;
+  std::vector<PLINT> box_patterns(bars.parts.size(), 0);
+  std::vector<PLFLT> box_scales(bars.parts.size(), 0.8);
+  std::vector<PLFLT> box_widths(bars.parts.size(), 1.0);
+  std::vector<std::string> labels;
+  for (std::size_t i = 0; i < bars.parts.size(); ++i) {
+    box_colours.push_back(static_cast<PLINT>(3 + i));
+    labels.push_back(plainText(bars.parts[i]));
+  }
+  std::vector<const char*> texts;
+  for (const std::string& l : labels) texts.push_back(l.c_str());
+  PLFLT width = 0.0;
+  PLFLT height = 0.0;
+  pls.legend(&width, &height, PL_LEGEND_BACKGROUND, PL_POSITION_RIGHT | PL_POSITION_OUTSIDE, 0.02, 0.0, 0.05, 0,
+             kAxisColour, 1, n, 1, n, opts.data(), 1.0, 0.8, 1.6, 0.0, text_colours.data(), texts.data(),
+             box_colours.data(), box_patterns.data(), box_scales.data(), box_widths.data(), nullptr, nullptr, nullptr,
+             nullptr, nullptr, nullptr, nullptr);
+}
+
 // PLplot writes the file itself: draw into a temporary name beside the target, then rename.
-void drawAtomically(const BandFigure& figure, const char* device, const fs::path& path) {
+template <class Figure>
+void drawAtomically(const Figure& figure, const char* device, const fs::path& path) {
   std::error_code ec;
   // PLplot ends the process when it cannot open its file: find out first, with the real cause.
   requireWritableFile(path);
   const fs::path temp = path.parent_path() / fmt::format(".{}.tmp-{}", path.filename().string(), ::getpid());
-  draw(figure, device, temp);
+  if constexpr (std::is_same_v<Figure, StackedBars>) {
+    drawBars(figure, device, temp);
+  } else {
+    draw(figure, device, temp);
+  }
   if (!fs::is_regular_file(temp, ec) || fs::file_size(temp, ec) == 0) {
     fs::remove(temp, ec);
     struct statvfs disk {};
@@ -134,6 +211,11 @@ std::array<int, 3> seriesColour(std::size_t i) {
 void writeBandFigure(const BandFigure& figure, const fs::path& png, const fs::path& svg) {
   drawAtomically(figure, "pngcairo", png);
   drawAtomically(figure, "svgcairo", svg);
+}
+
+void writeStackedBars(const StackedBars& bars, const fs::path& png, const fs::path& svg) {
+  drawAtomically(bars, "pngcairo", png);
+  drawAtomically(bars, "svgcairo", svg);
 }
 
 }  // namespace fruitcover::experiment

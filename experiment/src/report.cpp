@@ -1,6 +1,7 @@
 #include "fruitcover/experiment/report.hpp"
 
 #include "fruitcover/core/atomic_file.hpp"
+#include "fruitcover/core/phase_times.hpp"
 #include "fruitcover/core/error.hpp"
 #include "fruitcover/experiment/plot.hpp"
 #include "fruitcover/experiment/report_document.hpp"
@@ -26,6 +27,38 @@ std::vector<std::string> splitCsvLine(const std::string& line) {
   std::istringstream in(line);
   while (std::getline(in, field, ',')) fields.push_back(field);
   return fields;
+}
+
+// The phase columns of timing.csv summed over its rows (ms), or nothing when its header lacks
+// them (trials written before it had them) or the file is missing.
+std::vector<double> readPhaseTimes(const fs::path& timing) {
+  std::error_code ec;
+  if (!fs::is_regular_file(timing, ec)) return {};
+  std::istringstream in(readFile(timing));
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> header;
+  for (std::istringstream h(line); std::getline(h, header.emplace_back(), ',');) {
+  }
+  header.pop_back();
+  std::vector<std::size_t> column(kPhaseCount);
+  for (std::size_t p = 0; p < kPhaseCount; ++p) {
+    const auto it = std::find(header.begin(), header.end(), kPhaseColumns[p]);
+    if (it == header.end()) return {};
+    column[p] = static_cast<std::size_t>(it - header.begin());
+  }
+  std::vector<double> sums(kPhaseCount, 0.0);
+  while (std::getline(in, line)) {
+    if (line.empty()) continue;
+    std::vector<std::string> cells;
+    for (std::istringstream c(line); std::getline(c, cells.emplace_back(), ',');) {
+    }
+    cells.pop_back();
+    for (std::size_t p = 0; p < kPhaseCount; ++p) {
+      if (column[p] < cells.size()) sums[p] += std::stod(cells[column[p]]);
+    }
+  }
+  return sums;
 }
 
 // Reads the curves of every report metric from metrics.csv, and counts the 3D Move to See steps
@@ -206,6 +239,7 @@ std::vector<TrialRecord> loadTrials(const std::vector<fs::path>& roots, std::vec
           if (value.is_number()) record.final[key] = value.get<double>();
         }
         record.curves = readCurves(dir / "metrics.csv", record);
+        record.phase_ms = readPhaseTimes(dir / "timing.csv");
         if (!seen.insert({record.scenario, record.planner, record.seed}).second) {
           warnings.push_back(fmt::format("{}: {} / {} / seed {} is already in the report, left out", dir.string(),
                                          record.scenario, record.planner, record.seed));
@@ -442,6 +476,54 @@ std::vector<FigureFile> writeFigures(const Group& groups, const std::vector<std:
   return figures;
 }
 
+// The names of the phases for a reader: "map_insert_ms" → "map insert".
+std::string phaseLabel(std::string_view column) {
+  std::string label(column.substr(0, column.size() - 3));
+  std::replace(label.begin(), label.end(), '_', ' ');
+  return label;
+}
+
+// Mean wall time per trial by phase, per scenario and planner (only groups whose every trial has
+// the phases), with what the phases leave out as "other"; and the same as stacked bars.
+Table timeBreakdown(const Group& groups, const std::vector<std::string>& planners, StackedBars& bars) {
+  Table table;
+  table.header = {"scenario", "planner", "wall (s)"};
+  bars.parts.clear();
+  for (const std::string_view column : kPhaseColumns) {
+    table.header.push_back(phaseLabel(column));
+    bars.parts.push_back(phaseLabel(column));
+  }
+  table.header.push_back("other");
+  bars.parts.push_back("other");
+  for (const auto& [scenario, by_planner] : groups) {
+    for (const std::string& planner : planners) {
+      const auto it = by_planner.find(planner);
+      if (it == by_planner.end()) continue;
+      const std::vector<const TrialRecord*>& list = it->second;
+      if (!std::all_of(list.begin(), list.end(), [](const TrialRecord* t) { return t->phase_ms.size() == kPhaseCount; })) continue;
+      std::vector<double> mean_s(kPhaseCount + 1, 0.0);
+      double wall = 0.0;
+      for (const TrialRecord* t : list) {
+        const auto w = t->final.find("wall_time_s");
+        const double trial_wall = w == t->final.end() ? 0.0 : w->second;
+        wall += trial_wall / static_cast<double>(list.size());
+        double phases = 0.0;
+        for (std::size_t p = 0; p < kPhaseCount; ++p) {
+          mean_s[p] += t->phase_ms[p] / 1000.0 / static_cast<double>(list.size());
+          phases += t->phase_ms[p] / 1000.0;
+        }
+        mean_s[kPhaseCount] += std::max(0.0, trial_wall - phases) / static_cast<double>(list.size());
+      }
+      std::vector<std::string> row{scenario, planner, fmt::format("{:.1f}", wall)};
+      for (const double s : mean_s) row.push_back(fmt::format("{:.2f}", s));
+      table.rows.push_back(std::move(row));
+      bars.rows.push_back(scenario + " / " + planner);
+      bars.values.push_back(mean_s);
+    }
+  }
+  return table;
+}
+
 // What the numbers are: counts, the programs that ran them, the statistics used.
 std::string introduction(const std::vector<TrialRecord>& trials, const Group& groups, const ReportOptions& options) {
   std::string counts;
@@ -493,6 +575,11 @@ ReportSummary writeReport(const std::vector<TrialRecord>& trials, const fs::path
   const Table paper = againstThePaper(groups, shortfalls);
   const Table m2s = moveToSeeSteps(groups, summary.planners);
   const std::vector<FigureFile> figures = writeFigures(groups, summary.planners, options.grid_step_s, out_dir);
+  StackedBars time_bars;
+  time_bars.title = "Where a trial's wall time goes (mean per trial)";
+  time_bars.x_label = "wall time (s)";
+  const Table times = timeBreakdown(groups, summary.planners, time_bars);
+  if (!times.rows.empty()) writeStackedBars(time_bars, out_dir / "figures" / "wall-time.png", out_dir / "figures" / "wall-time.svg");
 
   ReportDocument doc;
   doc.title = "fruitcover report";
@@ -521,6 +608,13 @@ ReportSummary writeReport(const std::vector<TrialRecord>& trials, const fs::path
         "red contour) was larger, and after how many more pixels of the fruit under it were visible (from the "
         "renderer's labels, which the planner never sees).");
     doc.table(m2s);
+  }
+  if (!times.rows.empty()) {
+    doc.heading("Where the time goes");
+    doc.paragraph("Mean wall time per trial (s) by phase, from the trials' timing.csv; \"other\" is what the phases "
+                  "leave out (start-up, loading the scene and the workspace, writing the outputs).");
+    doc.table(times);
+    doc.blocks.push_back({ReportBlock::Kind::Figure, "wall time by phase", {}, {}, "figures/wall-time.png"});
   }
   std::string current;
   for (const FigureFile& f : figures) {

@@ -35,6 +35,11 @@ void writeTrial(const fs::path& dir, const std::string& scene, const std::string
   writeFileAtomic(dir / "trajectory.csv", "step,kind\n0,start\n");
   writeFileAtomic(dir / "map.ot", "# Octomap OcTree file\n");
   writeFileAtomic(dir / "viewer.html", "<!DOCTYPE html><html></html>\n");
+  // Per row: render 100 ms, map insertion 2000 ms, nothing else.
+  std::string timing = "step,wall_time_s,render_ms,array_render_ms,detection_ms,scan_building_ms,map_insert_ms,obstacles_ms,"
+                       "move_to_see_ms,frontiers_ms,proximity_ms,sampling_ms,gain_ms,motion_planning_ms,metrics_ms,output_ms\n";
+  for (int row = 0; row < 3; ++row) timing += fmt::format("{},{},100,0,0,0,2000,0,0,0,0,0,0,0,0,0\n", row, 3 * (row + 1));
+  writeFileAtomic(dir / "timing.csv", timing);
 }
 
 TEST(Report, LoadsCompleteTrialsOnceAndSkipsPartialOnes) {
@@ -110,6 +115,11 @@ TEST(Report, TableResultsAndFigures) {
   EXPECT_NE(readFile(root / "report" / "report.md").find("## Notes\n\nWhy the cells fall short."), std::string::npos);
   EXPECT_NE(readFile(root / "report" / "report.md").find("![world14: detected ROIs](figures/world14-detected_rois.png)"),
             std::string::npos);
+  // Where the time goes: 3 rows × (0.1 s render + 2 s insertion) of a 9 s trial, 2.7 s other.
+  const std::string md = readFile(root / "report" / "report.md");
+  EXPECT_NE(md.find("| world14 | combined | 9.0 | 0.30 | 0.00 | 0.00 | 0.00 | 6.00 | 0.00 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| 0.00 | 2.70 |\n| world14 | global | 9.0 | 0.30 |"), std::string::npos) << md;
+  EXPECT_EQ(readFile(root / "report" / "figures" / "wall-time.png").substr(1, 3), "PNG");
   EXPECT_THROW(writeReport({}, root / "empty", ReportOptions{}), InputError);
   fs::remove_all(root);
 }

@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <unordered_map>
 
@@ -137,11 +138,14 @@ ScanBuilder::ScanBuilder(RoiDetectorParams detector, double voxel_size, Segmenta
     : detector_(std::move(detector)), voxel_size_(voxel_size), segmentation_(segmentation) {}
 
 LabelledScan ScanBuilder::build(const sensor::RgbdFrame& frame, ScanStats* stats) const {
+  const auto start = std::chrono::steady_clock::now();
   const cv::Mat mask = detector_.mask(frame.color);
-  if (!segmentation_.enabled || mask.empty() || frame.depth.empty()) {
-    return makeScan(frame, mask, voxel_size_, stats);
-  }
-  return makeScan(frame, mask, segmentFruit(mask, frame.depth, segmentation_), voxel_size_, stats);
+  const double detection_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  LabelledScan scan = !segmentation_.enabled || mask.empty() || frame.depth.empty()
+                          ? makeScan(frame, mask, voxel_size_, stats)
+                          : makeScan(frame, mask, segmentFruit(mask, frame.depth, segmentation_), voxel_size_, stats);
+  if (stats != nullptr) stats->detection_ms = detection_ms;
+  return scan;
 }
 
 }  // namespace fruitcover::perception

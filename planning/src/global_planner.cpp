@@ -89,12 +89,20 @@ CandidateSet GlobalPlanner::sample(const map::RoiMap& map, const RobotInterface&
   CandidateSet set;
   set.roi_frontiers = frontiers.roi.size();
   set.general_frontiers = frontiers.general.size();
-  set.roi = sampleRoiTargeted(map, frontiers.roi, robot, params_.sampling, rng_, &set.roi_stats);
-  set.exploration = sampleExploration(map, frontiers.general, robot, params_.sampling, rng_, &set.exploration_stats);
-  const GainEvaluator gains(map, camera_, params_.gain);
+  {
+    const ScopedPhase timer(set.times, Phase::Sampling);
+    set.roi = sampleRoiTargeted(map, frontiers.roi, robot, params_.sampling, rng_, &set.roi_stats);
+    set.exploration = sampleExploration(map, frontiers.general, robot, params_.sampling, rng_, &set.exploration_stats);
+  }
+  std::optional<GainEvaluator> gains;
+  {
+    const ScopedPhase timer(set.times, Phase::Proximity);
+    gains.emplace(map, camera_, params_.gain);
+  }
+  const ScopedPhase timer(set.times, Phase::Gain);
   const Vec3 camera = robot.cameraPose().translation();
-  score(set.roi, gains, camera);
-  score(set.exploration, gains, camera);
+  score(set.roi, *gains, camera);
+  score(set.exploration, *gains, camera);
   return set;
 }
 
@@ -106,12 +114,14 @@ StepReport GlobalPlanner::step(const map::RoiMap& map, RobotInterface& robot) {
   const Frontiers frontiers{map.roiFrontiers(), map.generalFrontiers(*params_.sampling_region)};
   report.sampling_ms +=
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - frontier_start).count();
+  report.times.add(Phase::Frontiers, report.sampling_ms);
   int timed_out = 0;
   for (int round = 1; round <= params_.max_rounds && timed_out < params_.max_timed_out_motions; ++round) {
     report.rounds = round;
     const auto start = std::chrono::steady_clock::now();
     const CandidateSet set = sample(map, robot, frontiers);
     report.sampling_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    report.times += set.times;
     report.roi_frontiers = set.roi_frontiers;
     report.general_frontiers = set.general_frontiers;
     report.roi_candidates = set.roi.size();
@@ -132,6 +142,7 @@ StepReport GlobalPlanner::step(const map::RoiMap& map, RobotInterface& robot) {
         motion.failure = fmt::format("robot error: {}", e.what());
       }
       report.motion = motion;
+      report.times.add(Phase::MotionPlanning, 1000.0 * motion.planning_s);
       if (motion.ok) {
         report.outcome = StepOutcome::Moved;
         report.chosen = candidate;

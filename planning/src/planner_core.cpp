@@ -24,13 +24,18 @@ void PlannerCore::integrate(RobotInterface& robot, ObservationSource& cameras) {
   using Clock = std::chrono::steady_clock;
   const auto ms = [](Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
   const auto start = Clock::now();
-  const LabelledScan scan = scans_.build(last_.frame);
+  perception::ScanStats scan_stats;
+  const LabelledScan scan = scans_.build(last_.frame, &scan_stats);
   const auto built = Clock::now();
   const map::InsertStats stats = map_.insert(scan);
   const auto inserted = Clock::now();
   robot.updateObstacles(map_);
   const auto done = Clock::now();
   last_integrate_ms_ = ms(start, done);
+  phase_times_.add(Phase::Detection, scan_stats.detection_ms);
+  phase_times_.add(Phase::ScanBuilding, ms(start, built) - scan_stats.detection_ms);
+  phase_times_.add(Phase::MapInsert, ms(built, inserted));
+  phase_times_.add(Phase::Obstacles, ms(inserted, done));
   spdlog::debug("integrate: scan {:.1f} ms ({} points), insert {:.1f} ms (raycast {:.1f}, update {:.1f}), obstacles {:.1f} ms",
                 ms(start, built), scan.size(), ms(built, inserted), stats.raycast_ms, stats.update_ms, ms(inserted, done));
 }
@@ -43,6 +48,7 @@ MotionResult PlannerCore::moveAndObserve(RobotInterface& robot, ObservationSourc
     motion.ok = false;
     motion.failure = fmt::format("robot error: {}", e.what());
   }
+  phase_times_.add(Phase::MotionPlanning, 1000.0 * motion.planning_s);
   if (motion.ok) integrate(robot, cameras);
   return motion;
 }
@@ -52,7 +58,10 @@ bool PlannerCore::tryMoveToSee(RobotInterface& robot, ObservationSource& cameras
     out.message = "no camera-array images";
     return false;
   }
-  const MoveToSeeEstimate e = estimateMoveToSee(*last_.array, &last_.frame, layout_, params_.move_to_see);
+  const MoveToSeeEstimate e = [&] {
+    const ScopedPhase timer(phase_times_, Phase::MoveToSee);
+    return estimateMoveToSee(*last_.array, &last_.frame, layout_, params_.move_to_see);
+  }();
   out.m2s_delta = e.delta;
   if (e.has_target) {
     spdlog::debug("3DMTS: objectives {:.5f} | {:.5f} {:.5f} {:.5f} {:.5f} {:.5f} {:.5f} {:.5f} {:.5f}, gradient (body) {:.3f} {:.3f} {:.3f}, delta {:.3f}",
@@ -70,6 +79,7 @@ bool PlannerCore::tryMoveToSee(RobotInterface& robot, ObservationSource& cameras
   } catch (const std::exception& ex) {
     motion.failure = fmt::format("robot error: {}", ex.what());
   }
+  phase_times_.add(Phase::MotionPlanning, 1000.0 * motion.planning_s);
   out.motion = motion;
   if (!motion.ok) {
     out.message = fmt::format("3DMTS step refused: {}", motion.failure);
@@ -81,6 +91,7 @@ bool PlannerCore::tryMoveToSee(RobotInterface& robot, ObservationSource& cameras
   out.message = fmt::format("3DMTS step (delta {:.3f})", e.delta);
   integrate(robot, cameras);
   if (last_.array) {
+    const ScopedPhase timer(phase_times_, Phase::MoveToSee);
     const MoveToSeeEstimate after = estimateMoveToSee(*last_.array, nullptr, layout_, params_.move_to_see);
     out.m2s_area_after = after.objectives[sensor::kArrayCenter];
   }
@@ -99,6 +110,7 @@ PlannerStep PlannerCore::globalStep(RobotInterface& robot, ObservationSource& ca
   } else {
     report = global_.step(map_, robot);
   }
+  phase_times_ += report.times;
   out.motion = report.motion;
   out.message = report.message;
   out.chosen = report.chosen;

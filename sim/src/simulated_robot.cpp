@@ -19,9 +19,13 @@ SimulatedCameras::SimulatedCameras(const sensor::Renderer& renderer, const plann
 
 planning::Observation SimulatedCameras::observe() {
   const Pose pose = robot_.cameraPose();
-  last_frame_ = renderer_.renderRgbd(pose, count_);
+  {
+    const ScopedPhase timer(times_, Phase::Render);
+    last_frame_ = renderer_.renderRgbd(pose, count_);
+  }
   planning::Observation observation{last_frame_.frame, std::nullopt};  // shares the image buffers; each frame renders into new ones
   if (with_array_) {
+    const ScopedPhase timer(times_, Phase::ArrayRender);
     observation.array = renderer_.renderArray(pose);
   }
   ++count_;

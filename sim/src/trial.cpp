@@ -170,6 +170,14 @@ TrialResult runTrial(const scene::Scene& scene, const TrialConfig& config,
 
   const eval::Evaluator evaluator(truth, planner.map().resolution());
   TrialResult result;
+  PhaseTimes trial_times;     // the trial's own phases (metrics, output)
+  PhaseTimes recorded_times;  // everything up to the previous row
+  const auto times_so_far = [&] {
+    PhaseTimes all = planner.phaseTimes();
+    all += cameras.phaseTimes();
+    all += trial_times;
+    return all;
+  };
   const auto record = [&](int step, const std::string& kind, const planning::MotionResult& motion, double delta,
                           double area_before, double area_after) {
     TrialRow row;
@@ -179,11 +187,14 @@ TrialResult runTrial(const scene::Scene& scene, const TrialConfig& config,
     row.motion_length = motion.joint_length;
     row.plan_duration_s = (result.rows.empty() ? 0.0 : result.rows.back().plan_duration_s) + motion.duration_s;
     row.plan_length = (result.rows.empty() ? 0.0 : result.rows.back().plan_length) + motion.joint_length;
-    row.wall_time_s = secondsSince(start);
     row.m2s_delta = delta;
     row.m2s_area_before = area_before;
     row.m2s_area_after = area_after;
-    row.metrics = evaluator.evaluate(planner.map());
+    {
+      const ScopedPhase timer(trial_times, Phase::Metrics);
+      row.metrics = evaluator.evaluate(planner.map());
+    }
+    const ScopedPhase output_timer(trial_times, Phase::Output);
     if (config.trial.viewer) {
       for (const map::OccupiedVoxel& v : planner.map().occupiedVoxels({})) {
         map::Key key;
@@ -195,6 +206,10 @@ TrialResult runTrial(const scene::Scene& scene, const TrialConfig& config,
     if (config.trial.views) {
       cv::imencode(".png", renderer.renderColor(row.camera), row.view_png);
     }
+    row.wall_time_s = secondsSince(start);
+    const PhaseTimes now = times_so_far();
+    for (std::size_t i = 0; i < kPhaseCount; ++i) row.times.ms[i] = now.ms[i] - recorded_times.ms[i];
+    recorded_times = now;
     result.rows.push_back(std::move(row));
   };
   record(0, "start", planning::MotionResult{true, "", 0.0, 0.0, 0.0}, 0.0, 0.0, 0.0);
@@ -364,7 +379,9 @@ void writeTrialOutputs(const std::filesystem::path& dir, const TrialResult& resu
     throw InputError(fmt::format("{}: cannot create the output folder: {}", dir.string(), ec.message()));
   }
   writeFileAtomic(dir / "metrics.csv", metricsCsv(result));
-  std::string timing = "step,wall_time_s\n";
+  std::string timing = "step,wall_time_s";
+  for (const std::string_view column : kPhaseColumns) timing += fmt::format(",{}", column);
+  timing += "\n";
   std::string trajectory = "step,kind,camera_x,camera_y,camera_z,qw,qx,qy,qz";
   const std::size_t dof = result.rows.empty() ? 0 : static_cast<std::size_t>(result.rows.front().configuration.size());
   for (std::size_t i = 0; i < dof; ++i) {
@@ -372,7 +389,9 @@ void writeTrialOutputs(const std::filesystem::path& dir, const TrialResult& resu
   }
   trajectory += "\n";
   for (const TrialRow& r : result.rows) {
-    timing += fmt::format("{},{:.3f}\n", r.step, r.wall_time_s);
+    timing += fmt::format("{},{:.3f}", r.step, r.wall_time_s);
+    for (const double ms : r.times.ms) timing += fmt::format(",{:.2f}", ms);
+    timing += "\n";
     const Eigen::Quaterniond q(r.camera.linear());
     trajectory += fmt::format("{},{},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f}", r.step, r.kind, r.camera.translation().x(),
                               r.camera.translation().y(), r.camera.translation().z(), q.w(), q.x(), q.y(), q.z());

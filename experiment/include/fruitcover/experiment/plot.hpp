@@ -32,6 +32,19 @@ struct BandFigure {
   std::vector<BandSeries> series;
 };
 
+/// Horizontal stacked bars: one bar per row label, one segment per part (e.g. the phases of a
+/// trial's wall time), in the parts' colours with a legend.
+struct StackedBars {
+  std::string title;
+  std::string x_label;
+  std::vector<std::string> rows;                ///< bar labels, top to bottom
+  std::vector<std::string> parts;               ///< segment names (legend)
+  std::vector<std::vector<double>> values;      ///< [row][part], ≥ 0
+};
+
+/// Draws `bars` into `png` (900 px wide, taller with more rows) and `svg`; atomically.
+void writeStackedBars(const StackedBars& bars, const std::filesystem::path& png, const std::filesystem::path& svg);
+
 /// Distinct, colour-blind friendly colours (Tol's schemes) for series i; 12 before they repeat.
 std::array<int, 3> seriesColour(std::size_t i);
 

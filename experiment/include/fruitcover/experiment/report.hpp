@@ -41,6 +41,9 @@ struct TrialRecord {
   int m2s_steps = 0;               ///< executed 3D Move to See steps
   int m2s_area_raised = 0;         ///< of them, steps after which the centre image's target was larger
   int m2s_visible_raised = 0;      ///< steps after which more of the target fruit was visible (ground truth)
+  /// Wall time by phase summed over the trial (ms, kPhaseColumns order) from timing.csv; empty
+  /// for trials written before timing.csv had the phase columns.
+  std::vector<double> phase_ms;
   std::filesystem::path dir;
 };
 

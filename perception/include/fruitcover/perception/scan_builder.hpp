@@ -20,6 +20,7 @@ namespace fruitcover::perception {
 struct ScanStats {
   std::size_t valid_pixels = 0;    ///< finite depth within the camera's range
   std::size_t invalid_pixels = 0;  ///< no return, NaN, ±inf or outside [min_depth, max_depth]
+  double detection_ms = 0.0;       ///< ScanBuilder::build's ROI colour mask (wall time, not a result)
 };
 
 /// Back-projects every valid depth pixel (u, v, d) to d · rayDirection(u, v) in the camera body

@@ -5,6 +5,7 @@
 /// ROI list when its best utility exceeds a threshold, else the exploration list, and try the
 /// candidates best first until the robot's motion planner succeeds.
 
+#include "fruitcover/core/phase_times.hpp"
 #include "fruitcover/core/rng.hpp"
 #include "fruitcover/core/parameters.hpp"
 #include "fruitcover/planning/information_gain.hpp"
@@ -88,11 +89,13 @@ struct StepReport {
   int rounds = 0;
   double motion_duration_s = 0.0;   ///< trajectory time of the executed motion
   double sampling_ms = 0.0;         ///< frontiers, sampling and gains, summed over rounds
+  PhaseTimes times;                 ///< the same by phase, with the motion planning of every candidate tried
   std::string message;              ///< what happened, in one line
 };
 
 /// Scored candidates of one sampling round.
 struct CandidateSet {
+  PhaseTimes times;                    ///< sampling, proximity grid and gains of this round
   std::vector<Viewpoint> roi;          ///< sorted by utility, best first
   std::vector<Viewpoint> exploration;  ///< sorted by utility, best first
   std::size_t roi_frontiers = 0;

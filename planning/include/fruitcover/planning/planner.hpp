@@ -6,6 +6,7 @@
 /// planner_registry.hpp; a new planner is one file under planning/src/planners/ and one line in
 /// its list.
 
+#include "fruitcover/core/phase_times.hpp"
 #include "fruitcover/core/rng.hpp"
 #include "fruitcover/map/roi_map.hpp"
 #include "fruitcover/perception/roi_detector.hpp"
@@ -89,6 +90,8 @@ class PlannerCore {
   const Observation& lastObservation() const { return last_; }
   /// Wall time of the last integration (scan building, map insertion, obstacle update), ms.
   double lastIntegrateMs() const { return last_integrate_ms_; }
+  /// Wall time by phase of everything the planner did so far (timing, not results).
+  const PhaseTimes& phaseTimes() const { return phase_times_; }
   /// The planner's own generator (for planners that draw, e.g. the random baseline).
   Rng& rng() { return rng_; }
 
@@ -102,6 +105,7 @@ class PlannerCore {
   Rng rng_;
   Observation last_;
   double last_integrate_ms_ = 0.0;
+  PhaseTimes phase_times_;
 };
 
 /// A planner: decides each step which motion to make, using the core. Stateful (e.g. the combined

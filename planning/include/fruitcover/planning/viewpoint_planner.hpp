@@ -41,6 +41,8 @@ class ViewpointPlanner {
   const Observation& lastObservation() const { return core_.lastObservation(); }
   /// Wall time of the last observation's integration into the map (ms; timing, not results).
   double lastIntegrateMs() const { return core_.lastIntegrateMs(); }
+  /// Wall time by phase of everything the planner did so far (timing, not results).
+  const PhaseTimes& phaseTimes() const { return core_.phaseTimes(); }
 
  private:
   const PlannerInfo* info_;

@@ -4,6 +4,7 @@
 /// around the scene's structure and the map's occupied voxels (session::PlannedArm) and
 /// "executes" a motion by moving to the trajectory's end, and cameras that render what it sees.
 
+#include "fruitcover/core/phase_times.hpp"
 #include "fruitcover/planning/interfaces.hpp"
 #include "fruitcover/session/planned_arm.hpp"
 #include "fruitcover/robot/motion_planner.hpp"
@@ -51,6 +52,8 @@ class SimulatedCameras : public planning::ObservationSource {
   /// The latest RGB-D frame with its ground-truth labels (for the simulator's own checks, which
   /// the planner never sees); empty before the first.
   const sensor::RenderedFrame& lastFrame() const { return last_frame_; }
+  /// Wall time of the renders so far (render, array render).
+  const PhaseTimes& phaseTimes() const { return times_; }
 
  private:
   const sensor::Renderer& renderer_;
@@ -58,6 +61,7 @@ class SimulatedCameras : public planning::ObservationSource {
   bool with_array_;
   std::size_t count_ = 0;
   sensor::RenderedFrame last_frame_;
+  PhaseTimes times_;
 };
 
 }  // namespace fruitcover::sim

@@ -101,7 +101,8 @@ struct TrialRow {
   double motion_length = 0.0;     ///< joint-space L1 of this motion
   double plan_duration_s = 0.0;   ///< summed so far
   double plan_length = 0.0;       ///< summed so far
-  double wall_time_s = 0.0;       ///< since the trial started (timing.csv, not metrics.csv)
+  double wall_time_s = 0.0;       ///< since the trial started to the end of this row (timing.csv, not metrics.csv)
+  PhaseTimes times;               ///< wall time by phase since the previous row (timing.csv)
   double m2s_delta = 0.0;
   double m2s_area_before = 0.0;   ///< centre image target area (fraction) before / after a 3DMTS step
   double m2s_area_after = 0.0;
