@@ -1,6 +1,8 @@
 #include "fruitcover/map/fruit_instances.hpp"
 
 #include <algorithm>
+#include <cstring>
+#include <mutex>
 #include <array>
 #include <cmath>
 #include <deque>
@@ -58,7 +60,47 @@ const std::vector<Vec3>& instanceSurfaceDirections() {
 
 }  // namespace
 
-FruitInstanceTracker::FruitInstanceTracker(InstanceParams params) : params_(params) {}
+struct FruitInstanceTracker::FitMemo {
+  struct Entry {
+    std::vector<Vec3> points;
+    Vec3 view;
+    std::array<double, 9> params;
+    ShapeFitResult result;
+  };
+  using Table = std::unordered_map<std::uint64_t, std::vector<Entry>>;
+  std::mutex mutex;
+  Table current;   ///< fits used since instances() last started
+  Table previous;  ///< fits the call before used
+
+  static std::array<double, 9> paramsOf(const ShapeFitParams& p) {
+    return {p.axis_prior, p.exponent_prior, p.size_prior, p.typical_axis, p.min_axis,
+            p.max_axis,   static_cast<double>(p.max_evaluations), p.robust_scale, 0.0};
+  }
+  // FNV-1a over the inputs' bytes (values, not padding: doubles only).
+  static std::uint64_t hashOf(const std::vector<Vec3>& points, const Vec3& view, const std::array<double, 9>& params) {
+    std::uint64_t h = 1469598103934665603ULL;
+    const auto mix = [&h](double v) {
+      std::uint64_t bits = 0;
+      std::memcpy(&bits, &v, sizeof bits);
+      h = (h ^ bits) * 1099511628211ULL;
+    };
+    for (const Vec3& p : points) { mix(p.x()); mix(p.y()); mix(p.z()); }
+    mix(view.x()); mix(view.y()); mix(view.z());
+    for (const double v : params) mix(v);
+    return h;
+  }
+  static const Entry* find(const Table& table, std::uint64_t key, const std::vector<Vec3>& points, const Vec3& view,
+                           const std::array<double, 9>& params) {
+    const auto it = table.find(key);
+    if (it == table.end()) return nullptr;
+    for (const Entry& e : it->second) {
+      if (e.params == params && e.view == view && e.points == points) return &e;
+    }
+    return nullptr;
+  }
+};
+
+FruitInstanceTracker::FruitInstanceTracker(InstanceParams params) : params_(params), memo_(std::make_shared<FitMemo>()) {}
 
 void FruitInstanceTracker::clear() {
   voxels_.clear();
@@ -260,6 +302,11 @@ void FruitInstanceTracker::insert(const RoiOcTree& tree, const LabelledScan& sca
 
 std::vector<FruitInstance> FruitInstanceTracker::instances(const RoiOcTree& tree, const octomap::KeySet& roi_voxels,
                                                            const ShapeFitParams& fit) const {
+  {
+    const std::lock_guard lock(memo_->mutex);
+    memo_->previous = std::move(memo_->current);
+    memo_->current.clear();
+  }
   std::vector<Key> keys(roi_voxels.begin(), roi_voxels.end());
   std::sort(keys.begin(), keys.end(), instanceKeyLess);
   const std::vector<int> root = mergedRoots();
@@ -360,9 +407,23 @@ Vec3 FruitInstanceTracker::observedPoint(const RoiOcTree& tree, const Key& key) 
   return Vec3(c.x(), c.y(), c.z());
 }
 
-ShapeFitResult FruitInstanceTracker::fitCandidate(const Candidate& c, const ShapeFitParams& fit) {
+
+ShapeFitResult FruitInstanceTracker::fitCandidate(const Candidate& c, const ShapeFitParams& fit) const {
   const Vec3 view = c.view_sum.norm() > 1e-9 ? Vec3(c.view_sum.normalized()) : Vec3::Zero();
-  return fitSuperellipsoid(c.points, view, fit);
+  const std::array<double, 9> params = FitMemo::paramsOf(fit);
+  const std::uint64_t key = FitMemo::hashOf(c.points, view, params);
+  {
+    const std::lock_guard lock(memo_->mutex);
+    if (const FitMemo::Entry* hit = FitMemo::find(memo_->current, key, c.points, view, params)) return hit->result;
+    if (const FitMemo::Entry* hit = FitMemo::find(memo_->previous, key, c.points, view, params)) {
+      memo_->current[key].push_back(*hit);
+      return hit->result;
+    }
+  }
+  const ShapeFitResult result = fitSuperellipsoid(c.points, view, fit);
+  const std::lock_guard lock(memo_->mutex);
+  memo_->current[key].push_back({c.points, view, params, result});
+  return result;
 }
 
 void FruitInstanceTracker::mergeExplainedParts(std::vector<Candidate>& candidates, double resolution,

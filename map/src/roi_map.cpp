@@ -77,7 +77,8 @@ RoiMap::RoiMap(MapParams params)
       tree_(makeTree(params)),
       inserter_(std::make_unique<FrameInserter>()),
       known_(std::make_unique<KnownSpace>()),
-      instances_(std::make_unique<FruitInstanceTracker>(params.instances)) {
+      instances_(std::make_unique<FruitInstanceTracker>(params.instances)),
+      instance_cache_(std::make_unique<InstanceCache>()) {
   params_.validate("map parameters");
 }
 RoiMap::~RoiMap() = default;
@@ -88,6 +89,7 @@ InsertStats RoiMap::insert(const LabelledScan& cloud) {
   if (!cloud.roi.empty() && cloud.roi.size() != cloud.points.size()) {
     throw InputError(fmt::format("map insert: {} points but {} ROI labels", cloud.points.size(), cloud.roi.size()));
   }
+  forgetInstances();
   std::vector<RoiTransition> transitions;
   InsertStats stats = inserter_->insert(*tree_, cloud.origin, cloud.points, cloud.roi, params_.roi, -1.0, &transitions, known_.get());
   const auto start = std::chrono::steady_clock::now();
@@ -98,6 +100,7 @@ InsertStats RoiMap::insert(const LabelledScan& cloud) {
 }
 
 void RoiMap::applyTransitions(const std::vector<RoiTransition>& transitions) {
+  forgetInstances();
   bool emptied = false;
   std::vector<std::uint64_t> new_cells;
   for (const RoiTransition& t : transitions) {
@@ -130,6 +133,7 @@ void RoiMap::applyTransitions(const std::vector<RoiTransition>& transitions) {
 }
 
 void RoiMap::clear() {
+  forgetInstances();
   tree_->clear();
   known_->clear();
   instances_->clear();
@@ -139,6 +143,7 @@ void RoiMap::clear() {
 }
 
 void RoiMap::setVoxel(const Key& key, VoxelState new_state, bool roi) {
+  forgetInstances();
   const bool was_roi = isRoi(key);
   if (new_state == VoxelState::Unknown) {
     tree_->deleteVoxel(key);
@@ -446,6 +451,7 @@ MapCounts RoiMap::counts() const {
 void RoiMap::save(const std::filesystem::path& path) const { tree_->writeFile(path); }
 
 void RoiMap::rebuildDerived() {
+  forgetInstances();
   roi_voxels_.clear();
   roi_cells_.clear();
   proximity_.clear();
@@ -497,7 +503,9 @@ RoiMap RoiMap::load(const std::filesystem::path& path, MapParams params) {
 void RoiMap::exportBinaryOcTree(const std::filesystem::path& path) const { tree_->writeBinaryOcTree(path); }
 
 std::vector<FruitInstance> RoiMap::fruitInstances() const {
-  return instances_->instances(*tree_, roi_voxels_, params_.shape_fit);
+  const std::lock_guard lock(instance_cache_->mutex);
+  if (!instance_cache_->instances) instance_cache_->instances = instances_->instances(*tree_, roi_voxels_, params_.shape_fit);
+  return *instance_cache_->instances;
 }
 
 void RoiMap::exportPly(const std::filesystem::path& path) const { exportPly(path, fruitInstances()); }

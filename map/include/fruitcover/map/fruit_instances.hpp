@@ -23,6 +23,7 @@
 
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <set>
 #include <unordered_map>
 #include <utility>
@@ -104,7 +105,7 @@ class FruitInstanceTracker {
   int labelOf(const VoxelRecord& record, const std::vector<int>& root) const;
   std::vector<int> mergedRoots() const;
   Vec3 observedPoint(const RoiOcTree& tree, const octomap::OcTreeKey& key) const;
-  static ShapeFitResult fitCandidate(const Candidate& c, const ShapeFitParams& fit);
+  ShapeFitResult fitCandidate(const Candidate& c, const ShapeFitParams& fit) const;
   void mergeExplainedParts(std::vector<Candidate>& candidates, double resolution, const ShapeFitParams& fit) const;
   void mergeFragments(std::vector<Candidate>& candidates, const std::vector<int>& root, double resolution,
                       const ShapeFitParams& fit) const;
@@ -133,6 +134,11 @@ class FruitInstanceTracker {
   std::map<std::pair<int, int>, std::pair<int, int>> pair_votes_;  ///< (a < b) → (same, separate)
   std::vector<InstanceEvidence> evidence_;  ///< index id − 1
   int next_id_ = 1;
+  /// Shape fits by their exact input (points, view, parameters): instances() runs after every
+  /// motion and most instances' voxels did not change since, so their fits are looked up, not
+  /// redone (the same result bit for bit). Keeps what the last two calls of instances() used.
+  struct FitMemo;
+  std::shared_ptr<FitMemo> memo_;
 };
 
 }  // namespace fruitcover::map

@@ -18,6 +18,8 @@
 #include <filesystem>
 #include <functional>
 #include <memory>
+#include <mutex>
+#include <optional>
 #include <unordered_map>
 #include <vector>
 
@@ -266,6 +268,17 @@ class RoiMap {
   std::unique_ptr<FrameInserter> inserter_;
   std::unique_ptr<KnownSpace> known_;
   std::unique_ptr<FruitInstanceTracker> instances_;
+  /// fruitInstances() of the map as it is (a shape fit per instance, asked for after every motion
+  /// by the evaluator, the ROS node and the outputs); emptied by every change of the map.
+  struct InstanceCache {
+    std::mutex mutex;
+    std::optional<std::vector<FruitInstance>> instances;
+  };
+  std::unique_ptr<InstanceCache> instance_cache_;
+  void forgetInstances() {
+    const std::lock_guard lock(instance_cache_->mutex);
+    instance_cache_->instances.reset();
+  }
   KeySet roi_voxels_;
   std::unordered_map<std::uint64_t, std::uint32_t> roi_cells_;  // proximity cell → ROI voxels in it
   std::unordered_map<std::uint64_t, float> proximity_;          // proximity cell → distance to nearest ROI cell

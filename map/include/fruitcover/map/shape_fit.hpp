@@ -34,6 +34,7 @@ struct Superellipsoid {
 };
 
 /// How strongly a fit is held (priors weigh like all points being this far off the surface).
+/// (FruitInstanceTracker's fit memo keys on every field: a new field goes there too.)
 struct ShapeFitParams {
   double axis_prior = 0.001;      ///< m of residual per point for a 20 % spread of the log semi-axes
   double exponent_prior = 0.001;  ///< m of residual per point for ε 0.3 away from 1
