@@ -173,6 +173,42 @@ TEST(FruitInstances, TouchingFruitsSeenApartAreTwoInstances) {
   }
 }
 
+// The map caches its instances and the tracker memoises shape fits: a map asked after every frame
+// (warm caches) ends with exactly the instances of one asked only at the end (every fit fresh).
+TEST(FruitInstances, CachedAndMemoisedInstancesAreTheFreshOnesExactly) {
+  RoiMap warm;
+  RoiMap cold;
+  const Vec3 far(0.3, 0.2, 0.45);
+  const std::vector<Vec3> eyes{Vec3(-0.4, 0.0, 0.5), Vec3(-0.3, -0.2, 0.6), Vec3(-0.3, 0.2, 0.4), Vec3(0.0, 0.0, 0.9)};
+  for (std::size_t k = 0; k < eyes.size(); ++k) {
+    LabelledScan scan = frameOf(eyes[k]);
+    visibleSide(kLeft, 0.03, eyes[k], 1, scan);
+    visibleSide(kRight, 0.03, eyes[k], 2, scan);
+    if (k >= 2) visibleSide(far, 0.035, eyes[k], 3, scan);  // a third fruit joins later; the pair changes less
+    warm.insert(scan);
+    cold.insert(scan);
+    const std::vector<FruitInstance> first = warm.fruitInstances();
+    const std::vector<FruitInstance> again = warm.fruitInstances();  // the map's cache
+    ASSERT_EQ(first.size(), again.size());
+  }
+  const std::vector<FruitInstance> a = warm.fruitInstances();
+  const std::vector<FruitInstance> b = cold.fruitInstances();
+  ASSERT_EQ(a.size(), 3U);
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].id, b[i].id);
+    EXPECT_EQ(a[i].voxels, b[i].voxels);
+    EXPECT_EQ(a[i].shape.center, b[i].shape.center);
+    EXPECT_EQ(a[i].shape.rotation, b[i].shape.rotation);
+    EXPECT_EQ(a[i].shape.axes, b[i].shape.axes);
+    EXPECT_EQ(a[i].shape.epsilon1, b[i].shape.epsilon1);
+    EXPECT_EQ(a[i].shape.epsilon2, b[i].shape.epsilon2);
+    EXPECT_EQ(a[i].fit_rms, b[i].fit_rms);
+    EXPECT_EQ(a[i].volume, b[i].volume);
+    EXPECT_EQ(a[i].surface_seen, b[i].surface_seen);
+  }
+}
+
 TEST(FruitInstances, OneSegmentOverBothFirstIsSplitWhenFramesShowThemApart) {
   RoiMap map;
   LabelledScan merged = frameOf(Vec3(-0.4, 0.0, 0.5));
