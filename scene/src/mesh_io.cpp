@@ -14,6 +14,7 @@
 #include <tinyxml2.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cstdlib>
 #include <iterator>
 #include <sstream>
@@ -374,7 +375,11 @@ namespace fruitcover::scene {
 
 TriangleMesh loadMesh(const fs::path& path) {
   requireReadableFile(path, "mesh file");
-  if (const std::string bytes = readFile(path); bytes.rfind("ply", 0) == 0) {
+  std::string extension = path.extension().string();
+  std::transform(extension.begin(), extension.end(), extension.begin(), [](unsigned char c) { return std::tolower(c); });
+  // By content or by name: assimp reads a .ply file as PLY whatever its first bytes (seen by
+  // fuzzing: a blank line before "ply" went past the check into the reader's endless loop).
+  if (const std::string bytes = readFile(path); bytes.rfind("ply", 0) == 0 || extension == ".ply") {
     checkPlyRecords(path, bytes);
   } else if (bytes.find("<COLLADA") < 4096) {  // npos when absent
     checkColladaArrays(path, bytes);

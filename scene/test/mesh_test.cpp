@@ -149,6 +149,8 @@ TEST(MeshIo, PlyHeadersOutsideTheSpecificationAreRefused) {
       {"not text", "ply\nformat ascii 1.0\nelement vert\x82\x82 3\n" + good_body},
       {"comment, obj_info", "ply\nformat ascii 1.0\nformat ascii 1.0\nelement vertex 3\n" + good_body},
       {"property TYPE NAME", "ply\nformat ascii 1.0\nelement vertex 3\nproperty quaternion q\n" + good_body},
+      // A .ply file is checked whatever it starts with (assimp reads it as PLY by its name).
+      {"expected ply", "\nply\nformat ascii 1.0\nelement vertex 3\n" + good_body},
   };
   for (const auto& [expected, text] : bad) {
     std::ofstream(dir / "bad.ply", std::ios::binary | std::ios::trunc) << text;
