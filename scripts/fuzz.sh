@@ -49,5 +49,17 @@ for target in "${targets[@]}"; do
   fi
   runs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' || echo 0)
   printf '%-16s %12s %10s %s\n' "$target" "$runs" "$((runs / (seconds > 0 ? seconds : 1)))" "$result"
+  if [[ "$result" != ok ]]; then
+    # A CI log is often all there is of a finding: its report and the input itself go to stderr.
+    {
+      echo "---- $target: the end of $log"
+      tail -n 40 "$log"
+      for artifact in "$dir"/crash-* "$dir"/leak-* "$dir"/timeout-* "$dir"/oom-* "$dir"/slow-unit-*; do
+        [[ -f "$artifact" ]] || continue
+        echo "---- $target: $(basename "$artifact") ($(stat -c %s "$artifact") bytes), base64 of its first 4 KiB:"
+        head -c 4096 "$artifact" | base64
+      done
+    } >&2
+  fi
 done
 exit "$status"

@@ -20,6 +20,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <unordered_map>
 #include <vector>
 #include <map>
 #include <unistd.h>
@@ -195,16 +196,25 @@ std::unique_ptr<aiScene> toAssimp(const TriangleMesh& mesh) {
   return scene;
 }
 
-// Assimp 5.2's Collada reader dereferences null on an <*_array> element without a readable
-// `count` (seen by fuzzing: a float_array whose attribute name was corrupted). No library checks
+// Assimp 5.2's Collada reader trusts the file's counts: it dereferences null on an <*_array>
+// element without a readable `count` (seen by fuzzing: a float_array whose attribute name was
+// corrupted), and allocates without bound for an <accessor> whose count it cannot read (an
+// accessor with a corrupted count attribute: gigabytes, then out of memory). No library checks
 // a Collada file's arrays before assimp reads it, so this does, with tinyxml2: every array
-// element needs a count that matches the values it holds.
+// element needs a count that matches the values it holds, and every accessor a count, stride and
+// offset that stay inside the array it names.
 void checkColladaArrays(const fs::path& path, const std::string& bytes) {
   tinyxml2::XMLDocument document;
   if (document.Parse(bytes.data(), bytes.size()) != tinyxml2::XML_SUCCESS) {
     throw InputError(fmt::format("{}: malformed Collada file: {} (line {})", path.string(), document.ErrorStr(),
                                  document.ErrorLineNum()));
   }
+  const auto bad = [&](const tinyxml2::XMLElement* element, const std::string& what) {
+    return InputError(fmt::format("{}: malformed Collada file: <{}> on line {} {}", path.string(), element->Name(),
+                                  element->GetLineNum(), what));
+  };
+  std::unordered_map<std::string, std::uint64_t> array_counts;  // id → values
+  std::vector<const tinyxml2::XMLElement*> accessors;
   std::vector<const tinyxml2::XMLElement*> stack{document.RootElement()};
   while (!stack.empty()) {
     const tinyxml2::XMLElement* element = stack.back();
@@ -213,21 +223,37 @@ void checkColladaArrays(const fs::path& path, const std::string& bytes) {
     const std::string name = element->Name();
     if (name.size() > 6 && name.compare(name.size() - 6, 6, "_array") == 0) {
       unsigned count = 0;
-      if (element->QueryUnsignedAttribute("count", &count) != tinyxml2::XML_SUCCESS) {
-        throw InputError(fmt::format("{}: malformed Collada file: <{}> on line {} has no count", path.string(), name,
-                                     element->GetLineNum()));
-      }
+      if (element->QueryUnsignedAttribute("count", &count) != tinyxml2::XML_SUCCESS) throw bad(element, "has no count");
       std::istringstream values(element->GetText() != nullptr ? element->GetText() : "");
       const auto held = static_cast<std::size_t>(std::distance(std::istream_iterator<std::string>(values),
                                                                std::istream_iterator<std::string>()));
-      if (held != count) {
-        throw InputError(fmt::format("{}: malformed Collada file: <{}> on line {} says count {} but holds {} values",
-                                     path.string(), name, element->GetLineNum(), count, held));
-      }
+      if (held != count) throw bad(element, fmt::format("says count {} but holds {} values", count, held));
+      if (const char* id = element->Attribute("id")) array_counts[id] = count;
+    } else if (name == "accessor") {
+      accessors.push_back(element);
     }
     for (const tinyxml2::XMLElement* child = element->FirstChildElement(); child != nullptr;
          child = child->NextSiblingElement()) {
       stack.push_back(child);
+    }
+  }
+  for (const tinyxml2::XMLElement* accessor : accessors) {
+    unsigned count = 0;
+    unsigned stride = 1;
+    unsigned offset = 0;
+    if (accessor->QueryUnsignedAttribute("count", &count) != tinyxml2::XML_SUCCESS) throw bad(accessor, "has no count");
+    if (accessor->QueryUnsignedAttribute("stride", &stride) == tinyxml2::XML_WRONG_ATTRIBUTE_TYPE || stride == 0) {
+      throw bad(accessor, "has a stride that is not a positive whole number");
+    }
+    if (accessor->QueryUnsignedAttribute("offset", &offset) == tinyxml2::XML_WRONG_ATTRIBUTE_TYPE) {
+      throw bad(accessor, "has an offset that is not a whole number");
+    }
+    const char* source = accessor->Attribute("source");
+    const auto array = source != nullptr && source[0] == '#' ? array_counts.find(source + 1) : array_counts.end();
+    if (array == array_counts.end()) throw bad(accessor, "names no array of the file as its source");
+    const std::uint64_t needed = std::uint64_t{offset} + std::uint64_t{count} * stride;
+    if (needed > array->second) {
+      throw bad(accessor, fmt::format("reads {} values of '{}', which holds {}", needed, source + 1, array->second));
     }
   }
 }

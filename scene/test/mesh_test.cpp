@@ -165,5 +165,49 @@ TEST(MeshIo, PlyHeadersOutsideTheSpecificationAreRefused) {
   fs::remove_all(dir);
 }
 
+// Collada counts are held to the arrays they describe before assimp reads the file: it once
+// dereferenced null for an array without a count, and allocated gigabytes for an accessor whose
+// count attribute was garbled (mesh fuzzing).
+TEST(MeshIo, ColladaCountsOutsideTheirArraysAreRefused) {
+  const fs::path dir = ::fruitcover::testing::scratchDir("mesh_collada_counts");
+  fs::create_directories(dir);
+  const auto collada = [](const std::string& array, const std::string& accessor) {
+    return "<?xml version='1.0'?><COLLADA xmlns='http://www.collada.org/2005/11/COLLADASchema' version='1.4.1'>"
+           "<asset><up_axis>Z_UP</up_axis></asset><library_geometries><geometry id='g'><mesh><source id='p'>" +
+           array + "<technique_common>" + accessor +
+           "<param name='X' type='float'/><param name='Y' type='float'/><param name='Z' type='float'/></accessor>"
+           "</technique_common></source><vertices id='v'><input semantic='POSITION' source='#p'/></vertices>"
+           "<triangles count='1'><input semantic='VERTEX' source='#v' offset='0'/><p>0 1 2</p></triangles></mesh>"
+           "</geometry></library_geometries><library_visual_scenes><visual_scene id='s'><node id='n'>"
+           "<instance_geometry url='#g'/></node></visual_scene></library_visual_scenes>"
+           "<scene><instance_visual_scene url='#s'/></scene></COLLADA>";
+  };
+  const std::string array = "<float_array id='pa' count='9'>0 0 0 1 0 0 0 1 0</float_array>";
+  std::ofstream(dir / "good.dae") << collada(array, "<accessor source='#pa' count='3' stride='3'>");
+  EXPECT_EQ(loadMesh(dir / "good.dae").triangleCount(), 1U);
+  const std::pair<const char*, std::string> bad[] = {
+      {"<float_array> on line 1 has no count", collada("<float_array id='pa' cunt='9'>0 0 0 1 0 0 0 1 0</float_array>",
+                                                       "<accessor source='#pa' count='3' stride='3'>")},
+      {"says count 8 but holds 9 values", collada("<float_array id='pa' count='8'>0 0 0 1 0 0 0 1 0</float_array>",
+                                                  "<accessor source='#pa' count='3' stride='3'>")},
+      {"<accessor> on line 1 has no count", collada(array, "<accessor source='#pa' co\xfe\xfeunt='3' stride='3'>")},
+      {"reads 12 values of 'pa', which holds 9", collada(array, "<accessor source='#pa' count='4' stride='3'>")},
+      {"reads 4294967298 values", collada(array, "<accessor source='#pa' count='2147483649' stride='2'>")},
+      {"stride that is not a positive whole number", collada(array, "<accessor source='#pa' count='3' stride='0'>")},
+      {"names no array of the file", collada(array, "<accessor source='#elsewhere' count='3' stride='3'>")},
+  };
+  for (const auto& [expected, text] : bad) {
+    std::ofstream(dir / "bad.dae", std::ios::binary | std::ios::trunc) << text;
+    try {
+      loadMesh(dir / "bad.dae");
+      FAIL() << "accepted: " << expected;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(expected), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("malformed Collada file"), std::string::npos) << e.what();
+    }
+  }
+  fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace fruitcover::scene
