@@ -189,6 +189,19 @@ void expectKnownSpaceMatchesTree(const RoiMap& map, const Aabb& box) {
     }
   }
   EXPECT_GT(known, 10000U);  // the views saw the plants: the comparison is not over empty space
+  // forEachOccupied lists exactly the occupied voxels the tree has (pruned leaves expanded), each once.
+  std::vector<std::uint64_t> listed;
+  map.knownSpace().forEachOccupied([&](const Key& k) { listed.push_back((std::uint64_t{k[0]} << 32U) | (std::uint64_t{k[1]} << 16U) | k[2]); });
+  std::vector<std::uint64_t> expected;
+  for (const OccupiedVoxel& v : map.occupiedVoxels({})) {
+    Key k;
+    ASSERT_TRUE(map.keyOf(v.center, k));
+    expected.push_back((std::uint64_t{k[0]} << 32U) | (std::uint64_t{k[1]} << 16U) | k[2]);
+  }
+  std::sort(listed.begin(), listed.end());
+  std::sort(expected.begin(), expected.end());
+  EXPECT_GT(expected.size(), 1000U);
+  EXPECT_EQ(listed, expected);
 }
 
 TEST(RoiMap, KnownSpaceMirrorsTheTree) {

@@ -196,10 +196,8 @@ TrialResult runTrial(const scene::Scene& scene, const TrialConfig& config,
     }
     const ScopedPhase output_timer(trial_times, Phase::Output);
     if (config.trial.viewer) {
-      for (const map::OccupiedVoxel& v : planner.map().occupiedVoxels({})) {
-        map::Key key;
-        if (planner.map().keyOf(v.center, key)) result.voxel_first_row.emplace(viewerVoxelKey(key), step);
-      }
+      planner.map().knownSpace().forEachOccupied(
+          [&](const map::Key& key) { result.voxel_first_row.emplace(viewerVoxelKey(key), step); });
     }
     row.camera = robot.cameraPose();
     row.configuration = robot.configuration();

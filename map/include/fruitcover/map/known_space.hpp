@@ -39,6 +39,35 @@ class KnownSpace {
   void clear() { chunks_.clear(); }
   std::size_t chunkCount() const { return chunks_.size(); }
 
+  /// Calls `visit(key)` for every occupied voxel, chunk by chunk in no particular order; bricks
+  /// without an occupied voxel are skipped by their count, so this reads a few bits per occupied
+  /// voxel instead of descending the tree for each one (the trial's per-row voxel history).
+  template <class Visit>
+  void forEachOccupied(Visit&& visit) const {
+    for (const auto& [id, chunk] : chunks_) {
+      const unsigned cx = static_cast<unsigned>(id >> 32U) << kChunkBits;
+      const unsigned cy = static_cast<unsigned>((id >> 16U) & 0xFFFFU) << kChunkBits;
+      const unsigned cz = static_cast<unsigned>(id & 0xFFFFU) << kChunkBits;
+      for (unsigned brick = 0; brick < kBricks; ++brick) {
+        if (chunk->occupied[brick] == 0) continue;
+        const unsigned bx = cx | ((brick & 7U) << 3U);
+        const unsigned by = cy | (((brick >> 3U) & 7U) << 3U);
+        const unsigned bz = cz | ((brick >> 6U) << 3U);
+        for (unsigned word = 0; word < 16; ++word) {
+          // State 2 is the high bit of a 2-bit field alone: keep the fields whose pattern is 10.
+          const std::uint64_t bits = chunk->bits[brick * 16U + word];
+          std::uint64_t occupied = bits & ~(bits << 1U) & 0xAAAAAAAAAAAAAAAAULL;
+          while (occupied != 0) {
+            const unsigned voxel = word * 32U + static_cast<unsigned>(__builtin_ctzll(occupied)) / 2U;
+            occupied &= occupied - 1U;
+            visit(Key(static_cast<octomap::key_type>(bx | (voxel & 7U)), static_cast<octomap::key_type>(by | ((voxel >> 3U) & 7U)),
+                      static_cast<octomap::key_type>(bz | (voxel >> 6U))));
+          }
+        }
+      }
+    }
+  }
+
   /// A reader that remembers the last chunk, for walks along rays (neighbouring keys are almost
   /// always in the same chunk). Cheap to make; one per thread.
   class Reader {
