@@ -53,9 +53,13 @@ cv::Mat RoiDetector::mask(const cv::Mat& bgr) const {
   if (bgr.empty() || bgr.type() != CV_8UC3) {
     throw InputError("ROI detector: expected a non-empty 8-bit BGR image");
   }
-  cv::Mat source = bgr;
+  // Blurred into a new image: `source = bgr` first would make cv::blur write into the caller's
+  // pixels (the two headers share one buffer), and an image seen twice would be blurred twice.
+  cv::Mat source;
   if (params_.blur_kernel > 0) {
     cv::blur(bgr, source, cv::Size(params_.blur_kernel, params_.blur_kernel));
+  } else {
+    source = bgr;
   }
   cv::Mat hsv;
   cv::cvtColor(source, hsv, cv::COLOR_BGR2HSV);  // OpenCV hue is degrees / 2, 0..179

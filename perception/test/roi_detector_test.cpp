@@ -59,6 +59,23 @@ TEST(RoiDetector, BlobsSortedWithAreaAndCentre) {
   EXPECT_EQ(d.blobs[1].box, cv::Rect(10, 20, 40, 30));
 }
 
+// Detection reads its image and leaves it as it was: the 3D Move to See detector blurs, and once
+// blurred into the caller's pixels, so that a frame detected twice (the array's centre image is
+// the RGB-D frame's) was blurred twice.
+TEST(RoiDetector, BlurLeavesTheInputImageAlone) {
+  cv::Mat image(60, 80, CV_8UC3, cv::Scalar(20, 82, 60));
+  cv::rectangle(image, cv::Rect(20, 20, 30, 20), kFruit1, cv::FILLED);
+  const cv::Mat original = image.clone();
+  const RoiDetector m2s(RoiDetectorParams::moveToSee());
+  ASSERT_GT(RoiDetectorParams::moveToSee().blur_kernel, 0);
+  const RoiDetection first = m2s.detect(image);
+  EXPECT_EQ(cv::norm(image, original, cv::NORM_INF), 0.0);
+  const RoiDetection second = m2s.detect(image);
+  ASSERT_EQ(first.blobs.size(), 1U);
+  ASSERT_EQ(second.blobs.size(), 1U);
+  EXPECT_EQ(first.blobs[0].area, second.blobs[0].area);
+}
+
 TEST(RoiDetector, BadParametersAndImages) {
   RoiDetectorParams p;
   p.opening_kernel = 4;
