@@ -153,6 +153,21 @@ ArrayImages Renderer::renderArray(const Pose& center_pose) const {
   return images;
 }
 
+ArrayImages Renderer::renderArray(const RgbdFrame& frame) const {
+  const bool centre_is_frame = options_.array.offsets[kArrayCenter].isZero() && frame.intrinsics == options_.intrinsics &&
+                               frame.color.rows == options_.intrinsics.height && frame.color.cols == options_.intrinsics.width;
+  if (!centre_is_frame) {
+    return renderArray(frame.camera_pose);
+  }
+  ArrayImages images;
+  for (int i = 0; i < kArrayCameras; ++i) {
+    const auto index = static_cast<std::size_t>(i);
+    images.poses[index] = options_.array.cameraPose(frame.camera_pose, i);
+    images.color[index] = i == kArrayCenter ? frame.color : renderColor(images.poses[index]);
+  }
+  return images;
+}
+
 namespace {
 
 float shade(const Lighting& light, const Eigen::Vector3f& normal_in, const Eigen::Vector3f& ray_dir) {

@@ -107,6 +107,27 @@ TEST(Renderer, DeterministicAcrossThreadCounts) {
   EXPECT_GT(cv::countNonZero(a.labels), 500) << "generated fruits are visible";
 }
 
+// The array after an RGB-D frame takes that frame's colour image as its centre camera's: the
+// same pixels as tracing the centre camera again (colour has no noise, even with depth noise on),
+// and the outer cameras unchanged.
+TEST(Renderer, ArrayAfterAFrameIsTheArrayAtItsPose) {
+  const Scene s = scene::builtInScenario("paper-1");
+  RenderOptions options;
+  options.depth_noise_at_1m = 0.01;
+  const Renderer renderer(s, scene::extractGroundTruth(s), options);
+  const Pose pose = lookAtPose(Vec3(0.2, 0.0, 0.6), Vec3(0.2, 0.55, 0.4));
+  const RgbdFrame frame = renderer.renderRgbd(pose, 7).frame;
+  const ArrayImages after_frame = renderer.renderArray(frame);
+  const ArrayImages at_pose = renderer.renderArray(pose);
+  EXPECT_EQ(after_frame.color[kArrayCenter].data, frame.color.data) << "the frame's image is shared, not traced again";
+  for (int i = 0; i < kArrayCameras; ++i) {
+    const auto index = static_cast<std::size_t>(i);
+    EXPECT_TRUE(after_frame.poses[index].isApprox(at_pose.poses[index], 0.0)) << "camera " << i;
+    EXPECT_EQ(cv::norm(after_frame.color[index], at_pose.color[index], cv::NORM_INF), 0.0) << "camera " << i;
+  }
+  EXPECT_GT(cv::norm(at_pose.color[0], at_pose.color[8], cv::NORM_L1), 0.0) << "the outer cameras see different images";
+}
+
 TEST(Renderer, DepthNoiseIsSeededAndOffByDefault) {
   const Scene s = boxScene({{Vec3(1.05, 0, 0), Vec3(0.1, 4, 4)}}, false);
   RenderOptions noisy;

@@ -26,7 +26,7 @@ planning::Observation SimulatedCameras::observe() {
   planning::Observation observation{last_frame_.frame, std::nullopt};  // shares the image buffers; each frame renders into new ones
   if (with_array_) {
     const ScopedPhase timer(times_, Phase::ArrayRender);
-    observation.array = renderer_.renderArray(pose);
+    observation.array = renderer_.renderArray(last_frame_.frame);
   }
   ++count_;
   return observation;

@@ -41,6 +41,7 @@ struct CameraIntrinsics {
   double horizontalFov() const;
   /// Throws InputError naming `what` for non-positive sizes, focal lengths or a bad depth range.
   void validate(const std::string& what) const;
+  bool operator==(const CameraIntrinsics&) const = default;
 
   /// One set of intrinsics for the simulated camera and for the planner's rays (the `camera`
   /// section of a trial configuration).

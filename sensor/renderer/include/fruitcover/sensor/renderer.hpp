@@ -63,6 +63,10 @@ class Renderer {
   cv::Mat renderColor(const Pose& camera_pose) const;
   /// The nine array images with the centre camera at `center_pose`.
   ArrayImages renderArray(const Pose& center_pose) const;
+  /// The same when the RGB-D frame at that pose was just rendered: the centre camera sits at the
+  /// RGB-D camera's pose with its intrinsics and colour is noise-free, so its image is exactly
+  /// `frame.color` (shared, not copied) and only the eight outer cameras are traced.
+  ArrayImages renderArray(const RgbdFrame& frame) const;
 
   const RenderOptions& options() const { return options_; }
 
