@@ -20,6 +20,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <set>
 #include <unordered_map>
 #include <vector>
 #include <map>
@@ -203,6 +204,57 @@ std::unique_ptr<aiScene> toAssimp(const TriangleMesh& mesh) {
 // a Collada file's arrays before assimp reads it, so this does, with tinyxml2: every array
 // element needs a count that matches the values it holds, and every accessor a count, stride and
 // offset that stay inside the array it names.
+const std::set<std::string> kColladaPrimitives = {"lines", "linestrips", "polygons", "polylist", "triangles", "trifans", "tristrips"};
+
+// The whitespace-separated tokens of an element's text.
+std::vector<std::string> colladaTokens(const tinyxml2::XMLElement* element) {
+  std::istringstream in(element->GetText() != nullptr ? element->GetText() : "");
+  return {std::istream_iterator<std::string>(in), std::istream_iterator<std::string>()};
+}
+
+// A primitive's index lists hold whole numbers only (assimp reads a letter as an index of its
+// own making and allocated 3 GB for one, seen by fuzzing), and a <triangles>, <lines> or
+// <polylist> holds the indices its count says, one per input offset per vertex.
+template <class Bad>
+void checkColladaPrimitive(const tinyxml2::XMLElement* primitive, const Bad& bad) {
+  unsigned count = 0;
+  if (primitive->QueryUnsignedAttribute("count", &count) != tinyxml2::XML_SUCCESS) throw bad(primitive, "has no count");
+  unsigned offsets = 1;
+  for (const tinyxml2::XMLElement* input = primitive->FirstChildElement("input"); input != nullptr;
+       input = input->NextSiblingElement("input")) {
+    unsigned offset = 0;
+    if (input->QueryUnsignedAttribute("offset", &offset) != tinyxml2::XML_SUCCESS || offset > 64) {
+      throw bad(input, "needs an offset from 0 to 64");
+    }
+    offsets = std::max(offsets, offset + 1);
+  }
+  std::uint64_t indices = 0;
+  std::uint64_t polygon_vertices = 0;
+  for (const tinyxml2::XMLElement* list = primitive->FirstChildElement(); list != nullptr; list = list->NextSiblingElement()) {
+    const std::string list_name = list->Name();
+    if (list_name != "p" && list_name != "vcount" && list_name != "v" && list_name != "h") continue;
+    const std::vector<std::string> tokens = colladaTokens(list);
+    for (const std::string& token : tokens) {
+      if (token.empty() || token.size() > 9 || !std::all_of(token.begin(), token.end(), [](char c) { return c >= '0' && c <= '9'; })) {
+        throw bad(list, fmt::format("holds '{}' where a whole number (an index or a count) belongs", token.substr(0, 20)));
+      }
+      if (list_name == "vcount") polygon_vertices += std::stoull(token);
+    }
+    if (list_name == "vcount" && tokens.size() != count) {
+      throw bad(list, fmt::format("holds {} polygon sizes where the count says {}", tokens.size(), count));
+    }
+    if (list_name == "p") indices += tokens.size();
+  }
+  const std::string name = primitive->Name();
+  const std::uint64_t expected = name == "triangles" ? std::uint64_t{count} * 3 * offsets
+                                 : name == "lines"   ? std::uint64_t{count} * 2 * offsets
+                                 : name == "polylist" ? polygon_vertices * offsets
+                                                      : indices;
+  if (indices != expected) {
+    throw bad(primitive, fmt::format("holds {} indices where its count and inputs need {}", indices, expected));
+  }
+}
+
 void checkColladaArrays(const fs::path& path, const std::string& bytes) {
   tinyxml2::XMLDocument document;
   if (document.Parse(bytes.data(), bytes.size()) != tinyxml2::XML_SUCCESS) {
@@ -231,6 +283,8 @@ void checkColladaArrays(const fs::path& path, const std::string& bytes) {
       if (const char* id = element->Attribute("id")) array_counts[id] = count;
     } else if (name == "accessor") {
       accessors.push_back(element);
+    } else if (kColladaPrimitives.count(name) != 0) {
+      checkColladaPrimitive(element, bad);
     }
     for (const tinyxml2::XMLElement* child = element->FirstChildElement(); child != nullptr;
          child = child->NextSiblingElement()) {

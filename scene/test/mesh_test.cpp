@@ -196,7 +196,20 @@ TEST(MeshIo, ColladaCountsOutsideTheirArraysAreRefused) {
       {"stride that is not a positive whole number", collada(array, "<accessor source='#pa' count='3' stride='0'>")},
       {"names no array of the file", collada(array, "<accessor source='#elsewhere' count='3' stride='3'>")},
   };
-  for (const auto& [expected, text] : bad) {
+  std::vector<std::pair<const char*, std::string>> bad_primitives;
+  const std::string good = collada(array, "<accessor source='#pa' count='3' stride='3'>");
+  const auto replaced = [&](const std::string& from, const std::string& to) {
+    std::string text = good;
+    text.replace(text.find(from), from.size(), to);
+    return text;
+  };
+  bad_primitives.emplace_back("holds 'z' where a whole number", replaced("<p>0 1 2</p>", "<p>z 1 2</p>"));
+  bad_primitives.emplace_back("holds '-1' where a whole number", replaced("<p>0 1 2</p>", "<p>0 -1 2</p>"));
+  bad_primitives.emplace_back("holds 2 indices where its count and inputs need 3", replaced("<p>0 1 2</p>", "<p>0 1</p>"));
+  bad_primitives.emplace_back("<triangles> on line 1 has no count", replaced("<triangles count='1'>", "<triangles>"));
+  bad_primitives.emplace_back("needs an offset from 0 to 64", replaced("offset='0'", "offset='x'"));
+  for (const auto& [expected, text] : bad) bad_primitives.emplace_back(expected, text);
+  for (const auto& [expected, text] : bad_primitives) {
     std::ofstream(dir / "bad.dae", std::ios::binary | std::ios::trunc) << text;
     try {
       loadMesh(dir / "bad.dae");
