@@ -4,19 +4,24 @@
 # leak, timeout or exception other than InputError is a finding: the run fails, and the input is
 # in BUILD/fuzz-work/TARGET/ (crash-*, leak-*, timeout-*), to be committed under
 # fuzz/regressions/TARGET/ once fixed.
-#   usage: scripts/fuzz.sh [--seconds N] [--build DIR] [TARGET...]
-#   CI:    scripts/fuzz.sh --seconds 25            (10 targets, about 5 minutes)
-#   long:  scripts/fuzz.sh --seconds 1800          (the run docs/reliability.md reports)
+# libFuzzer's random choices flow from --seed (default 1), so a run is a fixed sequence of inputs
+# and a slower machine runs a prefix of it: what CI finds, the same command finds again here.
+# --seed 0 draws a new seed per target (for hunting).
+#   usage: scripts/fuzz.sh [--seconds N] [--seed S] [--build DIR] [TARGET...]
+#   CI:    scripts/fuzz.sh --seconds 25            (10 targets, about 5 minutes, seed 1)
+#   long:  scripts/fuzz.sh --seconds 1800 --seed 0 (the run docs/reliability.md reports)
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 seconds=25
+seed=1
 build="$here/build-fuzz"
 targets=()
 while (($#)); do
   case "$1" in
     --seconds) seconds="$2"; shift 2 ;;
+    --seed) seed="$2"; shift 2 ;;
     --build) build="$2"; shift 2 ;;
-    -h|--help) sed -n '2,11p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,14p' "$0"; exit 0 ;;
     *) targets+=("$1"); shift ;;
   esac
 done
@@ -40,7 +45,7 @@ for target in "${targets[@]}"; do
   inputs=("$dir/corpus")
   [[ -d "$here/fuzz/regressions/$target" ]] && inputs+=("$here/fuzz/regressions/$target")
   log="$dir/fuzz.log"
-  if (cd "$dir" && "$build/fuzz/fuzz_$target" -max_total_time="$seconds" -timeout=20 -rss_limit_mb=2560 -max_len=65536 \
+  if (cd "$dir" && "$build/fuzz/fuzz_$target" -max_total_time="$seconds" -seed="$seed" -timeout=20 -rss_limit_mb=2560 -max_len=65536 \
         -print_final_stats=1 -artifact_prefix="$dir/" "${inputs[@]}" > "$log" 2>&1); then
     result=ok
   else
