@@ -1,5 +1,7 @@
 #include "fruitcover/map/fruit_instances.hpp"
 
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <cstring>
 #include <mutex>
@@ -381,9 +383,12 @@ std::vector<FruitInstance> FruitInstanceTracker::instances(const RoiOcTree& tree
         if (root[static_cast<std::size_t>(k)] == l) c.view_sum += evidence_[static_cast<std::size_t>(k - 1)].view_sum;
       }
     }
-    c.fit = fitCandidate(c, fit);
     candidates.push_back(std::move(c));
   }
+  // The fits are independent (each reads only its own candidate and the thread-safe memo), so
+  // they run side by side; each lands in its own candidate, so the result never depends on the
+  // order the threads finish in.
+  tbb::parallel_for(std::size_t{0}, candidates.size(), [&](std::size_t i) { candidates[i].fit = fitCandidate(candidates[i], fit); });
   mergeExplainedParts(candidates, resolution, fit);
   mergeFragments(candidates, root, resolution, fit);
   splitElongated(candidates, extra_id, resolution, fit);
@@ -659,9 +664,12 @@ void FruitInstanceTracker::refineTouching(std::vector<Candidate>& candidates, do
   }
   ShapeFitParams robust = fit;
   robust.robust_scale = 0.5 * resolution;
-  for (std::size_t i = 0; i < candidates.size(); ++i) {
-    if (!touching[i].empty()) candidates[i].fit = fitCandidate(candidates[i], robust);
-  }
+  const auto refit_touching = [&] {  // independent fits, each into its own candidate (as in instances())
+    tbb::parallel_for(std::size_t{0}, candidates.size(), [&](std::size_t i) {
+      if (!touching[i].empty()) candidates[i].fit = fitCandidate(candidates[i], robust);
+    });
+  };
+  refit_touching();
   for (int round = 0; round < 2; ++round) {
     std::vector<std::vector<std::pair<std::size_t, std::size_t>>> incoming(candidates.size());  // (source, index)
     std::vector<std::vector<bool>> leaving(candidates.size());
@@ -702,9 +710,7 @@ void FruitInstanceTracker::refineTouching(std::vector<Candidate>& candidates, do
         c.points.push_back(before[source].points[k]);
       }
     }
-    for (std::size_t i = 0; i < candidates.size(); ++i) {
-      if (!touching[i].empty()) candidates[i].fit = fitCandidate(candidates[i], robust);
-    }
+    refit_touching();
   }
 }
 
