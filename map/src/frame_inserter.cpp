@@ -144,20 +144,40 @@ struct Update {
   UpdateKind kind;
 };
 
-// Applies Morton-sorted unique updates in one descent of the tree.
+// One subtree of the update, left by the descent above it for a worker thread.
+struct SubtreeTask {
+  RoiOcTreeNode* node = nullptr;
+  const Update* begin = nullptr;
+  const Update* end = nullptr;
+  bool created = false;
+};
+
+// Depth at which the update splits into subtrees for the threads: 64-voxel cubes (64 cm at 1 cm),
+// of which a frame touches a few hundred.
+constexpr unsigned kSplitLevelsAboveLeaves = 6;
+
+// Applies Morton-sorted unique updates in one descent of the tree, as OctoMap's updateNode
+// would one by one: the same leaf updates, pruning and inner values. Above the split depth the
+// descent is sequential and leaves the subtrees to `tasks` (and the nodes above them, children
+// first, to `deferred`, to be pruned or updated from their children once the subtrees are done);
+// each subtree is then applied by its own applier, on any thread. Node counts, ROI transitions
+// and known-space states are collected per applier and merged in subtree (Morton) order, so the
+// result is the sequential one whatever the threads do.
 class BatchApplier {
  public:
-  BatchApplier(RoiOcTree& tree, const RoiUpdateRule& rule, std::vector<RoiTransition>* transitions, KnownSpace* known)
+  BatchApplier(RoiOcTree& tree, const RoiUpdateRule& rule, bool want_transitions, bool want_known)
       : tree_(tree),
         rule_(rule),
-        transitions_(transitions),
-        known_(known),
+        want_transitions_(want_transitions),
+        want_known_(want_known),
         hit_(tree.getProbHitLog()),
         miss_(tree.getProbMissLog()),
         clamp_min_(tree.getClampingThresMinLog()),
         occupied_threshold_(tree.getOccupancyThresLog()) {}
 
-  void apply(RoiOcTreeNode* node, unsigned depth, const Update* begin, const Update* end, bool created) {
+  void apply(RoiOcTreeNode* node, unsigned depth, const Update* begin, const Update* end, bool created,
+             unsigned split_depth = 0, std::vector<SubtreeTask>* tasks = nullptr,
+             std::vector<RoiOcTreeNode*>* deferred = nullptr) {
     if (depth == tree_.getTreeDepth()) {
       applyLeaf(node, *begin);
       return;
@@ -169,7 +189,8 @@ class BatchApplier {
       if (all_no_op) {
         return;
       }
-      tree_.expandNode(node);
+      RoiOcTree::expandUncounted(node);
+      node_delta_ += 8;
     }
     const unsigned shift = 3U * (tree_.getTreeDepth() - 1U - depth);
     const Update* child_begin = begin;
@@ -181,16 +202,37 @@ class BatchApplier {
       }
       bool child_created = false;
       if (!tree_.nodeChildExists(node, child_index)) {
-        tree_.createNodeChild(node, child_index);
+        RoiOcTree::createChildUncounted(node, child_index);
+        ++node_delta_;
         child_created = true;
       }
-      apply(tree_.getNodeChild(node, child_index), depth + 1, child_begin, child_end, child_created);
+      RoiOcTreeNode* child = tree_.getNodeChild(node, child_index);
+      if (tasks != nullptr && depth + 1 == split_depth) {
+        tasks->push_back({child, child_begin, child_end, child_created});
+      } else {
+        apply(child, depth + 1, child_begin, child_end, child_created, split_depth, tasks, deferred);
+      }
       child_begin = child_end;
     }
-    if (!tree_.pruneNode(node)) {
+    if (tasks != nullptr) {
+      deferred->push_back(node);
+    } else {
+      finish(node);
+    }
+  }
+
+  // Prunes `node` or sets it from its children, once every child is final.
+  void finish(RoiOcTreeNode* node) {
+    if (tree_.pruneUncounted(node)) {
+      node_delta_ -= 8;
+    } else {
       RoiOcTree::updateFromChildren(node);
     }
   }
+
+  long long nodeDelta() const { return node_delta_; }
+  std::vector<RoiTransition>& transitions() { return transitions_; }
+  const std::vector<std::pair<OcTreeKey, std::uint8_t>>& knownStates() const { return known_states_; }
 
  private:
   bool isRoi(const RoiOcTreeNode* node) const {
@@ -207,22 +249,25 @@ class BatchApplier {
                           tree_.roiClampMax());
     }
     const bool now_roi = isRoi(leaf);
-    if (transitions_ != nullptr && was_roi != now_roi) {
-      transitions_->push_back({keyOfMorton(update.code), now_roi});
+    if (want_transitions_ && was_roi != now_roi) {
+      transitions_.push_back({keyOfMorton(update.code), now_roi});
     }
-    if (known_ != nullptr) {
-      known_->set(keyOfMorton(update.code), leaf->getLogOdds() >= occupied_threshold_ ? 2 : 1);
+    if (want_known_) {
+      known_states_.emplace_back(keyOfMorton(update.code), leaf->getLogOdds() >= occupied_threshold_ ? 2 : 1);
     }
   }
 
   RoiOcTree& tree_;
   const RoiUpdateRule& rule_;
-  std::vector<RoiTransition>* transitions_;
-  KnownSpace* known_;
+  bool want_transitions_;
+  bool want_known_;
   float hit_;
   float miss_;
   float clamp_min_;
   float occupied_threshold_;
+  long long node_delta_ = 0;
+  std::vector<RoiTransition> transitions_;
+  std::vector<std::pair<OcTreeKey, std::uint8_t>> known_states_;
 };
 
 }  // namespace
@@ -231,6 +276,44 @@ struct FrameInserter::Impl {
   std::vector<BrickMap> maps;
   std::vector<std::pair<std::uint64_t, const Brick*>> bricks;
   std::vector<Update> updates;
+
+  // The sorted updates into the tree: a sequential descent to the split depth, the subtrees
+  // below it side by side, then the nodes above them children first; the outputs in subtree order.
+  void applyUpdates(RoiOcTree& tree, const RoiUpdateRule& rule, bool root_created,
+                    std::vector<RoiTransition>* transitions, KnownSpace* known) const {
+    const unsigned depth = tree.getTreeDepth();
+    const unsigned split_depth = depth > kSplitLevelsAboveLeaves ? depth - kSplitLevelsAboveLeaves : 0;
+    BatchApplier top(tree, rule, transitions != nullptr, known != nullptr);
+    std::vector<SubtreeTask> tasks;
+    std::vector<RoiOcTreeNode*> deferred;
+    const Update* begin = updates.data();
+    const Update* end = begin + updates.size();
+    if (split_depth == 0) {
+      top.apply(tree.getRoot(), 0, begin, end, root_created);
+    } else {
+      top.apply(tree.getRoot(), 0, begin, end, root_created, split_depth, &tasks, &deferred);
+    }
+    std::vector<std::unique_ptr<BatchApplier>> workers(tasks.size());
+    tbb::parallel_for(std::size_t{0}, tasks.size(), [&](std::size_t i) {
+      workers[i] = std::make_unique<BatchApplier>(tree, rule, transitions != nullptr, known != nullptr);
+      workers[i]->apply(tasks[i].node, split_depth, tasks[i].begin, tasks[i].end, tasks[i].created);
+    });
+    for (RoiOcTreeNode* node : deferred) top.finish(node);
+    long long nodes = top.nodeDelta();
+    KnownSpace::Writer writer = known != nullptr ? KnownSpace::Writer(*known) : KnownSpace::Writer();
+    if (transitions != nullptr) {  // leaves above the split: only when there is no split
+      transitions->insert(transitions->end(), top.transitions().begin(), top.transitions().end());
+    }
+    for (const auto& [key, state] : top.knownStates()) writer.set(key, state);
+    for (const auto& worker : workers) {
+      nodes += worker->nodeDelta();
+      if (transitions != nullptr) {
+        transitions->insert(transitions->end(), worker->transitions().begin(), worker->transitions().end());
+      }
+      for (const auto& [key, state] : worker->knownStates()) writer.set(key, state);
+    }
+    tree.addBatchNodes(nodes);
+  }
 };
 
 FrameInserter::FrameInserter() : impl_(std::make_unique<Impl>()) {}
@@ -339,9 +422,7 @@ InsertStats FrameInserter::insert(RoiOcTree& tree, const Eigen::Vector3d& origin
       tree.setRootForBatch(new RoiOcTreeNode());
       created = true;
     }
-    BatchApplier applier(tree, rule, transitions, known);
-    applier.apply(tree.getRoot(), 0, impl_->updates.data(), impl_->updates.data() + impl_->updates.size(), created);
-    tree.noteSizeChanged();
+    impl_->applyUpdates(tree, rule, created, transitions, known);
   }
   const auto t2 = Clock::now();
   stats.raycast_ms = std::chrono::duration<double, std::milli>(t1 - t0).count();

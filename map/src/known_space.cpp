@@ -7,16 +7,22 @@ std::uint8_t KnownSpace::get(const Key& key) const {
   return chunk == nullptr ? 0 : read(*chunk, key);
 }
 
-void KnownSpace::set(const Key& key, std::uint8_t state) {
-  const std::uint64_t id = chunkId(key);
+KnownSpace::Chunk* KnownSpace::chunkFor(std::uint64_t id, std::uint8_t state) {
   auto it = chunks_.find(id);
   if (it == chunks_.end()) {
     if (state == 0) {
-      return;  // unknown is the default
+      return nullptr;  // unknown is the default
     }
     it = chunks_.emplace(id, std::make_unique<Chunk>()).first;
   }
-  Chunk& chunk = *it->second;
+  return it->second.get();
+}
+
+void KnownSpace::setIn(Chunk* chunk_pointer, const Key& key, std::uint8_t state) {
+  if (chunk_pointer == nullptr) {
+    return;  // setting unknown where nothing is known
+  }
+  Chunk& chunk = *chunk_pointer;
   const std::size_t bit = bitIndex(key);
   std::uint64_t& word = chunk.bits[bit >> 6U];
   const auto old_state = static_cast<std::uint8_t>((word >> (bit & 63U)) & 3U);

@@ -80,6 +80,33 @@ bool RoiOcTree::pruneNode(RoiOcTreeNode* node) {
   return true;
 }
 
+RoiOcTreeNode* RoiOcTree::createChildUncounted(RoiOcTreeNode* node, unsigned index) {
+  if (node->children == nullptr) {
+    node->children = new octomap::AbstractOcTreeNode*[8];  // as OctoMap's allocNodeChildren
+    for (unsigned i = 0; i < 8; ++i) node->children[i] = nullptr;
+  }
+  auto* child = new RoiOcTreeNode();
+  node->children[index] = child;
+  return child;
+}
+
+void RoiOcTree::expandUncounted(RoiOcTreeNode* node) {
+  for (unsigned i = 0; i < 8; ++i) createChildUncounted(node, i)->copyData(*node);
+}
+
+bool RoiOcTree::pruneUncounted(RoiOcTreeNode* node) const {
+  if (!isNodeCollapsible(node)) {
+    return false;
+  }
+  node->copyData(*getNodeChild(node, 0));
+  for (unsigned i = 0; i < 8; ++i) {
+    delete static_cast<RoiOcTreeNode*>(node->children[i]);  // collapsible: leaves, nothing below
+  }
+  delete[] node->children;
+  node->children = nullptr;
+  return true;
+}
+
 void RoiOcTree::updateFromChildren(RoiOcTreeNode* node) {
   node->setLogOdds(node->getMaxChildLogOdds());
   node->roi_log_odds_ = node->maxChildRoiLogOdds();

@@ -109,6 +109,10 @@ TEST(FrameInserter, SameOccupancyAsStockInsertPointCloud) {
   }
   EXPECT_GT(compared, 50000U);
   EXPECT_EQ(differing, 0U) << "of " << compared;
+  // The same tree, node for node (pruned alike), and a node count that is the count of its nodes
+  // (the subtrees are updated on several threads, each counting its own nodes).
+  EXPECT_EQ(ours.tree().size(), stock.size());
+  EXPECT_EQ(ours.tree().calcNumNodes(), ours.tree().size());
 }
 
 TEST(FrameInserter, DeterministicWithAnyThreadCount) {

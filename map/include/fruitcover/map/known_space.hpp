@@ -35,7 +35,29 @@ class KnownSpace {
 
   /// 0 unknown, 1 free, 2 occupied (the values of VoxelState).
   std::uint8_t get(const Key& key) const;
-  void set(const Key& key, std::uint8_t state);
+  void set(const Key& key, std::uint8_t state) { setIn(chunkFor(chunkId(key), state), key, state); }
+
+  /// A writer that remembers the last chunk, for many sets in key order (an insertion's
+  /// updates). Does nothing when made without a space.
+  class Writer {
+   public:
+    Writer() = default;
+    explicit Writer(KnownSpace& space) : space_(&space) {}
+    void set(const Key& key, std::uint8_t state) {
+      if (space_ == nullptr) return;
+      const std::uint64_t id = chunkId(key);
+      if (id != last_id_ || last_ == nullptr) {
+        last_id_ = id;
+        last_ = space_->chunkFor(id, state);
+      }
+      setIn(last_, key, state);
+    }
+
+   private:
+    KnownSpace* space_ = nullptr;
+    std::uint64_t last_id_ = ~std::uint64_t{0};
+    Chunk* last_ = nullptr;
+  };
   void clear() { chunks_.clear(); }
   std::size_t chunkCount() const { return chunks_.size(); }
 
@@ -114,6 +136,10 @@ class KnownSpace {
     const std::size_t bit = bitIndex(key);
     return static_cast<std::uint8_t>((chunk.bits[bit >> 6U] >> (bit & 63U)) & 3U);
   }
+  // The chunk `id`, made when a known state is to be set in it; null when it does not exist and
+  // `state` is unknown (the default needs no chunk).
+  Chunk* chunkFor(std::uint64_t id, std::uint8_t state);
+  static void setIn(Chunk* chunk, const Key& key, std::uint8_t state);
   const Chunk* find(std::uint64_t id) const {
     const auto it = chunks_.find(id);
     return it == chunks_.end() ? nullptr : it->second.get();

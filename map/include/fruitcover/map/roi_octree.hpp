@@ -103,6 +103,17 @@ class RoiOcTree : public octomap::OccupancyOcTreeBase<RoiOcTreeNode> {
   /// Access for the fast inserter, which builds nodes in batches.
   void setRootForBatch(RoiOcTreeNode* new_root);
   void noteSizeChanged() { size_changed = true; }
+  /// Node edits for an inserter that changes disjoint subtrees from several threads: the same as
+  /// createNodeChild, expandNode and pruneNode, but they leave the tree's node count alone (a
+  /// shared counter would race); the caller adds up the changes (+1, +8, −8 when pruned) and hands
+  /// the sum to addBatchNodes once its threads are done.
+  static RoiOcTreeNode* createChildUncounted(RoiOcTreeNode* node, unsigned index);
+  static void expandUncounted(RoiOcTreeNode* node);
+  bool pruneUncounted(RoiOcTreeNode* node) const;
+  void addBatchNodes(long long delta) {
+    tree_size = static_cast<std::size_t>(static_cast<long long>(tree_size) + delta);
+    size_changed = true;
+  }
 
  protected:
   // The node streams of .ot and .bt files, read iteratively with every bound checked.
