@@ -153,8 +153,10 @@ struct SubtreeTask {
 };
 
 // Depth at which the update splits into subtrees for the threads: 64-voxel cubes (64 cm at 1 cm),
-// of which a frame touches a few hundred.
+// of which a frame touches a few hundred. Each is one KnownSpace chunk, so that the threads can
+// write the states too.
 constexpr unsigned kSplitLevelsAboveLeaves = 6;
+static_assert(kSplitLevelsAboveLeaves == KnownSpace::kChunkBits, "a subtree of the update is one known-space chunk");
 
 // Applies Morton-sorted unique updates in one descent of the tree, as OctoMap's updateNode
 // would one by one: the same leaf updates, pruning and inner values. Above the split depth the
@@ -165,11 +167,13 @@ constexpr unsigned kSplitLevelsAboveLeaves = 6;
 // result is the sequential one whatever the threads do.
 class BatchApplier {
  public:
-  BatchApplier(RoiOcTree& tree, const RoiUpdateRule& rule, bool want_transitions, bool want_known)
+  BatchApplier(RoiOcTree& tree, const RoiUpdateRule& rule, bool want_transitions, KnownSpace* known,
+               KnownSpace::ChunkWriter* chunk = nullptr)
       : tree_(tree),
         rule_(rule),
         want_transitions_(want_transitions),
-        want_known_(want_known),
+        known_(known),
+        chunk_(chunk),
         hit_(tree.getProbHitLog()),
         miss_(tree.getProbMissLog()),
         clamp_min_(tree.getClampingThresMinLog()),
@@ -232,7 +236,6 @@ class BatchApplier {
 
   long long nodeDelta() const { return node_delta_; }
   std::vector<RoiTransition>& transitions() { return transitions_; }
-  const std::vector<std::pair<OcTreeKey, std::uint8_t>>& knownStates() const { return known_states_; }
 
  private:
   bool isRoi(const RoiOcTreeNode* node) const {
@@ -252,22 +255,25 @@ class BatchApplier {
     if (want_transitions_ && was_roi != now_roi) {
       transitions_.push_back({keyOfMorton(update.code), now_roi});
     }
-    if (want_known_) {
-      known_states_.emplace_back(keyOfMorton(update.code), leaf->getLogOdds() >= occupied_threshold_ ? 2 : 1);
+    const std::uint8_t state = leaf->getLogOdds() >= occupied_threshold_ ? 2 : 1;
+    if (chunk_ != nullptr) {
+      chunk_->set(keyOfMorton(update.code), state);
+    } else if (known_ != nullptr) {
+      known_->set(keyOfMorton(update.code), state);
     }
   }
 
   RoiOcTree& tree_;
   const RoiUpdateRule& rule_;
   bool want_transitions_;
-  bool want_known_;
+  KnownSpace* known_;               // the states, set one by one (no subtree split)
+  KnownSpace::ChunkWriter* chunk_;  // or the one chunk of this applier's subtree
   float hit_;
   float miss_;
   float clamp_min_;
   float occupied_threshold_;
   long long node_delta_ = 0;
   std::vector<RoiTransition> transitions_;
-  std::vector<std::pair<OcTreeKey, std::uint8_t>> known_states_;
 };
 
 }  // namespace
@@ -283,7 +289,7 @@ struct FrameInserter::Impl {
                     std::vector<RoiTransition>* transitions, KnownSpace* known) const {
     const unsigned depth = tree.getTreeDepth();
     const unsigned split_depth = depth > kSplitLevelsAboveLeaves ? depth - kSplitLevelsAboveLeaves : 0;
-    BatchApplier top(tree, rule, transitions != nullptr, known != nullptr);
+    BatchApplier top(tree, rule, transitions != nullptr, known);
     std::vector<SubtreeTask> tasks;
     std::vector<RoiOcTreeNode*> deferred;
     const Update* begin = updates.data();
@@ -293,24 +299,26 @@ struct FrameInserter::Impl {
     } else {
       top.apply(tree.getRoot(), 0, begin, end, root_created, split_depth, &tasks, &deferred);
     }
+    // Each subtree's chunk is made here, on one thread; its applier then writes only there.
+    std::vector<KnownSpace::ChunkWriter> chunks(tasks.size());
+    if (known != nullptr) {
+      for (std::size_t i = 0; i < tasks.size(); ++i) chunks[i] = KnownSpace::ChunkWriter(*known, keyOfMorton(tasks[i].begin->code));
+    }
     std::vector<std::unique_ptr<BatchApplier>> workers(tasks.size());
     tbb::parallel_for(std::size_t{0}, tasks.size(), [&](std::size_t i) {
-      workers[i] = std::make_unique<BatchApplier>(tree, rule, transitions != nullptr, known != nullptr);
+      workers[i] = std::make_unique<BatchApplier>(tree, rule, transitions != nullptr, nullptr, known != nullptr ? &chunks[i] : nullptr);
       workers[i]->apply(tasks[i].node, split_depth, tasks[i].begin, tasks[i].end, tasks[i].created);
     });
     for (RoiOcTreeNode* node : deferred) top.finish(node);
     long long nodes = top.nodeDelta();
-    KnownSpace::Writer writer = known != nullptr ? KnownSpace::Writer(*known) : KnownSpace::Writer();
     if (transitions != nullptr) {  // leaves above the split: only when there is no split
       transitions->insert(transitions->end(), top.transitions().begin(), top.transitions().end());
     }
-    for (const auto& [key, state] : top.knownStates()) writer.set(key, state);
     for (const auto& worker : workers) {
       nodes += worker->nodeDelta();
       if (transitions != nullptr) {
         transitions->insert(transitions->end(), worker->transitions().begin(), worker->transitions().end());
       }
-      for (const auto& [key, state] : worker->knownStates()) writer.set(key, state);
     }
     tree.addBatchNodes(nodes);
   }
@@ -358,9 +366,9 @@ InsertStats FrameInserter::insert(RoiOcTree& tree, const Eigen::Vector3d& origin
     BrickMap& map = impl_->maps[c];
     map.reset(brick_lo, brick_dims);
     BrickMarker marker(map);
-    const std::size_t begin = points.size() * c / chunks;
-    const std::size_t end = points.size() * (c + 1) / chunks;
-    for (std::size_t i = begin; i < end; ++i) {
+    // Rays dealt round-robin: a cloud in image order has its long rays (walls, floor) in some
+    // rows, and contiguous halves would leave one thread waiting on the other.
+    for (std::size_t i = c; i < points.size(); i += chunks) {
       const Eigen::Vector3f& p = points[i];
       const octomap::point3d end_point(p.x(), p.y(), p.z());
       if (!p.allFinite() || (end_point - origin).norm() > range_limit) {

@@ -37,26 +37,18 @@ class KnownSpace {
   std::uint8_t get(const Key& key) const;
   void set(const Key& key, std::uint8_t state) { setIn(chunkFor(chunkId(key), state), key, state); }
 
-  /// A writer that remembers the last chunk, for many sets in key order (an insertion's
-  /// updates). Does nothing when made without a space.
-  class Writer {
+  /// A writer for the one chunk that holds `any_key`, made (and the chunk with it) on one thread,
+  /// then used on another: writers of different chunks never touch the same memory, so an
+  /// insertion's subtrees (64-voxel cubes, one chunk each) write their states side by side.
+  class ChunkWriter {
    public:
-    Writer() = default;
-    explicit Writer(KnownSpace& space) : space_(&space) {}
-    void set(const Key& key, std::uint8_t state) {
-      if (space_ == nullptr) return;
-      const std::uint64_t id = chunkId(key);
-      if (id != last_id_ || last_ == nullptr) {
-        last_id_ = id;
-        last_ = space_->chunkFor(id, state);
-      }
-      setIn(last_, key, state);
-    }
+    ChunkWriter() = default;
+    ChunkWriter(KnownSpace& space, const Key& any_key) : chunk_(space.chunkFor(chunkId(any_key), 1)) {}
+    /// `key` must lie in the chunk of `any_key`.
+    void set(const Key& key, std::uint8_t state) { setIn(chunk_, key, state); }
 
    private:
-    KnownSpace* space_ = nullptr;
-    std::uint64_t last_id_ = ~std::uint64_t{0};
-    Chunk* last_ = nullptr;
+    Chunk* chunk_ = nullptr;
   };
   void clear() { chunks_.clear(); }
   std::size_t chunkCount() const { return chunks_.size(); }
