@@ -1,9 +1,12 @@
 #include "common.hpp"
 
+#include <spdlog/spdlog.h>
+
 #include "fruitcover/core/error.hpp"
 #include "fruitcover/core/text.hpp"
 
 #include <fmt/format.h>
+#include <spdlog/spdlog.h>
 
 #include <algorithm>
 #include <charconv>
@@ -109,6 +112,9 @@ double ProgressDisplay::elapsedSeconds() const {
 }
 
 void ProgressDisplay::update(double fraction, const std::string& detail, bool force_line) {
+  if (!spdlog::should_log(spdlog::level::info)) {
+    return;  // --quiet: errors only, and progress is news, not an error
+  }
   fraction = std::clamp(fraction, 0.0, 1.0);
   if (tty_) {
     const int width = 30;
@@ -126,7 +132,7 @@ void ProgressDisplay::update(double fraction, const std::string& detail, bool fo
 }
 
 void ProgressDisplay::finish() {
-  if (tty_) {
+  if (tty_ && spdlog::should_log(spdlog::level::info)) {
     std::fprintf(stderr, "\n");
   }
 }

@@ -47,7 +47,8 @@ CLI::Validator finiteRange(double lo, double hi);
 CLI::Validator seedRange();
 
 /// A progress bar on stderr when it is a terminal; otherwise plain lines, each time the fraction
-/// passes another tenth or when `force_line` is set, so that logs stay readable.
+/// passes another tenth or when `force_line` is set, so that logs stay readable. Nothing with
+/// --quiet (progress is shown when info messages are).
 class ProgressDisplay {
  public:
   ProgressDisplay();

@@ -226,8 +226,13 @@ TEST_F(CliTest, RunWritesOutputsAndReproducesMetricsBytes) {
     }
     EXPECT_EQ(rows, summary["motions"].get<std::size_t>() + 1);
   }
-  const Result second = run("run --budget 8 --planner combined --seed 3 --out " + quoted(dir_ / "b"));
-  ASSERT_EQ(second.status, 0) << second.output;
+  EXPECT_NE(first.output.find("progress: "), std::string::npos) << "progress lines when stderr is no terminal";
+  // --quiet: errors only on stderr (no progress, no info), the one-line summary still on stdout.
+  const Result second = fruitcover::testing::runSplit(
+      "run --budget 8 --planner combined --seed 3 -q --out " + quoted(dir_ / "b"), dir_ / "quiet-stderr.txt");
+  ASSERT_EQ(second.status, 0) << second.errors;
+  EXPECT_EQ(second.errors, "");
+  EXPECT_NE(second.output.find(" motions, "), std::string::npos) << second.output;
   const auto bytes = [](const fs::path& p) {
     std::ifstream in(p, std::ios::binary);
     return std::string(std::istreambuf_iterator<char>(in), {});
