@@ -15,5 +15,11 @@ TEST(ParseFiniteNumbers, ValuesAndBadTokens) {
   EXPECT_TRUE(parseFiniteNumbers("").values.empty());
 }
 
+TEST(HtmlEscape, EscapesMarkupAndQuotesOnly) {
+  EXPECT_EQ(htmlEscape("a < b && c > \"d\" 'e' 30 °"), "a &lt; b &amp;&amp; c &gt; &quot;d&quot; 'e' 30 °");
+  EXPECT_EQ(htmlEscape("&amp;"), "&amp;amp;");
+  EXPECT_EQ(htmlEscape(""), "");
+}
+
 }  // namespace
 }  // namespace fruitcover

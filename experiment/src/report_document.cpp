@@ -1,5 +1,7 @@
 #include "fruitcover/experiment/report_document.hpp"
 
+#include "fruitcover/core/text.hpp"
+
 #include <fmt/format.h>
 
 #include <sstream>
@@ -57,20 +59,6 @@ constexpr const char* kStyle =
     "img{max-width:100%}figure{display:inline-block;width:49%;margin:0}code{background:#eee}";
 
 }  // namespace
-
-std::string htmlEscape(const std::string& text) {
-  std::string out;
-  for (const char c : text) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
 
 std::string base64(const std::string& bytes) {
   static const char* table = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";

@@ -1,5 +1,7 @@
 #include "fruitcover/sim/viewer.hpp"
 
+#include "fruitcover/core/text.hpp"
+
 #include "fruitcover/core/atomic_file.hpp"
 #include "fruitcover/core/error.hpp"
 #include "fruitcover/eval/metrics.hpp"
@@ -379,20 +381,6 @@ constexpr const char* kViewerScript = R"JS(
 })();
 )JS";
 
-std::string htmlEscaped(const std::string& text) {
-  std::string out;
-  for (const char c : text) {
-    switch (c) {
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '&': out += "&amp;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
-
 std::string readText(const std::filesystem::path& path) {
   requireReadableFile(path, "three.js file");
   return readFile(path);
@@ -433,7 +421,7 @@ std::string viewerHtml(const ViewerInput& input) {
   if (!input.trajectory_csv.empty()) data["trajectory"] = csvColumns(input.trajectory_csv);
   if (input.robot != nullptr) data["robot"] = robotData(*input.robot, data.value("trajectory", json::object()));
   const std::filesystem::path three = threeJsDir();
-  const std::string title = htmlEscaped(input.title);
+  const std::string title = htmlEscape(input.title);
   std::string html = "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>" + title +
                      " — fruitcover</title>\n<style>body{margin:0;font:13px sans-serif;display:flex;height:100vh}"
                      "#view{flex:1}#side{width:330px;padding:8px;overflow:auto;background:#fff}"

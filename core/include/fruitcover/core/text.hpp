@@ -1,6 +1,7 @@
 #pragma once
 /// @file
-/// Parsing numbers out of user text (SDF element bodies, command-line vectors, views files).
+/// Parsing numbers out of user text (SDF element bodies, command-line vectors, views files), and
+/// text into HTML.
 
 #include "fruitcover/core/geometry.hpp"
 
@@ -31,5 +32,8 @@ Pose parseLookAt(std::string_view text, const std::string& what);
 /// Parses a views file: one "ex ey ez tx ty tz" per line, blank lines and '#' comments skipped;
 /// errors name `source` and the line. At least one view is required.
 std::vector<Pose> parseViews(std::string_view text, const std::string& source);
+
+/// Text with &, <, >, " escaped for HTML (element text and double-quoted attributes).
+std::string htmlEscape(std::string_view text);
 
 }  // namespace fruitcover
