@@ -202,7 +202,11 @@ TrialResult runTrial(const scene::Scene& scene, const TrialConfig& config,
     row.camera = robot.cameraPose();
     row.configuration = robot.configuration();
     if (config.trial.views) {
-      cv::imencode(".png", renderer.renderColor(row.camera), row.view_png);
+      // The row's camera pose is where the last frame was taken (after a motion the planner
+      // observes; the start row observes too), so its colour image is the view: no second render.
+      const sensor::RgbdFrame& last = cameras.lastFrame().frame;
+      const bool last_is_here = !last.color.empty() && last.camera_pose.isApprox(row.camera, 0.0);
+      cv::imencode(".png", last_is_here ? last.color : renderer.renderColor(row.camera), row.view_png);
     }
     row.wall_time_s = secondsSince(start);
     const PhaseTimes now = times_so_far();
