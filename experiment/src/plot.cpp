@@ -33,6 +33,25 @@ constexpr int kGridColour = 2;
 int bandSlot(std::size_t i) { return 3 + 2 * static_cast<int>(i); }
 int lineSlot(std::size_t i) { return 4 + 2 * static_cast<int>(i); }
 
+// A legend's entries as PLplot takes them: plain-text labels, C strings into them and one text
+// colour per entry, alive as long as this (not movable: the pointers point into it).
+class LegendTexts {
+ public:
+  explicit LegendTexts(const std::vector<std::string>& labels) : colours_(labels.size(), kAxisColour) {
+    for (const std::string& label : labels) labels_.push_back(plainText(label));
+    for (const std::string& label : labels_) texts_.push_back(label.c_str());
+  }
+  LegendTexts(const LegendTexts&) = delete;
+  LegendTexts& operator=(const LegendTexts&) = delete;
+  const char* const* texts() const { return texts_.data(); }
+  const PLINT* colours() const { return colours_.data(); }
+
+ private:
+  std::vector<std::string> labels_;
+  std::vector<const char*> texts_;
+  std::vector<PLINT> colours_;
+};
+
 void draw(const BandFigure& figure, const char* device, const fs::path& file) {
   plstream pls;
   pls.sdev(device);
@@ -80,24 +99,22 @@ void draw(const BandFigure& figure, const char* device, const fs::path& file) {
   // Legend in the lower right, where coverage curves (rising) leave room.
   const auto n = static_cast<PLINT>(figure.series.size());
   std::vector<PLINT> opts(figure.series.size(), PL_LEGEND_LINE);
-  std::vector<PLINT> text_colours(figure.series.size(), kAxisColour);
   std::vector<PLINT> line_colours;
   std::vector<PLINT> line_styles(figure.series.size(), 1);
   std::vector<PLFLT> line_widths(figure.series.size(), 2.5);
   std::vector<std::string> labels;
   for (std::size_t i = 0; i < figure.series.size(); ++i) {
     line_colours.push_back(lineSlot(i));
-    labels.push_back(plainText(figure.series[i].label));
+    labels.push_back(figure.series[i].label);
   }
-  std::vector<const char*> texts;
-  for (const std::string& l : labels) texts.push_back(l.c_str());
+  const LegendTexts texts(labels);
   PLFLT width = 0.0;
   PLFLT height = 0.0;
   pls.width(1.0);
   pls.col0(kAxisColour);
   pls.legend(&width, &height, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX, PL_POSITION_RIGHT | PL_POSITION_BOTTOM |
              PL_POSITION_INSIDE, 0.02, 0.03, 0.08, 0, kAxisColour, 1, n, 1, n, opts.data(), 1.0, 0.9, 1.8, 0.0,
-             text_colours.data(), texts.data(), nullptr, nullptr, nullptr, nullptr, line_colours.data(),
+             texts.colours(), texts.texts(), nullptr, nullptr, nullptr, nullptr, line_colours.data(),
              line_styles.data(), line_widths.data(), nullptr, nullptr, nullptr, nullptr);
 }
 
@@ -150,22 +167,16 @@ void drawBars(const StackedBars& bars, const char* device, const fs::path& file)
   }
   const auto n = static_cast<PLINT>(bars.parts.size());
   std::vector<PLINT> opts(bars.parts.size(), PL_LEGEND_COLOR_BOX);
-  std::vector<PLINT> text_colours(bars.parts.size(), kAxisColour);
   std::vector<PLINT> box_colours;
   std::vector<PLINT> box_patterns(bars.parts.size(), 0);
   std::vector<PLFLT> box_scales(bars.parts.size(), 0.8);
   std::vector<PLFLT> box_widths(bars.parts.size(), 1.0);
-  std::vector<std::string> labels;
-  for (std::size_t i = 0; i < bars.parts.size(); ++i) {
-    box_colours.push_back(static_cast<PLINT>(3 + i));
-    labels.push_back(plainText(bars.parts[i]));
-  }
-  std::vector<const char*> texts;
-  for (const std::string& l : labels) texts.push_back(l.c_str());
+  for (std::size_t i = 0; i < bars.parts.size(); ++i) box_colours.push_back(static_cast<PLINT>(3 + i));
+  const LegendTexts texts(bars.parts);
   PLFLT width = 0.0;
   PLFLT height = 0.0;
   pls.legend(&width, &height, PL_LEGEND_BACKGROUND, PL_POSITION_RIGHT | PL_POSITION_OUTSIDE, 0.02, 0.0, 0.05, 0,
-             kAxisColour, 1, n, 1, n, opts.data(), 1.0, 0.8, 1.6, 0.0, text_colours.data(), texts.data(),
+             kAxisColour, 1, n, 1, n, opts.data(), 1.0, 0.8, 1.6, 0.0, texts.colours(), texts.texts(),
              box_colours.data(), box_patterns.data(), box_scales.data(), box_widths.data(), nullptr, nullptr, nullptr,
              nullptr, nullptr, nullptr, nullptr);
 }
