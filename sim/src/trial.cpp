@@ -194,19 +194,22 @@ TrialResult runTrial(const scene::Scene& scene, const TrialConfig& config,
       const ScopedPhase timer(trial_times, Phase::Metrics);
       row.metrics = evaluator.evaluate(planner.map());
     }
-    const ScopedPhase output_timer(trial_times, Phase::Output);
-    if (config.trial.viewer) {
-      planner.map().knownSpace().forEachOccupied(
-          [&](const map::Key& key) { result.voxel_first_row.emplace(viewerVoxelKey(key), step); });
-    }
-    row.camera = robot.cameraPose();
-    row.configuration = robot.configuration();
-    if (config.trial.views) {
-      // The row's camera pose is where the last frame was taken (after a motion the planner
-      // observes; the start row observes too), so its colour image is the view: no second render.
-      const sensor::RgbdFrame& last = cameras.lastFrame().frame;
-      const bool last_is_here = !last.color.empty() && last.camera_pose.isApprox(row.camera, 0.0);
-      cv::imencode(".png", last_is_here ? last.color : renderer.renderColor(row.camera), row.view_png);
+    {
+      // Closed before the row's wall time is stamped: each phase lies inside its own row's period.
+      const ScopedPhase output_timer(trial_times, Phase::Output);
+      if (config.trial.viewer) {
+        planner.map().knownSpace().forEachOccupied(
+            [&](const map::Key& key) { result.voxel_first_row.emplace(viewerVoxelKey(key), step); });
+      }
+      row.camera = robot.cameraPose();
+      row.configuration = robot.configuration();
+      if (config.trial.views) {
+        // The row's camera pose is where the last frame was taken (after a motion the planner
+        // observes; the start row observes too), so its colour image is the view: no second render.
+        const sensor::RgbdFrame& last = cameras.lastFrame().frame;
+        const bool last_is_here = !last.color.empty() && last.camera_pose.isApprox(row.camera, 0.0);
+        cv::imencode(".png", last_is_here ? last.color : renderer.renderColor(row.camera), row.view_png);
+      }
     }
     row.wall_time_s = secondsSince(start);
     const PhaseTimes now = times_so_far();
