@@ -162,9 +162,10 @@ static_assert(kSplitLevelsAboveLeaves == KnownSpace::kChunkBits, "a subtree of t
 // would one by one: the same leaf updates, pruning and inner values. Above the split depth the
 // descent is sequential and leaves the subtrees to `tasks` (and the nodes above them, children
 // first, to `deferred`, to be pruned or updated from their children once the subtrees are done);
-// each subtree is then applied by its own applier, on any thread. Node counts, ROI transitions
-// and known-space states are collected per applier and merged in subtree (Morton) order, so the
-// result is the sequential one whatever the threads do.
+// each subtree is then applied by its own applier, on any thread, writing the states of its
+// voxels into its own known-space chunk. Node counts and ROI transitions are collected per
+// applier and merged in subtree (Morton) order, so the result is the sequential one whatever the
+// threads do.
 class BatchApplier {
  public:
   BatchApplier(RoiOcTree& tree, const RoiUpdateRule& rule, bool want_transitions, KnownSpace* known,
@@ -294,11 +295,7 @@ struct FrameInserter::Impl {
     std::vector<RoiOcTreeNode*> deferred;
     const Update* begin = updates.data();
     const Update* end = begin + updates.size();
-    if (split_depth == 0) {
-      top.apply(tree.getRoot(), 0, begin, end, root_created);
-    } else {
-      top.apply(tree.getRoot(), 0, begin, end, root_created, split_depth, &tasks, &deferred);
-    }
+    top.apply(tree.getRoot(), 0, begin, end, root_created, split_depth, split_depth == 0 ? nullptr : &tasks, &deferred);
     // Each subtree's chunk is made here, on one thread; its applier then writes only there.
     std::vector<KnownSpace::ChunkWriter> chunks(tasks.size());
     if (known != nullptr) {

@@ -1,13 +1,14 @@
 #include "fruitcover/map/fruit_instances.hpp"
 
 #include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
 
 #include <algorithm>
-#include <cstring>
-#include <mutex>
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <deque>
+#include <mutex>
 #include <numeric>
 #include <set>
 #include <unordered_set>
@@ -58,6 +59,14 @@ const std::vector<Vec3>& instanceSurfaceDirections() {
     return out;
   }();
   return directions;
+}
+
+// Runs `fit(i)` for i in [0, n) side by side. Isolated: the caller (RoiMap::fruitInstances)
+// holds its cache's lock, and a thread waiting here must not pick up an outer task that asks
+// for the instances again and would wait on that lock.
+template <class Fit>
+void fitEach(std::size_t n, const Fit& fit) {
+  tbb::this_task_arena::isolate([&] { tbb::parallel_for(std::size_t{0}, n, fit); });
 }
 
 }  // namespace
@@ -388,7 +397,7 @@ std::vector<FruitInstance> FruitInstanceTracker::instances(const RoiOcTree& tree
   // The fits are independent (each reads only its own candidate and the thread-safe memo), so
   // they run side by side; each lands in its own candidate, so the result never depends on the
   // order the threads finish in.
-  tbb::parallel_for(std::size_t{0}, candidates.size(), [&](std::size_t i) { candidates[i].fit = fitCandidate(candidates[i], fit); });
+  fitEach(candidates.size(), [&](std::size_t i) { candidates[i].fit = fitCandidate(candidates[i], fit); });
   mergeExplainedParts(candidates, resolution, fit);
   mergeFragments(candidates, root, resolution, fit);
   splitElongated(candidates, extra_id, resolution, fit);
@@ -411,7 +420,6 @@ Vec3 FruitInstanceTracker::observedPoint(const RoiOcTree& tree, const Key& key) 
   const octomap::point3d c = tree.keyToCoord(key);
   return Vec3(c.x(), c.y(), c.z());
 }
-
 
 ShapeFitResult FruitInstanceTracker::fitCandidate(const Candidate& c, const ShapeFitParams& fit) const {
   const Vec3 view = c.view_sum.norm() > 1e-9 ? Vec3(c.view_sum.normalized()) : Vec3::Zero();
@@ -665,7 +673,7 @@ void FruitInstanceTracker::refineTouching(std::vector<Candidate>& candidates, do
   ShapeFitParams robust = fit;
   robust.robust_scale = 0.5 * resolution;
   const auto refit_touching = [&] {  // independent fits, each into its own candidate (as in instances())
-    tbb::parallel_for(std::size_t{0}, candidates.size(), [&](std::size_t i) {
+    fitEach(candidates.size(), [&](std::size_t i) {
       if (!touching[i].empty()) candidates[i].fit = fitCandidate(candidates[i], robust);
     });
   };

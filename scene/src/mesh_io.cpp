@@ -14,13 +14,14 @@
 #include <tinyxml2.h>
 
 #include <algorithm>
+#include <array>
 #include <cctype>
 #include <cstdlib>
 #include <iterator>
 #include <sstream>
 #include <stdexcept>
 #include <string>
-#include <set>
+#include <string_view>
 #include <unordered_map>
 #include <vector>
 #include <map>
@@ -197,14 +198,9 @@ std::unique_ptr<aiScene> toAssimp(const TriangleMesh& mesh) {
   return scene;
 }
 
-// Assimp 5.2's Collada reader trusts the file's counts: it dereferences null on an <*_array>
-// element without a readable `count` (seen by fuzzing: a float_array whose attribute name was
-// corrupted), and allocates without bound for an <accessor> whose count it cannot read (an
-// accessor with a corrupted count attribute: gigabytes, then out of memory). No library checks
-// a Collada file's arrays before assimp reads it, so this does, with tinyxml2: every array
-// element needs a count that matches the values it holds, and every accessor a count, stride and
-// offset that stay inside the array it names.
-const std::set<std::string> kColladaPrimitives = {"lines", "linestrips", "polygons", "polylist", "triangles", "trifans", "tristrips"};
+// The Collada elements that list primitives by indices into their inputs.
+constexpr std::array<std::string_view, 7> kColladaPrimitives = {"lines",     "linestrips", "polygons", "polylist",
+                                                                 "triangles", "trifans",    "tristrips"};
 
 // The whitespace-separated tokens of an element's text.
 std::vector<std::string> colladaTokens(const tinyxml2::XMLElement* element) {
@@ -255,6 +251,13 @@ void checkColladaPrimitive(const tinyxml2::XMLElement* primitive, const Bad& bad
   }
 }
 
+// Assimp 5.2's Collada reader trusts the file's counts: it dereferences null on an <*_array>
+// element without a readable `count` (seen by fuzzing: a float_array whose attribute name was
+// corrupted), and allocates without bound for an <accessor> whose count it cannot read (an
+// accessor with a corrupted count attribute: gigabytes, then out of memory). No library checks
+// a Collada file's arrays before assimp reads it, so this does, with tinyxml2: every array
+// element needs a count that matches the values it holds, and every accessor a count, stride and
+// offset that stay inside the array it names.
 void checkColladaArrays(const fs::path& path, const std::string& bytes) {
   tinyxml2::XMLDocument document;
   if (document.Parse(bytes.data(), bytes.size()) != tinyxml2::XML_SUCCESS) {
@@ -283,7 +286,7 @@ void checkColladaArrays(const fs::path& path, const std::string& bytes) {
       if (const char* id = element->Attribute("id")) array_counts[id] = count;
     } else if (name == "accessor") {
       accessors.push_back(element);
-    } else if (kColladaPrimitives.count(name) != 0) {
+    } else if (std::find(kColladaPrimitives.begin(), kColladaPrimitives.end(), name) != kColladaPrimitives.end()) {
       checkColladaPrimitive(element, bad);
     }
     for (const tinyxml2::XMLElement* child = element->FirstChildElement(); child != nullptr;

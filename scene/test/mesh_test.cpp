@@ -7,6 +7,9 @@
 
 #include <filesystem>
 #include <fstream>
+#include <string>
+#include <utility>
+#include <vector>
 
 namespace fruitcover::scene {
 namespace {
@@ -132,6 +135,22 @@ TEST(MeshIo, BadFilesGiveClearErrors) {
   fs::remove_all(dir);
 }
 
+// Each case's text, written to `file`, is refused with an InputError that says `kind` (e.g.
+// "malformed PLY file") and the case's expected words.
+void expectRefused(const fs::path& file, const std::vector<std::pair<std::string, std::string>>& cases,
+                   const std::string& kind) {
+  for (const auto& [expected, text] : cases) {
+    std::ofstream(file, std::ios::binary | std::ios::trunc) << text;
+    try {
+      loadMesh(file);
+      FAIL() << "accepted: " << expected;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(expected), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(kind), std::string::npos) << e.what();
+    }
+  }
+}
+
 // PLY headers are held to the specification before assimp reads them: its lenient header parser
 // once took a count out of a garbled line and allocated 4.5 GB for a 15 KB file (mesh fuzzing).
 TEST(MeshIo, PlyHeadersOutsideTheSpecificationAreRefused) {
@@ -143,7 +162,7 @@ TEST(MeshIo, PlyHeadersOutsideTheSpecificationAreRefused) {
   EXPECT_EQ(loadMesh(dir / "good.ply").triangleCount(), 1U);
   std::ofstream(dir / "crlf.ply") << "ply\r\nformat ascii 1.0\r\nelement vertex 3\r\n" << good_body;
   EXPECT_EQ(loadMesh(dir / "crlf.ply").triangleCount(), 1U);
-  const std::pair<const char*, std::string> bad[] = {
+  expectRefused(dir / "bad.ply", {
       {"format", "ply\nformat asc 1.0\nelement vertex 3\n" + good_body},
       {"element NAME COUNT", "ply\nformat ascii 1.0\nelement vertex 3QQ\n" + good_body},
       {"not text", "ply\nformat ascii 1.0\nelement vert\x82\x82 3\n" + good_body},
@@ -151,17 +170,7 @@ TEST(MeshIo, PlyHeadersOutsideTheSpecificationAreRefused) {
       {"property TYPE NAME", "ply\nformat ascii 1.0\nelement vertex 3\nproperty quaternion q\n" + good_body},
       // A .ply file is checked whatever it starts with (assimp reads it as PLY by its name).
       {"expected ply", "\nply\nformat ascii 1.0\nelement vertex 3\n" + good_body},
-  };
-  for (const auto& [expected, text] : bad) {
-    std::ofstream(dir / "bad.ply", std::ios::binary | std::ios::trunc) << text;
-    try {
-      loadMesh(dir / "bad.ply");
-      FAIL() << "accepted: " << expected;
-    } catch (const InputError& e) {
-      EXPECT_NE(std::string(e.what()).find(expected), std::string::npos) << e.what();
-      EXPECT_NE(std::string(e.what()).find("malformed PLY file"), std::string::npos) << e.what();
-    }
-  }
+  }, "malformed PLY file");
   fs::remove_all(dir);
 }
 
@@ -183,42 +192,29 @@ TEST(MeshIo, ColladaCountsOutsideTheirArraysAreRefused) {
            "<scene><instance_visual_scene url='#s'/></scene></COLLADA>";
   };
   const std::string array = "<float_array id='pa' count='9'>0 0 0 1 0 0 0 1 0</float_array>";
-  std::ofstream(dir / "good.dae") << collada(array, "<accessor source='#pa' count='3' stride='3'>");
+  const std::string accessor = "<accessor source='#pa' count='3' stride='3'>";
+  const std::string good = collada(array, accessor);
+  std::ofstream(dir / "good.dae") << good;
   EXPECT_EQ(loadMesh(dir / "good.dae").triangleCount(), 1U);
-  const std::pair<const char*, std::string> bad[] = {
-      {"<float_array> on line 1 has no count", collada("<float_array id='pa' cunt='9'>0 0 0 1 0 0 0 1 0</float_array>",
-                                                       "<accessor source='#pa' count='3' stride='3'>")},
-      {"says count 8 but holds 9 values", collada("<float_array id='pa' count='8'>0 0 0 1 0 0 0 1 0</float_array>",
-                                                  "<accessor source='#pa' count='3' stride='3'>")},
-      {"<accessor> on line 1 has no count", collada(array, "<accessor source='#pa' co\xfe\xfeunt='3' stride='3'>")},
-      {"reads 12 values of 'pa', which holds 9", collada(array, "<accessor source='#pa' count='4' stride='3'>")},
-      {"reads 4294967298 values", collada(array, "<accessor source='#pa' count='2147483649' stride='2'>")},
-      {"stride that is not a positive whole number", collada(array, "<accessor source='#pa' count='3' stride='0'>")},
-      {"names no array of the file", collada(array, "<accessor source='#elsewhere' count='3' stride='3'>")},
-  };
-  std::vector<std::pair<const char*, std::string>> bad_primitives;
-  const std::string good = collada(array, "<accessor source='#pa' count='3' stride='3'>");
   const auto replaced = [&](const std::string& from, const std::string& to) {
     std::string text = good;
     text.replace(text.find(from), from.size(), to);
     return text;
   };
-  bad_primitives.emplace_back("holds 'z' where a whole number", replaced("<p>0 1 2</p>", "<p>z 1 2</p>"));
-  bad_primitives.emplace_back("holds '-1' where a whole number", replaced("<p>0 1 2</p>", "<p>0 -1 2</p>"));
-  bad_primitives.emplace_back("holds 2 indices where its count and inputs need 3", replaced("<p>0 1 2</p>", "<p>0 1</p>"));
-  bad_primitives.emplace_back("<triangles> on line 1 has no count", replaced("<triangles count='1'>", "<triangles>"));
-  bad_primitives.emplace_back("needs an offset from 0 to 64", replaced("offset='0'", "offset='x'"));
-  for (const auto& [expected, text] : bad) bad_primitives.emplace_back(expected, text);
-  for (const auto& [expected, text] : bad_primitives) {
-    std::ofstream(dir / "bad.dae", std::ios::binary | std::ios::trunc) << text;
-    try {
-      loadMesh(dir / "bad.dae");
-      FAIL() << "accepted: " << expected;
-    } catch (const InputError& e) {
-      EXPECT_NE(std::string(e.what()).find(expected), std::string::npos) << e.what();
-      EXPECT_NE(std::string(e.what()).find("malformed Collada file"), std::string::npos) << e.what();
-    }
-  }
+  expectRefused(dir / "bad.dae", {
+      {"holds 'z' where a whole number", replaced("<p>0 1 2</p>", "<p>z 1 2</p>")},
+      {"holds '-1' where a whole number", replaced("<p>0 1 2</p>", "<p>0 -1 2</p>")},
+      {"holds 2 indices where its count and inputs need 3", replaced("<p>0 1 2</p>", "<p>0 1</p>")},
+      {"<triangles> on line 1 has no count", replaced("<triangles count='1'>", "<triangles>")},
+      {"needs an offset from 0 to 64", replaced("offset='0'", "offset='x'")},
+      {"<float_array> on line 1 has no count", collada("<float_array id='pa' cunt='9'>0 0 0 1 0 0 0 1 0</float_array>", accessor)},
+      {"says count 8 but holds 9 values", collada("<float_array id='pa' count='8'>0 0 0 1 0 0 0 1 0</float_array>", accessor)},
+      {"<accessor> on line 1 has no count", collada(array, "<accessor source='#pa' co\xfe\xfeunt='3' stride='3'>")},
+      {"reads 12 values of 'pa', which holds 9", collada(array, "<accessor source='#pa' count='4' stride='3'>")},
+      {"reads 4294967298 values", collada(array, "<accessor source='#pa' count='2147483649' stride='2'>")},
+      {"stride that is not a positive whole number", collada(array, "<accessor source='#pa' count='3' stride='0'>")},
+      {"names no array of the file", collada(array, "<accessor source='#elsewhere' count='3' stride='3'>")},
+  }, "malformed Collada file");
   fs::remove_all(dir);
 }
 
