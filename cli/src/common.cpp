@@ -4,6 +4,7 @@
 
 #include "fruitcover/core/error.hpp"
 #include "fruitcover/core/text.hpp"
+#include "fruitcover/robot/robot_model.hpp"
 
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
@@ -29,6 +30,12 @@ CLI::Validator finiteRange(double lo, double hi) {
         return std::string();
       },
       fmt::format("NUMBER in [{}, {}]", lo, hi));
+}
+
+std::vector<std::string> baseChoices() {
+  std::vector<std::string> choices = robot::BaseConfig::names();
+  choices.emplace_back("scene");
+  return choices;
 }
 
 CLI::Validator seedRange() {

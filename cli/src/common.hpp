@@ -45,6 +45,8 @@ inline constexpr unsigned long long kMaxSeed = 1ULL << 62;
 CLI::Validator finiteRange(double lo, double hi);
 /// CLI11 check: a seed, a whole number in [0, kMaxSeed] (no sign, no wrap-around).
 CLI::Validator seedRange();
+/// What --base takes on `run` and `experiment`: a base name, or "scene" for what the scene asks for.
+std::vector<std::string> baseChoices();
 
 /// A progress bar on stderr when it is a terminal; otherwise plain lines, each time the fraction
 /// passes another tenth or when `force_line` is set, so that logs stay readable. Nothing with

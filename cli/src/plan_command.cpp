@@ -55,8 +55,8 @@ CommandRunner addPlanCommand(CLI::App& app) {
   auto straight = std::make_shared<bool>(false);
   auto json = std::make_shared<bool>(false);
   options->add(*command);
-  command->add_option("--base", *base, "static | gantry (default: what the scene asks for, else static)")
-      ->check(CLI::IsMember({"static", "gantry"}));
+  command->add_option("--base", *base, "static | gantry | rail (default: what the scene asks for, else static)")
+      ->check(CLI::IsMember(robot::BaseConfig::names()));
   command->add_option("--arm", *arm, "ur5 | ur5e")->capture_default_str()->check(CLI::IsMember({"ur5", "ur5e"}));
   command->add_option("--look-at", *look_at, "goal camera \"ex ey ez tx ty tz\" (eye and target, image upright)")
       ->required();
@@ -79,7 +79,7 @@ CommandRunner addPlanCommand(CLI::App& app) {
     planner.setObstacles(&obstacles);
     const robot::Configuration start = robot.base().start;
     const robot::MotionPlan plan = *straight ? planner.straightCameraMove(start, goal) : planner.planToCamera(start, goal);
-    const std::string base_name = robot.base().type == robot::BaseType::StaticPole ? "static" : "gantry";
+    const std::string base_name = robot.base().name();
     if (*json) {
       nlohmann::json out = {{"base", base_name},
                             {"arm", *arm},

@@ -44,7 +44,7 @@ struct RunFlags {
   std::vector<std::string> sets;
   Flag<std::string> planner, base, arm, ig, name, planner_name, m2s_matching, m2s_step_mode, m2s_normalisation;
   Flag<std::uint64_t> seed;
-  Flag<double> budget, m2s_threshold, m2s_step;
+  Flag<double> budget, budget_per_metre, m2s_threshold, m2s_step;
   Flag<int> m2s_moves;
   bool views = false;
   bool no_viewer = false;
@@ -77,6 +77,7 @@ sim::TrialConfig composeConfig(const RunFlags& f) {
   if (f.planner_name.given()) config.trial.planner_name = f.planner_name.value;
   if (f.seed.given()) config.trial.seed = f.seed.value;
   if (f.budget.given()) config.trial.budget_s = f.budget.value;
+  if (f.budget_per_metre.given()) config.trial.budget_per_metre = f.budget_per_metre.value;
   if (f.views) config.trial.views = true;
   if (f.no_viewer) config.trial.viewer = false;
   if (f.base.given()) config.robot.base = f.base.value;
@@ -115,8 +116,8 @@ void addOptions(CLI::App& command, RunFlags& f) {
   command.add_option("--set", f.sets, "override one value, SECTION.KEY=VALUE (e.g. global_planner.alpha=0.3); repeatable");
   addFlag(command, "--planner", f.planner, "planner (default " + defaults.trial.planner + "):\n" + planning::plannerHelp());
   f.planner.option->check(CLI::IsMember(planning::plannerNames()));
-  addFlag(command, "--base", f.base, "static | gantry (default: what the scene asks for, else static)");
-  f.base.option->check(CLI::IsMember({"static", "gantry", "scene"}));
+  addFlag(command, "--base", f.base, "static | gantry | rail (default: what the scene asks for, else static)");
+  f.base.option->check(CLI::IsMember(baseChoices()));
   addFlag(command, "--arm", f.arm, "ur5 | ur5e (default ur5)");
   f.arm.option->check(CLI::IsMember({"ur5", "ur5e"}));
   addFlag(command, "--ig", f.ig, "information gain: bundle (field-of-view rays, default) | single-ray (to the target)");
@@ -125,6 +126,10 @@ void addOptions(CLI::App& command, RunFlags& f) {
   f.seed.option->check(seedRange());
   addFlag(command, "--budget", f.budget, "plan duration (s) after which the trial ends (default 120)");
   f.budget.option->check(finiteRange(0.1, 1e6));
+  addFlag(command, "--budget-per-metre", f.budget_per_metre,
+          "plan duration (s) per metre of row instead: the budget is this times the plants' length along x");
+  f.budget_per_metre.option->check(finiteRange(0.01, 1e5));
+  f.budget_per_metre.option->excludes(f.budget.option);
   addFlag(command, "--m2s-threshold", f.m2s_threshold, "3D Move to See: step while delta exceeds this (default 0.5)");
   f.m2s_threshold.option->check(finiteRange(0.0, 1e6));
   addFlag(command, "--m2s-step", f.m2s_step, "3D Move to See: camera step length (m, default 0.05)");

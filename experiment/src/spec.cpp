@@ -1,8 +1,10 @@
 #include "fruitcover/experiment/spec.hpp"
 
 #include "fruitcover/core/error.hpp"
+#include "fruitcover/core/constants.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -42,8 +44,9 @@ void checkName(const std::string& name, const std::string& what) {
 }
 
 void checkBase(const std::string& base, const std::string& what) {
-  if (!base.empty() && base != "static" && base != "gantry") {
-    throw InputError(fmt::format("{}: base: expected 'static' or 'gantry', got '{}'", what, base));
+  const std::vector<std::string> names = baseNames();
+  if (!base.empty() && std::find(names.begin(), names.end(), base) == names.end()) {
+    throw InputError(fmt::format("{}: base: expected one of {}, got '{}'", what, fmt::join(names, ", "), base));
   }
 }
 
@@ -117,8 +120,10 @@ ScenarioSpec parseScenarioEntry(const std::string& entry, const ScenarioLookup& 
   if (const auto colon = text.rfind(':'); colon != std::string::npos) {
     base = text.substr(colon + 1);
     text = text.substr(0, colon);
-    if (base != "static" && base != "gantry") {
-      throw InputError(fmt::format("{}: the suffix after ':' must be 'static' or 'gantry', got '{}'", context, base));
+    const std::vector<std::string> names = baseNames();
+    if (std::find(names.begin(), names.end(), base) == names.end()) {
+      throw InputError(
+          fmt::format("{}: the suffix after ':' must be one of {}, got '{}'", context, fmt::join(names, ", "), base));
     }
   }
   if (const auto equals = text.find('='); equals != std::string::npos) {
@@ -191,7 +196,7 @@ PlannerSpec plannerFromYaml(const YamlField& field, const std::vector<std::strin
 
 ExperimentFile loadExperimentFile(const fs::path& path, const KnownNames& known) {
   const YamlField root = YamlField::loadFile(path);
-  root.expectOnlyKeys({"scenarios", "planners", "trials", "seed", "budget", "arm", "model_paths", "world_dirs", "jobs", "out"});
+  root.expectOnlyKeys({"scenarios", "planners", "trials", "seed", "budget", "budget_per_metre", "arm", "model_paths", "world_dirs", "jobs", "out"});
   const fs::path base_dir = fs::absolute(path).parent_path();
   const auto relative = [&](const std::string& text) { return fs::path(text).is_relative() ? base_dir / text : fs::path(text); };
   ExperimentFile file;
@@ -217,6 +222,10 @@ ExperimentFile loadExperimentFile(const fs::path& path, const KnownNames& known)
   spec.trials = static_cast<int>(root.getInt("trials", spec.trials, 1, 100000));
   spec.first_seed = static_cast<std::uint64_t>(root.getInt("seed", 1, 0, 1LL << 62));
   spec.budget_s = root.get("budget", spec.budget_s, 0.1, 1e6);
+  if (root.has("budget_per_metre")) {
+    if (root.has("budget")) root["budget_per_metre"].fail("give either 'budget' or 'budget_per_metre', not both");
+    spec.budget_per_metre = root.get("budget_per_metre", 10.0, 0.01, 1e5);
+  }
   spec.arm = root.getString("arm", spec.arm);
   if (spec.arm != "ur5" && spec.arm != "ur5e") {
     root["arm"].fail(fmt::format("expected 'ur5' or 'ur5e', got '{}'", spec.arm));
@@ -276,7 +285,9 @@ std::string ExperimentSpec::toYaml() const {
       for (const auto& [key, value] : p.options) text += fmt::format("      {}: {}\n", key, quoted(value));
     }
   }
-  text += fmt::format("trials: {}\nseed: {}\nbudget: {}\narm: {}\n", trials, first_seed, budget_s, arm);
+  text += fmt::format("trials: {}\nseed: {}\n", trials, first_seed);
+  text += budget_per_metre ? fmt::format("budget_per_metre: {}\n", *budget_per_metre) : fmt::format("budget: {}\n", budget_s);
+  text += fmt::format("arm: {}\n", arm);
   if (!model_paths.empty()) {
     text += "model_paths:\n";
     for (const fs::path& p : model_paths) text += fmt::format("  - {}\n", quoted(p.string()));
@@ -332,7 +343,12 @@ std::vector<std::string> runArguments(const ExperimentSpec& spec, const TrialSpe
     args.insert(args.end(), {"--base", scenario.base});
   }
   args.insert(args.end(), {"--name", scenario.name, "--planner", planner.planner, "--planner-name", planner.name, "--seed",
-                           std::to_string(trial.seed), "--budget", fmt::format("{}", spec.budget_s), "--arm", spec.arm});
+                           std::to_string(trial.seed), "--arm", spec.arm});
+  if (spec.budget_per_metre) {
+    args.insert(args.end(), {"--budget-per-metre", fmt::format("{}", *spec.budget_per_metre)});
+  } else {
+    args.insert(args.end(), {"--budget", fmt::format("{}", spec.budget_s)});
+  }
   for (const auto& [key, value] : planner.options) {
     args.insert(args.end(), {"--" + key, value});
   }

@@ -100,7 +100,7 @@ TEST(ExperimentSpec, BadEntriesNameTheProblem) {
     return std::string("no error");
   };
   EXPECT_NE(message("world99").find("neither a built-in scenario"), std::string::npos);
-  EXPECT_NE(message("paper-1:tripod").find("'static' or 'gantry'"), std::string::npos);
+  EXPECT_NE(message("paper-1:tripod").find("static, gantry, rail"), std::string::npos);
   EXPECT_NE(message("/no/such.world").find("no such file"), std::string::npos);
   EXPECT_THROW(parsePlannerEntry("greedy", kKnown.planners, "--planners"), InputError);
   ExperimentSpec twice = twoByTwo(1);

@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -72,8 +73,41 @@ bool keyLess(const Key& a, const Key& b) {
 
 }  // namespace
 
+void MapChangeLog::record(const Aabb& box) {
+  changes_.emplace_back(++revision_, box);
+  if (changes_.size() > kKept) changes_.pop_front();
+}
+
+void MapChangeLog::recordEverywhere() {
+  everywhere_at_ = ++revision_;
+  changes_.clear();
+}
+
+std::optional<Aabb> MapChangeLog::since(std::uint64_t revision) const {
+  if (revision > revision_ || revision < everywhere_at_) return std::nullopt;
+  if (revision == revision_) return Aabb{};
+  if (changes_.empty() || changes_.front().first > revision + 1) return std::nullopt;
+  Aabb box;
+  for (const auto& [r, change] : changes_) {
+    if (r > revision) box.extend(change);
+  }
+  return box;
+}
+
+namespace {
+
+// Identities for RoiMap: a process-wide counter, the one shared state of the map library; it
+// only makes identities unique and never affects a map's content.
+std::uint64_t nextMapIdentity() {
+  static std::atomic<std::uint64_t> next{1};
+  return next.fetch_add(1, std::memory_order_relaxed);
+}
+
+}  // namespace
+
 RoiMap::RoiMap(MapParams params)
     : params_(params),
+      identity_(nextMapIdentity()),
       tree_(makeTree(params)),
       inserter_(std::make_unique<FrameInserter>()),
       known_(std::make_unique<KnownSpace>()),
@@ -90,6 +124,15 @@ InsertStats RoiMap::insert(const LabelledScan& cloud) {
     throw InputError(fmt::format("map insert: {} points but {} ROI labels", cloud.points.size(), cloud.roi.size()));
   }
   forgetInstances();
+  // Every voxel a ray updates lies in the box of its origin and end point, grown by a voxel.
+  Aabb touched;
+  touched.extend(cloud.origin);
+  for (const Eigen::Vector3f& p : cloud.points) {
+    if (p.allFinite()) touched.extend(p.cast<double>());
+  }
+  touched.min -= Vec3::Constant(params_.resolution);
+  touched.max += Vec3::Constant(params_.resolution);
+  changes_.record(touched);
   std::vector<RoiTransition> transitions;
   InsertStats stats = inserter_->insert(*tree_, cloud.origin, cloud.points, cloud.roi, params_.roi, -1.0, &transitions, known_.get());
   const auto start = std::chrono::steady_clock::now();
@@ -134,6 +177,7 @@ void RoiMap::applyTransitions(const std::vector<RoiTransition>& transitions) {
 
 void RoiMap::clear() {
   forgetInstances();
+  changes_.recordEverywhere();
   tree_->clear();
   known_->clear();
   instances_->clear();
@@ -144,6 +188,7 @@ void RoiMap::clear() {
 
 void RoiMap::setVoxel(const Key& key, VoxelState new_state, bool roi) {
   forgetInstances();
+  changes_.recordEverywhere();  // deleting from a pruned node may change more than the voxel
   const bool was_roi = isRoi(key);
   if (new_state == VoxelState::Unknown) {
     tree_->deleteVoxel(key);
@@ -191,7 +236,13 @@ bool RoiMap::isRoi(const Key& key) const { return roi_voxels_.count(key) > 0; }
 std::vector<Key> RoiMap::roiFrontiers(const Aabb* box) const {
   KeySet seen;
   std::vector<Key> result;
+  // The box first (grown by the voxel a neighbour is away): on a long row most ROI voxels are far.
+  const Vec3 margin = Vec3::Constant(params_.resolution);
+  const Aabb near = box != nullptr ? Aabb{box->min - margin, box->max + margin} : Aabb{};
   for (const Key& roi : roi_voxels_) {
+    if (box != nullptr && !near.contains(centerOf(roi))) {
+      continue;
+    }
     for (const auto& d : kNeighbours6) {
       const Key n = offsetKey(roi, d[0], d[1], d[2]);
       if (!seen.insert(n).second || state(n) != VoxelState::Free) {
@@ -496,6 +547,7 @@ RoiMap RoiMap::load(const std::filesystem::path& path, MapParams params) {
   tree->setClampingThresMin(params.clamp_min);
   tree->setClampingThresMax(params.clamp_max);
   map.tree_ = std::move(tree);
+  map.changes_.recordEverywhere();
   map.rebuildDerived();
   return map;
 }

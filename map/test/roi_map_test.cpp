@@ -40,6 +40,56 @@ TEST(RoiMap, StatesOfHandBuiltVoxels) {
   EXPECT_TRUE(map.roiVoxels().empty());
 }
 
+// The change log: boxes after a revision are united; a change everywhere, a revision from the
+// future or one older than the log keeps make since() say "rebuild" (nullopt).
+TEST(MapChangeLog, UnitesTheBoxesAfterARevision) {
+  MapChangeLog log;
+  EXPECT_EQ(log.revision(), 0U);
+  ASSERT_TRUE(log.since(0).has_value());
+  EXPECT_TRUE(log.since(0)->empty());
+  log.record(Aabb{Vec3(0, 0, 0), Vec3(1, 1, 1)});
+  log.record(Aabb{Vec3(2, -1, 0), Vec3(3, 0, 0.5)});
+  EXPECT_EQ(log.revision(), 2U);
+  const std::optional<Aabb> both = log.since(0);
+  ASSERT_TRUE(both.has_value());
+  EXPECT_EQ(both->min, Vec3(0, -1, 0));
+  EXPECT_EQ(both->max, Vec3(3, 1, 1));
+  const std::optional<Aabb> last = log.since(1);
+  ASSERT_TRUE(last.has_value());
+  EXPECT_EQ(last->min, Vec3(2, -1, 0));
+  EXPECT_TRUE(log.since(2)->empty());
+  EXPECT_FALSE(log.since(3).has_value());
+  log.recordEverywhere();
+  EXPECT_FALSE(log.since(2).has_value());
+  ASSERT_TRUE(log.since(3).has_value());
+  EXPECT_TRUE(log.since(3)->empty());
+  for (std::size_t i = 0; i < MapChangeLog::kKept + 1; ++i) log.record(Aabb{Vec3::Zero(), Vec3::Ones()});
+  EXPECT_FALSE(log.since(3).has_value());  // the first change after 3 is no longer kept
+  EXPECT_TRUE(log.since(log.revision() - MapChangeLog::kKept).has_value());
+}
+
+// Every map has its own identity; clearing and setting voxels by hand are changes everywhere.
+TEST(MapChangeLog, MapsRecordTheirChanges) {
+  RoiMap a;
+  const RoiMap b;
+  EXPECT_NE(a.identity(), b.identity());
+  Key key;
+  ASSERT_TRUE(a.keyOf(Vec3(0.1, 0.1, 0.1), key));
+  a.setVoxel(key, VoxelState::Occupied);
+  EXPECT_FALSE(a.changes().since(0).has_value());
+  const std::uint64_t before = a.changes().revision();
+  LabelledScan scan;
+  scan.origin = Vec3(0, 0, 0.5);
+  scan.points = {Eigen::Vector3f(0.5f, 0.2f, 0.3f), Eigen::Vector3f(-0.2f, 0.4f, 0.1f)};
+  a.insert(scan);
+  const std::optional<Aabb> changed = a.changes().since(before);
+  ASSERT_TRUE(changed.has_value());
+  EXPECT_TRUE(changed->contains(Vec3(0.5, 0.2, 0.3)) && changed->contains(Vec3(-0.2, 0.4, 0.1)) &&
+              changed->contains(scan.origin));
+  a.clear();
+  EXPECT_FALSE(a.changes().since(before + 1).has_value());
+}
+
 TEST(RoiMap, RoiFrontierDefinition) {
   RoiMap map;
   const Key roi = keyAt(map, 0.505, 0.505, 0.505);

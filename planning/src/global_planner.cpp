@@ -49,6 +49,7 @@ void GlobalPlannerParams::validate(const std::string& what) const {
   check(max_rounds >= 1, "max_rounds", "at least 1");
   check(!sampling_region || (sampling_region->max.array() > sampling_region->min.array()).all(), "sampling_region",
         "[xmin, ymin, zmin, xmax, ymax, zmax] with each max > min");
+  check(!frontier_radius || *frontier_radius > 0.0, "frontier_radius", "a radius > 0 m, or ~ for everywhere");
 }
 
 const std::vector<Viewpoint>& CandidateSet::chosen(double roi_threshold) const {
@@ -81,8 +82,29 @@ void GlobalPlanner::score(std::vector<Viewpoint>& candidates, const GainEvaluato
                    [](const Viewpoint& a, const Viewpoint& b) { return a.utility > b.utility; });
 }
 
+GlobalPlanner::Frontiers GlobalPlanner::frontiers(const map::RoiMap& map, const Vec3& camera) const {
+  const Aabb& region = *params_.sampling_region;
+  if (!params_.frontier_radius) {
+    return Frontiers{map.roiFrontiers(), map.generalFrontiers(region)};
+  }
+  // Unbounded in z: a window is a stretch of the row, not a slice of it.
+  constexpr double kTall = 1e4;
+  for (double radius = *params_.frontier_radius;; radius *= 2.0) {
+    const Aabb window{Vec3(camera.x() - radius, camera.y() - radius, -kTall), Vec3(camera.x() + radius, camera.y() + radius, kTall)};
+    const bool whole = (window.min.head<2>().array() <= region.min.head<2>().array()).all() &&
+                       (window.max.head<2>().array() >= region.max.head<2>().array()).all();
+    Aabb general = region;
+    general.min.head<2>() = general.min.head<2>().cwiseMax(window.min.head<2>());
+    general.max.head<2>() = general.max.head<2>().cwiseMin(window.max.head<2>());
+    Frontiers found;
+    found.roi = map.roiFrontiers(&window);
+    if ((general.max.array() > general.min.array()).all()) found.general = map.generalFrontiers(general);
+    if (whole || !found.roi.empty() || !found.general.empty()) return found;
+  }
+}
+
 CandidateSet GlobalPlanner::sample(const map::RoiMap& map, const RobotInterface& robot) {
-  return sample(map, robot, Frontiers{map.roiFrontiers(), map.generalFrontiers(*params_.sampling_region)});
+  return sample(map, robot, frontiers(map, robot.cameraPose().translation()));
 }
 
 CandidateSet GlobalPlanner::sample(const map::RoiMap& map, const RobotInterface& robot, const Frontiers& frontiers) {
@@ -111,7 +133,7 @@ StepReport GlobalPlanner::step(const map::RoiMap& map, RobotInterface& robot) {
   // The map does not change within a step (only moves change it), so its frontiers serve every
   // sampling round.
   const auto frontier_start = std::chrono::steady_clock::now();
-  const Frontiers frontiers{map.roiFrontiers(), map.generalFrontiers(*params_.sampling_region)};
+  const Frontiers frontiers = this->frontiers(map, robot.cameraPose().translation());
   report.sampling_ms +=
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - frontier_start).count();
   report.times.add(Phase::Frontiers, report.sampling_ms);

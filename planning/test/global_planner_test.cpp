@@ -171,6 +171,42 @@ TEST(GlobalPlanner, EmptyMapNoReachableCandidateAndFailingRobotAreReported) {
   EXPECT_NE(report.motion.failure.find("driver fault"), std::string::npos);
 }
 
+// Frontiers count within the window around the camera; an empty window doubles until it holds
+// some; unbounded (~), the whole map counts. Two patches 10 m apart along a row.
+TEST(GlobalPlanner, FrontiersComeFromTheWindowAroundTheCamera) {
+  map::RoiMap m;
+  const auto set = [&](const Vec3& p, map::VoxelState state, bool roi = false) {
+    map::Key key;
+    ASSERT_TRUE(m.keyOf(p, key));
+    m.setVoxel(key, state, roi);
+  };
+  for (const double x : {0.0, 10.0}) {
+    set(Vec3(x + 0.005, 0.005, 0.505), map::VoxelState::Occupied, true);  // ROI voxel ...
+    set(Vec3(x + 0.015, 0.005, 0.505), map::VoxelState::Free);  // ... a free neighbour with unknown ones
+  }
+  GlobalPlannerParams params;
+  params.sampling_region = Aabb{Vec3(-1, -1, 0), Vec3(11, 1, 1)};
+  const auto xs = [&](const GlobalPlanner::Frontiers& f) {
+    std::vector<long> result;
+    for (const map::Key& k : f.roi) result.push_back(std::lround(m.centerOf(k).x()));
+    for (const map::Key& k : f.general) result.push_back(std::lround(m.centerOf(k).x()));
+    std::sort(result.begin(), result.end());
+    result.erase(std::unique(result.begin(), result.end()), result.end());
+    return result;
+  };
+  params.frontier_radius = 4.0;
+  const GlobalPlanner near(params, kIntrinsics, 1);
+  const GlobalPlanner::Frontiers at_start = near.frontiers(m, Vec3(0.5, -0.5, 0.5));
+  EXPECT_EQ(at_start.roi.size(), 1U);
+  EXPECT_EQ(at_start.general.size(), 1U);  // the free voxel: unknown and occupied neighbours
+  EXPECT_EQ(xs(at_start), (std::vector<long>{0}));
+  EXPECT_EQ(xs(near.frontiers(m, Vec3(9.0, -0.5, 0.5))), (std::vector<long>{10}));
+  params.frontier_radius = 1.0;  // 1, 2, 4 m around x = 5 hold nothing; 8 m holds both
+  EXPECT_EQ(xs(GlobalPlanner(params, kIntrinsics, 1).frontiers(m, Vec3(5.0, 0.0, 0.5))), (std::vector<long>{0, 10}));
+  params.frontier_radius.reset();
+  EXPECT_EQ(xs(GlobalPlanner(params, kIntrinsics, 1).frontiers(m, Vec3(0.5, 0.0, 0.5))), (std::vector<long>{0, 10}));
+}
+
 TEST(GlobalPlanner, ParamsFromYamlAreChecked) {
   const GlobalPlannerParams p = GlobalPlannerParams::fromYaml(YamlField::fromString(
       "alpha: 0.5\ngain: single-ray\nrays_x: 8\nsampling_region: [-1, -1, 0, 1, 1, 1]\n", "planner.yaml"));
@@ -189,6 +225,8 @@ TEST(GlobalPlanner, ParamsFromYamlAreChecked) {
   EXPECT_NE(message("min_distance: 0.6\n").find("min_distance"), std::string::npos);
   EXPECT_NE(message("sampling_region: [0, 0, 0, 0, 1, 1]\n").find("sampling_region"), std::string::npos);
   EXPECT_NE(message("alpha: -1\n").find("alpha"), std::string::npos);
+  EXPECT_NE(message("frontier_radius: 0\n").find("frontier_radius"), std::string::npos);
+  EXPECT_EQ(GlobalPlannerParams::fromYaml(YamlField::fromString("frontier_radius: ~\n", "p.yaml")).frontier_radius, std::nullopt);
   EXPECT_NE(message("alfa: 1\n").find("alfa"), std::string::npos);
 }
 

@@ -145,11 +145,32 @@ void ObstacleGrid::addBox(const StaticBox& box) {
   box_frames_.push_back(box.pose.inverse(Eigen::Isometry));
 }
 
-void ObstacleGrid::addOccupiedVoxels(const map::RoiMap& m) {
+void ObstacleGrid::addOccupiedVoxels(const map::RoiMap& m) { addOccupiedVoxelsIn(m, region_); }
+
+void ObstacleGrid::replaceOccupiedVoxels(const map::RoiMap& m, const Aabb& box) {
+  if (box.empty()) return;
+  // The cells `box` touches are recomputed from the leaves that overlap them: a voxel sets only
+  // cells it overlaps, so no leaf outside their span can set one, and cells outside keep their
+  // leaves (unchanged by the promise of `box`).
+  const Eigen::Vector3i lo = floorToCell((box.min - region_.min) / cell_).cwiseMax(0);
+  const Eigen::Vector3i hi = floorToCell((box.max - region_.min) / cell_).cwiseMin(cells_.dims() - Eigen::Vector3i::Ones());
+  if ((hi.array() < lo.array()).any()) return;
+  for (int z = lo.z(); z <= hi.z(); ++z) {
+    for (int y = lo.y(); y <= hi.y(); ++y) {
+      for (int x = lo.x(); x <= hi.x(); ++x) {
+        cells_.reset(x, y, z);  // blocks stay marked, as clearCellsTouching explains
+      }
+    }
+  }
+  const Aabb span{region_.min + lo.cast<double>() * cell_, region_.min + (hi + Eigen::Vector3i::Ones()).cast<double>() * cell_};
+  addOccupiedVoxelsIn(m, span);
+}
+
+void ObstacleGrid::addOccupiedVoxelsIn(const map::RoiMap& m, const Aabb& box) {
   const map::RoiOcTree& tree = m.tree();
   map::Key lo;
   map::Key hi;
-  if (!m.keyOf(region_.min, lo) || !m.keyOf(region_.max, hi)) {
+  if (!m.keyOf(box.min, lo) || !m.keyOf(box.max, hi)) {
     return;
   }
   const double res = tree.getResolution();
@@ -241,9 +262,9 @@ CollisionModel::CollisionModel(const RobotModel& robot) : robot_(robot) {
                  {kBase, kCamera},       {kShoulder, kWrist1}, {kShoulder, kWrist2}, {kShoulder, kWrist3},
                  {kShoulder, kCamera},   {kUpperArm, kWrist2}, {kUpperArm, kWrist3}, {kUpperArm, kCamera},
                  {kForearm, kCamera}};
-  if (robot_.hasGantry()) {
+  if (robot_.hasMovingBase()) {
     for (const int link : {kForearm, kWrist1, kWrist2, kWrist3, kCamera}) {
-      self_pairs_.emplace_back(kGantryColumn, link);
+      self_pairs_.emplace_back(kBaseColumn, link);
     }
   }
 }
@@ -267,9 +288,14 @@ std::vector<Capsule> CollisionModel::capsules(const Configuration& c) const {
   // RGB-D camera and camera array on the flange: about 6 cm deep, 8 cm across.
   caps[kCamera] = {world(5, Vec3(0, 0, 0.015)), world(5, Vec3(0, 0, 0.065)), 0.045};
   if (robot_.hasGantry()) {
-    caps[kGantryColumn] = {base * Vec3(0, 0, -0.05), base * Vec3(0, 0, -1.6), 0.06};  // base z points down
+    caps[kBaseColumn] = {base * Vec3(0, 0, -0.05), base * Vec3(0, 0, -1.6), 0.06};  // base z points down
+  } else if (robot_.hasMovingBase()) {
+    // The rail trolley: a 20 cm wide column under the arm, down to 5 cm above the floor (it rides
+    // on the rail's pipes there; lower, it would touch the floor it stands over).
+    const Vec3 top = base * Vec3(0, 0, -0.05);
+    caps[kBaseColumn] = {top, Vec3(top.x(), top.y(), std::min(top.z(), 0.15)), 0.1};
   } else {
-    caps.resize(kGantryColumn);
+    caps.resize(kBaseColumn);
   }
   return caps;
 }
@@ -315,10 +341,8 @@ std::vector<StaticBox> baseStructure(const RobotModel& robot) {
 Aabb planningRegion(const RobotModel& robot) {
   Configuration lo = robot.base().start;
   Configuration hi = robot.base().start;
-  if (robot.hasGantry()) {
-    lo.head<3>() = robot.base().gantry_lower;
-    hi.head<3>() = robot.base().gantry_upper;
-  }
+  lo.head(robot.base().baseAxes()) = robot.base().travelLower();
+  hi.head(robot.base().baseAxes()) = robot.base().travelUpper();
   Aabb region;
   region.extend(robot.worldFromArmBase(lo).translation() - Vec3::Constant(1.2));
   region.extend(robot.worldFromArmBase(hi).translation() + Vec3::Constant(1.2));
@@ -381,11 +405,29 @@ void clearAroundArm(ObstacleGrid& grid, const CollisionModel& model, const Confi
   }
 }
 
-BaseConfig baseForScene(const scene::Scene& scene, const std::string& override_name) {
-  if (!override_name.empty()) {
-    return BaseConfig::byName(override_name, "--base");
+RailLayout railBesidePlants(const scene::Scene& scene, std::optional<double> length) {
+  const Aabb plants = scene.plantBounds();
+  if (plants.empty()) {
+    throw InputError(fmt::format("{}: a rail runs beside the plants, and the scene has none", scene.source));
   }
-  return scene.base == scene::BaseKind::CeilingGantry ? BaseConfig::ceilingGantry() : BaseConfig::staticPole();
+  const double row_length = plants.max.x() - plants.min.x();
+  RailLayout rail;
+  rail.length = length.value_or(row_length + 2.0 * kRailPastRow);
+  const double centre = 0.5 * (plants.min.x() + plants.max.x());
+  rail.start = Vec3(centre - 0.5 * rail.length, plants.min.y() - kRailBesidePlants, 0.0);
+  return rail;
+}
+
+BaseConfig baseForScene(const scene::Scene& scene, const std::string& override_name, double rail_height) {
+  const std::string name = !override_name.empty()                        ? override_name
+                           : scene.base == scene::BaseKind::CeilingGantry ? "gantry"
+                           : scene.base == scene::BaseKind::Rail          ? "rail"
+                                                                           : "static";
+  if (name == "rail") {
+    const RailLayout rail = railBesidePlants(scene);
+    return BaseConfig::rail(rail.start + Vec3(0, 0, rail_height), rail.length);
+  }
+  return BaseConfig::byName(name, "--base");
 }
 
 }  // namespace fruitcover::robot

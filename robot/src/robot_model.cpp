@@ -1,6 +1,7 @@
 #include "fruitcover/robot/robot_model.hpp"
 
 #include "fruitcover/core/error.hpp"
+#include "fruitcover/core/text.hpp"
 
 #include <fmt/format.h>
 
@@ -33,6 +34,26 @@ BaseConfig BaseConfig::ceilingGantry() {
   return b;
 }
 
+BaseConfig BaseConfig::rail(const Vec3& origin, double length) {
+  if (!(std::isfinite(length) && length > 0.0 && length <= 2.0 * kMaxWorldCoordinate)) {
+    throw InputError(fmt::format("rail: length must be a positive number of metres, got {}", length));
+  }
+  if (!origin.allFinite() || !(origin.z() >= 0.1 && origin.z() <= 2.0)) {
+    throw InputError(fmt::format("rail: the arm base's height must be within 0.1–2 m, got {}", origin.z()));
+  }
+  BaseConfig b = staticPole();
+  b.type = BaseType::Rail;
+  b.world_from_base_link = Pose::Identity();  // upright; the position is the rail's
+  b.rail_origin = origin;
+  b.rail_length = length;
+  const Configuration arm = b.start;
+  b.start.resize(7);
+  b.start << std::min(0.5, 0.5 * length), arm;
+  // The swept workspace spans the whole rail: 5 cm cells keep a 60 m row's grid at 1.3 MB.
+  b.workspace_resolution = 0.05;
+  return b;
+}
+
 BaseConfig BaseConfig::byName(const std::string& name, const std::string& what) {
   if (name == "static") {
     return staticPole();
@@ -40,7 +61,45 @@ BaseConfig BaseConfig::byName(const std::string& name, const std::string& what) 
   if (name == "gantry") {
     return ceilingGantry();
   }
-  throw InputError(fmt::format("{}: expected 'static' or 'gantry', got '{}'", what, name));
+  if (name == "rail") {
+    const BaseConfig defaults;
+    return rail(defaults.rail_origin, defaults.rail_length);
+  }
+  throw InputError(fmt::format("{}: expected 'static', 'gantry' or 'rail', got '{}'", what, name));
+}
+
+int BaseConfig::baseAxes() const {
+  switch (type) {
+    case BaseType::CeilingGantry:
+      return 3;
+    case BaseType::Rail:
+      return 1;
+    case BaseType::StaticPole:
+      break;
+  }
+  return 0;
+}
+
+Eigen::VectorXd BaseConfig::travelLower() const {
+  if (type == BaseType::CeilingGantry) return gantry_lower;
+  return type == BaseType::Rail ? Eigen::VectorXd::Zero(1) : Eigen::VectorXd(0);
+}
+
+Eigen::VectorXd BaseConfig::travelUpper() const {
+  if (type == BaseType::CeilingGantry) return gantry_upper;
+  return type == BaseType::Rail ? Eigen::VectorXd::Constant(1, rail_length) : Eigen::VectorXd(0);
+}
+
+std::string BaseConfig::name() const {
+  switch (type) {
+    case BaseType::CeilingGantry:
+      return "gantry";
+    case BaseType::Rail:
+      return "rail";
+    case BaseType::StaticPole:
+      break;
+  }
+  return "static";
 }
 
 namespace {
@@ -68,6 +127,8 @@ Pose RobotModel::worldFromArmBase(const Configuration& c) const {
   Pose base_link = base_.world_from_base_link;
   if (base_.type == BaseType::CeilingGantry) {
     base_link.translation() = c.head<3>();
+  } else if (base_.type == BaseType::Rail) {
+    base_link.translation() = base_.rail_origin + c[0] * Vec3::UnitX();
   }
   return base_link * kBaseLinkFromArmBase;
 }
@@ -93,18 +154,14 @@ double RobotModel::cameraLeverArm() const {
 
 Eigen::VectorXd RobotModel::lowerLimits() const {
   Eigen::VectorXd l(dof());
-  if (hasGantry()) {
-    l.head<3>() = base_.gantry_lower;
-  }
+  l.head(base_.baseAxes()) = base_.travelLower();
   l.tail<6>() = arm_.params().lower;
   return l;
 }
 
 Eigen::VectorXd RobotModel::upperLimits() const {
   Eigen::VectorXd u(dof());
-  if (hasGantry()) {
-    u.head<3>() = base_.gantry_upper;
-  }
+  u.head(base_.baseAxes()) = base_.travelUpper();
   u.tail<6>() = arm_.params().upper;
   return u;
 }
@@ -113,6 +170,8 @@ Eigen::VectorXd RobotModel::maxVelocity() const {
   Eigen::VectorXd v(dof());
   if (hasGantry()) {
     v.head<3>().setConstant(base_.gantry_max_velocity);
+  } else if (base_.type == BaseType::Rail) {
+    v[0] = base_.rail_max_velocity;
   }
   v.tail<6>() = arm_.params().max_velocity;
   return v;
@@ -124,6 +183,8 @@ Eigen::VectorXd RobotModel::maxAcceleration() const {
   Eigen::VectorXd a = Eigen::VectorXd::Ones(dof());
   if (hasGantry()) {
     a.head<3>().setConstant(base_.gantry_max_acceleration);
+  } else if (base_.type == BaseType::Rail) {
+    a[0] = base_.rail_max_acceleration;
   }
   return a;
 }
@@ -155,6 +216,29 @@ std::vector<Vec3> RobotModel::gantryBaseCandidates(const Pose& tool, const Vec3&
   return candidates;
 }
 
+std::vector<double> RobotModel::railCandidates(const Pose& tool, double seed_travel) const {
+  const double flange = tool.translation().x() - base_.rail_origin.x();
+  std::vector<double> candidates;
+  const auto add = [&](double s) { candidates.push_back(std::clamp(s, 0.0, base_.rail_length)); };
+  add(seed_travel);
+  for (const double offset : {0.0, 0.15, -0.15, 0.3, -0.3, 0.45, -0.45}) {
+    add(flange + offset);
+  }
+  return candidates;
+}
+
+std::vector<Eigen::VectorXd> RobotModel::baseCandidates(const Pose& tool, const Configuration& seed) const {
+  std::vector<Eigen::VectorXd> candidates;
+  if (hasGantry()) {
+    for (const Vec3& p : gantryBaseCandidates(tool, seed.head<3>())) candidates.emplace_back(p);
+  } else if (base_.type == BaseType::Rail) {
+    for (const double s : railCandidates(tool, seed[0])) candidates.push_back(Eigen::VectorXd::Constant(1, s));
+  } else {
+    candidates.emplace_back(0);
+  }
+  return candidates;
+}
+
 std::vector<Configuration> RobotModel::inverseCamera(const Pose& camera, const Configuration& seed) const {
   std::vector<Configuration> result;
   if (!isValidPose(camera, 1e-6) || seed.size() != dof()) {
@@ -173,16 +257,13 @@ std::vector<Configuration> RobotModel::inverseCamera(const Pose& camera, const C
       result.push_back(c);
     }
   };
-  if (dof() == 6) {
-    solve_at(seed);
-  } else {
-    for (const Vec3& base_position : gantryBaseCandidates(tool, seed.head<3>())) {
-      Configuration c = seed;
-      c.head<3>() = base_position;
-      solve_at(c);
-      if (!result.empty()) {
-        break;  // the first base position that reaches is the closest to the preference order
-      }
+  const int axes = base_.baseAxes();
+  for (const Eigen::VectorXd& travel : baseCandidates(tool, seed)) {
+    Configuration c = seed;
+    c.head(axes) = travel;
+    solve_at(c);
+    if (!result.empty()) {
+      break;  // the first base position that reaches is the closest to the preference order
     }
   }
   const auto cost = [&](const Configuration& c) {

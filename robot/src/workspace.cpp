@@ -65,10 +65,8 @@ Workspace Workspace::compute(const RobotModel& robot, double resolution, double 
   }
   Configuration lo_config = robot.base().start;
   Configuration hi_config = robot.base().start;
-  if (robot.hasGantry()) {
-    lo_config.head<3>() = robot.base().gantry_lower;
-    hi_config.head<3>() = robot.base().gantry_upper;
-  }
+  lo_config.head(robot.base().baseAxes()) = robot.base().travelLower();
+  hi_config.head(robot.base().baseAxes()) = robot.base().travelUpper();
   const Vec3 base_lo = robot.worldFromArmBase(lo_config).translation();
   const Vec3 base_hi = robot.worldFromArmBase(hi_config).translation();
   Workspace ws;
@@ -141,6 +139,10 @@ Workspace Workspace::loadOrCompute(const RobotModel& robot, double resolution, d
   h = fnv1a(robot.base().world_from_base_link.matrix().data(), 16 * sizeof(double), h);
   h = fnv1a(robot.base().gantry_lower.data(), 3 * sizeof(double), h);
   h = fnv1a(robot.base().gantry_upper.data(), 3 * sizeof(double), h);
+  if (robot.base().type == BaseType::Rail) {
+    h = fnv1a(robot.base().rail_origin.data(), 3 * sizeof(double), h);
+    h = fnv1a(&robot.base().rail_length, sizeof(double), h);
+  }
   h = fnv1a(a.lower.data(), 6 * sizeof(double), h);
   h = fnv1a(a.upper.data(), 6 * sizeof(double), h);
   const std::filesystem::path file =

@@ -1,5 +1,6 @@
 #include "fruitcover/core/constants.hpp"
 #include "fruitcover/core/rng.hpp"
+#include "fruitcover/map/roi_map.hpp"
 #include "fruitcover/robot/collision.hpp"
 #include "fruitcover/scene/ground_truth.hpp"
 #include "fruitcover/scene/scenarios.hpp"
@@ -72,6 +73,65 @@ TEST(Collision, GridTestMatchesEveryCell) {
 }
 
 // Clearing the cells a capsule touches leaves it free and every cell out of its reach as it was.
+// Updating the grid only where the map's change log says it changed gives exactly the grid of
+// a rebuild from the whole map, scan after scan: scans that carve free space through earlier
+// hits (voxels turning free) and add new hits, from origins around the region.
+TEST(Collision, UpdatingWhereTheMapChangedEqualsARebuild) {
+  const Aabb region{Vec3(-0.6, -0.6, 0.0), Vec3(0.6, 0.6, 1.0)};
+  map::RoiMap m;
+  ObstacleGrid incremental(region, 0.02);
+  Rng rng(11);
+  std::uint64_t revision = m.changes().revision();
+  std::size_t cells_after_hits = 0;
+  LabelledScan scan;
+  std::vector<Eigen::Vector3f> blob;
+  for (int scan_index = 0; scan_index < 16; ++scan_index) {
+    if (scan_index % 4 == 0) {
+      // A new blob of hits from a new origin ...
+      scan = LabelledScan{};
+      scan.origin = rng.uniform3(Vec3(-0.5, -0.5, 0.1), Vec3(0.5, 0.5, 0.9));
+      const Vec3 hit_centre = rng.uniform3(Vec3(-0.3, -0.3, 0.2), Vec3(0.3, 0.3, 0.8));
+      for (int i = 0; i < 1500; ++i) {
+        scan.points.push_back((hit_centre + rng.uniform3(Vec3::Constant(-0.1), Vec3::Constant(0.1))).cast<float>());
+      }
+      blob = scan.points;
+    } else {
+      // ... then three scans whose rays pass through it to points far behind (a hit turns free
+      // after three misses; the new hits are out of the region).
+      const Eigen::Vector3f o = scan.origin.cast<float>();
+      for (std::size_t i = 0; i < scan.points.size(); ++i) {
+        scan.points[i] = blob[i] + 2.0f * (blob[i] - o).normalized();
+      }
+    }
+    m.insert(scan);
+    const std::optional<Aabb> changed = m.changes().since(revision);
+    ASSERT_TRUE(changed.has_value());
+    EXPECT_TRUE(changed->contains(scan.origin));
+    incremental.replaceOccupiedVoxels(m, *changed);
+    revision = m.changes().revision();
+
+    ObstacleGrid rebuilt(region, 0.02);
+    rebuilt.addOccupiedVoxels(m);
+    ASSERT_EQ(incremental.occupiedCells(), rebuilt.occupiedCells()) << "after scan " << scan_index;
+    if (scan_index % 4 == 3) {
+      EXPECT_LT(rebuilt.occupiedCells(), cells_after_hits) << "the blob turned free";
+    }
+    if (scan_index % 4 == 0) {
+      ASSERT_GT(rebuilt.occupiedCells(), 0U);
+      cells_after_hits = rebuilt.occupiedCells();
+    }
+    const Eigen::Vector3i dims = (region.size() / 0.02).array().ceil().cast<int>();
+    for (int z = 0; z < dims.z(); ++z) {
+      for (int y = 0; y < dims.y(); ++y) {
+        for (int x = 0; x < dims.x(); ++x) {
+          const Vec3 centre = region.min + (Vec3(x, y, z) + Vec3::Constant(0.5)) * 0.02;
+          ASSERT_EQ(incremental.occupied(centre), rebuilt.occupied(centre)) << "after scan " << scan_index;
+        }
+      }
+    }
+  }
+}
+
 TEST(Collision, ClearingCellsTouchingACapsuleFreesExactlyThoseCells) {
   const Aabb region{Vec3(-0.5, -0.5, 0.0), Vec3(0.5, 0.5, 1.0)};
   ObstacleGrid grid(region, 0.02);
@@ -99,7 +159,7 @@ TEST(Collision, ClearingCellsTouchingACapsuleFreesExactlyThoseCells) {
 // column), every posture collides, so postures beyond cannot be reached from the start.
 TEST(Collision, UpperArmAlongThePoleAlwaysCollides) {
   Rng rng(9);
-  for (const char* base : {"static", "gantry"}) {
+  for (const char* base : {"static", "gantry", "rail"}) {
     const BaseConfig config = BaseConfig::byName(base, "base");
     const RobotModel robot(UrParams::ur5(), config);
     EXPECT_DOUBLE_EQ(robot.upperLimits()[robot.dof() - 5], kPi / 2) << base;
@@ -117,6 +177,27 @@ TEST(Collision, UpperArmAlongThePoleAlwaysCollides) {
       ASSERT_TRUE(model.inCollision(c, grid)) << base << ": " << c.transpose();
     }
   }
+}
+
+// A row scene gets a rail beside its plants (kRailBesidePlants off their −y side, kRailPastRow past
+// each end), the arm kRailHeight above it; its start posture is free of the structure and sees
+// the row.
+TEST(Collision, RowScenesGetARailBesideThePlants) {
+  const scene::Scene row = scene::builtInScenario("row-12");
+  const Aabb plants = row.plantBounds();
+  const RailLayout rail = railBesidePlants(row);
+  EXPECT_NEAR(rail.start.x(), plants.min.x() - kRailPastRow, 1e-12);
+  EXPECT_NEAR(rail.length, plants.max.x() - plants.min.x() + 2 * kRailPastRow, 1e-12);
+  EXPECT_NEAR(rail.start.y(), plants.min.y() - kRailBesidePlants, 1e-12);
+  EXPECT_EQ(railBesidePlants(row, 3.0).length, 3.0);
+  const RobotModel robot(UrParams::ur5(), baseForScene(row, ""));
+  EXPECT_EQ(robot.base().type, BaseType::Rail);
+  EXPECT_NEAR(robot.worldFromArmBase(robot.base().start).translation().z(), kRailHeight, 1e-12);
+  const CollisionModel model(robot);
+  EXPECT_FALSE(model.inCollision(robot.base().start, structureObstacles(row, robot)));
+  const Pose camera = robot.cameraPose(robot.base().start);
+  EXPECT_GT(camera.linear().col(0).y(), 0.5) << "the start view faces the row (+y)";
+  EXPECT_EQ(baseForScene(row, "gantry").type, BaseType::CeilingGantry);
 }
 
 // The planner knows the structure (floor, walls, pole, ground planes) but never the plants.

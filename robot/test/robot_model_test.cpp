@@ -29,7 +29,7 @@ TEST(RobotModel, CameraMountFollowsReference) {
 }
 
 TEST(RobotModel, InverseCameraRoundTrip) {
-  for (const char* base : {"static", "gantry"}) {
+  for (const char* base : {"static", "gantry", "rail"}) {
     for (const UrParams& arm : {UrParams::ur5(), UrParams::ur5e()}) {
       const RobotModel robot(arm, BaseConfig::byName(base, "base"));
       Rng rng(base[0]);
@@ -59,6 +59,34 @@ TEST(RobotModel, GantryPlacesTheBaseForFarTargets) {
   ASSERT_FALSE(solutions.empty());
   EXPECT_LT(poseError(robot.cameraPose(solutions.front()), camera).position, 1e-9);
   EXPECT_TRUE(robot.withinLimits(solutions.front()));
+}
+
+// The rail: one prismatic axis along world x from its origin; the trolley moves the arm base one to
+// one, and a camera pose beyond the arm's reach is reached by driving along the rail.
+TEST(RobotModel, RailDrivesTheArmAlongTheRow) {
+  const RobotModel robot(UrParams::ur5(), BaseConfig::rail(Vec3(-0.5, -0.6, 0.4), 20.0));
+  EXPECT_EQ(robot.dof(), 7);
+  EXPECT_EQ(robot.base().name(), "rail");
+  EXPECT_EQ(robot.lowerLimits()[0], 0.0);
+  EXPECT_EQ(robot.upperLimits()[0], 20.0);
+  EXPECT_EQ(robot.maxVelocity()[0], 1.0);
+  Configuration c = robot.base().start;
+  EXPECT_EQ(c[0], 0.5);
+  c[0] = 7.25;
+  EXPECT_EQ(robot.worldFromArmBase(c).translation(), Vec3(6.75, -0.6, 0.4));
+  Configuration moved = c;
+  moved[0] += 1.0;
+  const Vec3 step = robot.cameraPose(moved).translation() - robot.cameraPose(c).translation();
+  EXPECT_NEAR((step - Vec3::UnitX()).norm(), 0.0, 1e-12);
+  // A view 5 m along the row from the start: only the rail reaches it.
+  const Vec3 target(5.0, 0.0, 0.45);
+  const Pose camera = lookAtPose(target + Vec3(0.0, -0.4, 0.1), target);
+  const std::vector<Configuration> solutions = robot.inverseCamera(camera, robot.base().start);
+  ASSERT_FALSE(solutions.empty());
+  EXPECT_LT(poseError(robot.cameraPose(solutions.front()), camera).position, 1e-9);
+  EXPECT_GT(solutions.front()[0], 4.5);
+  EXPECT_THROW(BaseConfig::rail(Vec3(0, 0, 0.4), 0.0), InputError);
+  EXPECT_THROW(BaseConfig::rail(Vec3(0, 0, 3.0), 5.0), InputError);
 }
 
 TEST(RobotModel, BadInput) {

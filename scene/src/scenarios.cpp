@@ -46,11 +46,45 @@ PlantParams scenarioPlantParams(bool with_fruits, bool distractors) {
 }
 
 constexpr std::string_view kDistractorSuffix = "-distractors";
+constexpr std::string_view kRowPrefix = "row-";
+
+/// The plant count of a "row-N" layout (1 ≤ N ≤ kMaxRowPlants), or 0 for any other name.
+int rowPlantCount(const std::string& layout) {
+  if (!layout.starts_with(kRowPrefix) || layout.size() == kRowPrefix.size() || layout.size() > kRowPrefix.size() + 4) {
+    return 0;
+  }
+  int count = 0;
+  for (const char c : layout.substr(kRowPrefix.size())) {
+    if (c < '0' || c > '9') return 0;
+    count = count * 10 + (c - '0');
+  }
+  return count >= 1 && count <= kMaxRowPlants ? count : 0;
+}
+
+/// A glasshouse row: plants along world x, kRowSpacing apart from x = 0, every one bearing 7
+/// fruits, each turned about z by its own seeded angle; a floor under the row and 2 m past its ends,
+/// no walls (a row is far longer than the paper's room).
+void addRow(Scene& scene, int count, const Rng& rng, bool distractors) {
+  scene.base = BaseKind::Rail;
+  const double length = kRowSpacing * (count - 1);
+  Material floor = neutralGrey();
+  floor.name = "floor";
+  floor.diffuse = Eigen::Vector3f(0.53f, 0.52f, 0.50f);  // as the room's floor (addRoom says why)
+  addBoxModel(scene, "floor", poseFromXyzRpy(0.5 * length, 0, 0.005, 0, 0, 0), Vec3(length + 4.0, 4.0, 0.01), floor);
+  for (int i = 0; i < count; ++i) {
+    Rng plant_rng = rng.fork(static_cast<std::uint64_t>(i));
+    const std::uint64_t plant_seed = plant_rng.nextU64();
+    const double yaw = plant_rng.uniform(0.0, 2.0 * kPi);
+    addGeneratedPlant(scene, fmt::format("plant_{}", i), poseFromXyzRpy(kRowSpacing * i, 0, 0.03, 0, 0, yaw),
+                      scenarioPlantParams(true, distractors), plant_seed);
+  }
+}
 
 }  // namespace
 
 std::vector<std::string> scenarioNames() {
-  return {"paper-1", "paper-2", "paper-3", "paper-1-distractors", "paper-2-distractors", "paper-3-distractors"};
+  return {"paper-1", "paper-2", "paper-3", "paper-1-distractors", "paper-2-distractors", "paper-3-distractors",
+          "row-12", "row-48", "row-120"};
 }
 
 void addRoom(Scene& scene, double ceiling_height) {
@@ -126,8 +160,11 @@ Scene builtInScenario(const std::string& name, std::uint64_t seed) {
         plant(fmt::format("plant_{}", k++), Vec3(xs[i], ys[j], 0.05), (i + j) % 2 == 0);
       }
     }
+  } else if (const int count = rowPlantCount(layout); count > 0) {
+    addRow(scene, count, rng, distractors);
   } else {
-    throw InputError(fmt::format("unknown scenario '{}' (expected one of: {})", name, fmt::join(scenarioNames(), ", ")));
+    throw InputError(fmt::format("unknown scenario '{}' (expected one of: {}, or row-N for 1 ≤ N ≤ {} plants)", name,
+                                 fmt::join(scenarioNames(), ", "), kMaxRowPlants));
   }
   return scene;
 }

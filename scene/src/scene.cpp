@@ -15,6 +15,8 @@ std::string toString(BaseKind base) {
       return "static";
     case BaseKind::CeilingGantry:
       return "gantry";
+    case BaseKind::Rail:
+      return "rail";
     case BaseKind::Unspecified:
       break;
   }
@@ -28,7 +30,10 @@ BaseKind parseBaseKind(const std::string& text, const std::string& what) {
   if (text == "gantry") {
     return BaseKind::CeilingGantry;
   }
-  throw InputError(fmt::format("{}: expected 'static' or 'gantry', got '{}'", what, text));
+  if (text == "rail") {
+    return BaseKind::Rail;
+  }
+  throw InputError(fmt::format("{}: expected 'static', 'gantry' or 'rail', got '{}'", what, text));
 }
 
 std::vector<VisualInstance> Scene::visualInstances() const {

@@ -4,6 +4,7 @@
 #include "fruitcover/scene/scenarios.hpp"
 #include "fruitcover/testsupport/shared_data.hpp"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -27,6 +28,33 @@ TEST(Scenarios, PaperLayouts) {
     EXPECT_EQ(scene.plantCount(), e.plants) << e.name;
     EXPECT_EQ(extractGroundTruth(scene).fruits.size(), e.fruits) << e.name;
     EXPECT_EQ(scene.base, e.base) << e.name;
+  }
+}
+
+// Glasshouse rows: N plants of 7 fruits, kRowSpacing apart along x from 0, for the rail; the
+// same name and seed give the same row, other names are refused with the known ones listed.
+TEST(Scenarios, GlasshouseRows) {
+  for (const int n : {12, 48}) {
+    const Scene row = builtInScenario(fmt::format("row-{}", n));
+    EXPECT_EQ(row.plantCount(), static_cast<std::size_t>(n));
+    EXPECT_EQ(extractGroundTruth(row).fruits.size(), static_cast<std::size_t>(7 * n));
+    EXPECT_EQ(row.base, BaseKind::Rail);
+    const Aabb plants = row.plantBounds();
+    EXPECT_NEAR(0.5 * (plants.min.x() + plants.max.x()), 0.5 * kRowSpacing * (n - 1), 0.3);
+    EXPECT_LT(plants.max.y() - plants.min.y(), 0.8) << "one row, not a field";
+  }
+  const Scene again = builtInScenario("row-12");
+  EXPECT_EQ(extractGroundTruth(again).fruits.front().center, extractGroundTruth(builtInScenario("row-12")).fruits.front().center);
+  EXPECT_NE(extractGroundTruth(builtInScenario("row-12", 2)).fruits.front().center,
+            extractGroundTruth(again).fruits.front().center);
+  EXPECT_EQ(builtInScenario("row-3").plantCount(), 3U);
+  for (const char* bad : {"row-0", "row-", "row-x1", "row-1001", "row-12a"}) {
+    try {
+      builtInScenario(bad);
+      ADD_FAILURE() << bad << " was accepted";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("row-N for 1 ≤ N ≤ 1000"), std::string::npos) << e.what();
+    }
   }
 }
 
@@ -122,7 +150,7 @@ TEST(YamlScene, ErrorsNameFileAndField) {
   EXPECT_NE(error("plants:\n  - {pose: [0, 0, 0]}\n").find("plants[0]: a plant needs exactly one of"), std::string::npos);
   EXPECT_NE(error("plants:\n  - {pose: [0, 0, 0], generate: {}}\n").find("plants[0].pose: expected a list of 6"),
             std::string::npos);
-  EXPECT_NE(error("base: wheel\nboxes: [{size: [1, 1, 1]}]\n").find("base: expected 'static' or 'gantry'"), std::string::npos);
+  EXPECT_NE(error("base: wheel\nboxes: [{size: [1, 1, 1]}]\n").find("base: expected 'static', 'gantry' or 'rail'"), std::string::npos);
   EXPECT_NE(error("boxes: [{size: [1, -1, 1]}]\n").find("boxes[0].size: box sizes must be in (0, 10000] m"), std::string::npos);
   EXPECT_NE(error("plants:\n  - {mesh: nothere.dae}\n").find("nothere.dae: mesh file not found"), std::string::npos);
   fs::remove_all(dir);

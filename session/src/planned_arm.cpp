@@ -1,5 +1,7 @@
 #include "fruitcover/session/planned_arm.hpp"
 
+#include <optional>
+
 namespace fruitcover::session {
 
 PlannedArm::PlannedArm(robot::RobotModel model, robot::Workspace workspace, robot::ObstacleGrid structure,
@@ -7,6 +9,7 @@ PlannedArm::PlannedArm(robot::RobotModel model, robot::Workspace workspace, robo
     : model_(std::move(model)),
       workspace_(std::move(workspace)),
       structure_(std::move(structure)),
+      map_obstacles_(structure_),
       obstacles_(structure_),
       planner_(model_, settings) {
   planner_.setObstacles(&obstacles_);
@@ -45,8 +48,17 @@ planning::MotionResult PlannedArm::moveStraight(const Pose& camera) {
 }
 
 void PlannedArm::updateObstacles(const map::RoiMap& map) {
-  obstacles_ = structure_;
-  obstacles_.addOccupiedVoxels(map);
+  const std::optional<Aabb> changed =
+      map.identity() == map_identity_ ? map.changes().since(map_revision_) : std::optional<Aabb>{};
+  if (changed) {
+    map_obstacles_.replaceOccupiedVoxels(map, *changed);
+  } else {
+    map_obstacles_ = structure_;
+    map_obstacles_.addOccupiedVoxels(map);
+  }
+  map_identity_ = map.identity();
+  map_revision_ = map.changes().revision();
+  obstacles_ = map_obstacles_;
   robot::clearAroundArm(obstacles_, planner_.collision(), configuration());
 }
 

@@ -123,8 +123,20 @@ void readTrialConfigText(const std::string& text, const std::string& source, Tri
 
 TrialConfig resolveTrialConfig(const scene::Scene& scene, TrialConfig config) {
   config.robot.base = robot::baseForScene(scene, config.robot.base == "scene" ? "" : config.robot.base).name();
+  if (config.robot.base == "rail" && !config.robot.rail_start) {
+    const robot::RailLayout rail = robot::railBesidePlants(scene, config.robot.rail_length);
+    config.robot.rail_start = rail.start;
+    config.robot.rail_length = rail.length;
+  } else if (config.robot.base == "rail" && !config.robot.rail_length) {
+    config.robot.rail_length = robot::railBesidePlants(scene).length;
+  }
   if (!config.planner.global.sampling_region) {
     config.planner.global.sampling_region = samplingRegionFor(scene);
+  }
+  if (config.trial.budget_per_metre) {
+    const Aabb plants = scene.plantBounds();
+    const double row_metres = plants.empty() ? 0.0 : plants.max.x() - plants.min.x();
+    config.trial.budget_s = std::max(0.1, *config.trial.budget_per_metre * row_metres);
   }
   if (config.scene.name.empty()) config.scene.name = config.scene.displayName();
   if (config.trial.planner_name.empty()) config.trial.planner_name = config.trial.planner;
@@ -145,7 +157,7 @@ Aabb samplingRegionFor(const scene::Scene& scene) {
 
 robot::RobotModel trialRobot(const TrialConfig& config) {
   return robot::RobotModel(robot::UrParams::byName(config.robot.arm, "robot.arm"),
-                           robot::BaseConfig::byName(config.robot.base, "robot.base"));
+                           config.robot.baseConfig("trial"));
 }
 
 TrialResult runTrial(const scene::Scene& scene, const TrialConfig& config,

@@ -144,6 +144,13 @@ json robotData(const robot::RobotModel& robot, const json& trajectory) {
     const Vec3 lo = robot.base().gantry_lower;
     const Vec3 hi = robot.base().gantry_upper;
     boxes.push_back({{"center", triple(0.5 * (lo + hi))}, {"size", triple(hi - lo)}, {"kind", "gantry travel"}});
+  } else if (robot.base().type == robot::BaseType::Rail) {
+    // The rail on the floor under the trolley's path.
+    const Vec3 start = robot.base().rail_origin;
+    const double length = robot.base().rail_length;
+    boxes.push_back({{"center", triple(Vec3(start.x() + 0.5 * length, start.y(), 0.05))},
+                     {"size", triple(Vec3(length, 0.3, 0.1))},
+                     {"kind", "rail"}});
   }
   return {{"base", robot.base().name()}, {"links_by_row", poses}, {"structure", boxes}};
 }

@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace fruitcover::sim {
@@ -29,6 +30,7 @@ std::string alternative(const std::string& path, const ConfigNode& leaf) {
   if (const auto* b = std::get_if<bool>(&leaf.scalar)) return *b ? "false" : "true";
   if (std::holds_alternative<std::string>(leaf.scalar)) return path == "scene.world" ? "\"/tmp/x.world\"" : "\"other\"";
   const Range range = leaf.range.value_or(Range{});
+  if (std::holds_alternative<std::monostate>(leaf.scalar)) return formatNumber(std::clamp(2.0, range.lo, range.hi));  // an unset number
   if (const auto* d = std::get_if<double>(&leaf.scalar)) {
     double value = *d != 0.0 ? *d * 1.1 : range.lo + 0.25 * (range.hi - range.lo);
     if (value > range.hi || value < range.lo) value = *d * 0.95;

@@ -183,7 +183,11 @@ RgbdMsg rgbdMessageFrom(const sensor::RgbdFrame& frame) {
 
 std::vector<std::string> defaultJointNames(const robot::RobotModel& model) {
   std::vector<std::string> names;
-  for (int axis = 0; axis < model.base().baseAxes(); ++axis) names.push_back(fmt::format("gantry_{}_joint", "xyz"[axis]));
+  if (model.base().type == robot::BaseType::Rail) {
+    names.emplace_back("rail_joint");
+  } else {
+    for (int axis = 0; axis < model.base().baseAxes(); ++axis) names.push_back(fmt::format("gantry_{}_joint", "xyz"[axis]));
+  }
   for (const char* joint : {"shoulder_pan_joint", "shoulder_lift_joint", "elbow_joint", "wrist_1_joint", "wrist_2_joint",
                             "wrist_3_joint"}) {
     names.emplace_back(joint);

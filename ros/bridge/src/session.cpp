@@ -49,8 +49,9 @@ session::RunConfig readRunConfig(const SessionOptions& options) {
 }
 
 robot::RobotModel robotModelFor(const session::RunConfig& config, const SessionOptions& options) {
-  const std::string base_name = config.robot.base == "scene" ? "static" : config.robot.base;
-  robot::BaseConfig base = robot::BaseConfig::byName(base_name, "robot.base");
+  session::RobotConfig robot_config = config.robot;
+  if (robot_config.base == "scene") robot_config.base = "static";
+  robot::BaseConfig base = robot_config.baseConfig("planner session");
   if (base.type == robot::BaseType::StaticPole) {
     base.world_from_base_link = poseFrom(options.world_from_base_link, "world_from_base_link");
   }

@@ -53,6 +53,17 @@ struct IsOptional : std::false_type {};
 template <class T>
 struct IsOptional<std::optional<T>> : std::true_type {};
 
+/// What an unset optional parameter reads into and writes as its type's value: zeros for Eigen's
+/// vectors (which their default constructor leaves uninitialised), the default otherwise.
+template <class T>
+T unsetValue() {
+  if constexpr (std::is_base_of_v<Eigen::MatrixBase<T>, T>) {
+    return T::Zero();
+  } else {
+    return T{};
+  }
+}
+
 }  // namespace config
 
 /// A node of the tree `ConfigWriter` makes: a map of named children, or one value.
@@ -123,7 +134,7 @@ class ConfigReader {
       if (field.node().IsNull()) {
         value.reset();
       } else {
-        typename T::value_type inner = value.value_or(typename T::value_type{});
+        typename T::value_type inner = value ? *value : config::unsetValue<typename T::value_type>();
         read(field, inner, limit);
         value = inner;
       }
@@ -205,8 +216,7 @@ class ConfigWriter {
   template <class T, class Limit>
   static void write(ConfigNode& node, const T& value, const Limit& limit) {
     if constexpr (config::IsOptional<T>::value) {
-      using Inner = typename T::value_type;
-      write(node, value.value_or(Inner{}), limit);
+      write(node, value ? *value : config::unsetValue<typename T::value_type>(), limit);
       if (!value) {
         node.scalar = std::monostate{};
         node.numbers.clear();

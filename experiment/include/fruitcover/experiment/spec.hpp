@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -37,6 +38,9 @@ struct ExperimentSpec {
   int trials = 20;
   std::uint64_t first_seed = 1;     ///< trial i (0-based) runs seed first_seed + i
   double budget_s = 120.0;
+  /// When set, every trial's budget is this plan duration per metre of row (its scene's plants'
+  /// length along x) instead of budget_s: rows of different lengths in one experiment.
+  std::optional<double> budget_per_metre;
   std::string arm = "ur5";
   std::vector<std::filesystem::path> model_paths;  ///< absolute
 

@@ -16,6 +16,7 @@
 #include <array>
 #include <cstdint>
 #include <filesystem>
+#include <deque>
 #include <functional>
 #include <memory>
 #include <mutex>
@@ -167,6 +168,29 @@ struct OccupiedVoxel {
   }
 };
 
+/// Where a map changed, so that what is derived from it elsewhere (the motion planner's obstacle
+/// grid) can be brought up to date where it changed instead of from the whole map, whose size
+/// grows with a row's length. A value type.
+class MapChangeLog {
+ public:
+  /// Counts the map's changes; 0 before the first.
+  std::uint64_t revision() const { return revision_; }
+  /// A change inside `box` (world coordinates): every voxel whose value changed lies in it.
+  void record(const Aabb& box);
+  /// A change anywhere (cleared, loaded, set by hand).
+  void recordEverywhere();
+  /// The union of the changes after `revision`: an empty box when there were none, nullopt when
+  /// one of them was everywhere or the log (the last kKept changes) no longer reaches back.
+  std::optional<Aabb> since(std::uint64_t revision) const;
+
+  static constexpr std::size_t kKept = 64;
+
+ private:
+  std::uint64_t revision_ = 0;
+  std::uint64_t everywhere_at_ = 0;  ///< revision of the last change everywhere
+  std::deque<std::pair<std::uint64_t, Aabb>> changes_;
+};
+
 /// The ROI map. Owns its tree and the derived structures (ROI key set, proximity field), which
 /// `clear` and `load` reset together — the reference code never cleared its proximity structure
 /// between trials; this one cannot leak ROIs from an earlier map.
@@ -176,6 +200,12 @@ class RoiMap {
   ~RoiMap();
   RoiMap(RoiMap&&) noexcept;
   RoiMap& operator=(RoiMap&&) noexcept;
+
+  /// Tells this map apart from every other map of the process (moved-from maps keep theirs), so
+  /// that a change log's revisions are compared with the same map's only.
+  std::uint64_t identity() const { return identity_; }
+  /// Where the map changed, revision by revision.
+  const MapChangeLog& changes() const { return changes_; }
 
   /// Inserts one labelled cloud (free rays, endpoint hits, ROI updates) and updates the ROI set
   /// and the proximity field.
@@ -264,6 +294,8 @@ class RoiMap {
   std::uint64_t proximityCell(const Vec3& point) const;
 
   MapParams params_;
+  std::uint64_t identity_ = 0;
+  MapChangeLog changes_;
   std::unique_ptr<RoiOcTree> tree_;
   std::unique_ptr<FrameInserter> inserter_;
   std::unique_ptr<KnownSpace> known_;

@@ -34,6 +34,11 @@ struct GlobalPlannerParams {
   /// Where general frontiers count (the plants' region); ROI frontiers are taken everywhere. Not
   /// set: a trial takes the plants' bounds grown by 10 cm sideways and up; a real robot must set it.
   std::optional<Aabb> sampling_region;
+  /// Frontiers (ROI and general) count only within this distance of the camera along x and y, a
+  /// window that keeps a step's cost bound by what is near the arm on a row of any length; when
+  /// the window holds none, it doubles until it holds some or the whole region. Not set: the
+  /// whole map. 4 m holds the paper's scenes from every camera position.
+  std::optional<double> frontier_radius = 4.0;
 
   /// The fields as a planner configuration names them (flat: the sampling and gain settings too).
   template <class Archive>
@@ -56,6 +61,9 @@ struct GlobalPlannerParams {
             "candidates per step whose motion planning may run out of time before the step gives up", Range{1, 100000});
     a.visit("sampling_region", sampling_region,
             "box where general frontiers count; ~ = the plants' bounds grown by 10 cm sideways and up");
+    a.visit("frontier_radius", frontier_radius,
+            "frontiers count within this x and y distance of the camera (m), doubled while none is there; ~ = everywhere",
+            Range{0.1, 1e4});
   }
   /// Reads a global planner parameter file (the fields above); errors name the file and field.
   static GlobalPlannerParams fromYaml(const YamlField& node);
@@ -118,6 +126,10 @@ class GlobalPlanner {
     std::vector<map::Key> roi;
     std::vector<map::Key> general;  ///< inside the sampling region
   };
+
+  /// The frontiers near `camera`: within the frontier window (frontier_radius, doubled while
+  /// the window holds no frontier), general ones also within the sampling region.
+  Frontiers frontiers(const map::RoiMap& map, const Vec3& camera) const;
 
   /// Samples and scores one round of candidates on `map` from the robot's current camera.
   CandidateSet sample(const map::RoiMap& map, const RobotInterface& robot);

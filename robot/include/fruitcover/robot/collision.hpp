@@ -12,6 +12,7 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 namespace fruitcover::robot {
@@ -54,6 +55,10 @@ class ObstacleGrid {
   void addBox(const StaticBox& box);
   /// Marks the cells of every occupied voxel of `map` inside the region.
   void addOccupiedVoxels(const map::RoiMap& map);
+  /// Brings the cells `box` touches up to date with `map`, where every voxel that changed since
+  /// the cells were last filled from it lies in `box` (MapChangeLog::since): afterwards the grid
+  /// is what clearVoxels() and addOccupiedVoxels(map) would make, at a cost bound by the box.
+  void replaceOccupiedVoxels(const map::RoiMap& map, const Aabb& box);
   /// Forgets the map's voxels; the static boxes stay.
   void clearVoxels();
   /// Forgets the occupied cells `capsule` grown by `margin` touches (by the same inflated test as
@@ -74,6 +79,7 @@ class ObstacleGrid {
   static constexpr int kBlock = 8;  ///< cells per block edge of the coarse "anything here?" grid
 
   bool cellsHit(const Capsule& capsule, double inflate, const Eigen::Vector3i& first, const Eigen::Vector3i& last) const;
+  void addOccupiedVoxelsIn(const map::RoiMap& map, const Aabb& box);
 
   Aabb region_;
   double cell_ = 0.02;
@@ -88,11 +94,12 @@ class ObstacleGrid {
 class CollisionModel {
  public:
   /// Indices of the capsules.
-  enum Link : int { kBase, kShoulder, kUpperArm, kForearm, kWrist1, kWrist2, kWrist3, kCamera, kGantryColumn, kLinks };
+  enum Link : int { kBase, kShoulder, kUpperArm, kForearm, kWrist1, kWrist2, kWrist3, kCamera, kBaseColumn, kLinks };
 
   explicit CollisionModel(const RobotModel& robot);
 
-  /// World capsules of configuration c (the gantry column only for the gantry).
+  /// World capsules of configuration c (the gantry column or the rail trolley only for a moving
+  /// base).
   std::vector<Capsule> capsules(const Configuration& c) const;
   /// Non-adjacent links in contact.
   bool selfCollision(const std::vector<Capsule>& capsules) const;
@@ -134,8 +141,32 @@ std::vector<StaticBox> sceneStructure(const scene::Scene& scene, const RobotMode
 /// An obstacle grid over `planningRegion(robot)` holding `sceneStructure`, ready for map voxels.
 ObstacleGrid structureObstacles(const scene::Scene& scene, const RobotModel& robot, double cell_size = 0.02);
 
-/// The base a scene asks for, or `override_name` ("static" / "gantry") when not empty; a scene
-/// that names none gets the static pole. Throws InputError for an unknown name.
-BaseConfig baseForScene(const scene::Scene& scene, const std::string& override_name);
+/// Where a rail runs along a row of plants: its start on the floor and its length.
+struct RailLayout {
+  Vec3 start = Vec3::Zero();
+  double length = 0.0;
+};
+
+/// How far the rail runs beside the plants' −y side (m): the arm base then stands ~0.65 m from a
+/// row's centre line, where the UR5's 0.85 m reach views both a plant's near and far side.
+inline constexpr double kRailBesidePlants = 0.35;
+/// How far the rail runs past the first and the last plant (m).
+inline constexpr double kRailPastRow = 0.5;
+/// The default height of the arm base above the rail (m): the trolley lifts it to the middle of
+/// a tomato plant's fruit zone.
+inline constexpr double kRailHeight = 0.4;
+
+/// The rail along world x beside a scene's plants: kRailBesidePlants off their −y side, on the
+/// floor (z = 0), from kRailPastRow before the first plant to kRailPastRow after the last
+/// (`length`, when given, centred on the row instead). Throws InputError for a scene without
+/// plants.
+RailLayout railBesidePlants(const scene::Scene& scene, std::optional<double> length = std::nullopt);
+
+/// The base a scene asks for, or `override_name` ("static" / "gantry" / "rail") when not empty;
+/// a scene that names none gets the static pole. A rail runs beside the scene's plants
+/// (railBesidePlants) with the arm base `rail_height` above it. Throws InputError for an unknown
+/// name.
+BaseConfig baseForScene(const scene::Scene& scene, const std::string& override_name,
+                        double rail_height = kRailHeight);
 
 }  // namespace fruitcover::robot

@@ -1,7 +1,7 @@
 #pragma once
 /// @file
-/// The whole robot: a UR arm on its base (static pole or ceiling gantry) with the RGB-D camera
-/// and the camera array on the flange (REFERENCE §2–3).
+/// The whole robot: a UR arm on its base (static pole, ceiling gantry or a rail along a plant row)
+/// with the RGB-D camera and the camera array on the flange (REFERENCE §2–3).
 
 #include "fruitcover/core/constants.hpp"
 #include "fruitcover/core/geometry.hpp"
@@ -15,11 +15,13 @@
 
 namespace fruitcover::robot {
 
-/// A configuration: the 6 arm joints (static base) or 3 gantry positions followed by the 6 arm
-/// joints (gantry), in metres and radians.
+/// A configuration: the base's prismatic axes (none on the static pole, x, y, z on the gantry,
+/// the travel along the rail) followed by the 6 arm joints, in metres and radians.
 using Configuration = Eigen::VectorXd;
 
-enum class BaseType { StaticPole, CeilingGantry };
+/// How the arm is carried: on a fixed pole, hanging from a ceiling gantry, or upright on a trolley
+/// that runs along a plant row on a rail (a glasshouse pipe-rail trolley).
+enum class BaseType { StaticPole, CeilingGantry, Rail };
 
 /// Where and how the arm is mounted.
 ///
@@ -35,6 +37,13 @@ struct BaseConfig {
   double gantry_max_velocity = 3.15;      ///< m/s
   double gantry_max_acceleration = 1.0;   ///< m/s² (the motion planner's fallback)
   Vec3 pole_size{0.1, 0.1, 0.85};        ///< static pole, standing on the floor under the arm
+  /// Rail: world position of base_link at travel 0; the rail runs along world +x from there for
+  /// `rail_length`, and its z is the arm base's height on the trolley.
+  Vec3 rail_origin{-0.5, -0.6, 0.4};
+  double rail_length = 7.0;               ///< m of travel
+  /// A pipe-rail trolley drives at walking pace, far slower than the gantry's linear axes.
+  double rail_max_velocity = 1.0;         ///< m/s
+  double rail_max_acceleration = 1.0;     ///< m/s²
   /// Upper limit of the shoulder lift (joint 2) used for planning. At +π/2 the upper arm points
   /// along the pole (or the gantry column) and the forearm, 1.6 cm from the pole's mid-plane,
   /// starts inside it for every other joint value: postures beyond are cut off from the start by
@@ -48,17 +57,28 @@ struct BaseConfig {
   /// Joint step of the workspace sampling (the paper's 10°).
   double workspace_step = degrees(10.0);
 
-  /// Prismatic axes in front of the arm joints: 0 (static pole), 3 (gantry x, y, z).
-  int baseAxes() const { return type == BaseType::CeilingGantry ? 3 : 0; }
-  /// "static" or "gantry", as --base takes it.
-  std::string name() const { return type == BaseType::CeilingGantry ? "gantry" : "static"; }
+  /// Prismatic axes in front of the arm joints: 0 (static pole), 3 (gantry x, y, z), 1 (rail).
+  int baseAxes() const;
+  /// Lower and upper limits of the prismatic axes (baseAxes() values each).
+  Eigen::VectorXd travelLower() const;
+  Eigen::VectorXd travelUpper() const;
+  /// "static", "gantry" or "rail", as --base takes it.
+  std::string name() const;
+  /// Every name byName takes, in that order.
+  static std::vector<std::string> names() { return baseNames(); }
 
   /// Scenario 1: static pole, start (−π/4, 0, π/4, −π/4, −π/4, 0).
   static BaseConfig staticPole();
   /// Scenarios 2 and 3: hanging upside down from the ceiling gantry, start base (−0.8, 0.2, 1.69),
   /// arm (0, 0, 0, π/2, −π/2, 0).
   static BaseConfig ceilingGantry();
-  /// "static" or "gantry"; throws InputError naming `what` otherwise.
+  /// A rail along world +x from `origin` (base_link's position at travel 0, z = the arm base's
+  /// height) for `length` m; the arm upright on its trolley, starting at 0.5 m of travel (or the
+  /// middle of a shorter rail) in the static pole's posture, which faces +y. Throws InputError
+  /// for a length that is not positive and finite or a height outside 0.1–2 m.
+  static BaseConfig rail(const Vec3& origin, double length);
+  /// "static", "gantry" or "rail" (the default rail above); throws InputError naming `what`
+  /// otherwise.
   static BaseConfig byName(const std::string& name, const std::string& what);
 };
 
@@ -71,6 +91,8 @@ class RobotModel {
   int dof() const { return base_.baseAxes() + 6; }
   /// The arm hangs from the ceiling gantry (it has a column and moves its base in x, y, z).
   bool hasGantry() const { return base_.type == BaseType::CeilingGantry; }
+  /// The base moves (gantry or rail): it has a column or trolley that moves with the arm.
+  bool hasMovingBase() const { return base_.baseAxes() > 0; }
   /// Farthest the camera can be from any arm joint's axis: the arm's link lengths after the first
   /// joint (|a2| + |a3| + d4 + d5 + d6) plus the camera mount, by the triangle inequality. Bounds
   /// how far the camera moves for a joint step (motion checks).
@@ -99,7 +121,7 @@ class RobotModel {
 
   /// Configurations whose camera is at `camera` (within 1e-9), inside the limits, each joint the
   /// 2π-equivalent nearest `seed`, sorted by distance to `seed` (L1 on the arm joints, then the
-  /// gantry travel). For the gantry the base is placed by `gantryBaseCandidates`.
+  /// base travel). A moving base is placed by `baseCandidates`.
   std::vector<Configuration> inverseCamera(const Pose& camera, const Configuration& seed) const;
 
   /// Gantry base positions tried for a camera pose, best first: the seed's base position clamped
@@ -107,6 +129,11 @@ class RobotModel {
   /// (0.35–0.55 m horizontally from the flange, flange 0.1–0.5 m below the base) on the side of the
   /// camera facing away from its view, all clamped to the gantry's travel.
   std::vector<Vec3> gantryBaseCandidates(const Pose& tool, const Vec3& seed_base) const;
+  /// Rail travels tried for a camera pose, best first: the seed's travel, then the flange's x
+  /// and 15, 30, 45 cm either side of it, all clamped to the rail.
+  std::vector<double> railCandidates(const Pose& tool, double seed_travel) const;
+  /// Prismatic-axis values tried for a camera pose (gantry or rail; the seed's for a static base).
+  std::vector<Eigen::VectorXd> baseCandidates(const Pose& tool, const Configuration& seed) const;
 
  private:
   UrKinematics arm_;

@@ -15,14 +15,22 @@
 
 namespace fruitcover::scene {
 
-/// Names of the built-in scenarios: paper-1, paper-2, paper-3.
+/// Names of the built-in scenarios: paper-1, paper-2, paper-3 (and their -distractors variants),
+/// and the glasshouse rows row-12, row-48, row-120 (any row-N is built too).
 std::vector<std::string> scenarioNames();
+
+/// Distance between neighbouring plants of a row-N scenario (m): a high-wire tomato row's.
+inline constexpr double kRowSpacing = 0.5;
+/// The longest row-N scenario.
+inline constexpr int kMaxRowPlants = 1000;
 
 /// A built-in scenario (REFERENCE §1) with generated plants of 7 fruits each:
 /// - paper-1: static pole; two fruit plants and two fruitless ones at world14's positions (14 fruits).
 /// - paper-2: ceiling gantry; four fruit plants at (±0.75, ±0.75, 0.031) (28 fruits).
 /// - paper-3: ceiling gantry; 12 plants in rows x = ±0.75, y ∈ {±0.25, ±0.75, ±1.25}, z = 0.05,
 ///   fruit-bearing and fruitless alternating like a checkerboard (42 fruits).
+/// - row-N: a glasshouse row for the rail base: N plants of 7 fruits each along world x,
+///   kRowSpacing apart from x = 0, each turned by its own angle (7·N fruits; row-120 is 59.5 m).
 /// Every plant has its own seed drawn from `seed`, so plants differ from each other.
 /// Throws InputError for an unknown name, listing the known ones.
 Scene builtInScenario(const std::string& name, std::uint64_t seed = 1);

@@ -13,7 +13,7 @@
 namespace fruitcover::scene {
 
 /// Which robot base a scene is laid out for (REFERENCE §3).
-enum class BaseKind { Unspecified, StaticPole, CeilingGantry };
+enum class BaseKind { Unspecified, StaticPole, CeilingGantry, Rail };
 
 std::string toString(BaseKind base);
 /// Parses "static" or "gantry"; throws InputError naming `what` otherwise.

@@ -10,6 +10,7 @@
 #include "fruitcover/robot/motion_planner.hpp"
 #include "fruitcover/robot/workspace.hpp"
 
+#include <cstdint>
 #include <string>
 
 namespace fruitcover::session {
@@ -43,7 +44,12 @@ class PlannedArm : public planning::RobotInterface {
   robot::RobotModel model_;
   robot::Workspace workspace_;
   robot::ObstacleGrid structure_;  ///< static boxes only
-  robot::ObstacleGrid obstacles_;  ///< structure + the map's occupied voxels
+  /// Structure + the map's occupied voxels, kept up to date where the map changed (its change
+  /// log): the whole map is walked only for a new map or a change everywhere.
+  robot::ObstacleGrid map_obstacles_;
+  std::uint64_t map_identity_ = 0;  ///< the map map_obstacles_ follows (0 = none yet)
+  std::uint64_t map_revision_ = 0;  ///< its revision map_obstacles_ shows
+  robot::ObstacleGrid obstacles_;  ///< map_obstacles_ with the arm's own surroundings cleared
   robot::MotionPlanner planner_;
 };
 

@@ -8,10 +8,12 @@
 #include "fruitcover/core/config.hpp"
 #include "fruitcover/planning/planner.hpp"
 #include "fruitcover/planning/planner_registry.hpp"
+#include "fruitcover/robot/collision.hpp"
 #include "fruitcover/robot/motion_planner.hpp"
 #include "fruitcover/sensor/camera.hpp"
 
 #include <cstdint>
+#include <optional>
 #include <string>
 
 namespace fruitcover::session {
@@ -19,13 +21,29 @@ namespace fruitcover::session {
 /// The arm and its base (the `robot` section).
 struct RobotConfig {
   std::string arm = "ur5";      ///< ur5 | ur5e
-  std::string base = "scene";   ///< static | gantry | scene (what the scene asks for, else static)
+  std::string base = "scene";   ///< static | gantry | rail | scene (what the scene asks for, else static)
+  /// Rail base: where the rail starts on the floor; it runs along world +x. Not set: a trial
+  /// lays it beside the scene's plants (robot::railBesidePlants); a real robot must set it.
+  std::optional<Vec3> rail_start;
+  std::optional<double> rail_length;  ///< m of travel; not set: the row's length plus 0.5 m at each end
+  double rail_height = robot::kRailHeight;  ///< height of the arm base above the rail (m)
 
   template <class Archive>
   void serialize(Archive& a) {
     a.visit("arm", arm, "UR model", Choices{{"ur5", "ur5e"}});
-    a.visit("base", base, "robot base; scene = what the scene asks for, else static", Choices{{"static", "gantry", "scene"}});
+    std::vector<std::string> bases = baseNames();
+    bases.emplace_back("scene");
+    a.visit("base", base, "robot base; scene = what the scene asks for, else static", Choices{bases});
+    a.visit("rail_start", rail_start,
+            "rail base: the rail's start on the floor [x, y, z], running along +x; ~ = beside the scene's plants");
+    a.visit("rail_length", rail_length, "rail base: travel (m); ~ = the row's length plus 0.5 m at each end",
+            Range{0.1, 1e4});
+    a.visit("rail_height", rail_height, "rail base: height of the arm base above the rail (m)", Range{0.1, 2.0});
   }
+
+  /// The base these settings describe, `base` being a base's name (not "scene"); a rail needs
+  /// rail_start and rail_length. Throws InputError naming `what` otherwise.
+  robot::BaseConfig baseConfig(const std::string& what) const;
 };
 
 /// How long a session runs and what it keeps (the `trial` section).
@@ -34,6 +52,9 @@ struct TrialSettings {
   std::string planner_name;          ///< the name reports group the trial by ("" = the planner)
   std::uint64_t seed = 1;            ///< every random choice of the trial flows from it
   double budget_s = 120.0;           ///< plan duration at which the trial ends (s)
+  /// When set, the budget is this plan duration per metre of row (s/m) times the row's length
+  /// (the plants' extent along x, the rail's direction): rows of any length get the same care.
+  std::optional<double> budget_per_metre;
   /// Consecutive steps without a motion before the trial ends early (the map has nothing left
   /// worth a move, or nothing is reachable); the metrics then stay as they are to the budget.
   int max_idle_steps = 10;
@@ -47,6 +68,9 @@ struct TrialSettings {
     a.visit("planner_name", planner_name, "name reports group the trial by (\"\" = the planner)");
     a.visit("seed", seed, "seed of every random choice", Range{0, 4.611686018427388e18});
     a.visit("budget", budget_s, "plan duration at which the trial ends (s)", Range{0.1, 1e6});
+    a.visit("budget_per_metre", budget_per_metre,
+            "when set, the budget is this plan duration (s) per metre of row (the plants' extent along x)",
+            Range{0.01, 1e5});
     a.visit("max_idle_steps", max_idle_steps, "steps without a motion in a row before the trial ends early",
             Range{1, 100000});
     a.visit("views", views, "keep the colour image at every viewpoint in views/");
