@@ -22,3 +22,7 @@ target_link_libraries(planning_bench PRIVATE fruitcover_bench_frames fruitcover:
 
 fruitcover_add_bench(environment_bench environment_bench.cpp)
 target_link_libraries(environment_bench PRIVATE fruitcover::sim)
+
+# Cost against row length on the generated glasshouse rows (issue 18); minutes per run.
+fruitcover_add_bench(row_scaling_bench row_scaling_bench.cpp)
+target_link_libraries(row_scaling_bench PRIVATE fruitcover::sim fruitcover::experiment)

@@ -536,12 +536,17 @@ std::string introduction(const std::vector<TrialRecord>& trials, const Group& gr
   for (const TrialRecord& t : trials) programs.insert(t.version + " at commit " + t.commit);
   std::string ran_on;
   for (const std::string& p : programs) ran_on += (ran_on.empty() ? "" : "; ") + p;
+  std::set<double> budgets;
+  for (const TrialRecord& t : trials) budgets.insert(t.budget_s);
+  // Rows given a budget per metre differ by scenario; each group's own is checked to agree.
+  const std::string budget = budgets.size() == 1 ? fmt::format("the {} s plan-duration budget", *budgets.begin())
+                                                 : std::string("each scenario's plan-duration budget");
   return fmt::format(
-      "{} trials ({}), run by {}. Values are the final ones of each trial (its summary.json, at the end of the {} s plan-duration "
-      "budget); curves are per-trial values held between motions on a {} s grid, mean ± standard deviation over the "
+      "{} trials ({}), run by {}. Values are the final ones of each trial (its summary.json, at the end of {}); "
+      "curves are per-trial values held between motions on a {} s grid, mean ± standard deviation over the "
       "trials. p-values: one-sided Mann–Whitney U tests in each metric's better direction (centre error: lower); bold "
       "where p < {}.",
-      trials.size(), counts, ran_on, trials.front().budget_s, options.grid_step_s, options.alpha);
+      trials.size(), counts, ran_on, budget, options.grid_step_s, options.alpha);
 }
 
 }  // namespace

@@ -14,6 +14,7 @@
 #include <cstring>
 #include <deque>
 #include <limits>
+#include <set>
 
 namespace fruitcover::map {
 
@@ -142,9 +143,17 @@ InsertStats RoiMap::insert(const LabelledScan& cloud) {
   return stats;
 }
 
+namespace {
+// Proximity cells packed into one number; defined with the proximity field below.
+Eigen::Vector3i unpackCell(std::uint64_t cell);
+std::uint64_t packCell(const Eigen::Vector3i& c);
+template <class Visit>
+void forEachOffset(int reach, Visit&& visit);
+}  // namespace
+
 void RoiMap::applyTransitions(const std::vector<RoiTransition>& transitions) {
   forgetInstances();
-  bool emptied = false;
+  std::vector<std::uint64_t> emptied;
   std::vector<std::uint64_t> new_cells;
   for (const RoiTransition& t : transitions) {
     const std::uint64_t cell = proximityCell(centerOf(t.key));
@@ -158,16 +167,27 @@ void RoiMap::applyTransitions(const std::vector<RoiTransition>& transitions) {
       auto it = roi_cells_.find(cell);
       if (it != roi_cells_.end() && --it->second == 0) {
         roi_cells_.erase(it);
-        emptied = true;
+        emptied.push_back(cell);
       }
     }
   }
-  if (emptied) {
-    // Distances cannot be raised incrementally: rebuild from the cells that still hold ROIs.
-    proximity_.clear();
-    for (const auto& [cell, count] : roi_cells_) {
-      addToProximity(cell);
+  if (!emptied.empty()) {
+    // Distances cannot be raised incrementally: forget them within reach of each emptied cell and
+    // add again every ROI cell whose reach overlaps there (within twice the reach). Outside, every
+    // distance already is the minimum over those cells, so the field is the whole rebuild's, at a
+    // cost bound by the emptied cells instead of by every ROI cell of a long row.
+    const int reach = proximityReach();
+    std::set<std::uint64_t> sources;
+    for (const std::uint64_t cell : emptied) {
+      const Eigen::Vector3i c = unpackCell(cell);
+      forEachOffset(reach, [&](const Eigen::Vector3i& o) { proximity_.erase(packCell(c + o)); });
+      forEachOffset(2 * reach, [&](const Eigen::Vector3i& o) {
+        const std::uint64_t source = packCell(c + o);
+        if (roi_cells_.count(source) > 0) sources.insert(source);
+      });
     }
+    for (const std::uint64_t cell : new_cells) sources.insert(cell);
+    for (const std::uint64_t cell : sources) addToProximity(cell);
   } else {
     for (const std::uint64_t cell : new_cells) {
       addToProximity(cell);
@@ -371,17 +391,31 @@ std::uint64_t packCell(const Eigen::Vector3i& c) {
   return axis(c.x()) | (axis(c.y()) << 21U) | (axis(c.z()) << 42U);
 }
 
+// Calls visit(offset) for every offset in the cube of half-width `reach` cells.
+template <class Visit>
+void forEachOffset(int reach, Visit&& visit) {
+  for (int i = -reach; i <= reach; ++i) {
+    for (int j = -reach; j <= reach; ++j) {
+      for (int k = -reach; k <= reach; ++k) visit(Eigen::Vector3i(i, j, k));
+    }
+  }
+}
+
 }  // namespace
 
 std::uint64_t RoiMap::proximityCell(const Vec3& p) const {
   return packCell((p / params_.proximity_resolution).array().floor().cast<int>());
 }
 
+int RoiMap::proximityReach() const {
+  return static_cast<int>(std::ceil(params_.proximity_max_distance / params_.proximity_resolution));
+}
+
 void RoiMap::addToProximity(std::uint64_t cell) {
   const double d_max = params_.proximity_max_distance;
   const double g = params_.proximity_resolution;
   const Eigen::Vector3i c = unpackCell(cell);
-  const int reach = static_cast<int>(std::ceil(d_max / g));
+  const int reach = proximityReach();
   for (int i = -reach; i <= reach; ++i) {
     for (int j = -reach; j <= reach; ++j) {
       for (int k = -reach; k <= reach; ++k) {
@@ -536,6 +570,8 @@ void RoiMap::rebuildDerived() {
     addToProximity(cell);
   }
 }
+
+std::size_t RoiMap::memoryBytes() const { return tree_->memoryUsage() + known_->memoryBytes(); }
 
 RoiMap RoiMap::load(const std::filesystem::path& path, MapParams params) {
   std::unique_ptr<RoiOcTree> tree = RoiOcTree::readFile(path);

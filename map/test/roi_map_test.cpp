@@ -90,6 +90,42 @@ TEST(MapChangeLog, MapsRecordTheirChanges) {
   EXPECT_FALSE(a.changes().since(before + 1).has_value());
 }
 
+// Removing ROI voxels updates the proximity field only near them, and the field is exactly the
+// one of a map built with the remaining ROI voxels alone.
+TEST(RoiMap, ProximityAfterRemovalsEqualsARebuild) {
+  RoiMap changed;
+  RoiMap fresh;
+  Rng rng(3);
+  std::vector<Key> keys;
+  for (int i = 0; i < 300; ++i) {
+    Key key;
+    ASSERT_TRUE(changed.keyOf(rng.uniform3(Vec3(-1.5, -0.3, 0.0), Vec3(1.5, 0.3, 1.0)), key));
+    changed.setVoxel(key, VoxelState::Occupied, true);
+    keys.push_back(key);
+  }
+  for (std::size_t i = 0; i < keys.size(); ++i) {
+    if (i % 3 == 0) {
+      changed.setVoxel(keys[i], VoxelState::Free);
+    }
+  }
+  for (std::size_t i = 0; i < keys.size(); ++i) {
+    if (i % 3 != 0 && changed.isRoi(keys[i])) fresh.setVoxel(keys[i], VoxelState::Occupied, true);
+  }
+  ASSERT_EQ(changed.roiVoxels().size(), fresh.roiVoxels().size());
+  int near = 0;
+  for (double x = -1.9; x <= 1.9; x += 0.025) {
+    for (double y = -0.7; y <= 0.7; y += 0.025) {
+      for (double z = -0.4; z <= 1.4; z += 0.05) {
+        const Vec3 p(x, y, z);
+        ASSERT_EQ(changed.proximityDistance(p), fresh.proximityDistance(p)) << p.transpose();
+        near += std::isfinite(fresh.proximityDistance(p)) ? 1 : 0;
+      }
+    }
+  }
+  EXPECT_GT(near, 1000);
+  EXPECT_EQ(changed.proximityGrid().dims, fresh.proximityGrid().dims);
+}
+
 TEST(RoiMap, RoiFrontierDefinition) {
   RoiMap map;
   const Key roi = keyAt(map, 0.505, 0.505, 0.505);

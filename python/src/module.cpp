@@ -506,12 +506,13 @@ struct Arm {
 };
 
 void bindRobot(py::module_& m) {
-  py::class_<Arm>(m, "Robot", "A UR arm (ur5, ur5e) on its base (static pole or ceiling gantry).")
+  py::class_<Arm>(m, "Robot", "A UR arm (ur5, ur5e) on its base: static pole, ceiling gantry or rail (the default "
+                                   "rail: 7 m along +x from (-0.5, -0.6), arm base 0.4 m up).")
       .def(py::init([](const std::string& arm, const std::string& base) {
              return Arm{robot::RobotModel(robot::UrParams::byName(arm, "arm"), robot::BaseConfig::byName(base, "base"))};
            }),
            "arm"_a = "ur5", "base"_a = "static")
-      .def_property_readonly("dof", [](const Arm& a) { return a.model.dof(); }, "joints (gantry axes first, then the arm's six)")
+      .def_property_readonly("dof", [](const Arm& a) { return a.model.dof(); }, "joints (gantry or rail axes first, then the arm's six)")
       .def_property_readonly("start", [](const Arm& a) { return vecArray(a.model.base().start); }, "start configuration")
       .def_property_readonly("lower_limits", [](const Arm& a) { return vecArray(a.model.lowerLimits()); })
       .def_property_readonly("upper_limits", [](const Arm& a) { return vecArray(a.model.upperLimits()); })

@@ -8,6 +8,7 @@
 #include "fruitcover/sim/viewer.hpp"
 
 #include <fmt/format.h>
+#include <sys/resource.h>
 #include <spdlog/spdlog.h>
 #include <nlohmann/json.hpp>
 
@@ -184,6 +185,8 @@ TrialResult runTrial(const scene::Scene& scene, const TrialConfig& config,
   TrialResult result;
   PhaseTimes trial_times;     // the trial's own phases (metrics, output)
   PhaseTimes recorded_times;  // everything up to the previous row
+  std::uint64_t history_map = 0;       // the map (identity) and revision voxel_first_row shows
+  std::uint64_t history_revision = 0;
   const auto times_so_far = [&] {
     PhaseTimes all = planner.phaseTimes();
     all += cameras.phaseTimes();
@@ -210,8 +213,22 @@ TrialResult runTrial(const scene::Scene& scene, const TrialConfig& config,
       // Closed before the row's wall time is stamped: each phase lies inside its own row's period.
       const ScopedPhase output_timer(trial_times, Phase::Output);
       if (config.trial.viewer) {
-        planner.map().knownSpace().forEachOccupied(
-            [&](const map::Key& key) { result.voxel_first_row.emplace(viewerVoxelKey(key), step); });
+        // Only where the map changed since the last row can a voxel have become occupied.
+        const map::RoiMap& map = planner.map();
+        const auto add = [&](const map::Key& key) { result.voxel_first_row.emplace(viewerVoxelKey(key), step); };
+        const std::optional<Aabb> changed =
+            map.identity() == history_map ? map.changes().since(history_revision) : std::optional<Aabb>{};
+        map::Key lo;
+        map::Key hi;
+        if (!changed) {
+          map.knownSpace().forEachOccupied(add);
+        } else if (!changed->empty() && map.keyOf(changed->min, lo) && map.keyOf(changed->max, hi)) {
+          map.knownSpace().forEachOccupiedIn(lo, hi, add);
+        } else if (!changed->empty()) {
+          map.knownSpace().forEachOccupied(add);  // a box reaching past the map's range
+        }
+        history_map = map.identity();
+        history_revision = map.changes().revision();
       }
       row.camera = robot.cameraPose();
       row.configuration = robot.configuration();
@@ -256,6 +273,9 @@ TrialResult runTrial(const scene::Scene& scene, const TrialConfig& config,
     }
   }
   result.wall_time_s = secondsSince(start);
+  result.map_memory_bytes = planner.map().memoryBytes();
+  rusage usage{};
+  if (getrusage(RUSAGE_SELF, &usage) == 0) result.peak_memory_bytes = static_cast<std::size_t>(usage.ru_maxrss) * 1024U;
   if (final_map != nullptr) {
     *final_map = planner.takeMap();
   }
@@ -371,6 +391,8 @@ nlohmann::json trialSummary(const TrialResult& result, const TrialConfig& config
       {"plan_duration_s", last.plan_duration_s},
       {"plan_length", last.plan_length},
       {"wall_time_s", result.wall_time_s},
+      {"map_memory_mb", static_cast<double>(result.map_memory_bytes) / 1e6},
+      {"peak_memory_mb", static_cast<double>(result.peak_memory_bytes) / 1e6},
       {"motions", static_cast<int>(result.rows.size()) - 1},
       {"steps", result.steps},
       {"end_reason", result.end_reason},

@@ -52,6 +52,8 @@ class KnownSpace {
   };
   void clear() { chunks_.clear(); }
   std::size_t chunkCount() const { return chunks_.size(); }
+  /// Bytes the chunks hold.
+  std::size_t memoryBytes() const { return chunks_.size() * sizeof(Chunk); }
 
   /// Calls `visit(key)` for every occupied voxel, chunk by chunk in no particular order; bricks
   /// without an occupied voxel are skipped by their count, so this reads a few bits per occupied
@@ -59,24 +61,26 @@ class KnownSpace {
   template <class Visit>
   void forEachOccupied(Visit&& visit) const {
     for (const auto& [id, chunk] : chunks_) {
-      const unsigned cx = static_cast<unsigned>(id >> 32U) << kChunkBits;
-      const unsigned cy = static_cast<unsigned>((id >> 16U) & 0xFFFFU) << kChunkBits;
-      const unsigned cz = static_cast<unsigned>(id & 0xFFFFU) << kChunkBits;
-      for (unsigned brick = 0; brick < kBricks; ++brick) {
-        if (chunk->occupied[brick] == 0) continue;
-        const unsigned bx = cx | ((brick & 7U) << 3U);
-        const unsigned by = cy | (((brick >> 3U) & 7U) << 3U);
-        const unsigned bz = cz | ((brick >> 6U) << 3U);
-        for (unsigned word = 0; word < 16; ++word) {
-          // State 2 is the high bit of a 2-bit field alone: keep the fields whose pattern is 10.
-          const std::uint64_t bits = chunk->bits[brick * 16U + word];
-          std::uint64_t occupied = bits & ~(bits << 1U) & 0xAAAAAAAAAAAAAAAAULL;
-          while (occupied != 0) {
-            const unsigned voxel = word * 32U + static_cast<unsigned>(__builtin_ctzll(occupied)) / 2U;
-            occupied &= occupied - 1U;
-            visit(Key(static_cast<octomap::key_type>(bx | (voxel & 7U)), static_cast<octomap::key_type>(by | ((voxel >> 3U) & 7U)),
-                      static_cast<octomap::key_type>(bz | (voxel >> 6U))));
-          }
+      visitOccupied(id, *chunk, visit);
+    }
+  }
+
+  /// The same for the occupied voxels with lo ≤ key ≤ hi (per axis), reading only the chunks
+  /// that box overlaps: a cost bound by the box, not by the map (the voxel history of a long row).
+  template <class Visit>
+  void forEachOccupiedIn(const Key& lo, const Key& hi, Visit&& visit) const {
+    const auto inside = [&](const Key& k) {
+      return k[0] >= lo[0] && k[0] <= hi[0] && k[1] >= lo[1] && k[1] <= hi[1] && k[2] >= lo[2] && k[2] <= hi[2];
+    };
+    for (unsigned x = lo[0] >> kChunkBits; x <= (hi[0] >> kChunkBits); ++x) {
+      for (unsigned y = lo[1] >> kChunkBits; y <= (hi[1] >> kChunkBits); ++y) {
+        for (unsigned z = lo[2] >> kChunkBits; z <= (hi[2] >> kChunkBits); ++z) {
+          const std::uint64_t id = (static_cast<std::uint64_t>(x) << 32U) | (static_cast<std::uint64_t>(y) << 16U) | z;
+          const auto it = chunks_.find(id);
+          if (it == chunks_.end()) continue;
+          visitOccupied(id, *it->second, [&](const Key& k) {
+            if (inside(k)) visit(k);
+          });
         }
       }
     }
@@ -103,6 +107,30 @@ class KnownSpace {
   };
 
  private:
+  template <class Visit>
+  static void visitOccupied(std::uint64_t id, const Chunk& chunk, Visit&& visit) {
+    const unsigned cx = static_cast<unsigned>(id >> 32U) << kChunkBits;
+    const unsigned cy = static_cast<unsigned>((id >> 16U) & 0xFFFFU) << kChunkBits;
+    const unsigned cz = static_cast<unsigned>(id & 0xFFFFU) << kChunkBits;
+    for (unsigned brick = 0; brick < kBricks; ++brick) {
+      if (chunk.occupied[brick] == 0) continue;
+      const unsigned bx = cx | ((brick & 7U) << 3U);
+      const unsigned by = cy | (((brick >> 3U) & 7U) << 3U);
+      const unsigned bz = cz | ((brick >> 6U) << 3U);
+      for (unsigned word = 0; word < 16; ++word) {
+        // State 2 is the high bit of a 2-bit field alone: keep the fields whose pattern is 10.
+        const std::uint64_t bits = chunk.bits[brick * 16U + word];
+        std::uint64_t occupied = bits & ~(bits << 1U) & 0xAAAAAAAAAAAAAAAAULL;
+        while (occupied != 0) {
+          const unsigned voxel = word * 32U + static_cast<unsigned>(__builtin_ctzll(occupied)) / 2U;
+          occupied &= occupied - 1U;
+          visit(Key(static_cast<octomap::key_type>(bx | (voxel & 7U)), static_cast<octomap::key_type>(by | ((voxel >> 3U) & 7U)),
+                    static_cast<octomap::key_type>(bz | (voxel >> 6U))));
+        }
+      }
+    }
+  }
+
   static std::uint64_t chunkId(const Key& key) {
     return (static_cast<std::uint64_t>(key[0] >> kChunkBits) << 32U) |
            (static_cast<std::uint64_t>(key[1] >> kChunkBits) << 16U) | static_cast<std::uint64_t>(key[2] >> kChunkBits);

@@ -270,6 +270,9 @@ class RoiMap {
   std::vector<FruitInstance> fruitInstances() const;
   const FruitInstanceTracker& instanceTracker() const { return *instances_; }
   MapCounts counts() const;
+  /// Bytes of the tree (OcTree::memoryUsage) and of the known-space chunks beside it: what the
+  /// map's size costs (the ROI set and proximity field, a few per cent more, are left out).
+  std::size_t memoryBytes() const;
 
   /// Saves the tree (.ot, both values) atomically.
   void save(const std::filesystem::path& path) const;
@@ -291,6 +294,8 @@ class RoiMap {
   void applyTransitions(const std::vector<RoiTransition>& transitions);
   void rebuildDerived();
   void addToProximity(std::uint64_t cell);
+  /// How many proximity cells d_max reaches.
+  int proximityReach() const;
   std::uint64_t proximityCell(const Vec3& point) const;
 
   MapParams params_;

@@ -125,6 +125,10 @@ struct TrialResult {
   std::string end_reason;         ///< "budget" or why it stopped early
   double wall_time_s = 0.0;
   int steps = 0;                  ///< planner steps, including those without a motion
+  std::size_t map_memory_bytes = 0;  ///< the final map's RoiMap::memoryBytes
+  /// The process's peak resident memory when the trial ended (getrusage): scene, renderer, map,
+  /// everything; with several trials in one process, the highest so far.
+  std::size_t peak_memory_bytes = 0;
   /// For the viewer's replay (when trial.viewer): the row after which each voxel of the map was
   /// first occupied, by packed key (viewerVoxelKey).
   std::unordered_map<std::uint64_t, int> voxel_first_row;
