@@ -267,8 +267,9 @@ constexpr const char* kViewerScript = R"JS(
   if (R) {
     R.structure.forEach(function (b) {
       const g = new THREE.BoxBufferGeometry(b.size[0], b.size[1], b.size[2]);
-      const o = b.kind === 'pole' ? new THREE.Mesh(g, new THREE.MeshLambertMaterial({ color: 0x707070 }))
-                                  : new THREE.LineSegments(new THREE.EdgesGeometry(g), new THREE.LineBasicMaterial({ color: 0x707070 }));
+      const filled = b.kind === 'pole' || b.kind === 'rail';  // a gantry's travel is drawn as edges
+      const o = filled ? new THREE.Mesh(g, new THREE.MeshLambertMaterial({ color: 0x707070 }))
+                       : new THREE.LineSegments(new THREE.EdgesGeometry(g), new THREE.LineBasicMaterial({ color: 0x707070 }));
       o.position.set(b.center[0], b.center[1], b.center[2]); robotGroup.add(o);
       if (b.kind === 'pole') all.expandByPoint(o.position);
       state.counts.robot_structure += 1;
