@@ -106,6 +106,13 @@ std::uint64_t nextMapIdentity() {
 
 }  // namespace
 
+std::optional<Aabb> MapChangeCursor::advance(const RoiMap& map) {
+  const std::optional<Aabb> changed = map.identity_ == identity_ ? map.changes_.since(revision_) : std::nullopt;
+  identity_ = map.identity_;
+  revision_ = map.changes_.revision();
+  return changed;
+}
+
 RoiMap::RoiMap(MapParams params)
     : params_(params),
       identity_(nextMapIdentity()),
@@ -198,6 +205,7 @@ void RoiMap::applyTransitions(const std::vector<RoiTransition>& transitions) {
 void RoiMap::clear() {
   forgetInstances();
   changes_.recordEverywhere();
+  identity_ = nextMapIdentity();
   tree_->clear();
   known_->clear();
   instances_->clear();

@@ -72,7 +72,6 @@ TEST(Collision, GridTestMatchesEveryCell) {
   EXPECT_LT(hits, 380);
 }
 
-// Clearing the cells a capsule touches leaves it free and every cell out of its reach as it was.
 // Updating the grid only where the map's change log says it changed gives exactly the grid of
 // a rebuild from the whole map, scan after scan: scans that carve free space through earlier
 // hits (voxels turning free) and add new hits, from origins around the region.
@@ -132,6 +131,7 @@ TEST(Collision, UpdatingWhereTheMapChangedEqualsARebuild) {
   }
 }
 
+// Clearing the cells a capsule touches leaves it free and every cell out of its reach as it was.
 TEST(Collision, ClearingCellsTouchingACapsuleFreesExactlyThoseCells) {
   const Aabb region{Vec3(-0.5, -0.5, 0.0), Vec3(0.5, 0.5, 1.0)};
   ObstacleGrid grid(region, 0.02);

@@ -48,16 +48,12 @@ planning::MotionResult PlannedArm::moveStraight(const Pose& camera) {
 }
 
 void PlannedArm::updateObstacles(const map::RoiMap& map) {
-  const std::optional<Aabb> changed =
-      map.identity() == map_identity_ ? map.changes().since(map_revision_) : std::optional<Aabb>{};
-  if (changed) {
+  if (const std::optional<Aabb> changed = map_changes_.advance(map)) {
     map_obstacles_.replaceOccupiedVoxels(map, *changed);
   } else {
     map_obstacles_ = structure_;
     map_obstacles_.addOccupiedVoxels(map);
   }
-  map_identity_ = map.identity();
-  map_revision_ = map.changes().revision();
   obstacles_ = map_obstacles_;
   robot::clearAroundArm(obstacles_, planner_.collision(), configuration());
 }

@@ -18,7 +18,7 @@ robot::BaseConfig RobotConfig::baseConfig(const std::string& what) const {
   try {
     return robot::BaseConfig::rail(*rail_start + Vec3(0, 0, rail_height), *rail_length);
   } catch (const InputError& e) {
-    throw InputError(fmt::format("{}: robot: {}", what, e.what()));
+    throw InputError(fmt::format("{}: robot.rail_start, robot.rail_length, robot.rail_height: {}", what, e.what()));
   }
 }
 

@@ -185,8 +185,7 @@ TrialResult runTrial(const scene::Scene& scene, const TrialConfig& config,
   TrialResult result;
   PhaseTimes trial_times;     // the trial's own phases (metrics, output)
   PhaseTimes recorded_times;  // everything up to the previous row
-  std::uint64_t history_map = 0;       // the map (identity) and revision voxel_first_row shows
-  std::uint64_t history_revision = 0;
+  map::MapChangeCursor history_changes;  // what changed in the map since voxel_first_row was last updated
   const auto times_so_far = [&] {
     PhaseTimes all = planner.phaseTimes();
     all += cameras.phaseTimes();
@@ -216,8 +215,7 @@ TrialResult runTrial(const scene::Scene& scene, const TrialConfig& config,
         // Only where the map changed since the last row can a voxel have become occupied.
         const map::RoiMap& map = planner.map();
         const auto add = [&](const map::Key& key) { result.voxel_first_row.emplace(viewerVoxelKey(key), step); };
-        const std::optional<Aabb> changed =
-            map.identity() == history_map ? map.changes().since(history_revision) : std::optional<Aabb>{};
+        const std::optional<Aabb> changed = history_changes.advance(map);
         map::Key lo;
         map::Key hi;
         if (!changed) {
@@ -227,8 +225,6 @@ TrialResult runTrial(const scene::Scene& scene, const TrialConfig& config,
         } else if (!changed->empty()) {
           map.knownSpace().forEachOccupied(add);  // a box reaching past the map's range
         }
-        history_map = map.identity();
-        history_revision = map.changes().revision();
       }
       row.camera = robot.cameraPose();
       row.configuration = robot.configuration();

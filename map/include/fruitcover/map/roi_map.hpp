@@ -201,11 +201,14 @@ class RoiMap {
   RoiMap(RoiMap&&) noexcept;
   RoiMap& operator=(RoiMap&&) noexcept;
 
-  /// Tells this map apart from every other map of the process (moved-from maps keep theirs), so
-  /// that a change log's revisions are compared with the same map's only.
+  /// Tells this map apart from every other map of the process, so that a change log's revisions
+  /// are compared with the same map's only; clear() gives the map a new one (a moved-from map
+  /// shares its identity with the map it moved into until then).
   std::uint64_t identity() const { return identity_; }
   /// Where the map changed, revision by revision.
   const MapChangeLog& changes() const { return changes_; }
+  /// Follows one map's changes for something kept beside it (see MapChangeCursor).
+  friend class MapChangeCursor;
 
   /// Inserts one labelled cloud (free rays, endpoint hits, ROI updates) and updates the ROI set
   /// and the proximity field.
@@ -299,7 +302,7 @@ class RoiMap {
   std::uint64_t proximityCell(const Vec3& point) const;
 
   MapParams params_;
-  std::uint64_t identity_ = 0;
+  std::uint64_t identity_ = 0;  ///< new on construction and on clear()
   MapChangeLog changes_;
   std::unique_ptr<RoiOcTree> tree_;
   std::unique_ptr<FrameInserter> inserter_;
@@ -319,6 +322,21 @@ class RoiMap {
   KeySet roi_voxels_;
   std::unordered_map<std::uint64_t, std::uint32_t> roi_cells_;  // proximity cell → ROI voxels in it
   std::unordered_map<std::uint64_t, float> proximity_;          // proximity cell → distance to nearest ROI cell
+};
+
+/// Follows a map's changes for something derived from it and kept beside it (the motion
+/// planner's obstacle grid, a trial's voxel history): each `advance` says where the map changed
+/// since the previous one, so the derived thing is redone only there. A value type.
+class MapChangeCursor {
+ public:
+  /// The box holding every change since the last call (empty: none), or nullopt when the derived
+  /// thing must be redone from the whole map: the first call, another map than last time, a
+  /// change everywhere, or more changes than the log keeps.
+  std::optional<Aabb> advance(const RoiMap& map);
+
+ private:
+  std::uint64_t identity_ = 0;  ///< the map followed (0 = none yet)
+  std::uint64_t revision_ = 0;  ///< its revision at the last call
 };
 
 }  // namespace fruitcover::map

@@ -37,7 +37,8 @@ struct GlobalPlannerParams {
   /// Frontiers (ROI and general) count only within this distance of the camera along x and y, a
   /// window that keeps a step's cost bound by what is near the arm on a row of any length; when
   /// the window holds none, it doubles until it holds some or the whole region. Not set: the
-  /// whole map. 4 m holds the paper's scenes from every camera position.
+  /// whole map. 4 m holds the paper's plant regions from every camera position (ROI voxels
+  /// farther away, e.g. false ones on a room's far wall, are left out).
   std::optional<double> frontier_radius = 4.0;
 
   /// The fields as a planner configuration names them (flat: the sampling and gain settings too).

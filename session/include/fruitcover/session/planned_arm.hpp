@@ -47,8 +47,7 @@ class PlannedArm : public planning::RobotInterface {
   /// Structure + the map's occupied voxels, kept up to date where the map changed (its change
   /// log): the whole map is walked only for a new map or a change everywhere.
   robot::ObstacleGrid map_obstacles_;
-  std::uint64_t map_identity_ = 0;  ///< the map map_obstacles_ follows (0 = none yet)
-  std::uint64_t map_revision_ = 0;  ///< its revision map_obstacles_ shows
+  map::MapChangeCursor map_changes_;  ///< what changed in the map since map_obstacles_ was made
   robot::ObstacleGrid obstacles_;  ///< map_obstacles_ with the arm's own surroundings cleared
   robot::MotionPlanner planner_;
 };
