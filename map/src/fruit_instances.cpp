@@ -1,5 +1,6 @@
 #include "fruitcover/map/fruit_instances.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
@@ -34,6 +35,36 @@ void forEachInstanceNeighbour(const Key& key, Visit&& visit) {
       }
     }
   }
+}
+
+// The direction from the known free space beside `members` into them (unit; zero when no face
+// neighbour is known free). The cameras saw these voxels from their free side, so a fruit's centre
+// lies the other way: a stand-in for the view direction where no segment recorded one.
+Vec3 inwardFromFreeSpace(const RoiOcTree& tree, const std::vector<Key>& members) {
+  static constexpr std::array<std::array<int, 3>, 6> kFaces{{{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}}};
+  Vec3 outward = Vec3::Zero();
+  for (const Key& key : members) {
+    for (const auto& d : kFaces) {
+      const Key n(static_cast<octomap::key_type>(key[0] + d[0]), static_cast<octomap::key_type>(key[1] + d[1]),
+                  static_cast<octomap::key_type>(key[2] + d[2]));
+      const RoiOcTreeNode* node = tree.search(n);
+      if (node != nullptr && !tree.isNodeOccupied(node)) outward += Vec3(d[0], d[1], d[2]);
+    }
+  }
+  return outward.norm() > 0.0 ? Vec3(-outward.normalized()) : Vec3::Zero();
+}
+
+constexpr std::size_t kMinShapePoints = 6;  // fitSuperellipsoid's least
+
+// The direction of the points' largest variance and their mean.
+std::pair<Vec3, Vec3> widestSpread(const std::vector<Vec3>& points) {
+  Vec3 mean = Vec3::Zero();
+  for (const Vec3& p : points) mean += p;
+  mean /= static_cast<double>(std::max<std::size_t>(points.size(), 1));
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
+  for (const Vec3& p : points) covariance += (p - mean) * (p - mean).transpose();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(covariance);
+  return {solver.eigenvectors().col(2), mean};  // eigenvalues ascending
 }
 
 int findInstanceRoot(std::vector<int>& parent, int id) {
@@ -392,6 +423,9 @@ std::vector<FruitInstance> FruitInstanceTracker::instances(const RoiOcTree& tree
         if (root[static_cast<std::size_t>(k)] == l) c.view_sum += evidence_[static_cast<std::size_t>(k - 1)].view_sum;
       }
     }
+    // A part no segment's evidence came with (a later part of an instance, or voxels no segment
+    // reached) still has a seen side: the one its free neighbours lie on.
+    if (c.view_sum.norm() <= 1e-9) c.view_sum = inwardFromFreeSpace(tree, c.members);
     candidates.push_back(std::move(c));
   }
   // The fits are independent (each reads only its own candidate and the thread-safe memo), so
@@ -744,21 +778,29 @@ void FruitInstanceTracker::refineSplit(Candidate& a, Candidate& b, double resolu
 void FruitInstanceTracker::splitElongated(std::vector<Candidate>& candidates, int& next_extra_id, double resolution,
                                          const ShapeFitParams& fit) const {
   // Two touching fruits that no frame has shown apart are one part; its fitted shape is then about
-  // twice as long as it is wide, which no fruit here is (aspect ≤ 1.3). Split such a part in two
-  // along its long axis (2-means on the projection), and keep the split when both halves are
-  // fruit-like.
+  // twice as long as it is wide, which no fruit here is (aspect ≤ 1.3), or, seen from afar, one
+  // round shape larger than any fruit. Split such a part in two (2-means on a projection), and
+  // keep the split when both halves are fruit-like: less elongated, or two fruit-sized shapes
+  // side by side.
   const std::size_t count = candidates.size();
   for (std::size_t i = 0; i < count; ++i) {
     if (candidates[i].merged_into >= 0 || static_cast<int>(candidates[i].members.size()) < 2 * params_.min_voxels) continue;
     const Superellipsoid& shape = candidates[i].fit.shape;
     Eigen::Index longest = 0;
     const double ratio = shape.axes.maxCoeff(&longest) / shape.axes.minCoeff();
-    if (ratio < params_.split_aspect) continue;
-    const Vec3 axis = shape.rotation.col(longest);
+    const bool elongated = ratio >= params_.split_aspect;
+    // Two round fruits side by side seen from afar can also fit one round shape, larger than any
+    // fruit here: such a part is split the same way when its halves are two fruits (below).
+    const bool oversized = shape.axes.maxCoeff() > params_.max_semi_axis;
+    if (!elongated && !oversized) continue;
+    // An elongated shape is cut across its long axis. An oversized one is often a patch seen from
+    // one side whose fit grew along the view: its points are cut across their own widest spread.
+    const auto [axis, origin] = elongated ? std::pair{Vec3(shape.rotation.col(longest)), shape.center}
+                                          : widestSpread(candidates[i].points);
     std::vector<double> t;
-    for (const Vec3& p : candidates[i].points) t.push_back((p - shape.center).dot(axis));
-    double lo = -0.5 * shape.axes[longest];
-    double hi = 0.5 * shape.axes[longest];
+    for (const Vec3& p : candidates[i].points) t.push_back((p - origin).dot(axis));
+    double lo = elongated ? -0.5 * shape.axes[longest] : *std::min_element(t.begin(), t.end());
+    double hi = elongated ? 0.5 * shape.axes[longest] : *std::max_element(t.begin(), t.end());
     for (int iteration = 0; iteration < 10; ++iteration) {
       double sum_lo = 0.0, sum_hi = 0.0;
       int n_lo = 0, n_hi = 0;
@@ -781,18 +823,30 @@ void FruitInstanceTracker::splitElongated(std::vector<Candidate>& candidates, in
       side.members.push_back(candidates[i].members[k]);
       side.points.push_back(candidates[i].points[k]);
     }
-    if (static_cast<int>(a.members.size()) < params_.min_voxels || static_cast<int>(b.members.size()) < params_.min_voxels) continue;
+    // An oversized part may hold a whole fruit and a small piece of its neighbour: the piece
+    // needs only enough points for a shape (it is reported only if it grows to min_voxels).
+    const std::size_t min_half = elongated ? static_cast<std::size_t>(params_.min_voxels) : kMinShapePoints;
+    if (a.members.size() < min_half || b.members.size() < min_half) continue;
     refineSplit(a, b, resolution, fit);
-    if (static_cast<int>(a.members.size()) < params_.min_voxels || static_cast<int>(b.members.size()) < params_.min_voxels) continue;
+    if (a.members.size() < min_half || b.members.size() < min_half) continue;
     a.fit = fitCandidate(a, fit);
     b.fit = fitCandidate(b, fit);
     const auto aspect = [](const Candidate& c) { return c.fit.shape.axes.maxCoeff() / c.fit.shape.axes.minCoeff(); };
-    if (aspect(a) >= ratio || aspect(b) >= ratio) continue;
+    if (elongated && (aspect(a) >= ratio || aspect(b) >= ratio)) continue;
+    if (!elongated && !twoFruitsSideBySide(a.fit.shape, b.fit.shape)) continue;
     if (a.members.size() < b.members.size()) std::swap(a, b);  // the larger half keeps the id
     b.id = next_extra_id++;
     candidates[i] = std::move(a);
     candidates.push_back(std::move(b));
   }
+}
+
+bool FruitInstanceTracker::twoFruitsSideBySide(const Superellipsoid& a, const Superellipsoid& b) const {
+  // Halves of one fruit's patch fit shapes around nearly the same centre; two fruits' centres lie
+  // about their radii apart. Both must be fruit-sized.
+  if (a.axes.maxCoeff() > params_.max_semi_axis || b.axes.maxCoeff() > params_.max_semi_axis) return false;
+  const double radii = a.axes.mean() + b.axes.mean();
+  return (a.center - b.center).norm() >= params_.apart_share * radii;
 }
 
 double FruitInstanceTracker::explainedShare(const Superellipsoid& shape, const std::vector<Vec3>& points, double tolerance,

@@ -12,7 +12,10 @@ namespace fruitcover::map {
 namespace {
 
 constexpr double kMinExponent = 0.1;
-constexpr double kExponentSpan = 1.8;  // ε in (0.1, 1.9): beyond that the shape has cusps
+constexpr double kExponentSpan = 1.8;
+// A centre this share of the mean semi-axis on the cameras' side of the points is a mirrored fit.
+constexpr double kMirroredShare = 0.3;
+constexpr double kFruitPoints = 150.0;  // surface voxels of a typical fruit seen all round (1 cm voxels)  // ε in (0.1, 1.9): beyond that the shape has cusps
 
 double powAbs(double x, double p) { return std::pow(std::max(std::abs(x), 1e-12), p); }
 
@@ -62,7 +65,9 @@ struct FitResiduals : Eigen::DenseFunctor<double> {
     }
     residuals[n + 3] = weight * params_.exponent_prior * (s.epsilon1 - 1.0) / 0.3;
     residuals[n + 4] = weight * params_.exponent_prior * (s.epsilon2 - 1.0) / 0.3;
-    residuals[n + 5] = weight * params_.size_prior * (mean_log - std::log(params_.typical_axis)) / 0.3;
+    // The size prior weighs as much as a fruit's worth of points, however few were seen: a patch
+    // says little about the fruit's size, a fruit seen all round outweighs it.
+    residuals[n + 5] = std::sqrt(kFruitPoints) * params_.size_prior * (mean_log - std::log(params_.typical_axis)) / 0.3;
     return 0;
   }
 
@@ -144,17 +149,36 @@ ShapeFitResult fitWeighted(std::span<const Vec3> points, std::span<const double>
     start.center = sphere_center;
     start.axes = Vec3::Constant(sphere_radius);
   }
-  Eigen::VectorXd x(11);
-  x.segment<3>(0) = start.center;
-  for (int i = 0; i < 3; ++i) x[3 + i] = std::log(start.axes[i]);
-  x.segment<3>(6).setZero();
-  x[9] = logit((1.0 - kMinExponent) / kExponentSpan);
-  x[10] = x[9];
   const FitResiduals residuals(points, weights, params);
-  Eigen::NumericalDiff<FitResiduals> differentiated(residuals);
-  Eigen::LevenbergMarquardt<Eigen::NumericalDiff<FitResiduals>> optimiser(differentiated);
-  optimiser.setMaxfev(params.max_evaluations);
-  const Eigen::LevenbergMarquardtSpace::Status status = optimiser.minimize(x);
+  const auto optimise = [&](const Superellipsoid& from, Eigen::VectorXd& x) {
+    x.resize(11);
+    x.segment<3>(0) = from.center;
+    for (int i = 0; i < 3; ++i) x[3 + i] = std::log(from.axes[i]);
+    x.segment<3>(6).setZero();
+    x[9] = logit((1.0 - kMinExponent) / kExponentSpan);
+    x[10] = x[9];
+    Eigen::NumericalDiff<FitResiduals> differentiated(residuals);
+    Eigen::LevenbergMarquardt<Eigen::NumericalDiff<FitResiduals>> optimiser(differentiated);
+    optimiser.setMaxfev(params.max_evaluations);
+    return optimiser.minimize(x);
+  };
+  // A seen surface faces the cameras, so the fruit's centre lies behind it. A flat patch fits a
+  // shape on either side; one well on the cameras' side (the points of a fruit seen all round
+  // surround its centre, which then lies near their mean) is the mirror image and is fitted again
+  // from the sphere placed behind the points (and left as that sphere when it turns round again).
+  Vec3 mean = Vec3::Zero();
+  for (const Vec3& p : points) mean += p;
+  mean /= static_cast<double>(points.size());
+  const auto in_front = [&](const Eigen::VectorXd& x) {
+    const double mean_axis = (x.segment<3>(3).array().exp().sum()) / 3.0;
+    return !view_direction.isZero() && (Vec3(x.segment<3>(0)) - mean).dot(view_direction) < -kMirroredShare * mean_axis;
+  };
+  Eigen::VectorXd x;
+  Eigen::LevenbergMarquardtSpace::Status status = optimise(start, x);
+  if (x.allFinite() && in_front(x)) {
+    status = optimise(result.shape, x);
+    if (in_front(x)) return result;
+  }
   if (!x.allFinite()) return result;
   const Superellipsoid fitted = decode(x, params);
   // A small patch lets the optimiser inflate the shape; a fit far larger than its points' extent

@@ -120,6 +120,28 @@ TEST(ShapeFit, TwoShapeSplitMovesTheCapsAcrossATiltedCut) {
   EXPECT_LE(wrong_after, 4);
 }
 
+TEST(ShapeFit, APatchBowedTowardsTheCamerasKeepsItsFruitBehindIt) {
+  // A lobe's hollow seen from a camera on −x bows towards the camera: a sphere fitted to it alone
+  // has its centre on the camera's side (8 cm in front). The fruit lies behind what was seen.
+  const Vec3 hollow_centre(-0.08, 0.0, 0.5);
+  std::vector<Vec3> patch;
+  for (double y = -0.02; y <= 0.0201; y += 0.004) {
+    for (double z = 0.48; z <= 0.5201; z += 0.004) {
+      const double dy = y, dz = z - 0.5;
+      patch.emplace_back(hollow_centre.x() + std::sqrt(0.08 * 0.08 - dy * dy - dz * dz), y, z);
+    }
+  }
+  Vec3 mean = Vec3::Zero();
+  for (const Vec3& p : patch) mean += p;
+  mean /= static_cast<double>(patch.size());
+  Vec3 sphere_centre;
+  double radius = 0.0;
+  ASSERT_TRUE(fitSphere(patch, sphere_centre, radius));
+  ASSERT_LT(sphere_centre.x(), mean.x() - 0.05);  // the premise: the patch alone says "in front"
+  const ShapeFitResult fit = fitSuperellipsoid(patch, Vec3(1, 0, 0));
+  EXPECT_GT(fit.shape.center.x(), mean.x());
+}
+
 TEST(ShapeFit, TooFewPointsGiveASphereBehindThem) {
   const std::vector<Vec3> points{Vec3(0, 0, 0), Vec3(0.02, 0, 0), Vec3(0, 0.02, 0)};
   const ShapeFitResult fit = fitSuperellipsoid(points, Vec3(0, 0, 1));
@@ -210,7 +232,11 @@ TEST(FruitInstances, CachedAndMemoisedInstancesAreTheFreshOnesExactly) {
 }
 
 TEST(FruitInstances, OneSegmentOverBothFirstIsSplitWhenFramesShowThemApart) {
-  RoiMap map;
+  // The split of oversized parts off (it would part the first frame's pair by its shape, as the
+  // next test shows), so that the later frames' votes are what parts them.
+  MapParams params;
+  params.instances.apart_share = 10.0;
+  RoiMap map(params);
   LabelledScan merged = frameOf(Vec3(-0.4, 0.0, 0.5));
   visibleSide(kLeft, 0.03, merged.origin, 1, merged);
   visibleSide(kRight, 0.03, merged.origin, 1, merged);  // the first frame's segmentation failed
@@ -226,6 +252,26 @@ TEST(FruitInstances, OneSegmentOverBothFirstIsSplitWhenFramesShowThemApart) {
   ASSERT_EQ(fruits.size(), 2U);
   EXPECT_LT(std::abs(fruits[0].center().y()) - 0.03375, 0.006);
   EXPECT_LT(fruits[0].center().y() * fruits[1].center().y(), 0.0);  // one each side
+}
+
+TEST(FruitInstances, APairSeenAsOneSegmentFromOneSideIsSplitBySize) {
+  // One frame, one segment over both fruits of the pair: one shape over their facing sides is
+  // larger than any fruit, and its halves' shapes lie a fruit's width apart: two fruits.
+  const auto fruitsWith = [](double apart_share) {
+    MapParams params;
+    params.instances.apart_share = apart_share;
+    RoiMap map(params);
+    LabelledScan merged = frameOf(Vec3(-0.4, 0.0, 0.5));
+    visibleSide(kLeft, 0.03, merged.origin, 1, merged);
+    visibleSide(kRight, 0.03, merged.origin, 1, merged);
+    map.insert(merged);
+    return map.fruitInstances();
+  };
+  ASSERT_EQ(fruitsWith(10.0).size(), 1U);  // the premise: without the size split it is one
+  const std::vector<FruitInstance> fruits = fruitsWith(MapParams{}.instances.apart_share);
+  ASSERT_EQ(fruits.size(), 2U);
+  EXPECT_LT(fruits[0].center().y() * fruits[1].center().y(), 0.0);
+  for (const FruitInstance& f : fruits) EXPECT_LT(std::abs(std::abs(f.center().y()) - 0.03375), 0.01) << "instance " << f.id;
 }
 
 TEST(FruitInstances, APairNoFrameShowsApartIsSplitByItsShape) {
@@ -335,6 +381,26 @@ TEST(FruitInstances, ABandSeenAcrossStackedFruitsIsSharedOutBetweenThem) {
   }
 }
 
+TEST(FruitInstances, AFruitLargerThanTheSizeRuleIsNotSplitIntoTwo) {
+  // A fruit of 5.5 cm radius, over instance_max_semi_axis: its part is oversized and is cut in
+  // two, but the halves are no two fruit-sized shapes side by side, so it stays one fruit.
+  const Vec3 c(0.0, 0.0, 0.5);
+  const auto fruitsWith = [&](double apart_share) {
+    MapParams params;
+    params.instances.apart_share = apart_share;
+    RoiMap map(params);
+    for (const Vec3& eye : {Vec3(-0.5, 0.0, 0.5), Vec3(-0.45, -0.15, 0.6), Vec3(-0.45, 0.15, 0.4)}) {
+      LabelledScan scan = frameOf(eye);
+      visibleSide(c, 0.055, eye, 1, scan);
+      map.insert(scan);
+    }
+    return map.fruitInstances();
+  };
+  const std::vector<FruitInstance> fruits = fruitsWith(MapParams{}.instances.apart_share);
+  ASSERT_EQ(fruits.size(), 1U);
+  EXPECT_LT((fruits[0].center() - c).norm(), 0.01);
+}
+
 TEST(FruitInstances, ClearForgetsEverythingAndUnsegmentedScansGiveOnePerPart) {
   RoiMap map;
   LabelledScan scan = frameOf(Vec3(-0.4, 0.0, 0.5));
@@ -353,6 +419,8 @@ TEST(FruitInstances, ClearForgetsEverythingAndUnsegmentedScansGiveOnePerPart) {
   EXPECT_GT(parts[0].id, 0);
   EXPECT_NE(parts[0].id, parts[1].id);
 }
+
+
 
 }  // namespace
 }  // namespace fruitcover::map

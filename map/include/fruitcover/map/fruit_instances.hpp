@@ -45,7 +45,10 @@ struct InstanceParams {
   /// Parts of a fruit seen around a leaf lie apart with a gap between them; two parts within this
   /// gap (m) that no frame showed as separate segments join when one compact shape fits both.
   double fragment_gap = 0.045;
-  double max_semi_axis = 0.05;    ///< … a shape with a longer semi-axis (m) spans two fruits
+  double max_semi_axis = 0.05;    ///< … a shape with a longer semi-axis (m) spans two fruits (and is split when it does)
+  /// An oversized part's two halves are two fruits when their centres lie this share of the sum of
+  /// their mean semi-axes apart (halves of one fruit's surface fit shapes about one centre).
+  double apart_share = 0.75;
   double fragment_share = 0.85;   ///< … and that has this share of each part's points within a voxel of its surface
   /// Instances whose fitted shape has less of its surface near their voxels are not reported:
   /// their points do not support a closed shape (a fruit seen from one side has about half).
@@ -115,9 +118,12 @@ class FruitInstanceTracker {
                                  std::size_t b, double resolution, const ShapeFitParams& fit) const;
   /// Frames that showed instances `a` and `b` (roots) as separate segments.
   int separateVotes(const std::vector<int>& root, int a, int b) const;
+  /// Splits parts whose shape is too long or too large for one fruit in two (see the definition).
   void splitElongated(std::vector<Candidate>& candidates, int& next_extra_id, double resolution,
                       const ShapeFitParams& fit) const;
   /// Moves points between the two halves of a split to the half whose surface is nearer.
+  /// Whether the halves of a split oversized part are two fruit-sized shapes side by side.
+  bool twoFruitsSideBySide(const Superellipsoid& a, const Superellipsoid& b) const;
   static void refineSplit(Candidate& a, Candidate& b, double resolution, const ShapeFitParams& fit);
   void refineTouching(std::vector<Candidate>& candidates, double resolution, const ShapeFitParams& fit) const;
   /// Share of `points` inside `shape` (when `inside_counts`) or within `tolerance` of its surface

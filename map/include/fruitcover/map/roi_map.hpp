@@ -74,7 +74,12 @@ struct MapParams {
     a.visit("instance_fragment_gap", instances.fragment_gap,
             "fruit parts never seen apart within this gap (m) join when one compact shape explains both", Range{0.0, 1.0});
     a.visit("instance_max_semi_axis", instances.max_semi_axis,
-            "a joined shape with a longer semi-axis (m) is two fruits, not one", Range{0.001, 1.0});
+            "a joined or fitted shape with a longer semi-axis (m) is two fruits, not one (a fitted one is split)",
+            Range{0.001, 1.0});
+    a.visit("instance_apart_share", instances.apart_share,
+            "an oversized part's halves are two fruits when their centres lie this share of their summed mean semi-axes "
+            "apart",
+            Range{0.0, 10.0});
     a.visit("instance_fragment_share", instances.fragment_share,
             "… when this share of each part's points lies within a voxel of the joined surface", Range{0.0, 1.0});
     a.visit("instance_min_surface_seen", instances.min_surface_seen,
@@ -86,7 +91,8 @@ struct MapParams {
     a.visit("shape_exponent_prior", shape_fit.exponent_prior,
             "fruit shape fit: residual (m per point) of superellipsoid exponents 0.3 away from 1", Range{0.0, 1.0});
     a.visit("shape_size_prior", shape_fit.size_prior,
-            "fruit shape fit: residual (m per point) of a mean semi-axis 30 % off shape_typical_axis; 0 turns it off",
+            "fruit shape fit: residual (m per point, as for a fruit's worth of 150 points however many were seen) of a "
+            "mean semi-axis 30 % off shape_typical_axis; 0 turns it off",
             Range{0.0, 1.0});
     a.visit("shape_typical_axis", shape_fit.typical_axis, "fruit shape fit: semi-axis of a typical fruit (m)",
             Range{0.001, 1.0});

@@ -39,7 +39,9 @@ struct ShapeFitParams {
   double axis_prior = 0.001;      ///< m of residual per point for a 20 % spread of the log semi-axes
   double exponent_prior = 0.001;  ///< m of residual per point for ε 0.3 away from 1
   /// A fruit seen from one side or in fragments does not show its size; the mean log semi-axis is
-  /// held weakly towards `typical_axis` (m of residual per point for a 30 % spread; 0 turns it off).
+  /// held towards `typical_axis` (m of residual per point of a fruit's worth of points, 150, for a
+  /// 30 % spread; 0 turns it off). Unlike the shape priors it does not grow with the points: a
+  /// small patch leans on it, a fruit seen all round outweighs it.
   double size_prior = 0.001;
   double typical_axis = 0.033;    ///< semi-axis of a typical fruit (m): sweet peppers and tomatoes, 24–45 mm
   double min_axis = 0.005;        ///< semi-axes are kept in [min_axis, max_axis] (m)
