@@ -884,8 +884,10 @@ FruitInstance FruitInstanceTracker::makeInstance(const RoiOcTree& tree, const Ca
     bool near = member_set.count(key) > 0;
     if (!near) forEachInstanceNeighbour(key, [&](const Key& n) { near = near || member_set.count(n) > 0; });
     seen += near ? 1 : 0;
+    if (!near) instance.unseen_direction += direction;
   }
   instance.surface_seen = static_cast<double>(seen) / static_cast<double>(instanceSurfaceDirections().size());
+  instance.unseen_direction /= static_cast<double>(instanceSurfaceDirections().size());
   return instance;
 }
 

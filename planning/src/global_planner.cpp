@@ -114,6 +114,11 @@ CandidateSet GlobalPlanner::sample(const map::RoiMap& map, const RobotInterface&
   {
     const ScopedPhase timer(set.times, Phase::Sampling);
     set.roi = sampleRoiTargeted(map, frontiers.roi, robot, params_.sampling, rng_, &set.roi_stats);
+    if (params_.sampling.shape_attempts > 0) {
+      const std::vector<Viewpoint> shaped =
+          sampleShapeAware(map, map.fruitInstances(), robot, params_.sampling, rng_, &set.shape_stats);
+      set.roi.insert(set.roi.end(), shaped.begin(), shaped.end());
+    }
     set.exploration = sampleExploration(map, frontiers.general, robot, params_.sampling, rng_, &set.exploration_stats);
   }
   std::optional<GainEvaluator> gains;

@@ -118,6 +118,41 @@ std::vector<Viewpoint> sampleRoiTargeted(const map::RoiMap& map, const std::vect
   return result;
 }
 
+std::vector<Viewpoint> sampleShapeAware(const map::RoiMap& map, const std::vector<map::FruitInstance>& fruits,
+                                        const RobotInterface& robot, const SamplingParams& params, Rng& rng,
+                                        SamplingStats* stats) {
+  SamplingStats local;
+  std::vector<Viewpoint> result;
+  // A lean under 0.1 is a fruit seen all round but for a ring or scattered spots: no side to face.
+  constexpr double kMinLean = 0.1;
+  constexpr double kConeCos = 0.7071;  // 45°
+  std::vector<const map::FruitInstance*> open;
+  for (const map::FruitInstance& f : fruits) {
+    if (f.surface_seen <= params.shape_max_seen && f.unseen_direction.norm() >= kMinLean) open.push_back(&f);
+  }
+  if (!open.empty()) {
+    for (int attempt = 0; attempt < params.shape_attempts; ++attempt) {
+      const map::FruitInstance& fruit = *open[rng.uniformIndex(open.size())];
+      const Vec3 lean = fruit.unseen_direction.normalized();
+      Vec3 direction = randomDirection(rng);
+      if (direction.dot(lean) < 0.0) direction = -direction;
+      // Into the cone around the lean: mix until within 45° (a few steps at most).
+      while (direction.dot(lean) < kConeCos) direction = (direction + lean).normalized();
+      const Vec3 surface = fruit.shape.radialSurfacePoint(direction);
+      const Vec3 eye = surface + rng.uniform(params.min_distance, params.max_distance) * direction;
+      ++local.drawn;
+      const Pose pose = uprightView(eye, fruit.center());
+      if (keepCandidate(map, robot, eye, surface, pose, local)) {
+        result.push_back({pose, fruit.center(), ViewpointKind::Roi});
+      }
+    }
+  }
+  if (stats != nullptr) {
+    *stats = local;
+  }
+  return result;
+}
+
 std::vector<Viewpoint> sampleExploration(const map::RoiMap& map, const std::vector<map::Key>& frontiers,
                                          const RobotInterface& robot, const SamplingParams& params, Rng& rng,
                                          SamplingStats* stats) {

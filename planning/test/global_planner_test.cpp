@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 #include <tbb/task_arena.h>
 
+#include <algorithm>
 #include <stdexcept>
 
 namespace fruitcover::planning {
@@ -205,6 +206,39 @@ TEST(GlobalPlanner, FrontiersComeFromTheWindowAroundTheCamera) {
   EXPECT_EQ(xs(GlobalPlanner(params, kIntrinsics, 1).frontiers(m, Vec3(5.0, 0.0, 0.5))), (std::vector<long>{0, 10}));
   params.frontier_radius.reset();
   EXPECT_EQ(xs(GlobalPlanner(params, kIntrinsics, 1).frontiers(m, Vec3(0.5, 0.0, 0.5))), (std::vector<long>{0, 10}));
+}
+
+TEST(Samplers, ShapeAwareCamerasFaceTheFruitsUnseenSide) {
+  // Two views of paper-1 leave every fruit seen from one side; a shape-aware camera lies beyond
+  // the fitted surface within 45° of the mean direction of its unseen part, looking at the centre.
+  const std::vector<map::FruitInstance> fruits = mapped().fruitInstances();
+  std::size_t open = 0;
+  for (const map::FruitInstance& f : fruits) open += f.surface_seen <= 0.9 && f.unseen_direction.norm() >= 0.1 ? 1 : 0;
+  ASSERT_GT(open, 0U);
+  ScriptedRobot robot;
+  robot.workspace = Aabb{Vec3(-3, -3, -3), Vec3(3, 3, 3)};
+  SamplingParams params;
+  params.shape_attempts = 200;
+  Rng rng(7);
+  SamplingStats stats;
+  const std::vector<Viewpoint> views = sampleShapeAware(mapped(), fruits, robot, params, rng, &stats);
+  EXPECT_EQ(stats.drawn, 200);
+  ASSERT_GT(views.size(), 10U);
+  for (const Viewpoint& v : views) {
+    const auto fruit = std::find_if(fruits.begin(), fruits.end(), [&](const map::FruitInstance& f) { return f.center() == v.target; });
+    ASSERT_NE(fruit, fruits.end());
+    const Vec3 out = (v.pose.translation() - fruit->center()).normalized();
+    EXPECT_GE(out.dot(fruit->unseen_direction.normalized()), 0.7071 - 1e-9);
+    EXPECT_GT((v.pose.translation() - fruit->center()).norm(), params.min_distance);
+    const Vec3 forward = v.pose.linear().col(0);  // a body frame: the camera looks along x
+    EXPECT_GT(forward.dot(-out), 1.0 - 1e-9);
+  }
+  Rng again(7);
+  const std::vector<Viewpoint> repeated = sampleShapeAware(mapped(), fruits, robot, params, again);
+  ASSERT_EQ(repeated.size(), views.size());
+  for (std::size_t i = 0; i < views.size(); ++i) EXPECT_TRUE(repeated[i].pose.isApprox(views[i].pose, 0.0));
+  params.shape_max_seen = 0.0;  // no fruit qualifies
+  EXPECT_TRUE(sampleShapeAware(mapped(), fruits, robot, params, rng).empty());
 }
 
 TEST(GlobalPlanner, ParamsFromYamlAreChecked) {

@@ -64,6 +64,9 @@ struct FruitInstance {
   double fit_rms = 0.0;            ///< RMS distance of those points to the shape (m)
   double volume = 0.0;             ///< of the shape (m³)
   double surface_seen = 0.0;       ///< share of the shape's surface within a voxel of an observed one
+  /// Mean of the unit directions from the centre to the shape's surface points not near an
+  /// observed voxel (not normalised: its length is the unseen share's lean; zero when all seen).
+  Vec3 unseen_direction = Vec3::Zero();
   Aabb box;                        ///< union of its voxel cubes
 
   Vec3 center() const { return shape.center; }

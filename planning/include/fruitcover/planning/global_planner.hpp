@@ -49,6 +49,10 @@ struct GlobalPlannerParams {
             Range{0, 100000});
     a.visit("min_distance", sampling.min_distance, "closest camera distance from its target (m)", Range{0.0, 10.0});
     a.visit("max_distance", sampling.max_distance, "farthest camera distance from its target (m)", Range{0.0, 10.0});
+    a.visit("shape_attempts", sampling.shape_attempts,
+            "shape-aware draws per sampling round: cameras facing a fitted fruit's unseen side (0: none)", Range{0, 100000});
+    a.visit("shape_max_seen", sampling.shape_max_seen,
+            "shape-aware draws aim at fruits with at most this share of their surface seen", Range{0.0, 1.0});
     a.visit("gain", gain.model, "information gain over the field of view's rays or one ray to the target");
     a.visit("rays_x", gain.rays_x, "rays across the image (bundle gain)", Range{1, 4096});
     a.visit("rays_y", gain.rays_y, "rays down the image (bundle gain)", Range{1, 4096});
@@ -110,6 +114,7 @@ struct CandidateSet {
   std::size_t roi_frontiers = 0;
   std::size_t general_frontiers = 0;
   SamplingStats roi_stats;
+  SamplingStats shape_stats;  ///< the shape-aware draws (their candidates join `roi`)
   SamplingStats exploration_stats;
 
   /// The list the paper's rule picks: ROI when its best utility exceeds `roi_threshold`.

@@ -18,6 +18,9 @@ struct SamplingParams {
   int exploration_targets = 100;  ///< distinct general frontiers per round
   double min_distance = 0.3;      ///< camera distance from its target (m)
   double max_distance = 0.5;
+  /// Shape-aware draws per round (0: none): cameras facing the unseen side of a fitted fruit.
+  int shape_attempts = 0;
+  double shape_max_seen = 0.9;    ///< … of fruits with at most this share of their surface seen
 };
 
 /// Why candidates were dropped, for reports and tests.
@@ -52,6 +55,16 @@ std::vector<Viewpoint> sampleRoiTargeted(const map::RoiMap& map, const std::vect
 std::vector<Viewpoint> sampleExploration(const map::RoiMap& map, const std::vector<map::Key>& frontiers,
                                          const RobotInterface& robot, const SamplingParams& params, Rng& rng,
                                          SamplingStats* stats = nullptr);
+
+/// Shape-aware sampling (next best view at a fitted fruit's unseen side, as Menon et al. 2022):
+/// `shape_attempts` draws, each of a fruit instance with at most `shape_max_seen` of its surface
+/// seen and a camera U[min, max] beyond its surface in a direction within 45° of the mean unseen
+/// direction, looking at its centre; kept on the tests of the other samplers (the line of sight
+/// to the surface point facing the camera). Fruits whose unseen part leans nowhere (seen round a
+/// ring) are skipped.
+std::vector<Viewpoint> sampleShapeAware(const map::RoiMap& map, const std::vector<map::FruitInstance>& fruits,
+                                        const RobotInterface& robot, const SamplingParams& params, Rng& rng,
+                                        SamplingStats* stats = nullptr);
 
 /// Unit vector pointing away from the occupied 26-neighbours of `key` (zero when none or when they
 /// balance out).
