@@ -12,10 +12,10 @@ namespace fruitcover::map {
 namespace {
 
 constexpr double kMinExponent = 0.1;
-constexpr double kExponentSpan = 1.8;
+constexpr double kExponentSpan = 1.8;  // ε in (0.1, 1.9): beyond that the shape has cusps
 // A centre this share of the mean semi-axis on the cameras' side of the points is a mirrored fit.
 constexpr double kMirroredShare = 0.3;
-constexpr double kFruitPoints = 150.0;  // surface voxels of a typical fruit seen all round (1 cm voxels)  // ε in (0.1, 1.9): beyond that the shape has cusps
+constexpr double kFruitPoints = 150.0;  // surface voxels of a typical fruit seen all round (1 cm voxels)
 
 double powAbs(double x, double p) { return std::pow(std::max(std::abs(x), 1e-12), p); }
 
