@@ -85,4 +85,21 @@ std::string htmlEscape(std::string_view text) {
   return out;
 }
 
+// Hand-written: none of the chosen libraries exposes a base64 encoder (OpenCV's is internal to its
+// persistence code), and the RFC's table is a few lines.
+std::string base64(std::string_view bytes) {
+  static constexpr std::string_view kTable = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  out.reserve((bytes.size() + 2) / 3 * 4);
+  for (std::size_t i = 0; i < bytes.size(); i += 3) {
+    const auto byte = [&](std::size_t k) { return k < bytes.size() ? static_cast<unsigned char>(bytes[k]) : 0U; };
+    const unsigned v = (byte(i) << 16U) | (byte(i + 1) << 8U) | byte(i + 2);
+    out += kTable[(v >> 18U) & 63U];
+    out += kTable[(v >> 12U) & 63U];
+    out += i + 1 < bytes.size() ? kTable[(v >> 6U) & 63U] : '=';
+    out += i + 2 < bytes.size() ? kTable[v & 63U] : '=';
+  }
+  return out;
+}
+
 }  // namespace fruitcover

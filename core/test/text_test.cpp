@@ -21,5 +21,18 @@ TEST(HtmlEscape, EscapesMarkupAndQuotesOnly) {
   EXPECT_EQ(htmlEscape(""), "");
 }
 
+TEST(Base64, Rfc4648TestVectorsAndBinaryBytes) {
+  // RFC 4648 §10.
+  EXPECT_EQ(base64(""), "");
+  EXPECT_EQ(base64("f"), "Zg==");
+  EXPECT_EQ(base64("fo"), "Zm8=");
+  EXPECT_EQ(base64("foo"), "Zm9v");
+  EXPECT_EQ(base64("foob"), "Zm9vYg==");
+  EXPECT_EQ(base64("fooba"), "Zm9vYmE=");
+  EXPECT_EQ(base64("foobar"), "Zm9vYmFy");
+  // Bytes above 127 and zeros (a signed char must not sign-extend into the table index).
+  EXPECT_EQ(base64(std::string("\xff\x00\xfe", 3)), "/wD+");
+}
+
 }  // namespace
 }  // namespace fruitcover

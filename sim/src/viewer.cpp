@@ -11,8 +11,11 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdlib>
+#include <numeric>
 #include <sstream>
 
 namespace fruitcover::sim {
@@ -52,28 +55,71 @@ json csvColumns(const std::string& text) {
 
 std::array<double, 3> triple(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
 
+// Voxels for the page, by their map keys (three little-endian uint16 each, base64): a voxel's centre
+// is key_origin + key × resolution exactly, and the page hands the keys to WebGL as they are (the
+// points' object transform scales them), so it decodes hundreds of thousands of voxels without a
+// loop over them. The same centres as a JSON array of millimetres took Chromium a second to parse.
+// Plain voxels come first, then ROI voxels; each kind ordered by the row after which the voxel was
+// first occupied, so the slider shows a prefix of each (`plain_up_to[k]`, `roi_up_to[k]`: how many
+// are occupied after row k).
 json voxelData(const map::RoiMap& map, const std::vector<map::FruitInstance>& instances,
                const std::unordered_map<std::uint64_t, int>* first_row) {
-  // Voxel centres as whole millimetres: a third of the size of decimal metres in the page.
-  json positions = json::array();
-  json roi = json::array();
-  json instance = json::array();
-  json rows = json::array();
-  const std::vector<map::OccupiedVoxel> voxels = map.occupiedVoxels(instances);
-  for (std::size_t i = 0; i < voxels.size(); ++i) {
-    for (int k = 0; k < 3; ++k) positions.push_back(std::lround(voxels[i].center[k] * 1000.0));
+  struct PageVoxel {
+    map::Key key;
+    int row = 0;
+    bool roi = false;
+    int instance = 0;
+  };
+  std::vector<PageVoxel> voxels;
+  for (const map::OccupiedVoxel& v : map.occupiedVoxels(instances)) {
+    PageVoxel page{map::Key(0, 0, 0), 0, v.roi, v.instance};
+    if (!map.keyOf(v.center, page.key)) continue;  // a leaf's centre is always inside the map
     if (first_row != nullptr) {
-      map::Key key;
-      const auto it = map.keyOf(voxels[i].center, key) ? first_row->find(sim::viewerVoxelKey(key)) : first_row->end();
-      rows.push_back(it == first_row->end() ? 0 : it->second);
+      const auto it = first_row->find(sim::viewerVoxelKey(page.key));
+      page.row = it == first_row->end() ? 0 : std::max(it->second, 0);
     }
-    if (voxels[i].roi) {
-      roi.push_back(i);
-      instance.push_back(voxels[i].instance);
+    voxels.push_back(page);
+  }
+  std::stable_sort(voxels.begin(), voxels.end(),
+                   [](const PageVoxel& a, const PageVoxel& b) { return std::pair(a.roi, a.row) < std::pair(b.roi, b.row); });
+  std::string keys;
+  keys.reserve(voxels.size() * 6);
+  json roi_instance = json::array();
+  int rows = 0;
+  std::array<Vec3, 2> lo{Vec3::Constant(kMaxWorldCoordinate), Vec3::Constant(kMaxWorldCoordinate)};
+  std::array<Vec3, 2> hi{Vec3::Constant(-kMaxWorldCoordinate), Vec3::Constant(-kMaxWorldCoordinate)};
+  std::size_t plain = 0;
+  for (const PageVoxel& v : voxels) {
+    for (int k = 0; k < 3; ++k) {
+      keys += static_cast<char>(v.key[k] & 0xFFU);
+      keys += static_cast<char>((v.key[k] >> 8U) & 0xFFU);
+    }
+    rows = std::max(rows, v.row + 1);
+    const Vec3 center = map.centerOf(v.key);
+    lo[v.roi] = lo[v.roi].cwiseMin(center);
+    hi[v.roi] = hi[v.roi].cwiseMax(center);
+    if (v.roi) {
+      roi_instance.push_back(v.instance);
+    } else {
+      ++plain;
     }
   }
-  json out = {{"resolution", map.resolution()}, {"positions_mm", positions}, {"roi", roi}, {"roi_instance", instance}};
-  if (first_row != nullptr) out["first_row"] = rows;
+  json out = {{"resolution", map.resolution()}, {"key_origin", triple(map.centerOf(map::Key(0, 0, 0)))},
+              {"count", voxels.size()},        {"plain_count", plain},
+              {"keys_b64", base64(keys)},      {"roi_instance", roi_instance}};
+  for (const bool roi : {false, true}) {
+    const bool any = roi ? plain < voxels.size() : plain > 0;
+    out[roi ? "roi_bounds" : "plain_bounds"] = any ? json{triple(lo[roi]), triple(hi[roi])} : json(nullptr);
+  }
+  if (first_row != nullptr) {
+    std::vector<std::size_t> plain_up_to(rows, 0);
+    std::vector<std::size_t> roi_up_to(rows, 0);
+    for (const PageVoxel& v : voxels) ++(v.roi ? roi_up_to : plain_up_to)[v.row];
+    std::partial_sum(plain_up_to.begin(), plain_up_to.end(), plain_up_to.begin());
+    std::partial_sum(roi_up_to.begin(), roi_up_to.end(), roi_up_to.begin());
+    out["plain_up_to"] = plain_up_to;
+    out["roi_up_to"] = roi_up_to;
+  }
   return out;
 }
 
@@ -160,11 +206,7 @@ constexpr const char* kViewerScript = R"JS(
 (function () {
   const D = window.FRUITCOVER_DATA;
   const state = { step: 0, counts: {} };
-  const renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
   const view = document.getElementById('view');
-  renderer.setPixelRatio(window.devicePixelRatio || 1);
-  renderer.setSize(view.clientWidth, view.clientHeight);
-  view.appendChild(renderer.domElement);
   const scene = new THREE.Scene();
   scene.background = new THREE.Color(0xf4f4f0);
   const camera = new THREE.PerspectiveCamera(45, view.clientWidth / view.clientHeight, 0.01, 100);
@@ -174,33 +216,46 @@ constexpr const char* kViewerScript = R"JS(
   const layers = {};
   function layer(name) { const g = new THREE.Group(); g.name = name; scene.add(g); layers[name] = g; return g; }
 
-  // Voxels: one instanced cube per occupied voxel; ROI voxels red.
-  const vox = D.voxels, n = vox.positions_mm.length / 3, roiSet = new Set(vox.roi);
+  // Voxels: occupied ones as one point cloud (hundreds of thousands stay responsive, also in software
+  // WebGL); ROI voxels, a few thousand, as instanced red cubes. The keys (see voxelData) go to WebGL
+  // as uint16 positions; the cloud's transform (origin + key × resolution) places them.
+  const vox = D.voxels, n = vox.count, plainCount = vox.plain_count, res = vox.resolution, origin = vox.key_origin;
+  const keys = (function () {
+    let bytes;
+    if (typeof Uint8Array.fromBase64 === 'function') {
+      bytes = Uint8Array.fromBase64(vox.keys_b64);  // native (Chromium 140+, Firefox 133+): a tenth of the loop's time
+    } else {
+      const text = atob(vox.keys_b64);
+      bytes = new Uint8Array(text.length);
+      for (let i = 0; i < bytes.length; ++i) bytes[i] = text.charCodeAt(i);
+    }
+    const little = new Uint8Array(new Uint16Array([1]).buffer)[0] === 1;
+    if (!little) for (let i = 0; i + 1 < bytes.length; i += 2) { const b = bytes[i]; bytes[i] = bytes[i + 1]; bytes[i + 1] = b; }
+    return new Uint16Array(bytes.buffer);
+  })();
   const box = new THREE.Box3();    // what the first view frames: fruit, ROI voxels and the camera path
   const all = new THREE.Box3();
-  // Occupied voxels as one point cloud (hundreds of thousands stay responsive, also in software
-  // WebGL); ROI voxels, a few thousand, as instanced cubes.
-  function voxelIds(pick) { const ids = []; for (let i = 0; i < n; ++i) if (pick(i)) ids.push(i); return ids; }
-  function position(i) { return new THREE.Vector3(vox.positions_mm[3 * i] / 1000, vox.positions_mm[3 * i + 1] / 1000, vox.positions_mm[3 * i + 2] / 1000); }
-  // With first_row (a trial's), voxels appear at the motion after which they were first occupied.
-  const firstRow = vox.first_row || null;
-  function byRow(ids) { if (firstRow) ids.sort(function (a, b) { return firstRow[a] - firstRow[b]; }); return ids; }
-  function countsUpTo(ids) { return function (k) { if (!firstRow) return ids.length; let c = 0; while (c < ids.length && firstRow[ids[c]] <= k) ++c; return c; }; }
-  const plain = byRow(voxelIds(function (i) { return !roiSet.has(i); }));
-  const plainUpTo = countsUpTo(plain);
-  const cloud = new Float32Array(plain.length * 3);
-  plain.forEach(function (i, k) { const p = position(i); all.expandByPoint(p); cloud[3 * k] = p.x; cloud[3 * k + 1] = p.y; cloud[3 * k + 2] = p.z; });
+  function bounds(b) { return b ? new THREE.Box3(new THREE.Vector3().fromArray(b[0]), new THREE.Vector3().fromArray(b[1])) : new THREE.Box3(); }
+  all.copy(bounds(vox.plain_bounds));
+  box.copy(bounds(vox.roi_bounds));
+  // With a trial's rows, how many voxels of each kind show after motion k; a map alone shows all.
+  function upTo(counts, total) { return function (k) { return counts && counts.length ? counts[Math.max(0, Math.min(k, counts.length - 1))] : total; }; }
+  const plainUpTo = upTo(vox.plain_up_to, plainCount), roiUpTo = upTo(vox.roi_up_to, n - plainCount);
   const cloudGeometry = new THREE.BufferGeometry();
-  cloudGeometry.setAttribute('position', new THREE.BufferAttribute(cloud, 3));
-  layer('occupied voxels').add(new THREE.Points(cloudGeometry, new THREE.PointsMaterial({ color: 0x8a8a80, size: vox.resolution, sizeAttenuation: true })));
-  const roiIds = byRow(voxelIds(function (i) { return roiSet.has(i); }));
-  const roiUpTo = countsUpTo(roiIds);
+  cloudGeometry.setAttribute('position', new THREE.BufferAttribute(keys.subarray(0, 3 * plainCount), 3));
+  const cloud = new THREE.Points(cloudGeometry, new THREE.PointsMaterial({ color: 0x8a8a80, size: res, sizeAttenuation: true }));
+  cloud.position.fromArray(origin); cloud.scale.setScalar(res);
+  cloud.frustumCulled = false;  // its bounding sphere would be a pass over every point; the view frames the plants anyway
+  layer('occupied voxels').add(cloud);
   let roiMesh = null;
-  if (roiIds.length) {
-    const s = vox.resolution * 0.95;
-    const mesh = new THREE.InstancedMesh(new THREE.BoxBufferGeometry(s, s, s), new THREE.MeshLambertMaterial({ color: 0xd02020 }), roiIds.length);
+  if (n > plainCount) {
+    const s = res * 0.95;
+    const mesh = new THREE.InstancedMesh(new THREE.BoxBufferGeometry(s, s, s), new THREE.MeshLambertMaterial({ color: 0xd02020 }), n - plainCount);
     const m = new THREE.Matrix4();
-    roiIds.forEach(function (i, k) { const p = position(i); box.expandByPoint(p); m.makeTranslation(p.x, p.y, p.z); mesh.setMatrixAt(k, m); });
+    for (let i = plainCount; i < n; ++i) {
+      m.makeTranslation(origin[0] + keys[3 * i] * res, origin[1] + keys[3 * i + 1] * res, origin[2] + keys[3 * i + 2] * res);
+      mesh.setMatrixAt(i - plainCount, m);
+    }
     layer('ROI voxels').add(mesh); roiMesh = mesh;
   }
   function showMapAt(k) {
@@ -208,8 +263,8 @@ constexpr const char* kViewerScript = R"JS(
     if (roiMesh) roiMesh.count = roiUpTo(k);
     state.counts.voxels_shown = plainUpTo(k) + roiUpTo(k);
   }
-  state.counts.roi_voxels = roiIds.length;
-  state.counts.voxels = plain.length + roiIds.length;
+  state.counts.roi_voxels = n - plainCount;
+  state.counts.voxels = n;
 
   // Fruit instances: fitted ellipsoids.
   const inst = layer('fruit instances');
@@ -302,6 +357,15 @@ constexpr const char* kViewerScript = R"JS(
       state.counts.robot_links = links.length;
     };
   }
+
+  // The WebGL context last: the browser starts its GPU process (in software, SwiftShader) while the
+  // page decodes and builds the scene above, so that work costs no time to the first frame.
+  // No multisampling: in software WebGL (SwiftShader, as in VMs and remote desktops) it cost 0.3–0.4 s
+  // of the first frame and slows every orbit, for smoother edges on frusta and boxes only.
+  const renderer = new THREE.WebGLRenderer({ antialias: false, preserveDrawingBuffer: true });
+  renderer.setPixelRatio(window.devicePixelRatio || 1);
+  renderer.setSize(view.clientWidth, view.clientHeight);
+  view.appendChild(renderer.domElement);
 
   // Camera framing and controls.
   if (box.isEmpty()) box.copy(all);

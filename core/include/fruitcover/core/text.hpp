@@ -1,7 +1,7 @@
 #pragma once
 /// @file
 /// Parsing numbers out of user text (SDF element bodies, command-line vectors, views files), and
-/// text into HTML.
+/// text into HTML and base64.
 
 #include "fruitcover/core/geometry.hpp"
 
@@ -35,5 +35,8 @@ std::vector<Pose> parseViews(std::string_view text, const std::string& source);
 
 /// Text with &, <, >, " escaped for HTML (element text and double-quoted attributes).
 std::string htmlEscape(std::string_view text);
+
+/// Standard base64 (RFC 4648, with padding): figures inlined as data URIs, binary arrays in pages.
+std::string base64(std::string_view bytes);
 
 }  // namespace fruitcover

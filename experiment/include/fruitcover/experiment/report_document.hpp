@@ -53,7 +53,4 @@ std::string renderMarkdown(const ReportDocument& document);
 /// so the page opens anywhere without its folder.
 std::string renderHtml(const ReportDocument& document, const std::function<std::string(const std::string&)>& png_bytes);
 
-/// Standard base64 (RFC 4648, with padding).
-std::string base64(const std::string& bytes);
-
 }  // namespace fruitcover::experiment
