@@ -29,6 +29,16 @@ if(FRUITCOVER_UNITY_BUILD)
   set(CMAKE_UNITY_BUILD ON)
   set(CMAKE_UNITY_BUILD_BATCH_SIZE 8)
 endif()
+option(FRUITCOVER_CCACHE "Compile through ccache when it is installed (scripts/setup.sh installs it)" ON)
+# ccache pays off when a folder is built again (a developer's next scripts/test.sh, a CI whose cache
+# persists): unchanged unity batches come from the cache. A fresh machine's first build gains
+# nothing from it and loses little (docs/performance.md, "Build and CI time").
+if(FRUITCOVER_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  find_program(FRUITCOVER_CCACHE_PROGRAM ccache)
+  if(FRUITCOVER_CCACHE_PROGRAM)
+    set(CMAKE_CXX_COMPILER_LAUNCHER "${FRUITCOVER_CCACHE_PROGRAM}")
+  endif()
+endif()
 
 # The paper authors' assets live beside the project checkout, never inside it.
 set(FRUITCOVER_SHARED_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared" CACHE PATH

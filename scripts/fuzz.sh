@@ -7,8 +7,8 @@
 # libFuzzer's random choices flow from --seed (default 1), so a run is a fixed sequence of inputs
 # and a slower machine runs a prefix of it: what CI finds, the same command finds again here.
 # --seed 0 draws a new seed per target (for hunting).
-#   usage: scripts/fuzz.sh [--seconds N] [--seed S] [--build DIR] [TARGET...]
-#   CI:    scripts/fuzz.sh --seconds 25            (10 targets, about 5 minutes, seed 1)
+#   usage: scripts/fuzz.sh [--seconds N] [--seed S] [--build DIR] [TARGET...]   (FRUITCOVER_FUZZ_JOBS: targets at a time)
+#   CI:    scripts/fuzz.sh --seconds 25            (10 targets, one per core: about 2 minutes on 2, seed 1)
 #   long:  scripts/fuzz.sh --seconds 1800 --seed 0 (the run docs/reliability.md reports)
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -36,17 +36,40 @@ ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:${ASAN_OPTIONS:-}" \
 UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:${UBSAN_OPTIONS:-}"
 export ASAN_OPTIONS UBSAN_OPTIONS
 if [[ -f "$here/scripts/lsan.supp" ]]; then export LSAN_OPTIONS="suppressions=$here/scripts/lsan.supp"; fi
+# Targets run side by side, one per core (libFuzzer is single-threaded, so each gets the core it
+# had when they ran one after another, and runs the same prefix of its fixed input sequence): on 2
+# cores the 10 × 25 s of CI take 2 minutes instead of 4.
+jobs="${FRUITCOVER_FUZZ_JOBS:-$(nproc 2>/dev/null || echo 2)}"
+
+fuzz_one() {
+  local target="$1" dir="$work/$1"
+  mkdir -p "$dir/corpus"
+  cp -n "$work/seeds/$target"/* "$dir/corpus/" 2>/dev/null || true
+  local inputs=("$dir/corpus")
+  [[ -d "$here/fuzz/regressions/$target" ]] && inputs+=("$here/fuzz/regressions/$target")
+  if (cd "$dir" && "$build/fuzz/fuzz_$target" -max_total_time="$seconds" -seed="$seed" -timeout=20 -rss_limit_mb=2560 -max_len=65536 \
+        -print_final_stats=1 -artifact_prefix="$dir/" "${inputs[@]}" > "$dir/fuzz.log" 2>&1); then
+    echo ok > "$dir/result"
+  else
+    echo finding > "$dir/result"
+  fi
+}
+
+for target in "${targets[@]}"; do rm -f "$work/$target/result"; done
+running=0
+for target in "${targets[@]}"; do
+  if ((running >= jobs)); then wait -n || true; running=$((running - 1)); fi
+  fuzz_one "$target" &
+  running=$((running + 1))
+done
+wait
+
 status=0
 printf '%-16s %12s %10s %s\n' target executions per_s result
 for target in "${targets[@]}"; do
   dir="$work/$target"
-  mkdir -p "$dir/corpus"
-  cp -n "$work/seeds/$target"/* "$dir/corpus/" 2>/dev/null || true
-  inputs=("$dir/corpus")
-  [[ -d "$here/fuzz/regressions/$target" ]] && inputs+=("$here/fuzz/regressions/$target")
   log="$dir/fuzz.log"
-  if (cd "$dir" && "$build/fuzz/fuzz_$target" -max_total_time="$seconds" -seed="$seed" -timeout=20 -rss_limit_mb=2560 -max_len=65536 \
-        -print_final_stats=1 -artifact_prefix="$dir/" "${inputs[@]}" > "$log" 2>&1); then
+  if [[ "$(cat "$dir/result" 2>/dev/null)" == ok ]]; then
     result=ok
   else
     result="FINDING (see $log)"

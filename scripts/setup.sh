@@ -13,7 +13,7 @@ build_dir="${1:-$here/build}"
 shift || true
 
 packages=(
-  build-essential cmake ninja-build pkg-config
+  build-essential cmake ninja-build pkg-config ccache
   libeigen3-dev liboctomap-dev libembree-dev libassimp-dev libstb-dev
   libopencv-dev
   libompl-dev libboost-serialization-dev libboost-filesystem-dev libboost-system-dev libode-dev
