@@ -29,7 +29,7 @@ if(FRUITCOVER_UNITY_BUILD)
   set(CMAKE_UNITY_BUILD ON)
   set(CMAKE_UNITY_BUILD_BATCH_SIZE 8)
 endif()
-option(FRUITCOVER_CCACHE "Compile through ccache when it is installed (scripts/setup.sh installs it)" ON)
+option(FRUITCOVER_CCACHE "Compile through ccache when it is installed (scripts/setup.sh installs it where apt can)" ON)
 # ccache pays off when a folder is built again (a developer's next scripts/test.sh, a CI whose cache
 # persists): unchanged unity batches come from the cache. A fresh machine's first build gains
 # nothing from it and loses little (docs/performance.md, "Build and CI time").

@@ -13,7 +13,7 @@ build_dir="${1:-$here/build}"
 shift || true
 
 packages=(
-  build-essential cmake ninja-build pkg-config ccache
+  build-essential cmake ninja-build pkg-config
   libeigen3-dev liboctomap-dev libembree-dev libassimp-dev libstb-dev
   libopencv-dev
   libompl-dev libboost-serialization-dev libboost-filesystem-dev libboost-system-dev libode-dev
@@ -50,6 +50,19 @@ if ((${#missing[@]})); then
   "${sudo_cmd[@]}" apt-get update -qq
   "${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
+
+# Optional: ccache speeds up rebuilds of a folder (CMakeLists.txt uses it when found). A machine
+# that cannot install it builds without it.
+optional=(ccache)
+for p in "${optional[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    sudo_cmd=()
+    [[ $(id -u) -eq 0 ]] || sudo_cmd=(sudo)
+    if ! DEBIAN_FRONTEND=noninteractive "${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "$p" > /dev/null 2>&1; then
+      echo "fruitcover setup: optional $p not installed (apt could not); building without it" >&2
+    fi
+  fi
+done
 
 jobs="$(nproc 2>/dev/null || echo 2)"
 cmake -S "$here" -B "$build_dir" -G Ninja "$@"
