@@ -20,12 +20,19 @@ import tempfile
 
 CHROMIUM = ["chromium", "--headless", "--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
             "--hide-scrollbars", "--window-size=1200,800", "--virtual-time-budget=10000"]
+# A page that starts WebGL (chromium's GPU process, SwiftShader's set-up) and then opens the viewer:
+# the viewer's first frame as in a browser already running. Also used by sim/test/viewer_browser_test.py.
 LAUNCHER = """<!DOCTYPE html><html><body><canvas width="8" height="8"></canvas><script>
 const gl = document.querySelector('canvas').getContext('webgl');
 gl.clearColor(1, 1, 1, 1); gl.clear(gl.COLOR_BUFFER_BIT); gl.finish();
 location.replace({url});
 </script></body></html>
 """
+
+
+def launcher_html(page):
+    """The launcher page that opens `page` (a path) once WebGL is up."""
+    return LAUNCHER.replace("{url}", json.dumps(page.resolve().as_uri()))
 
 
 def first_frame(url):
@@ -46,7 +53,7 @@ def main():
         launchers = {}
         for k, page in enumerate(args.pages):
             launchers[page] = pathlib.Path(folder) / f"launcher{k}.html"
-            launchers[page].write_text(LAUNCHER.replace("{url}", json.dumps(page.resolve().as_uri())))
+            launchers[page].write_text(launcher_html(page))
         for _ in range(args.loads):
             for page in args.pages:
                 times[page, "fresh"].append(first_frame(page.resolve().as_uri()))

@@ -358,8 +358,8 @@ constexpr const char* kViewerScript = R"JS(
     };
   }
 
-  // The WebGL context last: the browser starts its GPU process (in software, SwiftShader) while the
-  // page decodes and builds the scene above, so that work costs no time to the first frame.
+  // The WebGL context last: the browser's GPU process (in software, SwiftShader) may still be
+  // starting, and the page's decoding and scene building above can overlap that start.
   // No multisampling: in software WebGL (SwiftShader, as in VMs and remote desktops) it cost 0.3–0.4 s
   // of the first frame and slows every orbit, for smoother edges on frusta and boxes only.
   const renderer = new THREE.WebGLRenderer({ antialias: false, preserveDrawingBuffer: true });

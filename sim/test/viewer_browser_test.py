@@ -28,21 +28,17 @@ CHROMIUM = ["chromium", "--headless", "--no-sandbox", "--use-angle=swiftshader",
             "--enable-logging=stderr", "--v=0"]  # the page's console messages on stderr, as "CONSOLE" lines
 
 
-# A page that starts WebGL (chromium's GPU process, SwiftShader's set-up) and then opens the viewer:
-# the viewer's first frame as in a browser already running, which is how a user opens it. A fresh
-# `chromium --dump-dom` pays 0.5-1.3 s of GPU start inside the page's first WebGL call on this 2-core
-# machine (docs/performance.md, "Trial viewer").
-WARM_LAUNCHER = """<!DOCTYPE html><html><body><canvas width="8" height="8"></canvas><script>
-const gl = document.querySelector('canvas').getContext('webgl');
-gl.clearColor(1, 1, 1, 1); gl.clear(gl.COLOR_BUFFER_BIT); gl.finish();
-location.replace({url});
-</script></body></html>
-"""
+# The viewer's first frame as in a browser already running, which is how a user opens it: a
+# launcher page starts WebGL first (scripts/viewer_first_frame.py). A fresh `chromium --dump-dom`
+# pays 0.5-1.3 s of GPU start inside the page's first WebGL call on this 2-core machine
+# (docs/performance.md, "Trial viewer").
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[2] / "scripts"))
+from viewer_first_frame import launcher_html  # noqa: E402
 
 
 def warm_page_state(page):
     launcher = page.with_name(page.stem + "-warm-launcher.html")
-    launcher.write_text(WARM_LAUNCHER.replace("{url}", json.dumps(page.resolve().as_uri())))
+    launcher.write_text(launcher_html(page))
     try:
         return page_state(page, url=launcher.resolve().as_uri())
     finally:
