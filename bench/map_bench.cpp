@@ -16,6 +16,8 @@
 #include <octomap/OcTree.h>
 #include <tbb/global_control.h>
 
+#include <sys/resource.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -43,17 +45,31 @@ octomap::point3d originOf(const LabelledScan& c) {
   return {static_cast<float>(c.origin.x()), static_cast<float>(c.origin.y()), static_cast<float>(c.origin.z())};
 }
 
+// Minor page faults of the process so far: first touches of fresh memory, which cost this
+// machine's VM about 10 µs a page (0.1–0.3 µs on bare metal), so they are counted apart.
+long minorFaults() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return usage.ru_minflt;
+}
+
 // Inserts all ten frames into a fresh map; returns seconds.
-double insertOurs(const Frames& f) {
+double insertOurs(const Frames& f, long* faults = nullptr) {
   map::RoiMap m;
+  const long faults_before = minorFaults();
   const auto start = std::chrono::steady_clock::now();
   for (const auto& cloud : f.clouds) {
     m.insert(cloud);
   }
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (faults != nullptr) {
+    *faults = minorFaults() - faults_before;
+  }
+  return seconds;
 }
 
-double insertStock(const Frames& f, const std::vector<octomap::Pointcloud>& clouds) {
+double insertStock(const Frames& f, const std::vector<octomap::Pointcloud>& clouds, long* faults = nullptr) {
+  const long faults_before = minorFaults();
   octomap::OcTree tree(0.01);
   tree.setProbHit(0.7);
   tree.setProbMiss(0.4);
@@ -63,7 +79,11 @@ double insertStock(const Frames& f, const std::vector<octomap::Pointcloud>& clou
   for (std::size_t i = 0; i < clouds.size(); ++i) {
     tree.insertPointCloud(clouds[i], originOf(f.clouds[i]));
   }
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (faults != nullptr) {
+    *faults = minorFaults() - faults_before;
+  }
+  return seconds;
 }
 
 void insertionOurs(benchmark::State& state, const std::string& world) {
@@ -89,11 +109,13 @@ void insertionOurs(benchmark::State& state, const std::string& world) {
     sum.update_ms += s.update_ms;
     sum.proximity_ms += s.proximity_ms;
     sum.free_updates += s.free_updates;
+    sum.ray_steps += s.ray_steps;
   }
   state.counters["raycast_ms"] = sum.raycast_ms / 10.0;
   state.counters["tree_update_ms"] = sum.update_ms / 10.0;
   state.counters["proximity_ms"] = sum.proximity_ms / 10.0;
   state.counters["free_voxels_per_frame"] = static_cast<double>(sum.free_updates) / 10.0;
+  state.counters["ray_steps_per_frame"] = static_cast<double>(sum.ray_steps) / 10.0;
 }
 
 void insertionStock(benchmark::State& state, const std::string& world) {
@@ -121,9 +143,11 @@ void insertionRatio(benchmark::State& state, const std::string& world) {
   }
   std::vector<double> ours;
   std::vector<double> stock;
+  long ours_faults = 0;
+  long stock_faults = 0;
   for (auto _ : state) {
-    ours.push_back(insertOurs(f));
-    stock.push_back(insertStock(f, clouds));
+    ours.push_back(insertOurs(f, &ours_faults));
+    stock.push_back(insertStock(f, clouds, &stock_faults));
     state.SetIterationTime(ours.back() + stock.back());
   }
   const auto median = [](std::vector<double> v) {
@@ -133,6 +157,9 @@ void insertionRatio(benchmark::State& state, const std::string& world) {
   state.counters["ours_ms_per_frame"] = 100.0 * median(ours);
   state.counters["stock_ms_per_frame"] = 100.0 * median(stock);
   state.counters["speedup"] = median(stock) / median(ours);
+  // From the last round: minor page faults per frame (see minorFaults()).
+  state.counters["ours_faults_per_frame"] = static_cast<double>(ours_faults) / 10.0;
+  state.counters["stock_faults_per_frame"] = static_cast<double>(stock_faults) / 10.0;
 }
 
 void BM_Insert_World14_Ours(benchmark::State& s) { insertionOurs(s, "world14"); }

@@ -98,38 +98,65 @@ class BrickMap {
   std::vector<std::uint64_t> codes_;
 };
 
-// Marks voxels of one chunk of rays; remembers the last brick because consecutive steps of a ray
-// mostly stay in it.
 // Bits of a 3-bit value spread to every third position (local Morton index).
 constexpr unsigned kSpread3[8] = {0, 1, 8, 9, 64, 65, 72, 73};
+// The same for a 2-bit value: a brick's 64-bit word holds one aligned 4³ block of voxels, and
+// this is a voxel's bit inside its word.
+constexpr unsigned kSpread2[4] = {0, 1, 8, 9};
 
+// Marks voxels of one chunk of rays. Free marks are gathered in a register word for the current
+// 4³ block and written when a ray leaves it (a ray's consecutive steps mostly stay in a block, and
+// an OR into memory per step made every step wait on the last one's store); the last brick is
+// remembered because consecutive blocks mostly share it.
 class BrickMarker {
  public:
   explicit BrickMarker(BrickMap& map) : map_(map) {}
-  void markFree(const OcTreeKey& k) { bit(k, &Brick::free); }
-  void markOccupied(const OcTreeKey& k, bool is_roi) {
-    bit(k, &Brick::occupied);
-    if (is_roi) {
-      bit(k, &Brick::roi);
+  void markFree(unsigned x, unsigned y, unsigned z) {
+    const std::uint64_t block = (x >> 2U) | (std::uint64_t{y >> 2U} << 14U) | (std::uint64_t{z >> 2U} << 28U);
+    if (block != block_) {
+      flush();
+      block_ = block;
     }
+    word_ |= std::uint64_t{1} << (kSpread2[x & 3U] | (kSpread2[y & 3U] << 1U) | (kSpread2[z & 3U] << 2U));
+  }
+  void markOccupied(const OcTreeKey& k, bool is_roi) {
+    const unsigned index = kSpread3[k[0] & 7U] | (kSpread3[k[1] & 7U] << 1U) | (kSpread3[k[2] & 7U] << 2U);
+    Brick& brick = brickOf(k[0] >> 3U, k[1] >> 3U, k[2] >> 3U);
+    const std::uint64_t bit = std::uint64_t{1} << (index & 63U);
+    brick.occupied[index >> 6U] |= bit;
+    if (is_roi) {
+      brick.roi[index >> 6U] |= bit;
+    }
+  }
+  /// Writes the gathered free marks; call at the end of each ray.
+  void flush() {
+    if (word_ == 0) {
+      return;
+    }
+    const auto x4 = static_cast<unsigned>(block_ & 0x3FFFU);
+    const auto y4 = static_cast<unsigned>((block_ >> 14U) & 0x3FFFU);
+    const auto z4 = static_cast<unsigned>(block_ >> 28U);
+    brickOf(x4 >> 1U, y4 >> 1U, z4 >> 1U).free[(x4 & 1U) | ((y4 & 1U) << 1U) | ((z4 & 1U) << 2U)] |= word_;
+    word_ = 0;
   }
 
  private:
-  void bit(const OcTreeKey& k, std::uint64_t (Brick::*plane)[8]) {
-    const int bx = k[0] >> 3U;
-    const int by = k[1] >> 3U;
-    const int bz = k[2] >> 3U;
-    if (bx != last_[0] || by != last_[1] || bz != last_[2]) {
-      last_slot_ = map_.slot(bx, by, bz);
-      last_[0] = bx;
-      last_[1] = by;
-      last_[2] = bz;
+  Brick& brickOf(unsigned bx, unsigned by, unsigned bz) {
+    const auto x = static_cast<int>(bx);
+    const auto y = static_cast<int>(by);
+    const auto z = static_cast<int>(bz);
+    if (x != last_[0] || y != last_[1] || z != last_[2]) {
+      last_slot_ = map_.slot(x, y, z);
+      last_[0] = x;
+      last_[1] = y;
+      last_[2] = z;
     }
-    const unsigned index = kSpread3[k[0] & 7U] | (kSpread3[k[1] & 7U] << 1U) | (kSpread3[k[2] & 7U] << 2U);
-    (map_.brick(last_slot_).*plane)[index >> 6U] |= std::uint64_t{1} << (index & 63U);
+    return map_.brick(last_slot_);
   }
 
   BrickMap& map_;
+  std::uint64_t block_ = ~std::uint64_t{0};
+  std::uint64_t word_ = 0;
   int last_[3] = {-1, -1, -1};
   std::uint32_t last_slot_ = 0;
 };
@@ -139,9 +166,14 @@ constexpr double kMaxRange = 15.0;
 
 enum class UpdateKind : std::uint8_t { Free, Occupied, OccupiedRoi };
 
+// The Morton code of a key (48 bits) and the kind of its update in one word: a frame has about
+// a million updates, and fresh memory is dear (page faults), so they take 8 bytes each, not 16.
 struct Update {
-  std::uint64_t code;  // Morton code of the key (48 bits)
-  UpdateKind kind;
+  Update(std::uint64_t morton_code, UpdateKind update_kind)
+      : packed((morton_code << 2U) | static_cast<std::uint64_t>(update_kind)) {}
+  std::uint64_t code() const { return packed >> 2U; }
+  UpdateKind kind() const { return static_cast<UpdateKind>(packed & 3U); }
+  std::uint64_t packed;
 };
 
 // One subtree of the update, left by the descent above it for a worker thread.
@@ -190,7 +222,7 @@ class BatchApplier {
     if (!tree_.nodeHasChildren(node) && !created) {
       // A pruned leaf: free updates on clamped free space change nothing (OctoMap's early abort).
       const bool all_no_op = node->getLogOdds() <= clamp_min_ &&
-                             std::all_of(begin, end, [](const Update& u) { return u.kind == UpdateKind::Free; });
+                             std::all_of(begin, end, [](const Update& u) { return u.kind() == UpdateKind::Free; });
       if (all_no_op) {
         return;
       }
@@ -200,11 +232,8 @@ class BatchApplier {
     const unsigned shift = 3U * (tree_.getTreeDepth() - 1U - depth);
     const Update* child_begin = begin;
     while (child_begin != end) {
-      const auto child_index = static_cast<unsigned>((child_begin->code >> shift) & 7U);
-      const Update* child_end = child_begin + 1;
-      while (child_end != end && ((child_end->code >> shift) & 7U) == child_index) {
-        ++child_end;
-      }
+      const auto child_index = static_cast<unsigned>((child_begin->code() >> shift) & 7U);
+      const Update* child_end = childEnd(child_begin, end, shift, child_index);
       bool child_created = false;
       if (!tree_.nodeChildExists(node, child_index)) {
         RoiOcTree::createChildUncounted(node, child_index);
@@ -226,6 +255,22 @@ class BatchApplier {
     }
   }
 
+  // The end of the updates of child `child_index`, which start at `begin`. The updates are in
+  // Morton order, so a child's are contiguous: long runs are found by binary search, since a
+  // linear scan at every level made the sequential descent above the subtrees read every
+  // update ten times.
+  static const Update* childEnd(const Update* begin, const Update* end, unsigned shift, unsigned child_index) {
+    const auto in_child = [&](const Update& u) { return ((u.code() >> shift) & 7U) == child_index; };
+    constexpr std::ptrdiff_t kLinear = 16;
+    const Update* it = begin + 1;
+    for (std::ptrdiff_t i = 1; i < kLinear && it != end; ++i, ++it) {
+      if (!in_child(*it)) {
+        return it;
+      }
+    }
+    return std::partition_point(it, end, in_child);
+  }
+
   // Prunes `node` or sets it from its children, once every child is final.
   void finish(RoiOcTreeNode* node) {
     if (tree_.pruneUncounted(node)) {
@@ -245,22 +290,22 @@ class BatchApplier {
 
   void applyLeaf(RoiOcTreeNode* leaf, const Update& update) {
     const bool was_roi = isRoi(leaf);
-    if (update.kind == UpdateKind::Free) {
+    if (update.kind() == UpdateKind::Free) {
       tree_.updateNodeLogOdds(leaf, miss_);
     } else {
       tree_.updateNodeLogOdds(leaf, hit_);
-      leaf->addRoiLogOdds(update.kind == UpdateKind::OccupiedRoi ? rule_.hit : rule_.miss, tree_.roiClampMin(),
+      leaf->addRoiLogOdds(update.kind() == UpdateKind::OccupiedRoi ? rule_.hit : rule_.miss, tree_.roiClampMin(),
                           tree_.roiClampMax());
     }
     const bool now_roi = isRoi(leaf);
     if (want_transitions_ && was_roi != now_roi) {
-      transitions_.push_back({keyOfMorton(update.code), now_roi});
+      transitions_.push_back({keyOfMorton(update.code()), now_roi});
     }
     const std::uint8_t state = leaf->getLogOdds() >= occupied_threshold_ ? 2 : 1;
     if (chunk_ != nullptr) {
-      chunk_->set(keyOfMorton(update.code), state);
+      chunk_->set(keyOfMorton(update.code()), state);
     } else if (known_ != nullptr) {
-      known_->set(keyOfMorton(update.code), state);
+      known_->set(keyOfMorton(update.code()), state);
     }
   }
 
@@ -299,7 +344,7 @@ struct FrameInserter::Impl {
     // Each subtree's chunk is made here, on one thread; its applier then writes only there.
     std::vector<KnownSpace::ChunkWriter> chunks(tasks.size());
     if (known != nullptr) {
-      for (std::size_t i = 0; i < tasks.size(); ++i) chunks[i] = KnownSpace::ChunkWriter(*known, keyOfMorton(tasks[i].begin->code));
+      for (std::size_t i = 0; i < tasks.size(); ++i) chunks[i] = KnownSpace::ChunkWriter(*known, keyOfMorton(tasks[i].begin->code()));
     }
     std::vector<std::unique_ptr<BatchApplier>> workers(tasks.size());
     tbb::parallel_for(std::size_t{0}, tasks.size(), [&](std::size_t i) {
@@ -359,6 +404,7 @@ InsertStats FrameInserter::insert(RoiOcTree& tree, const Eigen::Vector3d& origin
   }
   const Eigen::Vector3i brick_dims = brick_hi - brick_lo + Eigen::Vector3i::Ones();
   std::vector<std::size_t> skipped(chunks, 0);
+  std::vector<std::size_t> steps(chunks, 0);
   tbb::parallel_for(std::size_t{0}, chunks, [&](std::size_t c) {
     BrickMap& map = impl_->maps[c];
     map.reset(brick_lo, brick_dims);
@@ -377,12 +423,20 @@ InsertStats FrameInserter::insert(RoiOcTree& tree, const Eigen::Vector3d& origin
         ++skipped[c];
         continue;
       }
-      walkRayKeys(tree, origin, end_point, [&](const OcTreeKey& k) { marker.markFree(k); });
+      RayKeyWalker walker;
+      if (walker.start(tree, origin, end_point)) {
+        steps[c] += static_cast<std::size_t>(walker.walk([&](unsigned x, unsigned y, unsigned z) {
+          marker.markFree(x, y, z);
+          return true;
+        }));
+        marker.flush();
+      }
       marker.markOccupied(end_key, !roi.empty() && roi[i] != 0);
     }
   });
-  for (const std::size_t s : skipped) {
-    stats.skipped_points += s;
+  for (std::size_t c = 0; c < chunks; ++c) {
+    stats.skipped_points += skipped[c];
+    stats.ray_steps += steps[c];
   }
   // Merge the chunks' bricks into the first map.
   for (std::size_t c = 1; c < chunks; ++c) {
@@ -399,7 +453,15 @@ InsertStats FrameInserter::insert(RoiOcTree& tree, const Eigen::Vector3d& origin
   impl_->maps[0].forEach([&](std::uint64_t code, const Brick& brick) { impl_->bricks.emplace_back(code, &brick); });
   std::sort(impl_->bricks.begin(), impl_->bricks.end(),
             [](const auto& a, const auto& b) { return a.first < b.first; });
+  // Reserved at the exact count, so that a growing map never copies the updates it is filling.
+  std::size_t update_count = 0;
+  for (const auto& [code, brick] : impl_->bricks) {
+    for (unsigned w = 0; w < 8; ++w) {
+      update_count += static_cast<std::size_t>(__builtin_popcountll(brick->occupied[w] | brick->free[w]));
+    }
+  }
   impl_->updates.clear();
+  impl_->updates.reserve(update_count);
   for (const auto& [code, brick] : impl_->bricks) {
     for (unsigned w = 0; w < 8; ++w) {
       std::uint64_t bits = brick->occupied[w] | brick->free[w];
@@ -410,11 +472,11 @@ InsertStats FrameInserter::insert(RoiOcTree& tree, const Eigen::Vector3d& origin
         const std::uint64_t full_code = (code << 9U) | (64U * w + b);
         if ((brick->occupied[w] & bit) != 0) {
           const bool is_roi = (brick->roi[w] & bit) != 0;
-          impl_->updates.push_back({full_code, is_roi ? UpdateKind::OccupiedRoi : UpdateKind::Occupied});
+          impl_->updates.emplace_back(full_code, is_roi ? UpdateKind::OccupiedRoi : UpdateKind::Occupied);
           ++stats.occupied_updates;
           stats.roi_updates += is_roi ? 1 : 0;
         } else {
-          impl_->updates.push_back({full_code, UpdateKind::Free});
+          impl_->updates.emplace_back(full_code, UpdateKind::Free);
           ++stats.free_updates;
         }
       }

@@ -40,6 +40,36 @@ TEST(WalkRayKeys, MatchesOctoMapComputeRayKeysExactly) {
   }
 }
 
+// Rays that start or end a few keys from the tree's edge (±327.68 m at 1 cm), where OctoMap's
+// 16-bit keys are at their limits, must match computeRayKeys too.
+TEST(WalkRayKeys, MatchesComputeRayKeysAtTheTreesEdge) {
+  const RoiOcTree tree(0.01);
+  const octomap::OcTree stock(0.01);
+  Rng rng(12);
+  octomap::KeyRay stock_ray;
+  const float edge = 327.67f;
+  int near_margin = 0;
+  for (int i = 0; i < 2000; ++i) {
+    const float sign = i % 2 == 0 ? 1.0f : -1.0f;
+    const Eigen::Vector3f near_edge(sign * (edge - static_cast<float>(rng.uniform(0.0, 0.4))),
+                                    static_cast<float>(rng.uniform(-1.0, 1.0)), static_cast<float>(rng.uniform(-1.0, 1.0)));
+    Eigen::Vector3f other = near_edge + rng.uniform3(Vec3(-0.5, -0.5, -0.5), Vec3(0.5, 0.5, 0.5)).cast<float>();
+    other.x() = sign * (edge - static_cast<float>(rng.uniform(0.0, 0.5)));
+    const octomap::point3d a(near_edge.x(), near_edge.y(), near_edge.z());
+    const octomap::point3d b(other.x(), other.y(), other.z());
+    ASSERT_TRUE(stock.computeRayKeys(a, b, stock_ray)) << "ray " << i;
+    std::vector<octomap::OcTreeKey> ours;
+    ASSERT_TRUE(walkRayKeys(tree, a, b, [&](const octomap::OcTreeKey& k) { ours.push_back(k); })) << "ray " << i;
+    near_margin += std::abs(std::abs(a.x()) - edge) < 0.1f ? 1 : 0;
+    ASSERT_EQ(ours.size(), stock_ray.size()) << "ray " << i;
+    std::size_t j = 0;
+    for (const auto& k : stock_ray) {
+      ASSERT_EQ(ours[j++], k) << "ray " << i;
+    }
+  }
+  EXPECT_GT(near_margin, 200);  // rays that start within 10 keys of the edge
+}
+
 // Random scans of a room-like scene: points on a few planes and blobs, from several origins.
 std::vector<LabelledScan> randomScans(int count, std::uint64_t seed) {
   Rng rng(seed);

@@ -30,6 +30,7 @@ struct InsertStats {
   std::size_t occupied_updates = 0;  ///< distinct endpoint voxels
   std::size_t roi_updates = 0;       ///< endpoint voxels with an ROI point
   std::size_t skipped_points = 0;    ///< non-finite, outside the tree or beyond max range
+  std::size_t ray_steps = 0;         ///< keys the ray walks visited, with repeats (the walk's work)
   double raycast_ms = 0.0;
   double update_ms = 0.0;
   double proximity_ms = 0.0;  ///< ROI set and proximity field upkeep (RoiMap)

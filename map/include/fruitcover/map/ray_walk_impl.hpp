@@ -82,6 +82,38 @@ class RayKeyWalker {
     return true;
   }
 
+  /// Calls `visit(x, y, z)` for each remaining key (the keys next() would give) while it returns
+  /// true, and returns the number of keys of the whole walk, as finish() does when `visit` stops
+  /// it. One loop with the walk's state in locals, so that the compiler keeps it in registers:
+  /// next() stores the state back each step, which costs the inserter a third of its time.
+  template <class Visit>
+  long long walk(Visit&& visit) {
+    if (done_) {
+      return emitted_;
+    }
+    Dda dda{tx_, ty_, tz_, kx_, ky_, kz_};
+    const Axes axes{dx_, dy_, dz_, static_cast<unsigned>(step_[0]), static_cast<unsigned>(step_[1]),
+                    static_cast<unsigned>(step_[2]), key_end_[0], key_end_[1], key_end_[2], length_};
+    long long n = emitted_;
+    if (n > 0 && !advance(dda, axes)) {
+      done_ = true;
+      return n;
+    }
+    for (;;) {
+      ++n;
+      if (!visit(dda.kx, dda.ky, dda.kz)) {
+        store(dda, n);
+        return finish();
+      }
+      if (!advance(dda, axes)) {
+        break;
+      }
+    }
+    store(dda, n);
+    done_ = true;
+    return n;
+  }
+
   /// Keys emitted so far.
   long long emitted() const { return emitted_; }
 
@@ -115,28 +147,58 @@ class RayKeyWalker {
   }
 
  private:
-  // One step of computeRayKeys's loop with the three axes in registers (the arithmetic and the
-  // order of comparisons are OctoMap's, so the keys are the same); false at the end.
-  bool advance() {
-    if (tx_ < ty_) {
-      if (tx_ < tz_) {
-        kx_ = (kx_ + static_cast<unsigned>(step_[0])) & 0xFFFFU;
-        tx_ += dx_;
+  // The part of the walk's state that changes, and the part that does not.
+  struct Dda {
+    double tx, ty, tz;
+    unsigned kx, ky, kz;
+  };
+  struct Axes {
+    double dx, dy, dz;
+    unsigned sx, sy, sz;
+    unsigned ex, ey, ez;
+    float length;
+  };
+
+  // One step of computeRayKeys's loop (the arithmetic and the order of comparisons are
+  // OctoMap's, so the keys are the same); false at the end.
+  static bool advance(Dda& d, const Axes& a) {
+    if (d.tx < d.ty) {
+      if (d.tx < d.tz) {
+        d.kx = (d.kx + a.sx) & 0xFFFFU;
+        d.tx += a.dx;
       } else {
-        kz_ = (kz_ + static_cast<unsigned>(step_[2])) & 0xFFFFU;
-        tz_ += dz_;
+        d.kz = (d.kz + a.sz) & 0xFFFFU;
+        d.tz += a.dz;
       }
-    } else if (ty_ < tz_) {
-      ky_ = (ky_ + static_cast<unsigned>(step_[1])) & 0xFFFFU;
-      ty_ += dy_;
+    } else if (d.ty < d.tz) {
+      d.ky = (d.ky + a.sy) & 0xFFFFU;
+      d.ty += a.dy;
     } else {
-      kz_ = (kz_ + static_cast<unsigned>(step_[2])) & 0xFFFFU;
-      tz_ += dz_;
+      d.kz = (d.kz + a.sz) & 0xFFFFU;
+      d.tz += a.dz;
     }
-    if (kx_ == key_end_[0] && ky_ == key_end_[1] && kz_ == key_end_[2]) {
+    if (d.kx == a.ex && d.ky == a.ey && d.kz == a.ez) {
       return false;
     }
-    return !(std::min(std::min(tx_, ty_), tz_) > length_);
+    return !(std::min(std::min(d.tx, d.ty), d.tz) > a.length);
+  }
+
+  bool advance() {
+    Dda d{tx_, ty_, tz_, kx_, ky_, kz_};
+    const bool more = advance(d, Axes{dx_, dy_, dz_, static_cast<unsigned>(step_[0]), static_cast<unsigned>(step_[1]),
+                                      static_cast<unsigned>(step_[2]), key_end_[0], key_end_[1], key_end_[2], length_});
+    store(d, emitted_);
+    return more;
+  }
+
+  void store(const Dda& d, long long emitted) {
+    tx_ = d.tx;
+    ty_ = d.ty;
+    tz_ = d.tz;
+    kx_ = d.kx;
+    ky_ = d.ky;
+    kz_ = d.kz;
+    emitted_ = emitted;
   }
 
   octomap::OcTreeKey key_origin_;
@@ -162,13 +224,10 @@ long long walkRayKeysUntil(const RoiOcTree& tree, const octomap::point3d& origin
   if (!walker.start(tree, origin, end)) {
     return -1;
   }
-  octomap::OcTreeKey key;
-  while (walker.next(key)) {
-    if (!visit(key)) {
-      return walker.finish();
-    }
-  }
-  return walker.emitted();
+  return walker.walk([&](unsigned x, unsigned y, unsigned z) {
+    return visit(octomap::OcTreeKey(static_cast<octomap::key_type>(x), static_cast<octomap::key_type>(y),
+                                    static_cast<octomap::key_type>(z)));
+  });
 }
 
 /// Calls `visit(key)` for every key computeRayKeys(origin, end) would return, in order; false
