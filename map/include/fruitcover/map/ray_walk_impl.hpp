@@ -84,16 +84,15 @@ class RayKeyWalker {
 
   /// Calls `visit(x, y, z)` for each remaining key (the keys next() would give) while it returns
   /// true, and returns the number of keys of the whole walk, as finish() does when `visit` stops
-  /// it. One loop with the walk's state in locals, so that the compiler keeps it in registers:
-  /// next() stores the state back each step, which costs the inserter a third of its time.
+  /// it. One loop with the walk's state in locals, so that the compiler keeps it in registers
+  /// (next() stores the state back to the walker after every step).
   template <class Visit>
   long long walk(Visit&& visit) {
     if (done_) {
       return emitted_;
     }
     Dda dda{tx_, ty_, tz_, kx_, ky_, kz_};
-    const Axes axes{dx_, dy_, dz_, static_cast<unsigned>(step_[0]), static_cast<unsigned>(step_[1]),
-                    static_cast<unsigned>(step_[2]), key_end_[0], key_end_[1], key_end_[2], length_};
+    const Axes axes = fixedAxes();
     long long n = emitted_;
     if (n > 0 && !advance(dda, axes)) {
       done_ = true;
@@ -183,10 +182,14 @@ class RayKeyWalker {
     return !(std::min(std::min(d.tx, d.ty), d.tz) > a.length);
   }
 
+  Axes fixedAxes() const {
+    return Axes{dx_, dy_, dz_, static_cast<unsigned>(step_[0]), static_cast<unsigned>(step_[1]),
+                static_cast<unsigned>(step_[2]), key_end_[0], key_end_[1], key_end_[2], length_};
+  }
+
   bool advance() {
     Dda d{tx_, ty_, tz_, kx_, ky_, kz_};
-    const bool more = advance(d, Axes{dx_, dy_, dz_, static_cast<unsigned>(step_[0]), static_cast<unsigned>(step_[1]),
-                                      static_cast<unsigned>(step_[2]), key_end_[0], key_end_[1], key_end_[2], length_});
+    const bool more = advance(d, fixedAxes());
     store(d, emitted_);
     return more;
   }
