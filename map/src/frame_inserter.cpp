@@ -1,6 +1,8 @@
 #include "fruitcover/map/frame_inserter.hpp"
 
+#include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
 #include <tbb/task_arena.h>
 
 #include <algorithm>
@@ -8,6 +10,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <memory>
 
 namespace fruitcover::map {
 namespace {
@@ -169,11 +172,19 @@ enum class UpdateKind : std::uint8_t { Free, Occupied, OccupiedRoi };
 // The Morton code of a key (48 bits) and the kind of its update in one word: a frame has about
 // a million updates, and fresh memory is dear (page faults), so they take 8 bytes each, not 16.
 struct Update {
+  Update() = default;  // left uninitialised: a frame's buffer is written before it is read
   Update(std::uint64_t morton_code, UpdateKind update_kind)
       : packed((morton_code << 2U) | static_cast<std::uint64_t>(update_kind)) {}
   std::uint64_t code() const { return packed >> 2U; }
   UpdateKind kind() const { return static_cast<UpdateKind>(packed & 3U); }
   std::uint64_t packed;
+};
+
+// What turning bricks into updates counted.
+struct UpdateCounts {
+  std::size_t occupied = 0;
+  std::size_t roi = 0;
+  std::size_t free = 0;
 };
 
 // One subtree of the update, left by the descent above it for a worker thread.
@@ -327,7 +338,67 @@ class BatchApplier {
 struct FrameInserter::Impl {
   std::vector<BrickMap> maps;
   std::vector<std::pair<std::uint64_t, const Brick*>> bricks;
-  std::vector<Update> updates;
+  std::vector<std::size_t> first_update;  // per brick, the index of its first update
+  // The frame's updates; a buffer that only grows, made without zero-filling (it is written in
+  // full before it is read), since a frame has a million of them.
+  std::unique_ptr<Update[]> updates;
+  std::size_t update_capacity = 0;
+  std::size_t update_count = 0;
+
+  // The sorted bricks into Morton-ordered updates, bricks side by side (each writes from its
+  // first update on, so the result does not depend on the threads).
+  UpdateCounts makeUpdates() {
+    first_update.resize(bricks.size() + 1);
+    first_update[0] = 0;
+    for (std::size_t i = 0; i < bricks.size(); ++i) {
+      std::size_t n = 0;
+      for (unsigned w = 0; w < 8; ++w) {
+        n += static_cast<std::size_t>(__builtin_popcountll(bricks[i].second->occupied[w] | bricks[i].second->free[w]));
+      }
+      first_update[i + 1] = first_update[i] + n;
+    }
+    update_count = first_update.back();
+    if (update_count > update_capacity) {
+      updates = std::make_unique_for_overwrite<Update[]>(update_count);
+      update_capacity = update_count;
+    }
+    const auto add = [](UpdateCounts a, const UpdateCounts& b) {
+      a.occupied += b.occupied;
+      a.roi += b.roi;
+      a.free += b.free;
+      return a;
+    };
+    return tbb::parallel_reduce(
+        tbb::blocked_range<std::size_t>(0, bricks.size(), 256), UpdateCounts{},
+        [&](const tbb::blocked_range<std::size_t>& range, UpdateCounts counts) {
+          for (std::size_t i = range.begin(); i != range.end(); ++i) {
+            writeUpdates(bricks[i].first, *bricks[i].second, updates.get() + first_update[i], counts);
+          }
+          return counts;
+        },
+        add);
+  }
+
+  static void writeUpdates(std::uint64_t code, const Brick& brick, Update* out, UpdateCounts& counts) {
+    for (unsigned w = 0; w < 8; ++w) {
+      std::uint64_t bits = brick.occupied[w] | brick.free[w];
+      while (bits != 0) {
+        const auto b = static_cast<unsigned>(__builtin_ctzll(bits));
+        bits &= bits - 1;
+        const std::uint64_t bit = std::uint64_t{1} << b;
+        const std::uint64_t full_code = (code << 9U) | (64U * w + b);
+        if ((brick.occupied[w] & bit) != 0) {
+          const bool is_roi = (brick.roi[w] & bit) != 0;
+          *out++ = Update(full_code, is_roi ? UpdateKind::OccupiedRoi : UpdateKind::Occupied);
+          ++counts.occupied;
+          counts.roi += is_roi ? 1 : 0;
+        } else {
+          *out++ = Update(full_code, UpdateKind::Free);
+          ++counts.free;
+        }
+      }
+    }
+  }
 
   // The sorted updates into the tree: a sequential descent to the split depth, the subtrees
   // below it side by side, then the nodes above them children first; the outputs in subtree order.
@@ -338,8 +409,8 @@ struct FrameInserter::Impl {
     BatchApplier top(tree, rule, transitions != nullptr, known);
     std::vector<SubtreeTask> tasks;
     std::vector<RoiOcTreeNode*> deferred;
-    const Update* begin = updates.data();
-    const Update* end = begin + updates.size();
+    const Update* begin = updates.get();
+    const Update* end = begin + update_count;
     top.apply(tree.getRoot(), 0, begin, end, root_created, split_depth, split_depth == 0 ? nullptr : &tasks, &deferred);
     // Each subtree's chunk is made here, on one thread; its applier then writes only there.
     std::vector<KnownSpace::ChunkWriter> chunks(tasks.size());
@@ -453,37 +524,12 @@ InsertStats FrameInserter::insert(RoiOcTree& tree, const Eigen::Vector3d& origin
   impl_->maps[0].forEach([&](std::uint64_t code, const Brick& brick) { impl_->bricks.emplace_back(code, &brick); });
   std::sort(impl_->bricks.begin(), impl_->bricks.end(),
             [](const auto& a, const auto& b) { return a.first < b.first; });
-  // Reserved at the exact count, so that a growing map never copies the updates it is filling.
-  std::size_t update_count = 0;
-  for (const auto& [code, brick] : impl_->bricks) {
-    for (unsigned w = 0; w < 8; ++w) {
-      update_count += static_cast<std::size_t>(__builtin_popcountll(brick->occupied[w] | brick->free[w]));
-    }
-  }
-  impl_->updates.clear();
-  impl_->updates.reserve(update_count);
-  for (const auto& [code, brick] : impl_->bricks) {
-    for (unsigned w = 0; w < 8; ++w) {
-      std::uint64_t bits = brick->occupied[w] | brick->free[w];
-      while (bits != 0) {
-        const auto b = static_cast<unsigned>(__builtin_ctzll(bits));
-        bits &= bits - 1;
-        const std::uint64_t bit = std::uint64_t{1} << b;
-        const std::uint64_t full_code = (code << 9U) | (64U * w + b);
-        if ((brick->occupied[w] & bit) != 0) {
-          const bool is_roi = (brick->roi[w] & bit) != 0;
-          impl_->updates.emplace_back(full_code, is_roi ? UpdateKind::OccupiedRoi : UpdateKind::Occupied);
-          ++stats.occupied_updates;
-          stats.roi_updates += is_roi ? 1 : 0;
-        } else {
-          impl_->updates.emplace_back(full_code, UpdateKind::Free);
-          ++stats.free_updates;
-        }
-      }
-    }
-  }
+  const UpdateCounts counts = impl_->makeUpdates();
+  stats.occupied_updates = counts.occupied;
+  stats.roi_updates = counts.roi;
+  stats.free_updates = counts.free;
   const auto t1 = Clock::now();
-  if (!impl_->updates.empty()) {
+  if (impl_->update_count != 0) {
     bool created = false;
     if (tree.getRoot() == nullptr) {
       tree.setRootForBatch(new RoiOcTreeNode());
