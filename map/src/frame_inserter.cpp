@@ -103,65 +103,80 @@ class BrickMap {
 
 // Bits of a 3-bit value spread to every third position (local Morton index).
 constexpr unsigned kSpread3[8] = {0, 1, 8, 9, 64, 65, 72, 73};
-// The same for a 2-bit value: a brick's 64-bit word holds one aligned 4³ block of voxels, and
-// this is a voxel's bit inside its word.
-constexpr unsigned kSpread2[4] = {0, 1, 8, 9};
 
-// Marks voxels of one chunk of rays. Free marks are gathered in a register word for the current
-// 4³ block and written when a ray leaves it (a ray's consecutive steps mostly stay in a block, and
-// an OR into memory per step made every step wait on the last one's store); the last brick is
-// remembered because consecutive blocks mostly share it.
-class BrickMarker {
+// The bit of key k in its brick's words: the local Morton index.
+unsigned brickBitIndex(unsigned x, unsigned y, unsigned z) {
+  return kSpread3[x & 7U] | (kSpread3[y & 7U] << 1U) | (kSpread3[z & 7U] << 2U);
+}
+
+// Marks the end points of one chunk of rays, occupied and maybe ROI.
+void markOccupied(BrickMap& map, const OcTreeKey& k, bool is_roi) {
+  const unsigned index = brickBitIndex(k[0], k[1], k[2]);
+  Brick& brick = map.brick(map.slot(k[0] >> 3, k[1] >> 3, k[2] >> 3));
+  const std::uint64_t bit = std::uint64_t{1} << (index & 63U);
+  brick.occupied[index >> 6U] |= bit;
+  if (is_roi) {
+    brick.roi[index >> 6U] |= bit;
+  }
+}
+
+// Free marks of a batch of rays: the walks only store their keys here, and the marks are
+// made afterwards in one pass. Marking inside the walk put a hard-to-predict branch (has the ray
+// left the current block?) into every step; the pass has none. It marks four stretches of the
+// batch in turn, since consecutive keys mostly set bits of the same word, and one stretch alone
+// would make every OR wait for the last one's store.
+class FreeKeyBatch {
  public:
-  explicit BrickMarker(BrickMap& map) : map_(map) {}
-  void markFree(unsigned x, unsigned y, unsigned z) {
-    const std::uint64_t block = (x >> 2U) | (std::uint64_t{y >> 2U} << 14U) | (std::uint64_t{z >> 2U} << 28U);
-    if (block != block_) {
-      flush();
-      block_ = block;
+  static constexpr std::size_t kCapacity = 1U << 15U;  // 256 KB: stays in the core's cache
+
+  /// Room for kCapacity keys and one more ray of up to `max_ray_keys`; kept from frame to frame
+  /// (fresh memory costs a page fault per 4 KB).
+  void reserve(std::size_t max_ray_keys) {
+    if (kCapacity + max_ray_keys > capacity_) {
+      capacity_ = kCapacity + max_ray_keys;
+      keys_ = std::make_unique_for_overwrite<std::uint64_t[]>(capacity_);
     }
-    word_ |= std::uint64_t{1} << (kSpread2[x & 3U] | (kSpread2[y & 3U] << 1U) | (kSpread2[z & 3U] << 2U));
+    size_ = 0;
   }
-  void markOccupied(const OcTreeKey& k, bool is_roi) {
-    const unsigned index = kSpread3[k[0] & 7U] | (kSpread3[k[1] & 7U] << 1U) | (kSpread3[k[2] & 7U] << 2U);
-    Brick& brick = brickOf(k[0] >> 3U, k[1] >> 3U, k[2] >> 3U);
-    const std::uint64_t bit = std::uint64_t{1} << (index & 63U);
-    brick.occupied[index >> 6U] |= bit;
-    if (is_roi) {
-      brick.roi[index >> 6U] |= bit;
-    }
+
+  /// Where the next ray's keys go: the walk writes them through a local pointer (stores through
+  /// a member would be reloaded after every key, as a key store might alias it), then commit().
+  std::uint64_t* next() { return keys_.get() + size_; }
+  void commit(const std::uint64_t* end) { size_ = static_cast<std::size_t>(end - keys_.get()); }
+  static std::uint64_t pack(unsigned x, unsigned y, unsigned z) {
+    return std::uint64_t{x} | (std::uint64_t{y} << 16U) | (std::uint64_t{z} << 32U);
   }
-  /// Writes the gathered free marks; call at the end of each ray.
-  void flush() {
-    if (word_ == 0) {
-      return;
+  bool full() const { return size_ >= kCapacity; }
+
+  /// Sets the free bits of all keys so far and empties the batch.
+  void markInto(BrickMap& map) {
+    const std::uint64_t* keys = keys_.get();
+    const std::size_t quarter = size_ / 4;
+    for (std::size_t i = 0; i < quarter; ++i) {
+      mark(map, keys[i]);
+      mark(map, keys[i + quarter]);
+      mark(map, keys[i + 2 * quarter]);
+      mark(map, keys[i + 3 * quarter]);
     }
-    const auto x4 = static_cast<unsigned>(block_ & 0x3FFFU);
-    const auto y4 = static_cast<unsigned>((block_ >> 14U) & 0x3FFFU);
-    const auto z4 = static_cast<unsigned>(block_ >> 28U);
-    brickOf(x4 >> 1U, y4 >> 1U, z4 >> 1U).free[(x4 & 1U) | ((y4 & 1U) << 1U) | ((z4 & 1U) << 2U)] |= word_;
-    word_ = 0;
+    for (std::size_t i = 4 * quarter; i < size_; ++i) {
+      mark(map, keys[i]);
+    }
+    size_ = 0;
   }
 
  private:
-  Brick& brickOf(unsigned bx, unsigned by, unsigned bz) {
-    const auto x = static_cast<int>(bx);
-    const auto y = static_cast<int>(by);
-    const auto z = static_cast<int>(bz);
-    if (x != last_[0] || y != last_[1] || z != last_[2]) {
-      last_slot_ = map_.slot(x, y, z);
-      last_[0] = x;
-      last_[1] = y;
-      last_[2] = z;
-    }
-    return map_.brick(last_slot_);
+  static void mark(BrickMap& map, std::uint64_t packed) {
+    const auto x = static_cast<unsigned>(packed & 0xFFFFU);
+    const auto y = static_cast<unsigned>((packed >> 16U) & 0xFFFFU);
+    const auto z = static_cast<unsigned>(packed >> 32U);
+    const unsigned index = brickBitIndex(x, y, z);
+    Brick& brick = map.brick(map.slot(static_cast<int>(x >> 3U), static_cast<int>(y >> 3U), static_cast<int>(z >> 3U)));
+    brick.free[index >> 6U] |= std::uint64_t{1} << (index & 63U);
   }
 
-  BrickMap& map_;
-  std::uint64_t block_ = ~std::uint64_t{0};
-  std::uint64_t word_ = 0;
-  int last_[3] = {-1, -1, -1};
-  std::uint32_t last_slot_ = 0;
+  std::unique_ptr<std::uint64_t[]> keys_;
+  std::size_t capacity_ = 0;
+  std::size_t size_ = 0;
 };
 
 // Longest ray the inserter walks: keeps the dense brick index of a frame below ~16 M entries.
@@ -337,6 +352,7 @@ class BatchApplier {
 
 struct FrameInserter::Impl {
   std::vector<BrickMap> maps;
+  std::vector<FreeKeyBatch> free_keys;  // per chunk of rays, like maps
   std::vector<std::pair<std::uint64_t, const Brick*>> bricks;
   std::vector<std::size_t> first_update;  // per brick, the index of its first update
   // The frame's updates; a buffer that only grows, made without zero-filling (it is written in
@@ -459,6 +475,7 @@ InsertStats FrameInserter::insert(RoiOcTree& tree, const Eigen::Vector3d& origin
   const std::size_t chunks = std::max<std::size_t>(
       1, std::min<std::size_t>(static_cast<std::size_t>(tbb::this_task_arena::max_concurrency()), points.size() / 2048 + 1));
   impl_->maps.resize(std::max(impl_->maps.size(), chunks));
+  impl_->free_keys.resize(std::max(impl_->free_keys.size(), chunks));
   // Brick box of the origin and every valid endpoint.
   Eigen::Vector3i brick_lo(origin_key[0] >> 3U, origin_key[1] >> 3U, origin_key[2] >> 3U);
   Eigen::Vector3i brick_hi = brick_lo;
@@ -474,12 +491,15 @@ InsertStats FrameInserter::insert(RoiOcTree& tree, const Eigen::Vector3d& origin
     }
   }
   const Eigen::Vector3i brick_dims = brick_hi - brick_lo + Eigen::Vector3i::Ones();
+  // A ray of at most range_limit walks at most that far along each axis.
+  const auto max_ray_keys = static_cast<std::size_t>(3.0 * (range_limit / tree.getResolution() + 2.0));
   std::vector<std::size_t> skipped(chunks, 0);
   std::vector<std::size_t> steps(chunks, 0);
   tbb::parallel_for(std::size_t{0}, chunks, [&](std::size_t c) {
     BrickMap& map = impl_->maps[c];
     map.reset(brick_lo, brick_dims);
-    BrickMarker marker(map);
+    FreeKeyBatch& free_keys = impl_->free_keys[c];
+    free_keys.reserve(max_ray_keys);
     // Rays dealt round-robin: a cloud in image order has its long rays (walls, floor) in some
     // rows, and contiguous halves would leave one thread waiting on the other.
     for (std::size_t i = c; i < points.size(); i += chunks) {
@@ -496,14 +516,19 @@ InsertStats FrameInserter::insert(RoiOcTree& tree, const Eigen::Vector3d& origin
       }
       RayKeyWalker walker;
       if (walker.start(tree, origin, end_point)) {
-        steps[c] += static_cast<std::size_t>(walker.walk([&](unsigned x, unsigned y, unsigned z) {
-          marker.markFree(x, y, z);
+        std::uint64_t* out = free_keys.next();
+        steps[c] += static_cast<std::size_t>(walker.walk([&out](unsigned x, unsigned y, unsigned z) {
+          *out++ = FreeKeyBatch::pack(x, y, z);
           return true;
         }));
-        marker.flush();
+        free_keys.commit(out);
+        if (free_keys.full()) {
+          free_keys.markInto(map);
+        }
       }
-      marker.markOccupied(end_key, !roi.empty() && roi[i] != 0);
+      markOccupied(map, end_key, !roi.empty() && roi[i] != 0);
     }
+    free_keys.markInto(map);
   });
   for (std::size_t c = 0; c < chunks; ++c) {
     stats.skipped_points += skipped[c];
