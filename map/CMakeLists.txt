@@ -1,7 +1,7 @@
 # map: the ROI octree on OctoMap, fast frame insertion, frontiers, proximity field, clusters.
 find_package(octomap REQUIRED)
 fruitcover_add_library(map
-  SOURCES src/roi_octree.cpp src/known_space.cpp src/frame_inserter.cpp src/roi_map.cpp src/fruit_instances.cpp src/shape_fit.cpp
+  SOURCES src/roi_octree.cpp src/node_pool.cpp src/known_space.cpp src/frame_inserter.cpp src/roi_map.cpp src/fruit_instances.cpp src/shape_fit.cpp
   DEPS fruitcover::core ${OCTOMAP_LIBRARIES}
   PRIVATE_DEPS TBB::tbb)
 target_include_directories(fruitcover_map SYSTEM PUBLIC ${OCTOMAP_INCLUDE_DIRS})

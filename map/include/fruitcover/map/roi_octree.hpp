@@ -10,6 +10,7 @@
 
 #include "fruitcover/core/geometry.hpp"
 
+#include <cstddef>
 #include <filesystem>
 #include <iosfwd>
 #include <memory>
@@ -34,6 +35,12 @@ class RoiOcTreeNode : public octomap::OcTreeNode {
   RoiOcTreeNode() = default;
   RoiOcTreeNode(const RoiOcTreeNode& rhs) = default;
   RoiOcTreeNode& operator=(const RoiOcTreeNode& rhs) = default;
+
+  /// Nodes come from a pool of 16-byte blocks (node_pool.cpp): a frame creates and prunes
+  /// hundreds of thousands of them, and malloc per node was a fifth of the tree update's time.
+  /// OctoMap news and deletes nodes as NODE*, so its code takes these too.
+  static void* operator new(std::size_t size);
+  static void operator delete(void* block, std::size_t size) noexcept;
 
   bool operator==(const RoiOcTreeNode& rhs) const { return rhs.value == value && rhs.roi_log_odds_ == roi_log_odds_; }
   void copyData(const RoiOcTreeNode& from) {
@@ -61,6 +68,10 @@ class RoiOcTreeNode : public octomap::OcTreeNode {
 class RoiOcTree : public octomap::OccupancyOcTreeBase<RoiOcTreeNode> {
  public:
   explicit RoiOcTree(double resolution);
+  // OctoMap's copy makes the children of copied nodes as base-class nodes (new
+  // OcTreeDataNode<float>), which this tree would then delete as pooled RoiOcTreeNodes.
+  RoiOcTree(const RoiOcTree&) = delete;
+  RoiOcTree& operator=(const RoiOcTree&) = delete;
 
   RoiOcTree* create() const override { return new RoiOcTree(resolution); }
   std::string getTreeType() const override { return "RoiOcTree"; }
