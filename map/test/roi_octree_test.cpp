@@ -6,7 +6,11 @@
 
 #include <gtest/gtest.h>
 
+#include <memory>
+#include <set>
 #include <sstream>
+#include <thread>
+#include <vector>
 #include <string_view>
 
 #include <filesystem>
@@ -248,6 +252,47 @@ TEST(RoiOcTree, PruningNeedsEqualRoiValues) {
                VoxelState::Occupied, true);
   EXPECT_EQ(map.tree().size(), before - 8) << "equal occupancy and ROI: the 8 leaves merge";
   EXPECT_EQ(map.roiVoxels().size(), 8U);
+}
+
+}  // namespace
+}  // namespace fruitcover::map
+
+namespace fruitcover::map {
+namespace {
+
+// The node pool (node_pool.cpp): nodes made on one thread and freed on another are handed on
+// in batches and made again elsewhere; no two live nodes ever share memory, and a node keeps
+// its values while others come and go. 20 000 nodes is several of the pool's 4096-node batches.
+TEST(RoiOcTreeNodePool, NodesMadeAndFreedOnDifferentThreadsNeverOverlap) {
+  constexpr int kNodes = 20000;
+  std::vector<std::unique_ptr<RoiOcTreeNode>> first(kNodes);
+  std::thread([&] {
+    for (int i = 0; i < kNodes; ++i) {
+      first[static_cast<std::size_t>(i)] = std::make_unique<RoiOcTreeNode>();
+      first[static_cast<std::size_t>(i)]->setLogOdds(static_cast<float>(i));
+    }
+  }).join();
+  // Free every other one on this thread, then make as many again on a third.
+  for (std::size_t i = 0; i < first.size(); i += 2) first[i].reset();
+  std::vector<std::unique_ptr<RoiOcTreeNode>> second(kNodes / 2);
+  std::thread([&] {
+    for (int i = 0; i < kNodes / 2; ++i) {
+      second[static_cast<std::size_t>(i)] = std::make_unique<RoiOcTreeNode>();
+      second[static_cast<std::size_t>(i)]->setLogOdds(-1.0f - static_cast<float>(i));
+      second[static_cast<std::size_t>(i)]->setRoiLogOdds(2.0f);
+    }
+  }).join();
+  std::set<const void*> addresses;
+  for (std::size_t i = 1; i < first.size(); i += 2) {
+    ASSERT_EQ(first[i]->getLogOdds(), static_cast<float>(i));
+    ASSERT_EQ(first[i]->roiLogOdds(), 0.0f);
+    addresses.insert(first[i].get());
+  }
+  for (std::size_t i = 0; i < second.size(); ++i) {
+    ASSERT_EQ(second[i]->getLogOdds(), -1.0f - static_cast<float>(i));
+    addresses.insert(second[i].get());
+  }
+  EXPECT_EQ(addresses.size(), static_cast<std::size_t>(kNodes));
 }
 
 }  // namespace
