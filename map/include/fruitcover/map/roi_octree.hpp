@@ -37,7 +37,8 @@ class RoiOcTreeNode : public octomap::OcTreeNode {
   RoiOcTreeNode& operator=(const RoiOcTreeNode& rhs) = default;
 
   /// Nodes come from a pool of 16-byte blocks (node_pool.cpp): a frame creates and prunes
-  /// hundreds of thousands of them, and malloc per node was a fifth of the tree update's time.
+  /// hundreds of thousands of them. The pool made a world19 tree update about 5 % faster
+  /// (27.9 to 26.4 ms) and tearing a tree down much cheaper (docs/performance.md).
   /// OctoMap news and deletes nodes as NODE*, so its code takes these too.
   static void* operator new(std::size_t size);
   static void operator delete(void* block, std::size_t size) noexcept;
