@@ -132,7 +132,7 @@ TEST(InformationGain, SameAsTheReferenceWay) {
     for (std::size_t i = 0; i < poses.size(); ++i) {
       const double fast = gains.gain(poses[i], targets[i]);
       const double reference = referenceGain(m, poses[i].translation(), gains.rayEnds(poses[i], targets[i]));
-      EXPECT_NEAR(fast, reference, 1e-12) << toString(model) << " view " << i;
+      EXPECT_EQ(fast, reference) << toString(model) << " view " << i;  // bit for bit: the same sums in the same order
     }
   }
 }
