@@ -38,7 +38,8 @@ class RoiOcTreeNode : public octomap::OcTreeNode {
 
   /// Nodes come from a pool of 16-byte blocks (node_pool.cpp): a frame creates and prunes
   /// hundreds of thousands of them. The pool made a world19 tree update about 5 % faster
-  /// (27.9 to 26.4 ms) and tearing a tree down much cheaper (docs/performance.md).
+  /// (27.9 to 26.4 ms); most of malloc's share in the profile was tearing trees down, where the
+  /// pool's delete is one push onto a free list (docs/performance.md).
   /// OctoMap news and deletes nodes as NODE*, so its code takes these too.
   static void* operator new(std::size_t size);
   static void operator delete(void* block, std::size_t size) noexcept;
