@@ -123,23 +123,38 @@ void BM_Gain200_Ratio(benchmark::State& state) {
   tbb::task_arena one(1);
   tbb::task_arena two(2);
   using Clock = std::chrono::steady_clock;
+  std::vector<double> fast;
+  std::vector<double> slow(s.poses.size());
+  const auto timed = [](std::vector<double>& into, auto&& work) {
+    const auto t0 = Clock::now();
+    work();
+    into.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+  };
+  const auto run_two = [&] { timed(ours2, [&] { two.execute([&] { fast = gains.gains(s.poses, s.targets); }); }); };
+  const auto run_one = [&] { timed(ours1, [&] { one.execute([&] { fast = gains.gains(s.poses, s.targets); }); }); };
+  const auto run_reference = [&] {
+    timed(reference, [&] {
+      for (std::size_t i = 0; i < s.poses.size(); ++i) {
+        slow[i] = referenceGain(s.map, s.poses[i].translation(), gains.rayEnds(s.poses[i], s.targets[i]));
+      }
+    });
+  };
+  // The three take turns at going first: whichever runs right after another walk over the same
+  // map finds it in the cache (a change once looked 9 % faster in the 1-thread run that always
+  // followed the 2-thread one, and was not when run alone).
+  int round = 0;
   for (auto _ : state) {
-    std::vector<double> a;
-    auto t0 = Clock::now();
-    two.execute([&] { a = gains.gains(s.poses, s.targets); });
-    auto t1 = Clock::now();
-    ours2.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
-    t0 = Clock::now();
-    one.execute([&] { a = gains.gains(s.poses, s.targets); });
-    t1 = Clock::now();
-    ours1.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
-    t0 = Clock::now();
-    for (std::size_t i = 0; i < s.poses.size(); ++i) {
-      const double r = referenceGain(s.map, s.poses[i].translation(), gains.rayEnds(s.poses[i], s.targets[i]));
-      max_difference = std::max(max_difference, std::abs(r - a[i]));
+    for (int k = 0; k < 3; ++k) {
+      switch ((round + k) % 3) {
+        case 0: run_two(); break;
+        case 1: run_one(); break;
+        default: run_reference(); break;
+      }
     }
-    t1 = Clock::now();
-    reference.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+    ++round;
+    for (std::size_t i = 0; i < s.poses.size(); ++i) {
+      max_difference = std::max(max_difference, std::abs(slow[i] - fast[i]));
+    }
   }
   const auto median = [](std::vector<double> v) {
     std::sort(v.begin(), v.end());
@@ -204,6 +219,6 @@ BENCHMARK(BM_Gain200_Ours_2Threads)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Gain200_Ours_1Thread)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_GainEvaluatorSetup)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Gain200_Reference_1Thread)->Unit(benchmark::kMillisecond)->Iterations(3);
-BENCHMARK(BM_Gain200_Ratio)->Unit(benchmark::kMillisecond)->Iterations(5);
+BENCHMARK(BM_Gain200_Ratio)->Unit(benchmark::kMillisecond)->Iterations(6);  // each order twice
 BENCHMARK(BM_RayGridStudy)->Arg(4)->Arg(8)->Arg(12)->Arg(16)->Arg(32)->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();
