@@ -8,5 +8,5 @@ target_include_directories(fruitcover_map SYSTEM PUBLIC ${OCTOMAP_INCLUDE_DIRS})
 set_source_files_properties(src/frame_inserter.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 
 fruitcover_add_test(map_tests
-  SOURCES test/roi_octree_test.cpp test/frame_inserter_test.cpp test/roi_map_test.cpp test/fruit_instances_test.cpp
+  SOURCES test/roi_octree_test.cpp test/frame_inserter_test.cpp test/ray_walk_test.cpp test/roi_map_test.cpp test/fruit_instances_test.cpp
   DEPS fruitcover::map fruitcover::perception fruitcover::renderer TBB::tbb)

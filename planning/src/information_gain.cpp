@@ -7,6 +7,8 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <bit>
+#include <cstdint>
 #include <cmath>
 
 namespace fruitcover::planning {
@@ -16,7 +18,7 @@ GainModel parseGainModel(const std::string& text, const std::string& what) { ret
 std::string toString(GainModel model) { return enumToString(model); }
 
 GainEvaluator::GainEvaluator(const map::RoiMap& map, const sensor::CameraIntrinsics& camera, GainParams params)
-    : map_(map), params_(params), proximity_(map.proximityGrid()) {
+    : map_(map), chunks_(map.knownSpace()), params_(params), proximity_(map.proximityGrid()) {
   buildAxisTables();
   // Rays through the centres of a rays_x × rays_y grid of image cells, ending at depth `range`.
   for (int j = 0; j < params_.rays_y; ++j) {
@@ -65,34 +67,156 @@ void GainEvaluator::buildAxisTables() {
           static_cast<int>(std::floor(map_.centerOf(k)[axis] / proximity_.cell_size)) - proximity_.min_cell[axis];
       axis_offset_[a].push_back(cell >= 0 && cell < proximity_.dims[axis] ? cell * strides[a] : kOutside);
     }
+    // The cells' key ranges: runs of equal entries (a key's cell grows with the key, so the grid's
+    // keys are one run of cells with kOutside entries at both ends).
+    const std::vector<long long>& offsets = axis_offset_[a];
+    cell_first_[a].resize(offsets.size());
+    cell_last_[a].resize(offsets.size());
+    for (std::size_t i = 0; i < offsets.size(); ++i) {
+      const bool starts = i == 0 || offsets[i] != offsets[i - 1];
+      cell_first_[a][i] = starts ? static_cast<unsigned>(first_key_[a]) + static_cast<unsigned>(i) : cell_first_[a][i - 1];
+    }
+    for (std::size_t i = offsets.size(); i-- > 0;) {
+      const bool ends = i + 1 == offsets.size() || offsets[i] != offsets[i + 1];
+      cell_last_[a][i] = ends ? static_cast<unsigned>(first_key_[a]) + static_cast<unsigned>(i) : cell_last_[a][i + 1];
+    }
+    const auto first_on = std::find_if(offsets.begin(), offsets.end(), [](long long o) { return o != kOutside; });
+    if (first_on != offsets.end()) {
+      const auto last_on = std::find_if(offsets.rbegin(), offsets.rend(), [](long long o) { return o != kOutside; });
+      grid_first_[a] = static_cast<unsigned>(first_key_[a]) + static_cast<unsigned>(first_on - offsets.begin());
+      grid_last_[a] = static_cast<unsigned>(first_key_[a]) + static_cast<unsigned>(offsets.rend() - last_on - 1);
+    }
   }
 }
 
+double GainEvaluator::unknownBoxWeight(const unsigned key[3], unsigned lo[3], unsigned hi[3]) const {
+  long long index = 0;
+  unsigned entry[3] = {0, 0, 0};
+  for (std::size_t a = 0; a < 3; ++a) {
+    entry[a] = key[a] - static_cast<unsigned>(first_key_[a]);
+    if (entry[a] >= axis_offset_[a].size() || axis_offset_[a][entry[a]] == kOutside) {
+      // Off the grid along this axis: every key beyond the grid on this side weighs 0.5.
+      if (grid_first_[a] <= grid_last_[a]) {
+        if (key[a] < grid_first_[a]) {
+          hi[a] = std::min(hi[a], grid_first_[a] - 1U);
+        } else {
+          lo[a] = std::max(lo[a], grid_last_[a] + 1U);
+        }
+      }
+      return 0.5;
+    }
+    index += axis_offset_[a][entry[a]];
+  }
+  for (std::size_t a = 0; a < 3; ++a) {
+    lo[a] = std::max(lo[a], cell_first_[a][entry[a]]);
+    hi[a] = std::min(hi[a], cell_last_[a][entry[a]]);
+  }
+  return proximity_.weights[static_cast<std::size_t>(index)];
+}
+
+// Adding 0.5 to a sum in [2^(e-1), 2^e) is exact while the result stays below 2^e (0.5 is
+// a multiple of the sum's ulp for sums below 2^52), so those additions are done as one; the
+// addition that crosses 2^e rounds and is done alone, as the reference does it. (Bit operations
+// instead of frexp/ldexp/ceil, which are library calls.)
+double addRepeated(double sum, double value, long long count) {
+  if (value == 0.5) {
+    while (count > 0 && sum < 0x1p50) {
+      // 2^e: the sum's exponent field plus one with an empty mantissa (1 for a sum of 0).
+      const std::uint64_t bits = std::bit_cast<std::uint64_t>(sum);
+      const std::uint64_t exponent = bits >> 52U;
+      const double top = sum == 0.0 ? 1.0 : std::bit_cast<double>((exponent + 1U) << 52U);
+      // Additions that stay below top: k with sum + k/2 < top, i.e. k < 2·(top − sum), which
+      // is exact (Sterbenz) and an integer multiple of the ulp, so its ceiling is found exactly.
+      const double room = 2.0 * (top - sum);
+      long long below = static_cast<long long>(room);
+      below -= static_cast<double>(below) == room ? 1 : 0;
+      const long long exact = std::min(count, below);
+      sum += 0.5 * static_cast<double>(exact);
+      count -= exact;
+      if (count > 0) {
+        sum += 0.5;
+        --count;
+      }
+    }
+  }
+  for (; count > 0; --count) {
+    sum += value;
+  }
+  return sum;
+}
+
+
 double GainEvaluator::rayGain(const Vec3& origin, const Vec3& end) const {
-  map::KnownSpace::Reader reader(map_.knownSpace());
+  map::KnownSpace::Reader reader(map_.knownSpace(), chunks_);
+  return rayGain(origin, end, reader);
+}
+
+double GainEvaluator::rayGain(const Vec3& origin, const Vec3& end, map::KnownSpace::Reader& reader) const {
+  // The walk crosses a block of alike voxels (a missing chunk, a brick of unknown or of free
+  // voxels, narrowed to one proximity weight) in one go, adding its weight once per voxel as the
+  // reference does; in mixed bricks it reads voxel by voxel. Weights until the first occupied
+  // voxel; after it the walk only counts N_r, which is the whole ray as computeRayKeys returns it.
+  map::RayKeyWalker walker;
+  map::RayCursor ray;
+  if (!walker.start(map_.tree(), map::toPoint3d(origin), map::toPoint3d(end)) || !walker.begin(ray)) {
+    return 0.0;
+  }
   double weight = 0.0;
-  // Weights until the first occupied voxel; after it the walk only counts N_r, which is the
-  // whole ray as computeRayKeys returns it.
-  const long long voxels = map::walkRayKeysUntil(map_.tree(), map::toPoint3d(origin), map::toPoint3d(end), [&](const map::Key& key) {
-    const std::uint8_t state = reader.get(key);
-    if (state == static_cast<std::uint8_t>(map::VoxelState::Occupied)) {
-      return false;
+  long long voxels = 0;
+  for (;;) {
+    ++voxels;
+    map::KnownSpace::Block block = reader.block(map::Key(static_cast<octomap::key_type>(ray.x()),
+                                                         static_cast<octomap::key_type>(ray.y()),
+                                                         static_cast<octomap::key_type>(ray.z())));
+    if (block.state == map::KnownSpace::Block::kMixed) {
+      // Voxel by voxel to the brick's edge.
+      for (;;) {
+        const std::uint8_t state = block.stateInBrick(ray.x(), ray.y(), ray.z());
+        if (state == static_cast<std::uint8_t>(map::VoxelState::Occupied)) {
+          return weight / static_cast<double>(voxels + ray.remaining());
+        }
+        if (state == static_cast<std::uint8_t>(map::VoxelState::Unknown)) {
+          weight += unknownWeight(map::Key(static_cast<octomap::key_type>(ray.x()), static_cast<octomap::key_type>(ray.y()),
+                                           static_cast<octomap::key_type>(ray.z())));
+        }
+        if (!ray.advance()) {
+          return weight / static_cast<double>(voxels);
+        }
+        if (!block.holdsInBrick(ray.x(), ray.y(), ray.z())) {
+          break;
+        }
+        ++voxels;
+      }
+      continue;
     }
-    if (state == static_cast<std::uint8_t>(map::VoxelState::Unknown)) {
-      weight += unknownWeight(key);
+    // A block of unknown or free voxels: this voxel and those after it in the block at once.
+    const unsigned at[3] = {ray.x(), ray.y(), ray.z()};
+    const bool unknown = block.state == static_cast<std::uint8_t>(map::VoxelState::Unknown);
+    const double each = unknown ? unknownBoxWeight(at, block.lo, block.hi) : 0.0;
+    const bool ends_here = ray.endInside(block.lo, block.hi);
+    long long more = 0;
+    if (!ends_here) {
+      more = std::max(ray.skipInside(block.lo, block.hi), 0LL);  // -1: one voxel at a time
+    } else if (ray.endCountExact()) {
+      more = ray.remaining();
     }
-    return true;
-  });
-  return voxels > 0 ? weight / static_cast<double>(voxels) : 0.0;
+    weight = unknown ? addRepeated(weight, each, 1 + more) : weight;
+    voxels += more;
+    if ((ends_here && ray.endCountExact()) || !ray.advance()) {
+      break;
+    }
+  }
+  return weight / static_cast<double>(voxels);
 }
 
 double GainEvaluator::gain(const Pose& camera, const Vec3& target) const {
   // Rays one after the other. (Walking four in lockstep, to overlap their cache misses, was
   // measured 1.6× slower: the lanes' state no longer fits in registers.)
   const std::vector<Vec3> ends = rayEnds(camera, target);
+  map::KnownSpace::Reader reader(map_.knownSpace(), chunks_);  // the rays start in one chunk
   double sum = 0.0;
   for (const Vec3& end : ends) {
-    sum += rayGain(camera.translation(), end);
+    sum += rayGain(camera.translation(), end, reader);
   }
   return ends.empty() ? 0.0 : sum / static_cast<double>(ends.size());
 }

@@ -150,6 +150,23 @@ TEST(InformationGain, SameResultWithOneAndTwoThreads) {
   EXPECT_GT(*std::max_element(one.begin(), one.end()), *std::min_element(one.begin(), one.end()));
 }
 
+// Repeated additions in one go are the additions one at a time, bit for bit, also across many
+// binades and from sums with low bits set (where crossing a power of two rounds).
+TEST(InformationGain, AddRepeatedIsTheSumOneAtATime) {
+  Rng rng(9);
+  for (int i = 0; i < 3000; ++i) {
+    const double start = i % 3 == 0 ? 0.0 : rng.uniform(0.0, 1.0) * std::ldexp(1.0, static_cast<int>(rng.uniform(-3.0, 12.0)));
+    const long long count = static_cast<long long>(rng.uniform(0.0, 1.0) * (i % 2 == 0 ? 40.0 : 5000.0));
+    for (const double value : {0.5, 0.7318}) {
+      double expected = start;
+      for (long long k = 0; k < count; ++k) {
+        expected += value;
+      }
+      ASSERT_EQ(addRepeated(start, value, count), expected) << "start " << start << " count " << count << " value " << value;
+    }
+  }
+}
+
 TEST(InformationGain, ModelNamesAreChecked) {
   EXPECT_EQ(parseGainModel("single-ray", "--ig"), GainModel::SingleRay);
   EXPECT_EQ(parseGainModel("bundle", "--ig"), GainModel::RayBundle);

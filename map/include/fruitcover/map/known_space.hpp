@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <memory>
 #include <unordered_map>
+#include <vector>
 
 namespace fruitcover::map {
 
@@ -86,24 +87,129 @@ class KnownSpace {
     }
   }
 
-  /// A reader that remembers the last chunk, for walks along rays (neighbouring keys are almost
-  /// always in the same chunk). Cheap to make; one per thread.
-  class Reader {
+  /// The box of voxels around a key that share one state as far as the chunks and bricks tell
+  /// without reading bits: a missing chunk (64³, all unknown), a brick with nothing known or with
+  /// everything free (8³), or a brick of mixed states.
+  struct Block {
+    static constexpr std::uint8_t kMixed = 3;
+    std::uint8_t state = 0;  ///< 0 unknown, 1 free, kMixed when the voxels differ
+    unsigned lo[3] = {0, 0, 0};
+    unsigned hi[3] = {0, 0, 0};          ///< inclusive
+    const std::uint64_t* bits = nullptr;  ///< a mixed brick's bits
+
+    /// True when the key x, y, z lies in a mixed block (a brick, 8-aligned).
+    bool holdsInBrick(unsigned x, unsigned y, unsigned z) const { return ((x ^ lo[0]) | (y ^ lo[1]) | (z ^ lo[2])) < 8U; }
+    /// The state of voxel x, y, z of a mixed block.
+    std::uint8_t stateInBrick(unsigned x, unsigned y, unsigned z) const {
+      const unsigned voxel = (x & 7U) | ((y & 7U) << 3U) | ((z & 7U) << 6U);
+      return static_cast<std::uint8_t>((bits[voxel >> 5U] >> (2U * (voxel & 31U))) & 3U);
+    }
+  };
+
+  /// A dense table of the chunks over the box they span, so that a walk that crosses many chunks
+  /// finds each with an index instead of a hash lookup. A copy of pointers: valid until the
+  /// space next gains a chunk. Falls back to the hash when the box would hold more than
+  /// kMaxEntries (chunks scattered far apart).
+  class Directory {
    public:
-    explicit Reader(const KnownSpace& space) : space_(&space) {}
-    std::uint8_t get(const Key& key) {
-      const std::uint64_t id = chunkId(key);
-      if (id != last_id_) {
-        last_id_ = id;
-        last_ = space_->find(id);
+    static constexpr std::size_t kMaxEntries = std::size_t{1} << 20U;
+    /// A chunk and which of its 16³ and 32³ octants hold no known voxel (bit i for octant i,
+    /// numbered x fastest), so that a walk crosses those in one go too.
+    struct Entry {
+      const Chunk* chunk = nullptr;
+      std::uint64_t unknown16 = 0;
+      std::uint8_t unknown32 = 0;
+    };
+    explicit Directory(const KnownSpace& space);
+    /// The chunk that holds `key` (null if none) with its summary.
+    Entry find(const Key& key) const {
+      if (table_.empty()) {
+        return Entry{space_->find(chunkId(key)), 0, 0};
       }
-      return last_ == nullptr ? 0 : read(*last_, key);
+      const unsigned x = (key[0] >> kChunkBits) - lo_[0];
+      const unsigned y = (key[1] >> kChunkBits) - lo_[1];
+      const unsigned z = (key[2] >> kChunkBits) - lo_[2];
+      if (x >= dims_[0] || y >= dims_[1] || z >= dims_[2]) {
+        return Entry{};
+      }
+      return table_[(static_cast<std::size_t>(z) * dims_[1] + y) * dims_[0] + x];
     }
 
    private:
     const KnownSpace* space_;
+    unsigned lo_[3] = {0, 0, 0};
+    unsigned dims_[3] = {0, 0, 0};
+    std::vector<Entry> table_;
+  };
+
+  /// A reader that remembers the last chunk, for walks along rays (neighbouring keys are almost
+  /// always in the same chunk). Cheap to make; one per thread. With a directory it finds chunks
+  /// in it.
+  class Reader {
+   public:
+    explicit Reader(const KnownSpace& space) : space_(&space) {}
+    Reader(const KnownSpace& space, const Directory& directory) : space_(&space), directory_(&directory) {}
+    std::uint8_t get(const Key& key) {
+      const Chunk* chunk = chunkOf(key);
+      return chunk == nullptr ? 0 : read(*chunk, key);
+    }
+    /// The block that holds `key`.
+    Block block(const Key& key) {
+      const Chunk* chunk = chunkOf(key);
+      Block b;
+      unsigned edge_mask = (1U << kChunkBits) - 1U;
+      if (chunk == nullptr) {
+        b.state = 0;
+      } else {
+        edge_mask = 7U;
+        const unsigned brick = brickOf(key);
+        if (chunk->known[brick] == 0) {
+          b.state = 0;
+          const unsigned x = key[0] & 63U;
+          const unsigned y = key[1] & 63U;
+          const unsigned z = key[2] & 63U;
+          if (((unknown32_ >> ((x >> 5U) | ((y >> 5U) << 1U) | ((z >> 5U) << 2U))) & 1U) != 0) {
+            edge_mask = 31U;
+          } else if (((unknown16_ >> ((x >> 4U) | ((y >> 4U) << 2U) | ((z >> 4U) << 4U))) & 1U) != 0) {
+            edge_mask = 15U;
+          }
+        } else if (chunk->occupied[brick] == 0 && chunk->known[brick] == kBrickVoxels) {
+          b.state = 1;
+        } else {
+          b.state = Block::kMixed;
+          b.bits = &chunk->bits[static_cast<std::size_t>(brick) * 16U];
+        }
+      }
+      for (unsigned a = 0; a < 3; ++a) {
+        b.lo[a] = key[a] & ~edge_mask;
+        b.hi[a] = key[a] | edge_mask;
+      }
+      return b;
+    }
+
+   private:
+    const Chunk* chunkOf(const Key& key) {
+      const std::uint64_t id = chunkId(key);
+      if (id != last_id_) {
+        last_id_ = id;
+        if (directory_ != nullptr) {
+          const Directory::Entry entry = directory_->find(key);
+          last_ = entry.chunk;
+          unknown16_ = entry.unknown16;
+          unknown32_ = entry.unknown32;
+        } else {
+          last_ = space_->find(id);
+        }
+      }
+      return last_;
+    }
+
+    const KnownSpace* space_;
+    const Directory* directory_ = nullptr;
     std::uint64_t last_id_ = ~std::uint64_t{0};
     const Chunk* last_ = nullptr;
+    std::uint64_t unknown16_ = 0;  // the last chunk's summary (Directory::Entry)
+    std::uint8_t unknown32_ = 0;
   };
 
  private:

@@ -59,6 +59,7 @@ class GainEvaluator {
   const GainParams& params() const { return params_; }
 
  private:
+  double rayGain(const Vec3& origin, const Vec3& end, map::KnownSpace::Reader& reader) const;
   // Proximity weight of an unknown voxel by key: per-axis tables from key to the grid cell's share
   // of the weight index, the same cells `ProximityGrid::weightAt(centerOf(key))` picks, without
   // the float work per voxel. A key outside the grid on any axis adds kOutside, making the sum
@@ -71,16 +72,29 @@ class GainEvaluator {
     }
     return index >= 0 ? proximity_.weights[static_cast<std::size_t>(index)] : 0.5;
   }
+  // The weight every unknown voxel of a box around `key` has (unknownWeight's), narrowing the box
+  // lo..hi to the keys that share it: one proximity cell, or the slab of keys outside the grid on
+  // one side along one axis.
+  double unknownBoxWeight(const unsigned key[3], unsigned lo[3], unsigned hi[3]) const;
   void buildAxisTables();
   static constexpr long long kOutside = -(1LL << 40);
 
   const map::RoiMap& map_;
+  map::KnownSpace::Directory chunks_;  ///< the map's chunks by index, for the walks
   GainParams params_;
   map::ProximityGrid proximity_;
   std::array<int, 3> first_key_{};                   ///< key of entry 0 of each axis table
   std::array<std::vector<long long>, 3> axis_offset_;  ///< weight-index share per key, kOutside off the grid
+  std::array<std::vector<unsigned>, 3> cell_first_;     ///< per table entry, the first key of its grid cell
+  std::array<std::vector<unsigned>, 3> cell_last_;      ///< per table entry, the last key of its grid cell
+  std::array<unsigned, 3> grid_first_{1, 1, 1};         ///< first key on the grid per axis
+  std::array<unsigned, 3> grid_last_{0, 0, 0};          ///< last key on the grid (< grid_first_: none)
   std::vector<Vec3> directions_;  ///< body-frame ray offsets, depth = range
 };
+
+/// `sum` after `count` additions of `value` one at a time (as the reference adds one weight per
+/// voxel), bit for bit, in a few operations when `value` is 0.5 and in `count` otherwise.
+double addRepeated(double sum, double value, long long count);
 
 /// The same gain computed the reference way, as the authors' code does: OctoMap's
 /// `computeRayKeys` per ray, then a tree `search` per key and a hash lookup of the proximity
