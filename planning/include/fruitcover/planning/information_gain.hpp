@@ -15,6 +15,10 @@
 #include <string>
 #include <vector>
 
+namespace fruitcover::map {
+class RayCursor;
+}
+
 namespace fruitcover::planning {
 
 /// Which rays a gain is computed over.
@@ -60,6 +64,12 @@ class GainEvaluator {
 
  private:
   double rayGain(const Vec3& origin, const Vec3& end, map::KnownSpace::Reader& reader) const;
+  // The two steps of rayGain's walk, from the cursor's voxel (already counted in `voxels`): voxel
+  // by voxel through a mixed brick, or at once through a block of alike voxels. Each adds the
+  // weights and counts the voxels it crosses and returns true when the cursor has moved to the
+  // first voxel past the block, false when the walk is over (`voxels` then is N_r).
+  bool walkMixedBrick(map::RayCursor& ray, const map::KnownSpace::Block& brick, double& weight, long long& voxels) const;
+  bool crossAlikeBlock(map::RayCursor& ray, map::KnownSpace::Block& block, double& weight, long long& voxels) const;
   // Proximity weight of an unknown voxel by key: per-axis tables from key to the grid cell's share
   // of the weight index, the same cells `ProximityGrid::weightAt(centerOf(key))` picks, without
   // the float work per voxel. A key outside the grid on any axis adds kOutside, making the sum
