@@ -88,7 +88,8 @@ class KnownSpace {
   }
 
   /// The box of voxels around a key that share one state as far as the chunks and bricks tell
-  /// without reading bits: a missing chunk (64³, all unknown), a brick with nothing known or with
+  /// without reading bits: a missing chunk (64³, all unknown), an octant of a chunk with nothing
+  /// known (32³ or 16³, when the reader has a Directory), a brick with nothing known or with
   /// everything free (8³), or a brick of mixed states.
   struct Block {
     static constexpr std::uint8_t kMixed = 3;

@@ -145,18 +145,9 @@ class RayCursor {
       if (a == leaving || step[a] == 0) {
         continue;
       }
-      const bool wins_tie = a > leaving;
-      double s = t[a];
-      unsigned n = 0;
-      while (s < t_leave || (s == t_leave && wins_tie)) {
-        if (n == inside[a]) {
-          return -1;  // this axis leaves first: the guess was wrong
-        }
-        s += delta[a];
-        ++n;
+      if (!stepsBefore(t_leave, a > leaving, inside[a], delta[a], t_after[a], steps[a])) {
+        return -1;  // this axis leaves first: the guess was wrong
       }
-      steps[a] = n;
-      t_after[a] = s;
     }
     d_.tx = t_after[0];
     d_.ty = t_after[1];
@@ -168,6 +159,21 @@ class RayCursor {
   }
 
  private:
+  // The steps an axis takes before the step at t_leave (`wins_tie`: its step at an equal t comes
+  // first), adding `delta` to `t` as the walk does; false when that would be more than `limit`.
+  static bool stepsBefore(double t_leave, bool wins_tie, unsigned limit, double delta, double& t, unsigned& steps) {
+    unsigned n = 0;
+    while (t < t_leave || (t == t_leave && wins_tie)) {
+      if (n == limit) {
+        return false;
+      }
+      t += delta;
+      ++n;
+    }
+    steps = n;
+    return true;
+  }
+
   detail::DdaState d_{};
   detail::DdaAxes a_{};
   bool end_count_exact_ = false;
