@@ -20,6 +20,7 @@ std::string toString(GainModel model) { return enumToString(model); }
 GainEvaluator::GainEvaluator(const map::RoiMap& map, const sensor::CameraIntrinsics& camera, GainParams params)
     : map_(map), chunks_(map.knownSpace()), params_(params), proximity_(map.proximityGrid()) {
   buildAxisTables();
+  buildHalfCubes();
   // Rays through the centres of a rays_x × rays_y grid of image cells, ending at depth `range`.
   for (int j = 0; j < params_.rays_y; ++j) {
     for (int i = 0; i < params_.rays_x; ++i) {
@@ -86,6 +87,63 @@ void GainEvaluator::buildAxisTables() {
       grid_first_[a] = static_cast<unsigned>(first_key_[a]) + static_cast<unsigned>(first_on - offsets.begin());
       grid_last_[a] = static_cast<unsigned>(first_key_[a]) + static_cast<unsigned>(offsets.rend() - last_on - 1);
     }
+    // Each grid cell's keys along this axis.
+    cell_of_entry_[a].assign(offsets.size(), 0U);
+    first_key_of_cell_[a].assign(static_cast<std::size_t>(proximity_.dims[static_cast<int>(a)]), 0U);
+    last_key_of_cell_[a].assign(static_cast<std::size_t>(proximity_.dims[static_cast<int>(a)]), 0U);
+    for (std::size_t i = 0; i < offsets.size(); ++i) {
+      if (offsets[i] == kOutside) {
+        continue;
+      }
+      const auto cell = static_cast<unsigned>(offsets[i] / strides[a]);
+      cell_of_entry_[a][i] = cell;
+      first_key_of_cell_[a][cell] = cell_first_[a][i];
+      last_key_of_cell_[a][cell] = cell_last_[a][i];
+    }
+  }
+}
+
+void GainEvaluator::buildHalfCubes() {
+  const Eigen::Vector3i dims = proximity_.dims;
+  half_level_.assign(proximity_.weights.size(), 0);
+  if (proximity_.weights.empty()) {
+    return;
+  }
+  const auto index = [&](int x, int y, int z) {
+    return static_cast<std::size_t>(x) + static_cast<std::size_t>(dims.x()) * (static_cast<std::size_t>(y) + static_cast<std::size_t>(dims.y()) * static_cast<std::size_t>(z));
+  };
+  // all_half[c]: the aligned cube of the current level whose first cell is c is on the grid and
+  // weighs 0.5 throughout. Level 0: the cell itself.
+  std::vector<std::uint8_t> all_half(proximity_.weights.size());
+  for (std::size_t i = 0; i < all_half.size(); ++i) {
+    all_half[i] = proximity_.weights[i] == 0.5 ? 1 : 0;
+  }
+  for (unsigned level = 1; level <= kMaxHalfLevel; ++level) {
+    const int edge = 1 << level;
+    const int half = edge / 2;
+    std::vector<std::uint8_t> next(all_half.size(), 0);
+    for (int z = 0; z + edge <= dims.z(); z += edge) {
+      for (int y = 0; y + edge <= dims.y(); y += edge) {
+        for (int x = 0; x + edge <= dims.x(); x += edge) {
+          bool all = true;
+          for (int k = 0; k < 8 && all; ++k) {
+            all = all_half[index(x + (k & 1) * half, y + ((k >> 1) & 1) * half, z + (k >> 2) * half)] != 0;
+          }
+          if (!all) {
+            continue;
+          }
+          next[index(x, y, z)] = 1;
+          for (int dz = 0; dz < edge; ++dz) {
+            for (int dy = 0; dy < edge; ++dy) {
+              for (int dx = 0; dx < edge; ++dx) {
+                half_level_[index(x + dx, y + dy, z + dz)] = static_cast<std::uint8_t>(level);
+              }
+            }
+          }
+        }
+      }
+    }
+    all_half.swap(next);
   }
 }
 
@@ -107,11 +165,15 @@ double GainEvaluator::unknownBoxWeight(const unsigned key[3], unsigned lo[3], un
     }
     index += axis_offset_[a][entry[a]];
   }
+  const double weight = proximity_.weights[static_cast<std::size_t>(index)];
+  const unsigned level = weight == 0.5 ? half_level_[static_cast<std::size_t>(index)] : 0U;
+  const unsigned mask = (1U << level) - 1U;  // the cube of 2^level cells of 0.5 around the cell
   for (std::size_t a = 0; a < 3; ++a) {
-    lo[a] = std::max(lo[a], cell_first_[a][entry[a]]);
-    hi[a] = std::min(hi[a], cell_last_[a][entry[a]]);
+    const unsigned first_cell = cell_of_entry_[a][entry[a]] & ~mask;
+    lo[a] = std::max(lo[a], first_key_of_cell_[a][first_cell]);
+    hi[a] = std::min(hi[a], last_key_of_cell_[a][first_cell | mask]);
   }
-  return proximity_.weights[static_cast<std::size_t>(index)];
+  return weight;
 }
 
 // Adding 0.5 to a sum in [2^(e-1), 2^e) is exact while the result stays below 2^e (0.5 is

@@ -87,6 +87,7 @@ class GainEvaluator {
   // one side along one axis.
   double unknownBoxWeight(const unsigned key[3], unsigned lo[3], unsigned hi[3]) const;
   void buildAxisTables();
+  void buildHalfCubes();
   static constexpr long long kOutside = -(1LL << 40);
 
   const map::RoiMap& map_;
@@ -99,6 +100,14 @@ class GainEvaluator {
   std::array<std::vector<unsigned>, 3> cell_last_;      ///< per table entry, the last key of its grid cell
   std::array<unsigned, 3> grid_first_{1, 1, 1};         ///< first key on the grid per axis
   std::array<unsigned, 3> grid_last_{0, 0, 0};          ///< last key on the grid (< grid_first_: none)
+  std::array<std::vector<unsigned>, 3> cell_of_entry_;  ///< per table entry on the grid, its cell
+  std::array<std::vector<unsigned>, 3> first_key_of_cell_;
+  std::array<std::vector<unsigned>, 3> last_key_of_cell_;
+  // Per grid cell of weight 0.5, the largest L ≤ kMaxHalfLevel such that the aligned cube of
+  // 2^L cells around it lies on the grid and weighs 0.5 throughout, so that the walk crosses it
+  // as one block (the cells beyond the distance reach are most of the grid).
+  static constexpr unsigned kMaxHalfLevel = 4;
+  std::vector<std::uint8_t> half_level_;
   std::vector<Vec3> directions_;  ///< body-frame ray offsets, depth = range
 };
 
