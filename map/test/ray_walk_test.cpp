@@ -135,8 +135,9 @@ TEST(RayCursor, RemainingCountsTheRestOfTheWalk) {
   EXPECT_LT(exact, 3000);
 }
 
-// A block's box holds its key and, unless mixed, only voxels of its state; the directory's
-// reader reads what the hash's does, and finds the all-unknown octants.
+// A block's box holds its key and, unless mixed, only voxels of its state (sampled: every third
+// voxel along each axis and the last), octants and missing chunks included; the directory's
+// reader reads what the hash's does.
 TEST(KnownSpaceBlocks, BoxesHoldOneStateAndDirectoryReadsAlike) {
   KnownSpace space;
   Rng rng(23);

@@ -71,15 +71,15 @@ void GainEvaluator::buildAxisTables() {
     // The cells' key ranges: runs of equal entries (a key's cell grows with the key, so the grid's
     // keys are one run of cells with kOutside entries at both ends).
     const std::vector<long long>& offsets = axis_offset_[a];
-    cell_first_[a].resize(offsets.size());
-    cell_last_[a].resize(offsets.size());
+    std::vector<unsigned> cell_first(offsets.size());  // per entry, the first and last key of its run
+    std::vector<unsigned> cell_last(offsets.size());
     for (std::size_t i = 0; i < offsets.size(); ++i) {
       const bool starts = i == 0 || offsets[i] != offsets[i - 1];
-      cell_first_[a][i] = starts ? static_cast<unsigned>(first_key_[a]) + static_cast<unsigned>(i) : cell_first_[a][i - 1];
+      cell_first[i] = starts ? static_cast<unsigned>(first_key_[a]) + static_cast<unsigned>(i) : cell_first[i - 1];
     }
     for (std::size_t i = offsets.size(); i-- > 0;) {
       const bool ends = i + 1 == offsets.size() || offsets[i] != offsets[i + 1];
-      cell_last_[a][i] = ends ? static_cast<unsigned>(first_key_[a]) + static_cast<unsigned>(i) : cell_last_[a][i + 1];
+      cell_last[i] = ends ? static_cast<unsigned>(first_key_[a]) + static_cast<unsigned>(i) : cell_last[i + 1];
     }
     const auto first_on = std::find_if(offsets.begin(), offsets.end(), [](long long o) { return o != kOutside; });
     if (first_on != offsets.end()) {
@@ -97,8 +97,8 @@ void GainEvaluator::buildAxisTables() {
       }
       const auto cell = static_cast<unsigned>(offsets[i] / strides[a]);
       cell_of_entry_[a][i] = cell;
-      first_key_of_cell_[a][cell] = cell_first_[a][i];
-      last_key_of_cell_[a][cell] = cell_last_[a][i];
+      first_key_of_cell_[a][cell] = cell_first[i];
+      last_key_of_cell_[a][cell] = cell_last[i];
     }
   }
 }
@@ -206,7 +206,6 @@ double addRepeated(double sum, double value, long long count) {
   }
   return sum;
 }
-
 
 double GainEvaluator::rayGain(const Vec3& origin, const Vec3& end) const {
   map::KnownSpace::Reader reader(map_.knownSpace(), chunks_);

@@ -110,10 +110,11 @@ class KnownSpace {
   /// A dense table of the chunks over the box they span, so that a walk that crosses many chunks
   /// finds each with an index instead of a hash lookup. A copy of pointers: valid until the
   /// space next gains a chunk. Falls back to the hash when the box would hold more than
-  /// kMaxEntries (chunks scattered far apart).
+  /// kMaxEntries (chunks scattered far apart), so that a table made per planning round stays
+  /// within 1.5 MB.
   class Directory {
    public:
-    static constexpr std::size_t kMaxEntries = std::size_t{1} << 20U;
+    static constexpr std::size_t kMaxEntries = std::size_t{1} << 16U;
     /// A chunk and which of its 16³ and 32³ octants hold no known voxel (bit i for octant i,
     /// numbered x fastest), so that a walk crosses those in one go too.
     struct Entry {

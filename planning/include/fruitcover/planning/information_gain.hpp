@@ -83,8 +83,8 @@ class GainEvaluator {
     return index >= 0 ? proximity_.weights[static_cast<std::size_t>(index)] : 0.5;
   }
   // The weight every unknown voxel of a box around `key` has (unknownWeight's), narrowing the box
-  // lo..hi to the keys that share it: one proximity cell, or the slab of keys outside the grid on
-  // one side along one axis.
+  // lo..hi to the keys that share it: one proximity cell, a cube of 0.5 cells (half_level_), or
+  // the slab of keys outside the grid on one side along one axis.
   double unknownBoxWeight(const unsigned key[3], unsigned lo[3], unsigned hi[3]) const;
   void buildAxisTables();
   void buildHalfCubes();
@@ -96,16 +96,14 @@ class GainEvaluator {
   map::ProximityGrid proximity_;
   std::array<int, 3> first_key_{};                   ///< key of entry 0 of each axis table
   std::array<std::vector<long long>, 3> axis_offset_;  ///< weight-index share per key, kOutside off the grid
-  std::array<std::vector<unsigned>, 3> cell_first_;     ///< per table entry, the first key of its grid cell
-  std::array<std::vector<unsigned>, 3> cell_last_;      ///< per table entry, the last key of its grid cell
   std::array<unsigned, 3> grid_first_{1, 1, 1};         ///< first key on the grid per axis
   std::array<unsigned, 3> grid_last_{0, 0, 0};          ///< last key on the grid (< grid_first_: none)
   std::array<std::vector<unsigned>, 3> cell_of_entry_;  ///< per table entry on the grid, its cell
-  std::array<std::vector<unsigned>, 3> first_key_of_cell_;
-  std::array<std::vector<unsigned>, 3> last_key_of_cell_;
+  std::array<std::vector<unsigned>, 3> first_key_of_cell_;  ///< per grid cell, its first key on the axis
+  std::array<std::vector<unsigned>, 3> last_key_of_cell_;   ///< per grid cell, its last key on the axis
   // Per grid cell of weight 0.5, the largest L ≤ kMaxHalfLevel such that the aligned cube of
   // 2^L cells around it lies on the grid and weighs 0.5 throughout, so that the walk crosses it
-  // as one block (the cells beyond the distance reach are most of the grid).
+  // as one block (cells beyond the distance reach of every ROI weigh exactly 0.5).
   static constexpr unsigned kMaxHalfLevel = 4;
   std::vector<std::uint8_t> half_level_;
   std::vector<Vec3> directions_;  ///< body-frame ray offsets, depth = range
