@@ -15,6 +15,18 @@ namespace {
 
 float wrap01(float t) { return t - std::floor(t); }
 
+// i modulo size in [0, size). The texel lookups below ask for -1 … size - 1 but for rounding,
+// so the integer division (most of a lookup's time) is left for the rest.
+int wrapIndex(int i, int size) {
+  if (i >= 0 && i < size) {
+    return i;
+  }
+  if (i == -1) {
+    return size - 1;
+  }
+  return ((i % size) + size) % size;
+}
+
 }  // namespace
 
 Eigen::Vector4f Texture::sample(float u, float v) const {
@@ -28,10 +40,10 @@ Eigen::Vector4f Texture::sample(float u, float v) const {
   const float fy = std::floor(y);
   const float ax = x - fx;
   const float ay = y - fy;
-  const int i0 = ((static_cast<int>(fx) % width) + width) % width;
-  const int j0 = ((static_cast<int>(fy) % height) + height) % height;
-  const int i1 = (i0 + 1) % width;
-  const int j1 = (j0 + 1) % height;
+  const int i0 = wrapIndex(static_cast<int>(fx), width);
+  const int j0 = wrapIndex(static_cast<int>(fy), height);
+  const int i1 = i0 + 1 < width ? i0 + 1 : 0;
+  const int j1 = j0 + 1 < height ? j0 + 1 : 0;
   const auto at = [this](int i, int j, int c) {
     return static_cast<float>(rgba[(static_cast<std::size_t>(j) * static_cast<std::size_t>(width) +
                                     static_cast<std::size_t>(i)) * 4 + static_cast<std::size_t>(c)]);

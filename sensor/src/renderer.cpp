@@ -39,6 +39,20 @@ struct Renderer::Impl {
   RTCScene scene = nullptr;
   std::vector<GeometryShading> geometries;
   Eigen::Vector3f background;
+  // Per pixel (row-major), the unit ray direction in the camera body frame. Every render of this
+  // renderer uses the same intrinsics, so the division and normalisation per pixel are done once
+  // (the trial renders 9 images per observation; this was a tenth of a render's time).
+  std::vector<Eigen::Vector3f> body_directions;
+
+  void buildDirections(const CameraIntrinsics& k) {
+    body_directions.resize(static_cast<std::size_t>(k.width) * static_cast<std::size_t>(k.height));
+    for (int v = 0; v < k.height; ++v) {
+      for (int u = 0; u < k.width; ++u) {
+        body_directions[static_cast<std::size_t>(v) * static_cast<std::size_t>(k.width) + static_cast<std::size_t>(u)] =
+            k.rayDirection(u, v).cast<float>().normalized();
+      }
+    }
+  }
 
   ~Impl() {
     if (scene != nullptr) {
@@ -117,6 +131,7 @@ Renderer::Renderer(const scene::Scene& scene, const scene::GroundTruth& truth, R
   options_.intrinsics.validate("camera intrinsics");
   impl_->background = scene.background;
   impl_->build(scene, truth);
+  impl_->buildDirections(options_.intrinsics);
 }
 
 Renderer::~Renderer() = default;
@@ -216,8 +231,13 @@ void Renderer::Impl::trace(const RenderOptions& options, const Pose& camera_pose
         for (int i = 0; i < kPacket; ++i) {
           const int u = tx * kTile + i % kTile;
           const int v = ty * kTile + i / kTile;
-          valid[i] = (u < k.width && v < k.height) ? -1 : 0;
-          const Eigen::Vector3f body = k.rayDirection(u, v).cast<float>().normalized();
+          const bool inside = u < k.width && v < k.height;
+          valid[i] = inside ? -1 : 0;
+          // Outside the image (the last tiles' padding) the ray is traced as invalid; any
+          // direction will do.
+          const Eigen::Vector3f body =
+              inside ? impl.body_directions[static_cast<std::size_t>(v) * static_cast<std::size_t>(k.width) + static_cast<std::size_t>(u)]
+                     : Eigen::Vector3f::UnitX();
           const Eigen::Vector3f dir = rotation * body;
           world_dirs[i] = dir;
           view_depth_per_t[i] = body.x();
