@@ -1,10 +1,12 @@
 #include "fruitcover/testsupport/scratch_dir.hpp"
 #include "fruitcover/core/error.hpp"
 #include "fruitcover/scene/mesh_io.hpp"
+#include "fruitcover/scene/texture.hpp"
 #include "fruitcover/testsupport/shared_data.hpp"
 
 #include <gtest/gtest.h>
 
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -220,3 +222,31 @@ TEST(MeshIo, ColladaCountsOutsideTheirArraysAreRefused) {
 
 }  // namespace
 }  // namespace fruitcover::scene
+
+// Bilinear lookups between texel centres, wrapping at the edges (GL_REPEAT): the left edge
+// blends the last column with the first, and whole periods of u or v change nothing. Texel
+// values are small integers, so the halfway blends are exact.
+TEST(Texture, SampleBlendsTexelsAndWraps) {
+  fruitcover::scene::Texture t;
+  t.width = 3;
+  t.height = 2;
+  // Red channel 10·column + 100·row, top row first; the other channels fixed.
+  for (int j = 0; j < 2; ++j) {
+    for (int i = 0; i < 3; ++i) {
+      t.rgba.insert(t.rgba.end(), {static_cast<std::uint8_t>(10 * i + 100 * j), 7, 9, 255});
+    }
+  }
+  const auto red = [&](float u, float v) { return t.sample(u, v)[0] * 255.0f; };
+  const float top = 1.0f - 0.25f;  // centre of row 0 (v = 1 is the top)
+  EXPECT_FLOAT_EQ(red(0.5f / 3.0f, top), 0.0f);
+  EXPECT_FLOAT_EQ(red(2.5f / 3.0f, top), 20.0f);
+  EXPECT_FLOAT_EQ(red(0.5f / 3.0f, 0.25f), 100.0f);
+  EXPECT_FLOAT_EQ(red(0.0f, top), 10.0f);      // halfway between column 2 (20) and column 0 (0)
+  EXPECT_FLOAT_EQ(red(0.5f / 3.0f, 0.0f), 50.0f);  // halfway between row 1 (100) and row 0 (0)
+  for (const float u : {0.25f, 0.0f, 0.5f}) {
+    for (const float v : {0.25f, 0.75f, 0.0f}) {
+      EXPECT_EQ(t.sample(u, v), t.sample(u + 1.0f, v)) << u << ", " << v;
+      EXPECT_EQ(t.sample(u, v), t.sample(u - 3.0f, v + 2.0f)) << u << ", " << v;
+    }
+  }
+}
