@@ -39,9 +39,9 @@ struct Renderer::Impl {
   RTCScene scene = nullptr;
   std::vector<GeometryShading> geometries;
   Eigen::Vector3f background;
-  // Per pixel (row-major), the unit ray direction in the camera body frame. Every render of this
-  // renderer uses the same intrinsics, so the division and normalisation per pixel are done once
-  // (the trial renders 9 images per observation; this was a tenth of a render's time).
+  // Per pixel (row-major), the unit ray direction in the camera body frame of options_.intrinsics,
+  // which every render of this renderer uses (trace is only called with options_), so the
+  // divisions and the normalisation per pixel are done once (render_bench: 1–5 % of a render).
   std::vector<Eigen::Vector3f> body_directions;
 
   void buildDirections(const CameraIntrinsics& k) {
