@@ -54,6 +54,7 @@ endif()
 
 # One folder per stage of the data's way; lower layers never include higher ones.
 add_subdirectory(core)
+add_subdirectory(outputs)
 add_subdirectory(scene)
 add_subdirectory(sensor)
 add_subdirectory(perception)

@@ -6,10 +6,10 @@ add_custom_target(fruitcover_version_source
   BYPRODUCTS ${version_source}
   COMMENT "Recording the git commit")
 fruitcover_add_library(core
-  SOURCES src/geometry.cpp src/rng.cpp src/atomic_file.cpp src/yaml_fields.cpp src/text.cpp src/config.cpp ${version_source}
+  SOURCES src/geometry.cpp src/rng.cpp src/atomic_file.cpp src/yaml_fields.cpp src/text.cpp src/csv_table.cpp src/output_columns.cpp src/config.cpp ${version_source}
   DEPS Eigen3::Eigen yaml-cpp fmt::fmt spdlog::spdlog)
 add_dependencies(fruitcover_core fruitcover_version_source)
 
 fruitcover_add_test(core_tests
-  SOURCES test/geometry_test.cpp test/rng_test.cpp test/yaml_fields_test.cpp test/atomic_file_test.cpp test/text_test.cpp
+  SOURCES test/geometry_test.cpp test/rng_test.cpp test/yaml_fields_test.cpp test/atomic_file_test.cpp test/text_test.cpp test/csv_table_test.cpp
   DEPS fruitcover::core)

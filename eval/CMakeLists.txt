@@ -10,7 +10,7 @@ fruitcover_check_headers(statistics ${CMAKE_CURRENT_SOURCE_DIR}/statistics/inclu
 
 fruitcover_add_library(eval
   SOURCES src/metrics.cpp
-  DEPS fruitcover::map fruitcover::scene)
+  DEPS fruitcover::map fruitcover::scene fruitcover::outputs)
 
 fruitcover_add_test(eval_tests
   SOURCES test/metrics_test.cpp test/statistics_test.cpp

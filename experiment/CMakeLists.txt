@@ -2,7 +2,7 @@
 # them (curves, Table I with significance tests, results.json).
 fruitcover_add_library(experiment
   SOURCES src/spec.cpp src/runner.cpp src/plot.cpp src/report.cpp src/report_document.cpp src/slurm.cpp
-  DEPS fruitcover::statistics fruitcover::core
+  DEPS fruitcover::statistics fruitcover::outputs fruitcover::core
   PRIVATE_DEPS nlohmann_json::nlohmann_json PkgConfig::PLPLOT)
 
 fruitcover_add_test(experiment_tests

@@ -5,8 +5,8 @@ fruitcover_add_library(sim
   PRIVATE_DEPS nlohmann_json::nlohmann_json opencv_imgproc opencv_imgcodecs)
 
 fruitcover_add_test(sim_tests
-  SOURCES test/simulated_robot_test.cpp test/overview_test.cpp test/trial_config_test.cpp test/environment_test.cpp
-  DEPS fruitcover::sim fruitcover::perception fruitcover::scene)
+  SOURCES test/simulated_robot_test.cpp test/overview_test.cpp test/trial_config_test.cpp test/trial_outputs_test.cpp test/environment_test.cpp
+  DEPS fruitcover::sim fruitcover::perception fruitcover::scene nlohmann_json::nlohmann_json)
 
 # The trial viewer in a real browser: Debian's chromium, headless with SwiftShader WebGL (runs once).
 find_program(FRUITCOVER_CHROMIUM chromium)

@@ -1,6 +1,8 @@
 #include "common.hpp"
 
 #include "fruitcover/core/config.hpp"
+#include "fruitcover/core/output_columns.hpp"
+#include "fruitcover/outputs/metrics_table.hpp"
 #include "fruitcover/planning/planner_registry.hpp"
 #include "fruitcover/sim/trial.hpp"
 
@@ -44,10 +46,15 @@ CommandRunner addConfigCommand(CLI::App& app) {
       "config", "Print the default trial configuration as commented YAML (a file for run --config to start from)");
   auto markdown = std::make_shared<bool>(false);
   auto bare = std::make_shared<bool>(false);
+  auto columns = std::make_shared<bool>(false);
   command->add_flag("--markdown", *markdown, "print the documentation of every parameter instead (docs/configuration.md)");
+  command->add_flag("--metrics-columns", *columns,
+                    "print metrics.csv's columns (name, unit, type, description) as a Markdown table instead (docs/metrics.md)");
   command->add_flag("--no-comments", *bare, "YAML without the descriptions");
   return [=]() {
-    if (*markdown) {
+    if (*columns) {
+      fmt::print("{}", columnMarkdownTable(outputs::metricsCsvColumns()));
+    } else if (*markdown) {
       fmt::print("{}", configurationMarkdown());
     } else {
       fmt::print("{}", sim::trialConfigYaml(sim::TrialConfig{}, !*bare));

@@ -48,6 +48,8 @@ CommandRunner addViewCommand(CLI::App& app) {
       input.title = config.scene.displayName();
       input.metrics_csv = readFile(dir / "metrics.csv");
       input.trajectory_csv = readFile(dir / "trajectory.csv");
+      input.metrics_source = (dir / "metrics.csv").string();
+      input.trajectory_source = (dir / "trajectory.csv").string();
       robot = sim::trialRobot(config);
       target = out->empty() ? dir / "viewer.html" : fs::path(*out);
     } else if (!map_file->empty()) {

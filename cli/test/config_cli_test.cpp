@@ -157,4 +157,20 @@ TEST_F(CliTest, ConfigurationDocumentationIsUpToDate) {
   EXPECT_EQ(check.status, 0) << check.errors;
 }
 
+// docs/metrics.md's column table is generated from metrics.csv's declaration (outputs::
+// metricsCsvColumns); the part between its markers must be the current output.
+TEST_F(CliTest, MetricsColumnDocumentationIsUpToDate) {
+  const Result table = runSplit("config --metrics-columns", dir_ / "err");
+  ASSERT_EQ(table.status, 0);
+  const std::string doc = fileBytes(fs::path(FRUITCOVER_SOURCE_DIR) / "docs" / "metrics.md");
+  const std::string begin = "<!-- generated: fruitcover config --metrics-columns -->\n";
+  const std::string end = "<!-- end of generated part -->";
+  const std::size_t from = doc.find(begin);
+  const std::size_t to = doc.find(end);
+  ASSERT_NE(from, std::string::npos) << "docs/metrics.md lacks the marker " << begin;
+  ASSERT_NE(to, std::string::npos) << "docs/metrics.md lacks the marker " << end;
+  EXPECT_EQ(doc.substr(from + begin.size(), to - from - begin.size()), table.output)
+      << "regenerate the table in docs/metrics.md: build/cli/fruitcover config --metrics-columns";
+}
+
 }  // namespace

@@ -1,11 +1,13 @@
 #include "fruitcover/experiment/report.hpp"
 
 #include "fruitcover/core/atomic_file.hpp"
+#include "fruitcover/core/csv_table.hpp"
 #include "fruitcover/core/phase_times.hpp"
 #include "fruitcover/core/error.hpp"
 #include "fruitcover/experiment/plot.hpp"
 #include "fruitcover/experiment/report_document.hpp"
 #include "fruitcover/experiment/runner.hpp"
+#include "fruitcover/outputs/metrics_table.hpp"
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -14,110 +16,66 @@
 #include <cmath>
 #include <optional>
 #include <set>
-#include <sstream>
 
 namespace fruitcover::experiment {
 namespace {
 
 namespace fs = std::filesystem;
 
-std::vector<std::string> splitCsvLine(const std::string& line) {
-  std::vector<std::string> fields;
-  std::string field;
-  std::istringstream in(line);
-  while (std::getline(in, field, ',')) fields.push_back(field);
-  return fields;
-}
-
 // The phase columns of timing.csv summed over its rows (ms), or nothing when its header lacks
-// them (trials written before it had them) or the file is missing.
+// them (trials written before it had them) or the file is missing; a malformed file is an error
+// naming it, its line and column.
 std::vector<double> readPhaseTimes(const fs::path& timing) {
   std::error_code ec;
   if (!fs::is_regular_file(timing, ec)) return {};
-  std::istringstream in(readFile(timing));
-  std::string line;
-  std::getline(in, line);
-  std::vector<std::string> header;
-  for (std::istringstream h(line); std::getline(h, header.emplace_back(), ',');) {
-  }
-  header.pop_back();
+  const CsvTable table = CsvTable::read(timing);
   std::vector<std::size_t> column(kPhaseCount);
   for (std::size_t p = 0; p < kPhaseCount; ++p) {
-    const auto it = std::find(header.begin(), header.end(), kPhaseColumns[p]);
-    if (it == header.end()) return {};
-    column[p] = static_cast<std::size_t>(it - header.begin());
+    const std::optional<std::size_t> c = table.column(kPhaseColumns[p]);
+    if (!c) return {};
+    column[p] = *c;
   }
   std::vector<double> sums(kPhaseCount, 0.0);
-  while (std::getline(in, line)) {
-    if (line.empty()) continue;
-    std::vector<std::string> cells;
-    for (std::istringstream c(line); std::getline(c, cells.emplace_back(), ',');) {
-    }
-    cells.pop_back();
-    for (std::size_t p = 0; p < kPhaseCount; ++p) {
-      if (column[p] < cells.size()) sums[p] += std::stod(cells[column[p]]);
-    }
+  for (std::size_t row = 0; row < table.rowCount(); ++row) {
+    for (std::size_t p = 0; p < kPhaseCount; ++p) sums[p] += table.number(row, column[p]);
   }
   return sums;
 }
 
-// Reads the curves of every report metric from metrics.csv, and counts the 3D Move to See steps
-// that raised the target's area; throws on a malformed file.
+// Reads the curves of every report metric from metrics.csv (sim::readMetricsCsv checks every
+// cell), and counts the 3D Move to See steps that raised the target's area.
 std::map<std::string, eval::Curve> readCurves(const fs::path& csv_path, TrialRecord& record) {
-  std::istringstream in(readFile(csv_path));
-  std::string line;
-  std::getline(in, line);
-  const std::vector<std::string> header = splitCsvLine(line);
-  const auto column = [&](const std::string& name) -> std::size_t {
-    const auto it = std::find(header.begin(), header.end(), name);
-    if (it == header.end()) throw InputError(fmt::format("{}: no column '{}'", csv_path.string(), name));
-    return static_cast<std::size_t>(it - header.begin());
-  };
-  const std::size_t time_column = column("plan_duration_s");
-  std::map<std::string, std::size_t> columns;
-  const auto optional_column = [&](const std::string& name) {
-    const auto it = std::find(header.begin(), header.end(), name);
-    return it == header.end() ? std::optional<std::size_t>{} : std::optional<std::size_t>(static_cast<std::size_t>(it - header.begin()));
-  };
+  const CsvTable table = outputs::readMetricsCsv(csv_path);
+  const std::size_t time_column = table.requireColumn("plan_duration_s");
   // Metrics added after trials were run (the instance columns) are optional: older trials still
   // load, without those curves.
+  std::map<std::string, std::size_t> columns;
   for (const MetricInfo& m : reportMetrics()) {
     if (m.required) {
-      columns[m.key] = column(m.column);
-    } else if (const std::optional<std::size_t> c = optional_column(m.column)) {
+      columns[m.key] = table.requireColumn(m.key);
+    } else if (const std::optional<std::size_t> c = table.column(m.key)) {
       columns[m.key] = *c;
     }
   }
-  const std::optional<std::size_t> kind_column = optional_column("kind");
-  const std::optional<std::size_t> area_before = optional_column("m2s_area_before");
-  const std::optional<std::size_t> area_after = optional_column("m2s_area_after");
-  const std::optional<std::size_t> px_before = optional_column("m2s_fruit_px_before");
-  const std::optional<std::size_t> px_after = optional_column("m2s_fruit_px_after");
+  const std::size_t kind_column = table.requireColumn("kind");
+  const std::optional<std::size_t> area_before = table.column("m2s_area_before");
+  const std::optional<std::size_t> area_after = table.column("m2s_area_after");
+  const std::optional<std::size_t> px_before = table.column("m2s_fruit_px_before");
+  const std::optional<std::size_t> px_after = table.column("m2s_fruit_px_after");
   std::map<std::string, eval::Curve> curves;
-  int row = 1;
-  while (std::getline(in, line)) {
-    ++row;
-    if (line.empty()) continue;
-    const std::vector<std::string> fields = splitCsvLine(line);
-    if (fields.size() != header.size()) {
-      throw InputError(fmt::format("{}: line {}: {} fields, the header has {}", csv_path.string(), row, fields.size(), header.size()));
-    }
-    const auto number = [&](std::size_t c) {
-      try {
-        return std::stod(fields[c]);
-      } catch (const std::exception&) {
-        throw InputError(fmt::format("{}: line {}: {}: not a number: '{}'", csv_path.string(), row, header[c], fields[c]));
-      }
-    };
-    const double t = number(time_column);
+  for (std::size_t row = 0; row < table.rowCount(); ++row) {
+    const double t = table.number(row, time_column);
     for (const auto& [key, c] : columns) {
       curves[key].times.push_back(t);
-      curves[key].values.push_back(number(c));
+      curves[key].values.push_back(table.number(row, c));
     }
-    if (kind_column && fields[*kind_column] == "m2s") {
+    if (table.cell(row, kind_column) == "m2s") {
+      const auto raised = [&](const std::optional<std::size_t>& before, const std::optional<std::size_t>& after) {
+        return before && after && table.number(row, *after) > table.number(row, *before);
+      };
       ++record.m2s_steps;
-      if (area_before && area_after && number(*area_after) > number(*area_before)) ++record.m2s_area_raised;
-      if (px_before && px_after && number(*px_after) > number(*px_before)) ++record.m2s_visible_raised;
+      if (raised(area_before, area_after)) ++record.m2s_area_raised;
+      if (raised(px_before, px_after)) ++record.m2s_visible_raised;
     }
   }
   return curves;
@@ -185,17 +143,17 @@ std::vector<double> finals(const std::vector<const TrialRecord*>& trials, const 
 
 const std::vector<MetricInfo>& reportMetrics() {
   static const std::vector<MetricInfo> metrics{
-      {"detected_rois", "detected_rois", "detected ROIs", true, 1},
-      {"covered_roi_volume", "covered_roi_volume", "covered ROI volume", true, 2},
-      {"mean_surface_coverage", "mean_surface_coverage", "fruit surface coverage", true, 2},
-      {"mean_box_volume_accuracy", "mean_box_volume_accuracy", "box-volume accuracy", true, 2},
-      {"mean_center_error_m", "mean_center_error_m", "centre error (m)", false, 3},
-      {"false_roi_volume", "false_roi_volume", "false ROI volume", false, 2},
-      {"false_positive_clusters", "false_positive_clusters", "false-positive clusters", false, 1},
-      {"detected_fruits", "detected_fruits", "detected fruits (instances)", true, 1, false},
-      {"false_positive_instances", "false_positive_instances", "false-positive instances", false, 2, false},
-      {"mean_instance_center_error_m", "mean_instance_center_error_m", "instance centre error (m)", false, 4, false},
-      {"mean_instance_volume_error", "mean_instance_volume_error", "instance volume error", false, 3, false},
+      {"detected_rois", "detected ROIs", true, 1},
+      {"covered_roi_volume", "covered ROI volume", true, 2},
+      {"mean_surface_coverage", "fruit surface coverage", true, 2},
+      {"mean_box_volume_accuracy", "box-volume accuracy", true, 2},
+      {"mean_center_error_m", "centre error (m)", false, 3},
+      {"false_roi_volume", "false ROI volume", false, 2},
+      {"false_positive_clusters", "false-positive clusters", false, 1},
+      {"detected_fruits", "detected fruits (instances)", true, 1, false},
+      {"false_positive_instances", "false-positive instances", false, 2, false},
+      {"mean_instance_center_error_m", "instance centre error (m)", false, 4, false},
+      {"mean_instance_volume_error", "instance volume error", false, 3, false},
   };
   return metrics;
 }

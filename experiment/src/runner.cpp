@@ -1,5 +1,7 @@
 #include "fruitcover/experiment/runner.hpp"
 
+#include "fruitcover/outputs/metrics_table.hpp"
+
 #include "fruitcover/core/atomic_file.hpp"
 #include "fruitcover/core/error.hpp"
 
@@ -189,34 +191,11 @@ bool trialComplete(const fs::path& dir) {
     }
     // metrics.csv must be the one this summary ends: one row per motion and the start, the last
     // row's detections and plan duration those of the summary.
-    std::istringstream csv(readFile(dir / "metrics.csv"));
-    std::string header;
-    std::getline(csv, header);
-    if (header.rfind("step,", 0) != 0) return false;
-    std::vector<std::string> columns;
-    for (std::istringstream h(header); std::getline(h, columns.emplace_back(), ',');) {
-    }
-    columns.pop_back();
-    std::string line;
-    std::string last;
-    int rows = 0;
-    while (std::getline(csv, line)) {
-      if (line.empty()) continue;
-      ++rows;
-      last = line;
-    }
-    if (rows != summary.at("motions").get<int>() + 1) return false;
-    std::vector<std::string> fields;
-    for (std::istringstream l(last); std::getline(l, fields.emplace_back(), ',');) {
-    }
-    fields.pop_back();
-    if (fields.size() != columns.size()) return false;
-    const auto value = [&](const std::string& name) {
-      const auto it = std::find(columns.begin(), columns.end(), name);
-      return it == columns.end() ? std::nan("") : std::stod(fields[static_cast<std::size_t>(it - columns.begin())]);
-    };
-    return value("detected_rois") == summary.at("detected_rois").get<double>() &&
-           std::abs(value("plan_duration_s") - summary.at("plan_duration_s").get<double>()) < 1e-5;
+    const CsvTable csv = outputs::readMetricsCsv(dir / "metrics.csv");
+    if (csv.rowCount() != static_cast<std::size_t>(summary.at("motions").get<int>() + 1)) return false;
+    const std::size_t last = csv.rowCount() - 1;
+    return csv.number(last, csv.requireColumn("detected_rois")) == summary.at("detected_rois").get<double>() &&
+           std::abs(csv.number(last, csv.requireColumn("plan_duration_s")) - summary.at("plan_duration_s").get<double>()) < 1e-5;
   } catch (const std::exception&) {
     return false;
   }

@@ -24,12 +24,14 @@ from ._core import (  # noqa: F401  (re-exported)
     detect_roi,
     evaluate,
     look_at,
+    metrics_columns,
     planners,
+    read_metrics,
     run_trial,
 )
 from .environment import Environment  # noqa: F401
 
 __all__ = [
     "CameraIntrinsics", "Environment", "Fruit", "InputError", "Renderer", "Robot", "RoiMap", "Scene",
-    "default_config", "detect_roi", "evaluate", "look_at", "planners", "run_trial",
+    "default_config", "detect_roi", "evaluate", "look_at", "metrics_columns", "planners", "read_metrics", "run_trial",
 ]

@@ -8,6 +8,7 @@
 #include "fruitcover/core/error.hpp"
 #include "fruitcover/core/yaml_fields.hpp"
 #include "fruitcover/eval/metrics.hpp"
+#include "fruitcover/outputs/metrics_table.hpp"
 #include "fruitcover/map/roi_map.hpp"
 #include "fruitcover/perception/roi_detector.hpp"
 #include "fruitcover/perception/scan_builder.hpp"
@@ -596,6 +597,42 @@ void bindPlanning(py::module_& m) {
       "config"_a = std::nullopt, "set"_a = std::vector<std::string>{}, "out"_a = std::nullopt,
       "One trial, as `fruitcover run` runs it (defaults, then config, then the keyword arguments, then set=['section.key=value']): "
       "returns summary.json's content; out= also writes the trial's files (metrics.csv, summary.json, map.ot, ...).");
+
+  m.def(
+      "read_metrics",
+      [](const std::string& path) {
+        // The one reader of metrics.csv (outputs::readMetricsCsv): columns as declared, text as
+        // lists of str, numbers as float64 arrays; a corrupt file raises naming file, line, column.
+        const CsvTable table = outputs::readMetricsCsv(path);
+        py::dict columns;
+        for (std::size_t c = 0; c < table.header().size(); ++c) {
+          const auto declared = std::find_if(outputs::metricsCsvColumns().begin(), outputs::metricsCsvColumns().end(),
+                                             [&](const DeclaredColumn& d) { return d.column.name == table.header()[c]; });
+          if (declared->type == ColumnType::Text) {
+            py::list cells;
+            for (std::size_t row = 0; row < table.rowCount(); ++row) cells.append(table.cell(row, c));
+            columns[py::str(table.header()[c])] = cells;
+          } else {
+            py::array_t<double> values(static_cast<py::ssize_t>(table.rowCount()));
+            auto view = values.mutable_unchecked<1>();
+            for (std::size_t row = 0; row < table.rowCount(); ++row) view(static_cast<py::ssize_t>(row)) = table.number(row, c);
+            columns[py::str(table.header()[c])] = values;
+          }
+        }
+        return columns;
+      },
+      "path"_a, "A trial's metrics.csv as {column: values} (docs/metrics.md lists the columns).");
+  m.def(
+      "metrics_columns",
+      [] {
+        py::list columns;
+        for (const DeclaredColumn& c : outputs::metricsCsvColumns()) {
+          columns.append(py::dict("name"_a = std::string(c.column.name), "unit"_a = std::string(c.column.unit),
+                                  "type"_a = std::string(columnTypeName(c.type)), "description"_a = std::string(c.column.description)));
+        }
+        return columns;
+      },
+      "metrics.csv's columns as declared: name, unit, type and description of each, in file order.");
 
   py::class_<sim::CoverageEnvironment>(m, "_Environment")
       .def(py::init([](std::optional<std::string> scenario, std::optional<std::string> world, std::vector<std::string> model_path,

@@ -30,6 +30,25 @@ def test_metrics_csv_is_byte_identical_to_the_cli(tmp_path, cli):
     assert (tmp_path / "py" / "summary.json").exists() and (tmp_path / "py" / "map.ot").exists()
 
 
+def test_read_metrics_gives_the_declared_columns_and_refuses_corrupt_files(tmp_path):
+    summary = fruitcover.run_trial(scenario="paper-1", planner="global", budget=10, seed=2, out=str(tmp_path / "t"))
+    table = fruitcover.read_metrics(str(tmp_path / "t" / "metrics.csv"))
+    declared = fruitcover.metrics_columns()
+    assert list(table) == [c["name"] for c in declared]
+    assert table["kind"][0] == "start"
+    assert len(table["step"]) == summary["motions"] + 1
+    assert table["detected_rois"][-1] == summary["detected_rois"]
+    # summary.json names every declared metric the same way.
+    metric_names = [c["name"] for c in declared[declared.index(next(c for c in declared if c["name"] == "detected_rois")):]]
+    assert all(name in summary for name in metric_names)
+    text = (tmp_path / "t" / "metrics.csv").read_text().splitlines()
+    cells = text[1].split(",")
+    cells[4] = "abc"
+    (tmp_path / "bad.csv").write_text("\n".join([text[0], ",".join(cells)]) + "\n")
+    with pytest.raises(fruitcover.InputError, match=r"bad.csv: line 2: column 'plan_duration_s': expected a finite number, got 'abc'"):
+        fruitcover.read_metrics(str(tmp_path / "bad.csv"))
+
+
 def test_environment_shapes_and_planner_steps_match_the_trial():
     summary = fruitcover.run_trial(scenario="paper-1", planner="global", budget=15, seed=2)
     env = fruitcover.Environment(scenario="paper-1", planner="global", budget=15, seed=2, candidates=False)

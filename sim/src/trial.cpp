@@ -279,49 +279,21 @@ TrialResult runTrial(const scene::Scene& scene, const TrialConfig& config,
 }
 
 nlohmann::json metricsJson(const eval::Metrics& m) {
-  return {
-      {"detected_rois", m.detected_rois},
-      {"gt_fruits", m.gt_fruits},
-      {"covered_roi_volume", m.covered_roi_volume},
-      {"mean_surface_coverage", m.mean_surface_coverage},
-      {"mean_center_error_m", m.mean_center_error},
-      {"mean_box_volume_accuracy", m.mean_box_volume_accuracy},
-      {"detected_rois_ma0", m.detected_rois_ma0},
-      {"detected_rois_ma50", m.detected_rois_ma50},
-      {"clusters", m.clusters},
-      {"false_positive_clusters", m.false_positive_clusters},
-      {"false_roi_volume", m.false_roi_volume},
-      {"roi_voxels_inside", m.roi_voxels_inside},
-      {"roi_voxels_outside", m.roi_voxels_outside},
-      {"mean_match_distance_m", m.mean_match_distance},
-      {"mean_volume_accuracy", m.mean_volume_accuracy},
-      {"instances", m.instances},
-      {"detected_fruits", m.detected_fruits},
-      {"false_positive_instances", m.false_positive_instances},
-      {"mean_instance_center_error_m", m.mean_instance_center_error},
-      {"mean_instance_volume_error", m.mean_instance_volume_error}
-  };
+  nlohmann::json json = nlohmann::json::object();
+  outputs::MetricValues::visitColumns(m, [&](const OutputColumn& column, const auto& value) { json[std::string(column.name)] = value; });
+  return json;
 }
 
 std::string metricsCsv(const TrialResult& result) {
-  std::string csv =
-      "step,kind,motion_duration_s,motion_length,plan_duration_s,plan_length,m2s_delta,m2s_area_before,m2s_area_after,"
-      "m2s_fruit,m2s_fruit_px_before,m2s_fruit_px_after,detected_rois,gt_fruits,clusters,covered_roi_volume,mean_surface_coverage,mean_center_error_m,"
-      "mean_box_volume_accuracy,detected_rois_ma0,detected_rois_ma50,false_positive_clusters,false_roi_volume,"
-      "roi_voxels_inside,roi_voxels_outside,mean_match_distance_m,mean_volume_accuracy,instances,detected_fruits,"
-      "false_positive_instances,mean_instance_center_error_m,mean_instance_volume_error\n";
+  std::string csv = [] {
+    ColumnList list;
+    const TrialRow row{};
+    outputs::visitMetricsRow(row, list);
+    return list.csvHeader() + "\n";
+  }();
   for (const TrialRow& r : result.rows) {
-    const eval::Metrics& m = r.metrics;
-    csv += fmt::format("{},{},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{},{},{},{},{},{},{:.6f},{:.6f},{:.6f},{:.6f},",
-                       r.step, r.kind, r.motion_duration_s, r.motion_length, r.plan_duration_s, r.plan_length, r.m2s_delta,
-                       r.m2s_area_before, r.m2s_area_after, r.m2s_fruit, r.m2s_fruit_px_before, r.m2s_fruit_px_after,
-                       m.detected_rois, m.gt_fruits, m.clusters, m.covered_roi_volume, m.mean_surface_coverage,
-                       m.mean_center_error, m.mean_box_volume_accuracy);
-    csv += fmt::format("{},{},{},{:.6f},{},{},{:.6f},{:.6f},", m.detected_rois_ma0, m.detected_rois_ma50,
-                       m.false_positive_clusters, m.false_roi_volume, m.roi_voxels_inside, m.roi_voxels_outside,
-                       m.mean_match_distance, m.mean_volume_accuracy);
-    csv += fmt::format("{},{},{},{:.6f},{:.6f}\n", m.instances, m.detected_fruits, m.false_positive_instances,
-                       m.mean_instance_center_error, m.mean_instance_volume_error);
+    outputs::visitMetricsRow(r, CsvRowWriter(csv));
+    csv += '\n';
   }
   return csv;
 }

@@ -3,8 +3,10 @@
 #include "fruitcover/core/text.hpp"
 
 #include "fruitcover/core/atomic_file.hpp"
+#include "fruitcover/core/csv_table.hpp"
 #include "fruitcover/core/error.hpp"
 #include "fruitcover/eval/metrics.hpp"
+#include "fruitcover/outputs/metrics_table.hpp"
 #include "fruitcover/robot/collision.hpp"
 #include "fruitcover/sim/trial.hpp"
 
@@ -23,34 +25,33 @@ namespace {
 
 using nlohmann::json;
 
-// A CSV table as {column: [values]} (numbers where they parse, else strings).
-json csvColumns(const std::string& text) {
+// A checked CSV table as {column: [values]}: the text columns as strings, every other cell as
+// the finite number CsvTable::number has checked it to be.
+json csvColumns(const CsvTable& table, const std::vector<std::string_view>& text_columns) {
   json out = json::object();
-  std::istringstream in(text);
-  std::string line;
-  if (!std::getline(in, line)) return out;
-  std::vector<std::string> names;
-  {
-    std::istringstream header(line);
-    for (std::string name; std::getline(header, name, ',');) names.push_back(name);
-  }
-  for (const std::string& name : names) out[name] = json::array();
-  while (std::getline(in, line)) {
-    if (line.empty()) continue;
-    std::istringstream cells(line);
-    std::size_t column = 0;
-    for (std::string cell; std::getline(cells, cell, ',') && column < names.size(); ++column) {
-      char* end = nullptr;
-      const double value = std::strtod(cell.c_str(), &end);
-      if (!cell.empty() && end != nullptr && *end == '\0' && std::isfinite(value)) {
-        out[names[column]].push_back(value);
+  for (std::size_t c = 0; c < table.header().size(); ++c) {
+    const std::string& name = table.header()[c];
+    const bool text = std::find(text_columns.begin(), text_columns.end(), name) != text_columns.end();
+    json values = json::array();
+    for (std::size_t row = 0; row < table.rowCount(); ++row) {
+      if (text) {
+        values.push_back(table.cell(row, c));
       } else {
-        out[names[column]].push_back(cell);
+        values.push_back(table.number(row, c));
       }
     }
-    for (; column < names.size(); ++column) out[names[column]].push_back(nullptr);
+    out[name] = std::move(values);
   }
   return out;
+}
+
+// metrics.csv's text columns, as declared.
+std::vector<std::string_view> metricsTextColumns() {
+  std::vector<std::string_view> names;
+  for (const DeclaredColumn& c : outputs::metricsCsvColumns()) {
+    if (c.type == ColumnType::Text) names.push_back(c.column.name);
+  }
+  return names;
 }
 
 std::array<double, 3> triple(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
@@ -489,8 +490,12 @@ std::string viewerHtml(const ViewerInput& input) {
     data["truth"] = truthData(*input.truth, *metrics);
   }
   data["instances"] = instanceData(instances, metrics ? &*metrics : nullptr);
-  if (!input.metrics_csv.empty()) data["metrics"] = csvColumns(input.metrics_csv);
-  if (!input.trajectory_csv.empty()) data["trajectory"] = csvColumns(input.trajectory_csv);
+  if (!input.metrics_csv.empty()) {
+    data["metrics"] = csvColumns(outputs::parseMetricsCsv(input.metrics_csv, input.metrics_source), metricsTextColumns());
+  }
+  if (!input.trajectory_csv.empty()) {
+    data["trajectory"] = csvColumns(CsvTable::parse(input.trajectory_csv, input.trajectory_source), {"kind"});
+  }
   if (input.robot != nullptr) data["robot"] = robotData(*input.robot, data.value("trajectory", json::object()));
   const std::filesystem::path three = threeJsDir();
   const std::string title = htmlEscape(input.title);

@@ -36,6 +36,9 @@ std::vector<Pose> parseViews(std::string_view text, const std::string& source);
 /// Text with &, <, >, " escaped for HTML (element text and double-quoted attributes).
 std::string htmlEscape(std::string_view text);
 
+/// True when `text` is valid UTF-8 (no overlong forms, surrogates or code points past U+10FFFF).
+bool isValidUtf8(std::string_view text);
+
 /// Standard base64 (RFC 4648, with padding): figures inlined as data URIs, binary arrays in pages.
 std::string base64(std::string_view bytes);
 

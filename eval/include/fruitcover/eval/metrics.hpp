@@ -6,6 +6,7 @@
 /// error against the mesh, box-volume accuracy against the mesh's box).
 
 #include "fruitcover/map/roi_map.hpp"
+#include "fruitcover/outputs/metrics_table.hpp"
 #include "fruitcover/scene/ground_truth.hpp"
 
 #include <array>
@@ -61,31 +62,9 @@ struct InstanceScore {
   double volume_error = 0.0;  ///< relative, when matched
 };
 
-/// All metrics of one map against the ground truth.
-struct Metrics {
-  // The paper's names, as the authors' evaluator computes them.
-  int detected_rois = 0;              ///< matched fruits
-  int detected_rois_ma0 = 0;          ///< matches with volume accuracy > 0
-  int detected_rois_ma50 = 0;         ///< matches with volume accuracy > 0.5
-  int gt_fruits = 0;
-  int clusters = 0;                   ///< clusters of at least min_cluster_voxels
-  int false_positive_clusters = 0;    ///< clusters matched to no fruit
-  double covered_roi_volume = 0.0;    ///< |cluster cells ∩ truth cells| / |truth cells|
-  double false_roi_volume = 0.0;      ///< |cluster cells outside the truth cells| / |cluster cells|
-  std::int64_t roi_voxels_inside = 0;   ///< the map's ROI voxels inside the truth cells
-  std::int64_t roi_voxels_outside = 0;  ///< and outside them
-  double mean_match_distance = 0.0;   ///< m, the authors' mean centre distance over matches
-  double mean_volume_accuracy = 0.0;  ///< the authors' mean volume accuracy over matches
-  // Ours.
-  double mean_surface_coverage = 0.0; ///< over all fruits
-  double mean_center_error = 0.0;     ///< m, over detected fruits (0 when none)
-  double mean_box_volume_accuracy = 0.0;  ///< over detected fruits (0 when none)
-  // By instance: the map's fruit instances matched one-to-one to the fruits by centre distance.
-  int instances = 0;                  ///< fruit instances the map reports
-  int detected_fruits = 0;            ///< fruits matched to an instance
-  int false_positive_instances = 0;   ///< instances matched to no fruit
-  double mean_instance_center_error = 0.0;  ///< m, over matched fruits
-  double mean_instance_volume_error = 0.0;  ///< relative, over matched fruits
+/// All metrics of one map against the ground truth: the scalar ones (declared once, with
+/// metrics.csv's columns, in outputs::MetricValues) and the per-fruit and per-instance scores.
+struct Metrics : outputs::MetricValues {
   std::vector<FruitScore> fruits;
   std::vector<InstanceScore> instance_scores;  ///< in the order of RoiMap::fruitInstances
 };

@@ -17,8 +17,7 @@ namespace fruitcover::experiment {
 
 /// A metric the report shows: its key in summary.json and its column in metrics.csv.
 struct MetricInfo {
-  std::string key;                 ///< summary.json key (results.json uses it too)
-  std::string column;              ///< metrics.csv column
+  std::string key;                 ///< its name in metrics.csv and summary.json (outputs::MetricValues; results.json uses it too)
   std::string label;               ///< axis and table text
   bool higher_is_better = true;
   int decimals = 2;                ///< in tables

@@ -93,26 +93,12 @@ std::string trialConfigYaml(const TrialConfig& config, bool comments = true);
 /// for an unknown name.
 robot::RobotModel trialRobot(const TrialConfig& config);
 
-/// One row of metrics.csv: the state after an executed motion (row 0: the start view).
-struct TrialRow {
-  int step = 0;
-  std::string kind;               ///< start | roi | exploration | m2s | random
-  double motion_duration_s = 0.0;
-  double motion_length = 0.0;     ///< joint-space L1 of this motion
-  double plan_duration_s = 0.0;   ///< summed so far
-  double plan_length = 0.0;       ///< summed so far
+/// One row of metrics.csv: the state after an executed motion (row 0: the start view). Its
+/// columns are declared in outputs/metrics_table.hpp (the step's facts and the metrics); the rest
+/// goes to timing.csv, trajectory.csv and views/.
+struct TrialRow : outputs::StepValues {
   double wall_time_s = 0.0;       ///< since the trial started to the end of this row (timing.csv, not metrics.csv)
   PhaseTimes times;               ///< wall time by phase since the previous row (timing.csv)
-  double m2s_delta = 0.0;
-  double m2s_area_before = 0.0;   ///< centre image target area (fraction) before / after a 3DMTS step
-  double m2s_area_after = 0.0;
-  /// Ground-truth check of a 3DMTS step: the fruit under the centre image's target (the largest
-  /// contour before the step; 0 if none) and how many of its pixels the centre image shows before
-  /// and after the step. It tells a step that revealed the target from one where the detector's
-  /// largest contour switched to another fruit.
-  int m2s_fruit = 0;
-  int m2s_fruit_px_before = 0;
-  int m2s_fruit_px_after = 0;
   eval::Metrics metrics;
   Pose camera = Pose::Identity();
   robot::Configuration configuration;

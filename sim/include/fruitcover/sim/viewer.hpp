@@ -31,6 +31,8 @@ struct ViewerInput {
   /// The robot, to draw its base (pole or gantry travel) and the arm's link capsules (the collision
   /// model the planner checks) at each trajectory row's configuration (the q columns).
   const robot::RobotModel* robot = nullptr;
+  std::string metrics_source = "metrics.csv";       ///< names metrics_csv in errors (its path)
+  std::string trajectory_source = "trajectory.csv";  ///< names trajectory_csv in errors
 };
 
 /// The folder holding three.min.js and examples/js/controls/OrbitControls.js: FRUITCOVER_THREE_DIR

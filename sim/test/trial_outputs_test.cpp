@@ -1,0 +1,97 @@
+// metrics.csv and summary.json come from one declaration (outputs/metrics_table.hpp): every
+// declared column reaches every surface, and the file keeps its byte format.
+
+#include "fruitcover/outputs/metrics_table.hpp"
+#include "fruitcover/sim/trial.hpp"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+namespace fruitcover::sim {
+namespace {
+
+TrialResult twoRows() {
+  TrialResult result;
+  TrialRow start;
+  start.kind = "start";
+  start.metrics.gt_fruits = 14;
+  TrialRow step;
+  step.step = 1;
+  step.kind = "m2s";
+  step.motion_duration_s = 1.25;
+  step.motion_length = 0.5;
+  step.plan_duration_s = 1.25;
+  step.plan_length = 0.5;
+  step.m2s_delta = 0.75;
+  step.m2s_area_before = 0.01;
+  step.m2s_area_after = 0.02;
+  step.m2s_fruit = 3;
+  step.m2s_fruit_px_before = 40;
+  step.m2s_fruit_px_after = 90;
+  eval::Metrics& m = step.metrics;
+  m.detected_rois = 5;
+  m.gt_fruits = 14;
+  m.clusters = 6;
+  m.covered_roi_volume = 0.5;
+  m.mean_surface_coverage = 0.25;
+  m.mean_center_error = 0.004;
+  m.mean_box_volume_accuracy = 0.8;
+  m.detected_rois_ma0 = 4;
+  m.detected_rois_ma50 = 3;
+  m.false_positive_clusters = 1;
+  m.false_roi_volume = 0.125;
+  m.roi_voxels_inside = 1000;
+  m.roi_voxels_outside = 20;
+  m.mean_match_distance = 0.006;
+  m.mean_volume_accuracy = 0.7;
+  m.instances = 6;
+  m.detected_fruits = 5;
+  m.false_positive_instances = 1;
+  m.mean_instance_center_error = 0.0045;
+  m.mean_instance_volume_error = 0.1;
+  result.rows = {start, step};
+  return result;
+}
+
+// The bytes the hand-written writer gave before the columns were declared (c02d61d): trials
+// written since are byte-identical to those written before.
+TEST(TrialOutputs, MetricsCsvKeepsItsByteFormat) {
+  const std::string expected =
+      "step,kind,motion_duration_s,motion_length,plan_duration_s,plan_length,m2s_delta,m2s_area_before,m2s_area_after,"
+      "m2s_fruit,m2s_fruit_px_before,m2s_fruit_px_after,detected_rois,gt_fruits,clusters,covered_roi_volume,"
+      "mean_surface_coverage,mean_center_error_m,mean_box_volume_accuracy,detected_rois_ma0,detected_rois_ma50,"
+      "false_positive_clusters,false_roi_volume,roi_voxels_inside,roi_voxels_outside,mean_match_distance_m,"
+      "mean_volume_accuracy,instances,detected_fruits,false_positive_instances,mean_instance_center_error_m,"
+      "mean_instance_volume_error\n"
+      "0,start,0.000000,0.000000,0.000000,0.000000,0.000000,0.000000,0.000000,0,0,0,0,14,0,0.000000,0.000000,0.000000,"
+      "0.000000,0,0,0,0.000000,0,0,0.000000,0.000000,0,0,0,0.000000,0.000000\n"
+      "1,m2s,1.250000,0.500000,1.250000,0.500000,0.750000,0.010000,0.020000,3,40,90,5,14,6,0.500000,0.250000,0.004000,"
+      "0.800000,4,3,1,0.125000,1000,20,0.006000,0.700000,6,5,1,0.004500,0.100000\n";
+  EXPECT_EQ(metricsCsv(twoRows()), expected);
+}
+
+// Every declared column is on every surface: metrics.csv's header, summary.json's metrics, and
+// what the one reader gives back. A column added to the declaration and missing anywhere fails.
+TEST(TrialOutputs, EveryDeclaredColumnReachesEverySurface) {
+  const TrialResult result = twoRows();
+  const std::string csv = metricsCsv(result);
+  const CsvTable table = outputs::parseMetricsCsv(csv, "metrics.csv");
+  const std::vector<DeclaredColumn>& declared = outputs::metricsCsvColumns();
+  ASSERT_EQ(table.header().size(), declared.size());
+  for (std::size_t c = 0; c < declared.size(); ++c) EXPECT_EQ(table.header()[c], declared[c].column.name);
+
+  const nlohmann::json json = metricsJson(result.rows.back().metrics);
+  const std::vector<DeclaredColumn>& metrics = outputs::metricColumns();
+  EXPECT_EQ(json.size(), metrics.size());
+  for (const DeclaredColumn& c : metrics) {
+    const std::string name(c.column.name);
+    ASSERT_TRUE(json.contains(name)) << name << " is missing from summary.json's metrics";
+    // summary.json carries the exact value; metrics.csv its six-decimal form.
+    EXPECT_NEAR(json.at(name).get<double>(), table.number(1, table.requireColumn(name)), 5e-7) << name;
+  }
+  const nlohmann::json summary = trialSummary(result, TrialConfig{}, nullptr);
+  for (const DeclaredColumn& c : metrics) EXPECT_TRUE(summary.contains(std::string(c.column.name))) << c.column.name;
+}
+
+}  // namespace
+}  // namespace fruitcover::sim
