@@ -113,17 +113,11 @@ std::unique_ptr<PlanningScene> makePlanningScene(const char* world_file, BaseCon
 // Plans from viewpoint to viewpoint, as the planner's best-first loop would, and reports the
 // median and 95th percentile planning time.
 void runPlanningQueries(benchmark::State& state, const PlanningScene& ps) {
-  // OMPL's generator is process-wide and can be seeded only before its first use.
-  static const bool seeded = [] {
-    seedMotionPlanning(11);
-    return true;
-  }();
-  benchmark::DoNotOptimize(seeded);
   PlannerSettings settings;
   if (const char* limit = std::getenv("FRUITCOVER_BENCH_TIME_LIMIT")) {
     settings.time_limit = std::atof(limit);
   }
-  MotionPlanner planner(ps.robot, settings);
+  MotionPlanner planner(ps.robot, settings, 11);
   planner.setObstacles(&ps.grid);
   std::vector<double> times;
   int failures = 0;

@@ -74,8 +74,7 @@ CommandRunner addPlanCommand(CLI::App& app) {
     if (!map_file->empty()) {
       obstacles.addOccupiedVoxels(map::RoiMap::load(*map_file));
     }
-    robot::seedMotionPlanning(*seed);
-    robot::MotionPlanner planner(robot);
+    robot::MotionPlanner planner(robot, {}, *seed);
     planner.setObstacles(&obstacles);
     const robot::Configuration start = robot.base().start;
     const robot::MotionPlan plan = *straight ? planner.straightCameraMove(start, goal) : planner.planToCamera(start, goal);

@@ -536,10 +536,9 @@ void bindRobot(py::module_& m) {
         robot::MotionPlan plan;
         {
           py::gil_scoped_release release;
-          robot::seedMotionPlanning(seed);
           robot::ObstacleGrid grid = robot::structureObstacles(scene ? scene->scene : scene::Scene{}, a.model);
           if (map) grid.addOccupiedVoxels(*map);
-          robot::MotionPlanner planner(a.model);
+          robot::MotionPlanner planner(a.model, {}, seed);
           planner.setObstacles(&grid);
           plan = planner.planToCamera(q0, goal);
         }

@@ -48,13 +48,11 @@ namespace {
 // OMPL seeds every generator it creates from one process-wide sequence that can be seeded only
 // before its first generator exists (ompl::RNG::setSeed warns and does nothing afterwards), so a
 // second trial, episode or session in the same process would plan differently from the first.
-// Every generator a query uses is therefore seeded locally instead, from the seed given here and
-// the query's number since then: the same seed gives the same motions whatever ran before.
-std::atomic<std::uint64_t> g_motion_seed{1};
-std::atomic<std::uint64_t> g_motion_query{0};
-
-std::uint_fast32_t nextQuerySeed() {
-  std::uint64_t x = g_motion_seed.load() + 0x9E3779B97F4A7C15ULL * (g_motion_query.fetch_add(1) + 1);
+// Every generator a query uses is therefore seeded locally instead (OMPL's per-object
+// setLocalSeed), from the planner's own seed and the query's number since it was seeded: the
+// same seed gives the same motions whatever ran before, and no state is shared between planners.
+std::uint_fast32_t querySeed(std::uint64_t seed, std::uint64_t query) {
+  std::uint64_t x = seed + 0x9E3779B97F4A7C15ULL * (query + 1);
   x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ULL;  // splitmix64 finaliser
   x = (x ^ (x >> 27)) * 0x94D049BB133111EBULL;
   x ^= x >> 31;
@@ -87,11 +85,6 @@ class SeededSimplifier : public og::PathSimplifier {
 };
 
 }  // namespace
-
-void seedMotionPlanning(std::uint64_t seed) {
-  g_motion_seed.store(seed);
-  g_motion_query.store(0);
-}
 
 // ---------------------------------------------------------------------------------------------
 // Trajectory
@@ -347,8 +340,8 @@ struct MotionPlanner::Ompl {
   std::shared_ptr<ob::RealVectorStateSpace> space;
 };
 
-MotionPlanner::MotionPlanner(const RobotModel& robot, PlannerSettings settings)
-    : robot_(robot), settings_(settings), collision_(robot), ompl_(std::make_unique<Ompl>()) {
+MotionPlanner::MotionPlanner(const RobotModel& robot, PlannerSettings settings, std::uint64_t seed)
+    : robot_(robot), settings_(settings), collision_(robot), ompl_(std::make_unique<Ompl>()), seed_(seed) {
   ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
   ompl_->space = std::make_shared<ob::RealVectorStateSpace>(static_cast<unsigned>(robot_.dof()));
   ob::RealVectorBounds bounds(static_cast<unsigned>(robot_.dof()));
@@ -362,6 +355,11 @@ MotionPlanner::MotionPlanner(const RobotModel& robot, PlannerSettings settings)
 }
 
 MotionPlanner::~MotionPlanner() = default;
+
+void MotionPlanner::reseed(std::uint64_t seed) {
+  seed_ = seed;
+  queries_.store(0);
+}
 
 bool MotionPlanner::valid(const Configuration& c) const {
   return robot_.withinLimits(c) && !collision_.inCollision(c, obstacles_ != nullptr ? *obstacles_ : empty_obstacles_);
@@ -416,7 +414,7 @@ MotionPlan MotionPlanner::planToAnyOf(const Configuration& start, const std::vec
       return plan;
     }
   }
-  const std::uint_fast32_t query_seed = nextQuerySeed();
+  const std::uint_fast32_t query_seed = querySeed(seed_, queries_.fetch_add(1));
   ompl_->space->setStateSamplerAllocator([query_seed](const ob::StateSpace* space) -> ob::StateSamplerPtr {
     return std::make_shared<SeededSampler>(space, query_seed);
   });

@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <numbers>
 
 namespace fruitcover::robot {
@@ -84,7 +85,6 @@ void expectWithinLimits(const MotionPlan& plan, const RobotModel& robot, const M
 }
 
 TEST(MotionPlanner, PlansBetweenViewpointsAroundMappedPlants) {
-  seedMotionPlanning(7);
   const RobotModel robot(UrParams::ur5(), BaseConfig::staticPole());
   ObstacleGrid grid = structureGrid(mapped().scene, robot);
   grid.addOccupiedVoxels(mapped().map);
@@ -92,7 +92,7 @@ TEST(MotionPlanner, PlansBetweenViewpointsAroundMappedPlants) {
   // code the default 5 s would cut queries the release build answers in milliseconds.
   PlannerSettings settings;
   settings.time_limit = 60.0;
-  MotionPlanner planner(robot, settings);
+  MotionPlanner planner(robot, settings, 7);
   planner.setObstacles(&grid);
   Rng rng(5);
   Configuration current = robot.base().start;
@@ -119,6 +119,51 @@ TEST(MotionPlanner, PlansBetweenViewpointsAroundMappedPlants) {
     current = plan.goal();
   }
   EXPECT_GE(planned, 8) << "most viewpoints around the plants are reachable; failures:\n" << failures;
+}
+
+// Each planner owns its seed: the same seed gives the same motions whatever another planner in
+// the process did in between, and reseed() replays the sequence (no process-wide state).
+TEST(MotionPlanner, PlannersOwnTheirSeeds) {
+  const RobotModel robot(UrParams::ur5(), BaseConfig::staticPole());
+  ObstacleGrid grid = structureGrid(mapped().scene, robot);
+  grid.addOccupiedVoxels(mapped().map);
+  PlannerSettings settings;
+  settings.time_limit = 60.0;
+  // The viewpoints of PlansBetweenViewpointsAroundMappedPlants, chained: some need RRTConnect,
+  // which is what the seed decides. `other` plans a query of its own before each one.
+  const auto plans = [&](MotionPlanner& planner, MotionPlanner* other) {
+    std::vector<std::vector<Configuration>> paths;
+    Rng rng(5);
+    Configuration current = robot.base().start;
+    for (int n = 0; n < 12; ++n) {
+      const double z = rng.uniform(0.3, 0.55);
+      const double x = rng.uniform(-0.3, 0.25);
+      const Vec3 target(x, 0.56, z);
+      const double a = rng.uniform(-2.6, -0.5);
+      const Vec3 eye = target + Vec3(0.4 * std::cos(a), 0.4 * std::sin(a), rng.uniform(-0.05, 0.2));
+      if (other != nullptr) (void)other->planToCamera(robot.base().start, lookAtPose(eye, target));
+      const MotionPlan plan = planner.planToCamera(current, lookAtPose(eye, target));
+      paths.push_back(plan.trajectory.waypoints());
+      if (plan.ok()) current = plan.goal();
+    }
+    return paths;
+  };
+  MotionPlanner first(robot, settings, 7);
+  first.setObstacles(&grid);
+  const auto alone = plans(first, nullptr);
+  ASSERT_GE(std::count_if(alone.begin(), alone.end(), [](const auto& p) { return p.size() > 2; }), 1)
+      << "no query sampled: the test would not see the seed";
+  MotionPlanner second(robot, settings, 7);
+  second.setObstacles(&grid);
+  MotionPlanner other(robot, settings, 9);
+  other.setObstacles(&grid);
+  EXPECT_EQ(plans(second, &other), alone);
+  first.reseed(7);
+  EXPECT_EQ(plans(first, nullptr), alone);
+  // A different seed samples differently: at least one of the sampled paths changes.
+  MotionPlanner reseeded(robot, settings, 8);
+  reseeded.setObstacles(&grid);
+  EXPECT_NE(plans(reseeded, nullptr), alone);
 }
 
 TEST(MotionPlanner, StraightCameraMove) {

@@ -5,13 +5,13 @@
 namespace fruitcover::session {
 
 PlannedArm::PlannedArm(robot::RobotModel model, robot::Workspace workspace, robot::ObstacleGrid structure,
-                       robot::PlannerSettings settings)
+                       robot::PlannerSettings settings, std::uint64_t seed)
     : model_(std::move(model)),
       workspace_(std::move(workspace)),
       structure_(std::move(structure)),
       map_obstacles_(structure_),
       obstacles_(structure_),
-      planner_(model_, settings) {
+      planner_(model_, settings, seed) {
   planner_.setObstacles(&obstacles_);
 }
 

@@ -47,8 +47,7 @@ CoverageEnvironment::~CoverageEnvironment() = default;
 
 void CoverageEnvironment::reset(std::optional<std::uint64_t> seed) {
   seed_ = seed.value_or(config_.trial.seed);
-  robot::seedMotionPlanning(seed_);
-  robot_ = std::make_unique<SimulatedRobot>(scene_, model_, workspace_, config_.motion);
+  robot_ = std::make_unique<SimulatedRobot>(scene_, model_, workspace_, config_.motion, seed_);
   sensor::RenderOptions render_options;
   render_options.intrinsics = config_.camera;
   render_options.depth_noise_at_1m = config_.simulator.depth_noise_at_1m;

@@ -3,8 +3,8 @@
 namespace fruitcover::sim {
 
 SimulatedRobot::SimulatedRobot(const scene::Scene& scene, robot::RobotModel model, robot::Workspace workspace,
-                               robot::PlannerSettings settings)
-    : PlannedArm(model, std::move(workspace), robot::structureObstacles(scene, model), settings),
+                               robot::PlannerSettings settings, std::uint64_t seed)
+    : PlannedArm(model, std::move(workspace), robot::structureObstacles(scene, model), settings, seed),
       configuration_(model.base().start) {}
 
 std::string SimulatedRobot::execute(const robot::MotionPlan& plan) {

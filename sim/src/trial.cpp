@@ -168,8 +168,7 @@ TrialResult runTrial(const scene::Scene& scene, const TrialConfig& config,
   const robot::RobotModel model = trialRobot(config);
   robot::Workspace workspace = robot::Workspace::loadOrCompute(model, model.base().workspace_resolution,
                                                               model.base().workspace_step, robot::Workspace::defaultCacheDir());
-  robot::seedMotionPlanning(config.trial.seed);
-  SimulatedRobot robot(scene, model, std::move(workspace), config.motion);
+  SimulatedRobot robot(scene, model, std::move(workspace), config.motion, config.trial.seed);
   sensor::RenderOptions render_options;
   render_options.intrinsics = config.camera;
   render_options.depth_noise_at_1m = config.simulator.depth_noise_at_1m;

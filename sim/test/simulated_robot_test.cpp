@@ -28,9 +28,8 @@ const Paper1& paper1() {
 // The global planner drives the simulated arm through the interfaces: each step reaches the
 // chosen viewpoint with a real planned motion, and the new view adds to the map.
 TEST(SimulatedRobot, GlobalPlannerStepsMoveTheArmAndGrowTheMap) {
-  robot::seedMotionPlanning(3);
   const Paper1& p = paper1();
-  SimulatedRobot robot(p.scene, p.model, p.workspace);
+  SimulatedRobot robot(p.scene, p.model, p.workspace, {}, 3);
   const sensor::Renderer renderer(p.scene, p.truth);
   SimulatedCameras cameras(renderer, robot, false);
   const perception::ScanBuilder scans(perception::RoiDetectorParams::globalPlanner(), 0.01);
@@ -65,7 +64,7 @@ TEST(SimulatedRobot, GlobalPlannerStepsMoveTheArmAndGrowTheMap) {
 
 TEST(SimulatedRobot, RefusedMotionsLeaveTheArmWhereItIs) {
   const Paper1& p = paper1();
-  SimulatedRobot robot(p.scene, p.model, p.workspace);
+  SimulatedRobot robot(p.scene, p.model, p.workspace, {}, 1);
   const Pose start = robot.cameraPose();
   EXPECT_TRUE(robot.inWorkspace(start.translation()));
   EXPECT_FALSE(robot.inWorkspace(Vec3(3.0, 3.0, 0.5)));

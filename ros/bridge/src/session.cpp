@@ -80,8 +80,8 @@ namespace detail {
 class HookedArm : public session::PlannedArm {
  public:
   HookedArm(robot::RobotModel model, robot::Workspace workspace, robot::ObstacleGrid structure, robot::PlannerSettings settings,
-            const RobotHooks& hooks, double period)
-      : PlannedArm(model, std::move(workspace), std::move(structure), settings),
+            std::uint64_t seed, const RobotHooks& hooks, double period)
+      : PlannedArm(model, std::move(workspace), std::move(structure), settings, seed),
         hooks_(hooks),
         joint_names_(defaultJointNames(model)),
         period_(period) {}
@@ -170,7 +170,8 @@ struct PlannerSession::Impl {
       : hooks(std::move(robot_hooks)),
         config(readRunConfig(options)),
         model(robotModelFor(config, options)),
-        arm(model, loadWorkspace(model), structureFor(options, model), config.motion, hooks, options.trajectory_period),
+        arm(model, loadWorkspace(model), structureFor(options, model), config.motion, config.trial.seed, hooks,
+            options.trajectory_period),
         cameras(hooks, config.camera, planning::findPlanner(config.trial.planner, "trial.planner").uses_camera_array),
         planner(makePlanner()) {}
 
@@ -198,7 +199,6 @@ PlannerSession::PlannerSession(const SessionOptions& options, RobotHooks hooks) 
     throw std::invalid_argument("PlannerSession: the execute, joint_state and observe hooks are required");
   }
   impl_ = std::make_unique<Impl>(options, std::move(hooks));
-  robot::seedMotionPlanning(impl_->config.trial.seed);
 }
 
 PlannerSession::~PlannerSession() = default;
@@ -220,7 +220,7 @@ void PlannerSession::start() { impl_->planner->start(impl_->arm, impl_->cameras)
 void PlannerSession::reset() {
   impl_->planner = impl_->makePlanner();
   impl_->plan_duration_s = 0.0;
-  robot::seedMotionPlanning(impl_->config.trial.seed);
+  impl_->arm.reseedMotionPlanning(impl_->config.trial.seed);
 }
 
 namespace {

@@ -7,6 +7,7 @@
 #include "fruitcover/robot/collision.hpp"
 #include "fruitcover/robot/robot_model.hpp"
 
+#include <atomic>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -102,16 +103,21 @@ struct PlannerSettings {
   }
 };
 
-/// Plans motions of one robot among the obstacles. Every query is deterministic for a given
-/// seed sequence: each query's generators are seeded from the seed `seedMotionPlanning` set and the
-/// number of queries since, whatever ran before in the process, and the time limit is only a
-/// safety net.
+/// Plans motions of one robot among the obstacles. Every query is deterministic: its generators
+/// are seeded from the planner's own seed and the number of queries it answered since it was
+/// seeded, whatever ran before in the process (no process-wide state), and the time limit is
+/// only a safety net.
 class MotionPlanner {
  public:
-  MotionPlanner(const RobotModel& robot, PlannerSettings settings = {});
+  /// `seed` starts the planner's query sequence (a trial passes its trial.seed).
+  MotionPlanner(const RobotModel& robot, PlannerSettings settings = {}, std::uint64_t seed = 1);
   ~MotionPlanner();
   MotionPlanner(const MotionPlanner&) = delete;
   MotionPlanner& operator=(const MotionPlanner&) = delete;
+
+  /// Starts the query sequence again from `seed` (an episode or session reset): the queries after
+  /// it plan as those of a new planner with that seed.
+  void reseed(std::uint64_t seed);
 
   /// The obstacles are the caller's (scene structure + map voxels), rebuilt as the map grows.
   void setObstacles(const ObstacleGrid* obstacles) { obstacles_ = obstacles; }
@@ -146,11 +152,9 @@ class MotionPlanner {
   const ObstacleGrid* obstacles_ = nullptr;
   ObstacleGrid empty_obstacles_;
   std::unique_ptr<Ompl> ompl_;
+  std::uint64_t seed_;
+  /// Queries answered since the last seed; atomic because the planner's queries are const.
+  mutable std::atomic<std::uint64_t> queries_{0};
 };
-
-/// Starts the motion planners' seed sequence: the queries after this call draw from `seed` and
-/// their count since (a trial, an episode or a session calls it at its start; calling it again
-/// replays the same sequence).
-void seedMotionPlanning(std::uint64_t seed);
 
 }  // namespace fruitcover::robot

@@ -19,9 +19,9 @@ namespace fruitcover::session {
 class PlannedArm : public planning::RobotInterface {
  public:
   /// `structure` holds the static obstacles (the plants are not among them: the planner learns
-  /// them from the map).
+  /// them from the map); `seed` seeds the arm's motion planner.
   PlannedArm(robot::RobotModel model, robot::Workspace workspace, robot::ObstacleGrid structure,
-             robot::PlannerSettings settings = {});
+             robot::PlannerSettings settings, std::uint64_t seed);
 
   Pose cameraPose() const override;
   bool inWorkspace(const Vec3& camera_position) const override;
@@ -31,6 +31,8 @@ class PlannedArm : public planning::RobotInterface {
   void updateObstacles(const map::RoiMap& map) override;
 
   const robot::RobotModel& model() const { return model_; }
+  /// Starts the motion planner's query sequence again from `seed` (a session reset).
+  void reseedMotionPlanning(std::uint64_t seed) { planner_.reseed(seed); }
   /// Where the arm is now.
   virtual robot::Configuration configuration() const = 0;
 

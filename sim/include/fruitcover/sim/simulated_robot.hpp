@@ -26,9 +26,10 @@ struct ExecutedMotion {
 /// trajectory's end and is kept in `history`. Planning is the PlannedArm's, as on a real arm.
 class SimulatedRobot : public session::PlannedArm {
  public:
-  /// `scene` gives the static structure (not the plants: the planner learns them from the map).
+  /// `scene` gives the static structure (not the plants: the planner learns them from the map);
+  /// `seed` seeds the motion planner (a trial's trial.seed).
   SimulatedRobot(const scene::Scene& scene, robot::RobotModel model, robot::Workspace workspace,
-                 robot::PlannerSettings settings = {});
+                 robot::PlannerSettings settings, std::uint64_t seed);
 
   robot::Configuration configuration() const override { return configuration_; }
   const std::vector<ExecutedMotion>& history() const { return history_; }

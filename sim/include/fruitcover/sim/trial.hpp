@@ -128,8 +128,8 @@ inline std::uint64_t viewerVoxelKey(const map::Key& k) {
 /// Runs one trial on `scene` (ground truth for the metrics only; the planner never sees it) with
 /// the configuration as resolveTrialConfig gives it (the caller resolves it first).
 /// `progress(plan_duration_s, budget_s)` is called after every step when set; the final map is
-/// moved into `final_map` when it is not null. Seeds OMPL's process-wide generator: run one trial
-/// per process or not: motion planning is seeded per query (seedMotionPlanning).
+/// moved into `final_map` when it is not null. Trials in one process do not depend on each other:
+/// the trial's motion planner owns its seed.
 TrialResult runTrial(const scene::Scene& scene, const TrialConfig& config,
                      const std::function<void(double, double)>& progress = {}, map::RoiMap* final_map = nullptr);
 
