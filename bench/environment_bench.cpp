@@ -16,7 +16,7 @@ void BM_EnvironmentGlobalSteps(benchmark::State& state) {
   config.scene.scenario = "paper-1";
   config.trial.planner = "global";
   config.trial.seed = 1;
-  config.trial.budget_s = 1e6;
+  config.trial.budget = 1e6;
   fruitcover::sim::CoverageEnvironment env(config);
   int moved = 0;
   for (auto _ : state) {

@@ -7,12 +7,14 @@
 #include "fruitcover/robot/robot_model.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <unistd.h>
 #include <sstream>
 
@@ -30,6 +32,39 @@ CLI::Validator finiteRange(double lo, double hi) {
         return std::string();
       },
       fmt::format("NUMBER in [{}, {}]", lo, hi));
+}
+
+CLI::Validator declaredValues(const ConfigNode& node) {
+  if (!node.choices.empty()) {
+    const std::vector<std::string> choices = node.choices;
+    return CLI::Validator(
+        [choices](std::string& text) -> std::string {
+          if (std::find(choices.begin(), choices.end(), text) != choices.end()) return std::string();
+          return fmt::format("expected one of {}, got '{}'", fmt::join(choices, ", "), text);
+        },
+        fmt::format("{{{}}}", fmt::join(choices, ",")));
+  }
+  const Range range = node.range.value_or(Range{});
+  if (node.type.ends_with("integer")) {
+    // Compared as integers: a double bound such as 2^62 does not tell 2^62 + 1 from itself.
+    const auto bound = [](double x) {
+      return x <= -9.2e18 ? std::numeric_limits<long long>::min() : x >= 9.2e18 ? std::numeric_limits<long long>::max()
+                                                                             : static_cast<long long>(x);
+    };
+    const long long lo = bound(range.lo);
+    const long long hi = bound(range.hi);
+    return CLI::Validator(
+        [lo, hi](std::string& text) -> std::string {
+          long long v = 0;
+          const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+          if (text.empty() || ec != std::errc() || end != text.data() + text.size() || v < lo || v > hi) {
+            return fmt::format("expected a whole number in [{}, {}], got '{}'", lo, hi, text);
+          }
+          return std::string();
+        },
+        fmt::format("INT in [{}, {}]", lo, hi));
+  }
+  return finiteRange(range.lo, range.hi);
 }
 
 std::vector<std::string> baseChoices() {

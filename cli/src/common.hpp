@@ -45,6 +45,10 @@ inline constexpr unsigned long long kMaxSeed = 1ULL << 62;
 CLI::Validator finiteRange(double lo, double hi);
 /// CLI11 check: a seed, a whole number in [0, kMaxSeed] (no sign, no wrap-around).
 CLI::Validator seedRange();
+/// The check of a value for a declared configuration key of a number or choice: one of its choices,
+/// a finite number in its range, or a whole number in its range (the flags that alias
+/// configuration keys use it).
+CLI::Validator declaredValues(const ConfigNode& node);
 /// What --base takes on `run` and `experiment`: a base name, or "scene" for what the scene asks for.
 std::vector<std::string> baseChoices();
 

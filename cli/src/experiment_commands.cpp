@@ -6,6 +6,7 @@
 #include "fruitcover/experiment/runner.hpp"
 #include "fruitcover/experiment/slurm.hpp"
 #include "fruitcover/planning/planner_registry.hpp"
+#include "fruitcover/sim/config_aliases.hpp"
 
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
@@ -34,7 +35,13 @@ std::string duration(double seconds) {
 }
 
 // The registries the experiment layer does not link, by name.
-experiment::KnownNames knownNames() { return {scene::scenarioNames(), planning::plannerNames()}; }
+experiment::KnownNames knownNames() {
+  experiment::KnownNames known{scene::scenarioNames(), planning::plannerNames(), {}};
+  for (const sim::ConfigAlias& alias : sim::trialConfigAliases()) {
+    if (!alias.switch_value) known.run_aliases.push_back(alias.flag);
+  }
+  return known;
+}
 
 // The program running now: every trial runs it again as `fruitcover run`.
 fs::path selfExecutable() {
@@ -212,7 +219,7 @@ CommandRunner addExperimentCommand(CLI::App& app) {
     }
     if (o->file.empty() || trials->count() > 0) spec.trials = o->trials;
     if (o->file.empty() || seed->count() > 0) spec.first_seed = o->seed;
-    if (o->file.empty() || budget->count() > 0) spec.budget_s = o->budget;
+    if (o->file.empty() || budget->count() > 0) spec.budget = o->budget;
     if (o->file.empty() || arm->count() > 0) spec.arm = o->arm;
     experiment::validate(spec, o->file.empty() ? "the command line" : o->file);
     const std::string out = !o->out.empty() ? o->out : file.out;
@@ -224,7 +231,7 @@ CommandRunner addExperimentCommand(CLI::App& app) {
     run.jobs = o->jobs > 0 ? o->jobs : file.jobs > 0 ? file.jobs : 1;
     run.shard = experiment::Shard::parse(o->shard, "--shard");
     spdlog::info("experiment: {} scenarios × {} planners × {} trials, {} s each, shard {}/{}, {} jobs, into {}",
-                 spec.scenarios.size(), spec.planners.size(), spec.trials, spec.budget_s, run.shard.index, run.shard.count,
+                 spec.scenarios.size(), spec.planners.size(), spec.trials, spec.budget, run.shard.index, run.shard.count,
                  run.jobs, out);
     ProgressDisplay display;
     std::size_t last_finished = 0;

@@ -174,7 +174,7 @@ TEST_F(BadInput, NanAndOutOfRangeOptionsAreRefused) {
   expectRefused("report " + quoted(dir_) + " --grid nan", {"--grid", "finite"});
   expectRefused("report " + quoted(dir_) + " --alpha nan", {"--alpha", "finite"});
   for (const char* seed : {"-1", "18446744073709551616", "4611686018427387905", "1.5"}) {
-    expectRefused(std::string("run --seed ") + seed + out, {"--seed", "expected a seed"});
+    expectRefused(std::string("run --seed ") + seed + out, {"--seed", "expected a whole number in [0, 4611686018427387904]"});
     expectRefused(std::string("experiment --scenarios paper-1 --planners global --seed ") + seed + out, {"--seed"});
   }
   // The same limit in YAML.

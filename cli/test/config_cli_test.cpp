@@ -8,7 +8,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
+#include <map>
+#include <regex>
+#include <sstream>
 #include <fstream>
 
 namespace {
@@ -142,6 +146,43 @@ TEST_F(CliTest, ConfigurationErrorsNameTheFileAndTheField) {
             std::string::npos)
       << set.output;
   EXPECT_EQ(run("run --check --set nokey").status, 2);
+}
+
+// Every flag that aliases a configuration key shows that key's default and allowed values in
+// `run --help` exactly as `fruitcover config --markdown` documents them (one declaration).
+TEST_F(CliTest, RunHelpShowsTheDeclaredDefaultsAndRanges) {
+  const Result help = runSplit("run --help", dir_ / "err");
+  ASSERT_EQ(help.status, 0);
+  const Result md = runSplit("config --markdown", dir_ / "err");
+  ASSERT_EQ(md.status, 0);
+  // "| `trial.budget` | `120` | number [0.1, 1000000] | ..." → key → (default, allowed)
+  std::map<std::string, std::pair<std::string, std::string>> declared;
+  std::istringstream rows(md.output);
+  for (std::string line; std::getline(rows, line);) {
+    static const std::regex row(R"(^\| `([a-z_.0-9]+)` \| `([^`]*)` \| ([^|]*) \|)");
+    std::smatch m;
+    if (std::regex_search(line, m, row)) declared[m[1]] = {m[2], m[3]};
+  }
+  // "(trial.budget; default 120; range [0.1, 1000000])" or "(robot.arm; default ur5; one of ur5, ur5e)"
+  static const std::regex alias(R"(\(([a-z_.0-9]+); default ([^;)]*)(; (range|one of) ([^)]*))?\))");
+  int aliases = 0;
+  for (auto it = std::sregex_iterator(help.output.begin(), help.output.end(), alias); it != std::sregex_iterator(); ++it) {
+    const std::smatch& m = *it;
+    ++aliases;
+    const std::string key = m[1];
+    ASSERT_TRUE(declared.contains(key)) << key;
+    EXPECT_EQ(m[2].str(), declared[key].first) << key;
+    if (m[4] == "range") {
+      EXPECT_TRUE(declared[key].second.ends_with("[" + m[5].str().substr(1))) << key << ": " << declared[key].second;
+    } else if (m[4] == "one of") {
+      std::string choices = declared[key].second;
+      choices.erase(std::remove(choices.begin(), choices.end(), '`'), choices.end());
+      EXPECT_EQ(m[5].str(), choices) << key;
+    }
+  }
+  EXPECT_GE(aliases, 15) << help.output;
+  // Switches say the value they set.
+  EXPECT_NE(help.output.find("(sets trial.viewer to false; default true)"), std::string::npos);
 }
 
 // docs/configuration.md is generated from the declarations; it must be the current output.

@@ -16,17 +16,21 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// `fruitcover run` options an experiment's planner entry may set (the rest belong to the
-// experiment itself: scene, seed, budget, arm, output).
-const std::vector<std::string>& allowedRunOptions() {
-  static const std::vector<std::string> options{"m2s-threshold", "m2s-step",      "m2s-moves", "m2s-matching",
-                                                "m2s-normalisation", "m2s-step-mode", "ig",        "planner-config",
-                                                "map-config",    "config",        "set"};
-  return options;
-}
-
 bool contains(const std::vector<std::string>& names, const std::string& name) {
   return std::find(names.begin(), names.end(), name) != names.end();
+}
+
+// The `fruitcover run` options an experiment's planner entry may set: the configuration files,
+// --set, and every configuration alias except those the experiment sets itself for each trial
+// (runArguments: scene, planner, seed, budget, arm).
+std::vector<std::string> plannerOptions(const KnownNames& known) {
+  static const std::vector<std::string> experiment_flags{"name", "planner", "planner-name", "seed",
+                                                         "budget", "budget-per-metre", "base", "arm"};
+  std::vector<std::string> options{"planner-config", "map-config", "config", "set"};
+  for (const std::string& alias : known.run_aliases) {
+    if (!contains(experiment_flags, alias)) options.push_back(alias);
+  }
+  return options;
 }
 
 // Names become folder names: keep them to a safe alphabet.
@@ -161,7 +165,8 @@ ScenarioSpec scenarioFromYaml(const YamlField& field, const ScenarioLookup& look
   return resolveScenario(name, world, field.getString("base", ""), lookup, what);
 }
 
-PlannerSpec plannerFromYaml(const YamlField& field, const std::vector<std::string>& planners) {
+PlannerSpec plannerFromYaml(const YamlField& field, const KnownNames& known) {
+  const std::vector<std::string>& planners = known.planners;
   const std::string what = fmt::format("{}: {}", field.source(), field.field());
   if (field.node().IsScalar()) {
     return parsePlannerEntry(field.asString(), planners, what);
@@ -171,7 +176,7 @@ PlannerSpec plannerFromYaml(const YamlField& field, const std::vector<std::strin
   spec.name = field.getString("name", spec.planner);
   checkName(spec.name, what + ".name");
   if (const auto options = field.optional("options")) {
-    options->expectOnlyKeys(allowedRunOptions());
+    options->expectOnlyKeys(plannerOptions(known));
     for (const std::string& key : options->keys()) {
       const YamlField value = (*options)[key];
       // `set` may hold several SECTION.KEY=VALUE overrides; every other option one value.
@@ -217,11 +222,11 @@ ExperimentFile loadExperimentFile(const fs::path& path, const KnownNames& known)
     spec.scenarios.push_back(scenarioFromYaml(entry, lookup, base_dir));
   }
   for (const YamlField& entry : root["planners"].list()) {
-    spec.planners.push_back(plannerFromYaml(entry, known.planners));
+    spec.planners.push_back(plannerFromYaml(entry, known));
   }
   spec.trials = static_cast<int>(root.getInt("trials", spec.trials, 1, 100000));
   spec.first_seed = static_cast<std::uint64_t>(root.getInt("seed", 1, 0, 1LL << 62));
-  spec.budget_s = root.get("budget", spec.budget_s, 0.1, 1e6);
+  spec.budget = root.get("budget", spec.budget, 0.1, 1e6);
   if (root.has("budget_per_metre")) {
     if (root.has("budget")) root["budget_per_metre"].fail("give either 'budget' or 'budget_per_metre', not both");
     spec.budget_per_metre = root.get("budget_per_metre", 10.0, 0.01, 1e5);
@@ -252,8 +257,8 @@ void validate(const ExperimentSpec& spec, const std::string& source) {
     throw InputError(fmt::format("{}: seed: the last trial's seed {} + {} - 1 exceeds the largest seed 2^62", source,
                                  spec.first_seed, spec.trials));
   }
-  if (!(spec.budget_s >= 0.1 && spec.budget_s <= 1e6)) {
-    throw InputError(fmt::format("{}: budget: expected a number in [0.1, 1000000] s, got {}", source, spec.budget_s));
+  if (!(spec.budget >= 0.1 && spec.budget <= 1e6)) {
+    throw InputError(fmt::format("{}: budget: expected a number in [0.1, 1000000] s, got {}", source, spec.budget));
   }
   std::set<std::string> names;
   for (const ScenarioSpec& s : spec.scenarios) {
@@ -286,7 +291,7 @@ std::string ExperimentSpec::toYaml() const {
     }
   }
   text += fmt::format("trials: {}\nseed: {}\n", trials, first_seed);
-  text += budget_per_metre ? fmt::format("budget_per_metre: {}\n", *budget_per_metre) : fmt::format("budget: {}\n", budget_s);
+  text += budget_per_metre ? fmt::format("budget_per_metre: {}\n", *budget_per_metre) : fmt::format("budget: {}\n", budget);
   text += fmt::format("arm: {}\n", arm);
   if (!model_paths.empty()) {
     text += "model_paths:\n";
@@ -347,7 +352,7 @@ std::vector<std::string> runArguments(const ExperimentSpec& spec, const TrialSpe
   if (spec.budget_per_metre) {
     args.insert(args.end(), {"--budget-per-metre", fmt::format("{}", *spec.budget_per_metre)});
   } else {
-    args.insert(args.end(), {"--budget", fmt::format("{}", spec.budget_s)});
+    args.insert(args.end(), {"--budget", fmt::format("{}", spec.budget)});
   }
   for (const auto& [key, value] : planner.options) {
     args.insert(args.end(), {"--" + key, value});

@@ -16,7 +16,11 @@ namespace {
 namespace fs = std::filesystem;
 
 // The names the program passes in from the scene and planner registries.
-const KnownNames kKnown{{"paper-1", "paper-2", "paper-3"}, {"combined", "global", "random", "m2s"}};
+// The run aliases as the program fills them (sim::trialConfigAliases, the value-taking ones).
+const KnownNames kKnown{{"paper-1", "paper-2", "paper-3"},
+                        {"combined", "global", "random", "m2s"},
+                        {"name", "planner", "planner-name", "seed", "budget", "budget-per-metre", "base", "arm", "ig",
+                         "m2s-threshold", "m2s-step", "m2s-moves", "m2s-matching", "m2s-step-mode", "m2s-normalisation"}};
 
 ExperimentSpec twoByTwo(int trials) {
   ExperimentSpec spec;
@@ -112,7 +116,7 @@ TEST(ExperimentSpec, RunArgumentsCarryEverySetting) {
   ExperimentSpec spec = twoByTwo(2);
   spec.planners[1].name = "global-single";
   spec.planners[1].options = {{"ig", "single-ray"}};
-  spec.budget_s = 20;
+  spec.budget = 20;
   spec.scenarios[1].base = "gantry";
   const std::vector<TrialSpec> trials = trialList(spec);
   const std::vector<std::string> args = runArguments(spec, trials[7], "/tmp/x");

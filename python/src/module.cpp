@@ -191,7 +191,7 @@ sim::TrialConfig trialConfig(const std::optional<std::string>& config_file, cons
   }
   if (planner) config.trial.planner = *planner;
   if (seed) config.trial.seed = *seed;
-  if (budget) config.trial.budget_s = *budget;
+  if (budget) config.trial.budget = *budget;
   if (base) config.robot.base = *base;
   for (const std::string& text : sets) {
     sim::readTrialConfigText(assignmentAsYaml(text, "set"), fmt::format("set {}", text), config);
@@ -695,7 +695,7 @@ void bindPlanning(py::module_& m) {
       }, "images"_a = true)
       .def("metrics", [](const sim::CoverageEnvironment& env) { return metricsDict(env.metrics()); })
       .def_property_readonly("plan_duration", &sim::CoverageEnvironment::planDuration)
-      .def_property_readonly("budget", [](const sim::CoverageEnvironment& env) { return env.config().trial.budget_s; })
+      .def_property_readonly("budget", [](const sim::CoverageEnvironment& env) { return env.config().trial.budget; })
       .def_property_readonly("truncated", &sim::CoverageEnvironment::truncated)
       .def_property_readonly("seed", &sim::CoverageEnvironment::seed)
       .def_property_readonly("map", &sim::CoverageEnvironment::map, py::return_value_policy::reference_internal)

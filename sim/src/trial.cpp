@@ -137,7 +137,7 @@ TrialConfig resolveTrialConfig(const scene::Scene& scene, TrialConfig config) {
   if (config.trial.budget_per_metre) {
     const Aabb plants = scene.plantBounds();
     const double row_metres = plants.empty() ? 0.0 : plants.max.x() - plants.min.x();
-    config.trial.budget_s = std::max(0.1, *config.trial.budget_per_metre * row_metres);
+    config.trial.budget = std::max(0.1, *config.trial.budget_per_metre * row_metres);
   }
   if (config.scene.name.empty()) config.scene.name = config.scene.displayName();
   if (config.trial.planner_name.empty()) config.trial.planner_name = config.trial.planner;
@@ -245,7 +245,7 @@ TrialResult runTrial(const scene::Scene& scene, const TrialConfig& config,
   const perception::RoiDetector target_detector(config.planner.move_to_see.detector);
   int idle = 0;
   result.end_reason = "budget";
-  while (result.rows.back().plan_duration_s < config.trial.budget_s) {
+  while (result.rows.back().plan_duration_s < config.trial.budget) {
     const sensor::RenderedFrame before = cameras.lastFrame();
     const planning::PlannerStep step = planner.step(robot, cameras);
     ++result.steps;
@@ -264,7 +264,7 @@ TrialResult runTrial(const scene::Scene& scene, const TrialConfig& config,
       break;
     }
     if (progress) {
-      progress(result.rows.back().plan_duration_s, config.trial.budget_s);
+      progress(result.rows.back().plan_duration_s, config.trial.budget);
     }
   }
   result.wall_time_s = secondsSince(start);
@@ -367,7 +367,7 @@ nlohmann::json trialSummary(const TrialResult& result, const TrialConfig& config
       {"planner", config.trial.planner},
       {"planner_name", config.trial.planner_name.empty() ? config.trial.planner : config.trial.planner_name},
       {"seed", config.trial.seed},
-      {"budget_s", config.trial.budget_s},
+      {"budget_s", config.trial.budget},
       {"arm", config.robot.arm},
       {"base", config.robot.base},
       {"version", fmt::format("fruitcover {}", version())},

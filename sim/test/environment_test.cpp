@@ -15,7 +15,7 @@ TrialConfig paperConfig(const std::string& planner, double budget) {
   config.scene.scenario = "paper-1";
   config.trial.planner = planner;
   config.trial.seed = 2;
-  config.trial.budget_s = budget;
+  config.trial.budget = budget;
   return config;
 }
 

@@ -96,7 +96,7 @@ TEST(TrialConfig, LaterSourcesOverrideOnlyTheKeysTheyName) {
   readTrialConfigText("trial: {seed: 7}\nmap: {resolution: 0.02}\n", "first", config);
   readTrialConfigText("trial: {budget: 30}\n", "second", config);
   EXPECT_EQ(config.trial.seed, 7u);
-  EXPECT_EQ(config.trial.budget_s, 30.0);
+  EXPECT_EQ(config.trial.budget, 30.0);
   EXPECT_EQ(config.planner.map.resolution, 0.02);
   try {
     readTrialConfigText("trial: {seed: -1}\n", "third", config);

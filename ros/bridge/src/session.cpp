@@ -253,7 +253,7 @@ StepMsg PlannerSession::step() {
   return out;
 }
 
-bool PlannerSession::finished() const { return impl_->plan_duration_s >= impl_->config.trial.budget_s; }
+bool PlannerSession::finished() const { return impl_->plan_duration_s >= impl_->config.trial.budget; }
 
 double PlannerSession::planDuration() const { return impl_->plan_duration_s; }
 

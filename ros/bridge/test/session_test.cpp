@@ -64,7 +64,7 @@ TEST(PlannerSession, RunsTheSameTrialAsTheSimulatorThroughItsHooks) {
   sim::TrialConfig config;
   config.trial.planner = "combined";
   config.trial.seed = 3;
-  config.trial.budget_s = 15.0;
+  config.trial.budget = 15.0;
   const sim::TrialConfig resolved = sim::resolveTrialConfig(scene, config);
   const sim::TrialResult trial = sim::runTrial(scene, resolved);
 

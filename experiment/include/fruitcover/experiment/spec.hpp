@@ -37,9 +37,9 @@ struct ExperimentSpec {
   std::vector<PlannerSpec> planners;
   int trials = 20;
   std::uint64_t first_seed = 1;     ///< trial i (0-based) runs seed first_seed + i
-  double budget_s = 120.0;
+  double budget = 120.0;
   /// When set, every trial's budget is this plan duration per metre of row (its scene's plants'
-  /// length along x) instead of budget_s: rows of different lengths in one experiment.
+  /// length along x) instead of budget: rows of different lengths in one experiment.
   std::optional<double> budget_per_metre;
   std::string arm = "ur5";
   std::vector<std::filesystem::path> model_paths;  ///< absolute
@@ -54,6 +54,9 @@ struct ExperimentSpec {
 struct KnownNames {
   std::vector<std::string> scenarios;  ///< built-in scenario names
   std::vector<std::string> planners;   ///< registered planner names, in report order
+  /// The `fruitcover run` flags that alias a configuration key and take a value (sim's
+  /// trialConfigAliases): a planner entry's options take the same names.
+  std::vector<std::string> run_aliases;
 };
 
 /// Where a scenario name is looked up: the built-in scenarios, then DIR/NAME.world, .sdf, .yaml.

@@ -51,7 +51,7 @@ struct TrialSettings {
   std::string planner = "combined";  ///< a registered planner
   std::string planner_name;          ///< the name reports group the trial by ("" = the planner)
   std::uint64_t seed = 1;            ///< every random choice of the trial flows from it
-  double budget_s = 120.0;           ///< plan duration at which the trial ends (s)
+  double budget = 120.0;             ///< plan duration at which the trial ends (s)
   /// When set, the budget is this plan duration per metre of row (s/m) times the row's length
   /// (the plants' extent along x, the rail's direction): rows of any length get the same care.
   std::optional<double> budget_per_metre;
@@ -67,7 +67,7 @@ struct TrialSettings {
             Choices{planning::plannerNames()});
     a.visit("planner_name", planner_name, "name reports group the trial by (\"\" = the planner)");
     a.visit("seed", seed, "seed of every random choice", Range{0, 4.611686018427388e18});
-    a.visit("budget", budget_s, "plan duration at which the trial ends (s)", Range{0.1, 1e6});
+    a.visit("budget", budget, "plan duration at which the trial ends (s)", Range{0.1, 1e6});
     a.visit("budget_per_metre", budget_per_metre,
             "when set, the budget is this plan duration (s) per metre of row (the plants' extent along x)",
             Range{0.01, 1e5});

@@ -66,7 +66,7 @@ class CoverageEnvironment {
   robot::Configuration configuration() const;
   double planDuration() const { return plan_duration_s_; }
   const eval::Metrics& metrics() const { return metrics_; }
-  bool truncated() const { return plan_duration_s_ >= config_.trial.budget_s; }
+  bool truncated() const { return plan_duration_s_ >= config_.trial.budget; }
   const std::string& rewardMetric() const { return reward_metric_; }
   std::uint64_t seed() const { return seed_; }
 
