@@ -140,3 +140,11 @@ def test_trials_in_one_process_do_not_depend_on_what_ran_before(tmp_path, cli):
     subprocess.run([cli, "-q", "run", "--scenario", "paper-1", "--planner", "global", "--budget", "25", "--seed", "7",
                     "--out", str(tmp_path / "alone")], check=True, stdout=subprocess.DEVNULL)
     assert (tmp_path / "third" / "metrics.csv").read_bytes() == (tmp_path / "alone" / "metrics.csv").read_bytes()
+
+
+def test_seeds_past_the_declared_range_are_refused_as_on_the_command_line():
+    # 2**62 + 1 is 2**62 as a double: the range check compares integers as integers.
+    with pytest.raises(fruitcover.InputError, match=r"trial.seed: expected a number in \[0, 4611686018427387904\], got 4611686018427387905"):
+        fruitcover.run_trial(scenario="paper-1", seed=2**62 + 1, budget=1)
+    with pytest.raises(fruitcover.InputError, match=r"trial.seed"):
+        fruitcover.run_trial(scenario="paper-1", set=["trial.seed=4611686018427387905"], budget=1)

@@ -308,12 +308,13 @@ class ConfigChecker {
       const double v = static_cast<double>(value);
       Range range;
       if constexpr (std::is_same_v<Limit, Range>) range = limit;
-      if (!std::isfinite(v) || v < range.lo || v > range.hi) {
+      if (!std::isfinite(v) || v < range.lo || v > range.hi || !integerWithin(value, range)) {
         const auto text = [](double x) {
           return std::is_integral_v<T> && std::abs(x) < 1e19 ? fmt::format("{:.0f}", x) : formatNumber(x);
         };
         fail(path, fmt::format("expected a number in [{}, {}], got {}", text(range.lo), text(range.hi),
-                               std::isfinite(v) ? text(v) : fmt::format("{}", v)));
+                               std::is_integral_v<T> ? fmt::format("{}", value)
+                               : std::isfinite(v) ? text(v) : fmt::format("{}", v)));
       }
     } else if constexpr (std::is_same_v<T, std::string>) {
       if constexpr (std::is_same_v<Limit, Choices>) {
@@ -329,6 +330,24 @@ class ConfigChecker {
       }
     } else {
       ConfigChecker::check(value, source_, path);
+    }
+  }
+  // Integers against their range as integers: as doubles, 2^62 + 1 passes a bound of 2^62.
+  template <class T>
+  static bool integerWithin(const T& value, const Range& range) {
+    if constexpr (std::is_integral_v<T>) {
+      using Wide = std::conditional_t<std::is_unsigned_v<T>, unsigned long long, long long>;
+      const auto bound = [](double x) {
+        constexpr double lowest = static_cast<double>(std::numeric_limits<Wide>::lowest());
+        constexpr double highest = static_cast<double>(std::numeric_limits<Wide>::max());
+        if (x <= lowest) return std::numeric_limits<Wide>::lowest();
+        if (x >= highest) return std::numeric_limits<Wide>::max();
+        return static_cast<Wide>(x);
+      };
+      const Wide v = static_cast<Wide>(value);
+      return v >= bound(range.lo) && v <= bound(range.hi);
+    } else {
+      return true;
     }
   }
   [[noreturn]] void fail(const std::string& path, const std::string& message) const {
