@@ -50,64 +50,12 @@ using ros_bridge::RgbdMsg;
 using ros_bridge::StepMsg;
 using SteadyClock = std::chrono::steady_clock;
 
-// The node's parameters (private namespace), read once at start; docs/ros.md lists them.
-struct NodeParams {
-  std::string config;                  // the run configuration file, as `fruitcover run --config`
-  std::vector<std::string> overrides;  // "section.key=value", as `run --set`
-  std::string structure_world;         // static structure the arm must avoid (world file) ...
-  std::string structure_scenario;      // ... or a built-in scenario's
-  std::vector<std::string> model_paths;
-  std::string world_frame = "world";
-  std::string base_frame = "base_link";  // the arm's base (a static base's pose comes from tf)
-  std::string trajectory_topic = "scaled_pos_joint_traj_controller/command";
-  double trajectory_period = 0.05;   // s between trajectory points
-  double joint_tolerance = 0.01;     // rad (m for gantry axes): arrived when every joint is this close
-  double arrival_timeout = 10.0;     // s allowed beyond the trajectory's duration
-  double settle_time = 0.1;          // s after arrival before an image counts as an observation
-  double observation_timeout = 5.0;  // s to wait for images (and tf) after the request
-  bool dry_run = false;              // publish plans on ~planned_trajectory only, never command the arm
-  bool auto_start = true;            // start planning at once (else wait for ~start)
-  bool exit_when_finished = false;   // exit (status 0) when the plan-duration budget is spent
-  std::string output_dir;            // map.ot, fruits.csv, steps.csv, latency.json, configuration.yaml
-  std::string record_bag;            // record the session to this rosbag ("" = no recording)
-  std::string map_file = "fruitcover_map.ot";  // what ~save_map writes (.ot or .bt), read at each call
-  std::string cloud_topic;            // an organized PointCloud2 instead of colour + depth + info ("" = images)
-  bool lazy_subscriptions = true;    // subscribe to the images only while observing (no image traffic while planning)
-};
+// The node's parameters (private namespace), declared in ros_bridge (node_params.hpp) and read
+// once at start; docs/ros.md's table is generated from the same declarations.
+using NodeParams = ros_bridge::PlannerNodeParams;
 
-NodeParams readParams(const ros::NodeHandle& nh) {
-  NodeParams p;
-  readParam(nh, "config", p.config);
-  readParam(nh, "overrides", p.overrides);
-  readParam(nh, "structure_world", p.structure_world);
-  readParam(nh, "structure_scenario", p.structure_scenario);
-  readParam(nh, "model_paths", p.model_paths);
-  readParam(nh, "world_frame", p.world_frame);
-  readParam(nh, "base_frame", p.base_frame);
-  readParam(nh, "trajectory_topic", p.trajectory_topic);
-  readParam(nh, "trajectory_period", p.trajectory_period);
-  readParam(nh, "joint_tolerance", p.joint_tolerance);
-  readParam(nh, "arrival_timeout", p.arrival_timeout);
-  readParam(nh, "settle_time", p.settle_time);
-  readParam(nh, "observation_timeout", p.observation_timeout);
-  readParam(nh, "dry_run", p.dry_run);
-  readParam(nh, "auto_start", p.auto_start);
-  readParam(nh, "exit_when_finished", p.exit_when_finished);
-  readParam(nh, "output_dir", p.output_dir);
-  readParam(nh, "record_bag", p.record_bag);
-  readParam(nh, "map_file", p.map_file);
-  readParam(nh, "lazy_subscriptions", p.lazy_subscriptions);
-  readParam(nh, "cloud_topic", p.cloud_topic);
-  const std::string node = ros::this_node::getName();
-  const auto require = [&](bool ok, const std::string& name, const std::string& expected) {
-    if (!ok) throw std::runtime_error(node + "/" + name + ": expected " + expected);
-  };
-  require(p.trajectory_period > 0.001 && p.trajectory_period <= 1.0, "trajectory_period", "0.001…1 s");
-  require(p.joint_tolerance > 0.0 && p.joint_tolerance <= 0.5, "joint_tolerance", "more than 0 and at most 0.5");
-  require(p.arrival_timeout > 0.0 && p.arrival_timeout <= 600.0, "arrival_timeout", "more than 0 and at most 600 s");
-  require(p.settle_time >= 0.0 && p.settle_time <= 10.0, "settle_time", "0…10 s");
-  require(p.observation_timeout > 0.0 && p.observation_timeout <= 600.0, "observation_timeout", "more than 0 and at most 600 s");
-  return p;
+NodeParams readParams(const ros::NodeHandle& private_nh) {
+  return ros_bridge::readPlannerNodeParams(private_nh.getNamespace(), privateParams(private_nh));
 }
 
 double percentile(std::vector<double> values, double q) {
@@ -787,6 +735,10 @@ class PlannerNode {
 }  // namespace fruitcover::ros_nodes
 
 int main(int argc, char** argv) {
+  if (argc == 2 && std::string(argv[1]) == "--params-markdown") {
+    std::fputs(fruitcover::ros_bridge::plannerNodeParamsMarkdown().c_str(), stdout);  // docs/ros.md's table
+    return 0;
+  }
   ros::init(argc, argv, "fruitcover_planner");
   ros::NodeHandle nh;
   ros::NodeHandle private_nh("~");
@@ -797,6 +749,10 @@ int main(int argc, char** argv) {
   try {
     node = std::make_unique<fruitcover::ros_nodes::PlannerNode>(nh, private_nh, fruitcover::ros_nodes::readParams(private_nh));
     status = node->run();
+  } catch (const fruitcover::ros_bridge::ParamError& e) {
+    ROS_FATAL("fruitcover_ros_planner: %s", e.what());
+    std::fprintf(stderr, "fruitcover_ros_planner: %s\n", e.what());
+    status = 2;
   } catch (const std::exception& e) {
     ROS_FATAL("fruitcover_ros_planner: %s", e.what());
     std::fprintf(stderr, "fruitcover_ros_planner: %s\n", e.what());

@@ -10,6 +10,51 @@
 
 namespace fruitcover::ros_nodes {
 
+ros_bridge::ParamList privateParams(const ros::NodeHandle& private_nh) {
+  std::vector<std::string> names;
+  if (!private_nh.getParamNames(names)) throw std::runtime_error("cannot list the parameters (is the master running?)");
+  const std::string prefix = private_nh.getNamespace() + "/";
+  ros_bridge::ParamList params;
+  for (const std::string& full : names) {
+    if (full.rfind(prefix, 0) != 0) continue;
+    const std::string name = full.substr(prefix.size());
+    XmlRpc::XmlRpcValue value;
+    if (!private_nh.getParam(name, value)) continue;  // removed in between
+    const auto wrong = [&](const char* got) {
+      return ros_bridge::ParamError(private_nh.getNamespace() + ": " + name + ": expected a bool, a number, a string or a list of "
+                                    "strings, got " + got);
+    };
+    switch (value.getType()) {
+      case XmlRpc::XmlRpcValue::TypeBoolean:
+        params.emplace_back(name, static_cast<bool>(value));
+        break;
+      case XmlRpc::XmlRpcValue::TypeInt:
+        params.emplace_back(name, static_cast<int>(value));
+        break;
+      case XmlRpc::XmlRpcValue::TypeDouble:
+        params.emplace_back(name, static_cast<double>(value));
+        break;
+      case XmlRpc::XmlRpcValue::TypeString:
+        params.emplace_back(name, static_cast<std::string>(value));
+        break;
+      case XmlRpc::XmlRpcValue::TypeArray: {
+        std::vector<std::string> items;
+        for (int k = 0; k < value.size(); ++k) {
+          if (value[k].getType() != XmlRpc::XmlRpcValue::TypeString) throw wrong("a list with a non-string item");
+          items.push_back(static_cast<std::string>(value[k]));
+        }
+        params.emplace_back(name, items);
+        break;
+      }
+      case XmlRpc::XmlRpcValue::TypeStruct:
+        throw wrong("a dictionary");
+      default:
+        throw wrong("another type");
+    }
+  }
+  return params;
+}
+
 void writeTextAtomic(const std::string& path, const std::string& text) {
   const std::string temporary = path + ".part";
   {

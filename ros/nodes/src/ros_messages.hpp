@@ -3,6 +3,7 @@
 /// ROS 1 messages to and from the bridge's plain values (C++17: the ROS side of the facade).
 
 #include "fruitcover/ros_bridge/messages.hpp"
+#include "fruitcover/ros_bridge/node_params.hpp"
 
 #include <geometry_msgs/Transform.h>
 #include <sensor_msgs/CameraInfo.h>
@@ -17,12 +18,10 @@
 
 namespace fruitcover::ros_nodes {
 
-/// A private parameter, its current value as the default (the nodes' parameters are declared with
-/// their defaults in their parameter structs).
-template <typename T>
-void readParam(const ros::NodeHandle& nh, const std::string& name, T& value) {
-  nh.param(name, value, value);
-}
+/// Every private parameter set on the server for the node of `private_nh` (names relative to the
+/// node's namespace), for ros_bridge's declared readers: bool, int, double, string or a list of
+/// strings; ros_bridge::ParamError naming the parameter for any other type.
+ros_bridge::ParamList privateParams(const ros::NodeHandle& private_nh);
 
 /// Writes `text` to `path` through a temporary file and a rename, so that a reader (the planner
 /// waiting for the simulator's configuration, a user) never sees half of it; std::runtime_error

@@ -26,57 +26,12 @@ namespace {
 
 using ros_bridge::SimulatedCell;
 
-// The node's parameters, read once at start; every one is documented in docs/ros.md.
-struct SimParams {
-  std::string config;                  // trial configuration file ("" = defaults: scenario paper-1)
-  std::vector<std::string> overrides;  // "section.key=value", as `run --set`
-  std::string clock = "wall";          // wall | sim (publishes /clock)
-  double real_time_factor = 1.0;       // sim clock: simulated seconds per wall second
-  double joint_state_rate = 100.0;     // Hz, also the tf rate and the simulation tick
-  double rgbd_rate = 15.0;             // Hz
-  double array_rate = 5.0;             // Hz, 0 = no array
-  bool render_while_moving = true;     // false: no images while the arm moves (saves CPU)
-  std::string write_config;            // where to write the resolved configuration for the planner
-  std::string world_frame = "world";
-  std::string base_frame = "base_link";
-  std::string camera_frame = "camera_color_optical_frame";
-  std::string array_frame = "array_center_optical_frame";
-  std::string trajectory_topic = "scaled_pos_joint_traj_controller/command";
-};
+// The node's parameters, declared in ros_bridge (node_params.hpp) and read once at start;
+// docs/ros.md's table is generated from the same declarations.
+using SimParams = ros_bridge::SimNodeParams;
 
-SimParams readParams(const ros::NodeHandle& nh) {
-  SimParams p;
-  readParam(nh, "config", p.config);
-  readParam(nh, "overrides", p.overrides);
-  readParam(nh, "clock", p.clock);
-  readParam(nh, "real_time_factor", p.real_time_factor);
-  readParam(nh, "joint_state_rate", p.joint_state_rate);
-  readParam(nh, "rgbd_rate", p.rgbd_rate);
-  readParam(nh, "array_rate", p.array_rate);
-  readParam(nh, "render_while_moving", p.render_while_moving);
-  readParam(nh, "write_config", p.write_config);
-  readParam(nh, "world_frame", p.world_frame);
-  readParam(nh, "base_frame", p.base_frame);
-  readParam(nh, "camera_frame", p.camera_frame);
-  readParam(nh, "array_frame", p.array_frame);
-  readParam(nh, "trajectory_topic", p.trajectory_topic);
-  const std::string node = ros::this_node::getName();
-  if (p.clock != "wall" && p.clock != "sim") {
-    throw std::runtime_error(node + "/clock: '" + p.clock + "', expected wall or sim");
-  }
-  if (!(p.real_time_factor > 0.0 && p.real_time_factor <= 100.0)) {
-    throw std::runtime_error(node + "/real_time_factor: expected a number in (0, 100]");
-  }
-  if (!(p.joint_state_rate >= 1.0 && p.joint_state_rate <= 1000.0)) {
-    throw std::runtime_error(node + "/joint_state_rate: expected 1…1000 Hz");
-  }
-  if (!(p.rgbd_rate > 0.0 && p.rgbd_rate <= p.joint_state_rate)) {
-    throw std::runtime_error(node + "/rgbd_rate: expected more than 0 Hz and at most joint_state_rate");
-  }
-  if (!(p.array_rate >= 0.0 && p.array_rate <= p.joint_state_rate)) {
-    throw std::runtime_error(node + "/array_rate: expected 0 (no array) up to joint_state_rate");
-  }
-  return p;
+SimParams readParams(const ros::NodeHandle& private_nh) {
+  return ros_bridge::readSimNodeParams(private_nh.getNamespace(), privateParams(private_nh));
 }
 
 geometry_msgs::TransformStamped stamped(const ros_bridge::TransformMsg& transform, const std::string& parent,
@@ -252,21 +207,28 @@ class SimNode {
 }  // namespace fruitcover::ros_nodes
 
 int main(int argc, char** argv) {
+  if (argc == 2 && std::string(argv[1]) == "--params-markdown") {
+    std::fputs(fruitcover::ros_bridge::simNodeParamsMarkdown().c_str(), stdout);  // docs/ros.md's table
+    return 0;
+  }
   ros::init(argc, argv, "fruitcover_sim");
   ros::NodeHandle nh;
   ros::NodeHandle private_nh("~");
   try {
+    const fruitcover::ros_nodes::SimParams params = fruitcover::ros_nodes::readParams(private_nh);
     // The simulated clock's source keeps wall time itself; nodes started after it follow /clock.
-    std::string clock = "wall";
-    private_nh.param("clock", clock, clock);
-    if (clock == "sim") {
+    if (params.clock == "sim") {
       ros::param::set("/use_sim_time", true);
     } else if (bool sim_time = false; ros::param::get("/use_sim_time", sim_time) && sim_time) {
       ROS_WARN("fruitcover_ros_sim: /use_sim_time was left true (an earlier simulated-clock run?); set false for the wall clock");
       ros::param::set("/use_sim_time", false);
     }
-    fruitcover::ros_nodes::SimNode node(nh, private_nh, fruitcover::ros_nodes::readParams(private_nh));
+    fruitcover::ros_nodes::SimNode node(nh, private_nh, params);
     node.run();
+  } catch (const fruitcover::ros_bridge::ParamError& e) {
+    ROS_FATAL("fruitcover_ros_sim: %s", e.what());
+    std::fprintf(stderr, "fruitcover_ros_sim: %s\n", e.what());
+    return 2;
   } catch (const std::exception& e) {
     ROS_FATAL("fruitcover_ros_sim: %s", e.what());
     std::fprintf(stderr, "fruitcover_ros_sim: %s\n", e.what());

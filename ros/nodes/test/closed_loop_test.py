@@ -126,6 +126,13 @@ def main():
                              timeout=60)
         if bad.returncode == 0 or "clock" not in bad.stderr:
             raise RuntimeError(f"a bad clock parameter gave status {bad.returncode} and stderr {bad.stderr!r}")
+        # Misspelt and mistyped private parameters are refused at start with status 2, naming them.
+        for argv, name in (([args.planner, "_dryrun:=true", "__name:=typo_planner"], "dryrun"),
+                           ([args.planner, "_observation_timeout:=abc", "__name:=mistyped_planner"], "observation_timeout"),
+                           ([args.sim, "_rgbd_rate:=fast", "__name:=mistyped_sim"], "rgbd_rate")):
+            bad = subprocess.run(argv, env=env, capture_output=True, text=True, timeout=60)
+            if bad.returncode != 2 or name not in bad.stderr:
+                raise RuntimeError(f"{argv[1]} gave status {bad.returncode} and stderr {bad.stderr!r}")
         print("bad input: named and refused by both nodes", flush=True)
         # The simulator first: it sets /use_sim_time and writes the resolved configuration the
         # planner plans with (the scene's sampling region included).
@@ -140,7 +147,9 @@ def main():
         trial_start = time.monotonic()
         planner = processes.start("planner", [
             args.planner, f"_config:={tmp / 'resolved.yaml'}", "_structure_scenario:=paper-1", "_exit_when_finished:=true",
-            f"_output_dir:={out}", f"_record_bag:={tmp / 'session.bag'}"])
+            f"_output_dir:={out}", f"_record_bag:={tmp / 'session.bag'}",
+            # The documented string form of a list parameter (the budget the configuration has).
+            "_overrides:=['trial.budget=30']"])
         try:
             status = planner.wait(timeout=args.timeout)
         except subprocess.TimeoutExpired:
