@@ -30,8 +30,9 @@ packages=(
   python3-rostopic python3-rosservice python3-rosparam
   # Python: the fruitcover package (pybind11), its tests (pytest) and examples (NumPy, matplotlib).
   pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib
-  # The trial viewer: three.js (inlined into each page) and chromium for its headless browser test.
-  libjs-three chromium
+  # The trial viewer: three.js (inlined into each page), chromium for its headless browser test and
+  # node for its JavaScript's own tests.
+  libjs-three chromium nodejs
   # Slurm: `experiment --slurm` and its test on a real single-node cluster (scripts/slurm-local.sh).
   slurmctld slurmd slurm-client munge
 )
