@@ -5,6 +5,7 @@
 #include "fruitcover/core/version.hpp"
 #include "fruitcover/scene/ground_truth.hpp"
 #include "fruitcover/sim/overview.hpp"
+#include "fruitcover/sim/trial_recorder.hpp"
 #include "fruitcover/sim/viewer.hpp"
 
 #include <fmt/format.h>
@@ -25,7 +26,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-double secondsSince(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
 
 // The ground-truth fruit under the largest contour of `before` (the 3DMTS target) and its visible
 // pixels before and after a step.
@@ -180,68 +180,9 @@ TrialResult runTrial(const scene::Scene& scene, const TrialConfig& config,
                                      config.trial.seed);
   planner.start(robot, cameras);
 
-  const eval::Evaluator evaluator(truth, planner.map().resolution());
   TrialResult result;
-  PhaseTimes trial_times;     // the trial's own phases (metrics, output)
-  PhaseTimes recorded_times;  // everything up to the previous row
-  map::MapChangeCursor history_changes;  // what changed in the map since voxel_first_row was last updated
-  const auto times_so_far = [&] {
-    PhaseTimes all = planner.phaseTimes();
-    all += cameras.phaseTimes();
-    all += trial_times;
-    return all;
-  };
-  const auto record = [&](int step, const std::string& kind, const planning::MotionResult& motion, double delta,
-                          double area_before, double area_after) {
-    TrialRow row;
-    row.step = step;
-    row.kind = kind;
-    row.motion_duration_s = motion.duration_s;
-    row.motion_length = motion.joint_length;
-    row.plan_duration_s = (result.rows.empty() ? 0.0 : result.rows.back().plan_duration_s) + motion.duration_s;
-    row.plan_length = (result.rows.empty() ? 0.0 : result.rows.back().plan_length) + motion.joint_length;
-    row.m2s_delta = delta;
-    row.m2s_area_before = area_before;
-    row.m2s_area_after = area_after;
-    {
-      const ScopedPhase timer(trial_times, Phase::Metrics);
-      row.metrics = evaluator.evaluate(planner.map());
-    }
-    {
-      // Closed before the row's wall time is stamped: each phase lies inside its own row's period.
-      const ScopedPhase output_timer(trial_times, Phase::Output);
-      if (config.trial.viewer) {
-        // Only where the map changed since the last row can a voxel have become occupied.
-        const map::RoiMap& map = planner.map();
-        const auto add = [&](const map::Key& key) { result.voxel_first_row.emplace(viewerVoxelKey(key), step); };
-        const std::optional<Aabb> changed = history_changes.advance(map);
-        map::Key lo;
-        map::Key hi;
-        if (!changed) {
-          map.knownSpace().forEachOccupied(add);
-        } else if (!changed->empty() && map.keyOf(changed->min, lo) && map.keyOf(changed->max, hi)) {
-          map.knownSpace().forEachOccupiedIn(lo, hi, add);
-        } else if (!changed->empty()) {
-          map.knownSpace().forEachOccupied(add);  // a box reaching past the map's range
-        }
-      }
-      row.camera = robot.cameraPose();
-      row.configuration = robot.configuration();
-      if (config.trial.views) {
-        // The row's camera pose is where the last frame was taken (after a motion the planner
-        // observes; the start row observes too), so its colour image is the view: no second render.
-        const sensor::RgbdFrame& last = cameras.lastFrame().frame;
-        const bool last_is_here = !last.color.empty() && last.camera_pose.isApprox(row.camera, 0.0);
-        cv::imencode(".png", last_is_here ? last.color : renderer.renderColor(row.camera), row.view_png);
-      }
-    }
-    row.wall_time_s = secondsSince(start);
-    const PhaseTimes now = times_so_far();
-    for (std::size_t i = 0; i < kPhaseCount; ++i) row.times.ms[i] = now.ms[i] - recorded_times.ms[i];
-    recorded_times = now;
-    result.rows.push_back(std::move(row));
-  };
-  record(0, "start", planning::MotionResult{true, "", 0.0, 0.0, 0.0}, 0.0, 0.0, 0.0);
+  TrialRecorder recorder(truth, planner, robot, cameras, renderer, config.trial.views, config.trial.viewer, start, result);
+  recorder.record("start", planning::MotionResult{true, "", 0.0, 0.0, 0.0});
   const perception::RoiDetector target_detector(config.planner.move_to_see.detector);
   int idle = 0;
   result.end_reason = "budget";
@@ -251,8 +192,7 @@ TrialResult runTrial(const scene::Scene& scene, const TrialConfig& config,
     ++result.steps;
     if (step.moved) {
       idle = 0;
-      record(static_cast<int>(result.rows.size()), planning::toString(step.kind), step.motion, step.m2s_delta,
-             step.m2s_area_before, step.m2s_area_after);
+      recorder.record(planning::toString(step.kind), step.motion, step.m2s_delta, step.m2s_area_before, step.m2s_area_after);
       if (step.kind == planning::ViewpointKind::MoveToSee) {
         const TargetCheck check = checkTarget(target_detector, before, cameras.lastFrame());
         result.rows.back().m2s_fruit = check.fruit;
@@ -267,7 +207,7 @@ TrialResult runTrial(const scene::Scene& scene, const TrialConfig& config,
       progress(result.rows.back().plan_duration_s, config.trial.budget);
     }
   }
-  result.wall_time_s = secondsSince(start);
+  result.wall_time_s = recorder.secondsSinceStart();
   result.map_memory_bytes = planner.map().memoryBytes();
   rusage usage{};
   if (getrusage(RUSAGE_SELF, &usage) == 0) result.peak_memory_bytes = static_cast<std::size_t>(usage.ru_maxrss) * 1024U;

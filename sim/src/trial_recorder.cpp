@@ -1,0 +1,85 @@
+#include "fruitcover/sim/trial_recorder.hpp"
+
+#include <opencv2/imgcodecs.hpp>
+
+namespace fruitcover::sim {
+
+TrialRecorder::TrialRecorder(const scene::GroundTruth& truth, const planning::ViewpointPlanner& planner,
+                             const SimulatedRobot& robot, const SimulatedCameras& cameras, const sensor::Renderer& renderer,
+                             bool keep_views, bool viewer_history, std::chrono::steady_clock::time_point start,
+                             TrialResult& result)
+    : planner_(planner),
+      robot_(robot),
+      cameras_(cameras),
+      renderer_(renderer),
+      keep_views_(keep_views),
+      viewer_history_(viewer_history),
+      result_(result),
+      evaluator_(truth, planner.map().resolution()),
+      start_(start) {}
+
+double TrialRecorder::secondsSinceStart() const {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+}
+
+PhaseTimes TrialRecorder::timesSoFar() const {
+  PhaseTimes all = planner_.phaseTimes();
+  all += cameras_.phaseTimes();
+  all += own_times_;
+  return all;
+}
+
+void TrialRecorder::recordViewerHistory(int row) {
+  // Only where the map changed since the last row can a voxel have become occupied.
+  const map::RoiMap& map = planner_.map();
+  const auto add = [&](const map::Key& key) { result_.voxel_first_row.emplace(viewerVoxelKey(key), row); };
+  const std::optional<Aabb> changed = history_changes_.advance(map);
+  map::Key lo;
+  map::Key hi;
+  if (!changed) {
+    map.knownSpace().forEachOccupied(add);
+  } else if (!changed->empty() && map.keyOf(changed->min, lo) && map.keyOf(changed->max, hi)) {
+    map.knownSpace().forEachOccupiedIn(lo, hi, add);
+  } else if (!changed->empty()) {
+    map.knownSpace().forEachOccupied(add);  // a box reaching past the map's range
+  }
+}
+
+void TrialRecorder::record(const std::string& kind, const planning::MotionResult& motion, double m2s_delta,
+                           double m2s_area_before, double m2s_area_after) {
+  TrialRow row;
+  row.step = static_cast<int>(result_.rows.size());
+  row.kind = kind;
+  row.motion_duration_s = motion.duration_s;
+  row.motion_length = motion.joint_length;
+  row.plan_duration_s = (result_.rows.empty() ? 0.0 : result_.rows.back().plan_duration_s) + motion.duration_s;
+  row.plan_length = (result_.rows.empty() ? 0.0 : result_.rows.back().plan_length) + motion.joint_length;
+  row.m2s_delta = m2s_delta;
+  row.m2s_area_before = m2s_area_before;
+  row.m2s_area_after = m2s_area_after;
+  {
+    const ScopedPhase timer(own_times_, Phase::Metrics);
+    row.metrics = evaluator_.evaluate(planner_.map());
+  }
+  {
+    // Closed before the row's wall time is stamped: each phase lies inside its own row's period.
+    const ScopedPhase output_timer(own_times_, Phase::Output);
+    if (viewer_history_) recordViewerHistory(row.step);
+    row.camera = robot_.cameraPose();
+    row.configuration = robot_.configuration();
+    if (keep_views_) {
+      // The row's camera pose is where the last frame was taken (after a motion the planner
+      // observes; the start row observes too), so its colour image is the view: no second render.
+      const sensor::RgbdFrame& last = cameras_.lastFrame().frame;
+      const bool last_is_here = !last.color.empty() && last.camera_pose.isApprox(row.camera, 0.0);
+      cv::imencode(".png", last_is_here ? last.color : renderer_.renderColor(row.camera), row.view_png);
+    }
+  }
+  row.wall_time_s = secondsSinceStart();
+  const PhaseTimes now = timesSoFar();
+  for (std::size_t i = 0; i < kPhaseCount; ++i) row.times.ms[i] = now.ms[i] - recorded_times_.ms[i];
+  recorded_times_ = now;
+  result_.rows.push_back(std::move(row));
+}
+
+}  // namespace fruitcover::sim
