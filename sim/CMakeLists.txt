@@ -1,6 +1,6 @@
 # sim: the simulator's implementations of the planning interfaces (robot, cameras) and trials.
 fruitcover_add_library(sim
-  SOURCES src/simulated_robot.cpp src/trial.cpp src/trial_recorder.cpp src/config_aliases.cpp src/overview.cpp src/environment.cpp src/viewer.cpp
+  SOURCES src/simulated_robot.cpp src/trial.cpp src/trial_recorder.cpp src/trial_cell.cpp src/config_aliases.cpp src/overview.cpp src/environment.cpp src/viewer.cpp
   DEPS fruitcover::session fruitcover::planning fruitcover::robot fruitcover::renderer fruitcover::perception fruitcover::eval
   PRIVATE_DEPS nlohmann_json::nlohmann_json opencv_imgproc opencv_imgcodecs)
 

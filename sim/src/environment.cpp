@@ -1,5 +1,7 @@
 #include "fruitcover/sim/environment.hpp"
 
+#include "fruitcover/sim/trial_cell.hpp"
+
 #include "fruitcover/core/error.hpp"
 #include "fruitcover/scene/ground_truth.hpp"
 #include "fruitcover/scene/scenarios.hpp"
@@ -47,19 +49,11 @@ CoverageEnvironment::~CoverageEnvironment() = default;
 
 void CoverageEnvironment::reset(std::optional<std::uint64_t> seed) {
   seed_ = seed.value_or(config_.trial.seed);
-  robot_ = std::make_unique<SimulatedRobot>(scene_, model_, workspace_, config_.motion, seed_);
-  sensor::RenderOptions render_options;
-  render_options.intrinsics = config_.camera;
-  render_options.depth_noise_at_1m = config_.simulator.depth_noise_at_1m;
-  render_options.noise_seed = seed_;
-  renderer_ = std::make_unique<sensor::Renderer>(scene_, truth_, render_options);
-  const planning::PlannerInfo& info = planning::findPlanner(config_.trial.planner, "trial.planner");
-  cameras_ = std::make_unique<SimulatedCameras>(*renderer_, *robot_, info.uses_camera_array);
-  planner_ = std::make_unique<planning::ViewpointPlanner>(config_.trial.planner, config_.planner, config_.camera,
-                                                          render_options.array, seed_);
-  planner_->start(*robot_, *cameras_);
-  evaluator_ = std::make_unique<eval::Evaluator>(truth_, planner_->map().resolution());
-  metrics_ = evaluator_->evaluate(planner_->map());
+  cell_.reset();  // the old episode's cell goes before the new one is made
+  cell_ = std::make_unique<TrialCell>(scene_, truth_, config_, model_, workspace_, seed_);
+  cell_->planner.start(cell_->robot, cell_->cameras);
+  evaluator_ = std::make_unique<eval::Evaluator>(truth_, cell_->planner.map().resolution());
+  metrics_ = evaluator_->evaluate(cell_->planner.map());
   candidates_.reset();
   plan_duration_s_ = 0.0;
 }
@@ -75,7 +69,7 @@ EnvironmentStep CoverageEnvironment::finish(const std::string& kind, const plann
     plan_duration_s_ += motion.duration_s;
     out.motion_duration_s = motion.duration_s;
     const double before = metricValue(metrics_, reward_metric_);
-    metrics_ = evaluator_->evaluate(planner_->map());
+    metrics_ = evaluator_->evaluate(cell_->planner.map());
     out.reward = metricValue(metrics_, reward_metric_) - before;
   }
   out.plan_duration_s = plan_duration_s_;
@@ -86,7 +80,7 @@ EnvironmentStep CoverageEnvironment::finish(const std::string& kind, const plann
 
 EnvironmentStep CoverageEnvironment::stepTo(const Pose& camera) {
   if (!camera.matrix().allFinite()) throw InputError("action: the camera pose is not finite");
-  const planning::MotionResult motion = planner_->moveAndObserve(*robot_, *cameras_, camera);
+  const planning::MotionResult motion = cell_->planner.moveAndObserve(cell_->robot, cell_->cameras, camera);
   return finish("pose", motion, motion.ok ? "moved to the pose" : motion.failure);
 }
 
@@ -97,7 +91,7 @@ EnvironmentStep CoverageEnvironment::stepCandidate(std::size_t index) {
                                  list.empty() ? 0 : list.size() - 1));
   }
   const planning::Viewpoint chosen = list[index];
-  const planning::MotionResult motion = planner_->moveAndObserve(*robot_, *cameras_, chosen.pose);
+  const planning::MotionResult motion = cell_->planner.moveAndObserve(cell_->robot, cell_->cameras, chosen.pose);
   return finish(planning::toString(chosen.kind), motion,
                 motion.ok ? fmt::format("candidate {} ({}, utility {:.3f})", index, planning::toString(chosen.kind),
                                         chosen.utility)
@@ -105,14 +99,14 @@ EnvironmentStep CoverageEnvironment::stepCandidate(std::size_t index) {
 }
 
 EnvironmentStep CoverageEnvironment::stepPlanner() {
-  const planning::PlannerStep step = planner_->step(*robot_, *cameras_);
+  const planning::PlannerStep step = cell_->planner.step(cell_->robot, cell_->cameras);
   planning::MotionResult motion = step.motion;
   motion.ok = step.moved;
   return finish(step.moved ? planning::toString(step.kind) : "none", motion, step.message);
 }
 
 const planning::CandidateSet& CoverageEnvironment::candidates() {
-  if (!candidates_) candidates_ = planner_->sampleCandidates(*robot_);
+  if (!candidates_) candidates_ = cell_->planner.sampleCandidates(cell_->robot);
   return *candidates_;
 }
 
@@ -123,9 +117,9 @@ std::vector<planning::Viewpoint> CoverageEnvironment::candidateList() {
   return list;
 }
 
-const map::RoiMap& CoverageEnvironment::map() const { return planner_->map(); }
-const planning::Observation& CoverageEnvironment::observation() const { return planner_->lastObservation(); }
-Pose CoverageEnvironment::cameraPose() const { return robot_->cameraPose(); }
-robot::Configuration CoverageEnvironment::configuration() const { return robot_->configuration(); }
+const map::RoiMap& CoverageEnvironment::map() const { return cell_->planner.map(); }
+const planning::Observation& CoverageEnvironment::observation() const { return cell_->planner.lastObservation(); }
+Pose CoverageEnvironment::cameraPose() const { return cell_->robot.cameraPose(); }
+robot::Configuration CoverageEnvironment::configuration() const { return cell_->robot.configuration(); }
 
 }  // namespace fruitcover::sim

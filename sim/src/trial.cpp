@@ -5,6 +5,7 @@
 #include "fruitcover/core/version.hpp"
 #include "fruitcover/scene/ground_truth.hpp"
 #include "fruitcover/sim/overview.hpp"
+#include "fruitcover/sim/trial_cell.hpp"
 #include "fruitcover/sim/trial_recorder.hpp"
 #include "fruitcover/sim/viewer.hpp"
 
@@ -168,20 +169,14 @@ TrialResult runTrial(const scene::Scene& scene, const TrialConfig& config,
   const robot::RobotModel model = trialRobot(config);
   robot::Workspace workspace = robot::Workspace::loadOrCompute(model, model.base().workspace_resolution,
                                                               model.base().workspace_step, robot::Workspace::defaultCacheDir());
-  SimulatedRobot robot(scene, model, std::move(workspace), config.motion, config.trial.seed);
-  sensor::RenderOptions render_options;
-  render_options.intrinsics = config.camera;
-  render_options.depth_noise_at_1m = config.simulator.depth_noise_at_1m;
-  render_options.noise_seed = config.trial.seed;
-  const sensor::Renderer renderer(scene, truth, render_options);
-  const planning::PlannerInfo& info = planning::findPlanner(config.trial.planner, "trial.planner");
-  SimulatedCameras cameras(renderer, robot, info.uses_camera_array);
-  planning::ViewpointPlanner planner(config.trial.planner, config.planner, config.camera, render_options.array,
-                                     config.trial.seed);
+  TrialCell cell(scene, truth, config, model, std::move(workspace), config.trial.seed);
+  SimulatedRobot& robot = cell.robot;
+  SimulatedCameras& cameras = cell.cameras;
+  planning::ViewpointPlanner& planner = cell.planner;
   planner.start(robot, cameras);
 
   TrialResult result;
-  TrialRecorder recorder(truth, planner, robot, cameras, renderer, config.trial.views, config.trial.viewer, start, result);
+  TrialRecorder recorder(truth, planner, robot, cameras, cell.renderer, config.trial.views, config.trial.viewer, start, result);
   recorder.record("start", planning::MotionResult{true, "", 0.0, 0.0, 0.0});
   const perception::RoiDetector target_detector(config.planner.move_to_see.detector);
   int idle = 0;

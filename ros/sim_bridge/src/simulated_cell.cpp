@@ -7,6 +7,7 @@
 #include "fruitcover/scene/scenarios.hpp"
 #include "fruitcover/sensor/renderer.hpp"
 #include "fruitcover/sim/trial.hpp"
+#include "fruitcover/sim/trial_cell.hpp"
 
 #include <fmt/format.h>
 
@@ -88,17 +89,9 @@ struct SimulatedCell::Impl {
         scene(scene::loadScene(requested.scene.request(options.config_file.empty() ? "defaults" : options.config_file), meshes)),
         config(sim::resolveTrialConfig(scene, requested)),
         model(sim::trialRobot(config)),
-        renderer(scene, scene::extractGroundTruth(scene), renderOptions(config)),
+        renderer(scene, scene::extractGroundTruth(scene), sim::renderOptionsFor(config, config.trial.seed)),
         joints(defaultJointNames(model)),
         q(model.base().start) {}
-
-  static sensor::RenderOptions renderOptions(const sim::TrialConfig& c) {
-    sensor::RenderOptions o;
-    o.intrinsics = c.camera;
-    o.depth_noise_at_1m = c.simulator.depth_noise_at_1m;
-    o.noise_seed = c.trial.seed;
-    return o;
-  }
 
   // Cubic Hermite between the points around `t` (positions and velocities as sent), which is what
   // a joint trajectory controller's spline does with them.

@@ -19,6 +19,8 @@
 
 namespace fruitcover::sim {
 
+struct TrialCell;
+
 /// What one environment step did.
 struct EnvironmentStep {
   bool moved = false;
@@ -81,10 +83,7 @@ class CoverageEnvironment {
   robot::Workspace workspace_;
   std::string reward_metric_;
   std::uint64_t seed_ = 0;
-  std::unique_ptr<sensor::Renderer> renderer_;
-  std::unique_ptr<SimulatedRobot> robot_;
-  std::unique_ptr<SimulatedCameras> cameras_;
-  std::unique_ptr<planning::ViewpointPlanner> planner_;
+  std::unique_ptr<TrialCell> cell_;             ///< the episode's arm, renderer, cameras and planner
   std::unique_ptr<eval::Evaluator> evaluator_;
   std::optional<planning::CandidateSet> candidates_;
   eval::Metrics metrics_;

@@ -1,0 +1,22 @@
+#include "fruitcover/sim/trial_cell.hpp"
+
+#include "fruitcover/planning/planner_registry.hpp"
+
+namespace fruitcover::sim {
+
+sensor::RenderOptions renderOptionsFor(const TrialConfig& config, std::uint64_t seed) {
+  sensor::RenderOptions options;
+  options.intrinsics = config.camera;
+  options.depth_noise_at_1m = config.simulator.depth_noise_at_1m;
+  options.noise_seed = seed;
+  return options;
+}
+
+TrialCell::TrialCell(const scene::Scene& scene, const scene::GroundTruth& truth, const TrialConfig& config,
+                     const robot::RobotModel& model, robot::Workspace workspace, std::uint64_t seed)
+    : robot(scene, model, std::move(workspace), config.motion, seed),
+      renderer(scene, truth, renderOptionsFor(config, seed)),
+      cameras(renderer, robot, planning::findPlanner(config.trial.planner, "trial.planner").uses_camera_array),
+      planner(config.trial.planner, config.planner, config.camera, renderer.options().array, seed) {}
+
+}  // namespace fruitcover::sim
