@@ -98,53 +98,22 @@ void SceneOptions::add(CLI::App& command) {
                      ->check(seedRange());
 }
 
-void SceneOptions::applyTo(sim::SceneConfig& scene) const {
-  const auto absolute = [](const std::string& path) {
-    return std::filesystem::absolute(path).lexically_normal().string();
-  };
-  if (world_option_->count() > 0 && scenario_option_->count() > 0) {
-    throw InputError("give exactly one of --world FILE and --scenario NAME");
-  }
-  if (world_option_->count() > 0) {
-    scene.world = absolute(world);
-    scene.scenario.clear();
-  }
-  if (scenario_option_->count() > 0) {
-    scene.scenario = scenario;
-    scene.world.clear();
-  }
-  if (model_path_option_->count() > 0) {
-    scene.model_paths.clear();
-    for (const std::string& folder : model_paths) {
-      std::error_code ec;
-      if (!std::filesystem::is_directory(folder, ec)) {
-        throw InputError(fmt::format("--model-path {}: not a folder", folder));
-      }
-      scene.model_paths.push_back(absolute(folder));
-    }
-  }
-  if (seed_option_->count() > 0) scene.scene_seed = scene_seed;
+sim::SceneArguments SceneOptions::arguments() const {
+  sim::SceneArguments given;
+  given.names = {"--world FILE", "--scenario NAME", "--model-path"};
+  if (world_option_->count() > 0) given.world = world;
+  if (scenario_option_->count() > 0) given.scenario = scenario;
+  if (model_path_option_->count() > 0) given.model_paths = model_paths;
+  if (seed_option_->count() > 0) given.scene_seed = scene_seed;
+  return given;
 }
 
+void SceneOptions::applyTo(sim::SceneConfig& scene) const { sim::applySceneArguments(arguments(), scene); }
+
 scene::SceneRequest SceneOptions::request() const {
-  if (world.empty() == scenario.empty()) {
-    throw InputError("give exactly one of --world FILE and --scenario NAME");
-  }
-  scene::SceneRequest request;
-  if (!world.empty()) {
-    request.file = world;
-  } else {
-    request.scenario = scenario;
-  }
-  for (const std::string& folder : model_paths) {
-    std::error_code ec;
-    if (!std::filesystem::is_directory(folder, ec)) {
-      throw InputError(fmt::format("--model-path {}: not a folder", folder));
-    }
-    request.model_path.emplace_back(folder);
-  }
-  request.scenario_seed = scene_seed;
-  return request;
+  sim::SceneArguments given = arguments();
+  given.scene_seed = scene_seed;  // the option's default when not given
+  return sim::sceneRequestFor(given);
 }
 
 ProgressDisplay::ProgressDisplay() : tty_(isatty(fileno(stderr)) != 0), start_(std::chrono::steady_clock::now()) {}

@@ -30,6 +30,9 @@ struct SceneOptions {
   void applyTo(sim::SceneConfig& scene) const;
 
  private:
+  // The options the user gave (CLI11 counts them), in the shared resolver's terms.
+  sim::SceneArguments arguments() const;
+
   CLI::Option* world_option_ = nullptr;
   CLI::Option* scenario_option_ = nullptr;
   CLI::Option* model_path_option_ = nullptr;

@@ -172,23 +172,11 @@ sim::TrialConfig trialConfig(const std::optional<std::string>& config_file, cons
                              const std::vector<std::string>& sets) {
   sim::TrialConfig config;
   if (config_file) sim::readTrialConfig(*config_file, config);
-  if (scenario && world) throw InputError("give at most one of scenario and world");
-  if (world) {
-    config.scene.world = std::filesystem::absolute(*world).lexically_normal().string();
-    config.scene.scenario.clear();
-  }
-  if (scenario) {
-    config.scene.scenario = *scenario;
-    config.scene.world.clear();
-  }
-  if (!model_path.empty()) {
-    config.scene.model_paths.clear();
-    for (const std::string& folder : model_path) {
-      std::error_code ec;
-      if (!std::filesystem::is_directory(folder, ec)) throw InputError(fmt::format("model_path {}: not a folder", folder));
-      config.scene.model_paths.push_back(std::filesystem::absolute(folder).lexically_normal().string());
-    }
-  }
+  sim::SceneArguments given;
+  given.world = world;
+  given.scenario = scenario;
+  if (!model_path.empty()) given.model_paths = model_path;
+  sim::applySceneArguments(given, config.scene);
   if (planner) config.trial.planner = *planner;
   if (seed) config.trial.seed = *seed;
   if (budget) config.trial.budget = *budget;
@@ -202,13 +190,7 @@ sim::TrialConfig trialConfig(const std::optional<std::string>& config_file, cons
 
 scene::SceneRequest sceneRequest(const std::optional<std::string>& world, const std::optional<std::string>& scenario,
                                  const std::vector<std::string>& model_path, std::uint64_t scene_seed) {
-  if (world.has_value() == scenario.has_value()) throw InputError("give exactly one of world and scenario");
-  scene::SceneRequest request;
-  if (world) request.file = *world;
-  if (scenario) request.scenario = *scenario;
-  for (const std::string& folder : model_path) request.model_path.emplace_back(folder);
-  request.scenario_seed = scene_seed;
-  return request;
+  return sim::sceneRequestFor({world, scenario, model_path, scene_seed, {}});
 }
 
 // A scene with the meshes it was loaded from (a Scene points into its MeshLibrary).

@@ -81,6 +81,42 @@ scene::SceneRequest SceneConfig::request(const std::string& what) const {
   return request;
 }
 
+void applySceneArguments(const SceneArguments& arguments, SceneConfig& scene) {
+  const auto absolute = [](const std::string& path) { return std::filesystem::absolute(path).lexically_normal().string(); };
+  if (arguments.world && arguments.scenario) {
+    throw InputError(fmt::format("give exactly one of {} and {}", arguments.names.world, arguments.names.scenario));
+  }
+  if (arguments.world) {
+    scene.world = absolute(*arguments.world);
+    scene.scenario.clear();
+  }
+  if (arguments.scenario) {
+    scene.scenario = *arguments.scenario;
+    scene.world.clear();
+  }
+  if (arguments.model_paths) {
+    scene.model_paths.clear();
+    for (const std::string& folder : *arguments.model_paths) {
+      std::error_code ec;
+      if (!std::filesystem::is_directory(folder, ec)) {
+        throw InputError(fmt::format("{} {}: not a folder", arguments.names.model_path, folder));
+      }
+      scene.model_paths.push_back(absolute(folder));
+    }
+  }
+  if (arguments.scene_seed) scene.scene_seed = *arguments.scene_seed;
+}
+
+scene::SceneRequest sceneRequestFor(const SceneArguments& arguments) {
+  if (arguments.world.has_value() == arguments.scenario.has_value()) {
+    throw InputError(fmt::format("give exactly one of {} and {}", arguments.names.world, arguments.names.scenario));
+  }
+  SceneConfig scene;
+  scene.scenario.clear();
+  applySceneArguments(arguments, scene);
+  return scene.request("the arguments");
+}
+
 std::string SceneConfig::displayName() const {
   if (!name.empty()) return name;
   return world.empty() ? scenario : std::filesystem::path(world).stem().string();

@@ -16,6 +16,7 @@
 
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -47,6 +48,31 @@ struct SceneConfig {
   /// `name`, else the scenario, else the world file's stem.
   std::string displayName() const;
 };
+
+/// A scene as a command line or Python's keyword arguments name it: what was given, and how that
+/// surface spells each argument in its messages. The one resolver of "a world or a scenario, then
+/// model folders" for the CLI, configurations and Python.
+struct SceneArguments {
+  /// How a surface names the arguments in errors ("--world FILE", or "world").
+  struct Names {
+    std::string world = "world";
+    std::string scenario = "scenario";
+    std::string model_path = "model_path";
+  };
+  std::optional<std::string> world;
+  std::optional<std::string> scenario;
+  std::optional<std::vector<std::string>> model_paths;
+  std::optional<std::uint64_t> scene_seed;
+  Names names;
+};
+
+/// Puts the given arguments into a scene section: a world replaces the scenario and a scenario the
+/// world, model folders replace the configured ones, paths made absolute. InputError naming the
+/// argument for a world and a scenario both given, or a model folder that is not a folder.
+void applySceneArguments(const SceneArguments& arguments, SceneConfig& scene);
+/// The request of the arguments alone (no configuration under them): exactly one of world and
+/// scenario; InputError "give exactly one of <world> and <scenario>" otherwise.
+scene::SceneRequest sceneRequestFor(const SceneArguments& arguments);
 
 /// What the simulator adds to the camera (the `simulator` section).
 struct SimulatorSettings {
