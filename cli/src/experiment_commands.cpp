@@ -36,7 +36,7 @@ std::string duration(double seconds) {
 
 // The registries the experiment layer does not link, by name.
 experiment::KnownNames knownNames() {
-  experiment::KnownNames known{scene::scenarioNames(), planning::plannerNames(), {}};
+  experiment::KnownNames known{scene::scenarioNames(), planning::plannerNames(), {}, robot::UrParams::names()};
   for (const sim::ConfigAlias& alias : sim::trialConfigAliases()) {
     if (!alias.switch_value) known.run_aliases.push_back(alias.flag);
   }
@@ -164,7 +164,9 @@ CommandRunner addExperimentCommand(CLI::App& app) {
                    ->check(seedRange());
   auto* budget = command->add_option("--budget", o->budget, "plan duration per trial (s)")
                      ->capture_default_str()->check(finiteRange(0.1, 1e6));
-  auto* arm = command->add_option("--arm", o->arm, "ur5 | ur5e")->capture_default_str()->check(CLI::IsMember({"ur5", "ur5e"}));
+  auto* arm = command->add_option("--arm", o->arm, fmt::format("{}", fmt::join(robot::UrParams::names(), " | ")))
+                  ->capture_default_str()
+                  ->check(CLI::IsMember(robot::UrParams::names()));
   command->add_option("--model-path", o->model_paths, "folder of Gazebo models (repeatable)");
   command->add_option("--world-dir", o->world_dirs, "folder where scenario NAME is looked up as NAME.world (repeatable)");
   command->add_option("--jobs", o->jobs, "trials running at once (default: the YAML's, else 1)")->check(CLI::Range(1, 1024));

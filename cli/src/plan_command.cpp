@@ -57,7 +57,9 @@ CommandRunner addPlanCommand(CLI::App& app) {
   options->add(*command);
   command->add_option("--base", *base, "static | gantry | rail (default: what the scene asks for, else static)")
       ->check(CLI::IsMember(robot::BaseConfig::names()));
-  command->add_option("--arm", *arm, "ur5 | ur5e")->capture_default_str()->check(CLI::IsMember({"ur5", "ur5e"}));
+  command->add_option("--arm", *arm, fmt::format("{}", fmt::join(robot::UrParams::names(), " | ")))
+      ->capture_default_str()
+      ->check(CLI::IsMember(robot::UrParams::names()));
   command->add_option("--look-at", *look_at, "goal camera \"ex ey ez tx ty tz\" (eye and target, image upright)")
       ->required();
   command->add_option("--map", *map_file, "ROI octree (.ot) whose occupied voxels are obstacles");

@@ -232,8 +232,8 @@ ExperimentFile loadExperimentFile(const fs::path& path, const KnownNames& known)
     spec.budget_per_metre = root.get("budget_per_metre", 10.0, 0.01, 1e5);
   }
   spec.arm = root.getString("arm", spec.arm);
-  if (spec.arm != "ur5" && spec.arm != "ur5e") {
-    root["arm"].fail(fmt::format("expected 'ur5' or 'ur5e', got '{}'", spec.arm));
+  if (!contains(known.arms, spec.arm)) {
+    root["arm"].fail(fmt::format("expected one of {}, got '{}'", fmt::join(known.arms, ", "), spec.arm));
   }
   file.jobs = static_cast<int>(root.getInt("jobs", 0, 1, 1024));
   if (const auto out = root.optional("out")) {

@@ -20,7 +20,8 @@ namespace fs = std::filesystem;
 const KnownNames kKnown{{"paper-1", "paper-2", "paper-3"},
                         {"combined", "global", "random", "m2s"},
                         {"name", "planner", "planner-name", "seed", "budget", "budget-per-metre", "base", "arm", "ig",
-                         "m2s-threshold", "m2s-step", "m2s-moves", "m2s-matching", "m2s-step-mode", "m2s-normalisation"}};
+                         "m2s-threshold", "m2s-step", "m2s-moves", "m2s-matching", "m2s-step-mode", "m2s-normalisation"},
+                        {"ur5", "ur5e"}};
 
 ExperimentSpec twoByTwo(int trials) {
   ExperimentSpec spec;

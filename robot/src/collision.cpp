@@ -274,9 +274,8 @@ std::vector<Capsule> CollisionModel::capsules(const Configuration& c) const {
   const std::array<Pose, 6> f = robot_.arm().frames(robot_.armJoints(c));
   const auto world = [&](int i, const Vec3& local) { return Vec3(base * (f[static_cast<std::size_t>(i)] * local)); };
   const UrParams& p = robot_.arm().params();
-  // Shoulder and elbow offsets of the UR arms along the joint-2/3 axes (data sheets).
-  const double shoulder_offset = p.name == "ur5e" ? 0.138 : 0.13585;
-  const double forearm_offset = shoulder_offset - (p.name == "ur5e" ? 0.131 : 0.1197);
+  const double shoulder_offset = p.shoulder_offset;
+  const double forearm_offset = shoulder_offset - p.elbow_offset;
   std::vector<Capsule> caps(kLinks);
   caps[kBase] = {base * Vec3(0, 0, 0.0), base * Vec3(0, 0, p.d1), 0.075};
   caps[kShoulder] = {world(0, Vec3(0, 0, 0)), world(0, Vec3(0, 0, shoulder_offset)), 0.065};

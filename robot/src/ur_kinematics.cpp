@@ -5,6 +5,7 @@
 #include "fruitcover/core/error.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <cmath>
 #include <numbers>
@@ -32,6 +33,8 @@ UrParams UrParams::ur5() {
   p.lower = Joints6::Constant(-kPi);
   p.upper = Joints6::Constant(kPi);
   p.max_velocity << 3.15, 3.15, 3.15, 3.2, 3.2, 3.2;
+  p.shoulder_offset = 0.13585;
+  p.elbow_offset = 0.1197;
   return p;
 }
 
@@ -49,17 +52,18 @@ UrParams UrParams::ur5e() {
   p.lower[2] = -kPi;
   p.upper[2] = kPi;
   p.max_velocity = Joints6::Constant(kPi);
+  p.shoulder_offset = 0.138;
+  p.elbow_offset = 0.131;
   return p;
 }
 
+std::vector<std::string> UrParams::names() { return {ur5().name, ur5e().name}; }
+
 UrParams UrParams::byName(const std::string& name, const std::string& what) {
-  if (name == "ur5") {
-    return ur5();
+  for (UrParams arm : {ur5(), ur5e()}) {
+    if (arm.name == name) return arm;
   }
-  if (name == "ur5e") {
-    return ur5e();
-  }
-  throw InputError(fmt::format("{}: expected 'ur5' or 'ur5e', got '{}'", what, name));
+  throw InputError(fmt::format("{}: expected one of {}, got '{}'", what, fmt::join(names(), ", "), name));
 }
 
 UrKinematics::UrKinematics(UrParams params) : params_(std::move(params)) {

@@ -57,6 +57,7 @@ struct KnownNames {
   /// The `fruitcover run` flags that alias a configuration key and take a value (sim's
   /// trialConfigAliases): a planner entry's options take the same names.
   std::vector<std::string> run_aliases;
+  std::vector<std::string> arms;       ///< the arms by name (robot::UrParams::names)
 };
 
 /// Where a scenario name is looked up: the built-in scenarios, then DIR/NAME.world, .sdf, .yaml.

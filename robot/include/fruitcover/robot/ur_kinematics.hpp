@@ -32,12 +32,18 @@ struct UrParams {
   Joints6 lower = Joints6::Constant(-kPi);  ///< joint position limits (rad)
   Joints6 upper = Joints6::Constant(kPi);
   Joints6 max_velocity = Joints6::Constant(kPi);  ///< rad/s
+  /// The links' offsets along the joint-2/3 axes (data sheets), for the collision capsules: the
+  /// upper arm sits `shoulder_offset` out from the base axis, the forearm `elbow_offset` back in.
+  double shoulder_offset = 0.0;
+  double elbow_offset = 0.0;
 
   /// UR5 (CB3), as the authors' simulation ran it: ±π on all joints, 3.15 / 3.2 rad/s.
   static UrParams ur5();
   /// UR5e, as the paper's text says: ±2π, elbow ±π, π rad/s.
   static UrParams ur5e();
-  /// "ur5" or "ur5e"; throws InputError naming `what` otherwise.
+  /// The arms by name (ur5, ur5e): the one list that --arm, configurations and experiments take.
+  static std::vector<std::string> names();
+  /// The arm called `name`; throws InputError naming `what` and the names otherwise.
   static UrParams byName(const std::string& name, const std::string& what);
 };
 

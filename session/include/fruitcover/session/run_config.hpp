@@ -30,7 +30,7 @@ struct RobotConfig {
 
   template <class Archive>
   void serialize(Archive& a) {
-    a.visit("arm", arm, "UR model", Choices{{"ur5", "ur5e"}});
+    a.visit("arm", arm, "UR model", Choices{robot::UrParams::names()});
     std::vector<std::string> bases = baseNames();
     bases.emplace_back("scene");
     a.visit("base", base, "robot base; scene = what the scene asks for, else static", Choices{bases});
