@@ -74,9 +74,7 @@ sim::TrialConfig composeConfig(const RunFlags& f) {
   for (const AliasFlag& flag : f.aliases) {
     if (!flag.given()) continue;
     const std::string value = flag.alias->switch_value.value_or(flag.value);
-    const std::string assignment = sim::aliasAssignment(*flag.alias, value);
-    sim::readTrialConfigText(assignmentAsYaml(assignment, "--" + flag.alias->flag),
-                             fmt::format("--{} {}", flag.alias->flag, value), config);
+    sim::applyAlias(flag.alias->flag, value, fmt::format("--{} {}", flag.alias->flag, value), config);
   }
   for (const std::string& set : f.sets) applySet(set, config);
   config.validate("the command line");

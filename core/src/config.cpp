@@ -173,13 +173,13 @@ unsigned long long ConfigReader::readUnsigned(const YamlField& field, const Rang
   unsigned long long value = 0;
   const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
   if (text.empty() || ec != std::errc() || end != text.data() + text.size()) {
-    field.fail(fmt::format("expected a whole number in [{}, {}], got {}", formatNumber(range.lo), formatNumber(range.hi),
+    field.fail(fmt::format("expected a whole number in [{:.0f}, {:.0f}], got {}", range.lo, range.hi,
                            text.empty() ? std::string("nothing") : "'" + text + "'"));
   }
   // Compared as integers where the bound is one: 2^62 + 1 and 2^62 are the same double.
   const bool above = range.hi < 1.8e19 ? value > static_cast<unsigned long long>(range.hi) : false;
   if (static_cast<double>(value) < range.lo || above) {
-    field.fail(fmt::format("expected a whole number in [{}, {}], got {}", formatNumber(range.lo), formatNumber(range.hi), value));
+    field.fail(fmt::format("expected a whole number in [{:.0f}, {:.0f}], got {}", range.lo, range.hi, value));
   }
   return value;
 }

@@ -20,6 +20,7 @@
 #include "fruitcover/scene/mesh_io.hpp"
 #include "fruitcover/scene/scenarios.hpp"
 #include "fruitcover/sensor/renderer.hpp"
+#include "fruitcover/sim/config_aliases.hpp"
 #include "fruitcover/sim/environment.hpp"
 #include "fruitcover/sim/trial.hpp"
 
@@ -177,10 +178,14 @@ sim::TrialConfig trialConfig(const std::optional<std::string>& config_file, cons
   given.scenario = scenario;
   if (!model_path.empty()) given.model_paths = model_path;
   sim::applySceneArguments(given, config.scene);
-  if (planner) config.trial.planner = *planner;
-  if (seed) config.trial.seed = *seed;
-  if (budget) config.trial.budget = *budget;
-  if (base) config.robot.base = *base;
+  // The keyword arguments are the command line's aliases of configuration keys, checked alike.
+  const auto alias = [&](const char* name, const std::string& value) {
+    sim::applyAlias(name, value, fmt::format("{}={}", name, value), config);
+  };
+  if (planner) alias("planner", *planner);
+  if (seed) alias("seed", std::to_string(*seed));
+  if (budget) alias("budget", formatNumber(*budget));
+  if (base) alias("base", *base);
   for (const std::string& text : sets) {
     sim::readTrialConfigText(assignmentAsYaml(text, "set"), fmt::format("set {}", text), config);
   }

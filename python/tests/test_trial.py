@@ -144,7 +144,7 @@ def test_trials_in_one_process_do_not_depend_on_what_ran_before(tmp_path, cli):
 
 def test_seeds_past_the_declared_range_are_refused_as_on_the_command_line():
     # 2**62 + 1 is 2**62 as a double: the range check compares integers as integers.
-    with pytest.raises(fruitcover.InputError, match=r"trial.seed: expected a number in \[0, 4611686018427387904\], got 4611686018427387905"):
+    with pytest.raises(fruitcover.InputError, match=r"trial.seed: expected a whole number in \[0, 4611686018427387904\], got 4611686018427387905"):
         fruitcover.run_trial(scenario="paper-1", seed=2**62 + 1, budget=1)
     with pytest.raises(fruitcover.InputError, match=r"trial.seed"):
         fruitcover.run_trial(scenario="paper-1", set=["trial.seed=4611686018427387905"], budget=1)

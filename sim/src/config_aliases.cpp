@@ -1,10 +1,13 @@
 #include "fruitcover/sim/config_aliases.hpp"
 
 #include "fruitcover/core/error.hpp"
+#include "fruitcover/core/yaml_fields.hpp"
 #include "fruitcover/sim/trial.hpp"
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
+
+#include <algorithm>
 
 namespace fruitcover::sim {
 
@@ -50,6 +53,13 @@ std::string aliasHelp(const ConfigAlias& alias) {
     allowed = fmt::format("; range [{}, {}]", formatNumber(node.range->lo), formatNumber(node.range->hi));
   }
   return fmt::format("{} ({}; default {}{})", node.doc, alias.key, node.text(), allowed);
+}
+
+void applyAlias(const std::string& flag, const std::string& value, const std::string& source, TrialConfig& config) {
+  const auto& aliases = trialConfigAliases();
+  const auto it = std::find_if(aliases.begin(), aliases.end(), [&](const ConfigAlias& a) { return a.flag == flag; });
+  if (it == aliases.end()) throw std::logic_error("no configuration alias '" + flag + "'");
+  readTrialConfigText(assignmentAsYaml(aliasAssignment(*it, it->switch_value.value_or(value)), source), source, config);
 }
 
 std::string aliasAssignment(const ConfigAlias& alias, const std::string& value) {

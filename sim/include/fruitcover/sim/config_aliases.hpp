@@ -6,6 +6,7 @@
 /// configuration it sets; experiment files take the same names in a planner entry's options.
 
 #include "fruitcover/core/config.hpp"
+#include "fruitcover/sim/trial.hpp"
 
 #include <optional>
 #include <string>
@@ -30,6 +31,10 @@ const ConfigNode& aliasDeclaration(const ConfigAlias& alias);
 
 /// "<description> (KEY; default D; allowed A)": an alias's help, from its declaration.
 std::string aliasHelp(const ConfigAlias& alias);
+
+/// Sets the key of the alias called `flag` (without dashes) to `value` as a file's value would be
+/// set, with the key's checks; `source` names the value in errors ("--budget 60", "budget=60").
+void applyAlias(const std::string& flag, const std::string& value, const std::string& source, TrialConfig& config);
 
 /// The alias's value as YAML text for its key: strings and choices quoted, so that any text is
 /// taken as it is; numbers and bools as given, so the key's reader checks them.
