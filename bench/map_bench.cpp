@@ -10,7 +10,7 @@
 #include "fruitcover/perception/roi_detector.hpp"
 #include "fruitcover/scene/ground_truth.hpp"
 #include "fruitcover/scene/sdf_loader.hpp"
-#include "fruitcover/sensor/renderer.hpp"
+#include "fruitcover/renderer/renderer.hpp"
 
 #include <benchmark/benchmark.h>
 #include <octomap/OcTree.h>

@@ -6,7 +6,7 @@
 #include "fruitcover/scene/ground_truth.hpp"
 #include "fruitcover/scene/scenarios.hpp"
 #include "fruitcover/scene/sdf_loader.hpp"
-#include "fruitcover/sensor/renderer.hpp"
+#include "fruitcover/renderer/renderer.hpp"
 
 #include <benchmark/benchmark.h>
 #include <tbb/global_control.h>

@@ -10,7 +10,7 @@
 #include "fruitcover/robot/ur_kinematics.hpp"
 #include "fruitcover/scene/ground_truth.hpp"
 #include "fruitcover/scene/sdf_loader.hpp"
-#include "fruitcover/sensor/renderer.hpp"
+#include "fruitcover/renderer/renderer.hpp"
 
 #include <algorithm>
 #include <cstdio>

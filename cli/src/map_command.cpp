@@ -5,7 +5,7 @@
 #include "fruitcover/map/roi_map.hpp"
 #include "fruitcover/perception/scan_builder.hpp"
 #include "fruitcover/scene/ground_truth.hpp"
-#include "fruitcover/sensor/renderer.hpp"
+#include "fruitcover/renderer/renderer.hpp"
 #include "fruitcover/session/run_config.hpp"
 #include "fruitcover/sim/trial.hpp"
 #ifdef FRUITCOVER_HAVE_ROS_BAG

@@ -3,7 +3,7 @@
 #include "fruitcover/core/atomic_file.hpp"
 #include "fruitcover/scene/ground_truth.hpp"
 #include "fruitcover/sensor/image_io.hpp"
-#include "fruitcover/sensor/renderer.hpp"
+#include "fruitcover/renderer/renderer.hpp"
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>

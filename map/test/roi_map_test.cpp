@@ -5,7 +5,7 @@
 #include "fruitcover/perception/roi_detector.hpp"
 #include "fruitcover/scene/scenarios.hpp"
 #include "fruitcover/scene/sdf_loader.hpp"
-#include "fruitcover/sensor/renderer.hpp"
+#include "fruitcover/renderer/renderer.hpp"
 #include "fruitcover/testsupport/shared_data.hpp"
 
 #include <gtest/gtest.h>

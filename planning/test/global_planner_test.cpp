@@ -3,7 +3,7 @@
 #include "fruitcover/planning/global_planner.hpp"
 #include "fruitcover/scene/ground_truth.hpp"
 #include "fruitcover/scene/scenarios.hpp"
-#include "fruitcover/sensor/renderer.hpp"
+#include "fruitcover/renderer/renderer.hpp"
 #include "test_scenes.hpp"
 
 #include <gtest/gtest.h>

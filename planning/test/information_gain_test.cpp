@@ -4,7 +4,7 @@
 #include "fruitcover/planning/information_gain.hpp"
 #include "fruitcover/scene/ground_truth.hpp"
 #include "fruitcover/scene/scenarios.hpp"
-#include "fruitcover/sensor/renderer.hpp"
+#include "fruitcover/renderer/renderer.hpp"
 #include "test_scenes.hpp"
 
 #include <gtest/gtest.h>

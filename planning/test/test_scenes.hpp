@@ -6,7 +6,7 @@
 #include "fruitcover/perception/roi_detector.hpp"
 #include "fruitcover/scene/ground_truth.hpp"
 #include "fruitcover/scene/scenarios.hpp"
-#include "fruitcover/sensor/renderer.hpp"
+#include "fruitcover/renderer/renderer.hpp"
 
 #include <vector>
 

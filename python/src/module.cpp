@@ -19,7 +19,7 @@
 #include "fruitcover/scene/ground_truth.hpp"
 #include "fruitcover/scene/mesh_io.hpp"
 #include "fruitcover/scene/scenarios.hpp"
-#include "fruitcover/sensor/renderer.hpp"
+#include "fruitcover/renderer/renderer.hpp"
 #include "fruitcover/sim/config_aliases.hpp"
 #include "fruitcover/sim/environment.hpp"
 #include "fruitcover/sim/trial.hpp"

@@ -4,7 +4,7 @@
 #include "fruitcover/robot/motion_planner.hpp"
 #include "fruitcover/scene/ground_truth.hpp"
 #include "fruitcover/scene/scenarios.hpp"
-#include "fruitcover/sensor/renderer.hpp"
+#include "fruitcover/renderer/renderer.hpp"
 
 #include <gtest/gtest.h>
 

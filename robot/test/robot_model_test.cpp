@@ -3,7 +3,7 @@
 #include "fruitcover/robot/robot_model.hpp"
 #include "fruitcover/scene/ground_truth.hpp"
 #include "fruitcover/scene/sdf_loader.hpp"
-#include "fruitcover/sensor/renderer.hpp"
+#include "fruitcover/renderer/renderer.hpp"
 #include "fruitcover/testsupport/shared_data.hpp"
 
 #include <gtest/gtest.h>

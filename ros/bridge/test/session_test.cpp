@@ -7,7 +7,7 @@
 #include "fruitcover/ros_bridge/convert.hpp"
 #include "fruitcover/ros_bridge/session.hpp"
 #include "fruitcover/scene/scenarios.hpp"
-#include "fruitcover/sensor/renderer.hpp"
+#include "fruitcover/renderer/renderer.hpp"
 #include "fruitcover/sim/trial.hpp"
 
 #include <gtest/gtest.h>

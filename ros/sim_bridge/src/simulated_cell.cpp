@@ -5,7 +5,7 @@
 #include "fruitcover/robot/robot_model.hpp"
 #include "fruitcover/ros_bridge/convert.hpp"
 #include "fruitcover/scene/scenarios.hpp"
-#include "fruitcover/sensor/renderer.hpp"
+#include "fruitcover/renderer/renderer.hpp"
 #include "fruitcover/sim/trial.hpp"
 #include "fruitcover/sim/trial_cell.hpp"
 

@@ -5,7 +5,7 @@
 /// p-values, the comparison with the paper's Table I, report.md, a self-contained report.html and
 /// results.json.
 
-#include "fruitcover/eval/statistics.hpp"
+#include "fruitcover/statistics/statistics.hpp"
 
 #include <cstdint>
 #include <filesystem>

@@ -10,7 +10,7 @@
 #include "fruitcover/robot/motion_planner.hpp"
 #include "fruitcover/robot/workspace.hpp"
 #include "fruitcover/scene/scene.hpp"
-#include "fruitcover/sensor/renderer.hpp"
+#include "fruitcover/renderer/renderer.hpp"
 
 #include <vector>
 

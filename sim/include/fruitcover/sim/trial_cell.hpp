@@ -7,7 +7,7 @@
 /// renderOptionsFor and moves the same trialRobot.
 
 #include "fruitcover/planning/viewpoint_planner.hpp"
-#include "fruitcover/sensor/renderer.hpp"
+#include "fruitcover/renderer/renderer.hpp"
 #include "fruitcover/sim/simulated_robot.hpp"
 #include "fruitcover/sim/trial.hpp"
 

@@ -8,7 +8,7 @@
 #include "fruitcover/eval/metrics.hpp"
 #include "fruitcover/map/roi_map.hpp"
 #include "fruitcover/planning/viewpoint_planner.hpp"
-#include "fruitcover/sensor/renderer.hpp"
+#include "fruitcover/renderer/renderer.hpp"
 #include "fruitcover/sim/simulated_robot.hpp"
 #include "fruitcover/sim/trial.hpp"
 

@@ -1,4 +1,4 @@
-#include "fruitcover/eval/statistics.hpp"
+#include "fruitcover/statistics/statistics.hpp"
 
 #include <gtest/gtest.h>
 

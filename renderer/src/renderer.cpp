@@ -1,4 +1,4 @@
-#include "fruitcover/sensor/renderer.hpp"
+#include "fruitcover/renderer/renderer.hpp"
 
 #include "fruitcover/core/error.hpp"
 #include "fruitcover/core/rng.hpp"

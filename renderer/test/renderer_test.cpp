@@ -1,6 +1,6 @@
 #include "fruitcover/scene/scenarios.hpp"
 #include "fruitcover/scene/sdf_loader.hpp"
-#include "fruitcover/sensor/renderer.hpp"
+#include "fruitcover/renderer/renderer.hpp"
 #include "fruitcover/testsupport/shared_data.hpp"
 
 #include <opencv2/imgproc.hpp>
