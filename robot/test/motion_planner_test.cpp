@@ -84,29 +84,43 @@ void expectWithinLimits(const MotionPlan& plan, const RobotModel& robot, const M
   EXPECT_LT((t.position(t.duration()) - t.waypoints().back()).norm(), 1e-9);
 }
 
-TEST(MotionPlanner, PlansBetweenViewpointsAroundMappedPlants) {
-  const RobotModel robot(UrParams::ur5(), BaseConfig::staticPole());
-  ObstacleGrid grid = structureGrid(mapped().scene, robot);
-  grid.addOccupiedVoxels(mapped().map);
-  // The time limit is a safety net, not what the test is about: under the sanitizers' 10× slower
-  // code the default 5 s would cut queries the release build answers in milliseconds.
-  PlannerSettings settings;
-  settings.time_limit = 60.0;
-  MotionPlanner planner(robot, settings, 7);
-  planner.setObstacles(&grid);
+// Twelve camera poses 40 cm in front of paper-1's plants, looking at them, from one seed.
+std::vector<Pose> viewpointsAroundPlants() {
   Rng rng(5);
-  Configuration current = robot.base().start;
-  int planned = 0;
-  std::string failures;
+  std::vector<Pose> poses;
   for (int n = 0; n < 12; ++n) {
     // z before x: the order GCC evaluated the former one-expression draws in, so the viewpoints
-    // stay the ones this test was written against, now the same under every compiler.
+    // stay the ones these tests were written against, now the same under every compiler.
     const double z = rng.uniform(0.3, 0.55);
     const double x = rng.uniform(-0.3, 0.25);
     const Vec3 target(x, 0.56, z);
     const double a = rng.uniform(-2.6, -0.5);
     const Vec3 eye = target + Vec3(0.4 * std::cos(a), 0.4 * std::sin(a), rng.uniform(-0.05, 0.2));
-    const MotionPlan plan = planner.planToCamera(current, lookAtPose(eye, target));
+    poses.push_back(lookAtPose(eye, target));
+  }
+  return poses;
+}
+
+// The time limit is a safety net, not what these tests are about: under the sanitizers' 10×
+// slower code the default 5 s would cut queries the release build answers in milliseconds.
+PlannerSettings generousTimeLimit() {
+  PlannerSettings settings;
+  settings.time_limit = 60.0;
+  return settings;
+}
+
+TEST(MotionPlanner, PlansBetweenViewpointsAroundMappedPlants) {
+  const RobotModel robot(UrParams::ur5(), BaseConfig::staticPole());
+  ObstacleGrid grid = structureGrid(mapped().scene, robot);
+  grid.addOccupiedVoxels(mapped().map);
+  MotionPlanner planner(robot, generousTimeLimit(), 7);
+  planner.setObstacles(&grid);
+  Configuration current = robot.base().start;
+  int planned = 0;
+  std::string failures;
+  for (const Pose& view : viewpointsAroundPlants()) {
+    const Vec3 eye = view.translation();
+    const MotionPlan plan = planner.planToCamera(current, view);
     if (!plan.ok()) {
       EXPECT_NE(plan.failure, PlanFailure::InvalidInput) << plan.message;
       failures += plan.message + "\n";
@@ -127,22 +141,15 @@ TEST(MotionPlanner, PlannersOwnTheirSeeds) {
   const RobotModel robot(UrParams::ur5(), BaseConfig::staticPole());
   ObstacleGrid grid = structureGrid(mapped().scene, robot);
   grid.addOccupiedVoxels(mapped().map);
-  PlannerSettings settings;
-  settings.time_limit = 60.0;
-  // The viewpoints of PlansBetweenViewpointsAroundMappedPlants, chained: some need RRTConnect,
-  // which is what the seed decides. `other` plans a query of its own before each one.
+  const PlannerSettings settings = generousTimeLimit();
+  // The viewpoints around the plants, chained: some need RRTConnect, which is what the seed
+  // decides. `other` plans a query of its own before each one.
   const auto plans = [&](MotionPlanner& planner, MotionPlanner* other) {
     std::vector<std::vector<Configuration>> paths;
-    Rng rng(5);
     Configuration current = robot.base().start;
-    for (int n = 0; n < 12; ++n) {
-      const double z = rng.uniform(0.3, 0.55);
-      const double x = rng.uniform(-0.3, 0.25);
-      const Vec3 target(x, 0.56, z);
-      const double a = rng.uniform(-2.6, -0.5);
-      const Vec3 eye = target + Vec3(0.4 * std::cos(a), 0.4 * std::sin(a), rng.uniform(-0.05, 0.2));
-      if (other != nullptr) (void)other->planToCamera(robot.base().start, lookAtPose(eye, target));
-      const MotionPlan plan = planner.planToCamera(current, lookAtPose(eye, target));
+    for (const Pose& view : viewpointsAroundPlants()) {
+      if (other != nullptr) (void)other->planToCamera(robot.base().start, view);
+      const MotionPlan plan = planner.planToCamera(current, view);
       paths.push_back(plan.trajectory.waypoints());
       if (plan.ok()) current = plan.goal();
     }
