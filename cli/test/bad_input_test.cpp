@@ -271,6 +271,27 @@ TEST_F(BadInput, AKilledRunLeavesTheOldOutputWholeAndNoTemporaries) {
   EXPECT_NE(fileBytes(out / "summary.json").find("\"seed\": 3"), std::string::npos);
 }
 
+// A corrupt cell in a trial's CSVs is named by file, line and column: `view` refuses the folder
+// (exit 2) and `report` leaves the trial out saying why (issue 35, item 11).
+TEST_F(BadInput, CorruptTrialCsvsAreNamedByFileLineAndColumn) {
+  const fs::path trial = dir_ / "study" / "t";
+  ASSERT_EQ(run("run --planner global --budget 4 --seed 1 --no-viewer --out " + quoted(trial)).status, 0);
+  const std::string metrics = fileBytes(trial / "metrics.csv");
+  const std::size_t second_row = metrics.find('\n', metrics.find('\n') + 1) + 1;
+  std::string corrupt = metrics;
+  const std::size_t cell = corrupt.find(',', corrupt.find(',', second_row) + 1) + 1;  // its motion_duration_s
+  corrupt.replace(cell, corrupt.find(',', cell) - cell, "nan");
+  write(trial / "metrics.csv", corrupt);
+  expectRefused("view " + quoted(trial) + " --out " + quoted(dir_ / "v.html"),
+                {"metrics.csv: line 3: column 'motion_duration_s': expected a finite number, got 'nan'"});
+  const Result report = run("report " + quoted(dir_ / "study"));
+  EXPECT_EQ(report.status, 2) << report.output;  // no complete trial is left
+  EXPECT_NE(report.output.find("incomplete trial, left out (" + (trial / "metrics.csv").string() + ": line 3"), std::string::npos)
+      << report.output;
+  write(trial / "metrics.csv", metrics.substr(0, metrics.size() - 20));  // a cut last row
+  expectRefused("view " + quoted(trial) + " --out " + quoted(dir_ / "v.html"), {"metrics.csv: line", "cells, the header has"});
+}
+
 TEST_F(BadInput, ExperimentsIntoOneFolderDoNotMix) {
   const std::string study = "experiment --scenarios paper-1 --planners global --trials 2 --budget 3 --out " + quoted(dir_ / "e");
   const pid_t pid = ::fork();

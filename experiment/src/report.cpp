@@ -178,8 +178,8 @@ std::vector<TrialRecord> loadTrials(const std::vector<fs::path>& roots, std::vec
     }
     std::sort(folders.begin(), folders.end());
     for (const fs::path& dir : folders) {
-      if (!trialComplete(dir)) {
-        warnings.push_back(fmt::format("{}: incomplete trial, left out", dir.string()));
+      if (const std::string reason = trialIncompleteReason(dir); !reason.empty()) {
+        warnings.push_back(fmt::format("{}: incomplete trial, left out ({})", dir.string(), reason));
         continue;
       }
       try {

@@ -178,28 +178,34 @@ void removeAll(const fs::path& dir) {
 
 }  // namespace
 
-bool trialComplete(const fs::path& dir) {
+std::string trialIncompleteReason(const fs::path& dir) {
   std::error_code ec;
   for (const char* file : {"summary.json", "metrics.csv", "config.yaml", "map.ot", "trajectory.csv"}) {
-    if (!fs::is_regular_file(dir / file, ec) || fs::file_size(dir / file, ec) == 0) return false;
+    if (!fs::is_regular_file(dir / file, ec) || fs::file_size(dir / file, ec) == 0) return fmt::format("no {}", file);
   }
   try {
     const nlohmann::json summary = nlohmann::json::parse(readFile(dir / "summary.json"));
     for (const char* key : {"detected_rois", "gt_fruits", "covered_roi_volume", "plan_duration_s", "wall_time_s", "scene",
                             "planner", "seed", "motions"}) {
-      if (!summary.contains(key)) return false;
+      if (!summary.contains(key)) return fmt::format("summary.json has no '{}'", key);
     }
     // metrics.csv must be the one this summary ends: one row per motion and the start, the last
     // row's detections and plan duration those of the summary.
     const CsvTable csv = outputs::readMetricsCsv(dir / "metrics.csv");
-    if (csv.rowCount() != static_cast<std::size_t>(summary.at("motions").get<int>() + 1)) return false;
+    if (csv.rowCount() != static_cast<std::size_t>(summary.at("motions").get<int>() + 1)) {
+      return fmt::format("metrics.csv has {} rows for the summary's {} motions", csv.rowCount(), summary.at("motions").get<int>());
+    }
     const std::size_t last = csv.rowCount() - 1;
-    return csv.number(last, csv.requireColumn("detected_rois")) == summary.at("detected_rois").get<double>() &&
-           std::abs(csv.number(last, csv.requireColumn("plan_duration_s")) - summary.at("plan_duration_s").get<double>()) < 1e-5;
-  } catch (const std::exception&) {
-    return false;
+    const bool same = csv.number(last, csv.requireColumn("detected_rois")) == summary.at("detected_rois").get<double>() &&
+                      std::abs(csv.number(last, csv.requireColumn("plan_duration_s")) -
+                               summary.at("plan_duration_s").get<double>()) < 1e-5;
+    return same ? "" : "metrics.csv does not end where summary.json does";
+  } catch (const std::exception& e) {
+    return e.what();
   }
 }
+
+bool trialComplete(const fs::path& dir) { return trialIncompleteReason(dir).empty(); }
 
 std::vector<std::string> preflightFailures(const ExperimentSpec& spec, const std::vector<TrialSpec>& trials,
                                            const fs::path& executable, const fs::path& scratch) {

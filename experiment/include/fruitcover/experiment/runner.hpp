@@ -48,6 +48,9 @@ struct RunReport {
 /// trajectory.csv, non-empty, with metrics.csv holding one row per motion of the summary and its
 /// last row the summary's detections and plan duration (an altered or mixed folder is not).
 bool trialComplete(const std::filesystem::path& dir);
+/// Why `dir` is not a complete trial ("" when it is): the missing file, or the first defect of
+/// summary.json or metrics.csv (a corrupt cell named by file, line and column).
+std::string trialIncompleteReason(const std::filesystem::path& dir);
 
 /// Creates `out_dir` and writes `out_dir/experiment.yaml`, or checks that the one there describes
 /// `spec` (InputError otherwise): what a run, or a job array's submission, starts with.
