@@ -180,7 +180,15 @@ CommandRunner addExperimentCommand(CLI::App& app) {
       ->check(CLI::Range(1, 100000))->needs(slurm);
   command->add_option("--sbatch-arg", o->sbatch_args,
                       "--slurm: an sbatch option for the script, e.g. --sbatch-arg=--time=01:00:00 (repeatable)")
-      ->needs(slurm);
+      ->needs(slurm)
+      ->check(CLI::Validator(
+          [](std::string& text) -> std::string {
+            // A newline (or any control character) would end the #SBATCH line and start a shell line.
+            const bool control = std::any_of(text.begin(), text.end(),
+                                             [](char c) { return static_cast<unsigned char>(c) < 0x20U || c == '\x7f'; });
+            return control ? "control characters (a newline, a tab, ...) are not allowed" : std::string();
+          },
+          "TEXT"));
   command->add_flag("--wait", o->wait, "--slurm: follow the array until it ends; report each task's state and exit code")
       ->needs(slurm);
   command->add_flag("--print-script", o->print_script,

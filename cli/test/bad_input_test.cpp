@@ -292,6 +292,15 @@ TEST_F(BadInput, CorruptTrialCsvsAreNamedByFileLineAndColumn) {
   expectRefused("view " + quoted(trial) + " --out " + quoted(dir_ / "v.html"), {"metrics.csv: line", "cells, the header has"});
 }
 
+// Issue 35, item 8: an sbatch option with a newline is refused before anything is written.
+TEST_F(BadInput, SbatchOptionsWithANewlineAreRefused) {
+  const fs::path out = dir_ / "slurm-study";
+  expectRefused("experiment --scenarios paper-1 --planners global --trials 2 --budget 3 --slurm --print-script "
+                "--sbatch-arg \"$(printf '%s\\n%s' --time=1 'rm -rf x')\" --out " + quoted(out),
+                {"--sbatch-arg", "control characters"});
+  EXPECT_FALSE(fs::exists(out)) << "nothing is written";
+}
+
 TEST_F(BadInput, ExperimentsIntoOneFolderDoNotMix) {
   const std::string study = "experiment --scenarios paper-1 --planners global --trials 2 --budget 3 --out " + quoted(dir_ / "e");
   const pid_t pid = ::fork();

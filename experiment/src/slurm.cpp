@@ -179,7 +179,13 @@ std::string arrayScript(const SlurmArray& array, const std::vector<int>& indices
       "#SBATCH --output={4}/%A-%a.out\n"
       "#SBATCH --open-mode=append\n",
       array.tasks, shellWord(array.out_dir.string()), shellWord(array.job_name), arrayRange(indices), logs.string());
-  for (const std::string& arg : array.sbatch_args) script += "#SBATCH " + arg + "\n";
+  for (const std::string& arg : array.sbatch_args) {
+    // A newline (or any control character) would end the #SBATCH line and start a shell line.
+    if (std::any_of(arg.begin(), arg.end(), [](char c) { return static_cast<unsigned char>(c) < 0x20U || c == '\x7f'; })) {
+      throw InputError(fmt::format("--sbatch-arg '{}': control characters (a newline, a tab, ...) are not allowed", arg));
+    }
+    script += "#SBATCH " + arg + "\n";
+  }
   script += fmt::format(
       "set -euo pipefail\n"
       "shard=$((SLURM_ARRAY_TASK_ID + 1))/{0}\n"

@@ -1,6 +1,7 @@
 #include "fruitcover/experiment/slurm.hpp"
 
 #include "fruitcover/core/atomic_file.hpp"
+#include "fruitcover/core/error.hpp"
 
 #include <gtest/gtest.h>
 
@@ -74,6 +75,21 @@ TEST(Slurm, EveryShardOfAnEmptyFolderIsPendingButNoEmptyShard) {
 
 // The script's shell arithmetic, run by bash with the program replaced by echo: task i runs shard
 // i + 1 of N, with paths quoted.
+// Issue 35, item 8: a newline in an sbatch option would write a shell line into the script.
+TEST(Slurm, SbatchOptionsWithControlCharactersAreRefused) {
+  SlurmArray array;
+  array.tasks = 2;
+  array.executable = "/usr/bin/fruitcover";
+  array.out_dir = "/tmp/study";
+  array.job_name = "study";
+  array.sbatch_args = {"--time=01:00:00"};
+  EXPECT_NE(arrayScript(array, {0, 1}).find("#SBATCH --time=01:00:00\n"), std::string::npos);
+  for (const char* bad : {"--time=1\nrm -rf ~", "--x\ty", "--x\ry"}) {
+    array.sbatch_args = {bad};
+    EXPECT_THROW((void)arrayScript(array, {0, 1}), InputError) << bad;
+  }
+}
+
 TEST(Slurm, TheScriptRunsShardTaskPlusOneOfN) {
   SlurmArray array;
   array.executable = "/bin/echo";
