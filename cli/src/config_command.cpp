@@ -24,6 +24,8 @@ std::string configurationMarkdown() {
       "- Later sources win: the defaults, then each `--config` file in order, then `--planner-config` (the\n"
       "  `global_planner` section's keys at the top level of its own file) and `--map-config` (the `map` section's),\n"
       "  then the options given on the command line (`--seed`, `--planner`, ...), then each `--set SECTION.KEY=VALUE`.\n"
+      "- A layer (file, flag or `--set`) that names `scene.world` without `scene.scenario` replaces the scenario\n"
+      "  under it, the default `paper-1` included, and one that names only `scene.scenario` replaces the world.\n"
       "- Relative paths in a file's `scene` section are taken from that file's folder; `config.yaml` records them\n"
       "  absolute, so `fruitcover run --config TRIAL/config.yaml --out AGAIN` runs the same trial again, byte for byte.\n"
       "- `fruitcover run --check ...` prints the configuration a trial would run (scene-dependent values resolved)\n"

@@ -141,11 +141,21 @@ void absolutePaths(SceneConfig& scene, const std::filesystem::path& base) {
   for (std::string& folder : scene.model_paths) absolute(folder);
 }
 
+// A layer that names a world replaces the scenario under it (the default one included), and one
+// that names a scenario replaces the world: `scene.world` alone is a whole scene.
+void readLayer(const YamlField& root, TrialConfig& read) {
+  ConfigReader::read(root, read);
+  const std::optional<YamlField> scene = root.optional("scene");
+  if (!scene || !scene->node().IsMap()) return;
+  if (scene->has("world") && !scene->has("scenario")) read.scene.scenario.clear();
+  if (scene->has("scenario") && !scene->has("world")) read.scene.world.clear();
+}
+
 }  // namespace
 
 void readTrialConfig(const std::filesystem::path& path, TrialConfig& config) {
   TrialConfig read = config;
-  ConfigReader::read(YamlField::loadFile(path), read);
+  readLayer(YamlField::loadFile(path), read);
   absolutePaths(read.scene, std::filesystem::absolute(path).parent_path());
   read.validate(path.string());
   config = std::move(read);
@@ -153,7 +163,7 @@ void readTrialConfig(const std::filesystem::path& path, TrialConfig& config) {
 
 void readTrialConfigText(const std::string& text, const std::string& source, TrialConfig& config) {
   TrialConfig read = config;
-  ConfigReader::read(YamlField::fromString(text, source), read);
+  readLayer(YamlField::fromString(text, source), read);
   absolutePaths(read.scene, std::filesystem::current_path());
   read.validate(source);
   config = std::move(read);

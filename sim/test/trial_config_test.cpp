@@ -107,5 +107,23 @@ TEST(TrialConfig, LaterSourcesOverrideOnlyTheKeysTheyName) {
   EXPECT_EQ(config.trial.seed, 7u) << "a failed read leaves the configuration as it was";
 }
 
+// Issue 35, item 12: a file that sets only scene.world is a whole scene (the default scenario
+// under it goes), and a later layer's scenario replaces that world.
+TEST(TrialConfig, AWorldAloneReplacesTheDefaultScenarioAndAScenarioTheWorld) {
+  TrialConfig config;
+  readTrialConfigText("scene:\n  world: /tmp/x.world\n", "a.yaml", config);
+  EXPECT_EQ(config.scene.world, "/tmp/x.world");
+  EXPECT_EQ(config.scene.scenario, "");
+  EXPECT_NO_THROW((void)config.scene.request("a.yaml"));
+  readTrialConfigText("trial:\n  budget: 30\n", "b.yaml", config);  // a layer without a scene keeps it
+  EXPECT_EQ(config.scene.world, "/tmp/x.world");
+  readTrialConfigText("scene:\n  scenario: paper-2\n", "c.yaml", config);
+  EXPECT_EQ(config.scene.world, "");
+  EXPECT_EQ(config.scene.scenario, "paper-2");
+  // Both in one layer are taken as given (and refused together by request()).
+  readTrialConfigText("scene:\n  world: /tmp/x.world\n  scenario: paper-1\n", "d.yaml", config);
+  EXPECT_THROW((void)config.scene.request("d.yaml"), InputError);
+}
+
 }  // namespace
 }  // namespace fruitcover::sim
