@@ -82,8 +82,7 @@ std::size_t CsvTable::requireColumn(std::string_view name) const {
 double CsvTable::number(std::size_t row, std::size_t column) const {
   const std::string& text = cell(row, column);
   char* end = nullptr;
-  errno = 0;
-  const double value = std::strtod(text.c_str(), &end);
+  const double value = std::strtod(text.c_str(), &end);  // out of range gives ±inf, refused below
   if (text.empty() || end != text.c_str() + text.size() || !std::isfinite(value)) {
     fail(row, column, fmt::format("expected a finite number, got '{}'", text));
   }

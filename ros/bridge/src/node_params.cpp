@@ -99,10 +99,8 @@ YamlField asYaml(const std::string& node, const ParamList& params, const ConfigN
             } else {
               map[name] = v;
             }
-          } else if constexpr (std::is_same_v<V, bool>) {
-            map[name] = v;
           } else {
-            map[name] = v;
+            map[name] = v;  // bool, int, double
           }
         },
         value);
