@@ -11,5 +11,5 @@ fruitcover_add_library(core
 add_dependencies(fruitcover_core fruitcover_version_source)
 
 fruitcover_add_test(core_tests
-  SOURCES test/geometry_test.cpp test/rng_test.cpp test/yaml_fields_test.cpp test/atomic_file_test.cpp test/text_test.cpp test/csv_table_test.cpp
+  SOURCES test/geometry_test.cpp test/rng_test.cpp test/yaml_fields_test.cpp test/config_test.cpp test/atomic_file_test.cpp test/text_test.cpp test/csv_table_test.cpp
   DEPS fruitcover::core)

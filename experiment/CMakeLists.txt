@@ -7,7 +7,7 @@ fruitcover_add_library(experiment
 
 fruitcover_add_test(experiment_tests
   SOURCES test/spec_test.cpp test/report_test.cpp test/slurm_test.cpp
-  DEPS fruitcover::experiment nlohmann_json::nlohmann_json)
+  DEPS fruitcover::experiment fruitcover::session nlohmann_json::nlohmann_json)
 
 # `experiment --slurm` on a real single-node Slurm (scripts/slurm-local.sh; needs root, runs once).
 find_program(FRUITCOVER_SLURMCTLD slurmctld PATHS /usr/sbin)

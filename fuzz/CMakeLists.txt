@@ -12,7 +12,7 @@ set(fuzz_deps_model_config fruitcover::scene)
 set(fuzz_deps_yaml_scene fruitcover::scene)
 set(fuzz_deps_plant_params fruitcover::scene)
 set(fuzz_deps_config fruitcover::sim)
-set(fuzz_deps_experiment_spec fruitcover::experiment)
+set(fuzz_deps_experiment_spec fruitcover::experiment fruitcover::session)
 set(fuzz_deps_views fruitcover::core)
 
 add_executable(fuzz_corpus make_corpus.cpp)

@@ -4,7 +4,9 @@
 
 #include "fruitcover/core/error.hpp"
 #include "fruitcover/core/text.hpp"
+#include "fruitcover/planning/planner_registry.hpp"
 #include "fruitcover/robot/robot_model.hpp"
+#include "fruitcover/sim/config_aliases.hpp"
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
@@ -146,6 +148,14 @@ void ProgressDisplay::finish() {
   if (tty_ && spdlog::should_log(spdlog::level::info)) {
     std::fprintf(stderr, "\n");
   }
+}
+
+experiment::KnownNames experimentKnownNames() {
+  experiment::KnownNames known{scene::scenarioNames(), planning::plannerNames(), {}, ConfigWriter::tree(sim::TrialConfig{})};
+  for (const sim::ConfigAlias& alias : sim::trialConfigAliases()) {
+    if (!alias.switch_value) known.run_aliases.push_back(alias.flag);
+  }
+  return known;
 }
 
 }  // namespace fruitcover::cli

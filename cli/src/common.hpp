@@ -3,6 +3,7 @@
 /// Options and helpers shared by the fruitcover subcommands.
 
 #include "fruitcover/core/text.hpp"
+#include "fruitcover/experiment/spec.hpp"
 #include "fruitcover/scene/scenarios.hpp"
 #include "fruitcover/sim/trial.hpp"
 
@@ -52,6 +53,11 @@ CLI::Validator seedRange();
 /// a finite number in its range, or a whole number in its range (the flags that alias
 /// configuration keys use it).
 CLI::Validator declaredValues(const ConfigNode& node);
+
+/// What the experiment layer, which runs trials as processes and links no simulator, takes from
+/// the registries and declarations: scenario and planner names, the run flags that alias
+/// configuration keys, and the trial configuration's declaration.
+experiment::KnownNames experimentKnownNames();
 /// What --base takes on `run` and `experiment`: a base name, or "scene" for what the scene asks for.
 std::vector<std::string> baseChoices();
 

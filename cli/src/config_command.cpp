@@ -2,6 +2,7 @@
 
 #include "fruitcover/core/config.hpp"
 #include "fruitcover/core/output_columns.hpp"
+#include "fruitcover/experiment/spec.hpp"
 #include "fruitcover/outputs/metrics_table.hpp"
 #include "fruitcover/planning/planner_registry.hpp"
 #include "fruitcover/sim/trial.hpp"
@@ -52,9 +53,14 @@ CommandRunner addConfigCommand(CLI::App& app) {
   command->add_flag("--markdown", *markdown, "print the documentation of every parameter instead (docs/configuration.md)");
   command->add_flag("--metrics-columns", *columns,
                     "print metrics.csv's columns (name, unit, type, description) as a Markdown table instead (docs/metrics.md)");
+  auto experiment_fields = std::make_shared<bool>(false);
+  command->add_flag("--experiment-fields", *experiment_fields,
+                    "print the experiment file's fields as a Markdown table instead (docs/experiments.md)");
   command->add_flag("--no-comments", *bare, "YAML without the descriptions");
   return [=]() {
-    if (*columns) {
+    if (*experiment_fields) {
+      fmt::print("{}", experiment::experimentFileMarkdown(experimentKnownNames()));
+    } else if (*columns) {
       fmt::print("{}", columnMarkdownTable(outputs::metricsCsvColumns()));
     } else if (*markdown) {
       fmt::print("{}", configurationMarkdown());

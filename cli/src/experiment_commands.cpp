@@ -7,10 +7,14 @@
 #include "fruitcover/experiment/slurm.hpp"
 #include "fruitcover/planning/planner_registry.hpp"
 #include "fruitcover/sim/config_aliases.hpp"
+#include "fruitcover/sim/trial.hpp"
 
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include <yaml-cpp/yaml.h>
+
+#include <map>
 #include <sstream>
 
 namespace fruitcover::cli {
@@ -34,13 +38,16 @@ std::string duration(double seconds) {
   return s >= 3600 ? fmt::format("{}h{:02d}m", s / 3600, (s % 3600) / 60) : fmt::format("{}m{:02d}s", s / 60, s % 60);
 }
 
-// The registries the experiment layer does not link, by name.
-experiment::KnownNames knownNames() {
-  experiment::KnownNames known{scene::scenarioNames(), planning::plannerNames(), {}, robot::UrParams::names()};
-  for (const sim::ConfigAlias& alias : sim::trialConfigAliases()) {
-    if (!alias.switch_value) known.run_aliases.push_back(alias.flag);
-  }
-  return known;
+
+// Sets the experiment fields given as flags over those of the file: a budget flag replaces the
+// file's budget of the other kind (per trial, per metre).
+void applyDeclaredFlags(const std::map<std::string, std::string>& declared, experiment::ExperimentSpec& spec) {
+  if (declared.empty()) return;
+  YAML::Node values(YAML::NodeType::Map);
+  for (const auto& [key, value] : declared) values[key] = value;
+  if (declared.contains("budget")) spec.budget_per_metre.reset();
+  if (declared.contains("budget_per_metre")) spec.budget.reset();
+  ConfigReader::read(YamlField(values, "the command line", ""), spec);
 }
 
 // The program running now: every trial runs it again as `fruitcover run`.
@@ -135,10 +142,7 @@ CommandRunner addExperimentCommand(CLI::App& app) {
     std::string file;
     std::string scenarios;
     std::string planners;
-    int trials = 20;
-    std::uint64_t seed = 1;
-    double budget = 120.0;
-    std::string arm = "ur5";
+    std::map<std::string, std::string> declared;  ///< experiment fields given as flags, by key
     std::vector<std::string> model_paths;
     std::vector<std::string> world_dirs;
     int jobs = 0;
@@ -154,19 +158,20 @@ CommandRunner addExperimentCommand(CLI::App& app) {
   command->add_option("config", o->file, "YAML file with the same fields (command-line options override it)");
   command->add_option("--scenarios", o->scenarios,
                       "comma-separated: paper-1..3, NAME (NAME.world in a --world-dir), PATH.world or NAME=PATH, each "
-                      "optionally with :static or :gantry");
+                      "optionally with :static, :gantry or :rail");
   command->add_option("--planners", o->planners,
                       fmt::format("comma-separated: {}", fmt::join(planning::plannerNames(), ", ")));
-  auto* trials = command->add_option("--trials", o->trials, "trials (seeds) per scenario and planner")
-                     ->capture_default_str()->check(CLI::Range(1, 100000));
-  auto* seed = command->add_option("--seed", o->seed, "seed of the first trial (trial i runs seed + i)")
-                   ->capture_default_str()
-                   ->check(seedRange());
-  auto* budget = command->add_option("--budget", o->budget, "plan duration per trial (s)")
-                     ->capture_default_str()->check(finiteRange(0.1, 1e6));
-  auto* arm = command->add_option("--arm", o->arm, fmt::format("{}", fmt::join(robot::UrParams::names(), " | ")))
-                  ->capture_default_str()
-                  ->check(CLI::IsMember(robot::UrParams::names()));
+  // The experiment's own fields as flags (--trials, --seed, --budget, --budget-per-metre, --arm):
+  // help, default, range and choices from the declaration.
+  const ConfigNode declaration = ConfigWriter::tree(experiment::ExperimentSpec(experimentKnownNames()));
+  for (const char* key : {"trials", "seed", "budget", "budget_per_metre", "arm"}) {
+    const ConfigNode& node = *declaration.find(key);
+    std::string flag = key;
+    std::replace(flag.begin(), flag.end(), '_', '-');
+    command->add_option_function<std::string>("--" + flag, [o, key = std::string(key)](const std::string& value) {
+      o->declared[key] = value;
+    }, declarationHelp(node))->check(declaredValues(node));
+  }
   command->add_option("--model-path", o->model_paths, "folder of Gazebo models (repeatable)");
   command->add_option("--world-dir", o->world_dirs, "folder where scenario NAME is looked up as NAME.world (repeatable)");
   command->add_option("--jobs", o->jobs, "trials running at once (default: the YAML's, else 1)")->check(CLI::Range(1, 1024));
@@ -195,13 +200,13 @@ CommandRunner addExperimentCommand(CLI::App& app) {
                     "--slurm: print the job-array script instead of submitting it (DIR/experiment.yaml is written)")
       ->needs(slurm);
   return [=]() {
-    experiment::ExperimentFile file;
+    experiment::ExperimentFile file(experimentKnownNames());
     if (!o->file.empty()) {
-      file = experiment::loadExperimentFile(o->file, knownNames());
+      file = experiment::loadExperimentFile(o->file, experimentKnownNames());
     }
     experiment::ExperimentSpec& spec = file.spec;
     experiment::ScenarioLookup lookup;
-    lookup.built_in = knownNames().scenarios;
+    lookup.built_in = experimentKnownNames().scenarios;
     for (const std::string& dir : o->world_dirs) {
       std::error_code ec;
       if (!fs::is_directory(dir, ec)) throw InputError(fmt::format("--world-dir {}: not a folder", dir));
@@ -224,24 +229,21 @@ CommandRunner addExperimentCommand(CLI::App& app) {
     if (!o->planners.empty()) {
       spec.planners.clear();
       for (const std::string& entry : splitList(o->planners)) {
-        spec.planners.push_back(experiment::parsePlannerEntry(entry, knownNames().planners, "--planners"));
+        spec.planners.push_back(experiment::parsePlannerEntry(entry, experimentKnownNames().planners, "--planners"));
       }
     }
-    if (o->file.empty() || trials->count() > 0) spec.trials = o->trials;
-    if (o->file.empty() || seed->count() > 0) spec.first_seed = o->seed;
-    if (o->file.empty() || budget->count() > 0) spec.budget = o->budget;
-    if (o->file.empty() || arm->count() > 0) spec.arm = o->arm;
+    applyDeclaredFlags(o->declared, spec);
     experiment::validate(spec, o->file.empty() ? "the command line" : o->file);
-    const std::string out = !o->out.empty() ? o->out : file.out;
+    const std::string out = !o->out.empty() ? o->out : file.out.string();
     if (out.empty()) throw InputError("--out: the experiment folder is required (or 'out' in the YAML file)");
-    if (o->slurm) return submitToSlurm(spec, out, SlurmRequest{o->tasks, o->jobs > 0 ? o->jobs : file.jobs > 0 ? file.jobs : 1,
+    if (o->slurm) return submitToSlurm(spec, out, SlurmRequest{o->tasks, o->jobs > 0 ? o->jobs : file.jobs.value_or(1),
                                                                  o->sbatch_args, o->wait, o->print_script});
     experiment::RunOptions run;
     run.executable = selfExecutable();
-    run.jobs = o->jobs > 0 ? o->jobs : file.jobs > 0 ? file.jobs : 1;
+    run.jobs = o->jobs > 0 ? o->jobs : file.jobs.value_or(1);
     run.shard = experiment::Shard::parse(o->shard, "--shard");
-    spdlog::info("experiment: {} scenarios × {} planners × {} trials, {} s each, shard {}/{}, {} jobs, into {}",
-                 spec.scenarios.size(), spec.planners.size(), spec.trials, spec.budget, run.shard.index, run.shard.count,
+    spdlog::info("experiment: {} scenarios × {} planners × {} trials, {} each, shard {}/{}, {} jobs, into {}",
+                 spec.scenarios.size(), spec.planners.size(), spec.trials, spec.budgetText(), run.shard.index, run.shard.count,
                  run.jobs, out);
     ProgressDisplay display;
     std::size_t last_finished = 0;
@@ -291,7 +293,7 @@ CommandRunner addReportCommand(CLI::App& app) {
     options.grid_step_s = *grid;
     options.alpha = *alpha;
     if (!notes->empty()) options.notes = readFile(*notes);
-    options.planner_order = knownNames().planners;
+    options.planner_order = experimentKnownNames().planners;
     options.command = "fruitcover report";
     for (const std::string& d : *dirs) options.command += " " + d;
     if (!out->empty()) options.command += " --out " + *out;

@@ -198,20 +198,34 @@ TEST_F(CliTest, ConfigurationDocumentationIsUpToDate) {
   EXPECT_EQ(check.status, 0) << check.errors;
 }
 
-// docs/metrics.md's column table is generated from metrics.csv's declaration (outputs::
-// metricsCsvColumns); the part between its markers must be the current output.
-TEST_F(CliTest, MetricsColumnDocumentationIsUpToDate) {
-  const Result table = runSplit("config --metrics-columns", dir_ / "err");
-  ASSERT_EQ(table.status, 0);
-  const std::string doc = fileBytes(fs::path(FRUITCOVER_SOURCE_DIR) / "docs" / "metrics.md");
-  const std::string begin = "<!-- generated: fruitcover config --metrics-columns -->\n";
+// A doc's part between "<!-- generated: fruitcover ARGS -->" and the end marker must be the
+// current output of `fruitcover ARGS`.
+void expectGeneratedPartIsUpToDate(const std::string& doc_name, const std::string& args,
+                                   const Result& output) {
+  ASSERT_EQ(output.status, 0);
+  const std::string doc = fileBytes(fs::path(FRUITCOVER_SOURCE_DIR) / "docs" / doc_name);
+  const std::string begin = "<!-- generated: fruitcover " + args + " -->\n";
   const std::string end = "<!-- end of generated part -->";
   const std::size_t from = doc.find(begin);
-  const std::size_t to = doc.find(end);
-  ASSERT_NE(from, std::string::npos) << "docs/metrics.md lacks the marker " << begin;
-  ASSERT_NE(to, std::string::npos) << "docs/metrics.md lacks the marker " << end;
-  EXPECT_EQ(doc.substr(from + begin.size(), to - from - begin.size()), table.output)
-      << "regenerate the table in docs/metrics.md: build/cli/fruitcover config --metrics-columns";
+  ASSERT_NE(from, std::string::npos) << "docs/" << doc_name << " lacks the marker " << begin;
+  const std::size_t to = doc.find(end, from);
+  ASSERT_NE(to, std::string::npos) << "docs/" << doc_name << " lacks the marker " << end;
+  EXPECT_EQ(doc.substr(from + begin.size(), to - from - begin.size()), output.output)
+      << "regenerate the table in docs/" << doc_name << ": build/cli/fruitcover " << args;
+}
+
+// docs/metrics.md's column table is generated from metrics.csv's declaration (outputs::
+// metricsCsvColumns).
+TEST_F(CliTest, MetricsColumnDocumentationIsUpToDate) {
+  expectGeneratedPartIsUpToDate("metrics.md", "config --metrics-columns", runSplit("config --metrics-columns", dir_ / "err"));
+}
+
+// docs/experiments.md's field table is generated from the experiment's declaration
+// (experiment::ExperimentSpec::serialize).
+TEST_F(CliTest, ExperimentFieldDocumentationIsUpToDate) {
+  const Result table = runSplit("config --experiment-fields", dir_ / "err");
+  expectGeneratedPartIsUpToDate("experiments.md", "config --experiment-fields", table);
+  EXPECT_NE(table.output.find("| `planners[].options` |"), std::string::npos);
 }
 
 }  // namespace

@@ -55,6 +55,15 @@ std::string valueText(const ConfigNode& node) {
     }
     case ConfigNode::Kind::Scalar:
       break;
+    case ConfigNode::Kind::SectionList:
+      return node.items.empty() ? "[]" : fmt::format("[{} entries]", node.items.size());
+    case ConfigNode::Kind::Dictionary: {
+      std::string text = "{";
+      for (std::size_t i = 0; i < node.children.size(); ++i) {
+        text += (i ? ", " : "") + node.children[i].name + ": " + valueText(node.children[i]);
+      }
+      return text + "}";
+    }
     case ConfigNode::Kind::Map:
       return "{}";
   }
@@ -76,14 +85,38 @@ std::string valueText(const ConfigNode& node) {
       node.scalar);
 }
 
+void appendYaml(const ConfigNode& node, int indent, bool comments, std::string& out);
+
+// A list of sections in block style: each entry's fields, the first after "- ".
+void appendSectionList(const ConfigNode& list, int indent, std::string& out) {
+  const std::string pad(static_cast<std::size_t>(indent), ' ');
+  for (const ConfigNode& item : list.items) {
+    std::string fields;
+    appendYaml(item, 0, false, fields);
+    bool first = true;
+    std::size_t start = 0;
+    while (start < fields.size()) {
+      const std::size_t end = fields.find('\n', start);
+      out += pad + (first ? "- " : "  ") + fields.substr(start, end - start) + "\n";
+      first = false;
+      start = end == std::string::npos ? fields.size() : end + 1;
+    }
+    if (first) out += pad + "- {}\n";
+  }
+}
+
 void appendYaml(const ConfigNode& node, int indent, bool comments, std::string& out) {
   const std::string pad(static_cast<std::size_t>(indent), ' ');
   for (const ConfigNode& child : node.children) {
     const std::string& key = child.name;
     if (comments && !child.doc.empty()) out += pad + "# " + child.doc + "\n";
-    if (child.kind == ConfigNode::Kind::Map && !child.children.empty()) {
+    const bool nested = child.kind == ConfigNode::Kind::Map || child.kind == ConfigNode::Kind::Dictionary;
+    if (nested && !child.children.empty()) {
       out += pad + key + ":\n";
-      appendYaml(child, indent + 2, comments, out);
+      appendYaml(child, indent + 2, comments && child.kind == ConfigNode::Kind::Map, out);
+    } else if (child.kind == ConfigNode::Kind::SectionList && !child.items.empty()) {
+      out += pad + key + ":\n";
+      appendSectionList(child, indent + 2, out);
     } else {
       out += pad + key + ": " + valueText(child) + "\n";
     }
@@ -148,10 +181,12 @@ std::string toMarkdownRows(const ConfigNode& node, const std::string& prefix) {
     const std::string path = prefix.empty() ? key : prefix + "." + key;
     if (child.kind == ConfigNode::Kind::Map) {
       rows += toMarkdownRows(child, path);
-    } else {
-      rows += fmt::format("| `{}` | `{}` | {} | {} |\n", path, escapeCell(valueText(child)), escapeCell(allowedText(child)),
-                          escapeCell(child.doc));
+      continue;
     }
+    rows += fmt::format("| `{}` | `{}` | {} | {} |\n", path, escapeCell(valueText(child)), escapeCell(allowedText(child)),
+                        escapeCell(child.doc));
+    // A list's entries declare their own fields: documented once, with an entry's defaults.
+    if (child.kind == ConfigNode::Kind::SectionList) rows += toMarkdownRows(child, path + "[]");
   }
   return rows;
 }
@@ -188,6 +223,55 @@ void ConfigReader::checkChoice(const YamlField& field, const std::string& value,
   if (!choices.values.empty() && std::find(choices.values.begin(), choices.values.end(), value) == choices.values.end()) {
     field.fail(fmt::format("expected one of {}, got '{}'", fmt::join(choices.values, ", "), value));
   }
+}
+
+KeyValueList ConfigReader::readKeyValues(const YamlField& field) {
+  if (!field.node().IsMap()) field.fail("expected a map of names to values");
+  KeyValueList values;
+  for (const std::string& key : field.keys()) {
+    const YamlField value = field[key];
+    const std::vector<YamlField> entries = value.node().IsSequence() ? value.list() : std::vector{value};
+    for (const YamlField& entry : entries) {
+      if (!entry.node().IsScalar()) entry.fail("expected a value (a number or text) or a list of them");
+      values.emplace_back(key, entry.asString());
+    }
+  }
+  return values;
+}
+
+void ConfigWriter::writeKeyValues(ConfigNode& node, const KeyValueList& values) {
+  node.kind = ConfigNode::Kind::Dictionary;
+  node.type = "map of names to values";
+  for (const auto& [key, value] : values) {
+    auto it = std::find_if(node.children.begin(), node.children.end(), [&](const ConfigNode& c) { return c.name == key; });
+    if (it == node.children.end()) {
+      ConfigNode entry;
+      entry.name = key;
+      entry.kind = ConfigNode::Kind::Scalar;
+      entry.type = "string";
+      entry.scalar = value;
+      node.children.push_back(std::move(entry));
+    } else if (it->kind == ConfigNode::Kind::Scalar) {
+      it->kind = ConfigNode::Kind::StringList;
+      it->type = "list of strings";
+      it->strings = {std::get<std::string>(it->scalar), value};
+      it->scalar = std::monostate{};
+    } else {
+      it->strings.push_back(value);
+    }
+  }
+}
+
+std::string declarationHelp(const ConfigNode& node, const std::string& key) {
+  std::string allowed;
+  if (!node.choices.empty()) {
+    allowed = fmt::format("; one of {}", fmt::join(node.choices, ", "));
+  } else if (node.range && node.type.ends_with("integer")) {
+    allowed = fmt::format("; range [{:.0f}, {:.0f}]", node.range->lo, node.range->hi);
+  } else if (node.range) {
+    allowed = fmt::format("; range [{}, {}]", formatNumber(node.range->lo), formatNumber(node.range->hi));
+  }
+  return fmt::format("{} ({}default {}{})", node.doc, key.empty() ? "" : key + "; ", node.text(), allowed);
 }
 
 Aabb ConfigReader::readBox(const YamlField& field) {

@@ -70,14 +70,22 @@ void writeOrCheckSpec(const ExperimentSpec& spec, const fs::path& out_dir) {
   const fs::path spec_file = out_dir / "experiment.yaml";
   const std::string spec_text = spec.toYaml();
   std::error_code ec;
-  if (fs::exists(spec_file, ec)) {
-    if (readFile(spec_file) != spec_text) {
-      throw InputError(fmt::format("{}: describes a different experiment than this command's; rerun with the same "
-                                   "settings to resume it, or give another --out",
-                                   spec_file.string()));
-    }
-  } else {
+  if (!fs::exists(spec_file, ec)) {
     writeFileAtomic(spec_file, spec_text);
+    return;
+  }
+  // Compared by value, not as text: comments, quoting and key order of an earlier version's
+  // writer do not make another experiment.
+  ExperimentSpec written(spec.known);
+  try {
+    ConfigReader::read(YamlField::loadFile(spec_file), written);
+  } catch (const InputError& e) {
+    throw InputError(fmt::format("{}: cannot be read as an experiment ({}); give another --out", spec_file.string(), e.what()));
+  }
+  if (written.toYaml() != spec_text) {
+    throw InputError(fmt::format("{}: describes a different experiment than this command's; rerun with the same "
+                                 "settings to resume it, or give another --out",
+                                 spec_file.string()));
   }
 }
 
@@ -231,7 +239,8 @@ std::vector<std::string> preflightFailures(const ExperimentSpec& spec, const std
   return failures;
 }
 
-void prepareExperimentFolder(const ExperimentSpec& spec, const fs::path& out_dir) {
+void prepareExperimentFolder(const ExperimentSpec& given, const fs::path& out_dir) {
+  ExperimentSpec spec = given;
   validate(spec, out_dir.string());
   std::error_code ec;
   fs::create_directories(out_dir, ec);

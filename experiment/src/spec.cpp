@@ -75,22 +75,45 @@ bool looksLikePath(const std::string& text) {
          text.ends_with(".yaml") || text.ends_with(".yml");
 }
 
-ScenarioSpec resolveScenario(std::string name, const std::string& location, std::string base, const ScenarioLookup& lookup,
-                             const std::string& what) {
-  checkBase(base, what);
+// The scalar form of a scenario entry, split: "[NAME=]LOCATION" or "NAME", then ":BASE".
+ScenarioSpec scenarioShorthand(const std::string& entry, const std::string& what) {
+  std::string text = entry;
   ScenarioSpec spec;
-  spec.base = std::move(base);
-  if (!location.empty()) {
-    spec.world = existingFile(location, what);
-    spec.name = name.empty() ? fs::path(location).stem().string() : name;
-  } else if (contains(lookup.built_in, name)) {
-    spec.generated = name;
-    spec.name = name;
+  if (const auto colon = text.rfind(':'); colon != std::string::npos) {
+    spec.base = text.substr(colon + 1);
+    text = text.substr(0, colon);
+    const std::vector<std::string> names = baseNames();
+    if (std::find(names.begin(), names.end(), spec.base) == names.end()) {
+      throw InputError(
+          fmt::format("{}: the suffix after ':' must be one of {}, got '{}'", what, fmt::join(names, ", "), spec.base));
+    }
+  }
+  if (const auto equals = text.find('='); equals != std::string::npos) {
+    spec.name = text.substr(0, equals);
+    spec.world = text.substr(equals + 1);
+    if (spec.world.empty()) throw InputError(fmt::format("{}: expected NAME=PATH, got no path after '='", what));
+  } else if (looksLikePath(text)) {
+    spec.world = text;
   } else {
+    spec.name = text;
+  }
+  return spec;
+}
+
+// Looks an entry's name up (or checks its file) and makes its path absolute from `base_dir`.
+ScenarioSpec resolveScenario(ScenarioSpec spec, const ScenarioLookup& lookup, const fs::path& base_dir,
+                             const std::string& what) {
+  checkBase(spec.base, what);
+  if (!spec.world.empty()) {
+    spec.world = existingFile(spec.world.is_relative() ? base_dir / spec.world : spec.world, what);
+    if (spec.name.empty()) spec.name = spec.world.stem().string();
+  } else if (spec.name.empty()) {
+    throw InputError(fmt::format("{}: expected a name (a built-in scenario or one in world_dirs), a world or both", what));
+  } else if (!contains(lookup.built_in, spec.name)) {
     for (const fs::path& dir : lookup.world_dirs) {
       for (const char* extension : {".world", ".sdf", ".yaml"}) {
         std::error_code ec;
-        const fs::path candidate = dir / (name + extension);
+        const fs::path candidate = dir / (spec.name + extension);
         if (fs::is_regular_file(candidate, ec)) {
           spec.world = fs::absolute(candidate).lexically_normal();
           break;
@@ -101,42 +124,63 @@ ScenarioSpec resolveScenario(std::string name, const std::string& location, std:
     if (spec.world.empty()) {
       throw InputError(fmt::format("{}: '{}' is neither a built-in scenario ({}) nor a world file in the --world-dir "
                                    "folders ({} given)",
-                                   what, name, fmt::join(lookup.built_in, ", "), lookup.world_dirs.size()));
+                                   what, spec.name, fmt::join(lookup.built_in, ", "), lookup.world_dirs.size()));
     }
-    spec.name = name;
   }
   checkName(spec.name, what);
   return spec;
 }
 
-std::string quoted(const std::string& text) {
-  YAML::Emitter out;
-  out << YAML::DoubleQuoted << text;
-  return out.c_str();
+// Checks a planner entry's planner, name and options; configuration files become absolute paths
+// from `base_dir`.
+void resolvePlanner(PlannerSpec& spec, const KnownNames& known, const fs::path& base_dir, const std::string& what) {
+  if (!contains(known.planners, spec.planner)) {
+    throw InputError(
+        fmt::format("{}.planner: '{}': expected one of {}", what, spec.planner, fmt::join(known.planners, ", ")));
+  }
+  if (spec.name.empty()) spec.name = spec.planner;
+  checkName(spec.name, what + ".name");
+  const std::vector<std::string> allowed = plannerOptions(known);
+  std::set<std::string> seen;
+  for (auto& [key, value] : spec.options) {
+    const std::string field = fmt::format("{}.options.{}", what, key);
+    if (!contains(allowed, key)) {
+      throw InputError(fmt::format("{}: not an option of a planner entry; expected one of {}", field, fmt::join(allowed, ", ")));
+    }
+    // `set` may hold several SECTION.KEY=VALUE overrides; every other option one value.
+    if (!seen.insert(key).second && key != "set") {
+      throw InputError(fmt::format("{}: expected a single value (only set takes a list)", field));
+    }
+    if (key.ends_with("config")) value = existingFile(fs::path(value).is_relative() ? base_dir / value : fs::path(value), field).string();
+  }
 }
 
 }  // namespace
 
+const ConfigNode& KnownNames::declaration(std::string_view path) const {
+  const ConfigNode* node = run_config.findPath(path);
+  if (node == nullptr) throw std::logic_error(fmt::format("experiment::KnownNames: run_config declares no {}", path));
+  return *node;
+}
+
+Range KnownNames::range(std::string_view path) const { return declaration(path).range.value_or(Range{}); }
+
+Choices KnownNames::choices(std::string_view path) const { return Choices{declaration(path).choices}; }
+
+ExperimentSpec::ExperimentSpec(KnownNames names) : known(std::move(names)) {
+  first_seed = std::get<unsigned long long>(known.declaration("trial.seed").scalar);
+  arm = std::get<std::string>(known.declaration("robot.arm").scalar);
+}
+
+ScenarioSpec ScenarioSpec::fromShorthand(const YamlField& field) {
+  return scenarioShorthand(field.asString(), fmt::format("{}: {}", field.source(), field.field()));
+}
+
+PlannerSpec PlannerSpec::fromShorthand(const YamlField& field) { return PlannerSpec{"", field.asString(), {}}; }
+
 ScenarioSpec parseScenarioEntry(const std::string& entry, const ScenarioLookup& lookup, const std::string& what) {
   const std::string context = fmt::format("{} '{}'", what, entry);
-  std::string text = entry;
-  std::string base;
-  if (const auto colon = text.rfind(':'); colon != std::string::npos) {
-    base = text.substr(colon + 1);
-    text = text.substr(0, colon);
-    const std::vector<std::string> names = baseNames();
-    if (std::find(names.begin(), names.end(), base) == names.end()) {
-      throw InputError(
-          fmt::format("{}: the suffix after ':' must be one of {}, got '{}'", context, fmt::join(names, ", "), base));
-    }
-  }
-  if (const auto equals = text.find('='); equals != std::string::npos) {
-    return resolveScenario(text.substr(0, equals), text.substr(equals + 1), base, lookup, context);
-  }
-  if (looksLikePath(text)) {
-    return resolveScenario("", text, base, lookup, context);
-  }
-  return resolveScenario(text, "", base, lookup, context);
+  return resolveScenario(scenarioShorthand(entry, context), lookup, fs::current_path(), context);
 }
 
 PlannerSpec parsePlannerEntry(const std::string& entry, const std::vector<std::string>& planners, const std::string& what) {
@@ -146,119 +190,56 @@ PlannerSpec parsePlannerEntry(const std::string& entry, const std::vector<std::s
   return PlannerSpec{entry, entry, {}};
 }
 
-namespace {
-
-ScenarioSpec scenarioFromYaml(const YamlField& field, const ScenarioLookup& lookup, const fs::path& base_dir) {
-  const std::string what = fmt::format("{}: {}", field.source(), field.field());
-  if (field.node().IsScalar()) {
-    return parseScenarioEntry(field.asString(), lookup, what);
-  }
-  field.expectOnlyKeys({"name", "world", "base"});
-  const std::string name = field.getString("name", "");
-  std::string world = field.getString("world", "");
-  if (!world.empty() && fs::path(world).is_relative()) {
-    world = (base_dir / world).string();
-  }
-  if (name.empty() && world.empty()) {
-    field.fail("expected 'name' (a built-in scenario or one in world_dirs), 'world' or both");
-  }
-  return resolveScenario(name, world, field.getString("base", ""), lookup, what);
-}
-
-PlannerSpec plannerFromYaml(const YamlField& field, const KnownNames& known) {
-  const std::vector<std::string>& planners = known.planners;
-  const std::string what = fmt::format("{}: {}", field.source(), field.field());
-  if (field.node().IsScalar()) {
-    return parsePlannerEntry(field.asString(), planners, what);
-  }
-  field.expectOnlyKeys({"name", "planner", "options"});
-  PlannerSpec spec = parsePlannerEntry(field["planner"].asString(), planners, what + ".planner");
-  spec.name = field.getString("name", spec.planner);
-  checkName(spec.name, what + ".name");
-  if (const auto options = field.optional("options")) {
-    options->expectOnlyKeys(plannerOptions(known));
-    for (const std::string& key : options->keys()) {
-      const YamlField value = (*options)[key];
-      // `set` may hold several SECTION.KEY=VALUE overrides; every other option one value.
-      const std::vector<YamlField> values = key == "set" && value.node().IsSequence() ? value.list() : std::vector{value};
-      for (const YamlField& item : values) {
-        if (!item.node().IsScalar()) {
-          item.fail("expected a single value");
-        }
-        std::string text = item.asString();
-        if (key.ends_with("config")) {
-          if (fs::path(text).is_relative()) text = (fs::path(field.source()).parent_path() / text).string();
-          text = existingFile(text, fmt::format("{}.options.{}", what, key)).string();
-        }
-        spec.options.emplace_back(key, text);
-      }
-    }
-  }
-  return spec;
-}
-
-}  // namespace
-
 ExperimentFile loadExperimentFile(const fs::path& path, const KnownNames& known) {
-  const YamlField root = YamlField::loadFile(path);
-  root.expectOnlyKeys({"scenarios", "planners", "trials", "seed", "budget", "budget_per_metre", "arm", "model_paths", "world_dirs", "jobs", "out"});
+  ExperimentFile file(known);
+  ConfigReader::read(YamlField::loadFile(path), file);
+  const std::string source = path.string();
   const fs::path base_dir = fs::absolute(path).parent_path();
-  const auto relative = [&](const std::string& text) { return fs::path(text).is_relative() ? base_dir / text : fs::path(text); };
-  ExperimentFile file;
-  ExperimentSpec& spec = file.spec;
+  const auto relative = [&](const fs::path& p) { return p.is_relative() ? base_dir / p : p; };
   ScenarioLookup lookup;
   lookup.built_in = known.scenarios;
-  if (const auto dirs = root.optional("world_dirs")) {
-    for (const YamlField& dir : dirs->list()) {
-      lookup.world_dirs.push_back(existingFolder(relative(dir.asString()), fmt::format("{}: {}", dir.source(), dir.field())));
-    }
+  for (std::size_t i = 0; i < file.world_dirs.size(); ++i) {
+    file.world_dirs[i] = existingFolder(relative(file.world_dirs[i]), fmt::format("{}: world_dirs[{}]", source, i));
   }
-  if (const auto dirs = root.optional("model_paths")) {
-    for (const YamlField& dir : dirs->list()) {
-      spec.model_paths.push_back(existingFolder(relative(dir.asString()), fmt::format("{}: {}", dir.source(), dir.field())));
-    }
+  lookup.world_dirs = file.world_dirs;
+  ExperimentSpec& spec = file.spec;
+  for (std::size_t i = 0; i < spec.model_paths.size(); ++i) {
+    spec.model_paths[i] = existingFolder(relative(spec.model_paths[i]), fmt::format("{}: model_paths[{}]", source, i));
   }
-  for (const YamlField& entry : root["scenarios"].list()) {
-    spec.scenarios.push_back(scenarioFromYaml(entry, lookup, base_dir));
+  for (std::size_t i = 0; i < spec.scenarios.size(); ++i) {
+    spec.scenarios[i] = resolveScenario(spec.scenarios[i], lookup, base_dir, fmt::format("{}: scenarios[{}]", source, i));
   }
-  for (const YamlField& entry : root["planners"].list()) {
-    spec.planners.push_back(plannerFromYaml(entry, known));
+  for (std::size_t i = 0; i < spec.planners.size(); ++i) {
+    resolvePlanner(spec.planners[i], known, base_dir, fmt::format("{}: planners[{}]", source, i));
   }
-  spec.trials = static_cast<int>(root.getInt("trials", spec.trials, 1, 100000));
-  spec.first_seed = static_cast<std::uint64_t>(root.getInt("seed", 1, 0, 1LL << 62));
-  spec.budget = root.get("budget", spec.budget, 0.1, 1e6);
-  if (root.has("budget_per_metre")) {
-    if (root.has("budget")) root["budget_per_metre"].fail("give either 'budget' or 'budget_per_metre', not both");
-    spec.budget_per_metre = root.get("budget_per_metre", 10.0, 0.01, 1e5);
-  }
-  spec.arm = root.getString("arm", spec.arm);
-  if (!contains(known.arms, spec.arm)) {
-    root["arm"].fail(fmt::format("expected one of {}, got '{}'", fmt::join(known.arms, ", "), spec.arm));
-  }
-  file.jobs = static_cast<int>(root.getInt("jobs", 0, 1, 1024));
-  if (const auto out = root.optional("out")) {
-    file.out = relative(out->asString()).string();
-  }
-  validate(spec, path.string());
+  if (!file.out.empty()) file.out = relative(file.out).lexically_normal();
+  validate(spec, source);
   return file;
 }
 
-void validate(const ExperimentSpec& spec, const std::string& source) {
+std::string experimentFileMarkdown(const KnownNames& known) {
+  return "| Field | Default | Allowed | Description |\n|---|---|---|---|\n" +
+         toMarkdownRows(ConfigWriter::tree(ExperimentFile(known)), "");
+}
+
+void validate(ExperimentSpec& spec, const std::string& source) {
+  if (spec.budget && spec.budget_per_metre) {
+    throw InputError(fmt::format("{}: budget_per_metre: give either budget or budget_per_metre, not both", source));
+  }
+  if (!spec.budget && !spec.budget_per_metre) {
+    spec.budget = std::get<double>(spec.known.declaration("trial.budget").scalar);
+  }
+  ConfigChecker::check(spec, source);
   if (spec.scenarios.empty()) {
     throw InputError(fmt::format("{}: scenarios: at least one scenario is expected", source));
   }
   if (spec.planners.empty()) {
     throw InputError(fmt::format("{}: planners: at least one planner is expected", source));
   }
-  if (spec.trials < 1) {
-    throw InputError(fmt::format("{}: trials: expected at least 1, got {}", source, spec.trials));
-  }
-  if (spec.first_seed > (1ULL << 62) - static_cast<std::uint64_t>(spec.trials - 1)) {
-    throw InputError(fmt::format("{}: seed: the last trial's seed {} + {} - 1 exceeds the largest seed 2^62", source,
-                                 spec.first_seed, spec.trials));
-  }
-  if (!(spec.budget >= 0.1 && spec.budget <= 1e6)) {
-    throw InputError(fmt::format("{}: budget: expected a number in [0.1, 1000000] s, got {}", source, spec.budget));
+  const std::uint64_t last_seed = static_cast<std::uint64_t>(spec.known.range("trial.seed").hi);
+  if (spec.first_seed > last_seed - static_cast<std::uint64_t>(spec.trials - 1)) {
+    throw InputError(fmt::format("{}: seed: the last trial's seed {} + {} - 1 exceeds the largest seed {}", source,
+                                 spec.first_seed, spec.trials, last_seed));
   }
   std::set<std::string> names;
   for (const ScenarioSpec& s : spec.scenarios) {
@@ -274,30 +255,14 @@ void validate(const ExperimentSpec& spec, const std::string& source) {
   }
 }
 
+std::string ExperimentSpec::budgetText() const {
+  if (budget_per_metre) return fmt::format("{} s/m", *budget_per_metre);
+  return budget ? fmt::format("{} s", *budget) : std::string("the trial's default budget");
+}
+
 std::string ExperimentSpec::toYaml() const {
-  std::string text = "# fruitcover experiment (written by `fruitcover experiment`; a rerun resumes when it matches)\n";
-  text += "scenarios:\n";
-  for (const ScenarioSpec& s : scenarios) {
-    text += fmt::format("  - name: {}\n", quoted(s.name));
-    if (!s.world.empty()) text += fmt::format("    world: {}\n", quoted(s.world.string()));
-    if (!s.base.empty()) text += fmt::format("    base: {}\n", s.base);
-  }
-  text += "planners:\n";
-  for (const PlannerSpec& p : planners) {
-    text += fmt::format("  - name: {}\n    planner: {}\n", quoted(p.name), p.planner);
-    if (!p.options.empty()) {
-      text += "    options:\n";
-      for (const auto& [key, value] : p.options) text += fmt::format("      {}: {}\n", key, quoted(value));
-    }
-  }
-  text += fmt::format("trials: {}\nseed: {}\n", trials, first_seed);
-  text += budget_per_metre ? fmt::format("budget_per_metre: {}\n", *budget_per_metre) : fmt::format("budget: {}\n", budget);
-  text += fmt::format("arm: {}\n", arm);
-  if (!model_paths.empty()) {
-    text += "model_paths:\n";
-    for (const fs::path& p : model_paths) text += fmt::format("  - {}\n", quoted(p.string()));
-  }
-  return text;
+  return "# fruitcover experiment (written by `fruitcover experiment`; a rerun resumes when its values match)\n" +
+         fruitcover::toYaml(ConfigWriter::tree(*this), false);
 }
 
 std::vector<TrialSpec> trialList(const ExperimentSpec& spec) {
@@ -336,8 +301,8 @@ std::vector<std::string> runArguments(const ExperimentSpec& spec, const TrialSpe
   const ScenarioSpec& scenario = spec.scenarios.at(trial.scenario);
   const PlannerSpec& planner = spec.planners.at(trial.planner);
   std::vector<std::string> args{"-q", "run"};
-  if (!scenario.generated.empty()) {
-    args.insert(args.end(), {"--scenario", scenario.generated});
+  if (scenario.builtIn()) {
+    args.insert(args.end(), {"--scenario", scenario.name});
   } else {
     args.insert(args.end(), {"--world", scenario.world.string()});
   }
@@ -352,7 +317,8 @@ std::vector<std::string> runArguments(const ExperimentSpec& spec, const TrialSpe
   if (spec.budget_per_metre) {
     args.insert(args.end(), {"--budget-per-metre", fmt::format("{}", *spec.budget_per_metre)});
   } else {
-    args.insert(args.end(), {"--budget", fmt::format("{}", spec.budget)});
+    args.insert(args.end(), {"--budget", fmt::format("{}", spec.budget.value_or(
+                                             std::get<double>(spec.known.declaration("trial.budget").scalar)))});
   }
   for (const auto& [key, value] : planner.options) {
     args.insert(args.end(), {"--" + key, value});

@@ -59,7 +59,7 @@ TEST(Slurm, ThrottledAndListedTaskIdsAreExpanded) {
 
 ExperimentSpec fiveTrials() {
   ExperimentSpec spec;
-  spec.scenarios.push_back({"paper-1", "paper-1", "", {}});
+  spec.scenarios.push_back({"paper-1", {}, ""});
   spec.planners.push_back({"combined", "combined", {}});
   spec.trials = 5;
   return spec;

@@ -1,7 +1,9 @@
 #include "fruitcover/experiment/spec.hpp"
+#include "fruitcover/experiment/runner.hpp"
 
 #include "fruitcover/core/atomic_file.hpp"
 #include "fruitcover/core/error.hpp"
+#include "fruitcover/session/run_config.hpp"
 #include "fruitcover/testsupport/scratch_dir.hpp"
 #include "fruitcover/testsupport/shared_data.hpp"
 
@@ -17,14 +19,16 @@ namespace fs = std::filesystem;
 
 // The names the program passes in from the scene and planner registries.
 // The run aliases as the program fills them (sim::trialConfigAliases, the value-taking ones).
+// The declaration is the session's run configuration (sim::TrialConfig adds sections an
+// experiment does not read).
 const KnownNames kKnown{{"paper-1", "paper-2", "paper-3"},
                         {"combined", "global", "random", "m2s"},
                         {"name", "planner", "planner-name", "seed", "budget", "budget-per-metre", "base", "arm", "ig",
                          "m2s-threshold", "m2s-step", "m2s-moves", "m2s-matching", "m2s-step-mode", "m2s-normalisation"},
-                        {"ur5", "ur5e"}};
+                        ConfigWriter::tree(session::RunConfig{})};
 
 ExperimentSpec twoByTwo(int trials) {
-  ExperimentSpec spec;
+  ExperimentSpec spec(kKnown);
   ScenarioLookup none;
   none.built_in = kKnown.scenarios;
   spec.scenarios = {parseScenarioEntry("paper-1", none, "test"), parseScenarioEntry("paper-2", none, "test")};
@@ -91,8 +95,8 @@ TEST(ExperimentSpec, ScenarioEntries) {
   EXPECT_EQ(renamed.name, "mine");
   EXPECT_EQ(renamed.base, "static");
   const ScenarioSpec generated = parseScenarioEntry("paper-3", lookup, "x");
-  EXPECT_EQ(generated.generated, "paper-3");
-  EXPECT_TRUE(generated.world.empty());
+  EXPECT_EQ(generated.name, "paper-3");
+  EXPECT_TRUE(generated.builtIn());
 }
 
 TEST(ExperimentSpec, BadEntriesNameTheProblem) {
@@ -155,9 +159,18 @@ TEST(ExperimentSpec, YamlFileWithVariantsAndRelativePaths) {
   EXPECT_EQ(file.spec.trials, 4);
   EXPECT_EQ(file.spec.first_seed, 11u);
   EXPECT_EQ(file.jobs, 2);
-  EXPECT_EQ(fs::path(file.out), fs::absolute(dir / "results"));
+  EXPECT_EQ(file.out, fs::absolute(dir / "results"));
   // The canonical text is stable: the same spec gives the same text (resume compares it).
   EXPECT_EQ(file.spec.toYaml(), loadExperimentFile(dir / "study.yaml", kKnown).spec.toYaml());
+  // Nothing given: trial.budget's default, written out so that a resume compares the value.
+  EXPECT_EQ(file.spec.budget, 30.0);
+  writeFileAtomic(dir / "defaults.yaml", "scenarios: [paper-1]\nplanners: [global]\n");
+  const ExperimentFile defaults = loadExperimentFile(dir / "defaults.yaml", kKnown);
+  EXPECT_EQ(defaults.spec.budget, session::TrialSettings{}.budget);
+  EXPECT_EQ(defaults.spec.first_seed, session::TrialSettings{}.seed);
+  EXPECT_EQ(defaults.spec.arm, session::RobotConfig{}.arm);
+  writeFileAtomic(dir / "both.yaml", "scenarios: [paper-1]\nplanners: [global]\nbudget: 5\nbudget_per_metre: 3\n");
+  EXPECT_THROW(loadExperimentFile(dir / "both.yaml", kKnown), InputError);
 
   writeFileAtomic(dir / "typo.yaml", "scenarios: [paper-1]\nplanners: [global]\ntrails: 3\n");
   try {
@@ -169,6 +182,55 @@ TEST(ExperimentSpec, YamlFileWithVariantsAndRelativePaths) {
   }
   writeFileAtomic(dir / "option.yaml", "scenarios: [paper-1]\nplanners: [{planner: combined, options: {seed: 3}}]\n");
   EXPECT_THROW(loadExperimentFile(dir / "option.yaml", kKnown), InputError);
+  fs::remove_all(dir);
+}
+
+// experiment.yaml is the declaration's YAML: it reads back as the same experiment, every kind of
+// entry included (a repeated `set`, a rail base, a budget per metre).
+TEST(ExperimentSpec, WrittenExperimentReadsBackAsTheSameValues) {
+  ExperimentSpec spec = twoByTwo(3);
+  spec.scenarios[1].base = "rail";
+  spec.planners[1].options = {{"set", "map.roi_threshold=0.5"}, {"m2s-step", "0.03"}, {"set", "global_planner.alpha=0.3"}};
+  spec.budget.reset();
+  spec.budget_per_metre = 12.5;
+  spec.model_paths = {"/models with space", "/b"};
+  validate(spec, "test");
+  const std::string yaml = spec.toYaml();
+  ExperimentSpec read(kKnown);
+  ConfigReader::read(YamlField::fromString(yaml, "experiment.yaml"), read);
+  EXPECT_EQ(read.toYaml(), yaml);
+  // A key's values keep their order (the run applies each --set in turn); keys are grouped.
+  EXPECT_EQ(read.planners[1].options, (KeyValueList{{"set", "map.roi_threshold=0.5"},
+                                                    {"set", "global_planner.alpha=0.3"},
+                                                    {"m2s-step", "0.03"}}));
+  EXPECT_EQ(read.budget_per_metre, 12.5);
+  EXPECT_FALSE(read.budget.has_value());
+  EXPECT_EQ(read.scenarios[1].base, "rail");
+}
+
+// A rerun resumes a folder whose experiment.yaml has the same values in another layout (an
+// earlier version wrote flow-style maps and no empty fields) and refuses one with other values.
+TEST(ExperimentSpec, ResumeComparesExperimentYamlByValue) {
+  const fs::path dir = testing::scratchDir("experiment-resume");
+  ExperimentSpec spec = twoByTwo(2);
+  spec.planners[1].options = {{"ig", "single-ray"}};
+  spec.budget = 20;
+  writeFileAtomic(dir / "experiment.yaml",
+                  "# written by an earlier version\n"
+                  "scenarios:\n  - name: \"paper-1\"\n  - name: \"paper-2\"\n"
+                  "planners:\n  - name: \"combined\"\n    planner: combined\n"
+                  "  - {name: global, planner: global, options: {ig: \"single-ray\"}}\n"
+                  "trials: 2\nseed: 1\nbudget: 20\narm: ur5\n");
+  EXPECT_NO_THROW(prepareExperimentFolder(spec, dir));
+  spec.budget = 30;
+  EXPECT_THROW(prepareExperimentFolder(spec, dir), InputError);
+  writeFileAtomic(dir / "experiment.yaml", "scenarios: [\n");
+  try {
+    prepareExperimentFolder(spec, dir);
+    ADD_FAILURE() << "an unreadable experiment.yaml must stop the run";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("experiment.yaml"), std::string::npos) << e.what();
+  }
   fs::remove_all(dir);
 }
 

@@ -44,15 +44,7 @@ const ConfigNode& aliasDeclaration(const ConfigAlias& alias) {
 std::string aliasHelp(const ConfigAlias& alias) {
   const ConfigNode& node = aliasDeclaration(alias);
   if (alias.switch_value) return fmt::format("{} (sets {} to {}; default {})", node.doc, alias.key, *alias.switch_value, node.text());
-  std::string allowed;
-  if (!node.choices.empty()) {
-    allowed = fmt::format("; one of {}", fmt::join(node.choices, ", "));
-  } else if (node.range && node.type.ends_with("integer")) {
-    allowed = fmt::format("; range [{:.0f}, {:.0f}]", node.range->lo, node.range->hi);
-  } else if (node.range) {
-    allowed = fmt::format("; range [{}, {}]", formatNumber(node.range->lo), formatNumber(node.range->hi));
-  }
-  return fmt::format("{} ({}; default {}{})", node.doc, alias.key, node.text(), allowed);
+  return declarationHelp(node, alias.key);
 }
 
 void applyAlias(const std::string& flag, const std::string& value, const std::string& source, TrialConfig& config) {

@@ -283,10 +283,16 @@ namespace {
 // The configuration tree as JSON, with numbers, bools, strings and nulls typed as in the YAML.
 nlohmann::json toJson(const ConfigNode& node) {
   switch (node.kind) {
-    case ConfigNode::Kind::Map: {
+    case ConfigNode::Kind::Map:
+    case ConfigNode::Kind::Dictionary: {
       nlohmann::json object = nlohmann::json::object();
       for (const ConfigNode& child : node.children) object[child.name] = toJson(child);
       return object;
+    }
+    case ConfigNode::Kind::SectionList: {
+      nlohmann::json list = nlohmann::json::array();
+      for (const ConfigNode& item : node.items) list.push_back(toJson(item));
+      return list;
     }
     case ConfigNode::Kind::Vector3:
     case ConfigNode::Kind::Box:

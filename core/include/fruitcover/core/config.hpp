@@ -16,8 +16,11 @@
 /// table. Nothing else reads or writes parameters, so a field cannot be documented but ignored.
 ///
 /// Supported field types: floating point and integer numbers (with a Range), bool, std::string
-/// (optionally restricted to Choices), enums that declare their names (see EnumName), Vec3, Aabb,
-/// std::optional of those (null = not set), std::vector<std::string>, and nested parameter sets.
+/// (optionally restricted to Choices), std::filesystem::path, enums that declare their names (see
+/// EnumName), Vec3, Aabb, std::optional of those (null = not set), std::vector of strings, paths
+/// or nested parameter sets (a list of sections; an element type with a static
+/// `fromShorthand(const YamlField&)` also reads from a scalar, e.g. "paper-1" for a scenario),
+/// KeyValueList (a map whose keys the user of the set checks), and nested parameter sets.
 
 #include "fruitcover/core/error.hpp"
 #include "fruitcover/core/geometry.hpp"
@@ -30,6 +33,7 @@
 #include <cmath>
 #include <concepts>
 #include <cstdint>
+#include <filesystem>
 #include <limits>
 #include <map>
 #include <memory>
@@ -43,6 +47,13 @@
 
 namespace fruitcover {
 
+/// A map of names to one value or a list of values, in the order given, each value one entry
+/// (`{set: [a=1, b=2], ig: single-ray}` is three entries). Its keys are not declared: the set that
+/// holds it checks them (an experiment's planner options are the `fruitcover run` flags).
+struct KeyValueList : std::vector<std::pair<std::string, std::string>> {
+  using std::vector<std::pair<std::string, std::string>>::vector;
+};
+
 namespace config {
 
 template <class E>
@@ -52,6 +63,21 @@ template <class T>
 struct IsOptional : std::false_type {};
 template <class T>
 struct IsOptional<std::optional<T>> : std::true_type {};
+
+template <class T>
+struct IsVector : std::false_type {};
+template <class T>
+struct IsVector<std::vector<T>> : std::true_type {};
+
+/// A list element written as a scalar in YAML, or as the section.
+template <class T>
+concept HasShorthand = requires(const YamlField& field) {
+  { T::fromShorthand(field) } -> std::same_as<T>;
+};
+
+/// Types a list holds as strings (a StringList node), not as sections.
+template <class T>
+inline constexpr bool kTextElement = std::is_same_v<T, std::string> || std::is_same_v<T, std::filesystem::path>;
 
 /// What an unset optional parameter reads into and writes as its type's value: zeros for Eigen's
 /// vectors (which their default constructor leaves uninitialised), the default otherwise.
@@ -69,7 +95,10 @@ T unsetValue() {
 /// A node of the tree `ConfigWriter` makes: a map of named children, or one value.
 struct ConfigNode {
   using Scalar = std::variant<std::monostate, double, long long, unsigned long long, bool, std::string>;
-  enum class Kind { Map, Scalar, Vector3, Box, StringList };
+  /// Map: a section (children are its fields); SectionList: a list of sections (items are the
+  /// entries, children the fields an entry declares, with an entry's defaults); Dictionary: a
+  /// KeyValueList (children are its keys, each a Scalar or a StringList).
+  enum class Kind { Map, Scalar, Vector3, Box, StringList, SectionList, Dictionary };
 
   std::string name;                ///< the field's name in its parent map
   Kind kind = Kind::Map;
@@ -81,7 +110,8 @@ struct ConfigNode {
   std::optional<Range> range;      ///< numbers
   bool single_precision = false;   ///< a float: written with the digits a float needs
   std::vector<std::string> choices;  ///< choices and enums
-  std::vector<ConfigNode> children;  ///< Kind::Map, in declaration order
+  std::vector<ConfigNode> children;  ///< Kind::Map, in declaration order (see Kind)
+  std::vector<ConfigNode> items;     ///< Kind::SectionList: the entries, each a Map
 
   /// The child called `key`, or null.
   const ConfigNode* find(std::string_view key) const;
@@ -100,6 +130,9 @@ std::string toMarkdownRows(const ConfigNode& node, const std::string& prefix);
 std::vector<std::string> leafPaths(const ConfigNode& node, const std::string& prefix = "");
 /// Formats a number the way the writer does: the shortest text that reads back as the same double.
 std::string formatNumber(double value);
+/// "DOC (default D; range [lo, hi])" or "...; one of a, b": a field's description for a
+/// command-line flag that sets it; `key` (if given) is named as the field the flag sets.
+std::string declarationHelp(const ConfigNode& node, const std::string& key = "");
 
 /// Reads the fields a parameter set visits from one YAML map; fields that are absent keep their
 /// current value (so reading files and overrides one after another layers them).
@@ -155,13 +188,28 @@ class ConfigReader {
       value = field.asVec3();
     } else if constexpr (std::is_same_v<T, Aabb>) {
       value = readBox(field);
-    } else if constexpr (std::is_same_v<T, std::vector<std::string>>) {
+    } else if constexpr (std::is_same_v<T, std::filesystem::path>) {
+      value = field.asString();
+    } else if constexpr (std::is_same_v<T, KeyValueList>) {
+      value = readKeyValues(field);
+    } else if constexpr (config::IsVector<T>::value) {
       value.clear();
-      for (const YamlField& item : field.list()) value.push_back(item.asString());
+      for (const YamlField& item : field.list()) value.push_back(readElement<typename T::value_type>(item));
     } else {
       ConfigReader::read(field, value);
     }
   }
+
+  template <class E>
+  static E readElement(const YamlField& item) {
+    if constexpr (config::HasShorthand<E>) {
+      if (item.node().IsScalar()) return E::fromShorthand(item);
+    }
+    E element{};
+    read(item, element, std::monostate{});
+    return element;
+  }
+  static KeyValueList readKeyValues(const YamlField& field);
 
   template <class T, class Limit>
   static T readInteger(const YamlField& field, const Limit& limit) {
@@ -262,15 +310,29 @@ class ConfigWriter {
       node.kind = ConfigNode::Kind::Box;
       node.numbers = {value.min.x(), value.min.y(), value.min.z(), value.max.x(), value.max.y(), value.max.z()};
       node.type = "[xmin, ymin, zmin, xmax, ymax, zmax]";
-    } else if constexpr (std::is_same_v<T, std::vector<std::string>>) {
-      node.kind = ConfigNode::Kind::StringList;
-      node.strings = value;
-      node.type = "list of strings";
+    } else if constexpr (std::is_same_v<T, std::filesystem::path>) {
+      node.kind = ConfigNode::Kind::Scalar;
+      node.scalar = value.string();
+      node.type = "path";
+    } else if constexpr (std::is_same_v<T, KeyValueList>) {
+      writeKeyValues(node, value);
+    } else if constexpr (config::IsVector<T>::value) {
+      if constexpr (config::kTextElement<typename T::value_type>) {
+        node.kind = ConfigNode::Kind::StringList;
+        for (const auto& item : value) node.strings.emplace_back(std::filesystem::path(item).string());
+        node.type = std::is_same_v<typename T::value_type, std::string> ? "list of strings" : "list of paths";
+      } else {
+        node.kind = ConfigNode::Kind::SectionList;
+        for (const auto& item : value) node.items.push_back(tree(item));
+        node.children = tree(typename T::value_type{}).children;
+        node.type = "list of sections";
+      }
     } else {
       node = tree(value);
       node.type = "section";
     }
   }
+  static void writeKeyValues(ConfigNode& node, const KeyValueList& values);
 
   ConfigNode root_;
 };
@@ -302,8 +364,13 @@ class ConfigChecker {
  private:
   template <class T, class Limit>
   void check(const std::string& path, const T& value, const Limit& limit) const {
-    if constexpr (std::is_same_v<T, bool> || std::is_same_v<T, std::vector<std::string>> || config::NamedEnum<T>) {
+    if constexpr (std::is_same_v<T, bool> || std::is_same_v<T, std::filesystem::path> ||
+                  std::is_same_v<T, KeyValueList> || config::NamedEnum<T>) {
       return;
+    } else if constexpr (config::IsVector<T>::value) {
+      if constexpr (!config::kTextElement<typename T::value_type>) {
+        for (std::size_t i = 0; i < value.size(); ++i) ConfigChecker::check(value[i], source_, fmt::format("{}[{}]", path, i));
+      }
     } else if constexpr (std::is_arithmetic_v<T>) {
       const double v = static_cast<double>(value);
       Range range;
