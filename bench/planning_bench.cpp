@@ -31,7 +31,7 @@ class AcceptingRobot : public RobotInterface {
 };
 
 struct GainScene {
-  map::RoiMap map;
+  fruits::FruitMap map;  // with its fruit instances: the global planner samples at them
   std::vector<Pose> poses;
   std::vector<Vec3> targets;
 };
@@ -73,7 +73,7 @@ GainParams gridParams(int x, int y) {
 
 void runOurs(benchmark::State& state, int threads) {
   const GainScene& s = gainScene();
-  const GainEvaluator gains(s.map, sensor::CameraIntrinsics::paperCamera(), GainParams{});
+  const GainEvaluator gains(s.map.roi(), sensor::CameraIntrinsics::paperCamera(), GainParams{});
   tbb::task_arena arena(threads);
   for (auto _ : state) {
     arena.execute([&] { benchmark::DoNotOptimize(gains.gains(s.poses, s.targets)); });
@@ -90,7 +90,7 @@ void BM_Gain200_Ours_1Thread(benchmark::State& state) { runOurs(state, 1); }
 void BM_GainEvaluatorSetup(benchmark::State& state) {
   const GainScene& s = gainScene();
   for (auto _ : state) {
-    const GainEvaluator gains(s.map, sensor::CameraIntrinsics::paperCamera(), GainParams{});
+    const GainEvaluator gains(s.map.roi(), sensor::CameraIntrinsics::paperCamera(), GainParams{});
     benchmark::DoNotOptimize(&gains);
   }
 }
@@ -98,14 +98,14 @@ void BM_GainEvaluatorSetup(benchmark::State& state) {
 double referenceAll(const GainScene& s, const GainEvaluator& rays) {
   double sum = 0.0;
   for (std::size_t i = 0; i < s.poses.size(); ++i) {
-    sum += referenceGain(s.map, s.poses[i].translation(), rays.rayEnds(s.poses[i], s.targets[i]));
+    sum += referenceGain(s.map.roi(), s.poses[i].translation(), rays.rayEnds(s.poses[i], s.targets[i]));
   }
   return sum;
 }
 
 void BM_Gain200_Reference_1Thread(benchmark::State& state) {
   const GainScene& s = gainScene();
-  const GainEvaluator rays(s.map, sensor::CameraIntrinsics::paperCamera(), GainParams{});
+  const GainEvaluator rays(s.map.roi(), sensor::CameraIntrinsics::paperCamera(), GainParams{});
   for (auto _ : state) {
     benchmark::DoNotOptimize(referenceAll(s, rays));
   }
@@ -115,7 +115,7 @@ void BM_Gain200_Reference_1Thread(benchmark::State& state) {
 // median(reference, 1 thread) / median(ours, 1 or 2 threads). Also checks they agree.
 void BM_Gain200_Ratio(benchmark::State& state) {
   const GainScene& s = gainScene();
-  const GainEvaluator gains(s.map, sensor::CameraIntrinsics::paperCamera(), GainParams{});
+  const GainEvaluator gains(s.map.roi(), sensor::CameraIntrinsics::paperCamera(), GainParams{});
   std::vector<double> ours1;
   std::vector<double> ours2;
   std::vector<double> reference;
@@ -135,7 +135,7 @@ void BM_Gain200_Ratio(benchmark::State& state) {
   const auto run_reference = [&] {
     timed(reference, [&] {
       for (std::size_t i = 0; i < s.poses.size(); ++i) {
-        slow[i] = referenceGain(s.map, s.poses[i].translation(), gains.rayEnds(s.poses[i], s.targets[i]));
+        slow[i] = referenceGain(s.map.roi(), s.poses[i].translation(), gains.rayEnds(s.poses[i], s.targets[i]));
       }
     });
   };
@@ -185,8 +185,8 @@ void BM_RayGridStudy(benchmark::State& state) {
     return std::pair{r, order};
   };
   static const std::vector<double> dense =
-      GainEvaluator(s.map, sensor::CameraIntrinsics::paperCamera(), gridParams(64, 48)).gains(s.poses, s.targets);
-  const GainEvaluator gains(s.map, sensor::CameraIntrinsics::paperCamera(), gridParams(x, y));
+      GainEvaluator(s.map.roi(), sensor::CameraIntrinsics::paperCamera(), gridParams(64, 48)).gains(s.poses, s.targets);
+  const GainEvaluator gains(s.map.roi(), sensor::CameraIntrinsics::paperCamera(), gridParams(x, y));
   std::vector<double> values;
   for (auto _ : state) {
     values = gains.gains(s.poses, s.targets);

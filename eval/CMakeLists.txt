@@ -2,7 +2,7 @@
 # authors' evaluator, and ours; the statistics over trials are statistics/).
 fruitcover_add_library(eval
   SOURCES src/metrics.cpp
-  DEPS fruitcover::map fruitcover::scene fruitcover::outputs)
+  DEPS fruitcover::fruits fruitcover::map fruitcover::scene fruitcover::outputs)
 
 fruitcover_add_test(eval_tests
   SOURCES test/metrics_test.cpp

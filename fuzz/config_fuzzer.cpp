@@ -14,7 +14,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     } catch (const fruitcover::InputError&) {
     }
     try {
-      (void)fruitcover::map::MapParams::fromYaml(fruitcover::YamlField::fromString(text, "map.yaml"));
+      (void)fruitcover::fruits::FruitMapParams::fromYaml(fruitcover::YamlField::fromString(text, "map.yaml"));
     } catch (const fruitcover::InputError&) {
     }
     (void)fruitcover::planning::GlobalPlannerParams::fromYaml(fruitcover::YamlField::fromString(text, "planner.yaml"));

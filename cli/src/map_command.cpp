@@ -90,7 +90,7 @@ int runMapFromBag(const BagOptions& o, const SceneOptions& scene_options, bool s
   const session::RunConfig config = bagRunConfig(o, recorded);
   spdlog::info("{}: map and perception parameters from {}", o.bag,
                recorded.empty() ? "the defaults (no recorded configuration)" : o.configuration_topic);
-  map::RoiMap roi_map(config.planner.map);
+  fruits::FruitMap roi_map(config.planner.map);
   const perception::ScanBuilder scans(config.planner.detector, config.planner.map.resolution, config.planner.segmentation);
   fmt::print("{:>5} {:>14} {:>9} {:>9} {:>10}\n", "frame", "stamp", "points", "roi pts", "insert ms");
   int frames = 0;
@@ -108,8 +108,8 @@ int runMapFromBag(const BagOptions& o, const SceneOptions& scene_options, bool s
                                  "without a camera pose in {} (tf)", o.bag, summary.unmatched, topics.max_skew_s,
                                  summary.no_tf, topics.world_frame));
   }
-  const std::vector<map::FruitInstance> fruits = roi_map.fruitInstances();
-  const map::MapCounts counts = roi_map.counts();
+  const std::vector<fruits::FruitInstance> fruits = roi_map.fruitInstances();
+  const map::MapCounts counts = roi_map.roi().counts();
   fmt::print("{} observations ({} unmatched, {} without tf, {} thinned); known voxels {}, occupied {}, ROI voxels {}, "
              "fruits {}\n", summary.frames, summary.unmatched, summary.no_tf, summary.thinned, counts.known_voxels,
              counts.occupied_voxels, counts.roi_voxels, fruits.size());
@@ -117,7 +117,7 @@ int runMapFromBag(const BagOptions& o, const SceneOptions& scene_options, bool s
   if (scene_given) {
     scene::MeshLibrary meshes;
     const scene::Scene s = scene::loadScene(scene_options.request(), meshes);
-    const eval::Metrics metrics = eval::Evaluator(scene::extractGroundTruth(s), roi_map.resolution()).evaluate(roi_map);
+    const eval::Metrics metrics = eval::Evaluator(scene::extractGroundTruth(s), roi_map.roi().resolution()).evaluate(roi_map);
     scores = metrics.instance_scores;
     const std::string json = sim::metricsJson(metrics).dump(2) + "\n";
     fmt::print("{}", json);
@@ -125,9 +125,9 @@ int runMapFromBag(const BagOptions& o, const SceneOptions& scene_options, bool s
   } else if (!o.metrics.empty()) {
     throw InputError("--metrics needs the scene the bag was recorded in (--world or --scenario)");
   }
-  roi_map.save(out);
+  roi_map.roi().save(out);
   if (!ply.empty()) roi_map.exportPly(ply);
-  if (!bt.empty()) roi_map.exportBinaryOcTree(bt);
+  if (!bt.empty()) roi_map.roi().exportBinaryOcTree(bt);
   if (!o.fruits.empty()) writeFileAtomic(o.fruits, eval::fruitsCsv(fruits, scores));
   spdlog::info("wrote {}", out);
   return 0;
@@ -197,14 +197,14 @@ CommandRunner addMapCommand(CLI::App& app) {
     const scene::Scene s = scene::loadScene(options->request(), meshes);
     const scene::GroundTruth truth = scene::extractGroundTruth(s);
     const sensor::Renderer renderer(s, truth);
-    map::MapParams params;
+    fruits::FruitMapParams params;
     params.resolution = *resolution;
     if (!config->empty()) {
       ConfigReader::read(YamlField::loadFile(*config), params);
       params.validate(*config);
     }
-    map::RoiMap roi_map(params);
-    const perception::ScanBuilder scans(perception::RoiDetectorParams::globalPlanner(), roi_map.resolution());
+    fruits::FruitMap roi_map(params);
+    const perception::ScanBuilder scans(perception::RoiDetectorParams::globalPlanner(), roi_map.roi().resolution());
     fmt::print("{:>5} {:>9} {:>9} {:>10} {:>10} {:>10} {:>10}\n", "view", "points", "roi pts", "render ms",
                "insert ms", "raycast ms", "update ms");
     for (std::size_t i = 0; i < views.size(); ++i) {
@@ -218,16 +218,16 @@ CommandRunner addMapCommand(CLI::App& app) {
                  std::chrono::duration<double, std::milli>(t1 - t0).count(),
                  std::chrono::duration<double, std::milli>(t2 - t1).count(), stats.raycast_ms, stats.update_ms);
     }
-    const map::MapCounts counts = roi_map.counts();
-    const std::vector<map::RoiCluster> clusters = roi_map.clusters(10);
+    const map::MapCounts counts = roi_map.roi().counts();
+    const std::vector<map::RoiCluster> clusters = roi_map.roi().clusters(10);
     fmt::print("known voxels {}, occupied {}, ROI voxels {}, clusters {} (ground truth: {} fruits)\n",
                counts.known_voxels, counts.occupied_voxels, counts.roi_voxels, clusters.size(), truth.fruits.size());
-    roi_map.save(*out);
+    roi_map.roi().save(*out);
     if (!ply->empty()) {
       roi_map.exportPly(*ply);
     }
     if (!bt->empty()) {
-      roi_map.exportBinaryOcTree(*bt);
+      roi_map.roi().exportBinaryOcTree(*bt);
     }
     spdlog::info("wrote {}", *out);
     return 0;

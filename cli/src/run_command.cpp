@@ -144,7 +144,7 @@ CommandRunner addRunCommand(CLI::App& app) {
     spdlog::info("trial: {} on {}, seed {}, budget {} s", config.trial.planner, config.scene.name, config.trial.seed,
                  config.trial.budget);
     BudgetProgress progress;
-    map::RoiMap final_map;
+    fruits::FruitMap final_map;
     const sim::TrialResult result =
         sim::runTrial(scene, config, [&](double done, double total) { progress.update(done, total); }, &final_map);
     progress.finish();

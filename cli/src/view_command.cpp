@@ -29,7 +29,7 @@ CommandRunner addViewCommand(CLI::App& app) {
   return [=]() {
     namespace fs = std::filesystem;
     sim::ViewerInput input;
-    std::optional<map::RoiMap> roi_map;
+    std::optional<fruits::FruitMap> roi_map;
     std::optional<scene::GroundTruth> truth;
     std::optional<robot::RobotModel> robot;
     scene::MeshLibrary meshes;
@@ -41,7 +41,7 @@ CommandRunner addViewCommand(CLI::App& app) {
       }
       sim::TrialConfig config;
       sim::readTrialConfig(dir / "config.yaml", config);
-      roi_map = map::RoiMap::load(dir / "map.ot", config.planner.map);
+      roi_map = fruits::FruitMap::load(dir / "map.ot", config.planner.map);
       const bool scene_given = !options->world.empty() || !options->scenario.empty();
       const scene::Scene s = scene::loadScene(scene_given ? options->request() : config.scene.request((dir / "config.yaml").string()), meshes);
       truth = scene::extractGroundTruth(s);
@@ -54,7 +54,7 @@ CommandRunner addViewCommand(CLI::App& app) {
       target = out->empty() ? dir / "viewer.html" : fs::path(*out);
     } else if (!map_file->empty()) {
       requireReadableFile(*map_file, "map file");
-      roi_map = map::RoiMap::load(*map_file);
+      roi_map = fruits::FruitMap::load(*map_file);
       if (!options->world.empty() || !options->scenario.empty()) {
         truth = scene::extractGroundTruth(scene::loadScene(options->request(), meshes));
       }

@@ -135,7 +135,8 @@ Evaluator::Evaluator(const scene::GroundTruth& truth, double resolution, const M
   sortUnique(truth_cells_);
 }
 
-Metrics Evaluator::evaluate(const map::RoiMap& map) const {
+Metrics Evaluator::evaluate(const fruits::FruitMap& fruit_map) const {
+  const map::RoiMap& map = fruit_map.roi();
   const scene::GroundTruth& truth = *truth_;
   Metrics m;
   const std::vector<map::RoiCluster> clusters = map.clusters(params_.min_cluster_voxels);
@@ -202,7 +203,7 @@ Metrics Evaluator::evaluate(const map::RoiMap& map) const {
     m.fruits.push_back(score);
   }
   m.false_positive_clusters = m.clusters - m.detected_rois;
-  evaluateInstances(map, m);
+  evaluateInstances(fruit_map, m);
   m.mean_surface_coverage = truth.fruits.empty() ? 0.0 : coverage_sum / static_cast<double>(truth.fruits.size());
   if (m.detected_rois > 0) {
     m.mean_match_distance = distance_sum / m.detected_rois;
@@ -213,13 +214,13 @@ Metrics Evaluator::evaluate(const map::RoiMap& map) const {
   return m;
 }
 
-void Evaluator::evaluateInstances(const map::RoiMap& map, Metrics& m) const {
-  const std::vector<map::FruitInstance> instances = map.fruitInstances();
+void Evaluator::evaluateInstances(const fruits::FruitMap& map, Metrics& m) const {
+  const std::vector<fruits::FruitInstance> instances = map.fruitInstances();
   m.instances = static_cast<int>(instances.size());
   std::vector<Vec3> fruit_centres;
   for (const scene::Fruit& fruit : truth_->fruits) fruit_centres.push_back(fruit.center);
   std::vector<Vec3> instance_centres;
-  for (const map::FruitInstance& instance : instances) instance_centres.push_back(instance.center());
+  for (const fruits::FruitInstance& instance : instances) instance_centres.push_back(instance.center());
   const std::vector<int> match = matchCentres(fruit_centres, instance_centres, params_.instance_match_distance);
   m.instance_scores.resize(instances.size());
   for (std::size_t k = 0; k < instances.size(); ++k) m.instance_scores[k].id = instances[k].id;
@@ -229,7 +230,7 @@ void Evaluator::evaluateInstances(const map::RoiMap& map, Metrics& m) const {
     FruitScore& score = m.fruits[i];
     score.true_volume = true_volumes_[i];
     if (match[i] < 0) continue;
-    const map::FruitInstance& instance = instances[static_cast<std::size_t>(match[i])];
+    const fruits::FruitInstance& instance = instances[static_cast<std::size_t>(match[i])];
     score.instance = instance.id;
     score.instance_center_error = (instance.center() - truth_->fruits[i].center).norm();
     score.instance_volume_error = score.true_volume > 0.0 ? std::abs(instance.volume - score.true_volume) / score.true_volume : 0.0;
@@ -248,16 +249,16 @@ void Evaluator::evaluateInstances(const map::RoiMap& map, Metrics& m) const {
   }
 }
 
-Metrics evaluate(const map::RoiMap& map, const scene::GroundTruth& truth, const MetricParams& params) {
-  return Evaluator(truth, map.resolution(), params).evaluate(map);
+Metrics evaluate(const fruits::FruitMap& map, const scene::GroundTruth& truth, const MetricParams& params) {
+  return Evaluator(truth, map.roi().resolution(), params).evaluate(map);
 }
 
-std::string fruitsCsv(const std::vector<map::FruitInstance>& instances, const std::vector<InstanceScore>& scores) {
+std::string fruitsCsv(const std::vector<fruits::FruitInstance>& instances, const std::vector<InstanceScore>& scores) {
   std::string csv =
       "id,center_x,center_y,center_z,axis_a,axis_b,axis_c,epsilon1,epsilon2,volume_m3,voxels,surface_seen,fit_rms_m,"
       "fruit_id,center_error_m,volume_error\n";
   for (std::size_t k = 0; k < instances.size(); ++k) {
-    const map::FruitInstance& f = instances[k];
+    const fruits::FruitInstance& f = instances[k];
     const InstanceScore score = k < scores.size() ? scores[k] : InstanceScore{};
     csv += fmt::format("{},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.4f},{:.4f},{:.9f},{},{:.4f},{:.6f},{},", f.id,
                        f.shape.center.x(), f.shape.center.y(), f.shape.center.z(), f.shape.axes.x(), f.shape.axes.y(),

@@ -34,16 +34,16 @@ scene::GroundTruth truthOf(std::vector<scene::Fruit> fruits) {
   return t;
 }
 
-void markRoi(map::RoiMap& m, const Vec3& p) {
+void markRoi(fruits::FruitMap& m, const Vec3& p) {
   map::Key k;
-  ASSERT_TRUE(m.keyOf(p, k));
+  ASSERT_TRUE(m.roi().keyOf(p, k));
   m.setVoxel(k, map::VoxelState::Occupied, true);
 }
 
 // An ROI blob of n × n × n voxels starting at the voxel of c (by key: no float stepping).
-void roiBlob(map::RoiMap& m, const Vec3& c, int n) {
+void roiBlob(fruits::FruitMap& m, const Vec3& c, int n) {
   map::Key k;
-  ASSERT_TRUE(m.keyOf(c, k));
+  ASSERT_TRUE(m.roi().keyOf(c, k));
   for (int z = 0; z < n; ++z) {
     for (int y = 0; y < n; ++y) {
       for (int x = 0; x < n; ++x) {
@@ -56,14 +56,14 @@ void roiBlob(map::RoiMap& m, const Vec3& c, int n) {
 }
 
 // ROI voxels of a spherical shell: centres between r − res/2 and r + res/2 from c.
-void roiShell(map::RoiMap& m, const Vec3& c, double r) {
-  const double res = m.resolution();
+void roiShell(fruits::FruitMap& m, const Vec3& c, double r) {
+  const double res = m.roi().resolution();
   for (double x = c.x() - r - res; x <= c.x() + r + res; x += res) {
     for (double y = c.y() - r - res; y <= c.y() + r + res; y += res) {
       for (double z = c.z() - r - res; z <= c.z() + r + res; z += res) {
         map::Key k;
-        ASSERT_TRUE(m.keyOf(Vec3(x, y, z), k));
-        const double d = (m.centerOf(k) - c).norm();
+        ASSERT_TRUE(m.roi().keyOf(Vec3(x, y, z), k));
+        const double d = (m.roi().centerOf(k) - c).norm();
         if (std::abs(d - r) <= res / 2) m.setVoxel(k, map::VoxelState::Occupied, true);
       }
     }
@@ -95,10 +95,10 @@ TEST(Metrics, EnclosedVolumeOfAClosedMeshIsExact) {
 TEST(Metrics, InstancesAreMatchedOneToOneAndTheRestAreFalsePositives) {
   const Vec3 c(0.205, 0.305, 0.505);
   const scene::GroundTruth truth = truthOf({sphereFruit(1, c, 0.03), sphereFruit(2, Vec3(1.0, 0.3, 0.5), 0.03)});
-  map::RoiMap m;
+  fruits::FruitMap m;
   roiShell(m, c, 0.03);                   // fruit 1, seen all round
   roiBlob(m, Vec3(0.6, 0.3, 0.5), 3);     // 27 voxels on no fruit
-  const Metrics metrics = Evaluator(truth, m.resolution()).evaluate(m);
+  const Metrics metrics = Evaluator(truth, m.roi().resolution()).evaluate(m);
   EXPECT_EQ(metrics.instances, 2);
   EXPECT_EQ(metrics.detected_fruits, 1);
   EXPECT_EQ(metrics.false_positive_instances, 1);
@@ -120,10 +120,10 @@ TEST(Metrics, PerfectMapScoresOneAndFindsEveryFruit) {
   const scene::GroundTruth truth =
       truthOf({sphereFruit(1, Vec3(0.1, 0.5, 0.4), 0.035), sphereFruit(2, Vec3(0.3, 0.5, 0.5), 0.03),
                sphereFruit(3, Vec3(-0.2, 0.6, 0.3), 0.04)});
-  map::RoiMap m;
+  fruits::FruitMap m;
   for (const scene::Fruit& f : truth.fruits) {
-    for (const scene::VoxelIndex& v : f.surfaceVoxels(m.resolution())) {
-      markRoi(m, (v.cast<double>() + Vec3::Constant(0.5)) * m.resolution());
+    for (const scene::VoxelIndex& v : f.surfaceVoxels(m.roi().resolution())) {
+      markRoi(m, (v.cast<double>() + Vec3::Constant(0.5)) * m.roi().resolution());
     }
   }
   const Metrics r = evaluate(m, truth);
@@ -142,7 +142,7 @@ TEST(Metrics, PerfectMapScoresOneAndFindsEveryFruit) {
 
 TEST(Metrics, ClusterTwentyFiveCentimetresAwayIsNotMatched) {
   const scene::GroundTruth truth = truthOf({sphereFruit(1, Vec3(0.1, 0.5, 0.4), 0.035)});
-  map::RoiMap m;
+  fruits::FruitMap m;
   roiBlob(m, Vec3(0.35, 0.5, 0.4), 3);  // 27 voxels, 25 cm from the fruit's centre
   const Metrics r = evaluate(m, truth);
   EXPECT_EQ(r.clusters, 1);
@@ -153,7 +153,7 @@ TEST(Metrics, ClusterTwentyFiveCentimetresAwayIsNotMatched) {
 
 TEST(Metrics, TwoClustersOnOneFruitCountOnce) {
   const scene::GroundTruth truth = truthOf({sphereFruit(1, Vec3(0.1, 0.5, 0.4), 0.035)});
-  map::RoiMap m;
+  fruits::FruitMap m;
   roiBlob(m, Vec3(0.08, 0.5, 0.4), 3);
   roiBlob(m, Vec3(0.14, 0.5, 0.4), 3);  // 6 cm apart: two clusters
   const Metrics r = evaluate(m, truth);
@@ -165,7 +165,7 @@ TEST(Metrics, TwoClustersOnOneFruitCountOnce) {
 
 TEST(Metrics, SmallClustersAreNotDetections) {
   const scene::GroundTruth truth = truthOf({sphereFruit(1, Vec3(0.1, 0.5, 0.4), 0.035)});
-  map::RoiMap m;
+  fruits::FruitMap m;
   roiBlob(m, Vec3(0.1, 0.5, 0.4), 2);  // 8 voxels < 10
   EXPECT_EQ(evaluate(m, truth).detected_rois, 0);
 }
@@ -200,8 +200,8 @@ scene::Fruit boxFruit(int id, const Vec3& lo, const Vec3& hi, const Vec3& origin
   return f;
 }
 
-void roiVoxel(map::RoiMap& m, int x, int y, int z) {
-  const double r = m.resolution();
+void roiVoxel(fruits::FruitMap& m, int x, int y, int z) {
+  const double r = m.roi().resolution();
   markRoi(m, Vec3((x + 0.5) * r, (y + 0.5) * r, (z + 0.5) * r));
 }
 
@@ -210,9 +210,9 @@ void roiVoxel(map::RoiMap& m, int x, int y, int z) {
 // of voxels 0 and 4: its voxels are the shell of the 5×5×5 block, its truth cells the block.
 TEST(PaperEvaluator, CountsCellsVoxelsAndMatchesByHand) {
   const scene::GroundTruth truth = truthOf({boxFruit(1, Vec3::Constant(0.005), Vec3::Constant(0.045))});
-  map::RoiMap m;
-  ASSERT_DOUBLE_EQ(m.resolution(), 0.01);
-  const Evaluator evaluator(truth, m.resolution());
+  fruits::FruitMap m;
+  ASSERT_DOUBLE_EQ(m.roi().resolution(), 0.01);
+  const Evaluator evaluator(truth, m.roi().resolution());
   const PaperBox& fruit = evaluator.fruitBoxes().front();
   EXPECT_EQ(fruit.lo, Eigen::Vector3i(0, 0, 0));
   EXPECT_EQ(fruit.hi, Eigen::Vector3i(4, 4, 4));
@@ -247,14 +247,14 @@ TEST(PaperEvaluator, CountsCellsVoxelsAndMatchesByHand) {
 }
 
 TEST(PaperEvaluator, ClusterCellsAreCentredOnTheMeanNotTheBoxMiddle) {
-  map::RoiMap m;
+  fruits::FruitMap m;
   // An L: a row of 3 voxels along x at y = z = 0, and a 3×3 wall at x = 0 over y 1..3, z 0..2.
   for (int x = 0; x <= 2; ++x) roiVoxel(m, x, 0, 0);
   for (int y = 1; y <= 3; ++y)
     for (int z = 0; z <= 2; ++z) roiVoxel(m, 0, y, z);
-  const std::vector<map::RoiCluster> clusters = m.clusters(10);
+  const std::vector<map::RoiCluster> clusters = m.roi().clusters(10);
   ASSERT_EQ(clusters.size(), 1U);
-  const PaperBox box = clusterBox(m, clusters.front());
+  const PaperBox box = clusterBox(m.roi(), clusters.front());
   // Means: x (10 × 0.5 + 1.5 + 2.5) / 12 = 0.75 cm, y 2.0 cm, z 1.25 cm; sizes 2, 3, 2 cm.
   EXPECT_NEAR(box.center.x(), 0.0075, 1e-12);
   EXPECT_NEAR(box.center.y(), 0.02, 1e-12);

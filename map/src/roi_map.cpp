@@ -38,7 +38,6 @@ void MapParams::validate(const std::string& what) const {
         "0 < clamp_min < 0.5 < clamp_max < 1");
   check(proximity_max_distance >= 0.0, "proximity_max_distance", "a distance ≥ 0");
   check(proximity_resolution > 0.0, "proximity_resolution", "a grid size > 0");
-  check(shape_fit.min_axis < shape_fit.max_axis, "shape_min_axis/shape_max_axis", "shape_min_axis < shape_max_axis");
 }
 
 namespace {
@@ -118,9 +117,7 @@ RoiMap::RoiMap(MapParams params)
       identity_(nextMapIdentity()),
       tree_(makeTree(params)),
       inserter_(std::make_unique<FrameInserter>()),
-      known_(std::make_unique<KnownSpace>()),
-      instances_(std::make_unique<FruitInstanceTracker>(params.instances)),
-      instance_cache_(std::make_unique<InstanceCache>()) {
+      known_(std::make_unique<KnownSpace>()) {
   params_.validate("map parameters");
 }
 RoiMap::~RoiMap() = default;
@@ -131,7 +128,6 @@ InsertStats RoiMap::insert(const LabelledScan& cloud) {
   if (!cloud.roi.empty() && cloud.roi.size() != cloud.points.size()) {
     throw InputError(fmt::format("map insert: {} points but {} ROI labels", cloud.points.size(), cloud.roi.size()));
   }
-  forgetInstances();
   // Every voxel a ray updates lies in the box of its origin and end point, grown by a voxel.
   Aabb touched;
   touched.extend(cloud.origin);
@@ -145,7 +141,6 @@ InsertStats RoiMap::insert(const LabelledScan& cloud) {
   InsertStats stats = inserter_->insert(*tree_, cloud.origin, cloud.points, cloud.roi, params_.roi, -1.0, &transitions, known_.get());
   const auto start = std::chrono::steady_clock::now();
   applyTransitions(transitions);
-  instances_->insert(*tree_, cloud);
   stats.proximity_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   return stats;
 }
@@ -159,7 +154,6 @@ void forEachOffset(int reach, Visit&& visit);
 }  // namespace
 
 void RoiMap::applyTransitions(const std::vector<RoiTransition>& transitions) {
-  forgetInstances();
   std::vector<std::uint64_t> emptied;
   std::vector<std::uint64_t> new_cells;
   for (const RoiTransition& t : transitions) {
@@ -203,19 +197,16 @@ void RoiMap::applyTransitions(const std::vector<RoiTransition>& transitions) {
 }
 
 void RoiMap::clear() {
-  forgetInstances();
   changes_.recordEverywhere();
   identity_ = nextMapIdentity();
   tree_->clear();
   known_->clear();
-  instances_->clear();
   roi_voxels_.clear();
   roi_cells_.clear();
   proximity_.clear();
 }
 
 void RoiMap::setVoxel(const Key& key, VoxelState new_state, bool roi) {
-  forgetInstances();
   changes_.recordEverywhere();  // deleting from a pruned node may change more than the voxel
   const bool was_roi = isRoi(key);
   if (new_state == VoxelState::Unknown) {
@@ -544,7 +535,6 @@ MapCounts RoiMap::counts() const {
 void RoiMap::save(const std::filesystem::path& path) const { tree_->writeFile(path); }
 
 void RoiMap::rebuildDerived() {
-  forgetInstances();
   roi_voxels_.clear();
   roi_cells_.clear();
   proximity_.clear();
@@ -598,19 +588,7 @@ RoiMap RoiMap::load(const std::filesystem::path& path, MapParams params) {
 
 void RoiMap::exportBinaryOcTree(const std::filesystem::path& path) const { tree_->writeBinaryOcTree(path); }
 
-std::vector<FruitInstance> RoiMap::fruitInstances() const {
-  const std::lock_guard lock(instance_cache_->mutex);
-  if (!instance_cache_->instances) instance_cache_->instances = instances_->instances(*tree_, roi_voxels_, params_.shape_fit);
-  return *instance_cache_->instances;
-}
-
-void RoiMap::exportPly(const std::filesystem::path& path) const { exportPly(path, fruitInstances()); }
-
-std::vector<OccupiedVoxel> RoiMap::occupiedVoxels(const std::vector<FruitInstance>& fruits) const {
-  std::unordered_map<Key, int, Key::KeyHash> instance_of;
-  for (const FruitInstance& fruit : fruits) {
-    for (const Key& key : fruit.voxels) instance_of[key] = fruit.id;
-  }
+std::vector<OccupiedVoxel> RoiMap::occupiedVoxels() const {
   std::vector<OccupiedVoxel> voxels;
   const unsigned depth_max = tree_->getTreeDepth();
   for (auto it = tree_->begin_leafs(), end = tree_->end_leafs(); it != end; ++it) {
@@ -623,47 +601,12 @@ std::vector<OccupiedVoxel> RoiMap::occupiedVoxels(const std::vector<FruitInstanc
       for (unsigned y = 0; y < size; ++y) {
         for (unsigned x = 0; x < size; ++x) {
           const Key key = offsetKey(lo, static_cast<int>(x), static_cast<int>(y), static_cast<int>(z));
-          const auto instance = instance_of.find(key);
-          voxels.push_back({centerOf(key), roi, instance == instance_of.end() ? 0 : instance->second});
+          voxels.push_back({key, centerOf(key), roi});
         }
       }
     }
   }
   return voxels;
-}
-
-void RoiMap::exportPly(const std::filesystem::path& path, const std::vector<FruitInstance>& fruits) const {
-  struct Vertex {
-    float x, y, z;
-    std::uint8_t r, g, b;
-    std::int32_t instance;
-  };
-  std::vector<Vertex> vertices;
-  for (const OccupiedVoxel& v : occupiedVoxels(fruits)) {
-    const auto [r, g, b] = v.color();
-    vertices.push_back({static_cast<float>(v.center.x()), static_cast<float>(v.center.y()), static_cast<float>(v.center.z()), r,
-                        g, b, static_cast<std::int32_t>(v.instance)});
-  }
-  std::string bytes = fmt::format(
-      "ply\nformat binary_little_endian 1.0\ncomment fruitcover ROI map: occupied voxel centres, ROI red\n"
-      "element vertex {}\nproperty float x\nproperty float y\nproperty float z\n"
-      "property uchar red\nproperty uchar green\nproperty uchar blue\nproperty int instance\n"
-      "element fruit {}\nproperty int id\nproperty float x\nproperty float y\nproperty float z\n"
-      "property float axis_a\nproperty float axis_b\nproperty float axis_c\nproperty float epsilon1\nproperty float epsilon2\n"
-      "property float volume\nproperty int voxels\nproperty float surface_seen\nend_header\n",
-      vertices.size(), fruits.size());
-  const auto append = [&bytes](const auto& value) { bytes.append(reinterpret_cast<const char*>(&value), sizeof(value)); };
-  for (const Vertex& v : vertices) {
-    append(v.x), append(v.y), append(v.z), append(v.r), append(v.g), append(v.b), append(v.instance);
-  }
-  for (const FruitInstance& f : fruits) {
-    append(static_cast<std::int32_t>(f.id));
-    for (int i = 0; i < 3; ++i) append(static_cast<float>(f.shape.center[i]));
-    for (int i = 0; i < 3; ++i) append(static_cast<float>(f.shape.axes[i]));
-    append(static_cast<float>(f.shape.epsilon1)), append(static_cast<float>(f.shape.epsilon2));
-    append(static_cast<float>(f.volume)), append(static_cast<std::int32_t>(f.voxels.size())), append(static_cast<float>(f.surface_seen));
-  }
-  writeFileAtomic(path, bytes);
 }
 
 }  // namespace fruitcover::map

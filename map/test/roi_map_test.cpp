@@ -204,15 +204,8 @@ TEST(RoiMap, ParamsFromYamlAreChecked) {
   EXPECT_FLOAT_EQ(p.roi.threshold, 1.0f);
   EXPECT_THROW(MapParams::fromYaml(YamlField::fromString("prob_hit: 0.3\n", "map.yaml")), InputError);
   EXPECT_THROW(MapParams::fromYaml(YamlField::fromString("resolutoin: 0.3\n", "map.yaml")), InputError);
-  const MapParams shaped = MapParams::fromYaml(YamlField::fromString("shape_typical_axis: 0.02\nshape_size_prior: 0\n", "map.yaml"));
-  EXPECT_DOUBLE_EQ(shaped.shape_fit.typical_axis, 0.02);
-  EXPECT_DOUBLE_EQ(shaped.shape_fit.size_prior, 0.0);
-  try {
-    (void)MapParams::fromYaml(YamlField::fromString("shape_min_axis: 0.2\nshape_max_axis: 0.1\n", "map.yaml"));
-    ADD_FAILURE() << "shape_min_axis > shape_max_axis was accepted";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("shape_min_axis"), std::string::npos) << e.what();
-  }
+  // The fruit instances' fields are not the octree's (fruits::FruitMapParams reads them).
+  EXPECT_THROW(MapParams::fromYaml(YamlField::fromString("shape_typical_axis: 0.02\n", "map.yaml")), InputError);
 }
 
 TEST(RoiMap, ProximityWeightFollowsThePaperFormula) {
@@ -279,9 +272,10 @@ void expectKnownSpaceMatchesTree(const RoiMap& map, const Aabb& box) {
   std::vector<std::uint64_t> listed;
   map.knownSpace().forEachOccupied([&](const Key& k) { listed.push_back((std::uint64_t{k[0]} << 32U) | (std::uint64_t{k[1]} << 16U) | k[2]); });
   std::vector<std::uint64_t> expected;
-  for (const OccupiedVoxel& v : map.occupiedVoxels({})) {
+  for (const OccupiedVoxel& v : map.occupiedVoxels()) {
     Key k;
     ASSERT_TRUE(map.keyOf(v.center, k));
+    EXPECT_EQ(k, v.key);
     expected.push_back((std::uint64_t{k[0]} << 32U) | (std::uint64_t{k[1]} << 16U) | k[2]);
   }
   std::sort(listed.begin(), listed.end());

@@ -103,11 +103,13 @@ GlobalPlanner::Frontiers GlobalPlanner::frontiers(const map::RoiMap& map, const 
   }
 }
 
-CandidateSet GlobalPlanner::sample(const map::RoiMap& map, const RobotInterface& robot) {
-  return sample(map, robot, frontiers(map, robot.cameraPose().translation()));
+CandidateSet GlobalPlanner::sample(const fruits::FruitMap& map, const RobotInterface& robot) {
+  return sample(map, robot, frontiers(map.roi(), robot.cameraPose().translation()));
 }
 
-CandidateSet GlobalPlanner::sample(const map::RoiMap& map, const RobotInterface& robot, const Frontiers& frontiers) {
+CandidateSet GlobalPlanner::sample(const fruits::FruitMap& fruit_map, const RobotInterface& robot,
+                                   const Frontiers& frontiers) {
+  const map::RoiMap& map = fruit_map.roi();
   CandidateSet set;
   set.roi_frontiers = frontiers.roi.size();
   set.general_frontiers = frontiers.general.size();
@@ -116,7 +118,7 @@ CandidateSet GlobalPlanner::sample(const map::RoiMap& map, const RobotInterface&
     set.roi = sampleRoiTargeted(map, frontiers.roi, robot, params_.sampling, rng_, &set.roi_stats);
     if (params_.sampling.shape_attempts > 0) {
       const std::vector<Viewpoint> shaped =
-          sampleShapeAware(map, map.fruitInstances(), robot, params_.sampling, rng_, &set.shape_stats);
+          sampleShapeAware(map, fruit_map.fruitInstances(), robot, params_.sampling, rng_, &set.shape_stats);
       set.roi.insert(set.roi.end(), shaped.begin(), shaped.end());
     }
     set.exploration = sampleExploration(map, frontiers.general, robot, params_.sampling, rng_, &set.exploration_stats);
@@ -133,12 +135,12 @@ CandidateSet GlobalPlanner::sample(const map::RoiMap& map, const RobotInterface&
   return set;
 }
 
-StepReport GlobalPlanner::step(const map::RoiMap& map, RobotInterface& robot) {
+StepReport GlobalPlanner::step(const fruits::FruitMap& map, RobotInterface& robot) {
   StepReport report;
   // The map does not change within a step (only moves change it), so its frontiers serve every
   // sampling round.
   const auto frontier_start = std::chrono::steady_clock::now();
-  const Frontiers frontiers = this->frontiers(map, robot.cameraPose().translation());
+  const Frontiers frontiers = this->frontiers(map.roi(), robot.cameraPose().translation());
   report.sampling_ms +=
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - frontier_start).count();
   report.times.add(Phase::Frontiers, report.sampling_ms);

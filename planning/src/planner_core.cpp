@@ -29,7 +29,7 @@ void PlannerCore::integrate(RobotInterface& robot, ObservationSource& cameras) {
   const auto built = Clock::now();
   const map::InsertStats stats = map_.insert(scan);
   const auto inserted = Clock::now();
-  robot.updateObstacles(map_);
+  robot.updateObstacles(map_.roi());
   const auto done = Clock::now();
   last_integrate_ms_ = ms(start, done);
   phase_times_.add(Phase::Detection, scan_stats.detection_ms);

@@ -118,7 +118,7 @@ std::vector<Viewpoint> sampleRoiTargeted(const map::RoiMap& map, const std::vect
   return result;
 }
 
-std::vector<Viewpoint> sampleShapeAware(const map::RoiMap& map, const std::vector<map::FruitInstance>& fruits,
+std::vector<Viewpoint> sampleShapeAware(const map::RoiMap& map, const std::vector<fruits::FruitInstance>& fruits,
                                         const RobotInterface& robot, const SamplingParams& params, Rng& rng,
                                         SamplingStats* stats) {
   SamplingStats local;
@@ -126,13 +126,13 @@ std::vector<Viewpoint> sampleShapeAware(const map::RoiMap& map, const std::vecto
   // A lean under 0.1 is a fruit seen all round but for a ring or scattered spots: no side to face.
   constexpr double kMinLean = 0.1;
   constexpr double kConeCos = 0.7071;  // 45°
-  std::vector<const map::FruitInstance*> open;
-  for (const map::FruitInstance& f : fruits) {
+  std::vector<const fruits::FruitInstance*> open;
+  for (const fruits::FruitInstance& f : fruits) {
     if (f.surface_seen <= params.shape_max_seen && f.unseen_direction.norm() >= kMinLean) open.push_back(&f);
   }
   if (!open.empty()) {
     for (int attempt = 0; attempt < params.shape_attempts; ++attempt) {
-      const map::FruitInstance& fruit = *open[rng.uniformIndex(open.size())];
+      const fruits::FruitInstance& fruit = *open[rng.uniformIndex(open.size())];
       const Vec3 lean = fruit.unseen_direction.normalized();
       Vec3 direction = randomDirection(rng);
       if (direction.dot(lean) < 0.0) direction = -direction;

@@ -48,8 +48,8 @@ class ScriptedRobot : public RobotInterface {
   void updateObstacles(const map::RoiMap&) override {}
 };
 
-const map::RoiMap& mapped() {
-  static const map::RoiMap instance = testing::renderedPaper1Map(2);
+const fruits::FruitMap& mapped() {
+  static const fruits::FruitMap instance = testing::renderedPaper1Map(2);
   return instance;
 }
 
@@ -93,7 +93,7 @@ TEST(GlobalPlanner, CandidatesAreScoredAndSorted) {
       EXPECT_GE(distance, 0.3 - 1e-9);
       EXPECT_LE(distance, 0.5 + 1e-9);
       EXPECT_TRUE(robot.workspace.contains(v.pose.translation()));
-      EXPECT_TRUE(lineOfSightFree(mapped(), v.pose.translation(), v.target));
+      EXPECT_TRUE(lineOfSightFree(mapped().roi(), v.pose.translation(), v.target));
       // Upright: the image's horizontal axis is level.
       EXPECT_NEAR(v.pose.linear().col(1).z(), 0.0, 1e-9);
       if (i > 0) {
@@ -147,7 +147,7 @@ TEST(GlobalPlanner, SameSeedSameChoiceWithOneOrTwoThreads) {
 TEST(GlobalPlanner, EmptyMapNoReachableCandidateAndFailingRobotAreReported) {
   ScriptedRobot robot;
   GlobalPlanner planner(paper1Params(), kIntrinsics, 1);
-  const map::RoiMap empty;
+  const fruits::FruitMap empty;
   StepReport report = planner.step(empty, robot);
   EXPECT_EQ(report.outcome, StepOutcome::NoCandidates);
   EXPECT_EQ(report.rounds, 3);
@@ -211,9 +211,9 @@ TEST(GlobalPlanner, FrontiersComeFromTheWindowAroundTheCamera) {
 TEST(Samplers, ShapeAwareCamerasFaceTheFruitsUnseenSide) {
   // Two views of paper-1 leave every fruit seen from one side; a shape-aware camera lies beyond
   // the fitted surface within 45° of the mean direction of its unseen part, looking at the centre.
-  const std::vector<map::FruitInstance> fruits = mapped().fruitInstances();
+  const std::vector<fruits::FruitInstance> fruits = mapped().fruitInstances();
   std::size_t open = 0;
-  for (const map::FruitInstance& f : fruits) open += f.surface_seen <= 0.9 && f.unseen_direction.norm() >= 0.1 ? 1 : 0;
+  for (const fruits::FruitInstance& f : fruits) open += f.surface_seen <= 0.9 && f.unseen_direction.norm() >= 0.1 ? 1 : 0;
   ASSERT_GT(open, 0U);
   ScriptedRobot robot;
   robot.workspace = Aabb{Vec3(-3, -3, -3), Vec3(3, 3, 3)};
@@ -221,11 +221,11 @@ TEST(Samplers, ShapeAwareCamerasFaceTheFruitsUnseenSide) {
   params.shape_attempts = 200;
   Rng rng(7);
   SamplingStats stats;
-  const std::vector<Viewpoint> views = sampleShapeAware(mapped(), fruits, robot, params, rng, &stats);
+  const std::vector<Viewpoint> views = sampleShapeAware(mapped().roi(), fruits, robot, params, rng, &stats);
   EXPECT_EQ(stats.drawn, 200);
   ASSERT_GT(views.size(), 10U);
   for (const Viewpoint& v : views) {
-    const auto fruit = std::find_if(fruits.begin(), fruits.end(), [&](const map::FruitInstance& f) { return f.center() == v.target; });
+    const auto fruit = std::find_if(fruits.begin(), fruits.end(), [&](const fruits::FruitInstance& f) { return f.center() == v.target; });
     ASSERT_NE(fruit, fruits.end());
     const Vec3 out = (v.pose.translation() - fruit->center()).normalized();
     EXPECT_GE(out.dot(fruit->unseen_direction.normalized()), 0.7071 - 1e-9);
@@ -234,11 +234,11 @@ TEST(Samplers, ShapeAwareCamerasFaceTheFruitsUnseenSide) {
     EXPECT_GT(forward.dot(-out), 1.0 - 1e-9);
   }
   Rng again(7);
-  const std::vector<Viewpoint> repeated = sampleShapeAware(mapped(), fruits, robot, params, again);
+  const std::vector<Viewpoint> repeated = sampleShapeAware(mapped().roi(), fruits, robot, params, again);
   ASSERT_EQ(repeated.size(), views.size());
   for (std::size_t i = 0; i < views.size(); ++i) EXPECT_TRUE(repeated[i].pose.isApprox(views[i].pose, 0.0));
   params.shape_max_seen = 0.0;  // no fruit qualifies
-  EXPECT_TRUE(sampleShapeAware(mapped(), fruits, robot, params, rng).empty());
+  EXPECT_TRUE(sampleShapeAware(mapped().roi(), fruits, robot, params, rng).empty());
 }
 
 TEST(GlobalPlanner, ParamsFromYamlAreChecked) {

@@ -102,8 +102,8 @@ TEST(InformationGain, WeightsRiseNearRoisAsTheFormulaSays) {
 }
 
 const map::RoiMap& renderedMap() {
-  static const map::RoiMap instance = testing::renderedPaper1Map(3);
-  return instance;
+  static const fruits::FruitMap instance = testing::renderedPaper1Map(3);
+  return instance.roi();
 }
 
 std::vector<Pose> randomViews(int n, std::vector<Vec3>* targets) {

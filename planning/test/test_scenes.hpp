@@ -1,6 +1,7 @@
 #pragma once
 // Scenes and maps shared by the planning tests.
 
+#include "fruitcover/fruits/fruit_map.hpp"
 #include "fruitcover/map/roi_map.hpp"
 #include "fruitcover/perception/scan_builder.hpp"
 #include "fruitcover/perception/roi_detector.hpp"
@@ -44,11 +45,11 @@ inline scene::Scene fruitScene(bool occluded) {
 }
 
 // paper-1 mapped from the first `views` of three views onto the plant row.
-inline map::RoiMap renderedPaper1Map(int views) {
+inline fruits::FruitMap renderedPaper1Map(int views) {
   const scene::Scene s = scene::builtInScenario("paper-1");
   const sensor::Renderer renderer(s, scene::extractGroundTruth(s));
   const perception::ScanBuilder scans(perception::RoiDetectorParams::globalPlanner(), 0.01);
-  map::RoiMap m;
+  fruits::FruitMap m;
   const std::vector<Vec3> eyes = {Vec3(0.2, 0.0, 0.7), Vec3(-0.3, 0.05, 0.6), Vec3(0.6, 0.1, 0.6)};
   for (int i = 0; i < views && i < static_cast<int>(eyes.size()); ++i) {
     const sensor::RgbdFrame frame = renderer.renderRgbd(lookAtPose(eyes[static_cast<std::size_t>(i)], Vec3(0.0, 0.56, 0.4))).frame;

@@ -361,26 +361,27 @@ void bindRenderer(py::module_& m) {
 }
 
 void bindMap(py::module_& m) {
-  py::class_<map::RoiMap>(m, "RoiMap", "The ROI octree: occupancy and ROI (fruit) log-odds over OctoMap.")
+  py::class_<fruits::FruitMap>(m, "RoiMap",
+                               "The ROI octree (occupancy and ROI (fruit) log-odds over OctoMap) with its fruit instances.")
       .def(py::init([](double resolution, std::optional<std::string> config) {
-             map::MapParams params;
+             fruits::FruitMapParams params;
              params.resolution = resolution;
              if (config) ConfigReader::read(YamlField::loadFile(*config), params);
              params.validate(config.value_or("resolution"));
-             return map::RoiMap(params);
+             return fruits::FruitMap(params);
            }),
            "resolution"_a = 0.01, "config"_a = std::nullopt, "resolution in m; config: a YAML file of map parameters")
-      .def_static("load", [](const std::filesystem::path& path) { return map::RoiMap::load(path); }, "path"_a,
+      .def_static("load", [](const std::filesystem::path& path) { return fruits::FruitMap::load(path); }, "path"_a,
                   "Reads a .ot map written by save (or fruitcover run / map).")
-      .def("save", [](const map::RoiMap& map, const std::filesystem::path& path) { map.save(path); }, "path"_a,
+      .def("save", [](const fruits::FruitMap& map, const std::filesystem::path& path) { map.roi().save(path); }, "path"_a,
            "Writes the map with its ROI log-odds (.ot), atomically.")
-      .def("export_binary_octree", [](const map::RoiMap& map, const std::filesystem::path& path) { map.exportBinaryOcTree(path); },
+      .def("export_binary_octree", [](const fruits::FruitMap& map, const std::filesystem::path& path) { map.roi().exportBinaryOcTree(path); },
            "path"_a, "A standard OctoMap .bt (occupancy only) for octovis.")
-      .def("export_ply", [](const map::RoiMap& map, const std::filesystem::path& path) { map.exportPly(path); }, "path"_a)
-      .def_property_readonly("resolution", &map::RoiMap::resolution)
+      .def("export_ply", [](const fruits::FruitMap& map, const std::filesystem::path& path) { map.exportPly(path); }, "path"_a)
+      .def_property_readonly("resolution", [](const fruits::FruitMap& map) { return map.roi().resolution(); })
       .def(
           "insert_points",
-          [](map::RoiMap& map, const DoubleArray& origin, const FloatArray& points,
+          [](fruits::FruitMap& map, const DoubleArray& origin, const FloatArray& points,
              std::optional<py::array_t<bool, py::array::c_style | py::array::forcecast>> roi) {
             if (points.ndim() != 2 || points.shape(1) != 3) throw InputError("points: expected an N×3 array (m)");
             LabelledScan scan;
@@ -402,7 +403,7 @@ void bindMap(py::module_& m) {
           "Returns the number of points inserted.")
       .def(
           "insert_frame",
-          [](map::RoiMap& map, const py::array_t<std::uint8_t, py::array::c_style | py::array::forcecast>& color,
+          [](fruits::FruitMap& map, const py::array_t<std::uint8_t, py::array::c_style | py::array::forcecast>& color,
              const FloatArray& depth, const DoubleArray& pose, std::optional<sensor::CameraIntrinsics> camera) {
             sensor::RgbdFrame frame;
             frame.color = bgrFrom(color, "color");
@@ -415,14 +416,15 @@ void bindMap(py::module_& m) {
                                            frame.intrinsics.height));
             }
             py::gil_scoped_release release;
-            const perception::ScanBuilder scans(perception::RoiDetectorParams::globalPlanner(), map.resolution());
+            const perception::ScanBuilder scans(perception::RoiDetectorParams::globalPlanner(), map.roi().resolution());
             map.insert(scans.build(frame));
           },
           "color"_a, "depth"_a, "pose"_a, "camera"_a = std::nullopt,
           "Detects the red fruit in an RGB-D frame, labels and voxel-filters its points, and inserts them (as the planner does).")
       .def(
           "state",
-          [](const map::RoiMap& map, const DoubleArray& point) {
+          [](const fruits::FruitMap& fruit_map, const DoubleArray& point) {
+            const map::RoiMap& map = fruit_map.roi();
             switch (map.state(vec3From(point, "point"))) {
               case map::VoxelState::Free: return "free";
               case map::VoxelState::Occupied: return "occupied";
@@ -430,20 +432,23 @@ void bindMap(py::module_& m) {
             }
           },
           "point"_a, "The voxel's state at a world point: unknown, free or occupied.")
-      .def("is_roi", [](const map::RoiMap& map, const DoubleArray& point) {
+      .def("is_roi", [](const fruits::FruitMap& fruit_map, const DoubleArray& point) {
+        const map::RoiMap& map = fruit_map.roi();
         map::Key key;
         return map.keyOf(vec3From(point, "point"), key) && map.isRoi(key);
       }, "point"_a)
-      .def("roi_voxels", [](const map::RoiMap& map) {
+      .def("roi_voxels", [](const fruits::FruitMap& fruit_map) {
+        const map::RoiMap& map = fruit_map.roi();
         return keyCenters(map, std::vector<map::Key>(map.roiVoxels().begin(), map.roiVoxels().end()));
       }, "Centres of the ROI voxels (N×3, m).")
-      .def("roi_frontiers", [](const map::RoiMap& map) { return keyCenters(map, map.roiFrontiers()); },
+      .def("roi_frontiers", [](const fruits::FruitMap& map) { return keyCenters(map.roi(), map.roi().roiFrontiers()); },
            "Centres of the ROI frontier voxels (free, beside unknown, next to fruit).")
-      .def("general_frontiers", [](const map::RoiMap& map, const DoubleArray& box_min, const DoubleArray& box_max) {
+      .def("general_frontiers", [](const fruits::FruitMap& fruit_map, const DoubleArray& box_min, const DoubleArray& box_max) {
+        const map::RoiMap& map = fruit_map.roi();
         return keyCenters(map, map.generalFrontiers(Aabb{vec3From(box_min, "box_min"), vec3From(box_max, "box_max")}));
       }, "box_min"_a, "box_max"_a, "Centres of the frontier voxels inside the box.")
-      .def("occupied_voxels", [](const map::RoiMap& map) {
-        const std::vector<map::OccupiedVoxel> voxels = map.occupiedVoxels(map.fruitInstances());
+      .def("occupied_voxels", [](const fruits::FruitMap& map) {
+        const std::vector<fruits::FruitVoxel> voxels = map.fruitVoxels(map.fruitInstances());
         std::vector<Vec3> centres;
         py::array_t<bool> roi(static_cast<py::ssize_t>(voxels.size()));
         py::array_t<std::int32_t> instance(static_cast<py::ssize_t>(voxels.size()));
@@ -454,12 +459,14 @@ void bindMap(py::module_& m) {
         }
         return py::dict("centers"_a = pointsArray(centres), "roi"_a = roi, "instance"_a = instance);
       }, "Every occupied voxel: centres (N×3), ROI flags and fruit instance ids (0 = none).")
-      .def("counts", [](const map::RoiMap& map) {
+      .def("counts", [](const fruits::FruitMap& fruit_map) {
+        const map::RoiMap& map = fruit_map.roi();
         const map::MapCounts c = map.counts();
         return py::dict("known_voxels"_a = c.known_voxels, "occupied_voxels"_a = c.occupied_voxels,
                         "roi_voxels"_a = c.roi_voxels, "tree_nodes"_a = c.tree_nodes);
       })
-      .def("clusters", [](const map::RoiMap& map, std::size_t min_voxels) {
+      .def("clusters", [](const fruits::FruitMap& fruit_map, std::size_t min_voxels) {
+        const map::RoiMap& map = fruit_map.roi();
         py::list out;
         for (const map::RoiCluster& c : map.clusters(min_voxels)) {
           out.append(py::dict("voxels"_a = c.voxels.size(), "center"_a = vecArray(c.center), "box_min"_a = vecArray(c.box.min),
@@ -467,9 +474,9 @@ void bindMap(py::module_& m) {
         }
         return out;
       }, "min_voxels"_a = 10, "26-connected ROI clusters (the paper's detections).")
-      .def("fruit_instances", [](const map::RoiMap& map) {
+      .def("fruit_instances", [](const fruits::FruitMap& map) {
         py::list out;
-        for (const map::FruitInstance& f : map.fruitInstances()) {
+        for (const fruits::FruitInstance& f : map.fruitInstances()) {
           py::array_t<double> rotation({3, 3});
           for (int r = 0; r < 3; ++r) {
             for (int c = 0; c < 3; ++c) rotation.mutable_at(r, c) = f.shape.rotation(r, c);
@@ -517,14 +524,14 @@ void bindRobot(py::module_& m) {
         return !a.model.inverseCamera(poseFrom(pose, "pose"), a.model.base().start).empty();
       }, "pose"_a)
       .def("plan", [](const Arm& a, const DoubleArray& start, const DoubleArray& pose, const LoadedScene* scene,
-                      const map::RoiMap* map, std::uint64_t seed) {
+                      const fruits::FruitMap* map, std::uint64_t seed) {
         const robot::Configuration q0 = vectorFrom(start, a.model.dof(), "start");
         const Pose goal = poseFrom(pose, "pose");
         robot::MotionPlan plan;
         {
           py::gil_scoped_release release;
           robot::ObstacleGrid grid = robot::structureObstacles(scene ? scene->scene : scene::Scene{}, a.model);
-          if (map) grid.addOccupiedVoxels(*map);
+          if (map) grid.addOccupiedVoxels(map->roi());
           robot::MotionPlanner planner(a.model, {}, seed);
           planner.setObstacles(&grid);
           plan = planner.planToCamera(q0, goal);
@@ -554,8 +561,8 @@ void bindPlanning(py::module_& m) {
   }, "The registered planners' names.");
   m.def("default_config", [] { return sim::trialConfigYaml(sim::TrialConfig{}, true); },
         "The default trial configuration as commented YAML (what `fruitcover config` prints).");
-  m.def("evaluate", [](const map::RoiMap& map, const LoadedScene& scene) {
-    return metricsDict(eval::Evaluator(scene.truth, map.resolution()).evaluate(map));
+  m.def("evaluate", [](const fruits::FruitMap& map, const LoadedScene& scene) {
+    return metricsDict(eval::Evaluator(scene.truth, map.roi().resolution()).evaluate(map));
   }, "map"_a, "scene"_a, "The paper's metrics and ours for a map against the scene's ground truth (as summary.json names them).");
   m.def(
       "run_trial",
@@ -570,9 +577,9 @@ void bindPlanning(py::module_& m) {
           scene::MeshLibrary meshes;
           const scene::Scene s = scene::loadScene(requested.scene.request("the arguments"), meshes);
           const sim::TrialConfig resolved = sim::resolveTrialConfig(s, requested);
-          map::RoiMap final_map;
+          fruits::FruitMap final_map;
           const sim::TrialResult result = sim::runTrial(s, resolved, {}, &final_map);
-          const std::vector<map::FruitInstance> instances = final_map.fruitInstances();
+          const std::vector<fruits::FruitInstance> instances = final_map.fruitInstances();
           summary = sim::trialSummary(result, resolved, &instances);
           if (out) sim::writeTrialOutputs(*out, result, resolved, &final_map, &s);
         }

@@ -1,6 +1,6 @@
 fruitcover_add_library(ros_bridge
   SOURCES src/convert.cpp src/session.cpp src/node_params.cpp
-  DEPS fruitcover::robot fruitcover::map fruitcover::sensor
+  DEPS fruitcover::robot fruitcover::fruits fruitcover::map fruitcover::sensor
   PRIVATE_DEPS fruitcover::session fruitcover::planning fruitcover::eval opencv_core)
 
 # messages.hpp, session.hpp and node_params.hpp are what the C++17 ROS nodes include: they must compile as C++17

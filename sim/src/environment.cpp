@@ -53,7 +53,7 @@ void CoverageEnvironment::reset(std::optional<std::uint64_t> seed) {
   cell_ = std::make_unique<TrialCell>(scene_, truth_, config_, model_, workspace_, seed_);
   cell_->planner.start(cell_->robot, cell_->cameras);
   evaluator_ = std::make_unique<eval::Evaluator>(truth_, cell_->planner.map().resolution());
-  metrics_ = evaluator_->evaluate(cell_->planner.map());
+  metrics_ = evaluator_->evaluate(cell_->planner.fruitMap());
   candidates_.reset();
   plan_duration_s_ = 0.0;
 }
@@ -69,7 +69,7 @@ EnvironmentStep CoverageEnvironment::finish(const std::string& kind, const plann
     plan_duration_s_ += motion.duration_s;
     out.motion_duration_s = motion.duration_s;
     const double before = metricValue(metrics_, reward_metric_);
-    metrics_ = evaluator_->evaluate(cell_->planner.map());
+    metrics_ = evaluator_->evaluate(cell_->planner.fruitMap());
     out.reward = metricValue(metrics_, reward_metric_) - before;
   }
   out.plan_duration_s = plan_duration_s_;
@@ -118,6 +118,7 @@ std::vector<planning::Viewpoint> CoverageEnvironment::candidateList() {
 }
 
 const map::RoiMap& CoverageEnvironment::map() const { return cell_->planner.map(); }
+const fruits::FruitMap& CoverageEnvironment::fruitMap() const { return cell_->planner.fruitMap(); }
 const planning::Observation& CoverageEnvironment::observation() const { return cell_->planner.lastObservation(); }
 Pose CoverageEnvironment::cameraPose() const { return cell_->robot.cameraPose(); }
 robot::Configuration CoverageEnvironment::configuration() const { return cell_->robot.configuration(); }

@@ -151,14 +151,15 @@ void drawLegend(cv::Mat& image, const TrialResult& result) {
 }  // namespace
 
 cv::Mat drawOverview(const scene::Scene& scene, const scene::GroundTruth& truth, const TrialResult& result,
-                     const map::RoiMap& map, const eval::MetricParams& metric_params) {
+                     const fruits::FruitMap& fruit_map, const eval::MetricParams& metric_params) {
+  const map::RoiMap& map = fruit_map.roi();
   Aabb region = scene.plantBounds();
   for (const TrialRow& row : result.rows) region.extend(row.camera.translation());
   region = Aabb{region.min - Vec3::Constant(0.05), region.max + Vec3::Constant(0.05)};
   const std::vector<map::RoiCluster> clusters = map.clusters(metric_params.min_cluster_voxels);
   // Detected by the same evaluation as the trial's metrics (the authors' matching).
   std::vector<bool> detected(truth.fruits.size(), false);
-  const eval::Metrics metrics = eval::evaluate(map, truth, metric_params);
+  const eval::Metrics metrics = eval::evaluate(fruit_map, truth, metric_params);
   for (std::size_t f = 0; f < metrics.fruits.size() && f < detected.size(); ++f) detected[f] = metrics.fruits[f].detected;
   // Side view along the plants' longer horizontal extent, seen from the smaller-coordinate side.
   const Aabb plants = scene.plantBounds();

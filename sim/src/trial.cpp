@@ -209,7 +209,7 @@ robot::RobotModel trialRobot(const TrialConfig& config) {
 }
 
 TrialResult runTrial(const scene::Scene& scene, const TrialConfig& config,
-                     const std::function<void(double, double)>& progress, map::RoiMap* final_map) {
+                     const std::function<void(double, double)>& progress, fruits::FruitMap* final_map) {
   const auto start = Clock::now();
   const scene::GroundTruth truth = scene::extractGroundTruth(scene);
   const robot::RobotModel model = trialRobot(config);
@@ -317,11 +317,11 @@ nlohmann::json toJson(const ConfigNode& node) {
 }  // namespace
 
 nlohmann::json trialSummary(const TrialResult& result, const TrialConfig& config,
-                            const std::vector<map::FruitInstance>* instances) {
+                            const std::vector<fruits::FruitInstance>* instances) {
   nlohmann::json fruits = nlohmann::json::array();
   const auto& scores = result.rows.back().metrics.instance_scores;
   for (std::size_t k = 0; instances != nullptr && k < instances->size(); ++k) {
-    const map::FruitInstance& f = (*instances)[k];
+    const fruits::FruitInstance& f = (*instances)[k];
     nlohmann::json entry = {{"id", f.id},
                             {"center", {f.shape.center.x(), f.shape.center.y(), f.shape.center.z()}},
                             {"axes", {f.shape.axes.x(), f.shape.axes.y(), f.shape.axes.z()}},
@@ -365,7 +365,7 @@ nlohmann::json trialSummary(const TrialResult& result, const TrialConfig& config
 }
 
 void writeTrialOutputs(const std::filesystem::path& dir, const TrialResult& result, const TrialConfig& config,
-                       const map::RoiMap* map, const scene::Scene* scene) {
+                       const fruits::FruitMap* map, const scene::Scene* scene) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) {
@@ -398,9 +398,9 @@ void writeTrialOutputs(const std::filesystem::path& dir, const TrialResult& resu
   writeFileAtomic(dir / "config.yaml",
                   "# The configuration this trial ran (fruitcover run --config config.yaml runs it again)\n" +
                       trialConfigYaml(config));
-  std::vector<map::FruitInstance> instances;
+  std::vector<fruits::FruitInstance> instances;
   if (map != nullptr) {
-    map->save(dir / "map.ot");
+    map->roi().save(dir / "map.ot");
     instances = map->fruitInstances();
     map->exportPly(dir / "map.ply", instances);
     writeFileAtomic(dir / "fruits.csv", eval::fruitsCsv(instances, result.rows.back().metrics.instance_scores));

@@ -59,7 +59,7 @@ void TrialRecorder::record(const std::string& kind, const planning::MotionResult
   row.m2s_area_after = m2s_area_after;
   {
     const ScopedPhase timer(own_times_, Phase::Metrics);
-    row.metrics = evaluator_.evaluate(planner_.map());
+    row.metrics = evaluator_.evaluate(planner_.fruitMap());
   }
   {
     // Closed before the row's wall time is stamped: each phase lies inside its own row's period.

@@ -64,8 +64,9 @@ std::array<double, 3> triple(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
 // Plain voxels come first, then ROI voxels; each kind ordered by the row after which the voxel was
 // first occupied, so the slider shows a prefix of each (`plain_up_to[k]`, `roi_up_to[k]`: how many
 // are occupied after row k).
-json voxelData(const map::RoiMap& map, const std::vector<map::FruitInstance>& instances,
+json voxelData(const fruits::FruitMap& fruit_map, const std::vector<fruits::FruitInstance>& instances,
                const std::unordered_map<std::uint64_t, int>* first_row) {
+  const map::RoiMap& map = fruit_map.roi();
   struct PageVoxel {
     map::Key key;
     int row = 0;
@@ -73,7 +74,7 @@ json voxelData(const map::RoiMap& map, const std::vector<map::FruitInstance>& in
     int instance = 0;
   };
   std::vector<PageVoxel> voxels;
-  for (const map::OccupiedVoxel& v : map.occupiedVoxels(instances)) {
+  for (const fruits::FruitVoxel& v : fruit_map.fruitVoxels(instances)) {
     PageVoxel page{map::Key(0, 0, 0), 0, v.roi, v.instance};
     if (!map.keyOf(v.center, page.key)) continue;  // a leaf's centre is always inside the map
     if (first_row != nullptr) {
@@ -125,10 +126,10 @@ json voxelData(const map::RoiMap& map, const std::vector<map::FruitInstance>& in
   return out;
 }
 
-json instanceData(const std::vector<map::FruitInstance>& instances, const eval::Metrics* metrics) {
+json instanceData(const std::vector<fruits::FruitInstance>& instances, const eval::Metrics* metrics) {
   json out = json::array();
   for (std::size_t k = 0; k < instances.size(); ++k) {
-    const map::FruitInstance& f = instances[k];
+    const fruits::FruitInstance& f = instances[k];
     json rotation = json::array();
     for (int r = 0; r < 3; ++r) {
       for (int c = 0; c < 3; ++c) rotation.push_back(f.shape.rotation(r, c));
@@ -232,11 +233,11 @@ std::filesystem::path threeJsDir() {
 
 std::string viewerHtml(const ViewerInput& input) {
   if (input.map == nullptr) throw std::invalid_argument("viewerHtml: no map");
-  const std::vector<map::FruitInstance> instances = input.map->fruitInstances();
+  const std::vector<fruits::FruitInstance> instances = input.map->fruitInstances();
   json data = {{"title", input.title}, {"voxels", voxelData(*input.map, instances, input.voxel_first_row)}};
   std::optional<eval::Metrics> metrics;
   if (input.truth != nullptr) {
-    metrics = eval::Evaluator(*input.truth, input.map->resolution()).evaluate(*input.map);
+    metrics = eval::Evaluator(*input.truth, input.map->roi().resolution()).evaluate(*input.map);
     data["truth"] = truthData(*input.truth, *metrics);
   }
   data["instances"] = instanceData(instances, metrics ? &*metrics : nullptr);

@@ -37,7 +37,7 @@ TEST(Overview, MarksDetectedAndMissedFruitsAndTheViewpoints) {
   const scene::GroundTruth truth = scene::extractGroundTruth(scene);
   ASSERT_FALSE(truth.fruits.empty());
   const TrialResult result = twoViews();
-  map::RoiMap empty;
+  fruits::FruitMap empty;
   const cv::Mat before = drawOverview(scene, truth, result, empty);
   EXPECT_EQ(before.cols, 1600);
   EXPECT_EQ(before.rows, 700);
@@ -47,10 +47,10 @@ TEST(Overview, MarksDetectedAndMissedFruitsAndTheViewpoints) {
   EXPECT_GT(countColour(before, kRoiView), 20);
 
   // The first fruit's surface as ROI voxels: one cluster, matched to it.
-  map::RoiMap seen;
-  for (const scene::VoxelIndex& v : truth.fruits.front().surfaceVoxels(seen.resolution())) {
+  fruits::FruitMap seen;
+  for (const scene::VoxelIndex& v : truth.fruits.front().surfaceVoxels(seen.roi().resolution())) {
     map::Key key;
-    ASSERT_TRUE(seen.keyOf((v.cast<double>() + Vec3::Constant(0.5)) * seen.resolution(), key));
+    ASSERT_TRUE(seen.roi().keyOf((v.cast<double>() + Vec3::Constant(0.5)) * seen.roi().resolution(), key));
     seen.setVoxel(key, map::VoxelState::Occupied, true);
   }
   const cv::Mat after = drawOverview(scene, truth, result, seen);

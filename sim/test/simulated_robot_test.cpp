@@ -33,12 +33,12 @@ TEST(SimulatedRobot, GlobalPlannerStepsMoveTheArmAndGrowTheMap) {
   const sensor::Renderer renderer(p.scene, p.truth);
   SimulatedCameras cameras(renderer, robot, false);
   const perception::ScanBuilder scans(perception::RoiDetectorParams::globalPlanner(), 0.01);
-  map::RoiMap m;
+  fruits::FruitMap m;
   const auto observe = [&] {
     const planning::Observation o = cameras.observe();
     EXPECT_FALSE(o.array.has_value());
     m.insert(scans.build(o.frame));
-    robot.updateObstacles(m);
+    robot.updateObstacles(m.roi());
   };
   observe();
   planning::GlobalPlannerParams params;
@@ -46,7 +46,7 @@ TEST(SimulatedRobot, GlobalPlannerStepsMoveTheArmAndGrowTheMap) {
   planning::GlobalPlanner planner(params, sensor::CameraIntrinsics::paperCamera(), 5);
   double plan_time = 0.0;
   for (int step = 0; step < 3; ++step) {
-    const std::size_t known_before = m.counts().known_voxels;
+    const std::size_t known_before = m.roi().counts().known_voxels;
     const planning::StepReport report = planner.step(m, robot);
     ASSERT_EQ(report.outcome, planning::StepOutcome::Moved) << report.message;
     EXPECT_GT(report.motion.duration_s, 0.0);
@@ -56,7 +56,7 @@ TEST(SimulatedRobot, GlobalPlannerStepsMoveTheArmAndGrowTheMap) {
     EXPECT_LT((robot.history().back().trajectory.waypoints().back() - robot.configuration()).norm(), 1e-12);
     plan_time += report.motion.duration_s;
     observe();
-    EXPECT_GT(m.counts().known_voxels, known_before) << "step " << step;
+    EXPECT_GT(m.roi().counts().known_voxels, known_before) << "step " << step;
   }
   EXPECT_EQ(cameras.observations(), 4U);
   EXPECT_GT(plan_time, 0.0);

@@ -228,9 +228,9 @@ robot::Configuration configurationFrom(const std::vector<std::string>& names, co
   return q;
 }
 
-std::vector<MapPointMsg> mapCloudFrom(const map::RoiMap& map, const std::vector<map::FruitInstance>& fruits) {
+std::vector<MapPointMsg> mapCloudFrom(const fruits::FruitMap& map, const std::vector<fruits::FruitInstance>& fruits) {
   std::vector<MapPointMsg> cloud;
-  for (const map::OccupiedVoxel& v : map.occupiedVoxels(fruits)) {
+  for (const fruits::FruitVoxel& v : map.fruitVoxels(fruits)) {
     const auto [r, g, b] = v.color();
     cloud.push_back({static_cast<float>(v.center.x()), static_cast<float>(v.center.y()), static_cast<float>(v.center.z()), r, g,
                      b, static_cast<std::uint8_t>(v.roi ? 1 : 0), static_cast<std::int32_t>(v.instance)});

@@ -258,12 +258,12 @@ bool PlannerSession::finished() const { return impl_->plan_duration_s >= impl_->
 double PlannerSession::planDuration() const { return impl_->plan_duration_s; }
 
 std::vector<MapPointMsg> PlannerSession::mapCloud() const {
-  return mapCloudFrom(impl_->planner->map(), impl_->planner->map().fruitInstances());
+  return mapCloudFrom(impl_->planner->fruitMap(), impl_->planner->fruitMap().fruitInstances());
 }
 
 std::vector<FruitMsg> PlannerSession::fruits() const {
   std::vector<FruitMsg> out;
-  for (const map::FruitInstance& f : impl_->planner->map().fruitInstances()) {
+  for (const fruits::FruitInstance& f : impl_->planner->fruitMap().fruitInstances()) {
     const Eigen::Quaterniond q(f.shape.rotation);
     out.push_back({f.id,
                    {f.shape.center.x(), f.shape.center.y(), f.shape.center.z()},
@@ -289,7 +289,7 @@ std::vector<std::array<float, 3>> PlannerSession::roiFrontiers() const {
 double PlannerSession::resolution() const { return impl_->planner->map().resolution(); }
 
 std::string PlannerSession::fruitsCsv() const {
-  return eval::fruitsCsv(impl_->planner->map().fruitInstances());
+  return eval::fruitsCsv(impl_->planner->fruitMap().fruitInstances());
 }
 
 void PlannerSession::saveMap(const std::string& path) const {

@@ -140,11 +140,11 @@ TEST(RosConvert, JointStatesAreReorderedByName) {
 }
 
 TEST(RosConvert, TheMapCloudHoldsEveryOccupiedVoxelWithItsRoiFlag) {
-  map::RoiMap roi_map;
+  fruits::FruitMap roi_map;
   map::Key fruit;
   map::Key leaf;
-  ASSERT_TRUE(roi_map.keyOf(Vec3(0.5, 0.0, 0.5), fruit));
-  ASSERT_TRUE(roi_map.keyOf(Vec3(0.6, 0.0, 0.5), leaf));
+  ASSERT_TRUE(roi_map.roi().keyOf(Vec3(0.5, 0.0, 0.5), fruit));
+  ASSERT_TRUE(roi_map.roi().keyOf(Vec3(0.6, 0.0, 0.5), leaf));
   roi_map.setVoxel(fruit, map::VoxelState::Occupied, true);
   roi_map.setVoxel(leaf, map::VoxelState::Occupied, false);
   const std::vector<MapPointMsg> cloud = mapCloudFrom(roi_map, {});

@@ -5,6 +5,7 @@
 /// (REFERENCE §7); ours for fruit size estimation keep their own names (surface coverage, centre
 /// error against the mesh, box-volume accuracy against the mesh's box).
 
+#include "fruitcover/fruits/fruit_map.hpp"
 #include "fruitcover/map/roi_map.hpp"
 #include "fruitcover/outputs/metrics_table.hpp"
 #include "fruitcover/scene/ground_truth.hpp"
@@ -66,7 +67,7 @@ struct InstanceScore {
 /// metrics.csv's columns, in outputs::MetricValues) and the per-fruit and per-instance scores.
 struct Metrics : outputs::MetricValues {
   std::vector<FruitScore> fruits;
-  std::vector<InstanceScore> instance_scores;  ///< in the order of RoiMap::fruitInstances
+  std::vector<InstanceScore> instance_scores;  ///< in the order of FruitMap::fruitInstances
 };
 
 /// The volume a closed triangle surface encloses (divergence theorem; m³ for metre vertices).
@@ -95,12 +96,12 @@ class Evaluator {
   Evaluator(const scene::GroundTruth& truth, double resolution, const MetricParams& params = {});
 
   /// Every metric of `map` (whose resolution must be the evaluator's).
-  Metrics evaluate(const map::RoiMap& map) const;
+  Metrics evaluate(const fruits::FruitMap& map) const;
 
   const std::vector<PaperBox>& fruitBoxes() const { return fruit_boxes_; }
 
  private:
-  void evaluateInstances(const map::RoiMap& map, Metrics& m) const;
+  void evaluateInstances(const fruits::FruitMap& map, Metrics& m) const;
 
   const scene::GroundTruth* truth_;
   double resolution_;
@@ -112,11 +113,11 @@ class Evaluator {
 };
 
 /// Computes every metric of `map` against `truth` (an Evaluator used once).
-Metrics evaluate(const map::RoiMap& map, const scene::GroundTruth& truth, const MetricParams& params = {});
+Metrics evaluate(const fruits::FruitMap& map, const scene::GroundTruth& truth, const MetricParams& params = {});
 
 /// fruits.csv's text: one row per fruit instance (id, fitted centre, semi-axes, exponents, volume,
 /// voxels, surface seen, fit RMS) with the fruit it matched and its errors, from `scores` in the
 /// instances' order (empty columns where there is no score or no match, as on a real robot).
-std::string fruitsCsv(const std::vector<map::FruitInstance>& instances, const std::vector<InstanceScore>& scores = {});
+std::string fruitsCsv(const std::vector<fruits::FruitInstance>& instances, const std::vector<InstanceScore>& scores = {});
 
 }  // namespace fruitcover::eval

@@ -6,7 +6,6 @@
 #include "fruitcover/core/geometry.hpp"
 #include "fruitcover/core/parameters.hpp"
 #include "fruitcover/map/frame_inserter.hpp"
-#include "fruitcover/map/fruit_instances.hpp"
 #include "fruitcover/map/known_space.hpp"
 #include "fruitcover/map/roi_octree.hpp"
 #include "fruitcover/core/scan.hpp"
@@ -29,7 +28,8 @@ namespace fruitcover::map {
 using Key = octomap::OcTreeKey;
 using KeySet = octomap::KeySet;
 
-/// Map parameters; defaults are REFERENCE §4.
+/// Map parameters; defaults are REFERENCE §4. (The fruit instances' own parameters, in the same
+/// `map` section of a configuration, are fruits::FruitMapParams.)
 struct MapParams {
   double resolution = 0.01;
   double prob_hit = 0.7;     ///< log-odds +0.847
@@ -39,8 +39,6 @@ struct MapParams {
   RoiUpdateRule roi;          ///< ROI hit/miss and threshold (> 0: one net ROI hit)
   double proximity_max_distance = 0.3;  ///< d_max of the paper's weight formula
   double proximity_resolution = 0.05;   ///< grid of the proximity field
-  InstanceParams instances;             ///< fruit instance association (instance_* fields)
-  ShapeFitParams shape_fit;             ///< each instance's superellipsoid fit (shape_* fields)
 
   /// The fields as the `map` section of a configuration names them (roi flat, as roi_hit, ...).
   template <class Archive>
@@ -55,49 +53,6 @@ struct MapParams {
     a.visit("roi_threshold", roi.threshold, "an occupied voxel is ROI when its ROI log-odds exceed this", Range{-10.0, 10.0});
     a.visit("proximity_max_distance", proximity_max_distance, "d_max of the proximity weight (m)", Range{0.0, 10.0});
     a.visit("proximity_resolution", proximity_resolution, "cell size of the proximity grid (m)", Range{0.001, 1.0});
-    a.visit("instance_assign_share", instances.assign_share,
-            "a frame's fruit segment joins the instance holding this share of its labelled voxels", Range{0.0, 1.0});
-    a.visit("instance_labelled_share", instances.labelled_share,
-            "a segment with less than this share of voxels already labelled starts a new instance", Range{0.0, 1.0});
-    a.visit("instance_overlap_share", instances.overlap_share,
-            "a second instance holding this share of a segment's labelled voxels gets a vote to merge", Range{0.0, 1.0});
-    a.visit("instance_min_segment_voxels", instances.min_segment_voxels,
-            "segments with fewer voxels add points but are not associated", Range{1, 1e6});
-    a.visit("instance_split_aspect", instances.split_aspect,
-            "a fruit part whose fitted shape is this much longer than wide is split in two", Range{1.0, 100.0});
-    a.visit("instance_explained_share", instances.explained_share,
-            "a fruit part with this share of its points on a larger touching part's fitted shape joins it", Range{0.0, 1.0});
-    a.visit("instance_straddle_share", instances.straddle_share,
-            "a fruit part with this share of its points on two larger touching parts' shapes together is shared out "
-            "between them",
-            Range{0.0, 1.0});
-    a.visit("instance_fragment_gap", instances.fragment_gap,
-            "fruit parts never seen apart within this gap (m) join when one compact shape explains both", Range{0.0, 1.0});
-    a.visit("instance_max_semi_axis", instances.max_semi_axis,
-            "a joined or fitted shape with a longer semi-axis (m) is two fruits, not one (a fitted one is split)",
-            Range{0.001, 1.0});
-    a.visit("instance_apart_share", instances.apart_share,
-            "an oversized part's halves are two fruits when their centres lie this share of their summed mean semi-axes "
-            "apart",
-            Range{0.0, 10.0});
-    a.visit("instance_fragment_share", instances.fragment_share,
-            "… when this share of each part's points lies within a voxel of the joined surface", Range{0.0, 1.0});
-    a.visit("instance_min_surface_seen", instances.min_surface_seen,
-            "fruit instances with less of their fitted surface near their voxels are not reported", Range{0.0, 1.0});
-    a.visit("instance_min_voxels", instances.min_voxels, "fruit instances with fewer ROI voxels are not reported",
-            Range{1, 1e6});
-    a.visit("shape_axis_prior", shape_fit.axis_prior,
-            "fruit shape fit: residual (m per point) of a 20 % spread of the log semi-axes (towards a sphere)", Range{0.0, 1.0});
-    a.visit("shape_exponent_prior", shape_fit.exponent_prior,
-            "fruit shape fit: residual (m per point) of superellipsoid exponents 0.3 away from 1", Range{0.0, 1.0});
-    a.visit("shape_size_prior", shape_fit.size_prior,
-            "fruit shape fit: residual (m per point, as for a fruit's worth of 150 points however many were seen) of a "
-            "mean semi-axis 30 % off shape_typical_axis; 0 turns it off",
-            Range{0.0, 1.0});
-    a.visit("shape_typical_axis", shape_fit.typical_axis, "fruit shape fit: semi-axis of a typical fruit (m)",
-            Range{0.001, 1.0});
-    a.visit("shape_min_axis", shape_fit.min_axis, "fruit shape fit: smallest semi-axis (m)", Range{0.0001, 1.0});
-    a.visit("shape_max_axis", shape_fit.max_axis, "fruit shape fit: largest semi-axis (m)", Range{0.0001, 10.0});
   }
   /// Reads a map parameter file (the fields above); errors name the file and the field.
   static MapParams fromYaml(const YamlField& node);
@@ -162,11 +117,11 @@ struct MapCounts {
   std::size_t tree_nodes = 0;
 };
 
-/// One occupied voxel of the map, as map.ply and the ROS map cloud list them.
+/// One occupied voxel of the map (leaves larger than a voxel expanded).
 struct OccupiedVoxel {
+  Key key;
   Vec3 center = Vec3::Zero();
   bool roi = false;  ///< ROI log-odds above the threshold
-  int instance = 0;  ///< fruit instance id, 0 = none
 
   /// Its colour in map.ply and the ROS map cloud: ROI red, others grey.
   std::array<std::uint8_t, 3> color() const {
@@ -272,12 +227,6 @@ class RoiMap {
 
   /// ROI clusters of at least `min_voxels` voxels, largest first.
   std::vector<RoiCluster> clusters(std::size_t min_voxels = 10) const;
-  /// The fruit instances over the current ROI voxels, each with its fitted shape, sorted by id
-  /// (FruitInstanceTracker). Scans without fruit segments give instances only where ROI voxels
-  /// were never segmented, one per connected part. Not stored in .ot files: a loaded map starts
-  /// with no segment evidence.
-  std::vector<FruitInstance> fruitInstances() const;
-  const FruitInstanceTracker& instanceTracker() const { return *instances_; }
   MapCounts counts() const;
   /// Bytes of the tree (OcTree::memoryUsage) and of the known-space chunks beside it: what the
   /// map's size costs (the ROI set and proximity field, a few per cent more, are left out).
@@ -289,15 +238,8 @@ class RoiMap {
   static RoiMap load(const std::filesystem::path& path, MapParams params = {});
   /// Standard OcTree binary (.bt) for octovis.
   void exportBinaryOcTree(const std::filesystem::path& path) const;
-  /// PLY of the occupied voxel centres, ROI voxels red, others grey, each with its fruit instance
-  /// id (0 = none), and a `fruit` element listing the instances (id, centre, semi-axes, exponents,
-  /// volume, voxels, surface seen).
-  void exportPly(const std::filesystem::path& path) const;
-  /// The same with instances already computed by fruitInstances() (they take a shape fit each).
-  void exportPly(const std::filesystem::path& path, const std::vector<FruitInstance>& fruits) const;
-  /// Every occupied voxel (leaves larger than a voxel expanded), in the tree's leaf order, with
-  /// the instance of `fruits` it belongs to: what map.ply and the ROS map cloud show.
-  std::vector<OccupiedVoxel> occupiedVoxels(const std::vector<FruitInstance>& fruits) const;
+  /// Every occupied voxel (leaves larger than a voxel expanded), in the tree's leaf order.
+  std::vector<OccupiedVoxel> occupiedVoxels() const;
 
  private:
   void applyTransitions(const std::vector<RoiTransition>& transitions);
@@ -313,18 +255,6 @@ class RoiMap {
   std::unique_ptr<RoiOcTree> tree_;
   std::unique_ptr<FrameInserter> inserter_;
   std::unique_ptr<KnownSpace> known_;
-  std::unique_ptr<FruitInstanceTracker> instances_;
-  /// fruitInstances() of the map as it is (a shape fit per instance, asked for after every motion
-  /// by the evaluator, the ROS node and the outputs); emptied by every change of the map.
-  struct InstanceCache {
-    std::mutex mutex;
-    std::optional<std::vector<FruitInstance>> instances;
-  };
-  std::unique_ptr<InstanceCache> instance_cache_;
-  void forgetInstances() {
-    const std::lock_guard lock(instance_cache_->mutex);
-    instance_cache_->instances.reset();
-  }
   KeySet roi_voxels_;
   std::unordered_map<std::uint64_t, std::uint32_t> roi_cells_;  // proximity cell → ROI voxels in it
   std::unordered_map<std::uint64_t, float> proximity_;          // proximity cell → distance to nearest ROI cell

@@ -8,6 +8,7 @@
 #include "fruitcover/core/phase_times.hpp"
 #include "fruitcover/core/rng.hpp"
 #include "fruitcover/core/parameters.hpp"
+#include "fruitcover/fruits/fruit_map.hpp"
 #include "fruitcover/planning/information_gain.hpp"
 #include "fruitcover/planning/interfaces.hpp"
 #include "fruitcover/planning/samplers.hpp"
@@ -138,14 +139,14 @@ class GlobalPlanner {
   Frontiers frontiers(const map::RoiMap& map, const Vec3& camera) const;
 
   /// Samples and scores one round of candidates on `map` from the robot's current camera.
-  CandidateSet sample(const map::RoiMap& map, const RobotInterface& robot);
+  CandidateSet sample(const fruits::FruitMap& map, const RobotInterface& robot);
   /// The same with frontiers already found on this map.
-  CandidateSet sample(const map::RoiMap& map, const RobotInterface& robot, const Frontiers& frontiers);
+  CandidateSet sample(const fruits::FruitMap& map, const RobotInterface& robot, const Frontiers& frontiers);
   /// One step of the paper's selection loop: sample, pick the list, try candidates best first
   /// until a motion succeeds; sample again (up to max_rounds) when none above the minimum
   /// utility is left. Never throws for an empty map, no frontiers or no reachable candidate:
   /// the outcome says so.
-  StepReport step(const map::RoiMap& map, RobotInterface& robot);
+  StepReport step(const fruits::FruitMap& map, RobotInterface& robot);
 
   const GlobalPlannerParams& params() const { return params_; }
 

@@ -8,6 +8,7 @@
 
 #include "fruitcover/core/phase_times.hpp"
 #include "fruitcover/core/rng.hpp"
+#include "fruitcover/fruits/fruit_map.hpp"
 #include "fruitcover/map/roi_map.hpp"
 #include "fruitcover/perception/roi_detector.hpp"
 #include "fruitcover/perception/scan_builder.hpp"
@@ -35,7 +36,7 @@ struct RandomPlannerParams {
 struct PlannerParams {
   GlobalPlannerParams global;
   MoveToSeeParams move_to_see;
-  map::MapParams map;
+  fruits::FruitMapParams map;  ///< the `map` section: the octree and its fruit instances
   /// The detector that labels the RGB-D frames the map takes: red only (docs/perception.md); the
   /// authors' wide range, which also takes yellow fruit and brown stems, is
   /// RoiDetectorParams::globalPlanner().
@@ -85,8 +86,10 @@ class PlannerCore {
 
   const PlannerParams& params() const { return params_; }
   const sensor::CameraIntrinsics& camera() const { return camera_; }
-  const map::RoiMap& map() const { return map_; }
-  map::RoiMap takeMap() { return std::move(map_); }
+  const map::RoiMap& map() const { return map_.roi(); }
+  /// The map with its fruit instances.
+  const fruits::FruitMap& fruitMap() const { return map_; }
+  fruits::FruitMap takeMap() { return std::move(map_); }
   const Observation& lastObservation() const { return last_; }
   /// Wall time of the last integration (scan building, map insertion, obstacle update), ms.
   double lastIntegrateMs() const { return last_integrate_ms_; }
@@ -99,7 +102,7 @@ class PlannerCore {
   PlannerParams params_;
   sensor::CameraIntrinsics camera_;
   sensor::CameraArray layout_;
-  map::RoiMap map_;
+  fruits::FruitMap map_;
   GlobalPlanner global_;
   perception::ScanBuilder scans_;
   Rng rng_;

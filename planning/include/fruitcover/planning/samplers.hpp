@@ -4,6 +4,7 @@
 /// (paper "Exploration Sampling").
 
 #include "fruitcover/core/rng.hpp"
+#include "fruitcover/fruits/fruit_instances.hpp"
 #include "fruitcover/map/roi_map.hpp"
 #include "fruitcover/planning/interfaces.hpp"
 #include "fruitcover/planning/viewpoint.hpp"
@@ -62,7 +63,7 @@ std::vector<Viewpoint> sampleExploration(const map::RoiMap& map, const std::vect
 /// direction, looking at its centre; kept on the tests of the other samplers (the line of sight
 /// to the surface point facing the camera). Fruits whose unseen part leans nowhere (seen round a
 /// ring) are skipped.
-std::vector<Viewpoint> sampleShapeAware(const map::RoiMap& map, const std::vector<map::FruitInstance>& fruits,
+std::vector<Viewpoint> sampleShapeAware(const map::RoiMap& map, const std::vector<fruits::FruitInstance>& fruits,
                                         const RobotInterface& robot, const SamplingParams& params, Rng& rng,
                                         SamplingStats* stats = nullptr);
 

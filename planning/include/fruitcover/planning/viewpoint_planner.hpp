@@ -34,8 +34,10 @@ class ViewpointPlanner {
 
   const PlannerInfo& info() const { return *info_; }
   const map::RoiMap& map() const { return core_.map(); }
+  /// The map with its fruit instances.
+  const fruits::FruitMap& fruitMap() const { return core_.fruitMap(); }
   /// Moves the map out (at the end of a trial); the planner must not be stepped afterwards.
-  map::RoiMap takeMap() { return core_.takeMap(); }
+  fruits::FruitMap takeMap() { return core_.takeMap(); }
   const PlannerParams& params() const { return core_.params(); }
   /// The latest observation (after `start`).
   const Observation& lastObservation() const { return core_.lastObservation(); }

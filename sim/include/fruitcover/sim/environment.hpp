@@ -63,6 +63,8 @@ class CoverageEnvironment {
   const scene::Scene& scene() const { return scene_; }
   const scene::GroundTruth& truth() const { return truth_; }
   const map::RoiMap& map() const;
+  /// The map with its fruit instances.
+  const fruits::FruitMap& fruitMap() const;
   const planning::Observation& observation() const;
   Pose cameraPose() const;
   robot::Configuration configuration() const;

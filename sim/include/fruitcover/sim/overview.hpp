@@ -5,7 +5,7 @@
 /// against the true ones.
 
 #include "fruitcover/eval/metrics.hpp"
-#include "fruitcover/map/roi_map.hpp"
+#include "fruitcover/fruits/fruit_map.hpp"
 #include "fruitcover/scene/ground_truth.hpp"
 #include "fruitcover/scene/scene.hpp"
 #include "fruitcover/sim/trial.hpp"
@@ -17,6 +17,6 @@ namespace fruitcover::sim {
 /// Draws the overview (two panels side by side, 1600 × 700 px, BGR) of `result` on `scene`, with
 /// the clusters of `map` and the boxes of `truth`.
 cv::Mat drawOverview(const scene::Scene& scene, const scene::GroundTruth& truth, const TrialResult& result,
-                     const map::RoiMap& map, const eval::MetricParams& metric_params = {});
+                     const fruits::FruitMap& map, const eval::MetricParams& metric_params = {});
 
 }  // namespace fruitcover::sim

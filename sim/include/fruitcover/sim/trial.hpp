@@ -157,7 +157,7 @@ inline std::uint64_t viewerVoxelKey(const map::Key& k) {
 /// moved into `final_map` when it is not null. Trials in one process do not depend on each other:
 /// the trial's motion planner owns its seed.
 TrialResult runTrial(const scene::Scene& scene, const TrialConfig& config,
-                     const std::function<void(double, double)>& progress = {}, map::RoiMap* final_map = nullptr);
+                     const std::function<void(double, double)>& progress = {}, fruits::FruitMap* final_map = nullptr);
 
 /// The sampling region a trial gives the planner when its configuration sets none: the plants'
 /// bounds grown by 10 cm sideways and up (standing in for the region a user configures for a
@@ -169,12 +169,12 @@ Aabb samplingRegionFor(const scene::Scene& scene);
 /// map.ply, fruits.csv), overview.png when the scene is given too, views/step-NNN.png for rows with a view
 /// and, last, summary.json (with the configuration) into `dir`, each atomically.
 void writeTrialOutputs(const std::filesystem::path& dir, const TrialResult& result, const TrialConfig& config,
-                       const map::RoiMap* map, const scene::Scene* scene = nullptr);
+                       const fruits::FruitMap* map, const scene::Scene* scene = nullptr);
 
 /// summary.json's content: the final metrics, the fruit list (when `instances` are given: the
 /// final map's, in the order of the metrics' instance scores), and the run's facts and configuration.
 nlohmann::json trialSummary(const TrialResult& result, const TrialConfig& config,
-                            const std::vector<map::FruitInstance>* instances);
+                            const std::vector<fruits::FruitInstance>* instances);
 
 /// The metrics as summary.json names them (the fruit list and the run's facts aside).
 nlohmann::json metricsJson(const eval::Metrics& metrics);

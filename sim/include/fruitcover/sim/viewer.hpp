@@ -6,7 +6,7 @@
 /// path with a frustum per viewpoint coloured by step kind, and the metrics against plan duration,
 /// with a slider that steps through the trial motion by motion, the arm moving with it.
 
-#include "fruitcover/map/roi_map.hpp"
+#include "fruitcover/fruits/fruit_map.hpp"
 #include "fruitcover/robot/robot_model.hpp"
 #include "fruitcover/scene/ground_truth.hpp"
 #include "fruitcover/scene/scene.hpp"
@@ -21,7 +21,7 @@ namespace fruitcover::sim {
 /// What a page is made of; only the map is required.
 struct ViewerInput {
   std::string title;
-  const map::RoiMap* map = nullptr;
+  const fruits::FruitMap* map = nullptr;
   const scene::GroundTruth* truth = nullptr;  ///< the true fruits, to colour detected and missed
   std::string metrics_csv;                    ///< a trial's metrics.csv (the curve and the slider)
   std::string trajectory_csv;                 ///< a trial's trajectory.csv (the camera path)

@@ -5,6 +5,7 @@
 /// checked; errors are InputError naming `what` (the topic) and the field.
 
 #include "fruitcover/core/geometry.hpp"
+#include "fruitcover/fruits/fruit_map.hpp"
 #include "fruitcover/map/roi_map.hpp"
 #include "fruitcover/robot/motion_planner.hpp"
 #include "fruitcover/robot/robot_model.hpp"
@@ -55,6 +56,6 @@ robot::Configuration configurationFrom(const std::vector<std::string>& names, co
                                        const std::vector<std::string>& joint_names, const std::string& what);
 
 /// The map's occupied voxels with their ROI flag and fruit instance, ROI red and others grey.
-std::vector<MapPointMsg> mapCloudFrom(const map::RoiMap& map, const std::vector<map::FruitInstance>& fruits);
+std::vector<MapPointMsg> mapCloudFrom(const fruits::FruitMap& map, const std::vector<fruits::FruitInstance>& fruits);
 
 }  // namespace fruitcover::ros_bridge

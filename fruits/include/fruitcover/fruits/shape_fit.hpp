@@ -13,7 +13,7 @@
 #include <span>
 #include <vector>
 
-namespace fruitcover::map {
+namespace fruitcover::fruits {
 
 /// A superellipsoid: |x/a₁|^(2/ε₂) + |y/a₂|^(2/ε₂) raised to ε₂/ε₁, plus |z/a₃|^(2/ε₁), equals 1 on
 /// its surface (Barr's inside–outside function F), in the frame given by `center` and `rotation`.
@@ -78,4 +78,4 @@ ShapeFitResult fitSuperellipsoid(std::span<const Vec3> points, const Vec3& view_
 std::vector<bool> splitBetweenTwoShapes(std::span<const Vec3> points, std::vector<bool> second, const Vec3& view_direction,
                                         const ShapeFitParams& params, int max_rounds = 3);
 
-}  // namespace fruitcover::map
+}  // namespace fruitcover::fruits

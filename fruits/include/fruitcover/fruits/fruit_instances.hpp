@@ -17,7 +17,7 @@
 #include "fruitcover/core/parameters.hpp"
 #include "fruitcover/core/scan.hpp"
 #include "fruitcover/map/roi_octree.hpp"
-#include "fruitcover/map/shape_fit.hpp"
+#include "fruitcover/fruits/shape_fit.hpp"
 
 #include <octomap/OcTreeKey.h>
 
@@ -29,7 +29,7 @@
 #include <utility>
 #include <vector>
 
-namespace fruitcover::map {
+namespace fruitcover::fruits {
 
 /// Association and reporting rules of fruit instances (in the `map` section as instance_*).
 struct InstanceParams {
@@ -78,10 +78,10 @@ class FruitInstanceTracker {
   explicit FruitInstanceTracker(InstanceParams params = {});
 
   /// Associates the fruit segments of `scan` (a scan without segments only adds points).
-  void insert(const RoiOcTree& tree, const LabelledScan& scan);
+  void insert(const map::RoiOcTree& tree, const LabelledScan& scan);
   /// The instances over the map's current ROI voxels: unlabelled ROI voxels join the instance of
   /// a 26-neighbour; each instance's 26-connected parts are reported apart; sorted by id.
-  std::vector<FruitInstance> instances(const RoiOcTree& tree, const octomap::KeySet& roi_voxels,
+  std::vector<FruitInstance> instances(const map::RoiOcTree& tree, const octomap::KeySet& roi_voxels,
                                        const ShapeFitParams& fit = {}) const;
   void clear();
   /// Instance ids created so far (merged or not).
@@ -110,7 +110,7 @@ class FruitInstanceTracker {
   using KeyIndex = std::unordered_map<octomap::OcTreeKey, int, octomap::OcTreeKey::KeyHash>;
   int labelOf(const VoxelRecord& record, const std::vector<int>& root) const;
   std::vector<int> mergedRoots() const;
-  Vec3 observedPoint(const RoiOcTree& tree, const octomap::OcTreeKey& key) const;
+  Vec3 observedPoint(const map::RoiOcTree& tree, const octomap::OcTreeKey& key) const;
   ShapeFitResult fitCandidate(const Candidate& c, const ShapeFitParams& fit) const;
   void mergeExplainedParts(std::vector<Candidate>& candidates, double resolution, const ShapeFitParams& fit) const;
   void mergeFragments(std::vector<Candidate>& candidates, const std::vector<int>& root, double resolution,
@@ -136,7 +136,7 @@ class FruitInstanceTracker {
   static double surfaceShare(const Superellipsoid& shape, const std::vector<Vec3>& points, double tolerance) {
     return explainedShare(shape, points, tolerance, false);
   }
-  static FruitInstance makeInstance(const RoiOcTree& tree, const Candidate& c);
+  static FruitInstance makeInstance(const map::RoiOcTree& tree, const Candidate& c);
 
   InstanceParams params_;
   std::unordered_map<octomap::OcTreeKey, VoxelRecord, octomap::OcTreeKey::KeyHash> voxels_;
@@ -150,4 +150,4 @@ class FruitInstanceTracker {
   std::shared_ptr<FitMemo> memo_;
 };
 
-}  // namespace fruitcover::map
+}  // namespace fruitcover::fruits

@@ -1,4 +1,4 @@
-#include "fruitcover/map/shape_fit.hpp"
+#include "fruitcover/fruits/shape_fit.hpp"
 
 #include <Eigen/Dense>
 #include <unsupported/Eigen/LevenbergMarquardt>
@@ -8,7 +8,7 @@
 #include <cmath>
 #include <vector>
 
-namespace fruitcover::map {
+namespace fruitcover::fruits {
 namespace {
 
 constexpr double kMinExponent = 0.1;
@@ -245,4 +245,4 @@ std::vector<bool> splitBetweenTwoShapes(std::span<const Vec3> points, std::vecto
   return second;
 }
 
-}  // namespace fruitcover::map
+}  // namespace fruitcover::fruits

@@ -1,14 +1,30 @@
-#include "fruitcover/map/fruit_instances.hpp"
-#include "fruitcover/map/roi_map.hpp"
-#include "fruitcover/map/shape_fit.hpp"
+#include "fruitcover/fruits/fruit_instances.hpp"
+#include "fruitcover/fruits/fruit_map.hpp"
+#include "fruitcover/fruits/shape_fit.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <numbers>
 
-namespace fruitcover::map {
+namespace fruitcover::fruits {
 namespace {
+
+// The `map` section's instance_* and shape_* fields are read with the octree's, in one section.
+TEST(FruitMapParams, ShapeFieldsAreReadAndChecked) {
+  const FruitMapParams mixed = FruitMapParams::fromYaml(YamlField::fromString("resolution: 0.02\ninstance_min_voxels: 4\n", "map.yaml"));
+  EXPECT_DOUBLE_EQ(mixed.resolution, 0.02);
+  EXPECT_EQ(mixed.instances.min_voxels, 4);
+  const FruitMapParams shaped = FruitMapParams::fromYaml(YamlField::fromString("shape_typical_axis: 0.02\nshape_size_prior: 0\n", "map.yaml"));
+  EXPECT_DOUBLE_EQ(shaped.shape_fit.typical_axis, 0.02);
+  EXPECT_DOUBLE_EQ(shaped.shape_fit.size_prior, 0.0);
+  try {
+    (void)FruitMapParams::fromYaml(YamlField::fromString("shape_min_axis: 0.2\nshape_max_axis: 0.1\n", "map.yaml"));
+    ADD_FAILURE() << "shape_min_axis > shape_max_axis was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("shape_min_axis"), std::string::npos) << e.what();
+  }
+}
 
 std::vector<Vec3> fibonacciSphere(const Vec3& c, const Vec3& axes, int n) {
   std::vector<Vec3> out;
@@ -176,14 +192,14 @@ const Vec3 kLeft(0.0, -0.03375, 0.5);
 const Vec3 kRight(0.0, 0.03375, 0.5);
 
 TEST(FruitInstances, TouchingFruitsSeenApartAreTwoInstances) {
-  RoiMap map;
+  FruitMap map;
   for (const Vec3& eye : {Vec3(-0.4, 0.0, 0.5), Vec3(-0.3, -0.2, 0.6), Vec3(-0.3, 0.2, 0.4), Vec3(0.0, 0.0, 0.9)}) {
     LabelledScan scan = frameOf(eye);
     visibleSide(kLeft, 0.03, eye, 1, scan);
     visibleSide(kRight, 0.03, eye, 2, scan);
     map.insert(scan);
   }
-  ASSERT_EQ(map.clusters().size(), 1U);  // what the paper's clustering sees: one blob
+  ASSERT_EQ(map.roi().clusters().size(), 1U);  // what the paper's clustering sees: one blob
   const std::vector<FruitInstance> fruits = map.fruitInstances();
   ASSERT_EQ(fruits.size(), 2U);
   const double truth = 4.0 / 3.0 * std::numbers::pi * std::pow(0.03, 3);
@@ -198,8 +214,8 @@ TEST(FruitInstances, TouchingFruitsSeenApartAreTwoInstances) {
 // The map caches its instances and the tracker memoises shape fits: a map asked after every frame
 // (warm caches) ends with exactly the instances of one asked only at the end (every fit fresh).
 TEST(FruitInstances, CachedAndMemoisedInstancesAreTheFreshOnesExactly) {
-  RoiMap warm;
-  RoiMap cold;
+  FruitMap warm;
+  FruitMap cold;
   const Vec3 far(0.3, 0.2, 0.45);
   const std::vector<Vec3> eyes{Vec3(-0.4, 0.0, 0.5), Vec3(-0.3, -0.2, 0.6), Vec3(-0.3, 0.2, 0.4), Vec3(0.0, 0.0, 0.9)};
   for (std::size_t k = 0; k < eyes.size(); ++k) {
@@ -234,9 +250,9 @@ TEST(FruitInstances, CachedAndMemoisedInstancesAreTheFreshOnesExactly) {
 TEST(FruitInstances, OneSegmentOverBothFirstIsSplitWhenFramesShowThemApart) {
   // The split of oversized parts off (it would part the first frame's pair by its shape, as the
   // next test shows), so that the later frames' votes are what parts them.
-  MapParams params;
+  FruitMapParams params;
   params.instances.apart_share = 10.0;
-  RoiMap map(params);
+  FruitMap map(params);
   LabelledScan merged = frameOf(Vec3(-0.4, 0.0, 0.5));
   visibleSide(kLeft, 0.03, merged.origin, 1, merged);
   visibleSide(kRight, 0.03, merged.origin, 1, merged);  // the first frame's segmentation failed
@@ -258,9 +274,9 @@ TEST(FruitInstances, APairSeenAsOneSegmentFromOneSideIsSplitBySize) {
   // One frame, one segment over both fruits of the pair: one shape over their facing sides is
   // larger than any fruit, and its halves' shapes lie a fruit's width apart: two fruits.
   const auto fruitsWith = [](double apart_share) {
-    MapParams params;
+    FruitMapParams params;
     params.instances.apart_share = apart_share;
-    RoiMap map(params);
+    FruitMap map(params);
     LabelledScan merged = frameOf(Vec3(-0.4, 0.0, 0.5));
     visibleSide(kLeft, 0.03, merged.origin, 1, merged);
     visibleSide(kRight, 0.03, merged.origin, 1, merged);
@@ -268,7 +284,7 @@ TEST(FruitInstances, APairSeenAsOneSegmentFromOneSideIsSplitBySize) {
     return map.fruitInstances();
   };
   ASSERT_EQ(fruitsWith(10.0).size(), 1U);  // the premise: without the size split it is one
-  const std::vector<FruitInstance> fruits = fruitsWith(MapParams{}.instances.apart_share);
+  const std::vector<FruitInstance> fruits = fruitsWith(FruitMapParams{}.instances.apart_share);
   ASSERT_EQ(fruits.size(), 2U);
   EXPECT_LT(fruits[0].center().y() * fruits[1].center().y(), 0.0);
   for (const FruitInstance& f : fruits) EXPECT_LT(std::abs(std::abs(f.center().y()) - 0.03375), 0.01) << "instance " << f.id;
@@ -277,7 +293,7 @@ TEST(FruitInstances, APairSeenAsOneSegmentFromOneSideIsSplitBySize) {
 TEST(FruitInstances, APairNoFrameShowsApartIsSplitByItsShape) {
   // Every frame's segmentation fails (one segment over both): the part's fitted shape is twice as
   // long as it is wide, so it is split along its long axis.
-  RoiMap map;
+  FruitMap map;
   for (const Vec3& eye : {Vec3(-0.4, 0.0, 0.5), Vec3(-0.3, 0.0, 0.8), Vec3(-0.3, 0.0, 0.2)}) {
     LabelledScan scan = frameOf(eye);
     visibleSide(kLeft, 0.03, eye, 1, scan);
@@ -291,7 +307,7 @@ TEST(FruitInstances, APairNoFrameShowsApartIsSplitByItsShape) {
 }
 
 TEST(FruitInstances, OneFruitCutByAStemInOneFrameStaysOne) {
-  RoiMap map;
+  FruitMap map;
   const Vec3 c(0.0, 0.0, 0.5);
   const Vec3 eye(-0.4, 0.0, 0.5);
   LabelledScan cut = frameOf(eye);
@@ -311,7 +327,7 @@ TEST(FruitInstances, OneFruitCutByAStemInOneFrameStaysOne) {
 TEST(FruitInstances, OneFruitSeenInPiecesAroundALeafIsOne) {
   // A leaf hides a vertical strip 3 cm wide across the fruit's middle from every camera: frames
   // from the left see its left piece, frames from the right its right piece, a gap between them.
-  RoiMap map;
+  FruitMap map;
   const Vec3 c(0.0, 0.0, 0.5);
   for (const Vec3& eye : {Vec3(-0.35, -0.25, 0.5), Vec3(-0.3, -0.3, 0.6), Vec3(-0.35, 0.25, 0.5), Vec3(-0.3, 0.3, 0.4)}) {
     LabelledScan scan = frameOf(eye);
@@ -332,7 +348,7 @@ TEST(FruitInstances, OneFruitSeenInPiecesAroundALeafIsOne) {
 
 TEST(FruitInstances, TwoFruitsEachSeenFromItsOwnSideStayTwo) {
   // Fruits 9 cm apart, never in one frame: one shape through both would be 15 cm long.
-  RoiMap map;
+  FruitMap map;
   const Vec3 left(0.0, -0.045, 0.5);
   const Vec3 right(0.0, 0.045, 0.5);
   for (const auto& [centre, eye] : {std::pair{left, Vec3(-0.35, -0.2, 0.5)}, std::pair{right, Vec3(-0.35, 0.2, 0.5)}}) {
@@ -350,7 +366,7 @@ TEST(FruitInstances, ABandSeenAcrossStackedFruitsIsSharedOutBetweenThem) {
   // from the other side leaves hide all but a band across their contact, which shows no depth
   // edge and comes as one segment. No voxel of the band was labelled before, so it starts an
   // instance of its own, half on each fruit, which must end shared out between the two.
-  RoiMap map;
+  FruitMap map;
   const Vec3 lower(0.0, 0.0, 0.5);
   const Vec3 upper(0.0, 0.0, 0.5675);
   const double contact = 0.53375;
@@ -386,9 +402,9 @@ TEST(FruitInstances, AFruitLargerThanTheSizeRuleIsNotSplitIntoTwo) {
   // two, but the halves are no two fruit-sized shapes side by side, so it stays one fruit.
   const Vec3 c(0.0, 0.0, 0.5);
   const auto fruitsWith = [&](double apart_share) {
-    MapParams params;
+    FruitMapParams params;
     params.instances.apart_share = apart_share;
-    RoiMap map(params);
+    FruitMap map(params);
     for (const Vec3& eye : {Vec3(-0.5, 0.0, 0.5), Vec3(-0.45, -0.15, 0.6), Vec3(-0.45, 0.15, 0.4)}) {
       LabelledScan scan = frameOf(eye);
       visibleSide(c, 0.055, eye, 1, scan);
@@ -396,13 +412,13 @@ TEST(FruitInstances, AFruitLargerThanTheSizeRuleIsNotSplitIntoTwo) {
     }
     return map.fruitInstances();
   };
-  const std::vector<FruitInstance> fruits = fruitsWith(MapParams{}.instances.apart_share);
+  const std::vector<FruitInstance> fruits = fruitsWith(FruitMapParams{}.instances.apart_share);
   ASSERT_EQ(fruits.size(), 1U);
   EXPECT_LT((fruits[0].center() - c).norm(), 0.01);
 }
 
 TEST(FruitInstances, ClearForgetsEverythingAndUnsegmentedScansGiveOnePerPart) {
-  RoiMap map;
+  FruitMap map;
   LabelledScan scan = frameOf(Vec3(-0.4, 0.0, 0.5));
   visibleSide(Vec3(0, 0, 0.5), 0.03, scan.origin, 1, scan);
   visibleSide(Vec3(0, 0.3, 0.5), 0.03, scan.origin, 2, scan);
@@ -423,4 +439,4 @@ TEST(FruitInstances, ClearForgetsEverythingAndUnsegmentedScansGiveOnePerPart) {
 
 
 }  // namespace
-}  // namespace fruitcover::map
+}  // namespace fruitcover::fruits

@@ -1,4 +1,4 @@
-#include "fruitcover/map/fruit_instances.hpp"
+#include "fruitcover/fruits/fruit_instances.hpp"
 
 #include <Eigen/Eigenvalues>
 #include <tbb/parallel_for.h>
@@ -14,7 +14,7 @@
 #include <set>
 #include <unordered_set>
 
-namespace fruitcover::map {
+namespace fruitcover::fruits {
 namespace {
 
 using Key = octomap::OcTreeKey;
@@ -40,14 +40,14 @@ void forEachInstanceNeighbour(const Key& key, Visit&& visit) {
 // The direction from the known free space beside `members` into them (unit; zero when no face
 // neighbour is known free). The cameras saw these voxels from their free side, so a fruit's centre
 // lies the other way: a stand-in for the view direction where no segment recorded one.
-Vec3 inwardFromFreeSpace(const RoiOcTree& tree, const std::vector<Key>& members) {
+Vec3 inwardFromFreeSpace(const map::RoiOcTree& tree, const std::vector<Key>& members) {
   static constexpr std::array<std::array<int, 3>, 6> kFaces{{{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}}};
   Vec3 outward = Vec3::Zero();
   for (const Key& key : members) {
     for (const auto& d : kFaces) {
       const Key n(static_cast<octomap::key_type>(key[0] + d[0]), static_cast<octomap::key_type>(key[1] + d[1]),
                   static_cast<octomap::key_type>(key[2] + d[2]));
-      const RoiOcTreeNode* node = tree.search(n);
+      const map::RoiOcTreeNode* node = tree.search(n);
       if (node != nullptr && !tree.isNodeOccupied(node)) outward += Vec3(d[0], d[1], d[2]);
     }
   }
@@ -218,7 +218,7 @@ int FruitInstanceTracker::labelOf(const VoxelRecord& record, const std::vector<i
   return best;
 }
 
-void FruitInstanceTracker::insert(const RoiOcTree& tree, const LabelledScan& scan) {
+void FruitInstanceTracker::insert(const map::RoiOcTree& tree, const LabelledScan& scan) {
   if (scan.roi.size() != scan.points.size()) return;
   const bool segmented = scan.segment.size() == scan.points.size();
   std::map<std::uint16_t, std::vector<Key>> segments;
@@ -342,7 +342,7 @@ void FruitInstanceTracker::insert(const RoiOcTree& tree, const LabelledScan& sca
   }
 }
 
-std::vector<FruitInstance> FruitInstanceTracker::instances(const RoiOcTree& tree, const octomap::KeySet& roi_voxels,
+std::vector<FruitInstance> FruitInstanceTracker::instances(const map::RoiOcTree& tree, const octomap::KeySet& roi_voxels,
                                                            const ShapeFitParams& fit) const {
   {
     const std::lock_guard lock(memo_->mutex);
@@ -448,7 +448,7 @@ std::vector<FruitInstance> FruitInstanceTracker::instances(const RoiOcTree& tree
   return out;
 }
 
-Vec3 FruitInstanceTracker::observedPoint(const RoiOcTree& tree, const Key& key) const {
+Vec3 FruitInstanceTracker::observedPoint(const map::RoiOcTree& tree, const Key& key) const {
   const auto it = voxels_.find(key);
   if (it != voxels_.end() && it->second.points > 0) return it->second.point_sum / it->second.points;
   const octomap::point3d c = tree.keyToCoord(key);
@@ -860,7 +860,7 @@ double FruitInstanceTracker::explainedShare(const Superellipsoid& shape, const s
   return static_cast<double>(explained) / static_cast<double>(points.size());
 }
 
-FruitInstance FruitInstanceTracker::makeInstance(const RoiOcTree& tree, const Candidate& c) {
+FruitInstance FruitInstanceTracker::makeInstance(const map::RoiOcTree& tree, const Candidate& c) {
   FruitInstance instance;
   instance.id = c.id;
   instance.voxels = c.members;
@@ -891,4 +891,4 @@ FruitInstance FruitInstanceTracker::makeInstance(const RoiOcTree& tree, const Ca
   return instance;
 }
 
-}  // namespace fruitcover::map
+}  // namespace fruitcover::fruits
