@@ -209,6 +209,33 @@ TEST_F(BadInput, YamlDuplicatesColoursAndCountsAreRefused) {
   expectRefused("run --check --map-config " + quoted(dir_ / "map.yaml"), {"map.yaml", "clamp_min"});
 }
 
+// Issue 35, item 1: a recursive alias crashed every YAML reader (SIGSEGV) and an alias bomb ran
+// for minutes; both are refused with the file named, in every kind of YAML input.
+TEST_F(BadInput, RecursiveAliasesAndAliasBombsAreRefusedEverywhere) {
+  write(dir_ / "a.yaml", "a: &x [*x]\n");
+  const std::string a = quoted(dir_ / "a.yaml");
+  expectRefused("run --check --config " + a, {"a.yaml", "nested deeper than"});
+  expectRefused("run --check --planner-config " + a, {"a.yaml", "nested deeper than"});
+  expectRefused("run --check --map-config " + a, {"a.yaml", "nested deeper than"});
+  expectRefused("scene-info --world " + a, {"a.yaml", "nested deeper than"});
+  expectRefused("generate-plant --params " + a + " --out " + quoted(dir_ / "p.obj"), {"a.yaml", "nested deeper than"});
+  expectRefused("experiment " + a + " --out " + quoted(dir_ / "e"), {"a.yaml", "nested deeper than"});
+  expectRefused("run --check --set 'trial.budget=&x [*x]'", {"--set", "nested deeper than"});
+  std::string laughs = "a: &a [x, x, x, x, x, x, x, x, x, x]\n";
+  for (char level = 'b'; level <= 'j'; ++level) {
+    laughs += std::string(1, level) + ": &" + level + " [";
+    for (int i = 0; i < 10; ++i) laughs += std::string(i ? ", *" : "*") + static_cast<char>(level - 1);
+    laughs += "]\n";
+  }
+  write(dir_ / "laughs.yaml", laughs);
+  const auto start = std::chrono::steady_clock::now();
+  expectRefused("run --check --config " + quoted(dir_ / "laughs.yaml"), {"laughs.yaml", "expands to more than"});
+  expectRefused("scene-info --world " + quoted(dir_ / "laughs.yaml"), {"laughs.yaml", "expands to more than"});
+  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(20));
+  write(dir_ / "two.yaml", "trial: {budget: 30}\n---\ntrial: {budget: 40}\n");
+  expectRefused("run --check --config " + quoted(dir_ / "two.yaml"), {"two.yaml", "line 3", "a second YAML document"});
+}
+
 // --- experiments --------------------------------------------------------------------------
 
 TEST_F(BadInput, ExperimentsCheckScenesAndVariantsBeforeTheFirstTrial) {

@@ -11,28 +11,61 @@
 namespace fruitcover {
 namespace {
 
-// yaml-cpp keeps a map's duplicate keys and answers lookups with the first, so a key given twice
-// would be silently half-ignored: refuse it, naming the line and the field.
-void rejectDuplicateKeys(const YAML::Node& node, const std::string& source, const std::string& field) {
-  if (node.IsMap()) {
-    std::vector<std::string> seen;
-    for (const auto& entry : node) {
-      const std::string key = entry.first.IsScalar() ? entry.first.Scalar() : std::string("(complex key)");
-      const std::string child = field.empty() ? key : field + "." + key;
-      if (std::find(seen.begin(), seen.end(), key) != seen.end()) {
-        throw InputError(fmt::format("{}: line {}: {}: the key is given twice", source, entry.first.Mark().line + 1, child));
-      }
-      seen.push_back(key);
-      rejectDuplicateKeys(entry.second, source, child);
-    }
-  } else if (node.IsSequence()) {
-    for (std::size_t i = 0; i < node.size(); ++i) rejectDuplicateKeys(node[i], source, fmt::format("{}[{}]", field, i));
-  }
-}
+// Bounds of a document as its readers walk it, aliases expanded. yaml-cpp resolves an alias to the
+// node it names, so `a: &x [*x]` is a list that holds itself (every walk recurses forever) and
+// ten levels of ten aliases ("billion laughs", 480 bytes) expand to 10^10 nodes. No file of ours
+// comes near either bound: the largest, a 100 m row's scene, holds a few ten thousand nodes.
+constexpr int kMaxYamlDepth = 64;
+constexpr std::size_t kMaxYamlNodes = 2'000'000;
 
+// Walks the document once, aliases expanded, within the bounds above; and, since yaml-cpp keeps a
+// map's duplicate keys and answers lookups with the first (a key given twice would be silently
+// half-ignored), refuses a key given twice, naming the line and the field.
+class DocumentCheck {
+ public:
+  explicit DocumentCheck(const std::string& source) : source_(source) {}
+
+  void walk(const YAML::Node& node, const std::string& field, int depth) {
+    if (++nodes_ > kMaxYamlNodes) {
+      throw InputError(fmt::format("{}: the document expands to more than {} nodes (aliases of aliases?); refused",
+                                   source_, kMaxYamlNodes));
+    }
+    if (depth > kMaxYamlDepth) {
+      throw InputError(fmt::format("{}: line {}: {}: nested deeper than {} levels (an alias that holds itself?); "
+                                   "refused",
+                                   source_, node.Mark().line + 1, field.empty() ? "(document)" : field, kMaxYamlDepth));
+    }
+    if (node.IsMap()) {
+      std::vector<std::string> seen;
+      for (const auto& entry : node) {
+        const std::string key = entry.first.IsScalar() ? entry.first.Scalar() : std::string("(complex key)");
+        const std::string child = field.empty() ? key : field + "." + key;
+        if (std::find(seen.begin(), seen.end(), key) != seen.end()) {
+          throw InputError(fmt::format("{}: line {}: {}: the key is given twice", source_, entry.first.Mark().line + 1, child));
+        }
+        seen.push_back(key);
+        walk(entry.first, child, depth + 1);
+        walk(entry.second, child, depth + 1);
+      }
+    } else if (node.IsSequence()) {
+      for (std::size_t i = 0; i < node.size(); ++i) walk(node[i], fmt::format("{}[{}]", field, i), depth + 1);
+    }
+  }
+
+ private:
+  const std::string& source_;
+  std::size_t nodes_ = 0;
+};
+
+// One document: a second one (after `---`) would be ignored by every reader, so it is refused.
 YAML::Node checkedLoad(const std::string& text, const std::string& source) {
-  YAML::Node node = YAML::Load(text);
-  rejectDuplicateKeys(node, source, "");
+  std::vector<YAML::Node> documents = YAML::LoadAll(text);
+  if (documents.size() > 1) {
+    throw InputError(fmt::format("{}: line {}: a second YAML document (after ---); one document is expected", source,
+                                 documents[1].Mark().line + 1));
+  }
+  YAML::Node node = documents.empty() ? YAML::Node() : documents.front();
+  DocumentCheck(source).walk(node, "", 0);
   return node;
 }
 

@@ -4,6 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include <fmt/format.h>
+
+#include <chrono>
 #include <functional>
 
 namespace fruitcover {
@@ -51,6 +54,37 @@ TEST(YamlField, SyntaxErrorNamesLine) {
 
 TEST(YamlField, MissingFile) {
   EXPECT_EQ(errorOf([] { YamlField::loadFile("/nonexistent/x.yaml"); }), "/nonexistent/x.yaml: file not found");
+}
+
+// Issue 35, item 1: an alias that holds itself recursed without end (SIGSEGV) in every reader, and
+// ten levels of ten aliases ran for more than 30 s; both are refused at once, naming the source.
+TEST(YamlField, RecursiveAliasesAndAliasBombsAreRefused) {
+  for (const char* recursive : {"a: &x [*x]\n", "&x {a: *x}\n", "a: &x {b: [1, *x]}\n"}) {
+    const std::string message = errorOf([&] { YamlField::fromString(recursive, "a.yaml"); });
+    EXPECT_NE(message.find("a.yaml"), std::string::npos) << recursive << ": " << message;
+    EXPECT_NE(message.find("nested deeper than"), std::string::npos) << recursive << ": " << message;
+  }
+  std::string laughs = "a: &a [x, x, x, x, x, x, x, x, x, x]\n";
+  for (char level = 'b'; level <= 'j'; ++level) {
+    const char below = static_cast<char>(level - 1);
+    laughs += fmt::format("{0}: &{0} [*{1}, *{1}, *{1}, *{1}, *{1}, *{1}, *{1}, *{1}, *{1}, *{1}]\n", level, below);
+  }
+  ASSERT_LT(laughs.size(), 600U);
+  const auto start = std::chrono::steady_clock::now();
+  const std::string message = errorOf([&] { YamlField::fromString(laughs, "laughs.yaml"); });
+  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(5));
+  EXPECT_NE(message.find("laughs.yaml: the document expands to more than"), std::string::npos) << message;
+  // Aliases that expand to little are fine (YAML users share anchors legitimately).
+  const YamlField shared = YamlField::fromString("base: &b {x: 1}\none: *b\ntwo: *b\n", "ok.yaml");
+  EXPECT_DOUBLE_EQ(shared["two"]["x"].asDouble(), 1.0);
+}
+
+// Issue 35, item 10: a second document after `---` was ignored by every reader.
+TEST(YamlField, ASecondDocumentIsRefused) {
+  const std::string message = errorOf([] { YamlField::fromString("a: 1\n---\na: 2\n", "two.yaml"); });
+  EXPECT_NE(message.find("two.yaml: line 3: a second YAML document"), std::string::npos) << message;
+  EXPECT_NO_THROW(YamlField::fromString("---\na: 1\n", "one.yaml"));
+  EXPECT_NO_THROW(YamlField::fromString("", "empty.yaml"));
 }
 
 }  // namespace

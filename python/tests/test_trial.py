@@ -148,3 +148,13 @@ def test_seeds_past_the_declared_range_are_refused_as_on_the_command_line():
         fruitcover.run_trial(scenario="paper-1", seed=2**62 + 1, budget=1)
     with pytest.raises(fruitcover.InputError, match=r"trial.seed"):
         fruitcover.run_trial(scenario="paper-1", set=["trial.seed=4611686018427387905"], budget=1)
+
+
+def test_recursive_yaml_aliases_are_refused_not_a_crash(tmp_path):
+    # Issue 35, item 1: `a: &x [*x]` crashed every YAML reader (SIGSEGV).
+    with pytest.raises(ValueError, match="nested deeper than"):
+        fruitcover.run_trial(scenario="paper-1", budget=1, set=["trial.budget=&x [*x]"])
+    config = tmp_path / "map.yaml"
+    config.write_text("a: &x [*x]\n")
+    with pytest.raises(ValueError, match="map.yaml"):
+        fruitcover.RoiMap(config=str(config))

@@ -92,8 +92,8 @@ YamlField asYaml(const std::string& node, const ParamList& params, const ConfigN
           } else if constexpr (std::is_same_v<V, std::string>) {
             if (list) {
               try {
-                map[name] = YAML::Load(v);
-              } catch (const YAML::Exception&) {
+                map[name] = YamlField::fromString(v, node + ": " + name).node();  // bounded (aliases)
+              } catch (const InputError&) {
                 throw ParamError(fmt::format("{}: {}: expected a list of strings or its YAML text, got '{}'", node, name, v));
               }
             } else {

@@ -1,0 +1,3 @@
+trial: {budget: 30}
+---
+trial: {budget: 40}
