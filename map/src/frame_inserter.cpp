@@ -65,6 +65,13 @@ class BrickMap {
     codes_.clear();
   }
 
+  /// Whether brick (bx, by, bz) lies in the indexed box.
+  bool contains(int bx, int by, int bz) const {
+    return bx >= lo_.x() && by >= lo_.y() && bz >= lo_.z() && bx - lo_.x() < dims_.x() && by - lo_.y() < dims_.y() &&
+           bz - lo_.z() < dims_.z();
+  }
+
+  /// The slot of brick (bx, by, bz), which must lie in the box (contains).
   std::uint32_t slot(int bx, int by, int bz) {
     const std::size_t i = static_cast<std::size_t>(bx - lo_.x()) +
                           static_cast<std::size_t>(dims_.x()) *
@@ -100,6 +107,9 @@ class BrickMap {
   std::vector<Brick> pool_;
   std::vector<std::uint64_t> codes_;
 };
+
+// Bricks along each key axis (16-bit keys, 8 keys a brick).
+constexpr int kBricksPerAxis = 1 << 13;
 
 // Bits of a 3-bit value spread to every third position (local Morton index).
 constexpr unsigned kSpread3[8] = {0, 1, 8, 9, 64, 65, 72, 73};
@@ -170,7 +180,13 @@ class FreeKeyBatch {
     const auto y = static_cast<unsigned>((packed >> 16U) & 0xFFFFU);
     const auto z = static_cast<unsigned>(packed >> 32U);
     const unsigned index = brickBitIndex(x, y, z);
-    Brick& brick = map.brick(map.slot(static_cast<int>(x >> 3U), static_cast<int>(y >> 3U), static_cast<int>(z >> 3U)));
+    const int bx = static_cast<int>(x >> 3U);
+    const int by = static_cast<int>(y >> 3U);
+    const int bz = static_cast<int>(z >> 3U);
+    if (!map.contains(bx, by, bz)) [[unlikely]] {
+      return;  // a walk wrapped at the tree's edge (see the brick box in FrameInserter::insert)
+    }
+    Brick& brick = map.brick(map.slot(bx, by, bz));
     brick.free[index >> 6U] |= std::uint64_t{1} << (index & 63U);
   }
 
@@ -490,6 +506,13 @@ InsertStats FrameInserter::insert(RoiOcTree& tree, const Eigen::Vector3d& origin
       brick_hi = brick_hi.cwiseMax(b);
     }
   }
+  // One brick of margin on every side: a ray whose end point lies on a voxel face can step one
+  // voxel past its end key before its length stops it (OctoMap's computeRayKeys does the same, and
+  // that voxel is updated as free there too), which leaves the box of the end keys when the end
+  // key is a brick's first or last. Clamped to the key range; keys that still fall outside (a
+  // walk wrapping at the tree's edge, ±327 m at 1 cm) are dropped by BrickMap::slot.
+  brick_lo = (brick_lo - Eigen::Vector3i::Ones()).cwiseMax(0);
+  brick_hi = (brick_hi + Eigen::Vector3i::Ones()).cwiseMin(kBricksPerAxis - 1);
   const Eigen::Vector3i brick_dims = brick_hi - brick_lo + Eigen::Vector3i::Ones();
   // A ray of at most range_limit walks at most that far along each axis.
   const auto max_ray_keys = static_cast<std::size_t>(3.0 * (range_limit / tree.getResolution() + 2.0));

@@ -145,6 +145,82 @@ TEST(FrameInserter, SameOccupancyAsStockInsertPointCloud) {
   EXPECT_EQ(ours.tree().calcNumNodes(), ours.tree().size());
 }
 
+// Every voxel either tree knows has the same log-odds, bit for bit; returns how many differ.
+std::size_t differingVoxels(const RoiMap& ours, const octomap::OcTree& stock) {
+  std::size_t differing = 0;
+  for (auto it = stock.begin_leafs(); it != stock.end_leafs(); ++it) {
+    const int side = 1 << (16 - it.getDepth());
+    const int half = side / 2;
+    for (int dz = 0; dz < side; ++dz) {
+      for (int dy = 0; dy < side; ++dy) {
+        for (int dx = 0; dx < side; ++dx) {
+          const octomap::OcTreeKey k(static_cast<octomap::key_type>(it.getKey()[0] - half + dx),
+                                     static_cast<octomap::key_type>(it.getKey()[1] - half + dy),
+                                     static_cast<octomap::key_type>(it.getKey()[2] - half + dz));
+          const RoiOcTreeNode* node = ours.tree().search(k);
+          differing += (node == nullptr || node->getLogOdds() != it->getLogOdds()) ? 1 : 0;
+        }
+      }
+    }
+  }
+  for (auto it = ours.tree().begin_leafs(); it != ours.tree().end_leafs(); ++it) {
+    differing += stock.search(it.getKey()) == nullptr ? 1 : 0;
+  }
+  return differing;
+}
+
+// Issue 35, item 2: `insert_points([0, 0, 0.5], [[0, 1, 0]])` corrupted the heap (double free when
+// the inserter went): a ray whose end lies on a voxel face walks one voxel past its end key, out
+// of the box of bricks the inserter had indexed. Small random clouds from any origin, with
+// coordinates on the voxel grid (faces) and off it, must give stock OctoMap's map exactly.
+TEST(FrameInserter, SmallCloudsFromAnyOriginMatchStockOctoMap) {
+  Rng rng(35);
+  const auto coordinate = [&](double lo, double hi) {
+    // Half on the 5 cm grid (voxel faces and centres at 1 cm), half anywhere.
+    const double x = rng.uniform(lo, hi);
+    return rng.uniform() < 0.5 ? std::round(x * 20.0) / 20.0 : x;
+  };
+  for (int trial = 0; trial < 300; ++trial) {
+    RoiMap ours;
+    octomap::OcTree stock(0.01);
+    stock.setProbHit(0.7);
+    stock.setProbMiss(0.4);
+    stock.setClampingThresMin(0.1192);
+    stock.setClampingThresMax(0.971);
+    LabelledScan scan;
+    scan.origin = Vec3(coordinate(-2, 2), coordinate(-2, 2), coordinate(-1, 2));
+    const int n = 1 + static_cast<int>(rng.uniformIndex(10));
+    octomap::Pointcloud cloud;
+    for (int i = 0; i < n; ++i) {
+      const Eigen::Vector3f p(static_cast<float>(coordinate(-3, 3)), static_cast<float>(coordinate(-3, 3)),
+                              static_cast<float>(coordinate(-1, 3)));
+      scan.points.push_back(p);
+      cloud.push_back(p.x(), p.y(), p.z());
+    }
+    ours.insert(scan);
+    stock.insertPointCloud(cloud, octomap::point3d(static_cast<float>(scan.origin.x()), static_cast<float>(scan.origin.y()),
+                                                   static_cast<float>(scan.origin.z())));
+    ASSERT_EQ(differingVoxels(ours, stock), 0U) << "trial " << trial;
+  }
+  // The issue's cases.
+  for (const Eigen::Vector3f& end : {Eigen::Vector3f(0, 1, 0), Eigen::Vector3f(1, 0, 0), Eigen::Vector3f(0.5f, 1, 0)}) {
+    RoiMap ours;
+    octomap::OcTree stock(0.01);
+    stock.setProbHit(0.7);
+    stock.setProbMiss(0.4);
+    stock.setClampingThresMin(0.1192);
+    stock.setClampingThresMax(0.971);
+    LabelledScan scan;
+    scan.origin = Vec3(0, 0, 0.5);
+    scan.points = {end};
+    ours.insert(scan);
+    octomap::Pointcloud cloud;
+    cloud.push_back(end.x(), end.y(), end.z());
+    stock.insertPointCloud(cloud, octomap::point3d(0, 0, 0.5f));
+    EXPECT_EQ(differingVoxels(ours, stock), 0U) << end.transpose();
+  }
+}
+
 TEST(FrameInserter, DeterministicWithAnyThreadCount) {
   const auto scans = randomScans(3, 9);
   const auto bytes = [&](int threads) {

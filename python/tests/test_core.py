@@ -118,6 +118,26 @@ def test_map_points_and_log_odds():
         roi_map.insert_points([0, 0, 0], np.zeros((3, 2)))
 
 
+def test_map_small_clouds_from_any_origin():
+    # Issue 35, item 2: a ray ending on a voxel face ([0, 0, 0.5] to [0, 1, 0]) wrote past the
+    # inserter's index ("double free or corruption" when the map went). Run under ASan in CI.
+    for end in ([0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.5, 1.0, 0.0]):
+        roi_map = fruitcover.RoiMap()
+        assert roi_map.insert_points(np.array([0.0, 0.0, 0.5]), np.array([end])) == 1
+        assert roi_map.state(end) == "occupied"
+        del roi_map
+    rng = np.random.default_rng(35)
+    for _ in range(200):
+        roi_map = fruitcover.RoiMap()
+        origin = np.round(rng.uniform(-2, 2, 3) * 20) / 20
+        points = rng.uniform(-3, 3, (int(rng.integers(1, 11)), 3))
+        on_grid = rng.uniform(size=points.shape) < 0.5  # voxel faces and centres
+        points[on_grid] = np.round(points[on_grid] * 20) / 20
+        assert roi_map.insert_points(origin, points.astype(np.float32)) == len(points)
+        for p in points.astype(np.float32):
+            assert roi_map.state(p.astype(float)) == "occupied"
+
+
 def test_robot_kinematics_round_trip_and_planning(paper1):
     robot = fruitcover.Robot(arm="ur5", base="static")
     assert robot.dof == 6
