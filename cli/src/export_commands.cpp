@@ -20,6 +20,7 @@ CommandRunner addExportSceneCommand(CLI::App& app) {
   command->add_option("--out", *out, "output mesh file; its extension picks the format")->required();
   command->add_flag("--plants-only", *plants_only, "leave out the floor, walls and other structure");
   return [options, out, plants_only]() {
+    scene::requireWritableMesh(*out);
     scene::MeshLibrary meshes;
     const scene::Scene s = scene::loadScene(options->request(), meshes);
     scene::TriangleMesh merged;
@@ -50,6 +51,7 @@ CommandRunner addGeneratePlantCommand(CLI::App& app) {
   command->add_flag("--no-fruits", *no_fruits, "a plant without fruits");
   command->add_option("--out", *out, "output mesh file (.gltf, .glb, .obj, .ply, .stl)")->required();
   return [params_file, seed, no_fruits, out]() {
+    scene::requireWritableMesh(*out);
     scene::PlantParams params = params_file->empty() ? scene::PlantParams() : scene::PlantParams::fromFile(*params_file);
     if (*no_fruits) {
       params.fruit_count = scene::Range{0, 0};

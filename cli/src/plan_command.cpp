@@ -68,6 +68,8 @@ CommandRunner addPlanCommand(CLI::App& app) {
   command->add_flag("--straight", *straight, "move the camera on a straight line (falls back to planning)");
   command->add_flag("--json", *json, "print the result as JSON");
   return [=]() {
+    // Outputs first: a trajectory that cannot be written must not follow a printed "ok": true.
+    if (!trajectory->empty()) requireWritableFile(*trajectory);
     const Pose goal = parseLookAt(*look_at, "--look-at");
     scene::MeshLibrary meshes;
     const scene::Scene s = scene::loadScene(options->request(), meshes);

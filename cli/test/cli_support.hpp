@@ -36,9 +36,10 @@ inline std::string fileBytes(const std::filesystem::path& p) {
   return std::string(std::istreambuf_iterator<char>(in), {});
 }
 
-/// Runs `fruitcover ARGS` through the shell, both streams into `output`.
-inline Result run(const std::string& args) {
-  const std::string command = std::string(FRUITCOVER_EXE) + " " + args + " 2>&1";
+/// Runs `fruitcover ARGS` through the shell, both streams into `output`; `shell_prefix` (shell
+/// commands ending in "; ") runs first, e.g. to limit the file size the program may write.
+inline Result run(const std::string& args, const std::string& shell_prefix = "") {
+  const std::string command = shell_prefix + std::string(FRUITCOVER_EXE) + " " + args + " 2>&1";
   Result result;
   FILE* pipe = popen(command.c_str(), "r");
   if (pipe == nullptr) return result;

@@ -7,6 +7,7 @@
 #include <cerrno>
 #include <fcntl.h>
 #include <cstdio>
+#include <stdio.h>  // renameat2, RENAME_EXCHANGE (glibc 2.28+)
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -21,10 +22,31 @@ namespace {
 // The cause of the last failed call, never "Success": a short write with errno 0 is a full disk.
 std::string lastError() { return errno != 0 ? std::strerror(errno) : "short write (is the disk full?)"; }
 
+// An output path that names a device, FIFO or socket would be replaced by a regular file (as root,
+// /dev/null itself): refused. A symbolic link counts as what it points to.
+void requireReplaceable(const std::filesystem::path& path) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::file_status status = fs::status(path, ec);
+  if (fs::is_directory(status)) {
+    throw InputError(fmt::format("{}: is a folder, expected a file name to write", path.string()));
+  }
+  if (fs::exists(status) && !fs::is_regular_file(status)) {
+    const char* kind = fs::is_character_file(status) || fs::is_block_file(status) ? "a device"
+                       : fs::is_fifo(status)                                     ? "a FIFO"
+                       : fs::is_socket(status)                                   ? "a socket"
+                                                                                 : "not a regular file";
+    throw InputError(fmt::format("{}: exists and is {}, not a regular file; writing would replace it (give another "
+                                 "output)",
+                                 path.string(), kind));
+  }
+}
+
 }  // namespace
 
 void writeFileAtomic(const std::filesystem::path& path, std::string_view bytes) {
   namespace fs = std::filesystem;
+  requireReplaceable(path);
   std::error_code ec;
   if (path.has_parent_path()) {
     fs::create_directories(path.parent_path(), ec);
@@ -112,10 +134,17 @@ StagedFolder::StagedFolder(std::filesystem::path target) : target_(std::move(tar
   }
   const std::string prefix = "." + target_.filename().string() + ".staging-";
   for (const auto& entry : fs::directory_iterator(parent, ec)) {
-    const pid_t owner = stagingOwner(entry.path().filename().string(), prefix);
-    if (owner != 0 && owner != ::getpid() && ::kill(owner, 0) != 0 && errno == ESRCH) {
-      fs::remove_all(entry.path(), ec);  // left by a process that was killed
+    const std::string name = entry.path().filename().string();
+    const pid_t owner = stagingOwner(name, prefix);
+    if (owner == 0 || owner == ::getpid() || ::kill(owner, 0) == 0 || errno != ESRCH) continue;
+    // Left by a process that was killed. Its `.old` folder is the previous results when the kill
+    // came between the two renames of a commit without RENAME_EXCHANGE: put back, not removed.
+    std::error_code missing;
+    if (name.ends_with(".old") && !fs::exists(target_, missing)) {
+      fs::rename(entry.path(), target_, ec);
+      if (!ec) continue;
     }
+    fs::remove_all(entry.path(), ec);
   }
   staging_ = parent / (prefix + std::to_string(::getpid()));
   fs::remove_all(staging_, ec);
@@ -135,6 +164,20 @@ StagedFolder::~StagedFolder() {
 void StagedFolder::commit() {
   namespace fs = std::filesystem;
   std::error_code ec;
+  if (fs::exists(target_, ec)) {
+    // One step: the new folder takes the target's place and the old one the staging name, so a
+    // reader or a kill never finds no folder at the target.
+    if (::renameat2(AT_FDCWD, staging_.c_str(), AT_FDCWD, target_.c_str(), RENAME_EXCHANGE) == 0) {
+      committed_ = true;
+      fs::remove_all(staging_, ec);  // the old results
+      return;
+    }
+    if (errno != EINVAL && errno != ENOSYS && errno != EOPNOTSUPP) {
+      throw InputError(fmt::format("{}: cannot replace the old folder: {}", target_.string(), std::strerror(errno)));
+    }
+    // A file system without the exchange (some network and FUSE ones): two renames, whose gap the
+    // next StagedFolder of this target closes by putting the `.old` folder back.
+  }
   const fs::path old = staging_.string() + ".old";
   fs::remove_all(old, ec);
   if (fs::exists(target_, ec)) {
@@ -154,9 +197,7 @@ void StagedFolder::commit() {
 void requireWritableFile(const std::filesystem::path& path) {
   namespace fs = std::filesystem;
   std::error_code ec;
-  if (fs::is_directory(path, ec)) {
-    throw InputError(fmt::format("{}: is a folder, expected a file name to write", path.string()));
-  }
+  requireReplaceable(path);
   const fs::path parent = path.has_parent_path() ? path.parent_path() : fs::path(".");
   fs::create_directories(parent, ec);
   if (ec) throw InputError(fmt::format("{}: cannot create folder: {}", parent.string(), ec.message()));

@@ -7,6 +7,7 @@
 #include <plplot/plstream.h>
 
 #include <algorithm>
+#include <string_view>
 #include <type_traits>
 
 #include <sys/statvfs.h>
@@ -181,6 +182,18 @@ void drawBars(const StackedBars& bars, const char* device, const fs::path& file)
              nullptr, nullptr, nullptr, nullptr);
 }
 
+// Whether a figure PLplot wrote ends as its format ends: Cairo's PNG and SVG writers ignore a
+// full disk, so a cut file would otherwise pass (PNG: the IEND chunk; SVG: the closing tag).
+bool figureComplete(const fs::path& file, const char* device) {
+  const std::string bytes = readFile(file);
+  if (std::string_view(device) == "pngcairo") {
+    static constexpr std::string_view kIend("\0\0\0\0IEND\xAE\x42\x60\x82", 12);
+    return bytes.ends_with(kIend);
+  }
+  const std::size_t end = bytes.find_last_not_of(" \t\r\n");
+  return end != std::string::npos && std::string_view(bytes).substr(0, end + 1).ends_with("</svg>");
+}
+
 // PLplot writes the file itself: draw into a temporary name beside the target, then rename.
 template <class Figure>
 void drawAtomically(const Figure& figure, const char* device, const fs::path& path) {
@@ -193,14 +206,16 @@ void drawAtomically(const Figure& figure, const char* device, const fs::path& pa
   } else {
     draw(figure, device, temp);
   }
-  if (!fs::is_regular_file(temp, ec) || fs::file_size(temp, ec) == 0) {
+  if (!fs::is_regular_file(temp, ec) || fs::file_size(temp, ec) == 0 || !figureComplete(temp, device)) {
     fs::remove(temp, ec);
     struct statvfs disk {};
     if (::statvfs(path.parent_path().c_str(), &disk) == 0 &&
         static_cast<unsigned long long>(disk.f_bavail) * disk.f_frsize < (1ULL << 20)) {
       throw InputError(fmt::format("{}: cannot write: no space left on the device", path.string()));
     }
-    throw InputError(fmt::format("{}: PLplot's {} driver wrote nothing (is plplot-driver-cairo installed?)", path.string(), device));
+    throw InputError(fmt::format("{}: PLplot's {} driver wrote nothing or a cut file (is plplot-driver-cairo "
+                                 "installed? is the disk full?)",
+                                 path.string(), device));
   }
   fs::rename(temp, path, ec);
   if (ec) {

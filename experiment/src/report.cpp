@@ -533,16 +533,20 @@ ReportSummary writeReport(const std::vector<TrialRecord>& trials, const fs::path
     }
   }
 
+  // The whole report is staged and moved into place at the end: a failure (a full disk, a cut
+  // figure) leaves the previous report whole, and the folder holds one report, never parts of two.
+  StagedFolder staged(out_dir);
+  const fs::path dir = staged.path();
   const Table table = tableOne(groups, summary.planners, options.alpha, summary.comparisons);
   std::vector<std::string> shortfalls;
   const Table paper = againstThePaper(groups, shortfalls);
   const Table m2s = moveToSeeSteps(groups, summary.planners);
-  const std::vector<FigureFile> figures = writeFigures(groups, summary.planners, options.grid_step_s, out_dir);
+  const std::vector<FigureFile> figures = writeFigures(groups, summary.planners, options.grid_step_s, dir);
   StackedBars time_bars;
   time_bars.title = "Where a trial's wall time goes (mean per trial)";
   time_bars.x_label = "wall time (s)";
   const Table times = timeBreakdown(groups, summary.planners, time_bars);
-  if (!times.rows.empty()) writeStackedBars(time_bars, out_dir / "figures" / "wall-time.png", out_dir / "figures" / "wall-time.svg");
+  if (!times.rows.empty()) writeStackedBars(time_bars, dir / "figures" / "wall-time.png", dir / "figures" / "wall-time.svg");
 
   ReportDocument doc;
   doc.title = "fruitcover report";
@@ -612,11 +616,11 @@ ReportSummary writeReport(const std::vector<TrialRecord>& trials, const fs::path
                            {"p_a_better", c.p_a_better}, {"p_b_better", c.p_b_better}});
   }
   results["comparisons"] = comparisons;
-  writeFileAtomic(out_dir / "results.json", results.dump(2) + "\n");
-  writeFileAtomic(out_dir / "table1.md", markdownTable(table) + (paper.rows.empty() ? "" : "\n" + markdownTable(paper)));
-  writeFileAtomic(out_dir / "report.md", renderMarkdown(doc));
-  writeFileAtomic(out_dir / "report.html",
-                  renderHtml(doc, [&](const std::string& figure) { return readFile(out_dir / figure); }));
+  writeFileAtomic(dir / "results.json", results.dump(2) + "\n");
+  writeFileAtomic(dir / "table1.md", markdownTable(table) + (paper.rows.empty() ? "" : "\n" + markdownTable(paper)));
+  writeFileAtomic(dir / "report.md", renderMarkdown(doc));
+  writeFileAtomic(dir / "report.html", renderHtml(doc, [&](const std::string& figure) { return readFile(dir / figure); }));
+  staged.commit();
   return summary;
 }
 

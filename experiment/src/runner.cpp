@@ -207,7 +207,19 @@ std::string trialIncompleteReason(const fs::path& dir) {
     const bool same = csv.number(last, csv.requireColumn("detected_rois")) == summary.at("detected_rois").get<double>() &&
                       std::abs(csv.number(last, csv.requireColumn("plan_duration_s")) -
                                summary.at("plan_duration_s").get<double>()) < 1e-5;
-    return same ? "" : "metrics.csv does not end where summary.json does";
+    if (!same) return "metrics.csv does not end where summary.json does";
+    // Every output the trial wrote, of the size it had (trials of earlier versions list none).
+    if (const auto files = summary.find("files"); files != summary.end() && files->is_object()) {
+      for (const auto& [name, bytes] : files->items()) {
+        const fs::path file = dir / name;
+        if (!fs::is_regular_file(file, ec)) return fmt::format("no {} (summary.json lists it)", name);
+        const std::uintmax_t size = fs::file_size(file, ec);
+        if (!bytes.is_number_unsigned() || size != bytes.get<std::uintmax_t>()) {
+          return fmt::format("{} has {} bytes, summary.json says {} (a cut or changed file)", name, size, bytes.dump());
+        }
+      }
+    }
+    return "";
   } catch (const std::exception& e) {
     return e.what();
   }

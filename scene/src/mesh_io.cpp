@@ -4,6 +4,8 @@
 #include "fruitcover/core/error.hpp"
 
 #include <assimp/Exporter.hpp>
+#include <assimp/IOStream.hpp>
+#include <assimp/IOSystem.hpp>
 #include <assimp/Importer.hpp>
 #include <assimp/config.h>
 #include <assimp/material.h>
@@ -16,7 +18,9 @@
 #include <algorithm>
 #include <array>
 #include <cctype>
+#include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <iterator>
 #include <sstream>
 #include <stdexcept>
@@ -286,6 +290,14 @@ void checkColladaArrays(const fs::path& path, const std::string& bytes) {
       if (const char* id = element->Attribute("id")) array_counts[id] = count;
     } else if (name == "accessor") {
       accessors.push_back(element);
+    } else if (name == "unit" && element->Attribute("meter") != nullptr) {
+      // assimp takes "abc" as 1 and a negative unit as a scale that mirrors the mesh.
+      const std::string text = element->Attribute("meter");
+      char* end = nullptr;
+      const double meter = std::strtod(text.c_str(), &end);
+      if (text.empty() || *end != '\0' || !std::isfinite(meter) || meter <= 0.0) {
+        throw bad(element, fmt::format("has meter=\"{}\"; expected a positive number of metres per unit", text));
+      }
     } else if (std::find(kColladaPrimitives.begin(), kColladaPrimitives.end(), name) != kColladaPrimitives.end()) {
       checkColladaPrimitive(element, bad);
     }
@@ -501,32 +513,87 @@ TriangleMesh loadMesh(const fs::path& path) {
   return mesh;
 }
 
+namespace {
+
+// One file an exporter writes, held in memory.
+class MemoryStream final : public Assimp::IOStream {
+ public:
+  explicit MemoryStream(std::string& bytes) : bytes_(bytes) {}
+  std::size_t Read(void* /*buffer*/, std::size_t /*size*/, std::size_t /*count*/) override { return 0; }
+  std::size_t Write(const void* data, std::size_t size, std::size_t count) override {
+    const std::size_t n = size * count;
+    if (bytes_.size() < position_ + n) bytes_.resize(position_ + n);
+    std::memcpy(bytes_.data() + position_, data, n);
+    position_ += n;
+    return count;
+  }
+  // Past the end is allowed, as for a file (the GLB writer leaves room for its header and
+  // writes it last); the gap is zeros once something is written after it.
+  aiReturn Seek(std::size_t offset, aiOrigin origin) override {
+    const std::size_t base = origin == aiOrigin_SET ? 0 : origin == aiOrigin_CUR ? position_ : bytes_.size();
+    position_ = base + offset;
+    return aiReturn_SUCCESS;
+  }
+  std::size_t Tell() const override { return position_; }
+  std::size_t FileSize() const override { return bytes_.size(); }
+  void Flush() override {}
+
+ private:
+  std::string& bytes_;
+  std::size_t position_ = 0;
+};
+
+// Assimp's exporters write through an IOSystem; this one keeps every file they open (the mesh,
+// an OBJ's .mtl, a glTF's .bin) in memory, so that each is then written by writeFileAtomic, with
+// every write, the fsync and the close checked. Assimp's own file streams ignore a full disk: an
+// export reported success with a cut file. Written only when the whole export succeeded.
+class MemoryIoSystem final : public Assimp::IOSystem {
+ public:
+  explicit MemoryIoSystem(std::map<std::string, std::string>& files) : files_(files) {}
+  bool Exists(const char* file) const override { return files_.count(file) > 0; }
+  char getOsSeparator() const override { return '/'; }
+  Assimp::IOStream* Open(const char* file, const char* mode) override {
+    if (std::string_view(mode).find_first_of("wa") == std::string_view::npos) return nullptr;  // exporters only write
+    std::string& bytes = files_[file];
+    bytes.clear();
+    return new MemoryStream(bytes);  // assimp's interface: the stream is handed back to Close
+  }
+  void Close(Assimp::IOStream* stream) override { delete stream; }
+
+ private:
+  std::map<std::string, std::string>& files_;
+};
+
+}  // namespace
+
+void requireWritableMesh(const fs::path& path) {
+  (void)exportFormatId(path);
+  requireWritableFile(path);
+  std::string ext = path.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  if (ext == ".obj") requireWritableFile(fs::path(path).replace_extension(".mtl"));
+  if (ext == ".gltf") requireWritableFile(fs::path(path).replace_extension(".bin"));
+}
+
 void exportMesh(const TriangleMesh& mesh, const fs::path& path) {
   const std::string format = exportFormatId(path);
   mesh.validate(path.string());
   const std::unique_ptr<aiScene> scene = toAssimp(mesh);
-  std::error_code ec;
-  const fs::path folder = path.has_parent_path() ? path.parent_path() : fs::path(".");
-  fs::create_directories(folder, ec);
-  const fs::path staging = folder / fmt::format(".export-{}-{}", path.filename().string(), ::getpid());
-  fs::remove_all(staging, ec);
-  fs::create_directories(staging, ec);
-  if (ec) {
-    throw InputError(fmt::format("{}: cannot create folder: {}", staging.string(), ec.message()));
-  }
-  Assimp::Exporter exporter;
-  if (exporter.Export(scene.get(), format, (staging / path.filename()).string()) != AI_SUCCESS) {
-    fs::remove_all(staging, ec);
-    throw InputError(fmt::format("{}: export failed: {}", path.string(), exporter.GetErrorString()));
-  }
-  for (const auto& entry : fs::directory_iterator(staging)) {
-    fs::rename(entry.path(), folder / entry.path().filename(), ec);
-    if (ec) {
-      fs::remove_all(staging, ec);
-      throw InputError(fmt::format("{}: cannot move export into place: {}", path.string(), ec.message()));
+  std::map<std::string, std::string> files;
+  {
+    Assimp::Exporter exporter;
+    exporter.SetIOHandler(new MemoryIoSystem(files));  // the exporter owns and deletes it
+    if (exporter.Export(scene.get(), format, path.string()) != AI_SUCCESS) {
+      throw InputError(fmt::format("{}: export failed: {}", path.string(), exporter.GetErrorString()));
     }
   }
-  fs::remove_all(staging, ec);
+  // The side files first, the mesh that names them last.
+  for (const auto& [name, bytes] : files) {
+    if (fs::path(name) != path) writeFileAtomic(name, bytes);
+  }
+  const auto main = files.find(path.string());
+  if (main == files.end()) throw InputError(fmt::format("{}: export failed: assimp wrote no such file", path.string()));
+  writeFileAtomic(path, main->second);
 }
 
 std::shared_ptr<const TriangleMesh> MeshLibrary::load(const fs::path& path) {

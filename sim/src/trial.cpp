@@ -184,7 +184,17 @@ TrialConfig resolveTrialConfig(const scene::Scene& scene, TrialConfig config) {
   if (config.trial.budget_per_metre) {
     const Aabb plants = scene.plantBounds();
     const double row_metres = plants.empty() ? 0.0 : plants.max.x() - plants.min.x();
-    config.trial.budget = std::max(0.1, *config.trial.budget_per_metre * row_metres);
+    const double budget = *config.trial.budget_per_metre * row_metres;
+    // The budget it makes is a trial.budget like any other: within that key's declared range.
+    const ConfigNode tree = ConfigWriter::tree(config.trial);
+    const Range range = tree.find("budget")->range.value_or(Range{});
+    if (!(budget >= range.lo && budget <= range.hi)) {
+      throw InputError(fmt::format("trial.budget_per_metre: {} s/m × the row's {:.3f} m of plants = {} s, outside "
+                                   "trial.budget's range [{}, {}] s",
+                                   formatNumber(*config.trial.budget_per_metre), row_metres, formatNumber(budget),
+                                   formatNumber(range.lo), formatNumber(range.hi)));
+    }
+    config.trial.budget = budget;
   }
   if (config.scene.name.empty()) config.scene.name = config.scene.displayName();
   if (config.trial.planner_name.empty()) config.trial.planner_name = config.trial.planner;
@@ -208,9 +218,35 @@ robot::RobotModel trialRobot(const TrialConfig& config) {
                            config.robot.baseConfig("trial"));
 }
 
+void checkTrial(const scene::Scene& scene, const TrialConfig& config) {
+  config.validate("the resolved configuration");
+  const robot::RobotModel model = trialRobot(config);
+  (void)planning::findPlanner(config.trial.planner, "trial.planner");
+  // A rail far from the plants gives a trial without one motion: every view is out of reach.
+  const Aabb plants = scene.plantBounds();
+  if (model.base().type == robot::BaseType::Rail && !plants.empty()) {
+    const Vec3 a = model.base().rail_origin;
+    const Vec3 b = a + Vec3(model.base().rail_length, 0.0, 0.0);
+    // Nearest distance between the rail segment and the plants' box, sampled along the rail
+    // (the box is convex: the distance is convex along the segment, so 200 samples are ample).
+    double nearest = std::numeric_limits<double>::infinity();
+    for (int i = 0; i <= 200; ++i) {
+      const Vec3 p = a + (b - a) * (i / 200.0);
+      nearest = std::min(nearest, (p - p.cwiseMax(plants.min).cwiseMin(plants.max)).norm());
+    }
+    const double reach = model.arm().params().reach() + config.camera.max_depth;
+    if (nearest > reach) {
+      throw InputError(fmt::format("robot.rail_start: the rail passes {:.2f} m from the plants at its nearest; the arm's "
+                                   "reach and the camera's depth range ({:.2f} m) see nothing from there",
+                                   nearest, reach));
+    }
+  }
+}
+
 TrialResult runTrial(const scene::Scene& scene, const TrialConfig& config,
                      const std::function<void(double, double)>& progress, fruits::FruitMap* final_map) {
   const auto start = Clock::now();
+  checkTrial(scene, config);
   const scene::GroundTruth truth = scene::extractGroundTruth(scene);
   const robot::RobotModel model = trialRobot(config);
   robot::Workspace workspace = robot::Workspace::loadOrCompute(model, model.base().workspace_resolution,
@@ -364,6 +400,24 @@ nlohmann::json trialSummary(const TrialResult& result, const TrialConfig& config
   return summary;
 }
 
+namespace {
+
+// Every file of a trial folder but summary.json, by its path in the folder, with its size.
+nlohmann::json outputFileSizes(const std::filesystem::path& dir) {
+  nlohmann::json files = nlohmann::json::object();
+  std::vector<std::pair<std::string, std::uintmax_t>> found;
+  for (const auto& entry : std::filesystem::recursive_directory_iterator(dir)) {
+    if (!entry.is_regular_file()) continue;
+    const std::string name = entry.path().lexically_relative(dir).generic_string();
+    if (name != "summary.json") found.emplace_back(name, entry.file_size());
+  }
+  std::sort(found.begin(), found.end());
+  for (const auto& [name, bytes] : found) files[name] = bytes;
+  return files;
+}
+
+}  // namespace
+
 void writeTrialOutputs(const std::filesystem::path& dir, const TrialResult& result, const TrialConfig& config,
                        const fruits::FruitMap* map, const scene::Scene* scene) {
   std::error_code ec;
@@ -426,8 +480,10 @@ void writeTrialOutputs(const std::filesystem::path& dir, const TrialResult& resu
       spdlog::warn("no viewer.html: {}", e.what());  // three.js missing: the trial's results stand without it
     }
   }
-  const nlohmann::json summary = trialSummary(result, config, map != nullptr ? &instances : nullptr);
-  // Last: a folder with a summary.json has every other output (the experiment runner relies on it).
+  nlohmann::json summary = trialSummary(result, config, map != nullptr ? &instances : nullptr);
+  summary["files"] = outputFileSizes(dir);
+  // Last: a folder with a summary.json has every other output, each of the size it lists (the
+  // experiment runner's completeness check reads them: a cut map.ot is not a complete trial).
   writeFileAtomic(dir / "summary.json", summary.dump(2) + "\n");
 }
 

@@ -9,18 +9,21 @@ namespace fruitcover {
 
 /// Writes `bytes` to `path` atomically: into a temporary file in the same folder, flushed, then
 /// renamed over `path`. Creates the parent folder. Throws InputError naming the path on failure;
-/// an existing file at `path` is left untouched when writing fails.
+/// an existing file at `path` is left untouched when writing fails, and a path that names a
+/// folder, device, FIFO or socket is refused before anything is written.
 void writeFileAtomic(const std::filesystem::path& path, std::string_view bytes);
 
 /// Throws InputError naming `path` when a file could not be written there (its folder cannot be
-/// made or written, or it names a folder): checked before long work, not after it.
+/// made or written, or it names a folder, a device, a FIFO or a socket): checked before long
+/// work, not after it.
 void requireWritableFile(const std::filesystem::path& path);
 
 /// A folder of results written in full or not at all. Files go into a fresh staging folder beside
 /// the target (`.NAME.staging-PID`); `commit` moves it into place, replacing what was there, so a
 /// reader never sees old and new files mixed and a kill leaves the old folder as it was. Made
 /// before the work, it also checks that the target can be written, so that a bad --out fails
-/// first, not after minutes of work. Staging folders of processes that no longer run are removed.
+/// first, not after minutes of work. Staging folders of processes that no longer run are removed,
+/// except a killed commit's previous results, which are put back when the target is missing.
 class StagedFolder {
  public:
   /// Throws InputError naming `target` when it is a file or its parent cannot be written.
@@ -33,7 +36,9 @@ class StagedFolder {
   /// Where to write.
   const std::filesystem::path& path() const { return staging_; }
   const std::filesystem::path& target() const { return target_; }
-  /// Moves the staged files into place; throws InputError naming the target on failure.
+  /// Moves the staged files into place, replacing the target in one step (renameat2's
+  /// RENAME_EXCHANGE; two renames where the file system lacks it); throws InputError naming the
+  /// target on failure.
   void commit();
 
  private:

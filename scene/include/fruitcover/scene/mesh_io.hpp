@@ -17,9 +17,15 @@ namespace fruitcover::scene {
 TriangleMesh loadMesh(const std::filesystem::path& path);
 
 /// Writes `mesh` in the format its extension names (.obj, .gltf, .glb, .ply, .stl) through assimp.
-/// All files of the export (e.g. .obj + .mtl) appear at once: they are written into a temporary
-/// folder beside `path` and renamed into place.
+/// assimp writes every file of the export (e.g. .obj + .mtl) into memory; each is then written
+/// atomically (core::writeFileAtomic: every write, the fsync and the close checked), the side
+/// files before the mesh that names them, so a full disk is an error, never a cut file.
 void exportMesh(const TriangleMesh& mesh, const std::filesystem::path& path);
+
+/// Throws InputError naming `path` when exportMesh could not write there: an unsupported
+/// extension, or the file (or an OBJ's .mtl, a glTF's .bin beside it) not writable — a folder,
+/// a device, a FIFO. Checked before the work.
+void requireWritableMesh(const std::filesystem::path& path);
 
 /// Loads each mesh file once and shares it between the scene's instances (one world has the same
 /// plant mesh four times). Not thread-safe; owned by whoever builds a scene.
