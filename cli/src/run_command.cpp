@@ -137,6 +137,7 @@ CommandRunner addRunCommand(CLI::App& app) {
     scene::MeshLibrary meshes;
     const scene::Scene scene = scene::loadScene(requested.scene.request("the configuration"), meshes);
     const sim::TrialConfig config = sim::resolveTrialConfig(scene, requested);
+    sim::checkTrial(scene, config);
     if (flags->check) {
       fmt::print("{}", sim::trialConfigYaml(config));
       return 0;

@@ -13,6 +13,7 @@
 #include <Eigen/Core>
 
 #include <array>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -36,6 +37,12 @@ struct UrParams {
   /// upper arm sits `shoulder_offset` out from the base axis, the forearm `elbow_offset` back in.
   double shoulder_offset = 0.0;
   double elbow_offset = 0.0;
+
+  /// The farthest the tool flange gets from the base frame's origin: an upper bound, the link
+  /// lengths and offsets summed (UR5: 1.26 m).
+  double reach() const {
+    return std::abs(d1) + std::abs(a2) + std::abs(a3) + std::abs(d4) + std::abs(d5) + std::abs(d6);
+  }
 
   /// UR5 (CB3), as the authors' simulation ran it: ±π on all joints, 3.15 / 3.2 rad/s.
   static UrParams ur5();

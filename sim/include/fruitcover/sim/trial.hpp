@@ -119,6 +119,12 @@ std::string trialConfigYaml(const TrialConfig& config, bool comments = true);
 /// for an unknown name.
 robot::RobotModel trialRobot(const TrialConfig& config);
 
+/// Every check a trial makes of its resolved configuration before it starts (runTrial runs it;
+/// `run --check` too, so that --check passes exactly what the run accepts): the values against
+/// their declarations and each other, the arm on its base, the planner, and a rail that passes
+/// within the arm's reach and the camera's depth range of the plants. Throws InputError.
+void checkTrial(const scene::Scene& scene, const TrialConfig& config);
+
 /// One row of metrics.csv: the state after an executed motion (row 0: the start view). Its
 /// columns are declared in outputs/metrics_table.hpp (the step's facts and the metrics); the rest
 /// goes to timing.csv, trajectory.csv and views/.
