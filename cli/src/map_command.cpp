@@ -67,8 +67,25 @@ session::RunConfig bagRunConfig(const BagOptions& o, const std::string& recorded
 }
 #endif
 
+int readBagIntoMap(const BagOptions& o, const SceneOptions& scene_options, bool scene_given, const std::string& out,
+                   const std::string& ply, const std::string& bt);
+
+// A bag the reader cannot use (not a bag, cut, no such topic) is a file the user gave: exit 2.
 int runMapFromBag(const BagOptions& o, const SceneOptions& scene_options, bool scene_given, const std::string& out,
                   const std::string& ply, const std::string& bt) {
+#ifdef FRUITCOVER_HAVE_ROS_BAG
+  try {
+    return readBagIntoMap(o, scene_options, scene_given, out, ply, bt);
+  } catch (const ros_nodes::BagError& e) {
+    throw InputError(e.what());
+  }
+#else
+  return readBagIntoMap(o, scene_options, scene_given, out, ply, bt);
+#endif
+}
+
+int readBagIntoMap(const BagOptions& o, const SceneOptions& scene_options, bool scene_given, const std::string& out,
+                   const std::string& ply, const std::string& bt) {
 #ifdef FRUITCOVER_HAVE_ROS_BAG
   requireReadableFile(o.bag);
   for (const std::string* file : {&out, &ply, &bt, &o.fruits, &o.metrics}) {

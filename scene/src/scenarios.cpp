@@ -73,10 +73,20 @@ void addRow(Scene& scene, int count, const Rng& rng, bool distractors) {
   addBoxModel(scene, "floor", poseFromXyzRpy(0.5 * length, 0, 0.005, 0, 0, 0), Vec3(length + 4.0, 4.0, 0.01), floor);
   for (int i = 0; i < count; ++i) {
     Rng plant_rng = rng.fork(static_cast<std::uint64_t>(i));
-    const std::uint64_t plant_seed = plant_rng.nextU64();
-    const double yaw = plant_rng.uniform(0.0, 2.0 * kPi);
-    addGeneratedPlant(scene, fmt::format("plant_{}", i), poseFromXyzRpy(kRowSpacing * i, 0, 0.03, 0, 0, yaw),
-                      scenarioPlantParams(true, distractors), plant_seed);
+    // About one plant seed in 250 grows a plant that cannot hold 7 fruits (row-243 had the first):
+    // that plant takes the next seed of its own generator, so every row of the documented range
+    // builds, and every plant that fitted at its first seed is the plant it always was.
+    for (int attempt = 1;; ++attempt) {
+      const std::uint64_t plant_seed = plant_rng.nextU64();
+      const double yaw = plant_rng.uniform(0.0, 2.0 * kPi);
+      try {
+        addGeneratedPlant(scene, fmt::format("plant_{}", i), poseFromXyzRpy(kRowSpacing * i, 0, 0.03, 0, 0, yaw),
+                          scenarioPlantParams(true, distractors), plant_seed);
+        break;
+      } catch (const InputError&) {
+        if (attempt == 16) throw;
+      }
+    }
   }
 }
 

@@ -145,6 +145,16 @@ class SdfParser {
     return values;
   }
 
+  // An RGBA colour: four numbers in [0, 1], as YAML scenes take them (outside, they were clamped
+  // without a word).
+  static std::vector<double> colour(const SdfFile& file, const XMLElement* element) {
+    const std::vector<double> c = numbers(file, element, 4);
+    if (std::any_of(c.begin(), c.end(), [](double v) { return v < 0.0 || v > 1.0; })) {
+      fail(file, element, fmt::format("expected an RGBA colour of 4 numbers in [0, 1], got '{}'", text(element)));
+    }
+    return c;
+  }
+
   // Sizes of shapes and scales: above 0 and at most `most`.
   static double length(const SdfFile& file, const XMLElement* parent, const char* child, double most = kMaxShapeSize) {
     const XMLElement* element = parent->FirstChildElement(child);
@@ -194,7 +204,7 @@ class SdfParser {
         scene.background = Eigen::Vector3f(static_cast<float>(c[0]), static_cast<float>(c[1]), static_cast<float>(c[2]));
       }
       if (const XMLElement* ambient = scene_element->FirstChildElement("ambient"); ambient != nullptr) {
-        const auto c = numbers(file, ambient, 4);
+        const auto c = colour(file, ambient);
         scene.ambient = Eigen::Vector3f(static_cast<float>(c[0]), static_cast<float>(c[1]), static_cast<float>(c[2]));
       }
     }
@@ -432,6 +442,10 @@ class SdfParser {
     if (std::string(shape->Name()) == "empty") {
       return std::nullopt;
     }
+    if (const XMLElement* second = shape->NextSiblingElement(); second != nullptr) {
+      fail(file, second, fmt::format("a second shape <{}> in one <geometry> (after <{}>); one shape is expected",
+                                     second->Name(), shape->Name()));
+    }
     const std::string kind = shape->Name();
     if (kind == "box") {
       out.shape.kind = ShapeKind::Box;
@@ -454,8 +468,8 @@ class SdfParser {
       }
       const XMLElement* size = shape->FirstChildElement("size");
       const auto s = size != nullptr ? numbers(file, size, 2) : std::vector<double>{100.0, 100.0};
-      if (s[0] < 0.0 || s[1] < 0.0 || s[0] > 1e5 || s[1] > 1e5) {
-        fail(file, size, fmt::format("plane sizes must be in [0, 100000] m, got {} {}", s[0], s[1]));
+      if (s[0] <= 0.0 || s[1] <= 0.0 || s[0] > 1e5 || s[1] > 1e5) {
+        fail(file, size, fmt::format("plane sizes must be in (0, 100000] m, got {} {}", s[0], s[1]));
       }
       out.shape.size = Vec3(s[0], s[1], 0.0);
     } else if (kind == "mesh") {
@@ -512,11 +526,9 @@ class SdfParser {
       return result;
     }
     if (const XMLElement* diffuse = material_element->FirstChildElement("diffuse"); diffuse != nullptr) {
-      const auto c = numbers(file, diffuse, 4);
+      const auto c = colour(file, diffuse);
       result.name = "sdf_diffuse";
-      result.diffuse = Eigen::Vector3f(static_cast<float>(c[0]), static_cast<float>(c[1]), static_cast<float>(c[2]))
-                           .cwiseMax(0.0f)
-                           .cwiseMin(1.0f);
+      result.diffuse = Eigen::Vector3f(static_cast<float>(c[0]), static_cast<float>(c[1]), static_cast<float>(c[2]));
     } else if (material_element->FirstChildElement("script") != nullptr && !warned_scripts_[file.path]) {
       warned_scripts_[file.path] = true;
       spdlog::warn("{}: Ogre material scripts cannot be resolved; their surfaces are neutral grey",

@@ -24,7 +24,7 @@ std::unique_ptr<rosbag::Bag> openBag(const std::string& path) {
   try {
     bag->open(path, rosbag::bagmode::Read);
   } catch (const rosbag::BagException& e) {
-    throw std::runtime_error(path + ": not a readable rosbag (" + e.what() + ")");
+    throw BagError(path + ": not a readable rosbag (" + e.what() + ")");
   }
   return bag;
 }
@@ -55,12 +55,12 @@ std::unique_ptr<tf2::BufferCore> bagTransforms(const rosbag::Bag& bag) {
 void requireTopic(const rosbag::Bag& bag, const std::string& topic, const std::string& type) {
   rosbag::View view(bag, rosbag::TopicQuery(topic));
   if (view.size() == 0) {
-    throw std::runtime_error(bag.getFileName() + ": topic " + topic + ": no messages (" + type +
+    throw BagError(bag.getFileName() + ": topic " + topic + ": no messages (" + type +
                              " expected); the bag has: " + topicList(bag));
   }
   for (const rosbag::ConnectionInfo* connection : view.getConnections()) {
     if (connection->datatype != type) {
-      throw std::runtime_error(bag.getFileName() + ": topic " + topic + ": " + connection->datatype + ", expected " + type);
+      throw BagError(bag.getFileName() + ": topic " + topic + ": " + connection->datatype + ", expected " + type);
     }
   }
 }
@@ -89,8 +89,10 @@ std::string readBagString(const std::string& path, const std::string& topic) {
   return "";
 }
 
-RgbdBagSummary readRgbdBag(const std::string& path, const RgbdBagTopics& topics,
-                           const std::function<void(const ros_bridge::RgbdMsg&, double)>& visit) {
+namespace {
+
+RgbdBagSummary readFrames(const std::string& path, const RgbdBagTopics& topics,
+                          const std::function<void(const ros_bridge::RgbdMsg&, double)>& visit) {
   const std::unique_ptr<rosbag::Bag> bag = openBag(path);
   requireTopic(*bag, topics.color, "sensor_msgs/Image");
   requireTopic(*bag, topics.depth, "sensor_msgs/Image");
@@ -156,6 +158,20 @@ RgbdBagSummary readRgbdBag(const std::string& path, const RgbdBagTopics& topics,
   }
   match(true);
   return summary;
+}
+
+}  // namespace
+
+RgbdBagSummary readRgbdBag(const std::string& path, const RgbdBagTopics& topics,
+                           const std::function<void(const ros_bridge::RgbdMsg&, double)>& visit) {
+  try {
+    return readFrames(path, topics, visit);
+  } catch (const rosbag::BagException& e) {
+    // rosbag reads chunks as it goes: a bag cut in the middle (or corrupted) fails there.
+    throw BagError(path + ": cannot read the bag (cut or corrupt?): " + e.what());
+  } catch (const ros::Exception& e) {
+    throw BagError(path + ": cannot read a message of the bag (cut or corrupt?): " + e.what());
+  }
 }
 
 }  // namespace fruitcover::ros_nodes

@@ -14,6 +14,11 @@
 
 #include <cstdio>
 #include <fstream>
+#include <iterator>
+#include <string>
+#include <utility>
+#include <vector>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -143,6 +148,39 @@ TEST(RgbdBag, AMissingTopicOrAFileThatIsNoBagIsNamed) {
   }
   std::remove(path.c_str());
   std::remove(text.c_str());
+}
+
+// Issue 35, item 12: an empty, a random and a cut bag ended as "internal error" (exit 1); each is
+// a BagError naming the file, which the CLI reports as bad input (exit 2).
+TEST(RgbdBag, EmptyRandomAndCutBagsAreBagErrors) {
+  const std::string whole = temporaryPath("whole.bag");
+  {
+    rosbag::Bag bag(whole, rosbag::bagmode::Write);
+    writeTf(bag);
+    for (int i = 0; i < 20; ++i) writeFrame(bag, 1.0 + 0.05 * i, true);
+  }
+  std::string bytes;
+  {
+    std::ifstream in(whole, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  ASSERT_GT(bytes.size(), 4000U);
+  std::string random(2000, '\0');
+  for (std::size_t i = 0; i < random.size(); ++i) random[i] = static_cast<char>((i * 2654435761U) >> 13U);
+  for (const auto& [name, content] : std::vector<std::pair<std::string, std::string>>{
+           {"empty.bag", ""}, {"random.bag", random}, {"cut.bag", bytes.substr(0, bytes.size() / 2)},
+           {"header-only.bag", bytes.substr(0, 4200)}}) {
+    const std::string path = temporaryPath(name);
+    std::ofstream(path, std::ios::binary) << content;
+    try {
+      readRgbdBag(path, testTopics(), [](const ros_bridge::RgbdMsg&, double) {});
+      ADD_FAILURE() << name << ": read without an error";
+    } catch (const BagError& e) {
+      EXPECT_NE(std::string(e.what()).find(name), std::string::npos) << e.what();
+    }
+    std::remove(path.c_str());
+  }
+  std::remove(whole.c_str());
 }
 
 }  // namespace

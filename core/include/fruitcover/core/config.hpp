@@ -25,6 +25,7 @@
 #include "fruitcover/core/error.hpp"
 #include "fruitcover/core/geometry.hpp"
 #include "fruitcover/core/parameters.hpp"
+#include "fruitcover/core/text.hpp"
 #include "fruitcover/core/yaml_fields.hpp"
 
 #include <fmt/format.h>
@@ -384,6 +385,8 @@ class ConfigChecker {
                                : std::isfinite(v) ? text(v) : fmt::format("{}", v)));
       }
     } else if constexpr (std::is_same_v<T, std::string>) {
+      // Every text value ends up in config.yaml and summary.json, which are UTF-8 (JSON needs it).
+      if (!isValidUtf8(value)) fail(path, "expected UTF-8 text, got bytes that are not");
       if constexpr (std::is_same_v<Limit, Choices>) {
         if (!limit.values.empty() && std::find(limit.values.begin(), limit.values.end(), value) == limit.values.end()) {
           fail(path, fmt::format("expected one of {}, got '{}'", fmt::join(limit.values, ", "), value));

@@ -9,6 +9,7 @@
 #include "fruitcover/ros_bridge/messages.hpp"
 
 #include <functional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -34,9 +35,16 @@ struct RgbdBagSummary {
   std::size_t thinned = 0;    ///< frames skipped by min_interval_s
 };
 
+/// A bag the reader cannot use: not a bag, cut or corrupt, or without a topic it needs. The
+/// message names the file (and the topic, listing the bag's topics). Bad input, not a bug: the
+/// program exits 2 on it.
+struct BagError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
 /// Calls `visit` with each observation in time order (its `world_from_optical` from the bag's
-/// /tf and /tf_static at the image's stamp). std::runtime_error naming the file and the topic on
-/// a bag that cannot be read or lacks a topic (the message lists the bag's topics).
+/// /tf and /tf_static at the image's stamp). BagError on a bag that cannot be read (also one cut
+/// in the middle) or lacks a topic; what `visit` throws passes through.
 RgbdBagSummary readRgbdBag(const std::string& path, const RgbdBagTopics& topics,
                            const std::function<void(const ros_bridge::RgbdMsg&, double stamp_s)>& visit);
 
