@@ -21,15 +21,16 @@ def episode(policy, scenario, budget, seed):
     _, info = env.reset()
     rng = np.random.default_rng(seed)
     times, coverage = [0.0], [env.metrics()["covered_roi_volume"]]
-    truncated, idle = False, 0
-    while not truncated and idle < 10:
+    terminated, truncated, idle = False, False, 0
+    # Until the budget is spent, every fruit is detected (the episode is over then), or nothing moves.
+    while not (terminated or truncated) and idle < 10:
         if policy == "random":
             if not info["candidates"]:
                 break
             action = int(rng.integers(len(info["candidates"])))
         else:
             action = "planner"
-        _, _, _, truncated, info = env.step(action)
+        _, _, terminated, truncated, info = env.step(action)
         idle = 0 if info["moved"] else idle + 1
         if info["moved"]:
             times.append(info["plan_duration"])

@@ -31,13 +31,14 @@ def main():
     budget = 20.0 if args.quick else args.budget
     env = fruitcover.Environment(scenario=args.scenario, planner="global", budget=budget, seed=args.seed, images=False)
     _, info = env.reset()
-    truncated, idle = False, 0
-    while not truncated and idle < 5:
+    over, idle = False, 0
+    while not over and idle < 5:
         moved = False
         # A refused motion leaves the state, and so the candidate list, as it was: try the next.
         for index in choose(info["candidates"]):
-            _, _, _, truncated, step_info = env.step(index)
-            if step_info["moved"]:
+            _, _, terminated, truncated, step_info = env.step(index)
+            over = terminated or truncated
+            if step_info["moved"] or over:
                 moved, info = True, step_info
                 break
         idle = 0 if moved else idle + 1

@@ -31,7 +31,7 @@ def main():
         _, reward, terminated, truncated, info = env.step(int(rng.integers(len(candidates))))
         steps += 1
         print(f"step {steps:3d}: {info['kind']:11s} reward {reward:+.4f}, plan duration {info['plan_duration']:6.1f} s")
-        if terminated:
+        if terminated:  # every fruit detected: the episode is over
             break
     metrics = env.metrics()
     print(f"random planner: covered ROI volume {metrics['covered_roi_volume']:.3f}, "

@@ -12,7 +12,7 @@ import numpy as np
 
 from ._core import _Environment
 
-Action = Union[int, np.ndarray, str, None]
+Action = Union[int, np.ndarray, str]
 
 
 class Environment:
@@ -22,8 +22,8 @@ class Environment:
       * an ``int``: an index into ``info["candidates"]`` (the global planner's scored viewpoints at
         the current state: the ROI list, then the exploration list, each best first);
       * a 4×4 camera pose (``numpy.ndarray``): planned around the structure and the map, executed;
-      * ``"planner"`` (or ``None``): one step of the configured built-in planner (Algorithm 1 for
-        ``combined``), so a Python policy can hand over to the C++ planners and back.
+      * ``"planner"``: one step of the configured built-in planner (Algorithm 1 for ``combined``),
+        so a Python policy can hand over to the C++ planners and back.
 
     A step plans and executes the motion, renders the RGB-D camera (and the array for planners that
     use it), inserts the frame into the ROI map and returns the new observation. The reward is the
@@ -31,7 +31,9 @@ class Environment:
     ``mean_surface_coverage``, ...) over the step; a refused motion costs nothing and changes
     nothing (``info["moved"]`` is False, ``info["message"]`` says why). ``truncated`` is True once
     the plan-duration budget (``budget`` seconds of motion, REFERENCE §7) is spent; ``terminated``
-    when every ground-truth fruit is detected as an instance. Same seed, same episode.
+    when every ground-truth fruit is detected as an instance. Once either is True the episode is
+    over: ``step`` raises ``RuntimeError`` until ``reset`` (as Gymnasium's checker expects). Same
+    seed, same episode.
 
     Keyword arguments are those of ``run_trial`` (scenario, world, model_path, planner, budget,
     seed, base, config, set) plus ``reward``, ``images`` (include the colour and depth images in
@@ -51,6 +53,7 @@ class Environment:
         self._images = images
         self._candidates = candidates
         self._last_candidates: list = []
+        self._over = False
         self.reward_metric = reward
 
     # -- Gymnasium-shaped API ---------------------------------------------------------------------
@@ -58,13 +61,16 @@ class Environment:
         """Starts an episode at the arm's start pose with an empty map and the first view integrated."""
         del options  # accepted for Gymnasium compatibility
         self._env.reset(seed)
+        self._over = False
         return self._observation(), self._info({"moved": False, "kind": "reset", "message": "reset",
                                                 "motion_duration": 0.0, "plan_duration": 0.0, "reward": 0.0,
                                                 "truncated": False, "metrics": self._env.metrics()})
 
     def step(self, action: Action) -> tuple[dict, float, bool, bool, dict]:
         """One motion: see the class documentation for the action's forms."""
-        if action is None or (isinstance(action, str) and action == "planner"):
+        if self._over:
+            raise RuntimeError("step: the episode is over (terminated or truncated); call reset() first")
+        if isinstance(action, str) and action == "planner":
             result = self._env.step_planner()
         elif isinstance(action, (int, np.integer)) and not isinstance(action, bool):
             if action < 0:
@@ -73,9 +79,10 @@ class Environment:
         elif isinstance(action, np.ndarray):
             result = self._env.step_to(action)
         else:
-            raise TypeError(f"action: {type(action).__name__}; expected a candidate index, a 4×4 pose or 'planner'")
+            raise TypeError(f"action: {action!r}; expected a candidate index, a 4×4 pose or 'planner'")
         metrics = result["metrics"]
         terminated = metrics["gt_fruits"] > 0 and metrics["detected_fruits"] == metrics["gt_fruits"]
+        self._over = bool(terminated) or bool(result["truncated"])
         return self._observation(), float(result["reward"]), bool(terminated), bool(result["truncated"]), self._info(result)
 
     # -- what else a policy may want ---------------------------------------------------------------

@@ -692,7 +692,7 @@ void bindPlanning(py::module_& m) {
       .def_property_readonly("budget", [](const sim::CoverageEnvironment& env) { return env.config().trial.budget; })
       .def_property_readonly("truncated", &sim::CoverageEnvironment::truncated)
       .def_property_readonly("seed", &sim::CoverageEnvironment::seed)
-      .def_property_readonly("map", &sim::CoverageEnvironment::map, py::return_value_policy::reference_internal)
+      .def_property_readonly("map", &sim::CoverageEnvironment::fruitMap, py::return_value_policy::reference_internal)
       .def("config_yaml", [](const sim::CoverageEnvironment& env) { return sim::trialConfigYaml(env.config()); });
 }
 

@@ -49,8 +49,9 @@ def test_read_metrics_gives_the_declared_columns_and_refuses_corrupt_files(tmp_p
         fruitcover.read_metrics(str(tmp_path / "bad.csv"))
 
 
-def test_environment_shapes_and_planner_steps_match_the_trial():
-    summary = fruitcover.run_trial(scenario="paper-1", planner="global", budget=15, seed=2)
+def test_environment_shapes_and_planner_steps_match_the_trial(tmp_path):
+    fruitcover.run_trial(scenario="paper-1", planner="global", budget=15, seed=2, out=str(tmp_path / "trial"))
+    trial = fruitcover.read_metrics(str(tmp_path / "trial" / "metrics.csv"))
     env = fruitcover.Environment(scenario="paper-1", planner="global", budget=15, seed=2, candidates=False)
     observation, info = env.reset()
     assert observation["color"].shape == (480, 640, 3) and observation["color"].dtype == np.uint8
@@ -58,15 +59,27 @@ def test_environment_shapes_and_planner_steps_match_the_trial():
     assert observation["pose"].shape == (4, 4) and observation["joints"].shape == (6,)
     assert info["plan_duration"] == 0.0
     start_value = env.metrics()["covered_roi_volume"]
-    rewards, truncated, idle = [], False, 0
-    while not truncated and idle < 10:
+    rewards, terminated, truncated, idle, moves = [], False, False, 0, 0
+    while not (terminated or truncated) and idle < 10:
         observation, reward, terminated, truncated, info = env.step("planner")
         idle = 0 if info["moved"] else idle + 1
+        moves += 1 if info["moved"] else 0
         rewards.append(reward)
-    assert env.plan_duration == pytest.approx(summary["plan_duration_s"], abs=0.0)
-    assert env.metrics()["covered_roi_volume"] == summary["covered_roi_volume"]
+    # Each planner step that moved is the trial's next metrics.csv row (written with 6 decimals).
+    assert env.plan_duration == pytest.approx(trial["plan_duration_s"][moves], abs=5e-7)
+    assert env.metrics()["covered_roi_volume"] == pytest.approx(trial["covered_roi_volume"][moves], abs=5e-7)
     # Rewards are the metric's gains: they sum to its final value less its value after reset.
     assert sum(rewards) == pytest.approx(env.metrics()["covered_roi_volume"] - start_value, abs=1e-12)
+    # The map with its fruit instances, as a RoiMap.
+    assert env.map.counts()["roi_voxels"] > 0 and len(env.map.fruit_instances()) > 0
+    # Issue 35, item 10: once terminated or truncated the episode is over (Gymnasium's rule), and
+    # None is no action.
+    assert terminated or truncated
+    with pytest.raises(RuntimeError, match="call reset"):
+        env.step("planner")
+    env.reset()
+    with pytest.raises(TypeError, match="None"):
+        env.step(None)
 
 
 def test_candidates_poses_and_errors():
@@ -79,6 +92,7 @@ def test_candidates_poses_and_errors():
     assert info["moved"], info["message"]
     np.testing.assert_allclose(env._observation()["pose"][:3, 3], candidates[0]["pose"][:3, 3], atol=1e-6)
     assert reward == pytest.approx(info["reward"])
+    env.reset()  # paper-1's fruits are all detected within a few views: the episode may be over
     # A pose the arm cannot reach: refused, nothing changes.
     far = np.eye(4)
     far[:3, 3] = [5.0, 5.0, 5.0]
@@ -99,7 +113,12 @@ def test_same_seed_same_episode():
     def episode(seed):
         env = fruitcover.Environment(scenario="paper-1", planner="global", budget=20, seed=seed, images=False)
         env.reset()
-        rewards = [env.step(0)[1] for _ in range(3)]
+        rewards = []
+        for _ in range(3):
+            _, reward, terminated, truncated, _ = env.step(0)
+            rewards.append(reward)
+            if terminated or truncated:
+                break
         return rewards, env.metrics()
     first, second, other = episode(5), episode(5), episode(6)
     assert first == second
