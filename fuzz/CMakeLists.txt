@@ -53,3 +53,8 @@ endforeach()
 if(TARGET cli_tests)
   add_dependencies(fruitcover_sanitized cli_tests)
 endif()
+# The Python module: its map tests run under ASan too (scripts/test.sh), as Python users feed the
+# map points of their own.
+if(TARGET fruitcover_python)
+  add_dependencies(fruitcover_sanitized fruitcover_python)
+endif()

@@ -32,10 +32,17 @@ cat "$ci_experiment/report/table1.md"
 FRUITCOVER_BUILD_TARGET=fruitcover_sanitized "$here/scripts/setup.sh" "$here/build-fuzz" \
   -DCMAKE_C_COMPILER=clang-19 -DCMAKE_CXX_COMPILER=clang++-19 \
   -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" -DFRUITCOVER_WERROR=ON \
-  -DFRUITCOVER_SANITIZE=ON -DFRUITCOVER_FUZZ=ON -DFRUITCOVER_BUILD_BENCH=OFF -DFRUITCOVER_CHECK_LAYERS=OFF -DFRUITCOVER_ROS=OFF -DFRUITCOVER_PYTHON=OFF
+  -DFRUITCOVER_SANITIZE=ON -DFRUITCOVER_FUZZ=ON -DFRUITCOVER_BUILD_BENCH=OFF -DFRUITCOVER_CHECK_LAYERS=OFF -DFRUITCOVER_ROS=OFF -DFRUITCOVER_PYTHON=ON
 # LSAN_OPTIONS: third-party process-lifetime caches only (fontconfig, libltdl, loaded by PLplot's
 # Cairo driver for the report's figures); see scripts/lsan.supp.
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   LSAN_OPTIONS="suppressions=$here/scripts/lsan.supp" \
   ctest --test-dir "$here/build-fuzz" --output-on-failure --parallel "$jobs" -R '^(fuzz_|BadInput[.])'
+# The Python suite's map tests with the instrumented module: python3 is not instrumented, so the
+# ASan runtime is preloaded; pymalloc off so that ASan sees every allocation; leaks off (the
+# interpreter keeps its own until exit).
+LD_PRELOAD="$(clang++-19 -print-file-name=libclang_rt.asan-x86_64.so)" PYTHONMALLOC=malloc \
+  ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+  PYTHONPATH="$here/build-fuzz/python" FRUITCOVER_EXE="$here/build-fuzz/cli/fruitcover" MPLBACKEND=Agg \
+  /usr/bin/python3 -m pytest -q -p no:cacheprovider "$here/python/tests/test_core.py" -k map
 "$here/scripts/fuzz.sh" --build "$here/build-fuzz" --seconds "${FRUITCOVER_FUZZ_SECONDS:-25}"

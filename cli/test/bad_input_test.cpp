@@ -12,8 +12,11 @@
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <string>
 #include <thread>
+#include <sys/stat.h>
+#include <sys/sysmacros.h>
 #include <unistd.h>
 #include <vector>
 
@@ -154,13 +157,55 @@ TEST_F(BadInput, DegenerateOrAbsurdGeometryIsRefused) {
   expectRefused(sceneInfo(worldWith("<box><size>1 1 1</size></box>", "1e308 0 0 0 0 0")),
                 {"w.world", "<pose>", "outside the world"});
   expectRefused(sceneInfo(worldWith("<plane><normal>0 0 1</normal><size>-5 5</size></plane>")),
-                {"w.world", "<size>", "plane sizes must be in [0, 100000]"});
+                {"w.world", "<size>", "plane sizes must be in (0, 100000]"});
   expectRefused(sceneInfo(worldWith("")), {"w.world", "<geometry>", "expected a shape inside"});
   expectRefused(sceneInfo(worldWith("<sphere><radius>1e300</radius></sphere>")), {"w.world", "<radius>", "(0, 10000]"});
   expectRefused(sceneInfo(worldWith("<box><size>1e300 1 1</size></box>")), {"w.world", "box sizes must be in (0, 10000]"});
   write(dir_ / "nan.stl", "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex nan 0 0\nvertex 0 1 0\nendloop\n"
                           "endfacet\nendsolid t\n");
   expectRefused(sceneInfo(worldWith("<mesh><uri>nan.stl</uri></mesh>")), {"nan.stl", "non-finite coordinate"});
+}
+
+// Issue 35, items 10 and 12: a Collada unit of -1 mirrored the mesh and "abc" was taken as 1; SDF
+// colours outside [0, 1] were clamped without a word; a second shape in one <geometry> was
+// dropped; a zero-size plane passed the SDF and failed later, naming the wrong file.
+// Issue 35, item 12: row-N for 243 ≤ N ≤ 1000 (documented) failed on a plant seed that cannot
+// hold 7 fruits, with a plant generator message the user never asked about; a bag that is not
+// one exited 1 as an internal error; text that is not UTF-8 exited 1 when the outputs were written.
+TEST_F(BadInput, MessagesAndExitCodesNameTheRealProblem) {
+  const Result row = run("scene-info --scenario row-300");
+  EXPECT_EQ(row.status, 0) << row.output;
+  EXPECT_NE(row.output.find("2100"), std::string::npos) << "7 fruits on each of 300 plants:\n" << row.output;
+  write(dir_ / "random.bag", std::string(3000, 'x'));
+  write(dir_ / "empty.bag", "");
+  // (The sanitizer build has no ROS: there every --bag is refused as such, also exit 2.)
+  const bool with_ros = run("map --bag " + quoted(dir_ / "empty.bag") + " --out " + quoted(dir_ / "m.ot"))
+                            .output.find("built without ROS 1") == std::string::npos;
+  for (const char* bag : {"random.bag", "empty.bag"}) {
+    expectRefused("map --bag " + quoted(dir_ / bag) + " --out " + quoted(dir_ / "m.ot"),
+                  with_ros ? std::vector<std::string>{bag, "rosbag"} : std::vector<std::string>{"built without ROS 1"});
+  }
+  expectRefused("run --check --scenario paper-1 --name \"$(printf 'a\\377')\"", {"scene.name", "UTF-8"});
+}
+
+TEST_F(BadInput, SilentlyAcceptedGeometryAndColoursAreRefused) {
+  for (const char* unit : {"-1", "abc", "nan", ""}) {
+    write(dir_ / "unit.dae", collada(unit, true));
+    expectRefused(sceneInfo(worldWith("<mesh><uri>unit.dae</uri></mesh>")), {"unit.dae", "<unit>", "meter"});
+  }
+  const auto withMaterial = [&](const std::string& material) {
+    const fs::path path = dir_ / "c.world";
+    write(path, "<sdf version='1.6'><world name='w'><model name='m'><link name='l'><visual name='v'><geometry><box><size>1 1 "
+                "1</size></box></geometry><material>" + material + "</material></visual></link></model></world></sdf>");
+    return path;
+  };
+  expectRefused(sceneInfo(withMaterial("<diffuse>1.5 0 0 1</diffuse>")), {"c.world", "<diffuse>", "[0, 1]"});
+  expectRefused(sceneInfo(withMaterial("<diffuse>nan 0 0 1</diffuse>")), {"c.world", "<diffuse>", "finite numbers"});
+  EXPECT_EQ(run(sceneInfo(withMaterial("<diffuse>0.5 0.2 0.1 1</diffuse>"))).status, 0);
+  expectRefused(sceneInfo(worldWith("<box><size>1 1 1</size></box><sphere><radius>1</radius></sphere>")),
+                {"w.world", "<sphere>", "a second shape"});
+  expectRefused(sceneInfo(worldWith("<plane><normal>0 0 1</normal><size>0 0</size></plane>")),
+                {"w.world", "<size>", "plane sizes must be in (0, 100000]"});
 }
 
 // --- options ------------------------------------------------------------------------------
@@ -234,6 +279,109 @@ TEST_F(BadInput, RecursiveAliasesAndAliasBombsAreRefusedEverywhere) {
   EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(20));
   write(dir_ / "two.yaml", "trial: {budget: 30}\n---\ntrial: {budget: 40}\n");
   expectRefused("run --check --config " + quoted(dir_ / "two.yaml"), {"two.yaml", "line 3", "a second YAML document"});
+}
+
+// Issue 35, item 9: `--check` passed configurations the run then refused, a budget per metre made
+// a budget outside trial.budget's range (or a tiny one was raised to 0.1 s without a word), and a
+// rail 1e9 m from the plants made a trial of 0 motions. --check runs every check the run does.
+TEST_F(BadInput, CheckRunsEveryCheckTheRunDoes) {
+  expectRefused("run --check --scenario paper-1 --budget-per-metre 0.01", {"trial.budget_per_metre", "outside trial.budget's range"});
+  expectRefused("run --check --scenario row-40 --budget-per-metre 100000",
+                {"trial.budget_per_metre", "100000 s/m", "outside trial.budget's range [0.1, 1000000]"});
+  for (const std::string check : {"--check ", ""}) {
+    expectRefused("run " + check + "--scenario paper-1 --base rail --set 'robot.rail_start=[0, 0, -5]' --set robot.rail_length=2 "
+                      "--out " + quoted(dir_ / "t"),
+                  {"robot.rail_start"});
+    expectRefused("run " + check + "--scenario paper-1 --base rail --set 'robot.rail_start=[1e9, 0, 0.4]' --set robot.rail_length=2 "
+                      "--out " + quoted(dir_ / "t"),
+                  {"robot.rail_start", "from the plants"});
+  }
+  EXPECT_EQ(run("run --check --scenario paper-1 --budget-per-metre 10").status, 0);
+}
+
+// --- outputs ------------------------------------------------------------------------------
+
+// Issue 35, item 3: an output naming a device, FIFO or socket was replaced by a regular file
+// (`mknod n c 1 7; fruitcover map ... --out n` left an 11 MB file; as root /dev/null itself).
+// Refused before any work, for every output option; the node stays what it was.
+TEST_F(BadInput, OutputsThatAreDevicesOrFifosAreRefusedBeforeTheWork) {
+  const fs::path fifo = dir_ / "fifo";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0644), 0);
+  const fs::path device = dir_ / "device";
+  ASSERT_EQ(::mknod(device.c_str(), S_IFCHR | 0644, makedev(1, 7)), 0) << "the tests run as root (CI does)";
+  write(dir_ / "views.txt", "0.5 -0.6 0.6 0.5 0.0 0.5\n");
+  for (const fs::path& node : {fifo, device}) {
+    const std::string n = quoted(node);
+    const std::string kind = node == fifo ? "a FIFO" : "a device";
+    expectRefused("map --scenario paper-1 --views " + quoted(dir_ / "views.txt") + " --out " + n, {node.string(), kind});
+    expectRefused("map --scenario paper-1 --views " + quoted(dir_ / "views.txt") + " --out " + quoted(dir_ / "m.ot") +
+                      " --ply " + n,
+                  {node.string(), kind});
+    expectRefused("plan --scenario paper-1 --look-at '0.5 -0.6 0.6 0.5 0.0 0.5' --json --trajectory " + n, {node.string(), kind});
+    expectRefused("generate-plant --out " + quoted(dir_ / "x.xyz"), {"unsupported export format"});
+    EXPECT_FALSE(fs::is_regular_file(node));
+  }
+  // Mesh outputs: the node under the mesh's own name, and an OBJ's .mtl beside it.
+  ASSERT_EQ(::mkfifo((dir_ / "plant.obj").c_str(), 0644), 0);
+  expectRefused("generate-plant --out " + quoted(dir_ / "plant.obj"), {"plant.obj", "a FIFO"});
+  expectRefused("export-scene --scenario paper-1 --out " + quoted(dir_ / "plant.obj"), {"plant.obj", "a FIFO"});
+  ASSERT_EQ(::mknod((dir_ / "scene.mtl").c_str(), S_IFCHR | 0644, makedev(1, 7)), 0);
+  expectRefused("export-scene --scenario paper-1 --out " + quoted(dir_ / "scene.obj"), {"scene.mtl", "a device"});
+  EXPECT_FALSE(fs::exists(dir_ / "scene.obj"));
+  // The viewer's page and folders named as files.
+  ASSERT_EQ(run("run --scenario paper-1 --budget 3 --out " + quoted(dir_ / "trial")).status, 0);
+  expectRefused("view " + quoted(dir_ / "trial") + " --out " + quoted(fifo), {fifo.string(), "a FIFO"});
+  expectRefused("run --scenario paper-1 --budget 3 --out " + quoted(fifo), {fifo.string(), "not a folder"});
+  EXPECT_FALSE(fs::is_regular_file(fifo));
+  EXPECT_FALSE(fs::is_regular_file(device));
+}
+
+// Issue 35, item 4: on a full disk the mesh exports reported success with a cut file, and a report
+// rerun cut the previous report's figures. A file-size limit (ulimit -f, SIGXFSZ ignored, so a
+// write past it fails with EFBIG as on a full disk) stands in for the full disk.
+TEST_F(BadInput, AFullDiskIsAnErrorAndLeavesThePreviousOutputsWhole) {
+  const std::string full_disk = "trap '' XFSZ; ulimit -f 200; ";  // 200 KiB
+  for (const char* name : {"plant.obj", "plant.ply", "plant.glb"}) {
+    const Result r = run("generate-plant --out " + quoted(dir_ / name), full_disk);
+    EXPECT_EQ(r.status, 2) << name << "\n" << r.output;
+    EXPECT_NE(r.output.find("File too large"), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(dir_ / name)) << name << ": no cut file";
+  }
+  // A report, then its rerun on the full disk: refused, the first report whole.
+  ASSERT_EQ(run("experiment --scenarios paper-1 --planners global --trials 1 --budget 3 --out " + quoted(dir_ / "e")).status, 0);
+  ASSERT_EQ(run("report " + quoted(dir_ / "e")).status, 0);
+  std::map<std::string, std::string> before;
+  for (const auto& entry : fs::recursive_directory_iterator(dir_ / "e" / "report")) {
+    if (entry.is_regular_file()) before[entry.path().lexically_relative(dir_ / "e").string()] = fileBytes(entry.path());
+  }
+  ASSERT_GT(before.size(), 5U);
+  const Result again = run("report " + quoted(dir_ / "e"), "trap '' XFSZ; ulimit -f 20; ");
+  EXPECT_EQ(again.status, 2) << again.output;
+  std::map<std::string, std::string> after;
+  for (const auto& entry : fs::recursive_directory_iterator(dir_ / "e" / "report")) {
+    if (entry.is_regular_file()) after[entry.path().lexically_relative(dir_ / "e").string()] = fileBytes(entry.path());
+  }
+  EXPECT_EQ(after, before) << "the previous report must stay whole";
+  for (const auto& entry : fs::directory_iterator(dir_ / "e")) {
+    EXPECT_EQ(entry.path().filename().string().find(".report.staging"), std::string::npos) << "no staging folder left";
+  }
+}
+
+// Issue 35, item 5: a trial whose map.ot was cut (`head -c 1000`) counted as complete on resume,
+// and `view` then failed. summary.json lists every output with its size; a rerun redoes the trial.
+TEST_F(BadInput, ACutOutputMakesATrialIncomplete) {
+  const std::string experiment = "experiment --scenarios paper-1 --planners global --trials 1 --budget 3 --out " + quoted(dir_ / "e");
+  ASSERT_EQ(run(experiment).status, 0);
+  const fs::path map = dir_ / "e" / "trials" / "paper-1" / "global" / "seed-0001" / "map.ot";
+  const std::string whole = fileBytes(map);
+  write(map, whole.substr(0, 1000));
+  const Result rerun = run(experiment);
+  EXPECT_EQ(rerun.status, 0) << rerun.output;
+  EXPECT_NE(rerun.output.find("0 complete before, 1 run now"), std::string::npos) << rerun.output;
+  EXPECT_EQ(fileBytes(map), whole) << "the trial ran again, the same (seeded)";
+  write(map, whole.substr(0, 1000));
+  const Result report = run("report " + quoted(dir_ / "e"));
+  EXPECT_NE(report.output.find("map.ot has 1000 bytes"), std::string::npos) << report.output;
 }
 
 // --- experiments --------------------------------------------------------------------------
