@@ -98,13 +98,49 @@ std::vector<LabelledScan> randomScans(int count, std::uint64_t seed) {
   return scans;
 }
 
-TEST(FrameInserter, SameOccupancyAsStockInsertPointCloud) {
-  RoiMap ours;
+// Stock OctoMap with the map's default sensor model (REFERENCE §4).
+octomap::OcTree stockTree() {
   octomap::OcTree stock(0.01);
   stock.setProbHit(0.7);
   stock.setProbMiss(0.4);
   stock.setClampingThresMin(0.1192);
   stock.setClampingThresMax(0.971);
+  return stock;
+}
+
+// Every voxel either tree knows, voxel by voxel (pruned leaves expanded): how many were compared
+// and how many differ in their log-odds, bit for bit, or exist in one tree only.
+struct VoxelComparison {
+  std::size_t compared = 0;
+  std::size_t differing = 0;
+};
+VoxelComparison compareVoxels(const RoiMap& ours, const octomap::OcTree& stock) {
+  VoxelComparison result;
+  for (auto it = stock.begin_leafs(); it != stock.end_leafs(); ++it) {
+    const int side = 1 << (16 - it.getDepth());
+    const int half = side / 2;
+    for (int dz = 0; dz < side; ++dz) {
+      for (int dy = 0; dy < side; ++dy) {
+        for (int dx = 0; dx < side; ++dx) {
+          const octomap::OcTreeKey k(static_cast<octomap::key_type>(it.getKey()[0] - half + dx),
+                                     static_cast<octomap::key_type>(it.getKey()[1] - half + dy),
+                                     static_cast<octomap::key_type>(it.getKey()[2] - half + dz));
+          const RoiOcTreeNode* node = ours.tree().search(k);
+          ++result.compared;
+          result.differing += (node == nullptr || node->getLogOdds() != it->getLogOdds()) ? 1 : 0;
+        }
+      }
+    }
+  }
+  for (auto it = ours.tree().begin_leafs(); it != ours.tree().end_leafs(); ++it) {
+    result.differing += stock.search(it.getKey()) == nullptr ? 1 : 0;
+  }
+  return result;
+}
+
+TEST(FrameInserter, SameOccupancyAsStockInsertPointCloud) {
+  RoiMap ours;
+  octomap::OcTree stock = stockTree();
   for (const LabelledScan& scan : randomScans(4, 5)) {
     ours.insert(scan);
     octomap::Pointcloud cloud;
@@ -115,58 +151,13 @@ TEST(FrameInserter, SameOccupancyAsStockInsertPointCloud) {
                                   static_cast<float>(scan.origin.z()));
     stock.insertPointCloud(cloud, origin);
   }
-  // Every voxel either tree knows: the same log-odds, bit for bit (pruned leaves voxel by voxel).
-  std::size_t compared = 0;
-  std::size_t differing = 0;
-  for (auto it = stock.begin_leafs(); it != stock.end_leafs(); ++it) {
-    const int side = 1 << (16 - it.getDepth());
-    const int half = side / 2;
-    for (int dz = 0; dz < side; ++dz) {
-      for (int dy = 0; dy < side; ++dy) {
-        for (int dx = 0; dx < side; ++dx) {
-          const octomap::OcTreeKey k(static_cast<octomap::key_type>(it.getKey()[0] - half + dx),
-                                     static_cast<octomap::key_type>(it.getKey()[1] - half + dy),
-                                     static_cast<octomap::key_type>(it.getKey()[2] - half + dz));
-          const RoiOcTreeNode* node = ours.tree().search(k);
-          ++compared;
-          differing += (node == nullptr || node->getLogOdds() != it->getLogOdds()) ? 1 : 0;
-        }
-      }
-    }
-  }
-  for (auto it = ours.tree().begin_leafs(); it != ours.tree().end_leafs(); ++it) {
-    differing += stock.search(it.getKey()) == nullptr ? 1 : 0;
-  }
-  EXPECT_GT(compared, 50000U);
-  EXPECT_EQ(differing, 0U) << "of " << compared;
+  const VoxelComparison voxels = compareVoxels(ours, stock);
+  EXPECT_GT(voxels.compared, 50000U);
+  EXPECT_EQ(voxels.differing, 0U) << "of " << voxels.compared;
   // The same tree, node for node (pruned alike), and a node count that is the count of its nodes
   // (the subtrees are updated on several threads, each counting its own nodes).
   EXPECT_EQ(ours.tree().size(), stock.size());
   EXPECT_EQ(ours.tree().calcNumNodes(), ours.tree().size());
-}
-
-// Every voxel either tree knows has the same log-odds, bit for bit; returns how many differ.
-std::size_t differingVoxels(const RoiMap& ours, const octomap::OcTree& stock) {
-  std::size_t differing = 0;
-  for (auto it = stock.begin_leafs(); it != stock.end_leafs(); ++it) {
-    const int side = 1 << (16 - it.getDepth());
-    const int half = side / 2;
-    for (int dz = 0; dz < side; ++dz) {
-      for (int dy = 0; dy < side; ++dy) {
-        for (int dx = 0; dx < side; ++dx) {
-          const octomap::OcTreeKey k(static_cast<octomap::key_type>(it.getKey()[0] - half + dx),
-                                     static_cast<octomap::key_type>(it.getKey()[1] - half + dy),
-                                     static_cast<octomap::key_type>(it.getKey()[2] - half + dz));
-          const RoiOcTreeNode* node = ours.tree().search(k);
-          differing += (node == nullptr || node->getLogOdds() != it->getLogOdds()) ? 1 : 0;
-        }
-      }
-    }
-  }
-  for (auto it = ours.tree().begin_leafs(); it != ours.tree().end_leafs(); ++it) {
-    differing += stock.search(it.getKey()) == nullptr ? 1 : 0;
-  }
-  return differing;
 }
 
 // Issue 35, item 2: `insert_points([0, 0, 0.5], [[0, 1, 0]])` corrupted the heap (double free when
@@ -182,11 +173,7 @@ TEST(FrameInserter, SmallCloudsFromAnyOriginMatchStockOctoMap) {
   };
   for (int trial = 0; trial < 300; ++trial) {
     RoiMap ours;
-    octomap::OcTree stock(0.01);
-    stock.setProbHit(0.7);
-    stock.setProbMiss(0.4);
-    stock.setClampingThresMin(0.1192);
-    stock.setClampingThresMax(0.971);
+    octomap::OcTree stock = stockTree();
     LabelledScan scan;
     scan.origin = Vec3(coordinate(-2, 2), coordinate(-2, 2), coordinate(-1, 2));
     const int n = 1 + static_cast<int>(rng.uniformIndex(10));
@@ -200,16 +187,12 @@ TEST(FrameInserter, SmallCloudsFromAnyOriginMatchStockOctoMap) {
     ours.insert(scan);
     stock.insertPointCloud(cloud, octomap::point3d(static_cast<float>(scan.origin.x()), static_cast<float>(scan.origin.y()),
                                                    static_cast<float>(scan.origin.z())));
-    ASSERT_EQ(differingVoxels(ours, stock), 0U) << "trial " << trial;
+    ASSERT_EQ(compareVoxels(ours, stock).differing, 0U) << "trial " << trial;
   }
   // The issue's cases.
   for (const Eigen::Vector3f& end : {Eigen::Vector3f(0, 1, 0), Eigen::Vector3f(1, 0, 0), Eigen::Vector3f(0.5f, 1, 0)}) {
     RoiMap ours;
-    octomap::OcTree stock(0.01);
-    stock.setProbHit(0.7);
-    stock.setProbMiss(0.4);
-    stock.setClampingThresMin(0.1192);
-    stock.setClampingThresMax(0.971);
+    octomap::OcTree stock = stockTree();
     LabelledScan scan;
     scan.origin = Vec3(0, 0, 0.5);
     scan.points = {end};
@@ -217,7 +200,7 @@ TEST(FrameInserter, SmallCloudsFromAnyOriginMatchStockOctoMap) {
     octomap::Pointcloud cloud;
     cloud.push_back(end.x(), end.y(), end.z());
     stock.insertPointCloud(cloud, octomap::point3d(0, 0, 0.5f));
-    EXPECT_EQ(differingVoxels(ours, stock), 0U) << end.transpose();
+    EXPECT_EQ(compareVoxels(ours, stock).differing, 0U) << end.transpose();
   }
 }
 
