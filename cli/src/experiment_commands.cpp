@@ -86,7 +86,7 @@ int submitToSlurm(const experiment::ExperimentSpec& spec, const std::string& out
   array.jobs_per_task = request.jobs_per_task;
   array.sbatch_args = request.sbatch_args;
   array.job_name = "fruitcover-" + array.out_dir.filename().string();
-  experiment::prepareExperimentFolder(spec, array.out_dir);
+  const bool fresh = experiment::prepareExperimentFolder(spec, array.out_dir);
   const std::vector<int> pending = experiment::incompleteTasks(spec, array.out_dir, array.tasks);
   if (pending.empty()) {
     fmt::print("{}: all {} trials are complete; nothing to submit (fruitcover report {})\n", out, trials, out);
@@ -103,7 +103,12 @@ int submitToSlurm(const experiment::ExperimentSpec& spec, const std::string& out
     return 0;
   }
   // Once here, not in every task after it waited in the queue: a bad scene or option is one error now.
-  experiment::checkExperiment(spec, array.out_dir, array.executable);
+  try {
+    experiment::checkExperiment(spec, array.out_dir, array.executable);
+  } catch (const InputError&) {
+    if (fresh) experiment::forgetRefusedExperiment(array.out_dir);  // nothing was submitted
+    throw;
+  }
   writeFileAtomic(script_file, script);
   const std::string job = experiment::submitArray(script_file);
   spdlog::info("submitted job {}: array tasks {} of {} ({} trials), script {}, logs {}/logs", job,

@@ -394,6 +394,11 @@ TEST_F(BadInput, ExperimentsCheckScenesAndVariantsBeforeTheFirstTrial) {
                 {"cannot run", "paper-1 / huge-step", "--m2s-step"});
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 30.0);
   EXPECT_FALSE(fs::exists(dir_ / "e1" / "trials")) << "no trial ran";
+  // Issue 35, item 12: the refused experiment left its experiment.yaml, and the corrected one was
+  // then refused as "a different experiment". Now the folder takes the corrected one.
+  write(dir_ / "variant.yaml", "scenarios: [paper-1]\nplanners: [global]\ntrials: 1\nbudget: 3\n");
+  const Result corrected = run("experiment " + quoted(dir_ / "variant.yaml") + " --out " + quoted(dir_ / "e1"));
+  EXPECT_EQ(corrected.status, 0) << corrected.output;
   write(dir_ / "broken.world", "<sdf version='1.6'><world name='w'><model name='m'>");
   expectRefused("experiment --scenarios " + quoted(dir_ / "broken.world") + " --planners global --trials 2 --budget 4 --out " +
                     quoted(dir_ / "e2"),

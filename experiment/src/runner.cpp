@@ -66,13 +66,14 @@ class FileLock {
 // another shard count may be running (shards of different counts overlap; of the same count,
 // e.g. the tasks of one job array, they are disjoint and may run together).
 // Under the folder's lock: experiment.yaml written, or checked to describe `spec`.
-void writeOrCheckSpec(const ExperimentSpec& spec, const fs::path& out_dir) {
+// True when it wrote the file now (the folder described no experiment before).
+bool writeOrCheckSpec(const ExperimentSpec& spec, const fs::path& out_dir) {
   const fs::path spec_file = out_dir / "experiment.yaml";
   const std::string spec_text = spec.toYaml();
   std::error_code ec;
   if (!fs::exists(spec_file, ec)) {
     writeFileAtomic(spec_file, spec_text);
-    return;
+    return true;
   }
   // Compared by value, not as text: comments, quoting and key order of an earlier version's
   // writer do not make another experiment.
@@ -87,6 +88,7 @@ void writeOrCheckSpec(const ExperimentSpec& spec, const fs::path& out_dir) {
                                  "settings to resume it, or give another --out",
                                  spec_file.string()));
   }
+  return false;
 }
 
 std::unique_ptr<FileLock> claimShard(const ExperimentSpec& spec, const fs::path& out_dir, const Shard& shard) {
@@ -251,14 +253,19 @@ std::vector<std::string> preflightFailures(const ExperimentSpec& spec, const std
   return failures;
 }
 
-void prepareExperimentFolder(const ExperimentSpec& given, const fs::path& out_dir) {
+bool prepareExperimentFolder(const ExperimentSpec& given, const fs::path& out_dir) {
   ExperimentSpec spec = given;
   validate(spec, out_dir.string());
   std::error_code ec;
   fs::create_directories(out_dir, ec);
   if (ec) throw InputError(fmt::format("{}: cannot create the experiment folder: {}", out_dir.string(), ec.message()));
   const FileLock folder(out_dir / ".lock", true);
-  writeOrCheckSpec(spec, out_dir);
+  return writeOrCheckSpec(spec, out_dir);
+}
+
+void forgetRefusedExperiment(const fs::path& out_dir) {
+  std::error_code ec;
+  fs::remove(out_dir / "experiment.yaml", ec);
 }
 
 void checkExperiment(const ExperimentSpec& spec, const fs::path& out_dir, const fs::path& executable) {
@@ -273,7 +280,7 @@ RunReport runExperiment(const ExperimentSpec& spec, const fs::path& out_dir, con
   if (options.jobs < 1) {
     throw InputError(fmt::format("--jobs: expected at least 1, got {}", options.jobs));
   }
-  prepareExperimentFolder(spec, out_dir);
+  const bool fresh = prepareExperimentFolder(spec, out_dir);
   std::error_code ec;
   const std::unique_ptr<FileLock> lock = claimShard(spec, out_dir, options.shard);
 
@@ -302,6 +309,9 @@ RunReport runExperiment(const ExperimentSpec& spec, const fs::path& out_dir, con
     const std::vector<std::string> failures = preflightFailures(
         spec, pending, options.executable, out_dir / fmt::format(".check-shard-{}-of-{}", options.shard.index, options.shard.count));
     if (!failures.empty()) {
+      // Nothing ran: a folder this run started describes no experiment, so the corrected
+      // command may start there.
+      if (fresh) forgetRefusedExperiment(out_dir);
       throw InputError(fmt::format("{}: the experiment cannot run:\n  {}", out_dir.string(), fmt::join(failures, "\n  ")));
     }
   }

@@ -53,8 +53,13 @@ bool trialComplete(const std::filesystem::path& dir);
 std::string trialIncompleteReason(const std::filesystem::path& dir);
 
 /// Creates `out_dir` and writes `out_dir/experiment.yaml`, or checks that the one there describes
-/// `spec` (InputError otherwise): what a run, or a job array's submission, starts with.
-void prepareExperimentFolder(const ExperimentSpec& spec, const std::filesystem::path& out_dir);
+/// `spec` (InputError otherwise): what a run, or a job array's submission, starts with. True when
+/// it wrote experiment.yaml now (the folder held no experiment).
+bool prepareExperimentFolder(const ExperimentSpec& spec, const std::filesystem::path& out_dir);
+
+/// Removes the experiment.yaml a refused run wrote (prepareExperimentFolder gave true and no
+/// trial ran), so that the corrected command is not refused as "a different experiment".
+void forgetRefusedExperiment(const std::filesystem::path& out_dir);
 
 /// Checks every (scenario, planner) of `spec` with `executable run --check` (InputError listing
 /// the ones that fail): what a job array's submission does once, before any task waits in a queue.
