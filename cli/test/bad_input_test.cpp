@@ -278,7 +278,7 @@ TEST_F(BadInput, RecursiveAliasesAndAliasBombsAreRefusedEverywhere) {
   expectRefused("scene-info --world " + quoted(dir_ / "laughs.yaml"), {"laughs.yaml", "expands to more than"});
   EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(20));
   write(dir_ / "two.yaml", "trial: {budget: 30}\n---\ntrial: {budget: 40}\n");
-  expectRefused("run --check --config " + quoted(dir_ / "two.yaml"), {"two.yaml", "line 3", "a second YAML document"});
+  expectRefused("run --check --config " + quoted(dir_ / "two.yaml"), {"two.yaml", "line 2", "a second YAML document"});
 }
 
 // Issue 35, item 9: `--check` passed configurations the run then refused, a budget per metre made

@@ -5,67 +5,154 @@
 
 #include <fmt/format.h>
 
+#include <yaml-cpp/eventhandler.h>
+#include <yaml-cpp/parser.h>
+
 #include <algorithm>
 #include <cmath>
+#include <sstream>
+#include <unordered_map>
+#include <vector>
 
 namespace fruitcover {
 namespace {
 
-// Bounds of a document as its readers walk it, aliases expanded. yaml-cpp resolves an alias to the
-// node it names, so `a: &x [*x]` is a list that holds itself (every walk recurses forever) and
-// ten levels of ten aliases ("billion laughs", 480 bytes) expand to 10^10 nodes. No file of ours
-// comes near either bound: the largest, a 100 m row's scene, holds a few ten thousand nodes.
-constexpr int kMaxYamlDepth = 64;
+// Bounds of a document with its aliases expanded. yaml-cpp resolves an alias to the node it
+// names, so `a: &x [*x]` is a list that holds itself (every walk recurses forever), ten levels of
+// ten aliases ("billion laughs", 480 bytes) expand to 10^10 nodes, and yaml-cpp's own node builder
+// spent minutes on a mutated one (found by fuzzing). No file of ours comes near either bound: the
+// largest, a 100 m row's scene, holds a few ten thousand nodes.
+constexpr std::size_t kMaxYamlDepth = 64;
 constexpr std::size_t kMaxYamlNodes = 2'000'000;
 
-// Walks the document once, aliases expanded, within the bounds above; and, since yaml-cpp keeps a
-// map's duplicate keys and answers lookups with the first (a key given twice would be silently
-// half-ignored), refuses a key given twice, naming the line and the field.
-class DocumentCheck {
+// Reads the parser's events (linear in the text, before any node is built) and keeps, for every
+// anchor, the size and height its node has with aliases expanded: an alias to an anchor still
+// open holds itself, and the expanded total is bounded. Also counts the documents: a second one
+// would be ignored by every reader.
+class ExpansionBound final : public YAML::EventHandler {
  public:
-  explicit DocumentCheck(const std::string& source) : source_(source) {}
+  explicit ExpansionBound(const std::string& source) : source_(source) {}
 
-  void walk(const YAML::Node& node, const std::string& field, int depth) {
-    if (++nodes_ > kMaxYamlNodes) {
+  void OnDocumentStart(const YAML::Mark& mark) override {
+    if (++documents_ > 1) {
+      throw InputError(fmt::format("{}: line {}: a second YAML document (after ---); one document is expected", source_,
+                                   mark.line + 1));
+    }
+  }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark& mark, YAML::anchor_t anchor) override { leaf(mark, anchor); }
+  void OnScalar(const YAML::Mark& mark, const std::string& /*tag*/, YAML::anchor_t anchor,
+                const std::string& /*value*/) override {
+    leaf(mark, anchor);
+  }
+  void OnAlias(const YAML::Mark& mark, YAML::anchor_t anchor) override {
+    const auto it = done_.find(anchor);
+    if (it == done_.end()) {
+      throw InputError(fmt::format("{}: line {}: nested deeper than {} levels (an alias that holds itself?); refused",
+                                   source_, mark.line + 1, kMaxYamlDepth));
+    }
+    add(mark, it->second.size, it->second.height);
+  }
+  void OnSequenceStart(const YAML::Mark& mark, const std::string& /*tag*/, YAML::anchor_t anchor,
+                       YAML::EmitterStyle::value /*style*/) override {
+    open(mark, anchor);
+  }
+  void OnSequenceEnd() override { close(); }
+  void OnMapStart(const YAML::Mark& mark, const std::string& /*tag*/, YAML::anchor_t anchor,
+                  YAML::EmitterStyle::value /*style*/) override {
+    open(mark, anchor);
+  }
+  void OnMapEnd() override { close(); }
+
+ private:
+  struct Extent {
+    std::size_t size = 1;    // nodes, aliases expanded
+    std::size_t height = 1;  // levels, aliases expanded
+  };
+  struct Open {
+    YAML::anchor_t anchor;
+    Extent extent;
+  };
+
+  void leaf(const YAML::Mark& mark, YAML::anchor_t anchor) {
+    add(mark, 1, 1);
+    if (anchor != YAML::NullAnchor) done_[anchor] = Extent{};
+  }
+  void open(const YAML::Mark& mark, YAML::anchor_t anchor) {
+    if (open_.size() >= kMaxYamlDepth) {
+      throw InputError(fmt::format("{}: line {}: nested deeper than {} levels; refused", source_, mark.line + 1, kMaxYamlDepth));
+    }
+    count(mark, 1);
+    open_.push_back(Open{anchor, Extent{}});
+  }
+  void close() {
+    const Open closed = open_.back();
+    open_.pop_back();
+    if (closed.anchor != YAML::NullAnchor) done_[closed.anchor] = closed.extent;
+    if (!open_.empty()) {
+      Extent& parent = open_.back().extent;
+      parent.size += closed.extent.size;
+      parent.height = std::max(parent.height, closed.extent.height + 1);
+    }
+  }
+  // A node of `size` nodes and `height` levels inside the innermost open container.
+  void add(const YAML::Mark& mark, std::size_t size, std::size_t height) {
+    if (open_.size() + height > kMaxYamlDepth + 1) {
+      throw InputError(fmt::format("{}: line {}: nested deeper than {} levels (aliases of aliases?); refused", source_,
+                                   mark.line + 1, kMaxYamlDepth));
+    }
+    count(mark, size);
+    if (!open_.empty()) {
+      Extent& parent = open_.back().extent;
+      parent.size += size;
+      parent.height = std::max(parent.height, height + 1);
+    }
+  }
+  void count(const YAML::Mark& /*mark*/, std::size_t size) {
+    expanded_ += size;
+    if (expanded_ > kMaxYamlNodes) {
       throw InputError(fmt::format("{}: the document expands to more than {} nodes (aliases of aliases?); refused",
                                    source_, kMaxYamlNodes));
     }
-    if (depth > kMaxYamlDepth) {
-      throw InputError(fmt::format("{}: line {}: {}: nested deeper than {} levels (an alias that holds itself?); "
-                                   "refused",
-                                   source_, node.Mark().line + 1, field.empty() ? "(document)" : field, kMaxYamlDepth));
-    }
-    if (node.IsMap()) {
-      std::vector<std::string> seen;
-      for (const auto& entry : node) {
-        const std::string key = entry.first.IsScalar() ? entry.first.Scalar() : std::string("(complex key)");
-        const std::string child = field.empty() ? key : field + "." + key;
-        if (std::find(seen.begin(), seen.end(), key) != seen.end()) {
-          throw InputError(fmt::format("{}: line {}: {}: the key is given twice", source_, entry.first.Mark().line + 1, child));
-        }
-        seen.push_back(key);
-        walk(entry.first, child, depth + 1);
-        walk(entry.second, child, depth + 1);
-      }
-    } else if (node.IsSequence()) {
-      for (std::size_t i = 0; i < node.size(); ++i) walk(node[i], fmt::format("{}[{}]", field, i), depth + 1);
-    }
   }
 
- private:
   const std::string& source_;
-  std::size_t nodes_ = 0;
+  int documents_ = 0;
+  std::size_t expanded_ = 0;
+  std::vector<Open> open_;
+  std::unordered_map<YAML::anchor_t, Extent> done_;
 };
 
-// One document: a second one (after `---`) would be ignored by every reader, so it is refused.
-YAML::Node checkedLoad(const std::string& text, const std::string& source) {
-  std::vector<YAML::Node> documents = YAML::LoadAll(text);
-  if (documents.size() > 1) {
-    throw InputError(fmt::format("{}: line {}: a second YAML document (after ---); one document is expected", source,
-                                 documents[1].Mark().line + 1));
+// yaml-cpp keeps a map's duplicate keys and answers lookups with the first, so a key given twice
+// would be silently half-ignored: refuse it, naming the line and the field. (Bounded: the
+// document passed ExpansionBound.)
+void rejectDuplicateKeys(const YAML::Node& node, const std::string& source, const std::string& field) {
+  if (node.IsMap()) {
+    std::vector<std::string> seen;
+    for (const auto& entry : node) {
+      const std::string key = entry.first.IsScalar() ? entry.first.Scalar() : std::string("(complex key)");
+      const std::string child = field.empty() ? key : field + "." + key;
+      if (std::find(seen.begin(), seen.end(), key) != seen.end()) {
+        throw InputError(fmt::format("{}: line {}: {}: the key is given twice", source, entry.first.Mark().line + 1, child));
+      }
+      seen.push_back(key);
+      rejectDuplicateKeys(entry.second, source, child);
+    }
+  } else if (node.IsSequence()) {
+    for (std::size_t i = 0; i < node.size(); ++i) rejectDuplicateKeys(node[i], source, fmt::format("{}[{}]", field, i));
   }
-  YAML::Node node = documents.empty() ? YAML::Node() : documents.front();
-  DocumentCheck(source).walk(node, "", 0);
+}
+
+YAML::Node checkedLoad(const std::string& text, const std::string& source) {
+  {
+    std::istringstream stream(text);
+    YAML::Parser parser(stream);
+    ExpansionBound bound(source);
+    while (parser.HandleNextDocument(bound)) {
+    }
+  }
+  YAML::Node node = YAML::Load(text);
+  rejectDuplicateKeys(node, source, "");
   return node;
 }
 

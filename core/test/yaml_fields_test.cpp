@@ -82,7 +82,7 @@ TEST(YamlField, RecursiveAliasesAndAliasBombsAreRefused) {
 // Issue 35, item 10: a second document after `---` was ignored by every reader.
 TEST(YamlField, ASecondDocumentIsRefused) {
   const std::string message = errorOf([] { YamlField::fromString("a: 1\n---\na: 2\n", "two.yaml"); });
-  EXPECT_NE(message.find("two.yaml: line 3: a second YAML document"), std::string::npos) << message;
+  EXPECT_NE(message.find("two.yaml: line 2: a second YAML document"), std::string::npos) << message;  // the `---` line
   EXPECT_NO_THROW(YamlField::fromString("---\na: 1\n", "one.yaml"));
   EXPECT_NO_THROW(YamlField::fromString("", "empty.yaml"));
 }
