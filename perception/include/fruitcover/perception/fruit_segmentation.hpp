@@ -4,7 +4,7 @@
 /// fruit, at depth edges. Two fruits that touch in 3D (the VG07_6 pairs are 7.5 mm apart, less
 /// than one 1 cm map voxel) are apart in most images: either background shows between them or the
 /// nearer one hides part of the farther one, and then their pixels meet at a jump in depth. The
-/// map associates these per-frame segments with its fruit instances (map/fruit_instances.hpp).
+/// map associates these per-frame segments with its fruit instances (fruits/fruit_instances.hpp).
 
 #include "fruitcover/core/parameters.hpp"
 
