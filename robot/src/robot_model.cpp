@@ -239,6 +239,18 @@ std::vector<Eigen::VectorXd> RobotModel::baseCandidates(const Pose& tool, const 
   return candidates;
 }
 
+std::vector<Configuration> RobotModel::retreatConfigurations(const Configuration& current) const {
+  std::vector<Configuration> goals;
+  if (current.size() == dof() && hasMovingBase()) {
+    Configuration here = base_.start;
+    here.head(base_.baseAxes()) = current.head(base_.baseAxes());
+    if (hasGantry()) here[2] = base_.gantry_upper.z();
+    if ((here.array() != base_.start.array()).any()) goals.push_back(here);
+  }
+  goals.push_back(base_.start);
+  return goals;
+}
+
 std::vector<Configuration> RobotModel::inverseCamera(const Pose& camera, const Configuration& seed) const {
   std::vector<Configuration> result;
   if (!isValidPose(camera, 1e-6) || seed.size() != dof()) {

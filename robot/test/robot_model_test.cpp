@@ -89,6 +89,37 @@ TEST(RobotModel, RailDrivesTheArmAlongTheRow) {
   EXPECT_THROW(BaseConfig::rail(Vec3(0, 0, 3.0), 5.0), InputError);
 }
 
+// Where an arm that reaches no view retreats to: the start posture where the base is (a rail's
+// travel kept; a gantry's x and y kept, at the top of its travel), then the whole start.
+TEST(RobotModel, RetreatKeepsTheBaseWhereItIsThenTriesTheStart) {
+  const RobotModel pole(UrParams::ur5(), BaseConfig::staticPole());
+  Configuration somewhere = pole.base().start;
+  somewhere[1] += 0.5;
+  ASSERT_EQ(pole.retreatConfigurations(somewhere).size(), 1U);
+  EXPECT_EQ(pole.retreatConfigurations(somewhere)[0], pole.base().start);
+
+  const RobotModel rail(UrParams::ur5(), BaseConfig::rail(Vec3(-0.5, -0.6, 0.4), 20.0));
+  Configuration along = rail.base().start;
+  along[0] = 7.25;
+  along[3] -= 1.0;
+  const std::vector<Configuration> rail_goals = rail.retreatConfigurations(along);
+  ASSERT_EQ(rail_goals.size(), 2U);
+  EXPECT_EQ(rail_goals[0][0], 7.25);
+  EXPECT_EQ(rail_goals[0].tail<6>(), rail.base().start.tail<6>());
+  EXPECT_EQ(rail_goals[1], rail.base().start);
+  // At the start's travel the first is the start itself: given once.
+  EXPECT_EQ(rail.retreatConfigurations(rail.base().start).size(), 1U);
+
+  const RobotModel gantry(UrParams::ur5(), BaseConfig::ceilingGantry());
+  Configuration low = gantry.base().start;
+  low.head<3>() = Vec3(0.4, -0.3, 0.7);
+  const std::vector<Configuration> gantry_goals = gantry.retreatConfigurations(low);
+  ASSERT_EQ(gantry_goals.size(), 2U);
+  EXPECT_EQ(Vec3(gantry_goals[0].head<3>()), Vec3(0.4, -0.3, gantry.base().gantry_upper.z()));
+  EXPECT_EQ(gantry_goals[0].tail<6>(), gantry.base().start.tail<6>());
+  EXPECT_EQ(gantry_goals[1], gantry.base().start);
+}
+
 TEST(RobotModel, BadInput) {
   EXPECT_THROW(BaseConfig::byName("wheels", "--base"), InputError);
   const RobotModel robot(UrParams::ur5(), BaseConfig::staticPole());

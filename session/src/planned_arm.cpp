@@ -47,6 +47,21 @@ planning::MotionResult PlannedArm::moveStraight(const Pose& camera) {
   return carryOut(planner_.straightCameraMove(configuration(), camera));
 }
 
+planning::MotionResult PlannedArm::retreat() {
+  const robot::Configuration here = configuration();
+  planning::MotionResult result;
+  result.failure = "the arm is at its retreat posture already";
+  double planning_s = 0.0;
+  for (const robot::Configuration& goal : model_.retreatConfigurations(here)) {
+    if ((goal - here).cwiseAbs().maxCoeff() < 1e-9) continue;  // there already: that one is no way out
+    result = carryOut(planner_.planToConfiguration(here, goal));
+    planning_s += result.planning_s;
+    if (result.ok) break;
+  }
+  result.planning_s = planning_s;
+  return result;
+}
+
 void PlannedArm::updateObstacles(const map::RoiMap& map) {
   if (const std::optional<Aabb> changed = map_changes_.advance(map)) {
     map_obstacles_.replaceOccupiedVoxels(map, *changed);

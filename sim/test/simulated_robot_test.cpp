@@ -83,5 +83,25 @@ TEST(SimulatedRobot, RefusedMotionsLeaveTheArmWhereItIs) {
   EXPECT_LT((robot.cameraPose().translation() - back.translation()).norm(), 1e-6);
 }
 
+// The planner's last resort: a planned motion back to the start posture; refused where the arm is
+// at it already (a retreat from there changes nothing).
+TEST(SimulatedRobot, RetreatPlansBackToTheStartPosture) {
+  const Paper1& p = paper1();
+  SimulatedRobot robot(p.scene, p.model, p.workspace, {}, 2);
+  const planning::MotionResult at_start = robot.retreat();
+  EXPECT_FALSE(at_start.ok);
+  EXPECT_NE(at_start.failure.find("retreat posture already"), std::string::npos) << at_start.failure;
+  const Pose start = robot.cameraPose();
+  Pose back = start;
+  back.translation() -= 0.1 * start.linear().col(0);
+  ASSERT_TRUE(robot.moveStraight(back).ok);
+  const planning::MotionResult retreat = robot.retreat();
+  ASSERT_TRUE(retreat.ok) << retreat.failure;
+  EXPECT_GT(retreat.duration_s, 0.0);
+  EXPECT_LT((robot.configuration() - p.model.base().start).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_TRUE(robot.cameraPose().isApprox(start, 1e-9));
+  EXPECT_EQ(robot.history().size(), 2U);
+}
+
 }  // namespace
 }  // namespace fruitcover::sim

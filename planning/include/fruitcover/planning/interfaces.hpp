@@ -39,6 +39,14 @@ class RobotInterface {
   virtual MotionResult moveStraight(const Pose& camera) = 0;
   /// The map changed: motion planning must avoid its occupied voxels from now on.
   virtual void updateObstacles(const map::RoiMap& map) = 0;
+  /// Plans a motion to a posture clear of the plants (the arm's start posture, e.g.) and executes
+  /// it: the planner's last resort when it reaches no view from where the arm is. A robot without
+  /// such a posture says so (the default).
+  virtual MotionResult retreat() {
+    MotionResult none;
+    none.failure = "this robot has no retreat posture";
+    return none;
+  }
 };
 
 /// One observation at the camera's current pose.

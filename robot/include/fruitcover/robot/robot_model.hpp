@@ -135,6 +135,12 @@ class RobotModel {
   /// Prismatic-axis values tried for a camera pose (gantry or rail; the seed's for a static base).
   std::vector<Eigen::VectorXd> baseCandidates(const Pose& tool, const Configuration& seed) const;
 
+  /// Where an arm that can reach no view goes to start again, best first: the start posture's arm
+  /// joints with the base where it is now (a rail's travel; a gantry's x and y at the top of its
+  /// travel, above the plants), then the whole start configuration. A static pole has only the
+  /// start. Collisions are not checked: the motion planner takes the first it can reach.
+  std::vector<Configuration> retreatConfigurations(const Configuration& current) const;
+
  private:
   UrKinematics arm_;
   BaseConfig base_;

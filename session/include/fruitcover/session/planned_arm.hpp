@@ -29,6 +29,9 @@ class PlannedArm : public planning::RobotInterface {
   planning::MotionResult moveTo(const Pose& camera) override;
   planning::MotionResult moveStraight(const Pose& camera) override;
   void updateObstacles(const map::RoiMap& map) override;
+  /// Plans to the model's retreat configurations in turn (robot::RobotModel::retreatConfigurations)
+  /// and executes the first one reached; refused when the arm is at all of them already.
+  planning::MotionResult retreat() override;
 
   const robot::RobotModel& model() const { return model_; }
   /// Starts the motion planner's query sequence again from `seed` (a session reset).
