@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <chrono>
 #include <exception>
+#include <limits>
 
 namespace fruitcover::planning {
 
@@ -21,6 +22,20 @@ std::string toString(StepOutcome outcome) {
       return "no candidates";
     case StepOutcome::AllMotionsFailed:
       return "all motions failed";
+    case StepOutcome::Retreated:
+      return "retreated";
+  }
+  return "unknown";
+}
+
+std::string toString(StepStage stage) {
+  switch (stage) {
+    case StepStage::Near:
+      return "near";
+    case StepStage::Farther:
+      return "farther";
+    case StepStage::Retreat:
+      return "retreat";
   }
   return "unknown";
 }
@@ -50,6 +65,8 @@ void GlobalPlannerParams::validate(const std::string& what) const {
   check(!sampling_region || (sampling_region->max.array() > sampling_region->min.array()).all(), "sampling_region",
         "[xmin, ymin, zmin, xmax, ymax, zmax] with each max > min");
   check(!frontier_radius || *frontier_radius > 0.0, "frontier_radius", "a radius > 0 m, or ~ for everywhere");
+  check(persist_min_gain >= 0.0, "persist_min_gain", "a gain ≥ 0");
+  check(failed_goal_radius >= 0.0 && failed_goal_steps >= 0, "failed_goal_radius", "a radius ≥ 0 m and failed_goal_steps ≥ 0");
 }
 
 const std::vector<Viewpoint>& CandidateSet::chosen(double roi_threshold) const {
@@ -135,18 +152,22 @@ CandidateSet GlobalPlanner::sample(const fruits::FruitMap& fruit_map, const Robo
   return set;
 }
 
-StepReport GlobalPlanner::step(const fruits::FruitMap& map, RobotInterface& robot) {
-  StepReport report;
-  // The map does not change within a step (only moves change it), so its frontiers serve every
-  // sampling round.
-  const auto frontier_start = std::chrono::steady_clock::now();
-  const Frontiers frontiers = this->frontiers(map.roi(), robot.cameraPose().translation());
-  report.sampling_ms +=
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - frontier_start).count();
-  report.times.add(Phase::Frontiers, report.sampling_ms);
-  int timed_out = 0;
+GlobalPlanner::Frontiers GlobalPlanner::allFrontiers(const map::RoiMap& map) const {
+  return Frontiers{map.roiFrontiers(), map.generalFrontiers(*params_.sampling_region)};
+}
+
+bool GlobalPlanner::failedBefore(const Vec3& camera) const {
+  return std::any_of(failed_goals_.begin(), failed_goals_.end(), [&](const FailedGoal& failed) {
+    return (failed.camera - camera).norm() <= params_.failed_goal_radius;
+  });
+}
+
+template <class Pick, class Worth>
+bool GlobalPlanner::tryRounds(const fruits::FruitMap& map, RobotInterface& robot, const Frontiers& frontiers,
+                              StepStage stage, Pick&& pick, Worth&& worth, int& timed_out, StepReport& report) {
+  report.stage = stage;
   for (int round = 1; round <= params_.max_rounds && timed_out < params_.max_timed_out_motions; ++round) {
-    report.rounds = round;
+    ++report.rounds;
     const auto start = std::chrono::steady_clock::now();
     const CandidateSet set = sample(map, robot, frontiers);
     report.sampling_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
@@ -155,12 +176,11 @@ StepReport GlobalPlanner::step(const fruits::FruitMap& map, RobotInterface& robo
     report.general_frontiers = set.general_frontiers;
     report.roi_candidates = set.roi.size();
     report.exploration_candidates = set.exploration.size();
-    report.candidates = set.chosen(params_.roi_utility_threshold);
+    report.candidates = pick(set);
     for (const Viewpoint& candidate : report.candidates) {
       if (timed_out >= params_.max_timed_out_motions) break;
-      if (!(candidate.utility > params_.min_utility)) {
-        break;  // sorted: nothing better follows
-      }
+      if (!worth(candidate)) break;  // sorted: nothing better follows
+      if (failedBefore(candidate.pose.translation())) continue;
       ++report.motions_tried;
       MotionResult motion;
       try {
@@ -176,23 +196,94 @@ StepReport GlobalPlanner::step(const fruits::FruitMap& map, RobotInterface& robo
         report.outcome = StepOutcome::Moved;
         report.chosen = candidate;
         report.motion_duration_s = motion.duration_s;
-        report.message = fmt::format("{} viewpoint (utility {:.3f}, gain {:.3f}, {:.2f} m) after {} failed motion(s)",
+        report.message = fmt::format("{} viewpoint (utility {:.3f}, gain {:.3f}, {:.2f} m) after {} failed motion(s){}",
                                      toString(candidate.kind), candidate.utility, candidate.gain, candidate.cost,
-                                     report.motions_failed);
-        return report;
+                                     report.motions_failed,
+                                     stage == StepStage::Farther ? ", farther: none near was worth its cost or reachable" : "");
+        return true;
       }
       ++report.motions_failed;
       if (motion.timed_out) ++timed_out;
-      spdlog::debug("global: candidate {} (round {}, utility {:.3f}) failed after {:.2f} s of planning: {}", report.motions_tried,
-                    round, candidate.utility, motion.planning_s, motion.failure);
+      if (params_.failed_goal_steps > 0) failed_goals_.push_back({candidate.pose.translation(), steps_});
+      spdlog::debug("global: candidate {} ({}, utility {:.3f}) failed after {:.2f} s of planning: {}", report.motions_tried,
+                    toString(stage), candidate.utility, motion.planning_s, motion.failure);
     }
   }
+  return false;
+}
+
+bool GlobalPlanner::retreat(RobotInterface& robot, StepReport& report) const {
+  report.stage = StepStage::Retreat;
+  const std::string last_failure = report.motion.failure;
+  MotionResult motion;
+  try {
+    motion = robot.retreat();
+  } catch (const std::exception& e) {
+    motion.failure = fmt::format("robot error: {}", e.what());
+  }
+  report.times.add(Phase::MotionPlanning, 1000.0 * motion.planning_s);
+  if (!motion.ok) {
+    spdlog::debug("global: retreat failed: {}", motion.failure);
+    return false;
+  }
+  report.outcome = StepOutcome::Retreated;
+  report.motion = motion;
+  report.motion_duration_s = motion.duration_s;
+  report.message = fmt::format("retreat: {} candidate(s) in {} round(s) reached none (last: {})", report.motions_tried,
+                               report.rounds, last_failure);
+  return true;
+}
+
+StepReport GlobalPlanner::step(const fruits::FruitMap& map, RobotInterface& robot, bool exploration_only) {
+  ++steps_;
+  std::erase_if(failed_goals_, [&](const FailedGoal& failed) { return steps_ - failed.step > params_.failed_goal_steps; });
+  StepReport report;
+  // The map does not change within a step (only moves change it), so its frontiers serve every
+  // sampling round.
+  const auto frontier_start = std::chrono::steady_clock::now();
+  const Frontiers near = this->frontiers(map.roi(), robot.cameraPose().translation());
+  report.sampling_ms +=
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - frontier_start).count();
+  report.times.add(Phase::Frontiers, report.sampling_ms);
+  const double roi_threshold = exploration_only ? std::numeric_limits<double>::infinity() : params_.roi_utility_threshold;
+  int timed_out = 0;
+  // The paper's rule: the list its threshold picks, candidates above the minimum utility.
+  const auto paper_list = [&](const CandidateSet& set) { return set.chosen(roi_threshold); };
+  const auto worth_its_cost = [&](const Viewpoint& v) { return v.utility > params_.min_utility; };
+  if (tryRounds(map, robot, near, StepStage::Near, paper_list, worth_its_cost, timed_out, report)) return report;
+  if (params_.persist) {
+    // Farther: every view that still sees something, from frontiers anywhere in the region,
+    // best utility first (the nearest good views lead; a far one is taken only when none is near).
+    const auto frontier_all = std::chrono::steady_clock::now();
+    const Frontiers all = params_.frontier_radius ? allFrontiers(map.roi()) : near;
+    const double all_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - frontier_all).count();
+    report.sampling_ms += all_ms;
+    report.times.add(Phase::Frontiers, all_ms);
+    const auto any_list = [&](const CandidateSet& set) {
+      std::vector<Viewpoint> list = exploration_only ? std::vector<Viewpoint>{} : set.roi;
+      list.insert(list.end(), set.exploration.begin(), set.exploration.end());
+      std::erase_if(list, [&](const Viewpoint& v) { return !(v.gain > params_.persist_min_gain); });
+      std::stable_sort(list.begin(), list.end(), [](const Viewpoint& a, const Viewpoint& b) { return a.utility > b.utility; });
+      return list;
+    };
+    const auto sees_something = [](const Viewpoint&) { return true; };
+    if (tryRounds(map, robot, all, StepStage::Farther, any_list, sees_something, timed_out, report)) return report;
+    // Views are left that the arm cannot reach from here: start again from a clear posture.
+    if (report.motions_tried > 0 && retreat(robot, report)) return report;
+  }
   report.outcome = report.motions_tried > 0 ? StepOutcome::AllMotionsFailed : StepOutcome::NoCandidates;
-  report.message = report.motions_tried > 0
-                       ? fmt::format("{} candidate(s) tried in {} round(s), no motion found (last: {})",
-                                     report.motions_tried, report.rounds, report.motion.failure)
-                       : fmt::format("no candidate above utility {} in {} round(s) ({} ROI frontiers, {} general)",
-                                     params_.min_utility, report.rounds, report.roi_frontiers, report.general_frontiers);
+  if (report.motions_tried > 0) {
+    report.message = fmt::format("{} candidate(s) tried in {} round(s), no motion found (last: {})", report.motions_tried,
+                                 report.rounds, report.motion.failure);
+  } else if (params_.persist) {
+    report.message = fmt::format("nothing left to see: no candidate above utility {} near the camera and none with gain "
+                                 "above {} in the region, in {} round(s) ({} ROI frontiers, {} general)",
+                                 params_.min_utility, params_.persist_min_gain, report.rounds, report.roi_frontiers,
+                                 report.general_frontiers);
+  } else {
+    report.message = fmt::format("no candidate above utility {} in {} round(s) ({} ROI frontiers, {} general)",
+                                 params_.min_utility, report.rounds, report.roi_frontiers, report.general_frontiers);
+  }
   return report;
 }
 

@@ -101,23 +101,15 @@ bool PlannerCore::tryMoveToSee(RobotInterface& robot, ObservationSource& cameras
 
 PlannerStep PlannerCore::globalStep(RobotInterface& robot, ObservationSource& cameras, bool exploration_only) {
   PlannerStep out;
-  StepReport report;
-  if (exploration_only) {
-    GlobalPlannerParams p = global_.params();
-    p.roi_utility_threshold = std::numeric_limits<double>::infinity();  // never the ROI list
-    GlobalPlanner exploration(p, camera_, rng_.nextU64());
-    report = exploration.step(map_, robot);
-  } else {
-    report = global_.step(map_, robot);
-  }
+  StepReport report = global_.step(map_, robot, exploration_only);
   phase_times_ += report.times;
   out.motion = report.motion;
   out.message = report.message;
   out.chosen = report.chosen;
   out.candidates = std::move(report.candidates);
-  if (report.outcome == StepOutcome::Moved) {
+  if (report.outcome == StepOutcome::Moved || report.outcome == StepOutcome::Retreated) {
     out.moved = true;
-    out.kind = report.chosen->kind;
+    out.kind = report.chosen ? report.chosen->kind : ViewpointKind::Retreat;
     integrate(robot, cameras);
   }
   out.camera = robot.cameraPose();

@@ -58,6 +58,8 @@ std::string toString(ViewpointKind kind) {
       return "m2s";
     case ViewpointKind::Random:
       return "random";
+    case ViewpointKind::Retreat:
+      return "retreat";
   }
   return "unknown";
 }

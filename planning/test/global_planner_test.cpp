@@ -46,6 +46,16 @@ class ScriptedRobot : public RobotInterface {
   }
   MotionResult moveStraight(const Pose& pose) override { return moveTo(pose); }
   void updateObstacles(const map::RoiMap&) override {}
+  // Retreats (when `can_retreat`) to `retreat_pose` in 2 s, whatever failed before.
+  bool can_retreat = false;
+  int retreats = 0;
+  Pose retreat_pose = lookAtPose(Vec3(0.0, -0.3, 1.2), Vec3(0.0, 0.56, 0.4));
+  MotionResult retreat() override {
+    if (!can_retreat) return RobotInterface::retreat();
+    ++retreats;
+    camera = retreat_pose;
+    return {true, "", 2.0, 2.0, 0.001};
+  }
 };
 
 const fruits::FruitMap& mapped() {
@@ -150,7 +160,7 @@ TEST(GlobalPlanner, EmptyMapNoReachableCandidateAndFailingRobotAreReported) {
   const fruits::FruitMap empty;
   StepReport report = planner.step(empty, robot);
   EXPECT_EQ(report.outcome, StepOutcome::NoCandidates);
-  EXPECT_EQ(report.rounds, 3);
+  EXPECT_EQ(report.rounds, 6);  // max_rounds near, then max_rounds farther (persist)
   EXPECT_FALSE(report.message.empty());
   EXPECT_TRUE(robot.tried.empty());
 
@@ -170,6 +180,99 @@ TEST(GlobalPlanner, EmptyMapNoReachableCandidateAndFailingRobotAreReported) {
   EXPECT_NO_THROW(report = planner.step(mapped(), robot));
   EXPECT_EQ(report.outcome, StepOutcome::AllMotionsFailed);
   EXPECT_NE(report.motion.failure.find("driver fault"), std::string::npos);
+}
+
+// When no candidate is worth its cost, the paper's rule ends the step without a motion; `persist`
+// takes a view that still sees something (the trials that ended with unseen space left, issue 35).
+TEST(GlobalPlanner, PersistLooksFartherWhenNoCandidateIsWorthItsCost) {
+  GlobalPlannerParams params = paper1Params();
+  params.alpha = 1000.0;  // every candidate costs more than it gains
+  params.persist = false;
+  ScriptedRobot paper_robot;
+  StepReport report = GlobalPlanner(params, kIntrinsics, 4).step(mapped(), paper_robot);
+  EXPECT_EQ(report.outcome, StepOutcome::NoCandidates) << report.message;
+  EXPECT_TRUE(paper_robot.tried.empty());
+
+  params.persist = true;
+  ScriptedRobot robot;
+  report = GlobalPlanner(params, kIntrinsics, 4).step(mapped(), robot);
+  ASSERT_EQ(report.outcome, StepOutcome::Moved) << report.message;
+  EXPECT_EQ(report.stage, StepStage::Farther);
+  ASSERT_TRUE(report.chosen.has_value());
+  EXPECT_LT(report.chosen->utility, 0.0);
+  EXPECT_GT(report.chosen->gain, params.persist_min_gain);
+  // The best utility among the views that see something: nothing in the list it tried beats it.
+  for (const Viewpoint& v : report.candidates) {
+    EXPECT_GT(v.gain, params.persist_min_gain);
+    EXPECT_LE(v.utility, report.chosen->utility);
+  }
+  EXPECT_NE(report.message.find("farther"), std::string::npos);
+
+  // A map with nothing left above the gain floor: the step says so and does not move.
+  params.persist_min_gain = 1.0;
+  ScriptedRobot done_robot;
+  report = GlobalPlanner(params, kIntrinsics, 4).step(mapped(), done_robot);
+  EXPECT_EQ(report.outcome, StepOutcome::NoCandidates);
+  EXPECT_NE(report.message.find("nothing left to see"), std::string::npos) << report.message;
+  EXPECT_TRUE(done_robot.tried.empty());
+}
+
+// When no view can be reached, near or far, `persist` retreats to the robot's clear posture (and
+// only when there was a view to reach); the paper's rule gives up.
+TEST(GlobalPlanner, PersistRetreatsWhenNoViewCanBeReached) {
+  GlobalPlannerParams params = paper1Params();
+  ScriptedRobot robot;
+  robot.failures = 1000000;
+  robot.can_retreat = true;
+  GlobalPlanner planner(params, kIntrinsics, 6);
+  StepReport report = planner.step(mapped(), robot);
+  ASSERT_EQ(report.outcome, StepOutcome::Retreated) << report.message;
+  EXPECT_EQ(report.stage, StepStage::Retreat);
+  EXPECT_EQ(robot.retreats, 1);
+  EXPECT_TRUE(robot.camera.isApprox(robot.retreat_pose));
+  EXPECT_DOUBLE_EQ(report.motion_duration_s, 2.0);
+  EXPECT_GT(report.motions_failed, 0U);
+  EXPECT_NE(report.message.find("timed out"), std::string::npos) << report.message;
+
+  ScriptedRobot no_views;
+  no_views.can_retreat = true;
+  no_views.everything_unreachable = true;  // no candidate at all: nothing to retreat for
+  EXPECT_EQ(GlobalPlanner(params, kIntrinsics, 6).step(mapped(), no_views).outcome, StepOutcome::NoCandidates);
+  EXPECT_EQ(no_views.retreats, 0);
+
+  params.persist = false;
+  ScriptedRobot paper_robot;
+  paper_robot.failures = 1000000;
+  paper_robot.can_retreat = true;
+  EXPECT_EQ(GlobalPlanner(params, kIntrinsics, 6).step(mapped(), paper_robot).outcome, StepOutcome::AllMotionsFailed);
+  EXPECT_EQ(paper_robot.retreats, 0);
+}
+
+// A camera goal the motion planner did not reach is not tried again for failed_goal_steps steps.
+TEST(GlobalPlanner, FailedGoalsAreNotTriedAgainForAWhile) {
+  const auto retried = [](int failed_goal_steps) {
+    GlobalPlannerParams params = paper1Params();
+    params.persist = false;
+    params.failed_goal_radius = 0.2;  // wide, so that the next step's candidates surely come near
+    params.failed_goal_steps = failed_goal_steps;
+    GlobalPlanner planner(params, kIntrinsics, 8);
+    ScriptedRobot robot;
+    robot.failures = 1000000;
+    (void)planner.step(mapped(), robot);
+    const std::vector<Pose> failed = robot.tried;
+    EXPECT_FALSE(failed.empty());
+    robot.tried.clear();
+    robot.failures = 0;
+    robot.camera = ScriptedRobot().camera;
+    EXPECT_EQ(planner.step(mapped(), robot).outcome, StepOutcome::Moved);
+    std::size_t near_failed = 0;
+    for (const Pose& p : robot.tried) {
+      for (const Pose& f : failed) near_failed += (p.translation() - f.translation()).norm() <= 0.2 ? 1 : 0;
+    }
+    return near_failed;
+  };
+  EXPECT_GT(retried(0), 0U);  // remembered for no step: the next step comes back to them
+  EXPECT_EQ(retried(10), 0U);
 }
 
 // Frontiers count within the window around the camera; an empty window doubles until it holds
@@ -262,6 +365,8 @@ TEST(GlobalPlanner, ParamsFromYamlAreChecked) {
   EXPECT_NE(message("frontier_radius: 0\n").find("frontier_radius"), std::string::npos);
   EXPECT_EQ(GlobalPlannerParams::fromYaml(YamlField::fromString("frontier_radius: ~\n", "p.yaml")).frontier_radius, std::nullopt);
   EXPECT_NE(message("alfa: 1\n").find("alfa"), std::string::npos);
+  EXPECT_NE(message("persist_min_gain: -0.1\n").find("persist_min_gain"), std::string::npos);
+  EXPECT_NE(message("persist: maybe\n").find("persist"), std::string::npos);
 }
 
 }  // namespace

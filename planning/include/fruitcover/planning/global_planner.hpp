@@ -41,6 +41,20 @@ struct GlobalPlannerParams {
   /// whole map. 4 m holds the paper's plant regions from every camera position (ROI voxels
   /// farther away, e.g. false ones on a room's far wall, are left out).
   std::optional<double> frontier_radius = 4.0;
+  /// What a step does when the paper's rule moves nowhere (no candidate worth its cost, or none
+  /// the motion planner reaches): look farther — frontiers anywhere in the sampling region, and
+  /// every candidate that still sees something (gain above persist_min_gain), best utility first
+  /// — then retreat to a posture clear of the plants and start again from there. Without it a
+  /// trial ends while unseen space is left (docs/reliability.md: trials that give up).
+  bool persist = true;
+  /// The least gain a candidate needs to be tried when none is worth its cost: below it a view
+  /// adds less than a hundredth of a ray's worth of unknown space.
+  double persist_min_gain = 0.01;
+  /// Camera goals the motion planner failed to reach are not tried again within this distance for
+  /// failed_goal_steps steps: a goal enclosed by leaves stays enclosed, and each timed-out attempt
+  /// costs the planner's whole time limit.
+  double failed_goal_radius = 0.05;
+  int failed_goal_steps = 10;
 
   /// The fields as a planner configuration names them (flat: the sampling and gain settings too).
   template <class Archive>
@@ -70,6 +84,14 @@ struct GlobalPlannerParams {
     a.visit("frontier_radius", frontier_radius,
             "frontiers count within this x and y distance of the camera (m), doubled while none is there; ~ = everywhere",
             Range{0.1, 1e4});
+    a.visit("persist", persist,
+            "when no candidate is worth its cost or reachable: try views that still see something anywhere in the "
+            "region, then retreat, before a step gives up (false: the paper's rule)");
+    a.visit("persist_min_gain", persist_min_gain, "least gain of a view tried when none is worth its cost (persist)",
+            Range{0.0, 1.0});
+    a.visit("failed_goal_radius", failed_goal_radius,
+            "camera goals the motion planner failed to reach are not tried again within this distance (m)", Range{0.0, 10.0});
+    a.visit("failed_goal_steps", failed_goal_steps, "for this many steps (0: always tried again)", Range{0, 100000});
   }
   /// Reads a global planner parameter file (the fields above); errors name the file and field.
   static GlobalPlannerParams fromYaml(const YamlField& node);
@@ -83,13 +105,24 @@ enum class StepOutcome {
   Moved,            ///< a candidate was reached
   NoCandidates,     ///< every round found no candidate above the minimum utility
   AllMotionsFailed, ///< candidates existed but the motion planner reached none of them
+  Retreated,        ///< no candidate was reached; the arm retreated to a posture clear of the plants
 };
+
+/// Which rule of a step found its motion.
+enum class StepStage {
+  Near,     ///< the paper's rule: U = IG − α·C above min_utility, frontiers near the camera
+  Farther,  ///< persist: any view that still sees something, frontiers anywhere in the region
+  Retreat,  ///< persist: the robot's retreat posture
+};
+
+std::string toString(StepStage stage);
 
 std::string toString(StepOutcome outcome);
 
 /// A report of one planning step, for logs, metrics and tests.
 struct StepReport {
   StepOutcome outcome = StepOutcome::NoCandidates;
+  StepStage stage = StepStage::Near;  ///< the last rule the step tried
   std::optional<Viewpoint> chosen;  ///< the viewpoint reached
   /// The list the last round tried from, best first (for displays: RViz markers, the viewer).
   std::vector<Viewpoint> candidates;
@@ -144,18 +177,37 @@ class GlobalPlanner {
   CandidateSet sample(const fruits::FruitMap& map, const RobotInterface& robot, const Frontiers& frontiers);
   /// One step of the paper's selection loop: sample, pick the list, try candidates best first
   /// until a motion succeeds; sample again (up to max_rounds) when none above the minimum
-  /// utility is left. Never throws for an empty map, no frontiers or no reachable candidate:
-  /// the outcome says so.
-  StepReport step(const fruits::FruitMap& map, RobotInterface& robot);
+  /// utility is left; then, with `persist`, look farther and retreat (see the parameter). With
+  /// `exploration_only` the ROI list is never taken. Never throws for an empty map, no frontiers
+  /// or no reachable candidate: the outcome says so.
+  StepReport step(const fruits::FruitMap& map, RobotInterface& robot, bool exploration_only = false);
 
   const GlobalPlannerParams& params() const { return params_; }
 
  private:
   void score(std::vector<Viewpoint>& candidates, const GainEvaluator& gains, const Vec3& camera) const;
+  /// Frontiers of the whole sampling region, whatever the window.
+  Frontiers allFrontiers(const map::RoiMap& map) const;
+  /// Sampling rounds on `frontiers`, each trying `pick(round's candidates)` best first while
+  /// `worth` holds; true when a motion succeeded (`report` says which).
+  template <class Pick, class Worth>
+  bool tryRounds(const fruits::FruitMap& map, RobotInterface& robot, const Frontiers& frontiers, StepStage stage,
+                 Pick&& pick, Worth&& worth, int& timed_out, StepReport& report);
+  bool failedBefore(const Vec3& camera) const;
+  /// Asks the robot to retreat; true (and `report` says so) when it did.
+  bool retreat(RobotInterface& robot, StepReport& report) const;
+
+  /// A camera goal the motion planner did not reach, and the step that tried it.
+  struct FailedGoal {
+    Vec3 camera;
+    long long step = 0;
+  };
 
   GlobalPlannerParams params_;
   sensor::CameraIntrinsics camera_;
   Rng rng_;
+  long long steps_ = 0;                 ///< steps taken (the clock of failed_goals_)
+  std::vector<FailedGoal> failed_goals_;  ///< of the last failed_goal_steps steps
 };
 
 }  // namespace fruitcover::planning

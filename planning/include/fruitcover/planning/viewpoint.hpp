@@ -14,9 +14,10 @@ enum class ViewpointKind {
   Exploration,  ///< exploration sampling at a general frontier
   MoveToSee,    ///< a 3D Move to See step
   Random,       ///< the random baseline planner
+  Retreat,      ///< back to a posture clear of the plants after no view could be reached
 };
 
-/// "roi", "exploration", "m2s", "random".
+/// "roi", "exploration", "m2s", "random", "retreat".
 std::string toString(ViewpointKind kind);
 
 /// A candidate camera pose looking at `target`, with its gain, cost and utility.
