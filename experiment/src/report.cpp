@@ -196,6 +196,8 @@ std::vector<TrialRecord> loadTrials(const std::vector<fs::path>& roots, std::vec
         for (const auto& [key, value] : summary.items()) {
           if (value.is_number()) record.final[key] = value.get<double>();
         }
+        record.end_reason = summary.value("end_reason", std::string("budget"));
+        record.final["ended_early"] = record.end_reason == "budget" ? 0.0 : 1.0;
         record.curves = readCurves(dir / "metrics.csv", record);
         record.phase_ms = readPhaseTimes(dir / "timing.csv");
         if (!seen.insert({record.scenario, record.planner, record.seed}).second) {
@@ -355,6 +357,57 @@ Table moveToSeeSteps(const Group& groups, const std::vector<std::string>& planne
     }
   }
   return m2s;
+}
+
+// A trial's end reason with its numbers taken out, so that the same cause counts once.
+std::string endCause(const std::string& reason) {
+  std::string cause;
+  bool in_number = false;
+  for (const char c : reason) {
+    const bool digit = (c >= '0' && c <= '9') || (in_number && c == '.');
+    if (digit && !in_number) cause += 'N';
+    in_number = digit;
+    if (!digit) cause += c;
+  }
+  return cause;
+}
+
+// Trials that ended before their budget: how many, when, and why (issue 35: a trial must not end
+// while unseen space is left, so "0 of n" is the row a reader looks for).
+Table earlyEndings(const Group& groups, const std::vector<std::string>& planners) {
+  Table early;
+  early.header = {"scenario", "planner", "trials", "ended before the budget", "plan duration at the end (median s)", "why"};
+  for (const auto& [scenario, by_planner] : groups) {
+    for (const std::string& planner : planners) {
+      const auto it = by_planner.find(planner);
+      if (it == by_planner.end()) continue;
+      std::vector<double> ends;
+      std::map<std::string, int> causes;
+      for (const TrialRecord* t : it->second) {
+        if (t->end_reason == "budget") continue;
+        const auto end = t->final.find("plan_duration_s");
+        if (end != t->final.end()) ends.push_back(end->second);
+        ++causes[endCause(t->end_reason)];
+      }
+      int ended = 0;
+      std::vector<std::string> why;
+      for (const auto& [cause, count] : causes) {
+        ended += count;
+        why.push_back(fmt::format("{} × {}", count, cause));
+      }
+      std::string median = "—";
+      if (!ends.empty()) {
+        std::sort(ends.begin(), ends.end());
+        const std::size_t mid = ends.size() / 2;
+        median = fmt::format("{:.1f}", ends.size() % 2 == 1 ? ends[mid] : 0.5 * (ends[mid - 1] + ends[mid]));
+      }
+      const std::size_t n = it->second.size();
+      early.rows.push_back({scenario, planner, std::to_string(n),
+                            fmt::format("{} ({:.0f} %)", ended, 100.0 * ended / static_cast<double>(n)), median,
+                            why.empty() ? "—" : fmt::format("{}", fmt::join(why, "; "))});
+    }
+  }
+  return early;
 }
 
 // One figure of the report: a scenario's metric against plan duration.
@@ -541,6 +594,7 @@ ReportSummary writeReport(const std::vector<TrialRecord>& trials, const fs::path
   std::vector<std::string> shortfalls;
   const Table paper = againstThePaper(groups, shortfalls);
   const Table m2s = moveToSeeSteps(groups, summary.planners);
+  const Table early = earlyEndings(groups, summary.planners);
   const std::vector<FigureFile> figures = writeFigures(groups, summary.planners, options.grid_step_s, dir);
   StackedBars time_bars;
   time_bars.title = "Where a trial's wall time goes (mean per trial)";
@@ -564,6 +618,10 @@ ReportSummary writeReport(const std::vector<TrialRecord>& trials, const fs::path
       doc.blocks.push_back({ReportBlock::Kind::List, "Cells at or below the paper's:", {}, shortfalls, {}});
     }
   }
+  doc.heading("Trials ending before the budget");
+  doc.paragraph("A trial ends before its plan-duration budget when its planner made no motion in trial.max_idle_steps "
+                "steps in a row; the causes are the trials' end reasons (summary.json), numbers shown as N.");
+  doc.table(early);
   if (!options.notes.empty()) {
     doc.heading("Notes");
     doc.blocks.push_back({ReportBlock::Kind::Markdown, options.notes, {}, {}, {}});

@@ -16,18 +16,20 @@ namespace fs = std::filesystem;
 
 // A trial folder as `fruitcover run` writes it: detected ROIs rise to `detected` at 60 s.
 void writeTrial(const fs::path& dir, const std::string& scene, const std::string& planner, int seed, int detected,
-                double covered) {
+                double covered, const std::string& end_reason = "budget", double plan_duration = 121.0) {
   std::string csv =
       "step,kind,motion_duration_s,motion_length,plan_duration_s,plan_length,m2s_delta,m2s_area_before,m2s_area_after,"
       "detected_rois,gt_fruits,clusters,covered_roi_volume,mean_surface_coverage,mean_center_error_m,"
       "mean_box_volume_accuracy,false_roi_volume,false_positive_clusters\n";
   csv += fmt::format("0,start,0,0,0,0,0,0,0,0,14,0,0,0,0,0,0,0\n");
   csv += fmt::format("1,roi,60,1,60,1,0,0,0,{},14,{},{},0.5,0.01,0.8,0.1,0\n", detected, detected, covered);
-  csv += fmt::format("2,exploration,61,1,121,2,0,0,0,{},14,{},{},0.5,0.01,0.8,0.1,0\n", detected, detected, covered);
+  csv += fmt::format("2,exploration,{},1,{},2,0,0,0,{},14,{},{},0.5,0.01,0.8,0.1,0\n", plan_duration - 60.0, plan_duration,
+                     detected, detected, covered);
   writeFileAtomic(dir / "metrics.csv", csv);
   const nlohmann::json summary = {{"detected_rois", detected}, {"gt_fruits", 14},        {"covered_roi_volume", covered},
                                   {"mean_surface_coverage", 0.5}, {"mean_center_error_m", 0.01},
-                                  {"mean_box_volume_accuracy", 0.8}, {"false_roi_volume", 0.1}, {"false_positive_clusters", 0}, {"plan_duration_s", 121.0}, {"wall_time_s", 9.0},
+                                  {"mean_box_volume_accuracy", 0.8}, {"false_roi_volume", 0.1}, {"false_positive_clusters", 0}, {"plan_duration_s", plan_duration}, {"wall_time_s", 9.0},
+                                  {"end_reason", end_reason},
                                   {"scene", scene},              {"planner", planner},       {"planner_name", planner},
                                   {"seed", seed},                {"budget_s", 120.0},        {"motions", 2}};
   writeFileAtomic(dir / "summary.json", summary.dump(2));
@@ -66,8 +68,12 @@ TEST(Report, TableResultsAndFigures) {
   for (int seed = 1; seed <= 8; ++seed) {
     writeTrial(root / "trials" / "world14" / "combined" / fmt::format("seed-{:04d}", seed), "world14", "combined", seed,
                13 + seed % 2, 0.8);
+    // Two global trials end early, for the same cause with other numbers.
+    const std::string reason = seed > 2 ? "budget"
+                                        : fmt::format("no motion in 10 consecutive steps (last: no candidate above utility 0 in "
+                                                      "3 round(s) ({} ROI frontiers, 4981 general))", 300 + seed);
     writeTrial(root / "trials" / "world14" / "global" / fmt::format("seed-{:04d}", seed), "world14", "global", seed,
-               10 + seed % 2, 0.8);
+               10 + seed % 2, 0.8, reason, seed > 2 ? 121.0 : 80.0 + 10.0 * seed);
   }
   std::vector<std::string> warnings;
   const std::vector<TrialRecord> trials = loadTrials({root}, warnings);
@@ -91,6 +97,8 @@ TEST(Report, TableResultsAndFigures) {
   EXPECT_EQ(cell["n"].get<int>(), 8);
   EXPECT_NEAR(cell["std"].get<double>(), std::sqrt(8 * 0.25 / 7.0), 1e-12);
   EXPECT_TRUE(results["scenarios"]["world14"]["global"].contains("wall_time_s"));
+  EXPECT_DOUBLE_EQ(results["scenarios"]["world14"]["global"]["ended_early"]["mean"].get<double>(), 0.25);
+  EXPECT_DOUBLE_EQ(results["scenarios"]["world14"]["combined"]["ended_early"]["mean"].get<double>(), 0.0);
 
   const std::string table = readFile(root / "report" / "table1.md");
   EXPECT_NE(table.find("**13.5 ± 0.5**"), std::string::npos) << table;  // significant: bold
@@ -120,6 +128,12 @@ TEST(Report, TableResultsAndFigures) {
   EXPECT_NE(md.find("| world14 | combined | 9.0 | 0.30 | 0.00 | 0.00 | 0.00 | 6.00 | 0.00 |"), std::string::npos) << md;
   EXPECT_NE(md.find("| 0.00 | 2.70 |\n| world14 | global | 9.0 | 0.30 |"), std::string::npos) << md;
   EXPECT_EQ(readFile(root / "report" / "figures" / "wall-time.png").substr(1, 3), "PNG");
+  // Trials ending before the budget: how many, the median end (90 and 100 s), the cause once.
+  EXPECT_NE(md.find("| world14 | combined | 8 | 0 (0 %) | — | — |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| world14 | global | 8 | 2 (25 %) | 95.0 | 2 × no motion in N consecutive steps (last: no "
+                    "candidate above utility N in N round(s) (N ROI frontiers, N general)) |"),
+            std::string::npos)
+      << md;
   EXPECT_THROW(writeReport({}, root / "empty", ReportOptions{}), InputError);
   fs::remove_all(root);
 }

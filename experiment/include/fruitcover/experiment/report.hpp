@@ -35,7 +35,8 @@ struct TrialRecord {
   double budget_s = 0.0;
   std::string version;             ///< summary.json "version" and "commit": the program that ran it
   std::string commit;
-  std::map<std::string, double> final;     ///< numeric summary.json values
+  std::string end_reason;          ///< summary.json "end_reason": "budget", or why the trial ended before it
+  std::map<std::string, double> final;     ///< numeric summary.json values (and ended_early: 1 or 0)
   std::map<std::string, eval::Curve> curves;  ///< per metric key, from metrics.csv
   int m2s_steps = 0;               ///< executed 3D Move to See steps
   int m2s_area_raised = 0;         ///< of them, steps after which the centre image's target was larger
