@@ -107,6 +107,9 @@ def test_candidates_poses_and_errors():
         env.step(1.5)
     with pytest.raises(fruitcover.InputError, match="happiness"):
         fruitcover.Environment(scenario="paper-1", reward="happiness")
+    # Every check a trial makes, as `run --check` does: a rail that passes far from the plants.
+    with pytest.raises(fruitcover.InputError, match="robot.rail_start: the rail passes"):
+        fruitcover.Environment(scenario="row-12", set=["robot.rail_start=[0, 1000, 0.1]"])
 
 
 def test_same_seed_same_episode():

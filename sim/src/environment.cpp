@@ -39,9 +39,8 @@ CoverageEnvironment::CoverageEnvironment(TrialConfig config, std::string reward_
                                                  robot::Workspace::defaultCacheDir())),
       reward_metric_(std::move(reward_metric)) {
   config_ = resolved(scene_, config_);
-  config_.validate("the environment's configuration");
+  checkTrial(scene_, config_);  // every check a trial makes (`run --check`), before the first step
   (void)metricValue(eval::Metrics{}, reward_metric_);  // a bad name fails here, not in the first step
-  (void)planning::findPlanner(config_.trial.planner, "trial.planner");
   reset();
 }
 

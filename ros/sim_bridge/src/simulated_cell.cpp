@@ -83,11 +83,22 @@ TimedTrajectory checkedTrajectory(const JointTrajectoryMsg& message, const std::
 using detail::checkedTrajectory;
 using detail::TimedTrajectory;
 
+namespace {
+
+// The cell's configuration resolved against its scene and put through every check a trial makes.
+sim::TrialConfig checkedConfig(const scene::Scene& scene, const sim::TrialConfig& requested) {
+  sim::TrialConfig config = sim::resolveTrialConfig(scene, requested);
+  sim::checkTrial(scene, config);
+  return config;
+}
+
+}  // namespace
+
 struct SimulatedCell::Impl {
   explicit Impl(const CellOptions& options)
       : requested(readCellConfig(options)),
         scene(scene::loadScene(requested.scene.request(options.config_file.empty() ? "defaults" : options.config_file), meshes)),
-        config(sim::resolveTrialConfig(scene, requested)),
+        config(checkedConfig(scene, requested)),
         model(sim::trialRobot(config)),
         renderer(scene, scene::extractGroundTruth(scene), sim::renderOptionsFor(config, config.trial.seed)),
         joints(defaultJointNames(model)),

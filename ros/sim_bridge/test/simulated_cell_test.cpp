@@ -66,6 +66,13 @@ TEST(SimulatedCell, RefusesTrajectoriesThatDoNotFitAndStaysWhereItIs) {
   EXPECT_FALSE(cell.moving());
   EXPECT_EQ(cell.jointState().positions, start.positions);
   EXPECT_THROW(SimulatedCell(CellOptions{"", {"scene.scenario=nowhere"}}), InputError);
+  // Every check a trial makes (run --check's), not only the configuration's own: a rail far away.
+  try {
+    SimulatedCell far(CellOptions{"", {"scene.scenario=row-12", "robot.rail_start=[0, 1000, 0.1]"}});
+    ADD_FAILURE() << "a rail 1 km from the plants was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("robot.rail_start: the rail passes"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace
