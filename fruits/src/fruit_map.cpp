@@ -10,12 +10,7 @@
 
 namespace fruitcover::fruits {
 
-FruitMapParams FruitMapParams::fromYaml(const YamlField& node) {
-  FruitMapParams p;
-  ConfigReader::read(node, p);
-  p.validate(node.field().empty() ? node.source() : fmt::format("{}: {}", node.source(), node.field()));
-  return p;
-}
+FruitMapParams FruitMapParams::fromYaml(const YamlField& node) { return readCheckedParams<FruitMapParams>(node); }
 
 void FruitMapParams::validate(const std::string& what) const {
   MapParams::validate(what);

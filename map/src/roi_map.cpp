@@ -18,12 +18,7 @@
 
 namespace fruitcover::map {
 
-MapParams MapParams::fromYaml(const YamlField& node) {
-  MapParams p;
-  ConfigReader::read(node, p);
-  p.validate(node.field().empty() ? node.source() : fmt::format("{}: {}", node.source(), node.field()));
-  return p;
-}
+MapParams MapParams::fromYaml(const YamlField& node) { return readCheckedParams<MapParams>(node); }
 
 void MapParams::validate(const std::string& what) const {
   const auto check = [&](bool ok, const char* field, const std::string& expected) {

@@ -40,12 +40,7 @@ std::string toString(StepStage stage) {
   return "unknown";
 }
 
-GlobalPlannerParams GlobalPlannerParams::fromYaml(const YamlField& node) {
-  GlobalPlannerParams p;
-  ConfigReader::read(node, p);
-  p.validate(node.field().empty() ? node.source() : fmt::format("{}: {}", node.source(), node.field()));
-  return p;
-}
+GlobalPlannerParams GlobalPlannerParams::fromYaml(const YamlField& node) { return readCheckedParams<GlobalPlannerParams>(node); }
 
 void GlobalPlannerParams::validate(const std::string& what) const {
   const auto check = [&](bool ok, const char* field, const char* expected) {

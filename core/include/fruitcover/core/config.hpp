@@ -241,6 +241,17 @@ class ConfigReader {
   std::vector<std::string> known_;
 };
 
+/// Reads a parameter set (one with serialize() and validate(what)) from `node`: unknown keys,
+/// types and ranges by its declaration, then the values that must fit together; every error
+/// names the source and the field.
+template <class Params>
+Params readCheckedParams(const YamlField& node) {
+  Params params;
+  ConfigReader::read(node, params);
+  params.validate(node.field().empty() ? node.source() : fmt::format("{}: {}", node.source(), node.field()));
+  return params;
+}
+
 /// Records the fields a parameter set visits, with their values, descriptions and limits.
 class ConfigWriter {
  public:
