@@ -402,17 +402,14 @@ nlohmann::json trialSummary(const TrialResult& result, const TrialConfig& config
 
 namespace {
 
-// Every file of a trial folder but summary.json, by its path in the folder, with its size.
-nlohmann::json outputFileSizes(const std::filesystem::path& dir) {
+// The files this trial wrote (not whatever else the folder holds: a reused --out folder may keep
+// another run's files), by their paths in the folder, with their sizes.
+nlohmann::json outputFileSizes(const std::filesystem::path& dir, std::vector<std::filesystem::path> written) {
+  std::sort(written.begin(), written.end());
   nlohmann::json files = nlohmann::json::object();
-  std::vector<std::pair<std::string, std::uintmax_t>> found;
-  for (const auto& entry : std::filesystem::recursive_directory_iterator(dir)) {
-    if (!entry.is_regular_file()) continue;
-    const std::string name = entry.path().lexically_relative(dir).generic_string();
-    if (name != "summary.json") found.emplace_back(name, entry.file_size());
+  for (const std::filesystem::path& path : written) {
+    files[path.lexically_relative(dir).generic_string()] = std::filesystem::file_size(path);
   }
-  std::sort(found.begin(), found.end());
-  for (const auto& [name, bytes] : found) files[name] = bytes;
   return files;
 }
 
@@ -425,7 +422,12 @@ void writeTrialOutputs(const std::filesystem::path& dir, const TrialResult& resu
   if (ec) {
     throw InputError(fmt::format("{}: cannot create the output folder: {}", dir.string(), ec.message()));
   }
-  writeFileAtomic(dir / "metrics.csv", metricsCsv(result));
+  std::vector<std::filesystem::path> written;
+  const auto write = [&](const std::filesystem::path& path, std::string_view bytes) {
+    writeFileAtomic(path, bytes);
+    written.push_back(path);
+  };
+  write(dir / "metrics.csv", metricsCsv(result));
   std::string timing = "step,wall_time_s";
   for (const std::string_view column : kPhaseColumns) timing += fmt::format(",{}", column);
   timing += "\n";
@@ -447,26 +449,28 @@ void writeTrialOutputs(const std::filesystem::path& dir, const TrialResult& resu
     }
     trajectory += "\n";
   }
-  writeFileAtomic(dir / "timing.csv", timing);
-  writeFileAtomic(dir / "trajectory.csv", trajectory);
-  writeFileAtomic(dir / "config.yaml",
+  write(dir / "timing.csv", timing);
+  write(dir / "trajectory.csv", trajectory);
+  write(dir / "config.yaml",
                   "# The configuration this trial ran (fruitcover run --config config.yaml runs it again)\n" +
                       trialConfigYaml(config));
   std::vector<fruits::FruitInstance> instances;
   if (map != nullptr) {
     map->roi().save(dir / "map.ot");
+    written.push_back(dir / "map.ot");
     instances = map->fruitInstances();
     map->exportPly(dir / "map.ply", instances);
-    writeFileAtomic(dir / "fruits.csv", eval::fruitsCsv(instances, result.rows.back().metrics.instance_scores));
+    written.push_back(dir / "map.ply");
+    write(dir / "fruits.csv", eval::fruitsCsv(instances, result.rows.back().metrics.instance_scores));
     if (scene != nullptr) {
       std::vector<std::uint8_t> png;
       cv::imencode(".png", drawOverview(*scene, scene::extractGroundTruth(*scene), result, *map), png);
-      writeFileAtomic(dir / "overview.png", std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
+      write(dir / "overview.png", std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
     }
   }
   for (const TrialRow& r : result.rows) {
     if (!r.view_png.empty()) {
-      writeFileAtomic(dir / "views" / fmt::format("step-{:03d}-{}.png", r.step, r.kind),
+      write(dir / "views" / fmt::format("step-{:03d}-{}.png", r.step, r.kind),
                       std::string_view(reinterpret_cast<const char*>(r.view_png.data()), r.view_png.size()));
     }
   }
@@ -474,14 +478,14 @@ void writeTrialOutputs(const std::filesystem::path& dir, const TrialResult& resu
     try {
       const scene::GroundTruth truth = scene::extractGroundTruth(*scene);
       const robot::RobotModel model = trialRobot(config);
-      writeFileAtomic(dir / "viewer.html", viewerHtml({config.scene.displayName(), map, &truth, metricsCsv(result), trajectory,
+      write(dir / "viewer.html", viewerHtml({config.scene.displayName(), map, &truth, metricsCsv(result), trajectory,
                                                        &result.voxel_first_row, &model}));
     } catch (const InputError& e) {
       spdlog::warn("no viewer.html: {}", e.what());  // three.js missing: the trial's results stand without it
     }
   }
   nlohmann::json summary = trialSummary(result, config, map != nullptr ? &instances : nullptr);
-  summary["files"] = outputFileSizes(dir);
+  summary["files"] = outputFileSizes(dir, std::move(written));
   // Last: a folder with a summary.json has every other output, each of the size it lists (the
   // experiment runner's completeness check reads them: a cut map.ot is not a complete trial).
   writeFileAtomic(dir / "summary.json", summary.dump(2) + "\n");

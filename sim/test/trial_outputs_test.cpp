@@ -2,7 +2,9 @@
 // declared column reaches every surface, and the file keeps its byte format.
 
 #include "fruitcover/outputs/metrics_table.hpp"
+#include "fruitcover/core/atomic_file.hpp"
 #include "fruitcover/sim/trial.hpp"
+#include "fruitcover/testsupport/scratch_dir.hpp"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -68,6 +70,24 @@ TEST(TrialOutputs, MetricsCsvKeepsItsByteFormat) {
       "1,m2s,1.250000,0.500000,1.250000,0.500000,0.750000,0.010000,0.020000,3,40,90,5,14,6,0.500000,0.250000,0.004000,"
       "0.800000,4,3,1,0.125000,1000,20,0.006000,0.700000,6,5,1,0.004500,0.100000\n";
   EXPECT_EQ(metricsCsv(twoRows()), expected);
+}
+
+// summary.json lists the files the trial wrote, with their sizes, and nothing else: a reused
+// output folder keeps another run's files, which are not this trial's outputs.
+TEST(TrialOutputs, SummaryListsTheFilesThisTrialWrote) {
+  const std::filesystem::path dir = testing::scratchDir("trial-files");
+  writeFileAtomic(dir / "notes.txt", "mine\n");
+  writeFileAtomic(dir / "views" / "step-009-roi.png", "an older run's view");
+  writeTrialOutputs(dir, twoRows(), TrialConfig{}, nullptr, nullptr);
+  const nlohmann::json files = nlohmann::json::parse(readFile(dir / "summary.json")).at("files");
+  std::vector<std::string> names;
+  for (const auto& [name, bytes] : files.items()) {
+    names.push_back(name);
+    EXPECT_EQ(bytes.get<std::uintmax_t>(), std::filesystem::file_size(dir / name)) << name;
+  }
+  EXPECT_EQ(names, (std::vector<std::string>{"config.yaml", "metrics.csv", "timing.csv", "trajectory.csv"}));
+  EXPECT_TRUE(std::filesystem::exists(dir / "notes.txt"));  // left alone
+  std::filesystem::remove_all(dir);
 }
 
 // Every declared column is on every surface: metrics.csv's header, summary.json's metrics, and
