@@ -31,13 +31,20 @@ constexpr std::size_t kMaxYamlNodes = 2'000'000;
 // would be ignored by every reader.
 class ExpansionBound final : public YAML::EventHandler {
  public:
-  explicit ExpansionBound(const std::string& source) : source_(source) {}
+  ExpansionBound(const std::string& source, const std::string& text) : source_(source), text_(text) {}
 
   void OnDocumentStart(const YAML::Mark& mark) override {
-    if (++documents_ > 1) {
+    if (++documents_ == 1) return;
+    // yaml-cpp starts a document at a `---` and also at text that follows a complete node
+    // (`[1, 2] junk`): name which one this is.
+    const auto pos = static_cast<std::size_t>(std::max(mark.pos, 0));
+    if (text_.compare(pos, 3, "---") == 0) {
       throw InputError(fmt::format("{}: line {}: a second YAML document (after ---); one document is expected", source_,
                                    mark.line + 1));
     }
+    throw InputError(fmt::format("{}: line {}, column {}: unexpected text after a complete YAML value (one document is "
+                                 "expected; a missing `:` or comma?)",
+                                 source_, mark.line + 1, mark.column + 1));
   }
   void OnDocumentEnd() override {}
   void OnNull(const YAML::Mark& mark, YAML::anchor_t anchor) override { leaf(mark, anchor); }
@@ -117,6 +124,7 @@ class ExpansionBound final : public YAML::EventHandler {
   }
 
   const std::string& source_;
+  const std::string& text_;
   int documents_ = 0;
   std::size_t expanded_ = 0;
   std::vector<Open> open_;
@@ -147,7 +155,7 @@ YAML::Node checkedLoad(const std::string& text, const std::string& source) {
   {
     std::istringstream stream(text);
     YAML::Parser parser(stream);
-    ExpansionBound bound(source);
+    ExpansionBound bound(source, text);
     while (parser.HandleNextDocument(bound)) {
     }
   }

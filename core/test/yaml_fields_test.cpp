@@ -85,6 +85,10 @@ TEST(YamlField, ASecondDocumentIsRefused) {
   EXPECT_NE(message.find("two.yaml: line 2: a second YAML document"), std::string::npos) << message;  // the `---` line
   EXPECT_NO_THROW(YamlField::fromString("---\na: 1\n", "one.yaml"));
   EXPECT_NO_THROW(YamlField::fromString("", "empty.yaml"));
+  // Text after a complete value starts a document too in yaml-cpp; it is named as what it is.
+  const std::string junk = errorOf([] { YamlField::fromString("[1, 2] junk\n", "junk.yaml"); });
+  EXPECT_NE(junk.find("junk.yaml: line 1, column 8: unexpected text after a complete YAML value"), std::string::npos) << junk;
+  EXPECT_EQ(junk.find("second YAML document"), std::string::npos) << junk;
 }
 
 }  // namespace
