@@ -207,7 +207,7 @@ bool GlobalPlanner::tryRounds(const fruits::FruitMap& map, RobotInterface& robot
   return false;
 }
 
-bool GlobalPlanner::retreat(RobotInterface& robot, StepReport& report) const {
+bool GlobalPlanner::retreat(RobotInterface& robot, StepReport& report, std::string& why_not) const {
   report.stage = StepStage::Retreat;
   const std::string last_failure = report.motion.failure;
   MotionResult motion;
@@ -219,6 +219,7 @@ bool GlobalPlanner::retreat(RobotInterface& robot, StepReport& report) const {
   report.times.add(Phase::MotionPlanning, 1000.0 * motion.planning_s);
   if (!motion.ok) {
     spdlog::debug("global: retreat failed: {}", motion.failure);
+    why_not = motion.failure;
     return false;
   }
   report.outcome = StepOutcome::Retreated;
@@ -263,16 +264,26 @@ StepReport GlobalPlanner::step(const fruits::FruitMap& map, RobotInterface& robo
     };
     const auto sees_something = [](const Viewpoint&) { return true; };
     if (tryRounds(map, robot, all, StepStage::Farther, any_list, sees_something, timed_out, report)) return report;
-    // Views are left that the arm cannot reach from here: start again from a clear posture.
-    if (report.motions_tried > 0 && retreat(robot, report)) return report;
+    // Views are left that the arm cannot reach from here: back the way it came, or to a clear
+    // posture, and start again from there.
+    std::string no_retreat;
+    if (report.motions_tried > 0 && retreat(robot, report, no_retreat)) return report;
+    if (report.motions_tried > 0) {
+      report.outcome = StepOutcome::AllMotionsFailed;
+      report.message = fmt::format("explored as far as this arm reaches: {} candidate(s) tried in {} round(s), none "
+                                   "reachable (last: {}), and no retreat ({})",
+                                   report.motions_tried, report.rounds, report.motion.failure, no_retreat);
+      return report;
+    }
   }
   report.outcome = report.motions_tried > 0 ? StepOutcome::AllMotionsFailed : StepOutcome::NoCandidates;
   if (report.motions_tried > 0) {
     report.message = fmt::format("{} candidate(s) tried in {} round(s), no motion found (last: {})", report.motions_tried,
                                  report.rounds, report.motion.failure);
   } else if (params_.persist) {
-    report.message = fmt::format("nothing left to see: no candidate above utility {} near the camera and none with gain "
-                                 "above {} in the region, in {} round(s) ({} ROI frontiers, {} general)",
+    report.message = fmt::format("nothing left to see from where this arm reaches: no candidate above utility {} near the "
+                                 "camera and none with gain above {} in the region, in {} round(s) ({} ROI frontiers, {} "
+                                 "general)",
                                  params_.min_utility, params_.persist_min_gain, report.rounds, report.roi_frontiers,
                                  report.general_frontiers);
   } else {

@@ -234,6 +234,14 @@ TEST(GlobalPlanner, PersistRetreatsWhenNoViewCanBeReached) {
   EXPECT_GT(report.motions_failed, 0U);
   EXPECT_NE(report.message.find("timed out"), std::string::npos) << report.message;
 
+  // No retreat left (the robot refuses): the step names the end for what it is.
+  ScriptedRobot cornered;
+  cornered.failures = 1000000;
+  report = GlobalPlanner(params, kIntrinsics, 6).step(mapped(), cornered);
+  EXPECT_EQ(report.outcome, StepOutcome::AllMotionsFailed);
+  EXPECT_NE(report.message.find("explored as far as this arm reaches"), std::string::npos) << report.message;
+  EXPECT_NE(report.message.find("no retreat (this robot has no retreat posture)"), std::string::npos) << report.message;
+
   ScriptedRobot no_views;
   no_views.can_retreat = true;
   no_views.everything_unreachable = true;  // no candidate at all: nothing to retreat for

@@ -39,6 +39,8 @@ std::string toString(PlanFailure failure) {
       return "in collision";
     case PlanFailure::TimedOut:
       return "timed out";
+    case PlanFailure::Blocked:
+      return "blocked";
   }
   return "unknown";
 }
@@ -555,6 +557,45 @@ MotionPlan MotionPlanner::straightCameraMove(const Configuration& start, const P
     return plan;
   }
   return planToCamera(start, camera);
+}
+
+MotionPlan MotionPlanner::retrace(const Trajectory& came_by, const Configuration& here) const {
+  const auto begin = std::chrono::steady_clock::now();
+  MotionPlan plan;
+  if (came_by.empty() || here.size() != robot_.dof() || !here.allFinite() || came_by.waypoints().front().size() != robot_.dof()) {
+    plan.failure = PlanFailure::InvalidInput;
+    plan.message = "nothing to retrace, or configurations of the wrong size";
+    return plan;
+  }
+  // A real arm stops within its controller's goal tolerance (hundredths of a radian); farther
+  // off, the arm did not come this way.
+  constexpr double kArrivalTolerance = 0.05;
+  if ((here - came_by.waypoints().back()).cwiseAbs().maxCoeff() > kArrivalTolerance) {
+    plan.failure = PlanFailure::InvalidInput;
+    plan.message = "the arm is not where that motion ended";
+    return plan;
+  }
+  if (!valid(here)) {
+    plan.failure = PlanFailure::StartInCollision;
+    plan.message = "the arm's configuration is in collision or outside the limits";
+    return plan;
+  }
+  // Backwards, from where the arm is rather than where the trajectory ended (a real arm stops
+  // within its controller's tolerance of the goal).
+  std::vector<Configuration> back(came_by.waypoints().rbegin(), came_by.waypoints().rend());
+  back.front() = here;
+  for (std::size_t k = 0; k + 1 < back.size(); ++k) {
+    if (!motionValid(back[k], back[k + 1])) {
+      plan.failure = PlanFailure::Blocked;
+      plan.message = fmt::format("the way back is in collision after {} of its {} segment(s)", k, back.size() - 1);
+      plan.planning_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+      return plan;
+    }
+  }
+  plan.trajectory = came_by.followsPath() ? Trajectory::alongPath(back, maxVelocity(), maxAcceleration())
+                                          : Trajectory::throughWaypoints(back, maxVelocity(), maxAcceleration());
+  plan.planning_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+  return plan;
 }
 
 }  // namespace fruitcover::robot

@@ -210,6 +210,56 @@ TEST(MotionPlanner, VelocityAndAccelerationScalingSlowTheSameMotion) {
   EXPECT_NEAR(b.trajectory.duration(), 2.0 * a.trajectory.duration(), 1e-9 * a.trajectory.duration());
 }
 
+// A retreat back the way the arm came: the same path backwards, as long as it took and within
+// the limits, with no search; refused when the map has since put something on it, or when the
+// arm is not where that motion ended.
+TEST(MotionPlanner, RetraceGoesBackTheWayTheArmCame) {
+  const RobotModel robot(UrParams::ur5(), BaseConfig::staticPole());
+  ObstacleGrid grid = structureGrid(mapped().scene, robot);
+  grid.addOccupiedVoxels(mapped().map);
+  MotionPlanner planner(robot, generousTimeLimit(), 7);
+  planner.setObstacles(&grid);
+  const Configuration start = robot.base().start;
+  int retraced = 0;
+  for (const Pose& view : viewpointsAroundPlants()) {
+    const MotionPlan there = planner.planToCamera(start, view);
+    if (!there.ok()) continue;
+    const MotionPlan back = planner.retrace(there.trajectory, there.goal());
+    ASSERT_TRUE(back.ok()) << back.message;
+    ++retraced;
+    expectWithinLimits(back, robot, planner);
+    EXPECT_EQ(back.goal(), start);  // exactly: the first waypoint of the way there
+    EXPECT_EQ(back.trajectory.followsPath(), there.trajectory.followsPath());
+    // Rest-to-rest trapezoids are symmetric in time: backwards takes as long.
+    EXPECT_NEAR(back.duration(), there.duration(), 1e-9 * there.duration());
+  }
+  EXPECT_GE(retraced, 8);
+
+  // A straight (dense) move back, then a box where the camera passed half-way.
+  const Pose from = robot.cameraPose(start);
+  Pose to = from;
+  to.translation() += from.linear() * Vec3(0.0, 0.16, 0.12);  // 20 cm, left and up in the camera frame
+  const MotionPlan straight = planner.straightCameraMove(start, to);
+  ASSERT_TRUE(straight.ok() && straight.trajectory.followsPath()) << straight.message;
+  const MotionPlan straight_back = planner.retrace(straight.trajectory, straight.goal());
+  ASSERT_TRUE(straight_back.ok()) << straight_back.message;
+  EXPECT_TRUE(straight_back.trajectory.followsPath());
+  EXPECT_NEAR(straight_back.duration(), straight.duration(), 1e-9 * straight.duration());
+  ObstacleGrid blocked = grid;
+  StaticBox box;
+  box.pose.translation() = 0.5 * (from.translation() + to.translation());
+  box.size = Vec3(0.03, 0.03, 0.03);
+  blocked.addBox(box);
+  MotionPlanner blocked_planner(robot, generousTimeLimit(), 7);
+  blocked_planner.setObstacles(&blocked);
+  ASSERT_TRUE(blocked_planner.valid(straight.goal())) << "the box must leave the arm's end free";
+  const MotionPlan refused = blocked_planner.retrace(straight.trajectory, straight.goal());
+  EXPECT_EQ(refused.failure, PlanFailure::Blocked) << refused.message;
+  EXPECT_EQ(toString(PlanFailure::Blocked), "blocked");
+  EXPECT_EQ(planner.retrace(straight.trajectory, start).failure, PlanFailure::InvalidInput);  // not where it ended
+  EXPECT_EQ(planner.retrace(Trajectory{}, start).failure, PlanFailure::InvalidInput);
+}
+
 TEST(MotionPlanner, FailuresAreReportedNotThrown) {
   const RobotModel robot(UrParams::ur5(), BaseConfig::staticPole());
   MotionPlanner planner(robot);

@@ -21,7 +21,7 @@ bool PlannedArm::inWorkspace(const Vec3& camera_position) const { return workspa
 
 bool PlannedArm::reachable(const Pose& camera) const { return !model_.inverseCamera(camera, configuration()).empty(); }
 
-planning::MotionResult PlannedArm::carryOut(const robot::MotionPlan& plan) {
+planning::MotionResult PlannedArm::carryOut(const robot::MotionPlan& plan, bool forward) {
   planning::MotionResult result;
   result.planning_s = plan.planning_seconds;
   result.timed_out = plan.failure == robot::PlanFailure::TimedOut;
@@ -37,6 +37,10 @@ planning::MotionResult PlannedArm::carryOut(const robot::MotionPlan& plan) {
   if (result.ok) {
     result.duration_s = plan.duration();
     result.joint_length = plan.jointLength();
+    if (forward) {
+      came_by_.push_back(plan.trajectory);
+      if (came_by_.size() > kRetraceDepth) came_by_.pop_front();
+    }
   }
   return result;
 }
@@ -50,13 +54,26 @@ planning::MotionResult PlannedArm::moveStraight(const Pose& camera) {
 planning::MotionResult PlannedArm::retreat() {
   const robot::Configuration here = configuration();
   planning::MotionResult result;
-  result.failure = "the arm is at its retreat posture already";
   double planning_s = 0.0;
+  if (!came_by_.empty()) {
+    const robot::Trajectory way_back = came_by_.back();
+    came_by_.pop_back();
+    result = carryOut(planner_.retrace(way_back, here), false);
+    planning_s += result.planning_s;
+    // Taken: the arm is where the motion before it ended, and the next retreat continues from
+    // there. Blocked: the older motions lead nowhere from here.
+    if (result.ok) return result;
+    came_by_.clear();
+  }
+  result.failure = "the arm is at its retreat posture already";
   for (const robot::Configuration& goal : model_.retreatConfigurations(here)) {
     if ((goal - here).cwiseAbs().maxCoeff() < 1e-9) continue;  // there already: that one is no way out
-    result = carryOut(planner_.planToConfiguration(here, goal));
+    result = carryOut(planner_.planToConfiguration(here, goal), false);
     planning_s += result.planning_s;
-    if (result.ok) break;
+    if (result.ok) {
+      came_by_.clear();  // the way the arm came leads from where it was, not from here
+      break;
+    }
   }
   result.planning_s = planning_s;
   return result;

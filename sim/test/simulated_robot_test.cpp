@@ -83,9 +83,9 @@ TEST(SimulatedRobot, RefusedMotionsLeaveTheArmWhereItIs) {
   EXPECT_LT((robot.cameraPose().translation() - back.translation()).norm(), 1e-6);
 }
 
-// The planner's last resort: a planned motion back to the start posture; refused where the arm is
-// at it already (a retreat from there changes nothing).
-TEST(SimulatedRobot, RetreatPlansBackToTheStartPosture) {
+// The planner's way out: back the way the arm came, one motion per retreat (no search), then a
+// planned motion to the start posture; refused where the arm is at it already.
+TEST(SimulatedRobot, RetreatRetracesTheWayTheArmCameThenPlansToTheStartPosture) {
   const Paper1& p = paper1();
   SimulatedRobot robot(p.scene, p.model, p.workspace, {}, 2);
   const planning::MotionResult at_start = robot.retreat();
@@ -95,12 +95,29 @@ TEST(SimulatedRobot, RetreatPlansBackToTheStartPosture) {
   Pose back = start;
   back.translation() -= 0.1 * start.linear().col(0);
   ASSERT_TRUE(robot.moveStraight(back).ok);
-  const planning::MotionResult retreat = robot.retreat();
-  ASSERT_TRUE(retreat.ok) << retreat.failure;
-  EXPECT_GT(retreat.duration_s, 0.0);
+  const robot::Configuration first_stand = robot.configuration();
+  Pose aside = back;
+  aside.translation() += 0.05 * back.linear().col(1);
+  ASSERT_TRUE(robot.moveStraight(aside).ok);
+
+  const planning::MotionResult one_back = robot.retreat();
+  ASSERT_TRUE(one_back.ok) << one_back.failure;
+  EXPECT_GT(one_back.duration_s, 0.0);
+  EXPECT_EQ(robot.configuration(), first_stand);  // exactly: where the second motion started
+  const planning::MotionResult two_back = robot.retreat();
+  ASSERT_TRUE(two_back.ok) << two_back.failure;
+  EXPECT_EQ(robot.configuration(), p.model.base().start);
+  EXPECT_EQ(robot.history().size(), 4U);
+  // Nothing left to retrace, and at the start posture: no way out left.
+  EXPECT_NE(robot.retreat().failure.find("retreat posture already"), std::string::npos);
+
+  // With the way it came forgotten (a session reset), the start posture is planned.
+  ASSERT_TRUE(robot.moveStraight(back).ok);
+  robot.reseedMotionPlanning(2);
+  const planning::MotionResult planned = robot.retreat();
+  ASSERT_TRUE(planned.ok) << planned.failure;
   EXPECT_LT((robot.configuration() - p.model.base().start).cwiseAbs().maxCoeff(), 1e-9);
   EXPECT_TRUE(robot.cameraPose().isApprox(start, 1e-9));
-  EXPECT_EQ(robot.history().size(), 2U);
 }
 
 }  // namespace

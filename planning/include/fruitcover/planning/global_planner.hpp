@@ -194,8 +194,8 @@ class GlobalPlanner {
   bool tryRounds(const fruits::FruitMap& map, RobotInterface& robot, const Frontiers& frontiers, StepStage stage,
                  Pick&& pick, Worth&& worth, int& timed_out, StepReport& report);
   bool failedBefore(const Vec3& camera) const;
-  /// Asks the robot to retreat; true (and `report` says so) when it did.
-  bool retreat(RobotInterface& robot, StepReport& report) const;
+  /// Asks the robot to retreat; true (and `report` says so) when it did, else `why_not` says why.
+  bool retreat(RobotInterface& robot, StepReport& report, std::string& why_not) const;
 
   /// A camera goal the motion planner did not reach, and the step that tried it.
   struct FailedGoal {

@@ -16,7 +16,7 @@
 namespace fruitcover::robot {
 
 /// Why a motion could not be planned.
-enum class PlanFailure { None, InvalidInput, Unreachable, StartInCollision, GoalInCollision, TimedOut };
+enum class PlanFailure { None, InvalidInput, Unreachable, StartInCollision, GoalInCollision, TimedOut, Blocked };
 std::string toString(PlanFailure failure);
 
 /// A timed joint-space trajectory: straight joint-space segments, each with a synchronised
@@ -41,6 +41,8 @@ class Trajectory {
   Configuration acceleration(double t) const;
   const std::vector<Configuration>& waypoints() const { return waypoints_; }
   bool empty() const { return waypoints_.empty(); }
+  /// True for one profile along a dense path (alongPath), false for rest-to-rest waypoints.
+  bool followsPath() const { return !arc_.empty(); }
 
  private:
   struct Profile {
@@ -135,6 +137,10 @@ class MotionPlanner {
   /// Moves the camera on a straight line to `camera` (position and orientation interpolated),
   /// solving IK along the way; falls back to planning when the line is blocked or leaves reach.
   MotionPlan straightCameraMove(const Configuration& start, const Pose& camera) const;
+  /// The way `came_by` went, backwards, from `here` (where the arm is, near the trajectory's
+  /// end) to its start, timed as `came_by` was; no search. Fails (Blocked) when a segment is in
+  /// collision among today's obstacles: the map has seen more since the arm came that way.
+  MotionPlan retrace(const Trajectory& came_by, const Configuration& here) const;
 
  private:
   struct Ompl;

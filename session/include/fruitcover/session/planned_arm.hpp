@@ -11,6 +11,7 @@
 #include "fruitcover/robot/workspace.hpp"
 
 #include <cstdint>
+#include <deque>
 #include <string>
 
 namespace fruitcover::session {
@@ -29,13 +30,20 @@ class PlannedArm : public planning::RobotInterface {
   planning::MotionResult moveTo(const Pose& camera) override;
   planning::MotionResult moveStraight(const Pose& camera) override;
   void updateObstacles(const map::RoiMap& map) override;
-  /// Plans to the model's retreat configurations in turn (robot::RobotModel::retreatConfigurations)
-  /// and executes the first one reached; refused when the arm is at all of them already.
+  /// Back the way the arm came: the last motion retraced (no search, so no planning time limit
+  /// spent on a way out that may not exist), which a later retreat continues one motion further
+  /// back. When that way is blocked (the map has seen more since) or there is none, plans to the
+  /// model's retreat configurations in turn (robot::RobotModel::retreatConfigurations) and
+  /// executes the first one reached; refused when the arm is at all of them already.
   planning::MotionResult retreat() override;
 
   const robot::RobotModel& model() const { return model_; }
-  /// Starts the motion planner's query sequence again from `seed` (a session reset).
-  void reseedMotionPlanning(std::uint64_t seed) { planner_.reseed(seed); }
+  /// Starts the motion planner's query sequence again from `seed` and forgets the way the arm
+  /// came (a session reset: it then plans as a new arm would, from where it stands).
+  void reseedMotionPlanning(std::uint64_t seed) {
+    planner_.reseed(seed);
+    came_by_.clear();
+  }
   /// Where the arm is now.
   virtual robot::Configuration configuration() const = 0;
 
@@ -44,7 +52,12 @@ class PlannedArm : public planning::RobotInterface {
   virtual std::string execute(const robot::MotionPlan& plan) = 0;
 
  private:
-  planning::MotionResult carryOut(const robot::MotionPlan& plan);
+  /// Executes `plan`; `forward` motions are kept as the way back.
+  planning::MotionResult carryOut(const robot::MotionPlan& plan, bool forward = true);
+
+  /// How many of the latest motions the arm remembers for retreats: far more than retreats in
+  /// a row ever walk back, and a bound on memory in a long session.
+  static constexpr std::size_t kRetraceDepth = 64;
 
   robot::RobotModel model_;
   robot::Workspace workspace_;
@@ -55,6 +68,8 @@ class PlannedArm : public planning::RobotInterface {
   map::MapChangeCursor map_changes_;  ///< what changed in the map since map_obstacles_ was made
   robot::ObstacleGrid obstacles_;  ///< map_obstacles_ with the arm's own surroundings cleared
   robot::MotionPlanner planner_;
+  /// The latest forward motions, oldest first; a retreat retraces and drops the newest.
+  std::deque<robot::Trajectory> came_by_;
 };
 
 }  // namespace fruitcover::session
