@@ -598,4 +598,16 @@ MotionPlan MotionPlanner::retrace(const Trajectory& came_by, const Configuration
   return plan;
 }
 
+double MotionPlanner::armDuration(const Trajectory& trajectory) const {
+  const int axes = robot_.base().baseAxes();
+  if (trajectory.empty() || axes == 0) return trajectory.duration();
+  std::vector<Configuration> held = trajectory.waypoints();
+  for (Configuration& q : held) q.head(axes) = held.front().head(axes);
+  // Timed as the trajectory was: a profile per segment bounded by its slowest joint, so holding
+  // joints never makes it longer.
+  const Trajectory arm = trajectory.followsPath() ? Trajectory::alongPath(held, maxVelocity(), maxAcceleration())
+                                                  : Trajectory::throughWaypoints(held, maxVelocity(), maxAcceleration());
+  return std::min(arm.duration(), trajectory.duration());
+}
+
 }  // namespace fruitcover::robot

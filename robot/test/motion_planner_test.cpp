@@ -260,6 +260,40 @@ TEST(MotionPlanner, RetraceGoesBackTheWayTheArmCame) {
   EXPECT_EQ(planner.retrace(Trajectory{}, start).failure, PlanFailure::InvalidInput);
 }
 
+// The arm's own share of a motion's duration: all of it on a static pole or for a move of the
+// arm alone, none of it for a drive along the rail, and for a move of both what the arm's
+// joints alone take (the trolley at walking pace adds the rest).
+TEST(MotionPlanner, ArmDurationHoldsTheBaseAxes) {
+  const RobotModel pole(UrParams::ur5(), BaseConfig::staticPole());
+  const MotionPlanner pole_planner(pole);
+  Configuration turned = pole.base().start;
+  turned[0] += 0.8;
+  const Trajectory pole_move = Trajectory::throughWaypoints({pole.base().start, turned}, pole.maxVelocity(), pole.maxAcceleration());
+  EXPECT_EQ(pole_planner.armDuration(pole_move), pole_move.duration());
+
+  const RobotModel rail(UrParams::ur5(), BaseConfig::rail(Vec3(-0.5, -0.6, 0.4), 20.0));
+  const MotionPlanner rail_planner(rail);
+  const Configuration start = rail.base().start;
+  Configuration driven = start;
+  driven[0] += 3.0;
+  const Trajectory drive = Trajectory::throughWaypoints({start, driven}, rail.maxVelocity(), rail.maxAcceleration());
+  EXPECT_GT(drive.duration(), 3.0);  // 3 m at 1 m/s, with ramps
+  EXPECT_EQ(rail_planner.armDuration(drive), 0.0);
+  Configuration arm_only = start;
+  arm_only[1] += 0.8;
+  const Trajectory arm_move = Trajectory::throughWaypoints({start, arm_only}, rail.maxVelocity(), rail.maxAcceleration());
+  EXPECT_EQ(rail_planner.armDuration(arm_move), arm_move.duration());
+  Configuration both = driven;
+  both[1] += 0.8;
+  const Trajectory both_move = Trajectory::throughWaypoints({start, both, start}, rail.maxVelocity(), rail.maxAcceleration());
+  EXPECT_EQ(rail_planner.armDuration(both_move), 2.0 * arm_move.duration());
+  EXPECT_GT(both_move.duration(), 2.0 * drive.duration() - 1e-12);
+  // A dense path (a straight camera move) keeps its one profile: the arm's share is that
+  // profile with the rail held.
+  const Trajectory dense = Trajectory::alongPath({start, both}, rail.maxVelocity(), rail.maxAcceleration());
+  EXPECT_EQ(rail_planner.armDuration(dense), Trajectory::alongPath({start, arm_only}, rail.maxVelocity(), rail.maxAcceleration()).duration());
+}
+
 TEST(MotionPlanner, FailuresAreReportedNotThrown) {
   const RobotModel robot(UrParams::ur5(), BaseConfig::staticPole());
   MotionPlanner planner(robot);

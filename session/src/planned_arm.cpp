@@ -36,6 +36,7 @@ planning::MotionResult PlannedArm::carryOut(const robot::MotionPlan& plan, bool 
   result.ok = result.failure.empty();
   if (result.ok) {
     result.duration_s = plan.duration();
+    result.base_s = result.duration_s - planner_.armDuration(plan.trajectory);
     result.joint_length = plan.jointLength();
     if (forward) {
       came_by_.push_back(plan.trajectory);

@@ -380,6 +380,8 @@ nlohmann::json trialSummary(const TrialResult& result, const TrialConfig& config
       {"fruits", fruits},
       {"plan_duration_s", last.plan_duration_s},
       {"plan_length", last.plan_length},
+      {"arm_duration_s", last.arm_duration_s},
+      {"base_duration_s", last.base_duration_s},
       {"wall_time_s", result.wall_time_s},
       {"map_memory_mb", static_cast<double>(result.map_memory_bytes) / 1e6},
       {"peak_memory_mb", static_cast<double>(result.peak_memory_bytes) / 1e6},

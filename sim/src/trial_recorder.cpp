@@ -54,6 +54,8 @@ void TrialRecorder::record(const std::string& kind, const planning::MotionResult
   row.motion_length = motion.joint_length;
   row.plan_duration_s = (result_.rows.empty() ? 0.0 : result_.rows.back().plan_duration_s) + motion.duration_s;
   row.plan_length = (result_.rows.empty() ? 0.0 : result_.rows.back().plan_length) + motion.joint_length;
+  row.base_duration_s = (result_.rows.empty() ? 0.0 : result_.rows.back().base_duration_s) + motion.base_s;
+  row.arm_duration_s = row.plan_duration_s - row.base_duration_s;
   row.m2s_delta = m2s_delta;
   row.m2s_area_before = m2s_area_before;
   row.m2s_area_after = m2s_area_after;

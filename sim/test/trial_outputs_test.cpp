@@ -4,6 +4,7 @@
 #include "fruitcover/outputs/metrics_table.hpp"
 #include "fruitcover/core/atomic_file.hpp"
 #include "fruitcover/sim/trial.hpp"
+#include "fruitcover/scene/scenarios.hpp"
 #include "fruitcover/testsupport/scratch_dir.hpp"
 
 #include <gtest/gtest.h>
@@ -24,6 +25,8 @@ TrialResult twoRows() {
   step.motion_length = 0.5;
   step.plan_duration_s = 1.25;
   step.plan_length = 0.5;
+  step.arm_duration_s = 1.0;
+  step.base_duration_s = 0.25;
   step.m2s_delta = 0.75;
   step.m2s_area_before = 0.01;
   step.m2s_area_after = 0.02;
@@ -55,19 +58,21 @@ TrialResult twoRows() {
   return result;
 }
 
-// The bytes the hand-written writer gave before the columns were declared (c02d61d): trials
-// written since are byte-identical to those written before.
+// The bytes the hand-written writer gave before the columns were declared (c02d61d), with the
+// rail's share of plan duration (arm_duration_s, base_duration_s) after plan_length since issue
+// 36: readers go by column name, and trials written before still load without them.
 TEST(TrialOutputs, MetricsCsvKeepsItsByteFormat) {
   const std::string expected =
-      "step,kind,motion_duration_s,motion_length,plan_duration_s,plan_length,m2s_delta,m2s_area_before,m2s_area_after,"
+      "step,kind,motion_duration_s,motion_length,plan_duration_s,plan_length,arm_duration_s,base_duration_s,m2s_delta,"
+      "m2s_area_before,m2s_area_after,"
       "m2s_fruit,m2s_fruit_px_before,m2s_fruit_px_after,detected_rois,gt_fruits,clusters,covered_roi_volume,"
       "mean_surface_coverage,mean_center_error_m,mean_box_volume_accuracy,detected_rois_ma0,detected_rois_ma50,"
       "false_positive_clusters,false_roi_volume,roi_voxels_inside,roi_voxels_outside,mean_match_distance_m,"
       "mean_volume_accuracy,instances,detected_fruits,false_positive_instances,mean_instance_center_error_m,"
       "mean_instance_volume_error\n"
-      "0,start,0.000000,0.000000,0.000000,0.000000,0.000000,0.000000,0.000000,0,0,0,0,14,0,0.000000,0.000000,0.000000,"
+      "0,start,0.000000,0.000000,0.000000,0.000000,0.000000,0.000000,0.000000,0.000000,0.000000,0,0,0,0,14,0,0.000000,0.000000,0.000000,"
       "0.000000,0,0,0,0.000000,0,0,0.000000,0.000000,0,0,0,0.000000,0.000000\n"
-      "1,m2s,1.250000,0.500000,1.250000,0.500000,0.750000,0.010000,0.020000,3,40,90,5,14,6,0.500000,0.250000,0.004000,"
+      "1,m2s,1.250000,0.500000,1.250000,0.500000,1.000000,0.250000,0.750000,0.010000,0.020000,3,40,90,5,14,6,0.500000,0.250000,0.004000,"
       "0.800000,4,3,1,0.125000,1000,20,0.006000,0.700000,6,5,1,0.004500,0.100000\n";
   EXPECT_EQ(metricsCsv(twoRows()), expected);
 }
@@ -111,6 +116,41 @@ TEST(TrialOutputs, EveryDeclaredColumnReachesEverySurface) {
   }
   const nlohmann::json summary = trialSummary(result, TrialConfig{}, nullptr);
   for (const DeclaredColumn& c : metrics) EXPECT_TRUE(summary.contains(std::string(c.column.name))) << c.column.name;
+}
+
+// Plan duration told apart on a rail: the arm's share and what the trolley added sum to it row
+// by row, and the trolley adds nothing on a static pole. (On a short row the arm's joints, not
+// the trolley, bound most motions: the trolley's own share is pinned in
+// MotionPlanner.ArmDurationHoldsTheBaseAxes.)
+TEST(TrialOutputs, RailTimeAndArmTimeAddUpToPlanDuration) {
+  const auto trial = [](const std::string& scenario, const std::string& base) {
+    TrialConfig config;
+    config.scene.scenario = scenario;
+    config.robot.base = base;
+    config.trial.planner = "global";
+    config.trial.budget = 12.0;
+    config.trial.views = false;
+    config.trial.viewer = false;
+    scene::MeshLibrary meshes;
+    const scene::Scene scene = scene::loadScene(config.scene.request("test"), meshes);
+    return runTrial(scene, resolveTrialConfig(scene, config));
+  };
+  const TrialResult row = trial("row-4", "rail");
+  ASSERT_GT(row.rows.size(), 2U);
+  for (const TrialRow& r : row.rows) {
+    EXPECT_NEAR(r.arm_duration_s + r.base_duration_s, r.plan_duration_s, 1e-9) << "row " << r.step;
+    EXPECT_GE(r.base_duration_s, 0.0);
+    EXPECT_GE(r.arm_duration_s, 0.0);
+  }
+  EXPECT_NE(row.rows.back().configuration[0], row.rows.front().configuration[0]) << "the trolley drove along the row";
+  const nlohmann::json summary = trialSummary(row, TrialConfig{}, nullptr);
+  EXPECT_EQ(summary.at("base_duration_s").get<double>(), row.rows.back().base_duration_s);
+
+  const TrialResult pole = trial("paper-1", "");
+  for (const TrialRow& r : pole.rows) {
+    EXPECT_EQ(r.base_duration_s, 0.0);
+    EXPECT_EQ(r.arm_duration_s, r.plan_duration_s);
+  }
 }
 
 }  // namespace

@@ -85,11 +85,13 @@ struct MetricValues {
 /// own figures (zero for other steps).
 struct StepValues {
   int step = 0;
-  std::string kind;               ///< start | roi | exploration | m2s | random
+  std::string kind;               ///< start | roi | exploration | m2s | random | retreat
   double motion_duration_s = 0.0;
   double motion_length = 0.0;     ///< joint-space L1 of this motion
   double plan_duration_s = 0.0;   ///< summed so far
   double plan_length = 0.0;       ///< summed so far
+  double arm_duration_s = 0.0;    ///< summed so far: plan duration without the base's share
+  double base_duration_s = 0.0;   ///< summed so far: what the rail (or gantry) added
   double m2s_delta = 0.0;
   double m2s_area_before = 0.0;   ///< centre image target area (fraction) before / after a 3DMTS step
   double m2s_area_after = 0.0;
@@ -105,12 +107,21 @@ struct StepValues {
   template <class S, class Visitor>
   static void visitColumns(S& r, Visitor&& visit) {
     visit(OutputColumn{"step", "", "row number: 0 is the start view, then one row per executed motion"}, r.step);
-    visit(OutputColumn{"kind", "", "what chose the motion: start, roi, exploration, m2s (3D Move to See) or random"}, r.kind);
+    visit(OutputColumn{"kind", "", "what chose the motion: start, roi, exploration, m2s (3D Move to See), random or retreat"},
+          r.kind);
     visit(OutputColumn{"motion_duration_s", "s", "this motion's trajectory duration"}, r.motion_duration_s);
     visit(OutputColumn{"motion_length", "rad", "this motion's joint-space length (sum of |Δq| along it)"}, r.motion_length);
     visit(OutputColumn{"plan_duration_s", "s", "summed trajectory duration so far: the trial's budget runs on it"},
           r.plan_duration_s);
     visit(OutputColumn{"plan_length", "rad", "summed joint-space length so far"}, r.plan_length);
+    visit(OutputColumn{"arm_duration_s", "s",
+                       "summed so far, each motion timed with the rail (or gantry) held: plan duration without base "
+                       "moves, the figure VMP reports"},
+          r.arm_duration_s);
+    visit(OutputColumn{"base_duration_s", "s",
+                       "summed so far, what the rail (or gantry) added to the motions' durations: plan_duration_s − "
+                       "arm_duration_s"},
+          r.base_duration_s);
     visit(OutputColumn{"m2s_delta", "", "3D Move to See: the step's objective difference Δf (0 for other steps)"}, r.m2s_delta);
     visit(OutputColumn{"m2s_area_before", "", "3D Move to See: the centre image's target area (image share) before the step"},
           r.m2s_area_before);

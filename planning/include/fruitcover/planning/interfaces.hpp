@@ -18,6 +18,9 @@ struct MotionResult {
   bool ok = false;
   std::string failure;        ///< why not, when !ok (e.g. "unreachable", "timed out")
   double duration_s = 0.0;    ///< trajectory duration: what the plan-length budget counts
+  /// Of duration_s, the time beyond what the arm's joints alone take: the rail or gantry moving
+  /// (0 on a static base, and for a robot that does not tell them apart).
+  double base_s = 0.0;
   double joint_length = 0.0;  ///< L1 joint-space length (rad, plus m for a gantry)
   double planning_s = 0.0;    ///< wall time spent planning
   bool timed_out = false;     ///< the motion planner ran out of its time limit (no path found)

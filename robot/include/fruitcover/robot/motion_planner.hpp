@@ -141,6 +141,10 @@ class MotionPlanner {
   /// end) to its start, timed as `came_by` was; no search. Fails (Blocked) when a segment is in
   /// collision among today's obstacles: the map has seen more since the arm came that way.
   MotionPlan retrace(const Trajectory& came_by, const Configuration& here) const;
+  /// How long `trajectory` would take with the base's prismatic axes (rail, gantry) held where
+  /// they start: the arm joints' own share of its duration. The rest is time the base's slower
+  /// axes add (a row planner's rail time; VMP's plan duration counts no rail moves).
+  double armDuration(const Trajectory& trajectory) const;
 
  private:
   struct Ompl;
