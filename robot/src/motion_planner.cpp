@@ -559,41 +559,47 @@ MotionPlan MotionPlanner::straightCameraMove(const Configuration& start, const P
   return planToCamera(start, camera);
 }
 
+namespace {
+
+MotionPlan refused(PlanFailure failure, std::string message) {
+  MotionPlan plan;
+  plan.failure = failure;
+  plan.message = std::move(message);
+  return plan;
+}
+
+}  // namespace
+
+Trajectory MotionPlanner::timedLike(const Trajectory& like, const std::vector<Configuration>& waypoints) const {
+  return like.followsPath() ? Trajectory::alongPath(waypoints, maxVelocity(), maxAcceleration())
+                            : Trajectory::throughWaypoints(waypoints, maxVelocity(), maxAcceleration());
+}
+
 MotionPlan MotionPlanner::retrace(const Trajectory& came_by, const Configuration& here) const {
   const auto begin = std::chrono::steady_clock::now();
-  MotionPlan plan;
   if (came_by.empty() || here.size() != robot_.dof() || !here.allFinite() || came_by.waypoints().front().size() != robot_.dof()) {
-    plan.failure = PlanFailure::InvalidInput;
-    plan.message = "nothing to retrace, or configurations of the wrong size";
-    return plan;
+    return refused(PlanFailure::InvalidInput, "nothing to retrace, or configurations of the wrong size");
   }
   // A real arm stops within its controller's goal tolerance (hundredths of a radian); farther
   // off, the arm did not come this way.
   constexpr double kArrivalTolerance = 0.05;
   if ((here - came_by.waypoints().back()).cwiseAbs().maxCoeff() > kArrivalTolerance) {
-    plan.failure = PlanFailure::InvalidInput;
-    plan.message = "the arm is not where that motion ended";
-    return plan;
+    return refused(PlanFailure::InvalidInput, "the arm is not where that motion ended");
   }
   if (!valid(here)) {
-    plan.failure = PlanFailure::StartInCollision;
-    plan.message = "the arm's configuration is in collision or outside the limits";
-    return plan;
+    return refused(PlanFailure::StartInCollision, "the arm's configuration is in collision or outside the limits");
   }
-  // Backwards, from where the arm is rather than where the trajectory ended (a real arm stops
-  // within its controller's tolerance of the goal).
+  // Backwards, from where the arm is rather than where the trajectory ended.
   std::vector<Configuration> back(came_by.waypoints().rbegin(), came_by.waypoints().rend());
   back.front() = here;
-  for (std::size_t k = 0; k + 1 < back.size(); ++k) {
+  MotionPlan plan;
+  for (std::size_t k = 0; k + 1 < back.size() && plan.ok(); ++k) {
     if (!motionValid(back[k], back[k + 1])) {
-      plan.failure = PlanFailure::Blocked;
-      plan.message = fmt::format("the way back is in collision after {} of its {} segment(s)", k, back.size() - 1);
-      plan.planning_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
-      return plan;
+      plan = refused(PlanFailure::Blocked,
+                     fmt::format("the way back is in collision after {} of its {} segment(s)", k, back.size() - 1));
     }
   }
-  plan.trajectory = came_by.followsPath() ? Trajectory::alongPath(back, maxVelocity(), maxAcceleration())
-                                          : Trajectory::throughWaypoints(back, maxVelocity(), maxAcceleration());
+  if (plan.ok()) plan.trajectory = timedLike(came_by, back);
   plan.planning_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
   return plan;
 }
@@ -605,9 +611,7 @@ double MotionPlanner::armDuration(const Trajectory& trajectory) const {
   for (Configuration& q : held) q.head(axes) = held.front().head(axes);
   // Timed as the trajectory was: a profile per segment bounded by its slowest joint, so holding
   // joints never makes it longer.
-  const Trajectory arm = trajectory.followsPath() ? Trajectory::alongPath(held, maxVelocity(), maxAcceleration())
-                                                  : Trajectory::throughWaypoints(held, maxVelocity(), maxAcceleration());
-  return std::min(arm.duration(), trajectory.duration());
+  return std::min(timedLike(trajectory, held).duration(), trajectory.duration());
 }
 
 }  // namespace fruitcover::robot

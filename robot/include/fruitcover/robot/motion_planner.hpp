@@ -153,6 +153,8 @@ class MotionPlanner {
   void appendWindings(const Configuration& c, std::vector<Configuration>& out) const;
   // Plans from a valid start to whichever of the valid `goals` RRTConnect reaches first.
   MotionPlan planToAnyOf(const Configuration& start, const std::vector<Configuration>& goals) const;
+  // `waypoints` timed as `like` was: one profile along a dense path, or rest to rest.
+  Trajectory timedLike(const Trajectory& like, const std::vector<Configuration>& waypoints) const;
   // The joints' limits as the settings scale them.
   Eigen::VectorXd maxVelocity() const { return settings_.velocity_scaling * robot_.maxVelocity(); }
   Eigen::VectorXd maxAcceleration() const { return settings_.acceleration_scaling * robot_.maxAcceleration(); }
