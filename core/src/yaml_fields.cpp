@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <sstream>
+#include <string_view>
 #include <unordered_map>
 #include <vector>
 
@@ -37,8 +38,10 @@ class ExpansionBound final : public YAML::EventHandler {
     if (++documents_ == 1) return;
     // yaml-cpp starts a document at a `---` and also at text that follows a complete node
     // (`[1, 2] junk`): name which one this is.
+    // The mark counts characters as the parser decoded them: with NUL bytes in the text (which
+    // yaml-cpp may take for UTF-16; found by fuzzing) it can lie beyond the text's bytes.
     const auto pos = static_cast<std::size_t>(std::max(mark.pos, 0));
-    if (text_.compare(pos, 3, "---") == 0) {
+    if (pos < text_.size() && std::string_view(text_).substr(pos, 3) == "---") {
       throw InputError(fmt::format("{}: line {}: a second YAML document (after ---); one document is expected", source_,
                                    mark.line + 1));
     }

@@ -89,6 +89,15 @@ TEST(YamlField, ASecondDocumentIsRefused) {
   const std::string junk = errorOf([] { YamlField::fromString("[1, 2] junk\n", "junk.yaml"); });
   EXPECT_NE(junk.find("junk.yaml: line 1, column 8: unexpected text after a complete YAML value"), std::string::npos) << junk;
   EXPECT_EQ(junk.find("second YAML document"), std::string::npos) << junk;
+  // With NUL bytes in the text the parser's marks can count past its bytes; the check for `---`
+  // must not read there (found by fuzzing: fuzz/regressions/plant_params/mark-past-the-text.yaml).
+  const std::string nul_text(
+      "\012\000!\000\012stem_count: [2, 2]\012fork_height: [0.1, 0.12]\012leaf_length: [0.1, 0.12]"
+      "\012fruit_count: [2, 3]\012fruit_size: [0.05, 0.06]\012fruit_zone: [0.2, 8.45]\012occluded_"
+      "fraction: 0.5\012leaf_skip: 0.2\012s\012\000!\000\000",
+      187);
+  const std::string nul = errorOf([&] { YamlField::fromString(nul_text, "nul.yaml"); });
+  EXPECT_NE(nul.find("nul.yaml"), std::string::npos) << nul;
 }
 
 }  // namespace
