@@ -5,10 +5,10 @@
 file(GLOB planner_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/planners/*.cpp)
 fruitcover_add_library(planning
   SOURCES src/information_gain.cpp src/samplers.cpp src/global_planner.cpp src/move_to_see.cpp src/planner_core.cpp
-          src/planner_registry.cpp src/viewpoint_planner.cpp ${planner_sources}
+          src/planner_registry.cpp src/viewpoint_planner.cpp src/row_stretches.cpp ${planner_sources}
   DEPS fruitcover::fruits fruitcover::map fruitcover::sensor fruitcover::perception
   PRIVATE_DEPS TBB::tbb)
 
 fruitcover_add_test(planning_tests
-  SOURCES test/information_gain_test.cpp test/global_planner_test.cpp test/move_to_see_test.cpp test/viewpoint_planner_test.cpp
+  SOURCES test/information_gain_test.cpp test/global_planner_test.cpp test/move_to_see_test.cpp test/viewpoint_planner_test.cpp test/row_stretches_test.cpp
   DEPS fruitcover::planning fruitcover::perception fruitcover::renderer fruitcover::scene TBB::tbb)
