@@ -26,3 +26,7 @@ target_link_libraries(environment_bench PRIVATE fruitcover::sim)
 # Cost against row length on the generated glasshouse rows (issue 18); minutes per run.
 fruitcover_add_bench(row_scaling_bench row_scaling_bench.cpp)
 target_link_libraries(row_scaling_bench PRIVATE fruitcover::sim fruitcover::experiment)
+
+# The row planner's stretch bookkeeping against row length (issue 36).
+fruitcover_add_bench(row_stretches_bench row_stretches_bench.cpp)
+target_link_libraries(row_stretches_bench PRIVATE fruitcover_bench_frames fruitcover::planning)
