@@ -657,8 +657,11 @@ ReportSummary writeReport(const std::vector<TrialRecord>& trials, const fs::path
     std::error_code ec;
     const std::filesystem::path page = t.dir / "viewer.html";
     if (!std::filesystem::is_regular_file(page, ec)) continue;
-    const std::filesystem::path relative = std::filesystem::relative(page, out_dir, ec);
-    viewers[t.scenario].push_back((ec ? std::filesystem::absolute(page) : relative).generic_string());
+    // Lexically, not through the links: a study's folder is often a link into a scratch disk
+    // (out/rows → /scratch/…), and the report's links should name it as the user did.
+    const std::filesystem::path from = std::filesystem::absolute(out_dir, ec).lexically_normal();
+    const std::filesystem::path relative = std::filesystem::absolute(page, ec).lexically_normal().lexically_relative(from);
+    viewers[t.scenario].push_back((ec || relative.empty() ? std::filesystem::absolute(page) : relative).generic_string());
   }
   for (auto& [scenario, pages] : viewers) {
     std::sort(pages.begin(), pages.end());

@@ -138,6 +138,20 @@ TEST(Report, TableResultsAndFigures) {
   fs::remove_all(root);
 }
 
+// A study's folder is often a link into a scratch disk: the report links the viewers through the
+// link as the user named it, not through the place it resolves to.
+TEST(Report, ViewerLinksGoThroughTheFolderAsNamed) {
+  const fs::path root = testing::scratchDir("report-linked");
+  writeTrial(root / "scratch" / "rows" / "trials" / "row-12" / "global" / "seed-0001", "row-12", "global", 1, 13, 0.8);
+  fs::create_directories(root / "project" / "out");
+  fs::create_symlink(root / "scratch" / "rows", root / "project" / "out" / "rows");
+  std::vector<std::string> warnings;
+  writeReport(loadTrials({root / "project" / "out" / "rows"}, warnings), root / "project" / "docs" / "rows", ReportOptions{});
+  const std::string md = readFile(root / "project" / "docs" / "rows" / "report.md");
+  EXPECT_NE(md.find("(../../out/rows/trials/row-12/global/seed-0001/viewer.html)"), std::string::npos) << md;
+  EXPECT_EQ(md.find("scratch"), std::string::npos) << md;
+}
+
 TEST(Report, FigureNamesStaySafeForAnySceneName) {
   const fs::path root = testing::scratchDir("report-names");
   writeTrial(root / "t1", "../rows/one two", "global", 1, 3, 0.2);
