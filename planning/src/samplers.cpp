@@ -60,6 +60,8 @@ std::string toString(ViewpointKind kind) {
       return "random";
     case ViewpointKind::Retreat:
       return "retreat";
+    case ViewpointKind::Sweep:
+      return "sweep";
   }
   return "unknown";
 }

@@ -111,8 +111,52 @@ TEST(ViewpointPlanner, GlobalAndRandomNeverMoveToSee) {
   }
 }
 
+// The fixed sweep: stations along x, `levels` heights each, bottom to top then top to bottom,
+// the camera on the region's −y side looking straight across at `view_distance`; a view out of
+// reach is skipped, and after the last one the sweep is complete and moves no more.
+TEST(ViewpointPlanner, SweepVisitsItsStationsInOrderAndSkipsWhatItCannotReach) {
+  const scene::Scene s = occludedFruit();
+  const sensor::Renderer renderer(s, scene::extractGroundTruth(s));
+  PlannerParams params;
+  params.global.sampling_region = Aabb{Vec3(0.0, 0.3, 0.8), Vec3(1.0, 0.6, 1.4)};
+  params.sweep.station_spacing = 0.5;  // two stations, at x = 0.25 and 0.75
+  params.sweep.levels = 3;             // at z = 0.9, 1.1, 1.3
+  params.sweep.view_distance = 0.4;    // at y = −0.1
+  TeleportRobot robot(kStart);  // reaches z ≤ 1.6 in x ∈ [−0.5, 1.2]: every view
+  RenderingCameras cameras(renderer, robot);
+  ViewpointPlanner planner("sweep", params, sensor::CameraIntrinsics::paperCamera(), sensor::CameraArray::paperLayout(), 1);
+  planner.start(robot, cameras);
+  const std::vector<Vec3> expected = {Vec3(0.25, -0.1, 0.9), Vec3(0.25, -0.1, 1.1), Vec3(0.25, -0.1, 1.3),
+                                      Vec3(0.75, -0.1, 1.3), Vec3(0.75, -0.1, 1.1), Vec3(0.75, -0.1, 0.9)};
+  for (const Vec3& eye : expected) {
+    const PlannerStep step = planner.step(robot, cameras);
+    ASSERT_TRUE(step.moved) << step.message;
+    EXPECT_EQ(step.kind, ViewpointKind::Sweep);
+    EXPECT_LT((robot.cameraPose().translation() - eye).norm(), 1e-9) << step.message;
+    // Straight across the row (+y), level.
+    EXPECT_LT((robot.cameraPose().linear().col(0) - Vec3::UnitY()).norm(), 1e-9);
+  }
+  const PlannerStep done = planner.step(robot, cameras);
+  EXPECT_FALSE(done.moved);
+  EXPECT_NE(done.message.find("sweep complete: 6 views, 0 of them out of reach"), std::string::npos) << done.message;
+
+  // Views above the robot's box are skipped, the rest visited in the same order.
+  params.global.sampling_region->max.z() = 2.4;
+  params.sweep.levels = 8;  // z = 0.9, 1.1, …, 2.3: the four above 1.6 are out of the robot's box
+  TeleportRobot low(kStart);
+  RenderingCameras low_cameras(renderer, low);
+  ViewpointPlanner short_reach("sweep", params, sensor::CameraIntrinsics::paperCamera(), sensor::CameraArray::paperLayout(), 1);
+  short_reach.start(low, low_cameras);
+  int moves = 0;
+  while (short_reach.step(low, low_cameras).moved) {
+    EXPECT_LE(low.cameraPose().translation().z(), 1.6);
+    ++moves;
+  }
+  EXPECT_EQ(moves, 8);  // four of eight levels at each of the two stations
+}
+
 TEST(PlannerRegistry, EveryPlannerIsRegisteredOnceAndNamesAreChecked) {
-  EXPECT_EQ(plannerNames(), (std::vector<std::string>{"combined", "global", "random", "m2s"}));
+  EXPECT_EQ(plannerNames(), (std::vector<std::string>{"combined", "global", "random", "m2s", "sweep"}));
   EXPECT_EQ(findPlanner("m2s", "--planner").name, "m2s");
   EXPECT_TRUE(findPlanner("combined", "--planner").uses_camera_array);
   EXPECT_FALSE(findPlanner("global", "--planner").uses_camera_array);
@@ -125,7 +169,7 @@ TEST(PlannerRegistry, EveryPlannerIsRegisteredOnceAndNamesAreChecked) {
     findPlanner("greedy", "--planner");
     FAIL() << "an unknown planner was accepted";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("--planner: expected one of combined, global, random, m2s, got 'greedy'"),
+    EXPECT_NE(std::string(e.what()).find("--planner: expected one of combined, global, random, m2s, sweep, got 'greedy'"),
               std::string::npos)
         << e.what();
   }

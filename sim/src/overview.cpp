@@ -90,6 +90,7 @@ cv::Scalar kindColour(const std::string& kind) {
   if (kind == "m2s") return {200, 40, 200};          // magenta
   if (kind == "random") return {120, 120, 120};
   if (kind == "retreat") return {40, 160, 40};       // green
+  if (kind == "sweep") return {150, 60, 170};        // purple
   return {0, 0, 0};                                  // start
 }
 
@@ -137,7 +138,7 @@ void drawLegend(cv::Mat& image, const TrialResult& result) {
     cv::putText(image, text, cv::Point(x + 20, y), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
     x += 30 + static_cast<int>(text.size()) * 9;
   };
-  for (const char* kind : {"start", "roi", "exploration", "m2s", "random", "retreat"}) item(kindColour(kind), false, std::string(kind) + " view");
+  for (const char* kind : {"start", "roi", "exploration", "m2s", "random", "retreat", "sweep"}) item(kindColour(kind), false, std::string(kind) + " view");
   item(cv::Scalar(60, 180, 60), true, "true fruit (detected)");
   item(cv::Scalar(0, 220, 255), true, "true fruit (missed)");
   item(cv::Scalar(40, 40, 230), true, "ROI cluster");

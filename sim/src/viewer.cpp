@@ -258,7 +258,7 @@ std::string viewerHtml(const ViewerInput& input) {
                      "<div id=\"layers\"></div><p><input id=\"step\" type=\"range\" min=\"0\" value=\"0\" style=\"width:100%\">"
                      "<br><span id=\"readout\"></span></p><canvas id=\"chart\" width=\"310\" height=\"160\"></canvas>"
                      "<p style=\"color:#666\">red: covered ROI volume; green: detected fruits. Boxes: true fruits, green "
-                     "detected, blue missed; orange shapes: fruit instances. Frusta: orange ROI, blue exploration, green retreat, teal "
+                     "detected, blue missed; orange shapes: fruit instances. Frusta: orange ROI, blue exploration, green retreat, purple sweep, teal "
                      "3D Move to See. Grey: the robot (its collision capsules). Click a box for its fruit.</p><p id=\"fruit\"></p><pre id=\"state\"></pre></div>\n";
   // First: collect uncaught errors and console warnings/errors, so a test (or a user) can read them
   // from the page's reported state.

@@ -104,7 +104,7 @@ const FruitcoverViewer = (function () {
     state.counts.detected_fruits = (D.truth || []).filter(function (f) { return f.detected; }).length;
 
     // Camera path and one frustum per viewpoint, by step kind.
-    const kinds = { start: 0x202020, roi: 0xe07000, exploration: 0x2060e0, m2s: 0x10a0a0, random: 0x909090, retreat: 0x28a028 };
+    const kinds = { start: 0x202020, roi: 0xe07000, exploration: 0x2060e0, m2s: 0x10a0a0, random: 0x909090, retreat: 0x28a028, sweep: 0x963caa };
     const path = layer('camera path'), frusta = [];
     const T = D.trajectory || {}, steps = (T.step || []).length;
     const points = [];

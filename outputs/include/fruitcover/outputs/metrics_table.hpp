@@ -85,7 +85,7 @@ struct MetricValues {
 /// own figures (zero for other steps).
 struct StepValues {
   int step = 0;
-  std::string kind;               ///< start | roi | exploration | m2s | random | retreat
+  std::string kind;               ///< start | roi | exploration | m2s | random | retreat | sweep
   double motion_duration_s = 0.0;
   double motion_length = 0.0;     ///< joint-space L1 of this motion
   double plan_duration_s = 0.0;   ///< summed so far
@@ -107,7 +107,7 @@ struct StepValues {
   template <class S, class Visitor>
   static void visitColumns(S& r, Visitor&& visit) {
     visit(OutputColumn{"step", "", "row number: 0 is the start view, then one row per executed motion"}, r.step);
-    visit(OutputColumn{"kind", "", "what chose the motion: start, roi, exploration, m2s (3D Move to See), random or retreat"},
+    visit(OutputColumn{"kind", "", "what chose the motion: start, roi, exploration, m2s (3D Move to See), random, retreat or sweep"},
           r.kind);
     visit(OutputColumn{"motion_duration_s", "s", "this motion's trajectory duration"}, r.motion_duration_s);
     visit(OutputColumn{"motion_length", "rad", "this motion's joint-space length (sum of |Δq| along it)"}, r.motion_length);

@@ -32,6 +32,21 @@ struct RandomPlannerParams {
   }
 };
 
+/// Parameters of the fixed sweep, the no-planning baseline of a row (issue 36): views at fixed
+/// stations along the row, from the plants' −y side.
+struct SweepPlannerParams {
+  double station_spacing = 0.5;  ///< m between stations along the row (a high-wire row's plant spacing)
+  int levels = 3;                ///< views per station, evenly over the sampling region's height
+  double view_distance = 0.35;   ///< m from the sampling region's −y face to the camera
+
+  template <class Archive>
+  void serialize(Archive& a) {
+    a.visit("station_spacing", station_spacing, "metres between the sweep's stations along the row", Range{0.01, 100.0});
+    a.visit("levels", levels, "views per station, evenly over the sampling region's height", Range{1, 100});
+    a.visit("view_distance", view_distance, "metres from the sampling region's −y face to the camera", Range{0.0, 10.0});
+  }
+};
+
 /// Everything a planner is configured by, one parameter set per section of a trial configuration.
 struct PlannerParams {
   GlobalPlannerParams global;
@@ -44,12 +59,13 @@ struct PlannerParams {
   /// How each frame's fruit mask is split into fruit segments for the map's instances.
   perception::SegmentationParams segmentation;
   RandomPlannerParams random;
+  SweepPlannerParams sweep;
 };
 
 /// What one planner step executed (or why nothing).
 struct PlannerStep {
   bool moved = false;
-  ViewpointKind kind = ViewpointKind::Roi;  ///< roi | exploration | m2s | random
+  ViewpointKind kind = ViewpointKind::Roi;  ///< roi | exploration | m2s | random | retreat | sweep
   MotionResult motion;                      ///< the executed motion (or the last failure)
   Pose camera = Pose::Identity();           ///< camera pose after the step
   double m2s_delta = 0.0;                   ///< 3DMTS delta asked this step (0 when not asked)

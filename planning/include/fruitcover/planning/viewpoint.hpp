@@ -15,9 +15,10 @@ enum class ViewpointKind {
   MoveToSee,    ///< a 3D Move to See step
   Random,       ///< the random baseline planner
   Retreat,      ///< back to a posture clear of the plants after no view could be reached
+  Sweep,        ///< a fixed station of the sweep baseline
 };
 
-/// "roi", "exploration", "m2s", "random", "retreat".
+/// "roi", "exploration", "m2s", "random", "retreat", "sweep".
 std::string toString(ViewpointKind kind);
 
 /// A candidate camera pose looking at `target`, with its gain, cost and utility.

@@ -98,6 +98,7 @@ struct RunConfig {
     a.visit("global_planner", planner.global, "the global viewpoint planner");
     a.visit("move_to_see", planner.move_to_see, "3D Move to See");
     a.visit("random", planner.random, "the random baseline planner");
+    a.visit("sweep", planner.sweep, "the fixed sweep, a row's no-planning baseline");
   }
 
   /// Checks the values that must fit together (each section's validate); throws InputError naming
