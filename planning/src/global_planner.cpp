@@ -9,7 +9,6 @@
 
 #include <algorithm>
 #include <chrono>
-#include <exception>
 #include <limits>
 
 namespace fruitcover::planning {
@@ -177,14 +176,7 @@ bool GlobalPlanner::tryRounds(const fruits::FruitMap& map, RobotInterface& robot
       if (!worth(candidate)) break;  // sorted: nothing better follows
       if (failedBefore(candidate.pose.translation())) continue;
       ++report.motions_tried;
-      MotionResult motion;
-      try {
-        motion = robot.moveTo(candidate.pose);
-      } catch (const std::exception& e) {
-        // A robot implementation that throws must not end the planning loop.
-        motion.ok = false;
-        motion.failure = fmt::format("robot error: {}", e.what());
-      }
+      const MotionResult motion = withoutThrowing([&] { return robot.moveTo(candidate.pose); });
       report.motion = motion;
       report.times.add(Phase::MotionPlanning, 1000.0 * motion.planning_s);
       if (motion.ok) {
@@ -210,12 +202,7 @@ bool GlobalPlanner::tryRounds(const fruits::FruitMap& map, RobotInterface& robot
 bool GlobalPlanner::retreat(RobotInterface& robot, StepReport& report, std::string& why_not) const {
   report.stage = StepStage::Retreat;
   const std::string last_failure = report.motion.failure;
-  MotionResult motion;
-  try {
-    motion = robot.retreat();
-  } catch (const std::exception& e) {
-    motion.failure = fmt::format("robot error: {}", e.what());
-  }
+  const MotionResult motion = withoutThrowing([&] { return robot.retreat(); });
   report.times.add(Phase::MotionPlanning, 1000.0 * motion.planning_s);
   if (!motion.ok) {
     spdlog::debug("global: retreat failed: {}", motion.failure);

@@ -4,7 +4,6 @@
 #include <spdlog/spdlog.h>
 
 #include <chrono>
-#include <exception>
 #include <limits>
 
 namespace fruitcover::planning {
@@ -41,13 +40,7 @@ void PlannerCore::integrate(RobotInterface& robot, ObservationSource& cameras) {
 }
 
 MotionResult PlannerCore::moveAndObserve(RobotInterface& robot, ObservationSource& cameras, const Pose& camera) {
-  MotionResult motion;
-  try {
-    motion = robot.moveTo(camera);
-  } catch (const std::exception& e) {
-    motion.ok = false;
-    motion.failure = fmt::format("robot error: {}", e.what());
-  }
+  const MotionResult motion = withoutThrowing([&] { return robot.moveTo(camera); });
   phase_times_.add(Phase::MotionPlanning, 1000.0 * motion.planning_s);
   if (motion.ok) integrate(robot, cameras);
   return motion;
@@ -73,12 +66,7 @@ bool PlannerCore::tryMoveToSee(RobotInterface& robot, ObservationSource& cameras
     return false;
   }
   const Pose goal = moveToSeeStep(robot.cameraPose(), e, params_.move_to_see.step_length, params_.move_to_see.step_mode);
-  MotionResult motion;
-  try {
-    motion = robot.moveStraight(goal);
-  } catch (const std::exception& ex) {
-    motion.failure = fmt::format("robot error: {}", ex.what());
-  }
+  const MotionResult motion = withoutThrowing([&] { return robot.moveStraight(goal); });
   phase_times_.add(Phase::MotionPlanning, 1000.0 * motion.planning_s);
   out.motion = motion;
   if (!motion.ok) {

@@ -5,7 +5,6 @@
 
 #include <fmt/format.h>
 
-#include <exception>
 
 namespace fruitcover::planning {
 namespace {
@@ -33,12 +32,7 @@ class RandomPlanner : public PlannerPolicy {
       if (!robot.reachable(pose)) {
         continue;
       }
-      MotionResult motion;
-      try {
-        motion = robot.moveTo(pose);
-      } catch (const std::exception& ex) {
-        motion.failure = fmt::format("robot error: {}", ex.what());
-      }
+      const MotionResult motion = withoutThrowing([&] { return robot.moveTo(pose); });
       out.motion = motion;
       if (motion.ok) {
         out.moved = true;

@@ -9,7 +9,6 @@
 #include <fmt/format.h>
 
 #include <cmath>
-#include <exception>
 
 namespace fruitcover::planning {
 namespace {
@@ -46,12 +45,7 @@ class SweepPlanner : public PlannerPolicy {
         ++skipped_;
         continue;
       }
-      MotionResult motion;
-      try {
-        motion = robot.moveTo(view);
-      } catch (const std::exception& e) {
-        motion.failure = fmt::format("robot error: {}", e.what());
-      }
+      const MotionResult motion = withoutThrowing([&] { return robot.moveTo(view); });
       out.motion = motion;
       if (!motion.ok) {
         ++skipped_;

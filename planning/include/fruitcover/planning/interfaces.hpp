@@ -8,6 +8,7 @@
 #include "fruitcover/map/roi_map.hpp"
 #include "fruitcover/sensor/frame.hpp"
 
+#include <exception>
 #include <optional>
 #include <string>
 
@@ -25,6 +26,20 @@ struct MotionResult {
   double planning_s = 0.0;    ///< wall time spent planning
   bool timed_out = false;     ///< the motion planner ran out of its time limit (no path found)
 };
+
+/// Runs one of the robot's motions (`[&] { return robot.moveTo(pose); }`, a retreat, …) and turns
+/// an exception into a refused motion: a robot implementation that throws must not end a
+/// planner's loop.
+template <class Motion>
+MotionResult withoutThrowing(Motion&& motion) {
+  try {
+    return motion();
+  } catch (const std::exception& e) {
+    MotionResult refused;
+    refused.failure = std::string("robot error: ") + e.what();
+    return refused;
+  }
+}
 
 /// The arm carrying the cameras, as the planner may use it.
 class RobotInterface {
