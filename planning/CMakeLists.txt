@@ -5,7 +5,7 @@
 file(GLOB planner_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/planners/*.cpp)
 fruitcover_add_library(planning
   SOURCES src/information_gain.cpp src/samplers.cpp src/global_planner.cpp src/move_to_see.cpp src/planner_core.cpp
-          src/planner_registry.cpp src/viewpoint_planner.cpp src/row_stretches.cpp ${planner_sources}
+          src/planner_registry.cpp src/viewpoint_planner.cpp src/row_stretches.cpp src/station_views.cpp ${planner_sources}
   DEPS fruitcover::fruits fruitcover::map fruitcover::sensor fruitcover::perception
   PRIVATE_DEPS TBB::tbb)
 

@@ -106,9 +106,13 @@ void addAliases(CLI::App& command, RunFlags& f) {
 
 void addOptions(CLI::App& command, RunFlags& f) {
   f.scene.add(command);
+  // The sections as the configuration declares them, never retyped here.
+  std::string sections;
+  for (const ConfigNode& section : ConfigWriter::tree(sim::TrialConfig{}).children) {
+    sections += (sections.empty() ? "" : ", ") + section.name;
+  }
   command.add_option("--config", f.config_files,
-                     "trial configuration YAML (sections scene, trial, robot, camera, simulator, motion, map, detector, "
-                     "global_planner, move_to_see, random; docs/configuration.md); repeatable, later files win")
+                     "trial configuration YAML (sections " + sections + "; docs/configuration.md); repeatable, later files win")
       ->check(CLI::ExistingFile);
   command.add_option("--planner-config", f.planner_config, "YAML with global planner parameters (docs/global_planner.md)")
       ->check(CLI::ExistingFile);

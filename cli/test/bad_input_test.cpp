@@ -505,6 +505,16 @@ TEST_F(BadInput, ExperimentsIntoOneFolderDoNotMix) {
   EXPECT_NE(rerun.output.find("1 complete before, 1 run now"), std::string::npos) << rerun.output;
 }
 
+// The row planner's values (issue 36): a stretch length ≤ 0, and the planner on a base without a rail.
+TEST_F(BadInput, RowPlannerValuesAreChecked) {
+  expectRefused("run --check --scenario row-12 --planner row --base static",
+                {"robot.base", "the row planner plans along a rail", "got 'static'"});
+  expectRefused("run --check --scenario row-12 --planner row --set row.stretch_length=0", {"row.stretch_length"});
+  expectRefused("run --check --scenario row-12 --planner row --set row.stretch_length=-1", {"row.stretch_length"});
+  const Result ok = run("run --check --scenario row-12 --planner row --base rail");
+  EXPECT_EQ(ok.status, 0) << ok.output;
+}
+
 // --- messages -----------------------------------------------------------------------------
 
 TEST_F(BadInput, MessagesNameTheRealCause) {

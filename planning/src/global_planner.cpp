@@ -95,6 +95,13 @@ void GlobalPlanner::score(std::vector<Viewpoint>& candidates, const GainEvaluato
 
 GlobalPlanner::Frontiers GlobalPlanner::frontiers(const map::RoiMap& map, const Vec3& camera) const {
   const Aabb& region = *params_.sampling_region;
+  if (focus_) {
+    const Aabb general{region.min.cwiseMax(focus_->min), region.max.cwiseMin(focus_->max)};
+    Frontiers found;
+    found.roi = map.roiFrontiers(&*focus_);
+    if ((general.max.array() > general.min.array()).all()) found.general = map.generalFrontiers(general);
+    return found;
+  }
   if (!params_.frontier_radius) {
     return Frontiers{map.roiFrontiers(), map.generalFrontiers(region)};
   }
@@ -147,6 +154,7 @@ CandidateSet GlobalPlanner::sample(const fruits::FruitMap& fruit_map, const Robo
 }
 
 GlobalPlanner::Frontiers GlobalPlanner::allFrontiers(const map::RoiMap& map) const {
+  if (focus_) return frontiers(map, Vec3::Zero());  // the focus, wherever the camera is
   return Frontiers{map.roiFrontiers(), map.generalFrontiers(*params_.sampling_region)};
 }
 
@@ -238,7 +246,7 @@ StepReport GlobalPlanner::step(const fruits::FruitMap& map, RobotInterface& robo
     // Farther: every view that still sees something, from frontiers anywhere in the region,
     // best utility first (the nearest good views lead; a far one is taken only when none is near).
     const auto frontier_all = std::chrono::steady_clock::now();
-    const Frontiers all = params_.frontier_radius ? allFrontiers(map.roi()) : near;
+    const Frontiers all = params_.frontier_radius && !focus_ ? allFrontiers(map.roi()) : near;
     const double all_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - frontier_all).count();
     report.sampling_ms += all_ms;
     report.times.add(Phase::Frontiers, all_ms);

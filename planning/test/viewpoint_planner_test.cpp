@@ -6,6 +6,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <set>
+
 namespace fruitcover::planning {
 namespace {
 
@@ -13,7 +17,8 @@ namespace {
 // the simulated arm with real planning is tested in sim/).
 class TeleportRobot : public RobotInterface {
  public:
-  explicit TeleportRobot(const Pose& start) : camera_(start) {}
+  explicit TeleportRobot(const Pose& start, const Aabb& box = {Vec3(-0.5, -0.6, 0.5), Vec3(1.2, 0.6, 1.6)})
+      : camera_(start), box_(box) {}
   Pose cameraPose() const override { return camera_; }
   bool inWorkspace(const Vec3& p) const override { return box_.contains(p); }
   bool reachable(const Pose&) const override { return true; }
@@ -33,7 +38,7 @@ class TeleportRobot : public RobotInterface {
     return {true, "", d, d, 0.0};
   }
   Pose camera_;
-  Aabb box_{Vec3(-0.5, -0.6, 0.5), Vec3(1.2, 0.6, 1.6)};
+  Aabb box_;
 };
 
 // Renders what the robot's camera sees, with the array.
@@ -155,8 +160,134 @@ TEST(ViewpointPlanner, SweepVisitsItsStationsInOrderAndSkipsWhatItCannotReach) {
   EXPECT_EQ(moves, 8);  // four of eight levels at each of the two stations
 }
 
+// A row of eight fruits along x, two in each half metre, on the +y side of where the camera looks
+// from: a row the test robot sees from its −y aisle.
+scene::Scene fruitRow() {
+  scene::Scene s;
+  s.name = "row test";
+  const scene::Material red{"fruit_red", "", Eigen::Vector3f(0.89f, 0.35f, 0.09f), nullptr};
+  for (int i = 0; i < 8; ++i) {
+    scene::Model fruit;
+    fruit.name = "plant" + std::to_string(i);
+    fruit.is_plant = true;
+    fruit.world_from_model = poseFromXyzRpy(0.125 + 0.25 * i, 0.4, i % 2 == 0 ? 0.9 : 1.1, 0, 0, 0);
+    scene::Element sphere;
+    sphere.shape.kind = scene::ShapeKind::Sphere;
+    sphere.shape.radius = 0.035;
+    sphere.shape.mesh = scene::tessellate(sphere.shape, red);
+    fruit.visuals.push_back(sphere);
+    s.models.push_back(fruit);
+  }
+  return s;
+}
+
+// The row planner works the row stretch by stretch along +x: each stretch's station views first
+// (those that still see something), then the local planner until the stretch is left, by its
+// pacing (its share of the budget left is spent) or by its rate (it falls below what the next
+// stretch promises), each rule enough alone. Either way every stretch gets its turn before the
+// budget is spent, every fruit is mapped, and the camera does not go back past the stretch in work
+// (by more than a view's distance from the local planner's focus) while stretches ahead are unseen.
+struct RowRules {
+  const char* name;
+  double pacing;
+  double move_on_ratio;
+};
+
+class RowPlannerRules : public ::testing::TestWithParam<RowRules> {};
+
+TEST_P(RowPlannerRules, WorkTheRowStretchByStretchWithinTheBudget) {
+  const scene::Scene s = fruitRow();
+  const sensor::Renderer renderer(s, scene::extractGroundTruth(s));
+  PlannerParams params;
+  params.global.sampling_region = Aabb{Vec3(0.0, 0.3, 0.8), Vec3(2.0, 0.5, 1.2)};
+  params.row.stretches.stretch_length = 0.5;  // four stretches
+  params.sweep.station_spacing = 0.25;        // two stations each, at x = 0.125, 0.375, …
+  params.sweep.levels = 2;                    // at z = 0.9 and 1.1
+  params.sweep.view_distance = 0.4;           // at y = −0.1
+  params.row.pacing = GetParam().pacing;
+  params.row.move_on_ratio = GetParam().move_on_ratio;
+  const Aabb reach{Vec3(-0.5, -0.6, 0.5), Vec3(2.5, 0.6, 1.6)};
+  TeleportRobot robot(lookAtPose(Vec3(0.0, -0.1, 1.0), Vec3(0.0, 0.4, 1.0)), reach);
+  RenderingCameras cameras(renderer, robot);
+  ViewpointPlanner planner("row", params, sensor::CameraIntrinsics::paperCamera(), sensor::CameraArray::paperLayout(), 1);
+  // The test robot's motions take a second per metre: 16 station views 0.2–0.25 m apart take
+  // about 4 s; 8 s leave the planner time to refine, but not in one stretch alone.
+  const double budget = 8.0;
+  planner.setPlanBudget(budget);
+  planner.start(robot, cameras);
+  const PlannerStep first = planner.step(robot, cameras);
+  ASSERT_TRUE(first.moved) << first.message;
+  EXPECT_EQ(first.kind, ViewpointKind::Sweep);
+  EXPECT_LT((robot.cameraPose().translation() - Vec3(0.125, -0.1, 0.9)).norm(), 1e-9) << first.message;
+  double used = first.motion.duration_s;
+  std::set<int> stretches_seen{0};
+  double farthest = robot.cameraPose().translation().x();
+  for (int i = 0; i < 200 && used < budget; ++i) {
+    const PlannerStep step = planner.step(robot, cameras);
+    if (!step.moved) continue;
+    used += step.motion.duration_s;
+    const double x = robot.cameraPose().translation().x();
+    if (stretches_seen.size() < 4) {
+      // The focus reaches 0.25 m past the stretch, and a camera stands up to 0.2 m from its target.
+      EXPECT_GT(x, std::floor(farthest / 0.5) * 0.5 - 0.25 - 0.2) << GetParam().name << ": " << step.message;
+    }
+    farthest = std::max(farthest, x);
+    stretches_seen.insert(std::clamp(static_cast<int>(x / 0.5), 0, 3));
+  }
+  EXPECT_EQ(stretches_seen, (std::set<int>{0, 1, 2, 3})) << GetParam().name;
+  // Every fruit is mapped: the map holds ROI voxels next to each of the eight.
+  int mapped = 0;
+  for (const scene::Model& fruit : s.models) {
+    const Vec3 c = fruit.world_from_model.translation();
+    const Aabb around{c - Vec3::Constant(0.05), c + Vec3::Constant(0.05)};
+    bool found = false;
+    for (const map::Key& key : planner.map().roiVoxels()) found = found || around.contains(planner.map().centerOf(key));
+    mapped += found ? 1 : 0;
+  }
+  EXPECT_EQ(mapped, 8) << GetParam().name;
+}
+
+INSTANTIATE_TEST_SUITE_P(Rules, RowPlannerRules,
+                         ::testing::Values(RowRules{"both", 1.0, 1.0}, RowRules{"pacing", 1.0, 0.0},
+                                           RowRules{"rate", 1e6, 1.0}),
+                         [](const ::testing::TestParamInfo<RowRules>& rule) { return std::string(rule.param.name); });
+
+// Neither rule: the local planner stays where it is while it finds anything (the test above
+// fails this way), so the rules are what move the planner along.
+TEST(ViewpointPlanner, RowPlannerWithoutItsRulesDoesNotMoveOn) {
+  const scene::Scene s = fruitRow();
+  const sensor::Renderer renderer(s, scene::extractGroundTruth(s));
+  PlannerParams params;
+  params.global.sampling_region = Aabb{Vec3(0.0, 0.3, 0.8), Vec3(2.0, 0.5, 1.2)};
+  params.row.stretches.stretch_length = 0.5;
+  params.sweep.station_spacing = 0.25;
+  params.sweep.levels = 2;
+  params.sweep.view_distance = 0.4;
+  params.row.pacing = 1e6;
+  params.row.move_on_ratio = 0.0;
+  TeleportRobot robot(lookAtPose(Vec3(0.0, -0.1, 1.0), Vec3(0.0, 0.4, 1.0)), Aabb{Vec3(-0.5, -0.6, 0.5), Vec3(2.5, 0.6, 1.6)});
+  RenderingCameras cameras(renderer, robot);
+  ViewpointPlanner planner("row", params, sensor::CameraIntrinsics::paperCamera(), sensor::CameraArray::paperLayout(), 1);
+  planner.setPlanBudget(8.0);
+  planner.start(robot, cameras);
+  double used = 0.0;
+  double back = 0.0;  // the farthest the camera went back behind the farthest x it had reached
+  double farthest = robot.cameraPose().translation().x();
+  for (int i = 0; i < 200 && used < 8.0; ++i) {
+    const PlannerStep step = planner.step(robot, cameras);
+    if (!step.moved) continue;
+    used += step.motion.duration_s;
+    const double x = robot.cameraPose().translation().x();
+    back = std::max(back, farthest - x);
+    farthest = std::max(farthest, x);
+  }
+  EXPECT_GT(back, 0.45);
+}
+
 TEST(PlannerRegistry, EveryPlannerIsRegisteredOnceAndNamesAreChecked) {
-  EXPECT_EQ(plannerNames(), (std::vector<std::string>{"combined", "global", "random", "m2s", "sweep"}));
+  EXPECT_EQ(plannerNames(), (std::vector<std::string>{"combined", "global", "random", "m2s", "sweep", "row"}));
+  EXPECT_TRUE(findPlanner("row", "--planner").needs_rail);
+  EXPECT_FALSE(findPlanner("sweep", "--planner").needs_rail);
   EXPECT_EQ(findPlanner("m2s", "--planner").name, "m2s");
   EXPECT_TRUE(findPlanner("combined", "--planner").uses_camera_array);
   EXPECT_FALSE(findPlanner("global", "--planner").uses_camera_array);
@@ -169,7 +300,7 @@ TEST(PlannerRegistry, EveryPlannerIsRegisteredOnceAndNamesAreChecked) {
     findPlanner("greedy", "--planner");
     FAIL() << "an unknown planner was accepted";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("--planner: expected one of combined, global, random, m2s, sweep, got 'greedy'"),
+    EXPECT_NE(std::string(e.what()).find("--planner: expected one of combined, global, random, m2s, sweep, row, got 'greedy'"),
               std::string::npos)
         << e.what();
   }

@@ -28,6 +28,7 @@ void RunConfig::validate(const std::string& source) const {
   planner.detector.validate(fmt::format("{}: detector", source));
   planner.move_to_see.detector.validate(fmt::format("{}: move_to_see.detector", source));
   planner.global.validate(fmt::format("{}: global_planner", source));
+  planner.row.validate(fmt::format("{}: row", source));
 }
 
 }  // namespace fruitcover::session

@@ -221,7 +221,11 @@ robot::RobotModel trialRobot(const TrialConfig& config) {
 void checkTrial(const scene::Scene& scene, const TrialConfig& config) {
   config.validate("the resolved configuration");
   const robot::RobotModel model = trialRobot(config);
-  (void)planning::findPlanner(config.trial.planner, "trial.planner");
+  const planning::PlannerInfo& planner = planning::findPlanner(config.trial.planner, "trial.planner");
+  if (planner.needs_rail && model.base().type != robot::BaseType::Rail) {
+    throw InputError(fmt::format("robot.base: the {} planner plans along a rail; expected robot.base: rail, got '{}'",
+                                 planner.name, config.robot.base));
+  }
   // A rail far from the plants gives a trial without one motion: every view is out of reach.
   const Aabb plants = scene.plantBounds();
   if (model.base().type == robot::BaseType::Rail && !plants.empty()) {

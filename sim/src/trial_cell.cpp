@@ -17,6 +17,8 @@ TrialCell::TrialCell(const scene::Scene& scene, const scene::GroundTruth& truth,
     : robot(scene, model, std::move(workspace), config.motion, seed),
       renderer(scene, truth, renderOptionsFor(config, seed)),
       cameras(renderer, robot, planning::findPlanner(config.trial.planner, "trial.planner").uses_camera_array),
-      planner(config.trial.planner, config.planner, config.camera, renderer.options().array, seed) {}
+      planner(config.trial.planner, config.planner, config.camera, renderer.options().array, seed) {
+  planner.setPlanBudget(config.trial.budget);
+}
 
 }  // namespace fruitcover::sim

@@ -8,35 +8,17 @@
 
 #include <fmt/format.h>
 
-#include <cmath>
 
 namespace fruitcover::planning {
 namespace {
 
-/// The sweep's camera poses in visiting order, for a sampling region and the sweep's parameters.
-std::vector<Pose> sweepViews(const Aabb& region, const SweepPlannerParams& p) {
-  const double length = region.max.x() - region.min.x();
-  const auto stations = std::max<std::size_t>(1, static_cast<std::size_t>(std::ceil(length / p.station_spacing - 1e-9)));
-  const double step = length / static_cast<double>(stations);
-  const double height = region.max.z() - region.min.z();
-  const double eye_y = region.min.y() - p.view_distance;
-  std::vector<Pose> views;
-  for (std::size_t s = 0; s < stations; ++s) {
-    const double x = region.min.x() + step * (static_cast<double>(s) + 0.5);
-    for (int k = 0; k < p.levels; ++k) {
-      const int level = s % 2 == 0 ? k : p.levels - 1 - k;  // serpentine over the height
-      const double z = region.min.z() + height * (static_cast<double>(level) + 0.5) / static_cast<double>(p.levels);
-      // Straight across the row, level: what a fixed camera rig on the trolley would see.
-      views.push_back(uprightView(Vec3(x, eye_y, z), Vec3(x, eye_y + 1.0, z)));
-    }
-  }
-  return views;
-}
-
 class SweepPlanner : public PlannerPolicy {
  public:
   PlannerStep step(PlannerCore& core, RobotInterface& robot, ObservationSource& cameras) override {
-    if (views_.empty()) views_ = sweepViews(*core.params().global.sampling_region, core.params().sweep);
+    if (views_.empty()) {
+      const Aabb& region = *core.params().global.sampling_region;
+      views_ = stationViews(region, core.params().sweep, region.min.x(), region.max.x());
+    }
     PlannerStep out;
     out.kind = ViewpointKind::Sweep;
     for (; next_ < views_.size(); ++next_) {
@@ -45,7 +27,7 @@ class SweepPlanner : public PlannerPolicy {
         ++skipped_;
         continue;
       }
-      const MotionResult motion = withoutThrowing([&] { return robot.moveTo(view); });
+      const MotionResult motion = core.moveAndObserve(robot, cameras, view);
       out.motion = motion;
       if (!motion.ok) {
         ++skipped_;
@@ -54,7 +36,6 @@ class SweepPlanner : public PlannerPolicy {
       ++next_;
       out.moved = true;
       out.message = fmt::format("sweep view {} of {}", next_, views_.size());
-      core.integrate(robot, cameras);
       out.camera = robot.cameraPose();
       return out;
     }

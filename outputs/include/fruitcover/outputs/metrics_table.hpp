@@ -107,7 +107,7 @@ struct StepValues {
   template <class S, class Visitor>
   static void visitColumns(S& r, Visitor&& visit) {
     visit(OutputColumn{"step", "", "row number: 0 is the start view, then one row per executed motion"}, r.step);
-    visit(OutputColumn{"kind", "", "what chose the motion: start, roi, exploration, m2s (3D Move to See), random, retreat or sweep"},
+    visit(OutputColumn{"kind", "", "what chose the motion: start, roi, exploration, m2s (3D Move to See), random, retreat or sweep (a station view of the sweep or of the row planner's stretch)"},
           r.kind);
     visit(OutputColumn{"motion_duration_s", "s", "this motion's trajectory duration"}, r.motion_duration_s);
     visit(OutputColumn{"motion_length", "rad", "this motion's joint-space length (sum of |Δq| along it)"}, r.motion_length);

@@ -184,6 +184,12 @@ class GlobalPlanner {
 
   const GlobalPlannerParams& params() const { return params_; }
 
+  /// Limits every later step's frontiers (ROI and general, the persist stage's too) to `box`, a
+  /// row planner's stretch, so that a step's cost is bound by the box, not by the row; none: the
+  /// frontier window as configured.
+  void setFocus(std::optional<Aabb> box) { focus_ = box; }
+  const std::optional<Aabb>& focus() const { return focus_; }
+
  private:
   void score(std::vector<Viewpoint>& candidates, const GainEvaluator& gains, const Vec3& camera) const;
   /// Frontiers of the whole sampling region, whatever the window.
@@ -208,6 +214,7 @@ class GlobalPlanner {
   Rng rng_;
   long long steps_ = 0;                 ///< steps taken (the clock of failed_goals_)
   std::vector<FailedGoal> failed_goals_;  ///< of the last failed_goal_steps steps
+  std::optional<Aabb> focus_;            ///< setFocus
 };
 
 }  // namespace fruitcover::planning

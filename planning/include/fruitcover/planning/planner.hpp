@@ -15,6 +15,8 @@
 #include "fruitcover/planning/global_planner.hpp"
 #include "fruitcover/planning/interfaces.hpp"
 #include "fruitcover/planning/move_to_see.hpp"
+#include "fruitcover/planning/row_stretches.hpp"
+#include "fruitcover/planning/station_views.hpp"
 #include "fruitcover/planning/viewpoint.hpp"
 
 #include <memory>
@@ -32,19 +34,36 @@ struct RandomPlannerParams {
   }
 };
 
-/// Parameters of the fixed sweep, the no-planning baseline of a row (issue 36): views at fixed
-/// stations along the row, from the plants' −y side.
-struct SweepPlannerParams {
-  double station_spacing = 0.5;  ///< m between stations along the row (a high-wire row's plant spacing)
-  int levels = 3;                ///< views per station, evenly over the sampling region's height
-  double view_distance = 0.35;   ///< m from the sampling region's −y face to the camera
+/// Parameters of the row planner (issue 36): its stretches, when it leaves one and how it paces
+/// itself over the row.
+struct RowPlannerParams {
+  RowStretchParams stretches;
+  /// A station view of the stretch (the `sweep` section's stations) is taken only when its gain is
+  /// at least this: a view of space the map already knows is rail and arm time for nothing.
+  double cover_min_gain = 0.05;
+  /// m the local planner's frontiers reach past the stretch along the row: a fruit on the border
+  /// belongs to both.
+  double focus_margin = 0.25;
+  /// The stretch is left when its local rate (gain per second of plan duration over the last
+  /// steps) falls below this × what the next stretch is expected to give.
+  double move_on_ratio = 1.0;
+  /// A stretch may take at most this × its share of the budget left (the budget left over the
+  /// stretches left, when it was entered); without a budget, no pacing.
+  double pacing = 1.0;
 
   template <class Archive>
   void serialize(Archive& a) {
-    a.visit("station_spacing", station_spacing, "metres between the sweep's stations along the row", Range{0.01, 100.0});
-    a.visit("levels", levels, "views per station, evenly over the sampling region's height", Range{1, 100});
-    a.visit("view_distance", view_distance, "metres from the sampling region's −y face to the camera", Range{0.0, 10.0});
+    stretches.serialize(a);
+    a.visit("cover_min_gain", cover_min_gain, "a stretch's station view is taken only when its gain is at least this",
+            Range{0.0, 1.0});
+    a.visit("focus_margin", focus_margin, "metres the local planner's frontiers reach past the stretch along the row",
+            Range{0.0, 100.0});
+    a.visit("move_on_ratio", move_on_ratio,
+            "the stretch is left when its gain rate falls below this × the next stretch's expected rate", Range{0.0, 1e6});
+    a.visit("pacing", pacing, "a stretch may take at most this × its share of the budget left", Range{0.01, 1e6});
   }
+  /// Throws InputError naming `what` and the field for values out of range.
+  void validate(const std::string& what) const { stretches.validate(what); }
 };
 
 /// Everything a planner is configured by, one parameter set per section of a trial configuration.
@@ -60,6 +79,7 @@ struct PlannerParams {
   perception::SegmentationParams segmentation;
   RandomPlannerParams random;
   SweepPlannerParams sweep;
+  RowPlannerParams row;
 };
 
 /// What one planner step executed (or why nothing).
@@ -114,6 +134,15 @@ class PlannerCore {
   /// The planner's own generator (for planners that draw, e.g. the random baseline).
   Rng& rng() { return rng_; }
 
+  /// Limits the global planner's frontiers to `box` from the next step on (GlobalPlanner::setFocus).
+  void setFocus(std::optional<Aabb> box) { global_.setFocus(box); }
+  /// Information gains on the map as it is now (a new evaluator: the map changes with every view).
+  GainEvaluator gains() const { return GainEvaluator(map_.roi(), camera_, params_.global.gain); }
+  /// The plan duration the session may spend (a trial's budget), for planners that pace
+  /// themselves; none when the session has no end (a robot served until stopped).
+  void setPlanBudget(std::optional<double> seconds) { plan_budget_s_ = seconds; }
+  std::optional<double> planBudget() const { return plan_budget_s_; }
+
  private:
   PlannerParams params_;
   sensor::CameraIntrinsics camera_;
@@ -125,6 +154,7 @@ class PlannerCore {
   Observation last_;
   double last_integrate_ms_ = 0.0;
   PhaseTimes phase_times_;
+  std::optional<double> plan_budget_s_;
 };
 
 /// A planner: decides each step which motion to make, using the core. Stateful (e.g. the combined

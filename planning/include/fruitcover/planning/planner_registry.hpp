@@ -20,6 +20,7 @@ struct PlannerInfo {
   std::vector<std::string> parameter_sets;   ///< sections of the trial configuration it reads
   bool uses_camera_array = false;            ///< needs the 3×3 array's images (3D Move to See)
   std::function<std::unique_ptr<PlannerPolicy>()> make;
+  bool needs_rail = false;  ///< plans along a rail (the row planner): refused on another base
 };
 
 /// Every registered planner, in registration order (the order of reports).

@@ -19,6 +19,9 @@ class ViewpointPlanner {
   ViewpointPlanner(const std::string& planner, PlannerParams params, const sensor::CameraIntrinsics& camera,
                    sensor::CameraArray layout, std::uint64_t seed);
 
+  /// The plan duration the session may spend, for planners that pace themselves (the row
+  /// planner); call before `start`. None: no end.
+  void setPlanBudget(std::optional<double> seconds) { core_.setPlanBudget(seconds); }
   /// Observes at the current pose and integrates it.
   void start(RobotInterface& robot, ObservationSource& cameras);
   /// One iteration of the planner: at most one executed motion, then its observation integrated.

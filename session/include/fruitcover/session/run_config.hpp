@@ -98,7 +98,8 @@ struct RunConfig {
     a.visit("global_planner", planner.global, "the global viewpoint planner");
     a.visit("move_to_see", planner.move_to_see, "3D Move to See");
     a.visit("random", planner.random, "the random baseline planner");
-    a.visit("sweep", planner.sweep, "the fixed sweep, a row's no-planning baseline");
+    a.visit("sweep", planner.sweep, "the fixed sweep, a row's no-planning baseline (its stations are the row planner's too)");
+    a.visit("row", planner.row, "the row planner: its stretches, when it leaves one and its pacing");
   }
 
   /// Checks the values that must fit together (each section's validate); throws InputError naming

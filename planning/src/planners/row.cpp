@@ -1,0 +1,236 @@
+// row: the row planner (issue 36). Two levels, as FUEL and TARE split exploration: globally the
+// row is cut into stretches along the rail (planning::RowStretches), visited in a sweep that does
+// not drive back past done work unless a stretch's estimate says it pays; locally, within the
+// stretch in work, first the stretch's station views that still see something, then the combined
+// planner (global candidates with their frontiers limited to the stretch, and 3D Move to See).
+// The stretch is left when its gain rate falls below what the next stretch is expected to give,
+// or when it has taken its share of the budget left; every step's cost is bound by the stretch.
+
+#include "fruitcover/planning/planner_registry.hpp"
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <numeric>
+
+namespace fruitcover::planning {
+namespace {
+
+/// What the planner keeps of one stretch beside RowStretches' state.
+struct StretchWork {
+  std::vector<Pose> views;  ///< its station views, made when it is first entered
+  std::size_t next_view = 0;
+  bool views_made = false;
+};
+
+class RowPlanner : public PlannerPolicy {
+ public:
+  PlannerStep step(PlannerCore& core, RobotInterface& robot, ObservationSource& cameras) override {
+    if (!stretches_) begin(core);
+    if (current_ && shouldLeave(core)) leave(core, leave_reason_);
+    for (std::size_t tries = 0; tries <= stretches_->stretches().size(); ++tries) {
+      if (!current_ && !enterNext(core, robot)) break;
+      PlannerStep out;
+      if (coverStep(core, robot, cameras, out) || refineStep(core, robot, cameras, out)) {
+        account(core, out);
+        return out;
+      }
+      leave(core, out.message);
+    }
+    // No stretch promises anything: the combined planner over the whole region, so that the
+    // trial does not end while the region still holds something to see.
+    core.setFocus(std::nullopt);
+    PlannerStep out = combinedStep(core, robot, cameras);
+    out.message = "row: no stretch promises anything; whole region: " + out.message;
+    if (out.moved) account(core, out);
+    return out;
+  }
+
+ private:
+  void begin(PlannerCore& core) {
+    const RowPlannerParams& p = core.params().row;
+    p.validate("row planner parameters");
+    stretches_.emplace(*core.params().global.sampling_region, 1, p.stretches);
+    work_.resize(stretches_->stretches().size());
+    total_worth_ = totalWorth();
+  }
+
+  double totalWorth() const {
+    const auto& all = stretches_->stretches();
+    return std::accumulate(all.begin(), all.end(), 0.0, [](double sum, const Stretch& s) { return sum + s.estimate.worth; });
+  }
+
+  /// Enters the stretch the sweep goes to next; false when none promises anything.
+  bool enterNext(PlannerCore& core, const RobotInterface& robot) {
+    stretches_->update(core.map());
+    total_worth_ = totalWorth();
+    const std::size_t from = last_ ? *last_ : stretches_->stretchAt(0, robot.cameraPose().translation().x());
+    std::optional<std::size_t> next = last_ ? stretches_->next(from) : std::optional<std::size_t>(from);
+    if (next && !last_ && stretches_->stretches()[*next].estimate.worth <= 0.0) next = stretches_->next(from);
+    if (!next) return false;
+    current_ = *next;
+    stretches_->start(*current_);
+    const Stretch& s = stretches_->stretches()[*current_];
+    StretchWork& w = work_[*current_];
+    if (!w.views_made) {
+      w.views = stationViews(*core.params().global.sampling_region, core.params().sweep, s.x_min, s.x_max, s.aisle);
+      w.views_made = true;
+    }
+    Aabb focus = *core.params().global.sampling_region;
+    focus.min.x() = s.x_min - core.params().row.focus_margin;
+    focus.max.x() = s.x_max + core.params().row.focus_margin;
+    core.setFocus(focus);
+    entry_worth_ = s.estimate.worth;
+    in_stretch_s_ = 0.0;
+    cover_s_ = 0.0;
+    cover_gain_ = 0.0;
+    local_rate_.reset();
+    moves_ = 0;
+    // Pacing: this stretch's share of what is left, over the stretches not done from here on.
+    const auto& all = stretches_->stretches();
+    const auto left = std::count_if(all.begin() + static_cast<std::ptrdiff_t>(*current_), all.end(),
+                                    [](const Stretch& t) { return t.state != StretchState::Done; });
+    allowance_s_.reset();
+    if (const auto budget = core.planBudget()) {
+      allowance_s_ = core.params().row.pacing * std::max(0.0, *budget - used_s_) / static_cast<double>(std::max<long>(1, left));
+    }
+    spdlog::debug("row: stretch {} ({:.2f}–{:.2f} m, worth {:.4f} m³) entered, allowance {:.1f} s", *current_, s.x_min,
+                  s.x_max, s.estimate.worth, allowance_s_.value_or(-1.0));
+    return true;
+  }
+
+  void leave(PlannerCore& core, const std::string& why) {
+    if (!current_) return;
+    const Stretch& s = stretches_->stretches()[*current_];
+    // What a fresh stretch gives per second per m³ it promised: the next stretch's expected rate.
+    if (cover_s_ > 0.0 && entry_worth_ > 0.0) {
+      rate_per_worth_sum_ += cover_gain_ / cover_s_ / entry_worth_;
+      ++rate_samples_;
+    }
+    spdlog::debug("row: stretch {} ({:.2f}–{:.2f} m) left after {:.1f} s: {}", *current_, s.x_min, s.x_max, in_stretch_s_, why);
+    stretches_->finish(*current_);
+    last_ = current_;
+    current_.reset();
+    core.setFocus(std::nullopt);
+  }
+
+  /// The stretch's next station view that still sees something, when one is left.
+  bool coverStep(PlannerCore& core, RobotInterface& robot, ObservationSource& cameras, PlannerStep& out) {
+    StretchWork& w = work_[*current_];
+    if (w.next_view >= w.views.size()) return false;
+    const GainEvaluator gains = core.gains();
+    for (; w.next_view < w.views.size(); ++w.next_view) {
+      const Pose& view = w.views[w.next_view];
+      if (!robot.inWorkspace(view.translation()) || !robot.reachable(view)) continue;
+      const double gain = gains.gain(view, view.translation() + view.linear().col(0));
+      if (!(gain >= core.params().row.cover_min_gain)) continue;
+      const MotionResult motion = core.moveAndObserve(robot, cameras, view);
+      out.motion = motion;
+      if (!motion.ok) continue;
+      out.moved = true;
+      out.kind = ViewpointKind::Sweep;
+      out.message = fmt::format("row: stretch {} station view {} of {} (gain {:.3f})", *current_, w.next_view + 1,
+                                w.views.size(), gain);
+      ++w.next_view;
+      out.camera = robot.cameraPose();
+      covering_ = true;
+      return true;
+    }
+    return false;
+  }
+
+  /// One step of the combined planner within the stretch.
+  bool refineStep(PlannerCore& core, RobotInterface& robot, ObservationSource& cameras, PlannerStep& out) {
+    out = combinedStep(core, robot, cameras);
+    out.message = fmt::format("row: stretch {}: {}", *current_, out.message);
+    covering_ = false;
+    return out.moved;
+  }
+
+  /// The paper's Algorithm 1 (as the combined planner), on the global planner's focus.
+  PlannerStep combinedStep(PlannerCore& core, RobotInterface& robot, ObservationSource& cameras) {
+    PlannerStep out;
+    const int max_moves = core.params().move_to_see.max_moves;
+    if (moves_ < max_moves && core.tryMoveToSee(robot, cameras, out)) {
+      ++moves_;
+      out.message += fmt::format(", move {} of {}", moves_, max_moves);
+      return out;
+    }
+    moves_ = 0;
+    PlannerStep global = core.globalStep(robot, cameras, false);
+    global.m2s_delta = out.m2s_delta;
+    return global;
+  }
+
+  /// Books a step's plan duration and gain.
+  void account(PlannerCore& core, const PlannerStep& out) {
+    const double seconds = std::max(out.motion.duration_s, 1e-3);
+    used_s_ += out.motion.duration_s;
+    stretches_->update(core.map());
+    const double worth = totalWorth();
+    const double gain = std::max(0.0, total_worth_ - worth);
+    total_worth_ = worth;
+    if (!current_) return;
+    in_stretch_s_ += out.motion.duration_s;
+    if (covering_) {
+      cover_s_ += out.motion.duration_s;
+      cover_gain_ += gain;
+    } else {
+      const double rate = gain / seconds;
+      // Over the last steps: one 3D Move to See step that sees little does not end a stretch.
+      local_rate_ = local_rate_ ? 0.5 * *local_rate_ + 0.5 * rate : rate;
+    }
+  }
+
+  /// The pacing and rate rules; leave_reason_ says which holds.
+  bool shouldLeave(const PlannerCore& core) {
+    if (allowance_s_ && in_stretch_s_ >= *allowance_s_) {
+      leave_reason_ = fmt::format("its share of the budget ({:.1f} s) is spent", *allowance_s_);
+      return true;
+    }
+    if (covering_ || !local_rate_) return false;
+    // What a fresh stretch gives per second per m³ it promises: learnt from the station views of
+    // the stretches left so far, or of this one before any was left.
+    const double per_worth = rate_samples_ > 0                          ? rate_per_worth_sum_ / rate_samples_
+                             : cover_s_ > 0.0 && entry_worth_ > 0.0 ? cover_gain_ / cover_s_ / entry_worth_
+                                                                     : 0.0;
+    const std::optional<std::size_t> next = stretches_->next(*current_);
+    if (!next || per_worth <= 0.0) return false;
+    const double expected = stretches_->stretches()[*next].estimate.worth * per_worth;
+    if (*local_rate_ < core.params().row.move_on_ratio * expected) {
+      leave_reason_ = fmt::format("its rate {:.2e} m³/s fell below the next stretch's {:.2e}", *local_rate_, expected);
+      return true;
+    }
+    return false;
+  }
+
+  std::optional<RowStretches> stretches_;  ///< made on the first step, from the sampling region
+  std::vector<StretchWork> work_;
+  std::optional<std::size_t> current_;  ///< the stretch in work
+  std::optional<std::size_t> last_;     ///< the stretch left last
+  double total_worth_ = 0.0;            ///< Σ worth over the stretches at the last update
+  double used_s_ = 0.0;                 ///< plan duration of this planner's motions
+  double in_stretch_s_ = 0.0;
+  double entry_worth_ = 0.0;
+  double cover_s_ = 0.0;
+  double cover_gain_ = 0.0;
+  bool covering_ = false;  ///< the last step was a station view
+  std::optional<double> local_rate_;
+  std::optional<double> allowance_s_;
+  double rate_per_worth_sum_ = 0.0;  ///< Σ over left stretches of their station views' gain / s / worth at entry
+  int rate_samples_ = 0;
+  int moves_ = 0;  ///< 3DMTS steps since the last global viewpoint
+  std::string leave_reason_;
+};
+
+}  // namespace
+
+PlannerInfo rowPlanner() {
+  return {"row",
+          "a whole row: stretches along the rail in a sweep, each seen from its stations, then the combined planner "
+          "within it until its rate falls below the next stretch's",
+          {"global_planner", "move_to_see", "sweep", "row"}, true, [] { return std::make_unique<RowPlanner>(); }, true};
+}
+
+}  // namespace fruitcover::planning
