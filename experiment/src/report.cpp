@@ -139,6 +139,49 @@ std::vector<double> finals(const std::vector<const TrialRecord*>& trials, const 
   return values;
 }
 
+// A row trial's measures (issue 36): recall and fruits per metre as curves and finals, and on a
+// rail the trolley's travel against plan duration with how far it drove in all and backwards.
+void addRowMeasures(const fs::path& dir, TrialRecord& record) {
+  const auto detected = record.curves.find("detected_fruits");
+  const double truth = record.final.count("gt_fruits") ? record.final.at("gt_fruits") : 0.0;
+  if (detected != record.curves.end() && truth > 0.0) {
+    eval::Curve recall = detected->second;
+    for (double& v : recall.values) v /= truth;
+    record.curves["recall"] = recall;
+    record.final["recall"] = record.final.count("detected_fruits") ? record.final.at("detected_fruits") / truth : 0.0;
+    if (record.row_length_m > 0.0) {
+      eval::Curve per_metre = detected->second;
+      for (double& v : per_metre.values) v /= record.row_length_m;
+      record.curves["fruits_per_metre"] = per_metre;
+      record.final["fruits_per_metre"] = record.final.count("detected_fruits") ? record.final.at("detected_fruits") / record.row_length_m : 0.0;
+    }
+  }
+  std::error_code ec;
+  if (record.base != "rail" || !fs::is_regular_file(dir / "trajectory.csv", ec)) return;
+  const CsvTable trajectory = CsvTable::read(dir / "trajectory.csv");
+  const CsvTable metrics = outputs::readMetricsCsv(dir / "metrics.csv");
+  const std::size_t travel = trajectory.requireColumn("q1");
+  const std::size_t time = metrics.requireColumn("plan_duration_s");
+  if (trajectory.rowCount() != metrics.rowCount()) {
+    throw InputError(fmt::format("{}: {} rows against metrics.csv's {}", (dir / "trajectory.csv").string(),
+                                 trajectory.rowCount(), metrics.rowCount()));
+  }
+  double driven = 0.0;
+  double backwards = 0.0;
+  for (std::size_t row = 0; row < trajectory.rowCount(); ++row) {
+    const double q = trajectory.number(row, travel);
+    if (row > 0) {
+      const double step = q - record.rail_travel.values.back();
+      driven += std::abs(step);
+      backwards += std::max(0.0, -step);
+    }
+    record.rail_travel.times.push_back(metrics.number(row, time));
+    record.rail_travel.values.push_back(q);
+  }
+  record.final["rail_driven_m"] = driven;
+  record.final["rail_backwards_m"] = backwards;
+}
+
 }  // namespace
 
 const std::vector<MetricInfo>& reportMetrics() {
@@ -200,6 +243,14 @@ std::vector<TrialRecord> loadTrials(const std::vector<fs::path>& roots, std::vec
         record.final["ended_early"] = record.end_reason == "budget" ? 0.0 : 1.0;
         record.curves = readCurves(dir / "metrics.csv", record);
         record.phase_ms = readPhaseTimes(dir / "timing.csv");
+        record.base = summary.value("base", std::string());
+        record.row_length_m = summary.value("row_length_m", 0.0);
+        // Trials written before row_length_m: a budget per metre gives it exactly.
+        if (record.row_length_m <= 0.0 && summary.contains("config") && summary["config"].contains("trial") &&
+            summary["config"]["trial"].value("budget_per_metre", nlohmann::json()).is_number()) {
+          record.row_length_m = record.budget_s / summary["config"]["trial"]["budget_per_metre"].get<double>();
+        }
+        addRowMeasures(dir, record);
         if (!seen.insert({record.scenario, record.planner, record.seed}).second) {
           warnings.push_back(fmt::format("{}: {} / {} / seed {} is already in the report, left out", dir.string(),
                                          record.scenario, record.planner, record.seed));
@@ -472,6 +523,109 @@ BandFigure bandFigure(const std::string& scenario, const std::map<std::string, s
   return figure;
 }
 
+// A scenario whose trials ran on a rail: a row (issue 36).
+bool onRail(const std::map<std::string, std::vector<const TrialRecord*>>& by_planner) {
+  for (const auto& [_, list] : by_planner) {
+    for (const TrialRecord* t : list) {
+      if (t->base == "rail") return true;
+    }
+  }
+  return false;
+}
+
+// Rows on the rail: recall, fruits per metre and the trolley's driving per planner, and the row
+// planner's recall against each other planner's (one-sided Mann–Whitney).
+Table rowTable(const Group& groups, const std::vector<std::string>& planners) {
+  Table table;
+  table.header = {"scenario", "planner", "n", "recall", "detected fruits per metre", "rail driven (m)",
+                  "rail driven backwards (m)", "backwards / row length", "p (row's recall higher)"};
+  for (const auto& [scenario, by_planner] : groups) {
+    if (!onRail(by_planner)) continue;
+    const auto row = by_planner.find("row");
+    for (const std::string& planner : planners) {
+      const auto it = by_planner.find(planner);
+      if (it == by_planner.end()) continue;
+      const auto cell = [&](const std::string& key, int decimals) {
+        const std::vector<double> values = finals(it->second, key);
+        return values.empty() ? std::string("–") : formatValue(eval::summarize(values), decimals);
+      };
+      const double length = it->second.front()->row_length_m;
+      const std::vector<double> backwards = finals(it->second, "rail_backwards_m");
+      const std::string share = backwards.empty() || length <= 0.0
+                                    ? "–"
+                                    : fmt::format("{:.1f} %", 100.0 * eval::summarize(backwards).mean / length);
+      const std::string p = row == by_planner.end() || planner == "row"
+                                ? "–"
+                                : formatP(eval::mannWhitneyGreater(finals(row->second, "recall"), finals(it->second, "recall")).p_value);
+      table.rows.push_back({scenario, planner, std::to_string(it->second.size()), cell("recall", 3), cell("fruits_per_metre", 2),
+                            cell("rail_driven_m", 1), cell("rail_backwards_m", 2), share, p});
+    }
+  }
+  return table;
+}
+
+// The trolley's travel along the rail against plan duration: the first trial (lowest seed) of
+// each planner, one line each.
+BandFigure sweepFigure(const std::string& scenario, const std::map<std::string, std::vector<const TrialRecord*>>& by_planner,
+                       const std::vector<std::string>& planners, double grid_step) {
+  BandFigure figure;
+  figure.title = fmt::format("{}: the trolley along the rail (first trial of each planner)", scenario);
+  figure.x_label = "plan duration (s)";
+  figure.y_label = "trolley travel along the rail (m)";
+  double budget = 0.0;
+  double y_max = 1.0;
+  for (const auto& [_, list] : by_planner) {
+    for (const TrialRecord* t : list) {
+      budget = std::max(budget, t->budget_s);
+      for (const double v : t->rail_travel.values) y_max = std::max(y_max, v);
+    }
+  }
+  const std::vector<double> grid = eval::uniformGrid(budget, grid_step);
+  figure.x_max = budget;
+  figure.y_max = y_max * 1.05;
+  std::size_t colour = 0;
+  for (const std::string& planner : planners) {
+    const std::size_t this_colour = colour++;
+    const auto it = by_planner.find(planner);
+    if (it == by_planner.end()) continue;
+    const TrialRecord* first = *std::min_element(it->second.begin(), it->second.end(),
+                                                 [](const TrialRecord* a, const TrialRecord* b) { return a->seed < b->seed; });
+    if (first->rail_travel.times.empty()) continue;
+    BandSeries series;
+    series.label = fmt::format("{} (seed {})", planner, first->seed);
+    series.rgb = seriesColour(this_colour);
+    series.x = grid;
+    series.mean = eval::resampleStep(first->rail_travel, grid);
+    series.lower = series.mean;
+    series.upper = series.mean;
+    figure.series.push_back(std::move(series));
+  }
+  return figure;
+}
+
+// The rows' figures: recall and detected fruits per metre (mean ± std) and the sweep plot.
+std::vector<FigureFile> writeRowFigures(const Group& groups, const std::vector<std::string>& planners, double grid_step,
+                                        const fs::path& out_dir) {
+  std::vector<FigureFile> figures;
+  const MetricInfo measures[] = {{"recall", "recall (detected fruits / fruits)", true, 3, false},
+                                 {"fruits_per_metre", "detected fruits per metre", true, 2, false}};
+  for (const auto& [scenario, by_planner] : groups) {
+    if (!onRail(by_planner)) continue;
+    for (const MetricInfo& measure : measures) {
+      const std::string stem = fmt::format("{}-{}", fileSafe(scenario), measure.key);
+      BandFigure figure = bandFigure(scenario, by_planner, planners, measure, grid_step);
+      if (measure.key == "recall") figure.y_max = 1.05;
+      writeBandFigure(figure, out_dir / "figures" / (stem + ".png"), out_dir / "figures" / (stem + ".svg"));
+      figures.push_back({scenario, measure.label, stem});
+    }
+    const std::string stem = fmt::format("{}-rail-travel", fileSafe(scenario));
+    writeBandFigure(sweepFigure(scenario, by_planner, planners, grid_step), out_dir / "figures" / (stem + ".png"),
+                    out_dir / "figures" / (stem + ".svg"));
+    figures.push_back({scenario, "the trolley along the rail", stem});
+  }
+  return figures;
+}
+
 // Draws every figure into out_dir/figures (PNG and SVG).
 std::vector<FigureFile> writeFigures(const Group& groups, const std::vector<std::string>& planners, double grid_step,
                                      const fs::path& out_dir) {
@@ -596,6 +750,8 @@ ReportSummary writeReport(const std::vector<TrialRecord>& trials, const fs::path
   const Table m2s = moveToSeeSteps(groups, summary.planners);
   const Table early = earlyEndings(groups, summary.planners);
   const std::vector<FigureFile> figures = writeFigures(groups, summary.planners, options.grid_step_s, dir);
+  const Table rows = rowTable(groups, summary.planners);
+  const std::vector<FigureFile> row_figures = writeRowFigures(groups, summary.planners, options.grid_step_s, dir);
   StackedBars time_bars;
   time_bars.title = "Where a trial's wall time goes (mean per trial)";
   time_bars.x_label = "wall time (s)";
@@ -616,6 +772,18 @@ ReportSummary writeReport(const std::vector<TrialRecord>& trials, const fs::path
       doc.paragraph("Every cell is above the paper's.");
     } else {
       doc.blocks.push_back({ReportBlock::Kind::List, "Cells at or below the paper's:", {}, shortfalls, {}});
+    }
+  }
+  if (!rows.rows.empty()) {
+    doc.heading("Rows on the rail");
+    doc.paragraph("Scenarios whose trials ran on a rail: recall (detected fruits by instance / the row's fruits), detected "
+                  "fruits per metre of row (the plants' extent along x), how far the trolley drove along the rail in all "
+                  "and backwards (trajectory.csv's rail axis, summed over the motions), and the one-sided Mann–Whitney p "
+                  "of the row planner's recall above each other planner's. Mean ± std over the trials.");
+    doc.table(rows);
+    for (const FigureFile& f : row_figures) {
+      doc.blocks.push_back({ReportBlock::Kind::Figure, fmt::format("{}: {}", f.scenario, f.label), {}, {},
+                            fmt::format("figures/{}.png", f.stem)});
     }
   }
   doc.heading("Trials ending before the budget");

@@ -152,6 +152,63 @@ TEST(Report, ViewerLinksGoThroughTheFolderAsNamed) {
   EXPECT_EQ(md.find("scratch"), std::string::npos) << md;
 }
 
+// A row trial on the rail: `detected` of 20 fruits at the end of a 10 m row, the trolley at
+// `travel` after each motion.
+void writeRowTrial(const fs::path& dir, const std::string& planner, int seed, int detected, const std::vector<double>& travel) {
+  writeTrial(dir, "row-20", planner, seed, detected, 0.5);
+  std::string csv =
+      "step,kind,motion_duration_s,motion_length,plan_duration_s,plan_length,m2s_delta,m2s_area_before,m2s_area_after,"
+      "detected_rois,gt_fruits,clusters,covered_roi_volume,mean_surface_coverage,mean_center_error_m,"
+      "mean_box_volume_accuracy,false_roi_volume,false_positive_clusters,detected_fruits\n";
+  std::string trajectory = "step,kind,q1\n";
+  for (std::size_t row = 0; row < travel.size(); ++row) {
+    const int seen = static_cast<int>(detected * row / (travel.size() - 1));
+    csv += fmt::format("{},{},40,1,{},{},0,0,0,{},20,{},0.5,0.5,0.01,0.8,0.1,0,{}\n", row, row == 0 ? "start" : "sweep",
+                       40.0 * static_cast<double>(row), row, seen, seen, seen);
+    trajectory += fmt::format("{},{},{}\n", row, row == 0 ? "start" : "sweep", travel[row]);
+  }
+  writeFileAtomic(dir / "metrics.csv", csv);
+  writeFileAtomic(dir / "trajectory.csv", trajectory);
+  nlohmann::json summary = nlohmann::json::parse(readFile(dir / "summary.json"));
+  summary["gt_fruits"] = 20;
+  summary["detected_fruits"] = detected;
+  summary["base"] = "rail";
+  summary["row_length_m"] = 10.0;
+  summary["plan_duration_s"] = 40.0 * static_cast<double>(travel.size() - 1);
+  summary["budget_s"] = 120.0;
+  summary["motions"] = travel.size() - 1;
+  writeFileAtomic(dir / "summary.json", summary.dump(2));
+}
+
+// Rows on the rail (issue 36): recall, fruits per metre, the trolley's driving in all and
+// backwards, the row planner's recall against the others', and the sweep plot.
+TEST(Report, RowsOnTheRailGetRecallFruitsPerMetreAndTheTrolleysWay) {
+  const fs::path root = testing::scratchDir("report-rows");
+  for (int seed = 1; seed <= 4; ++seed) {
+    writeRowTrial(root / "trials" / "row" / fmt::format("seed-{}", seed), "row", seed, 19 + seed % 2, {0.5, 2.0, 4.0, 6.0});
+    // Forward 3 m, back 1 m, forward 2 m: 6 m driven, 1 m of it backwards.
+    writeRowTrial(root / "trials" / "sweep" / fmt::format("seed-{}", seed), "sweep", seed, 10 + seed % 2, {0.5, 3.5, 2.5, 4.5});
+  }
+  std::vector<std::string> warnings;
+  const std::vector<TrialRecord> trials = loadTrials({root / "trials"}, warnings);
+  ASSERT_EQ(trials.size(), 8U) << (warnings.empty() ? "" : warnings.front());
+  writeReport(trials, root / "report", ReportOptions{});
+  const std::string md = readFile(root / "report" / "report.md");
+  // Sweep: recall (10, 11, 10, 11) / 20, 1.05 fruits per metre, 6.0 m driven, 1.00 back (10 %);
+  // the row planner's recall (19.5 / 20 on average) is higher (p 0.013: 4 against 4 apart, with ties).
+  EXPECT_NE(md.find("| row-20 | sweep | 4 | 0.525 ± 0.029 | 1.05 ± 0.06 | 6.0 ± 0.0 | 1.00 ± 0.00 | 10.0 % | 0.013 |"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("| row-20 | row | 4 | 0.975 ± 0.029 | 1.95 ± 0.06 | 5.5 ± 0.0 | 0.00 ± 0.00 | 0.0 % | – |"), std::string::npos)
+      << md;
+  for (const char* figure : {"row-20-recall.png", "row-20-fruits_per_metre.png", "row-20-rail-travel.png"}) {
+    EXPECT_TRUE(fs::is_regular_file(root / "report" / "figures" / figure)) << figure;
+    EXPECT_NE(md.find(figure), std::string::npos) << figure;
+  }
+  const nlohmann::json results = nlohmann::json::parse(readFile(root / "report" / "results.json"));
+  EXPECT_DOUBLE_EQ(results["scenarios"]["row-20"]["sweep"]["rail_backwards_m"]["mean"].get<double>(), 1.0);
+}
+
 TEST(Report, FigureNamesStaySafeForAnySceneName) {
   const fs::path root = testing::scratchDir("report-names");
   writeTrial(root / "t1", "../rows/one two", "global", 1, 3, 0.2);

@@ -608,13 +608,12 @@ bool FruitInstanceTracker::dissolveBetweenNeighbours(std::vector<Candidate>& can
   return true;
 }
 
-int FruitInstanceTracker::separateVotes(const std::vector<int>& root, int a, int b) const {
-  if (a == 0 || b == 0 || a == b) return 0;
-  int separate = 0;
+std::map<std::pair<int, int>, int> FruitInstanceTracker::separateVotesByRoots(const std::vector<int>& root) const {
+  std::map<std::pair<int, int>, int> separate;
   for (const auto& [pair, votes] : pair_votes_) {
     const int ra = root[static_cast<std::size_t>(pair.first)];
     const int rb = root[static_cast<std::size_t>(pair.second)];
-    if ((ra == a && rb == b) || (ra == b && rb == a)) separate += votes.second;
+    if (ra != rb && votes.second > 0) separate[std::minmax(ra, rb)] += votes.second;
   }
   return separate;
 }
@@ -636,6 +635,8 @@ void FruitInstanceTracker::mergeFragments(std::vector<Candidate>& candidates, co
   };
   ShapeFitParams fruit_sized = fit;
   fruit_sized.max_axis = std::min(fit.max_axis, params_.max_semi_axis);
+  const std::map<std::pair<int, int>, int> separate = separateVotesByRoots(root);
+  const auto seenApart = [&](int a, int b) { return a != 0 && b != 0 && a != b && separate.count(std::minmax(a, b)) > 0; };
   for (int pass = 0; pass < 4; ++pass) {
     struct Proposal {
       std::size_t a = 0, b = 0;
@@ -649,7 +650,7 @@ void FruitInstanceTracker::mergeFragments(std::vector<Candidate>& candidates, co
       for (std::size_t j = i + 1; j < candidates.size(); ++j) {
         if (candidates[j].merged_into >= 0 || candidates[j].points.size() < 3) continue;
         if (gapBetween(boxes[i], boxes[j]) > params_.fragment_gap) continue;
-        if (separateVotes(root, candidates[i].label, candidates[j].label) > 0) continue;
+        if (seenApart(candidates[i].label, candidates[j].label)) continue;
         Candidate joined;
         joined.points = candidates[i].points;
         joined.points.insert(joined.points.end(), candidates[j].points.begin(), candidates[j].points.end());

@@ -262,6 +262,8 @@ TrialResult runTrial(const scene::Scene& scene, const TrialConfig& config,
   planner.start(robot, cameras);
 
   TrialResult result;
+  const Aabb plants = scene.plantBounds();
+  result.row_length_m = plants.empty() ? 0.0 : plants.max.x() - plants.min.x();
   TrialRecorder recorder(truth, planner, robot, cameras, cell.renderer, config.trial.views, config.trial.viewer, start, result);
   recorder.record("start", planning::MotionResult{true, "", 0.0, 0.0, 0.0});
   const perception::RoiDetector target_detector(config.planner.move_to_see.detector);
@@ -397,6 +399,7 @@ nlohmann::json trialSummary(const TrialResult& result, const TrialConfig& config
       {"planner_name", config.trial.planner_name.empty() ? config.trial.planner : config.trial.planner_name},
       {"seed", config.trial.seed},
       {"budget_s", config.trial.budget},
+      {"row_length_m", result.row_length_m},
       {"arm", config.robot.arm},
       {"base", config.robot.base},
       {"version", fmt::format("fruitcover {}", version())},

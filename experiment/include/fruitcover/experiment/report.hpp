@@ -44,6 +44,11 @@ struct TrialRecord {
   /// Wall time by phase summed over the trial (ms, kPhaseColumns order) from timing.csv; empty
   /// for trials written before timing.csv had the phase columns.
   std::vector<double> phase_ms;
+  std::string base;                ///< summary.json "base": static, gantry or rail
+  double row_length_m = 0.0;       ///< summary.json "row_length_m" (0 for trials written before it)
+  /// Rail base: the trolley's travel along the rail (m, trajectory.csv's q1) against plan
+  /// duration, one point per motion; empty on other bases.
+  eval::Curve rail_travel;
   std::filesystem::path dir;
 };
 

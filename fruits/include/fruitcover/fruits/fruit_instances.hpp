@@ -119,8 +119,10 @@ class FruitInstanceTracker {
   /// false when no pair does.
   bool dissolveBetweenNeighbours(std::vector<Candidate>& candidates, std::vector<std::set<std::size_t>>& adjacent,
                                  std::size_t b, double resolution, const ShapeFitParams& fit) const;
-  /// Frames that showed instances `a` and `b` (roots) as separate segments.
-  int separateVotes(const std::vector<int>& root, int a, int b) const;
+  /// Frames that showed two instances (roots under `root`) as separate segments, by the pair of
+  /// roots (smaller first), over every pair of segment ids: one pass over the votes, so that a
+  /// call's cost does not grow with the pairs it asks about (a row's thousands of fruits).
+  std::map<std::pair<int, int>, int> separateVotesByRoots(const std::vector<int>& root) const;
   /// Splits parts whose shape is too long or too large for one fruit in two (see the definition).
   void splitElongated(std::vector<Candidate>& candidates, int& next_extra_id, double resolution,
                       const ShapeFitParams& fit) const;

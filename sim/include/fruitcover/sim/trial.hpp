@@ -143,6 +143,9 @@ struct TrialResult {
   std::string end_reason;         ///< "budget" or why it stopped early
   double wall_time_s = 0.0;
   int steps = 0;                  ///< planner steps, including those without a motion
+  /// The plants' extent along x (m): the row's length that trial.budget_per_metre and the
+  /// report's fruits per metre count.
+  double row_length_m = 0.0;
   std::size_t map_memory_bytes = 0;  ///< the final map's RoiMap::memoryBytes
   /// The process's peak resident memory when the trial ended (getrusage): scene, renderer, map,
   /// everything; with several trials in one process, the highest so far.
