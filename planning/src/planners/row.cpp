@@ -56,6 +56,12 @@ class RowPlanner : public PlannerPolicy {
     total_worth_ = totalWorth();
   }
 
+  /// The stretches' estimates where the map changed (frontier work: timed as such).
+  void updateStretches(PlannerCore& core) {
+    const ScopedPhase timer(core.phaseTimes(), Phase::Frontiers);
+    stretches_->update(core.map());
+  }
+
   double totalWorth() const {
     const auto& all = stretches_->stretches();
     return std::accumulate(all.begin(), all.end(), 0.0, [](double sum, const Stretch& s) { return sum + s.estimate.worth; });
@@ -63,7 +69,7 @@ class RowPlanner : public PlannerPolicy {
 
   /// Enters the stretch the sweep goes to next; false when none promises anything.
   bool enterNext(PlannerCore& core, const RobotInterface& robot) {
-    stretches_->update(core.map());
+    updateStretches(core);
     total_worth_ = totalWorth();
     const std::size_t from = last_ ? *last_ : stretches_->stretchAt(0, robot.cameraPose().translation().x());
     std::optional<std::size_t> next = last_ ? stretches_->next(from) : std::optional<std::size_t>(from);
@@ -119,11 +125,17 @@ class RowPlanner : public PlannerPolicy {
   bool coverStep(PlannerCore& core, RobotInterface& robot, ObservationSource& cameras, PlannerStep& out) {
     StretchWork& w = work_[*current_];
     if (w.next_view >= w.views.size()) return false;
-    const GainEvaluator gains = core.gains();
+    const GainEvaluator gains = [&] {
+      const ScopedPhase timer(core.phaseTimes(), Phase::Proximity);
+      return core.gains();
+    }();
     for (; w.next_view < w.views.size(); ++w.next_view) {
       const Pose& view = w.views[w.next_view];
       if (!robot.inWorkspace(view.translation()) || !robot.reachable(view)) continue;
-      const double gain = gains.gain(view, view.translation() + view.linear().col(0));
+      const double gain = [&] {
+        const ScopedPhase timer(core.phaseTimes(), Phase::Gain);
+        return gains.gain(view, view.translation() + view.linear().col(0));
+      }();
       if (!(gain >= core.params().row.cover_min_gain)) continue;
       const MotionResult motion = core.moveAndObserve(robot, cameras, view);
       out.motion = motion;
@@ -167,7 +179,7 @@ class RowPlanner : public PlannerPolicy {
   void account(PlannerCore& core, const PlannerStep& out) {
     const double seconds = std::max(out.motion.duration_s, 1e-3);
     used_s_ += out.motion.duration_s;
-    stretches_->update(core.map());
+    updateStretches(core);
     const double worth = totalWorth();
     const double gain = std::max(0.0, total_worth_ - worth);
     total_worth_ = worth;

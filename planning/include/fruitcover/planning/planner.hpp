@@ -131,6 +131,8 @@ class PlannerCore {
   double lastIntegrateMs() const { return last_integrate_ms_; }
   /// Wall time by phase of everything the planner did so far (timing, not results).
   const PhaseTimes& phaseTimes() const { return phase_times_; }
+  /// The same, for a planner's own work beyond the core's (e.g. the row planner's stretches).
+  PhaseTimes& phaseTimes() { return phase_times_; }
   /// The planner's own generator (for planners that draw, e.g. the random baseline).
   Rng& rng() { return rng_; }
 
