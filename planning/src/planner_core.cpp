@@ -104,4 +104,18 @@ PlannerStep PlannerCore::globalStep(RobotInterface& robot, ObservationSource& ca
   return out;
 }
 
+PlannerStep CombinedSteps::step(PlannerCore& core, RobotInterface& robot, ObservationSource& cameras) {
+  PlannerStep out;
+  const int max_moves = core.params().move_to_see.max_moves;
+  if (moves_ < max_moves && core.tryMoveToSee(robot, cameras, out)) {
+    ++moves_;
+    out.message += fmt::format(", move {} of {}", moves_, max_moves);
+    return out;
+  }
+  moves_ = 0;
+  PlannerStep global = core.globalStep(robot, cameras, false);
+  global.m2s_delta = out.m2s_delta;
+  return global;
+}
+
 }  // namespace fruitcover::planning

@@ -15,21 +15,26 @@ namespace fruitcover::planning::testing {
 
 // A red sphere (r = 3.5 cm) 40 cm in front of a camera at (0, 0, 1) looking +x; with
 // `occluded`, a green board 20 cm in front of the camera hides the sphere's left half (+y).
-inline scene::Scene fruitScene(bool occluded) {
-  scene::Scene s;
-  s.name = "move-to-see test";
+// A plant that is one red fruit of 3.5 cm radius at `centre`.
+inline scene::Model redFruitPlant(const std::string& name, const Vec3& centre) {
   const scene::Material red{"fruit_red", "", Eigen::Vector3f(0.89f, 0.35f, 0.09f), nullptr};
-  const scene::Material green{"leaf", "", Eigen::Vector3f(0.24f, 0.32f, 0.08f), nullptr};
   scene::Model fruit;
-  fruit.name = "plant";
+  fruit.name = name;
   fruit.is_plant = true;
-  fruit.world_from_model = poseFromXyzRpy(0.4, 0.0, 1.0, 0, 0, 0);
+  fruit.world_from_model = poseFromXyzRpy(centre.x(), centre.y(), centre.z(), 0, 0, 0);
   scene::Element sphere;
   sphere.shape.kind = scene::ShapeKind::Sphere;
   sphere.shape.radius = 0.035;
   sphere.shape.mesh = scene::tessellate(sphere.shape, red);
   fruit.visuals.push_back(sphere);
-  s.models.push_back(fruit);
+  return fruit;
+}
+
+inline scene::Scene fruitScene(bool occluded) {
+  scene::Scene s;
+  s.name = "move-to-see test";
+  const scene::Material green{"leaf", "", Eigen::Vector3f(0.24f, 0.32f, 0.08f), nullptr};
+  s.models.push_back(redFruitPlant("plant", Vec3(0.4, 0.0, 1.0)));
   if (occluded) {
     scene::Model board;
     board.name = "board";

@@ -165,18 +165,8 @@ TEST(ViewpointPlanner, SweepVisitsItsStationsInOrderAndSkipsWhatItCannotReach) {
 scene::Scene fruitRow() {
   scene::Scene s;
   s.name = "row test";
-  const scene::Material red{"fruit_red", "", Eigen::Vector3f(0.89f, 0.35f, 0.09f), nullptr};
   for (int i = 0; i < 8; ++i) {
-    scene::Model fruit;
-    fruit.name = "plant" + std::to_string(i);
-    fruit.is_plant = true;
-    fruit.world_from_model = poseFromXyzRpy(0.125 + 0.25 * i, 0.4, i % 2 == 0 ? 0.9 : 1.1, 0, 0, 0);
-    scene::Element sphere;
-    sphere.shape.kind = scene::ShapeKind::Sphere;
-    sphere.shape.radius = 0.035;
-    sphere.shape.mesh = scene::tessellate(sphere.shape, red);
-    fruit.visuals.push_back(sphere);
-    s.models.push_back(fruit);
+    s.models.push_back(testing::redFruitPlant("plant" + std::to_string(i), Vec3(0.125 + 0.25 * i, 0.4, i % 2 == 0 ? 0.9 : 1.1)));
   }
   return s;
 }

@@ -4,29 +4,17 @@
 
 #include "fruitcover/planning/planner_registry.hpp"
 
-#include <fmt/format.h>
-
 namespace fruitcover::planning {
 namespace {
 
 class CombinedPlanner : public PlannerPolicy {
  public:
   PlannerStep step(PlannerCore& core, RobotInterface& robot, ObservationSource& cameras) override {
-    PlannerStep out;
-    const int max_moves = core.params().move_to_see.max_moves;
-    if (moves_ < max_moves && core.tryMoveToSee(robot, cameras, out)) {
-      ++moves_;
-      out.message += fmt::format(", move {} of {}", moves_, max_moves);
-      return out;
-    }
-    moves_ = 0;
-    PlannerStep global = core.globalStep(robot, cameras, false);
-    global.m2s_delta = out.m2s_delta;
-    return global;
+    return steps_.step(core, robot, cameras);
   }
 
  private:
-  int moves_ = 0;  ///< 3DMTS steps since the last global viewpoint
+  CombinedSteps steps_;
 };
 
 }  // namespace

@@ -92,7 +92,7 @@ class RowPlanner : public PlannerPolicy {
     cover_s_ = 0.0;
     cover_gain_ = 0.0;
     local_rate_.reset();
-    moves_ = 0;
+    combined_ = CombinedSteps{};  // a new stretch: 3D Move to See's count starts again
     // Pacing: this stretch's share of what is left, over the stretches not done from here on.
     const auto& all = stretches_->stretches();
     const auto left = std::count_if(all.begin() + static_cast<std::ptrdiff_t>(*current_), all.end(),
@@ -162,17 +162,7 @@ class RowPlanner : public PlannerPolicy {
 
   /// The paper's Algorithm 1 (as the combined planner), on the global planner's focus.
   PlannerStep combinedStep(PlannerCore& core, RobotInterface& robot, ObservationSource& cameras) {
-    PlannerStep out;
-    const int max_moves = core.params().move_to_see.max_moves;
-    if (moves_ < max_moves && core.tryMoveToSee(robot, cameras, out)) {
-      ++moves_;
-      out.message += fmt::format(", move {} of {}", moves_, max_moves);
-      return out;
-    }
-    moves_ = 0;
-    PlannerStep global = core.globalStep(robot, cameras, false);
-    global.m2s_delta = out.m2s_delta;
-    return global;
+    return combined_.step(core, robot, cameras);
   }
 
   /// Books a step's plan duration and gain.
@@ -232,7 +222,7 @@ class RowPlanner : public PlannerPolicy {
   std::optional<double> allowance_s_;
   double rate_per_worth_sum_ = 0.0;  ///< Σ over left stretches of their station views' gain / s / worth at entry
   int rate_samples_ = 0;
-  int moves_ = 0;  ///< 3DMTS steps since the last global viewpoint
+  CombinedSteps combined_;  ///< Algorithm 1 within the stretch in work
   std::string leave_reason_;
 };
 

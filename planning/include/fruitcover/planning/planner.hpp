@@ -159,6 +159,17 @@ class PlannerCore {
   std::optional<double> plan_budget_s_;
 };
 
+/// The paper's Algorithm 1, one step at a time: 3D Move to See while its delta exceeds the
+/// threshold (at most max_moves steps in a row), else one global planner step. The combined
+/// planner is this alone; the row planner runs it within the stretch in work.
+class CombinedSteps {
+ public:
+  PlannerStep step(PlannerCore& core, RobotInterface& robot, ObservationSource& cameras);
+
+ private:
+  int moves_ = 0;  ///< 3DMTS steps since the last global viewpoint
+};
+
 /// A planner: decides each step which motion to make, using the core. Stateful (e.g. the combined
 /// planner counts its 3DMTS moves); never throws for planning failures, it reports them.
 class PlannerPolicy {
