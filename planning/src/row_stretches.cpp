@@ -142,6 +142,19 @@ std::optional<std::size_t> RowStretches::next(std::size_t from) const {
     if (!back || k == from || stretches_[k].estimate.worth <= 0.0) continue;
     if (!behind || stretches_[k].estimate.worth > stretches_[*behind].estimate.worth) behind = k;
   }
+  if (!ahead && behind) {
+    // Nothing left ahead: back along the sweep, the nearest first of those that promise at least
+    // 1 / revisit_ratio of the best one, so that going back is one more pass and not a zigzag
+    // between the stretches that promise most.
+    const double enough = stretches_[*behind].estimate.worth / params_.revisit_ratio;
+    const auto distance = [&](std::size_t k) { return k > from ? k - from : from - k; };
+    for (std::size_t k = 0; k < stretches_.size(); ++k) {
+      const bool back = k <= from || stretches_[k].state == StretchState::Done;
+      if (!back || k == from || stretches_[k].estimate.worth < enough) continue;
+      if (distance(k) < distance(*behind) || (distance(k) == distance(*behind) && k < *behind)) behind = k;
+    }
+    return behind;
+  }
   if (!ahead) return behind;
   if (behind && stretches_[*behind].estimate.worth > params_.revisit_ratio * stretches_[*ahead].estimate.worth) return behind;
   return ahead;

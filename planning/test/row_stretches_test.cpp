@@ -163,6 +163,26 @@ TEST(RowStretches, SweepGoesAheadAndDrivesBackOnlyWhenItPays) {
   reluctant_stretches.update(map);
   EXPECT_EQ(reluctant_stretches.next(2), 4U) << "500 against 50 is not 20 times as much";
 
+  // Nothing ahead: back along the row, the nearest first of those that promise enough (at least
+  // 1 / revisit_ratio of the best), not the best one far away.
+  RowStretches back(kSmallRow, 1, tenCentimetres());
+  map::RoiMap seen;
+  Aabb first = back.stretches()[0].window;
+  first.max.z() = 0.09;  // stretch 0: its top layer left, a tenth: too little against the best
+  fill(seen, first, map::VoxelState::Free);
+  Aabb second = back.stretches()[1].window;
+  second.max.z() = 0.05;  // stretch 1: its upper half left
+  fill(seen, second, map::VoxelState::Free);
+  back.update(seen);
+  const std::size_t last = back.stretches().size() - 1;
+  for (std::size_t k = 0; k <= last; ++k) back.finish(k);
+  // Stretches 2 … last−1 promise all their volume: the nearest behind the last is last−1.
+  EXPECT_EQ(back.next(last), last - 1);
+  // From stretch 2: stretch 1 (a half ≥ the best's third) is as near as stretch 3 and comes first.
+  EXPECT_EQ(back.next(2), 1U);
+  // From stretch 1: stretch 0 (a tenth < a third) is passed over for stretch 2.
+  EXPECT_EQ(back.next(1), 2U);
+
   // Nothing left anywhere: no next stretch.
   fill(map, kSmallRow, map::VoxelState::Free);
   stretches.update(map);

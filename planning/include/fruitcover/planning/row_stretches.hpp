@@ -95,8 +95,10 @@ class RowStretches {
   std::optional<std::size_t> inWork() const;
 
   /// Where to go after `from`: the first stretch ahead in the sweep that is not done and promises
-  /// anything; one behind (or done) only when it promises revisit_ratio times as much as that one,
-  /// or when nothing ahead promises anything. None when no stretch promises anything.
+  /// anything; one behind (or done) only when it promises revisit_ratio times as much as that one.
+  /// When nothing ahead promises anything, the nearest behind (or done) that promises at least
+  /// 1 / revisit_ratio of the best one: a pass back, not a zigzag. None when no stretch promises
+  /// anything.
   std::optional<std::size_t> next(std::size_t from) const;
 
   const RowStretchParams& params() const { return params_; }
