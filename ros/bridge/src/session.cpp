@@ -176,8 +176,16 @@ struct PlannerSession::Impl {
         planner(makePlanner()) {}
 
   std::unique_ptr<planning::ViewpointPlanner> makePlanner() const {
-    return std::make_unique<planning::ViewpointPlanner>(config.trial.planner, config.planner, config.camera,
-                                                        sensor::CameraArray::paperLayout(), config.trial.seed);
+    const planning::PlannerInfo& info = planning::findPlanner(config.trial.planner, "trial.planner");
+    if (info.needs_rail && model.base().type != robot::BaseType::Rail) {
+      throw InputError(fmt::format("robot.base: the {} planner plans along a rail; expected robot.base: rail, got '{}'",
+                                   info.name, model.base().name()));
+    }
+    auto made = std::make_unique<planning::ViewpointPlanner>(config.trial.planner, config.planner, config.camera,
+                                                             sensor::CameraArray::paperLayout(), config.trial.seed);
+    // The session ends at the budget (finished()): the row planner paces itself by it.
+    made->setPlanBudget(config.trial.budget);
+    return made;
   }
 
   static robot::Workspace loadWorkspace(const robot::RobotModel& model) {

@@ -112,6 +112,18 @@ SessionOptions paperSession(const robot::RobotModel& model, const std::vector<st
   return options;
 }
 
+// The row planner plans along a rail: a session on an arm without one is refused by name.
+TEST(PlannerSession, TheRowPlannerNeedsARail) {
+  const robot::RobotModel model(robot::UrParams::ur5(), robot::BaseConfig::staticPole());
+  RenderedRobot robot(scene::builtInScenario("paper-1"), model);
+  try {
+    PlannerSession session(paperSession(model, {"trial.planner=row"}), robot.hooks());
+    FAIL() << "a row planner session on a static pole was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("robot.base: the row planner plans along a rail"), std::string::npos) << e.what();
+  }
+}
+
 TEST(PlannerSession, AGlobalStepReportsItsCandidatesAndTheViewItReached) {
   const robot::RobotModel model(robot::UrParams::ur5(), robot::BaseConfig::staticPole());
   RenderedRobot robot(scene::builtInScenario("paper-1"), model);
