@@ -317,6 +317,17 @@ TEST(GlobalPlanner, FrontiersComeFromTheWindowAroundTheCamera) {
   EXPECT_EQ(xs(GlobalPlanner(params, kIntrinsics, 1).frontiers(m, Vec3(5.0, 0.0, 0.5))), (std::vector<long>{0, 10}));
   params.frontier_radius.reset();
   EXPECT_EQ(xs(GlobalPlanner(params, kIntrinsics, 1).frontiers(m, Vec3(0.5, 0.0, 0.5))), (std::vector<long>{0, 10}));
+
+  // A focus (the row planner's stretch) holds the frontiers to its box wherever the camera is,
+  // without the window's doubling: the patch at x = 10 only, from a camera at the other one.
+  GlobalPlanner focused(params, kIntrinsics, 1);
+  focused.setFocus(Aabb{Vec3(9.5, -1, 0), Vec3(10.5, 1, 1)});
+  EXPECT_EQ(xs(focused.frontiers(m, Vec3(0.5, 0.0, 0.5))), (std::vector<long>{10}));
+  focused.setFocus(Aabb{Vec3(4.0, -1, 0), Vec3(6.0, 1, 1)});
+  EXPECT_TRUE(focused.frontiers(m, Vec3(5.0, 0.0, 0.5)).roi.empty());
+  EXPECT_TRUE(focused.frontiers(m, Vec3(5.0, 0.0, 0.5)).general.empty());
+  focused.setFocus(std::nullopt);
+  EXPECT_EQ(xs(focused.frontiers(m, Vec3(0.5, 0.0, 0.5))), (std::vector<long>{0, 10}));
 }
 
 TEST(Samplers, ShapeAwareCamerasFaceTheFruitsUnseenSide) {

@@ -160,6 +160,24 @@ TEST(ViewpointPlanner, SweepVisitsItsStationsInOrderAndSkipsWhatItCannotReach) {
   EXPECT_EQ(moves, 8);  // four of eight levels at each of the two stations
 }
 
+// Station views from the far aisle (+y) look back across the row (−y), as from the near one they
+// look +y; stations stand in the middle of equal steps over the x range asked for.
+TEST(StationViews, FromEitherAisleLookAcrossTheRow) {
+  const Aabb region{Vec3(0.0, 0.3, 0.8), Vec3(1.0, 0.6, 1.4)};
+  SweepPlannerParams p;
+  p.station_spacing = 0.3;  // 0.2–0.8 m: two stations, at 0.35 and 0.65
+  p.levels = 1;             // at z = 1.1
+  p.view_distance = 0.4;
+  const std::vector<Pose> near = stationViews(region, p, 0.2, 0.8, 0);
+  const std::vector<Pose> far = stationViews(region, p, 0.2, 0.8, 1);
+  ASSERT_EQ(near.size(), 2U);
+  ASSERT_EQ(far.size(), 2U);
+  EXPECT_LT((near[0].translation() - Vec3(0.35, -0.1, 1.1)).norm(), 1e-9);
+  EXPECT_LT((far[1].translation() - Vec3(0.65, 1.0, 1.1)).norm(), 1e-9);
+  EXPECT_LT((near[0].linear().col(0) - Vec3::UnitY()).norm(), 1e-9);
+  EXPECT_LT((far[0].linear().col(0) + Vec3::UnitY()).norm(), 1e-9);
+}
+
 // A row of eight fruits along x, two in each half metre, on the +y side of where the camera looks
 // from: a row the test robot sees from its −y aisle.
 scene::Scene fruitRow() {
