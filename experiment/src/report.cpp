@@ -44,8 +44,7 @@ std::vector<double> readPhaseTimes(const fs::path& timing) {
 
 // Reads the curves of every report metric from metrics.csv (sim::readMetricsCsv checks every
 // cell), and counts the 3D Move to See steps that raised the target's area.
-std::map<std::string, eval::Curve> readCurves(const fs::path& csv_path, TrialRecord& record) {
-  const CsvTable table = outputs::readMetricsCsv(csv_path);
+std::map<std::string, eval::Curve> readCurves(const CsvTable& table, TrialRecord& record) {
   const std::size_t time_column = table.requireColumn("plan_duration_s");
   // Metrics added after trials were run (the instance columns) are optional: older trials still
   // load, without those curves.
@@ -141,7 +140,7 @@ std::vector<double> finals(const std::vector<const TrialRecord*>& trials, const 
 
 // A row trial's measures (issue 36): recall and fruits per metre as curves and finals, and on a
 // rail the trolley's travel against plan duration with how far it drove in all and backwards.
-void addRowMeasures(const fs::path& dir, TrialRecord& record) {
+void addRowMeasures(const fs::path& dir, const CsvTable& metrics, TrialRecord& record) {
   const auto detected = record.curves.find("detected_fruits");
   const double truth = record.final.count("gt_fruits") ? record.final.at("gt_fruits") : 0.0;
   if (detected != record.curves.end() && truth > 0.0) {
@@ -159,7 +158,6 @@ void addRowMeasures(const fs::path& dir, TrialRecord& record) {
   std::error_code ec;
   if (record.base != "rail" || !fs::is_regular_file(dir / "trajectory.csv", ec)) return;
   const CsvTable trajectory = CsvTable::read(dir / "trajectory.csv");
-  const CsvTable metrics = outputs::readMetricsCsv(dir / "metrics.csv");
   const std::size_t travel = trajectory.requireColumn("q1");
   const std::size_t time = metrics.requireColumn("plan_duration_s");
   if (trajectory.rowCount() != metrics.rowCount()) {
@@ -241,7 +239,8 @@ std::vector<TrialRecord> loadTrials(const std::vector<fs::path>& roots, std::vec
         }
         record.end_reason = summary.value("end_reason", std::string("budget"));
         record.final["ended_early"] = record.end_reason == "budget" ? 0.0 : 1.0;
-        record.curves = readCurves(dir / "metrics.csv", record);
+        const CsvTable metrics = outputs::readMetricsCsv(dir / "metrics.csv");
+        record.curves = readCurves(metrics, record);
         record.phase_ms = readPhaseTimes(dir / "timing.csv");
         record.base = summary.value("base", std::string());
         record.row_length_m = summary.value("row_length_m", 0.0);
@@ -250,7 +249,7 @@ std::vector<TrialRecord> loadTrials(const std::vector<fs::path>& roots, std::vec
             summary["config"]["trial"].value("budget_per_metre", nlohmann::json()).is_number()) {
           record.row_length_m = record.budget_s / summary["config"]["trial"]["budget_per_metre"].get<double>();
         }
-        addRowMeasures(dir, record);
+        addRowMeasures(dir, metrics, record);
         if (!seen.insert({record.scenario, record.planner, record.seed}).second) {
           warnings.push_back(fmt::format("{}: {} / {} / seed {} is already in the report, left out", dir.string(),
                                          record.scenario, record.planner, record.seed));

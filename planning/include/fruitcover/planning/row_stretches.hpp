@@ -21,7 +21,7 @@ namespace fruitcover::planning {
 enum class StretchState {
   Unseen,  ///< not worked on yet
   InWork,  ///< the stretch the local planner works on now
-  Done,    ///< left: worked on and its rate fell below what the next stretch promises
+  Done,    ///< left: its rate fell below the next stretch's, its share of the budget was spent, or nothing was left to reach
 };
 
 std::string toString(StretchState state);
