@@ -31,7 +31,6 @@ CommandRunner addViewCommand(CLI::App& app) {
     sim::ViewerInput input;
     std::optional<fruits::FruitMap> roi_map;
     std::optional<scene::GroundTruth> truth;
-    std::optional<robot::RobotModel> robot;
     scene::MeshLibrary meshes;
     fs::path target;
     if (!trial_dir->empty()) {
@@ -50,7 +49,7 @@ CommandRunner addViewCommand(CLI::App& app) {
       input.trajectory_csv = readFile(dir / "trajectory.csv");
       input.metrics_source = (dir / "metrics.csv").string();
       input.trajectory_source = (dir / "trajectory.csv").string();
-      robot = sim::trialRobot(config);
+      input.robots = sim::trialRobots(config);
       target = out->empty() ? dir / "viewer.html" : fs::path(*out);
     } else if (!map_file->empty()) {
       requireReadableFile(*map_file, "map file");
@@ -66,7 +65,6 @@ CommandRunner addViewCommand(CLI::App& app) {
     requireWritableFile(target);
     input.map = &*roi_map;
     if (truth) input.truth = &*truth;
-    if (robot) input.robot = &*robot;
     const std::string html = sim::viewerHtml(input);
     writeFileAtomic(target, html);
     spdlog::info("wrote {} ({:.1f} MB)", target.string(), static_cast<double>(html.size()) / 1e6);

@@ -515,6 +515,19 @@ TEST_F(BadInput, RowPlannerValuesAreChecked) {
   EXPECT_EQ(ok.status, 0) << ok.output;
 }
 
+// Both aisles (issue 36): a transfer time < 0, two aisles on a base without a rail, a far rail far
+// from the plants.
+TEST_F(BadInput, BothAislesValuesAreChecked) {
+  expectRefused("run --check --scenario row-12-both --set robot.transfer_time=-1", {"robot.transfer_time"});
+  expectRefused("run --check --scenario row-12 --base gantry --set robot.aisles=2",
+                {"robot.aisles", "two aisles need a rail", "got 'gantry'"});
+  expectRefused("run --check --scenario row-12 --set robot.aisles=3", {"robot.aisles"});
+  expectRefused("run --check --scenario row-12-both --set 'robot.far_rail_start=[0, 1e6, 0]'",
+                {"robot.far_rail_start", "from the plants"});
+  const Result ok = run("run --check --scenario row-12-both --planner row --set robot.transfer_time=0");
+  EXPECT_EQ(ok.status, 0) << ok.output;
+}
+
 // --- messages -----------------------------------------------------------------------------
 
 TEST_F(BadInput, MessagesNameTheRealCause) {

@@ -159,6 +159,7 @@ void addRowMeasures(const fs::path& dir, const CsvTable& metrics, TrialRecord& r
   if (record.base != "rail" || !fs::is_regular_file(dir / "trajectory.csv", ec)) return;
   const CsvTable trajectory = CsvTable::read(dir / "trajectory.csv");
   const std::size_t travel = trajectory.requireColumn("q1");
+  const std::optional<std::size_t> aisle = trajectory.column("aisle");  // not in trials written before two aisles
   const std::size_t time = metrics.requireColumn("plan_duration_s");
   if (trajectory.rowCount() != metrics.rowCount()) {
     throw InputError(fmt::format("{}: {} rows against metrics.csv's {}", (dir / "trajectory.csv").string(),
@@ -166,18 +167,26 @@ void addRowMeasures(const fs::path& dir, const CsvTable& metrics, TrialRecord& r
   }
   double driven = 0.0;
   double backwards = 0.0;
+  double changes = 0.0;
+  bool was_far = false;
   for (std::size_t row = 0; row < trajectory.rowCount(); ++row) {
-    const double q = trajectory.number(row, travel);
-    if (row > 0) {
+    // The way along the sweep: down the first aisle, then back up the second.
+    const bool far = aisle && trajectory.number(row, *aisle) >= 1.0;
+    const double q = far ? 2.0 * record.rail_length_m - trajectory.number(row, travel) : trajectory.number(row, travel);
+    if (row > 0 && far != was_far) {
+      changes += 1.0;  // a change of aisle: its own time, not a drive along either rail
+    } else if (row > 0) {
       const double step = q - record.rail_travel.values.back();
       driven += std::abs(step);
       backwards += std::max(0.0, -step);
     }
+    was_far = far;
     record.rail_travel.times.push_back(metrics.number(row, time));
     record.rail_travel.values.push_back(q);
   }
   record.final["rail_driven_m"] = driven;
   record.final["rail_backwards_m"] = backwards;
+  record.final["aisle_changes"] = changes;
 }
 
 }  // namespace
@@ -248,6 +257,11 @@ std::vector<TrialRecord> loadTrials(const std::vector<fs::path>& roots, std::vec
         if (record.row_length_m <= 0.0 && summary.contains("config") && summary["config"].contains("trial") &&
             summary["config"]["trial"].value("budget_per_metre", nlohmann::json()).is_number()) {
           record.row_length_m = record.budget_s / summary["config"]["trial"]["budget_per_metre"].get<double>();
+        }
+        if (summary.contains("config") && summary["config"].contains("robot")) {
+          const nlohmann::json& robot = summary["config"]["robot"];
+          if (robot.value("aisles", nlohmann::json()).is_number()) record.aisles = robot["aisles"].get<int>();
+          if (robot.value("rail_length", nlohmann::json()).is_number()) record.rail_length_m = robot["rail_length"].get<double>();
         }
         addRowMeasures(dir, metrics, record);
         if (!seen.insert({record.scenario, record.planner, record.seed}).second) {
@@ -537,7 +551,7 @@ bool onRail(const std::map<std::string, std::vector<const TrialRecord*>>& by_pla
 Table rowTable(const Group& groups, const std::vector<std::string>& planners) {
   Table table;
   table.header = {"scenario", "planner", "n", "recall", "detected fruits per metre", "rail driven (m)",
-                  "rail driven backwards (m)", "backwards / row length", "p (row's recall higher)"};
+                  "rail driven backwards (m)", "backwards / row length", "changes of aisle", "p (row's recall higher)"};
   for (const auto& [scenario, by_planner] : groups) {
     if (!onRail(by_planner)) continue;
     const auto row = by_planner.find("row");
@@ -557,7 +571,7 @@ Table rowTable(const Group& groups, const std::vector<std::string>& planners) {
                                 ? "–"
                                 : formatP(eval::mannWhitneyGreater(finals(row->second, "recall"), finals(it->second, "recall")).p_value);
       table.rows.push_back({scenario, planner, std::to_string(it->second.size()), cell("recall", 3), cell("fruits_per_metre", 2),
-                            cell("rail_driven_m", 1), cell("rail_backwards_m", 2), share, p});
+                            cell("rail_driven_m", 1), cell("rail_backwards_m", 2), share, cell("aisle_changes", 1), p});
     }
   }
   return table;
@@ -575,6 +589,7 @@ BandFigure sweepFigure(const std::string& scenario, const std::map<std::string, 
   double y_max = 1.0;
   for (const auto& [_, list] : by_planner) {
     for (const TrialRecord* t : list) {
+      if (t->aisles == 2) figure.y_label = "trolley's way along the sweep (m; past the rail's length: back up the far aisle)";
       budget = std::max(budget, t->budget_s);
       for (const double v : t->rail_travel.values) y_max = std::max(y_max, v);
     }

@@ -154,18 +154,20 @@ TEST(Report, ViewerLinksGoThroughTheFolderAsNamed) {
 
 // A row trial on the rail: `detected` of 20 fruits at the end of a 10 m row, the trolley at
 // `travel` after each motion.
-void writeRowTrial(const fs::path& dir, const std::string& planner, int seed, int detected, const std::vector<double>& travel) {
-  writeTrial(dir, "row-20", planner, seed, detected, 0.5);
+void writeRowTrial(const fs::path& dir, const std::string& planner, int seed, int detected, const std::vector<double>& travel,
+                   const std::vector<int>& aisle = {}, const std::string& scenario = "row-20") {
+  writeTrial(dir, scenario, planner, seed, detected, 0.5);
   std::string csv =
       "step,kind,motion_duration_s,motion_length,plan_duration_s,plan_length,m2s_delta,m2s_area_before,m2s_area_after,"
       "detected_rois,gt_fruits,clusters,covered_roi_volume,mean_surface_coverage,mean_center_error_m,"
       "mean_box_volume_accuracy,false_roi_volume,false_positive_clusters,detected_fruits\n";
-  std::string trajectory = "step,kind,q1\n";
+  std::string trajectory = aisle.empty() ? "step,kind,q1\n" : "step,kind,q1,aisle\n";
   for (std::size_t row = 0; row < travel.size(); ++row) {
     const int seen = static_cast<int>(detected * row / (travel.size() - 1));
     csv += fmt::format("{},{},40,1,{},{},0,0,0,{},20,{},0.5,0.5,0.01,0.8,0.1,0,{}\n", row, row == 0 ? "start" : "sweep",
                        40.0 * static_cast<double>(row), row, seen, seen, seen);
-    trajectory += fmt::format("{},{},{}\n", row, row == 0 ? "start" : "sweep", travel[row]);
+    trajectory += fmt::format("{},{},{}", row, row == 0 ? "start" : "sweep", travel[row]);
+    trajectory += aisle.empty() ? "\n" : fmt::format(",{}\n", aisle[row]);
   }
   writeFileAtomic(dir / "metrics.csv", csv);
   writeFileAtomic(dir / "trajectory.csv", trajectory);
@@ -177,6 +179,7 @@ void writeRowTrial(const fs::path& dir, const std::string& planner, int seed, in
   summary["plan_duration_s"] = 40.0 * static_cast<double>(travel.size() - 1);
   summary["budget_s"] = 120.0;
   summary["motions"] = travel.size() - 1;
+  if (!aisle.empty()) summary["config"]["robot"] = {{"aisles", 2}, {"rail_length", 11.0}};
   writeFileAtomic(dir / "summary.json", summary.dump(2));
 }
 
@@ -196,10 +199,10 @@ TEST(Report, RowsOnTheRailGetRecallFruitsPerMetreAndTheTrolleysWay) {
   const std::string md = readFile(root / "report" / "report.md");
   // Sweep: recall (10, 11, 10, 11) / 20, 1.05 fruits per metre, 6.0 m driven, 1.00 back (10 %);
   // the row planner's recall (19.5 / 20 on average) is higher (p 0.013: 4 against 4 apart, with ties).
-  EXPECT_NE(md.find("| row-20 | sweep | 4 | 0.525 ± 0.029 | 1.05 ± 0.06 | 6.0 ± 0.0 | 1.00 ± 0.00 | 10.0 % | 0.013 |"),
+  EXPECT_NE(md.find("| row-20 | sweep | 4 | 0.525 ± 0.029 | 1.05 ± 0.06 | 6.0 ± 0.0 | 1.00 ± 0.00 | 10.0 % | 0.0 ± 0.0 | 0.013 |"),
             std::string::npos)
       << md;
-  EXPECT_NE(md.find("| row-20 | row | 4 | 0.975 ± 0.029 | 1.95 ± 0.06 | 5.5 ± 0.0 | 0.00 ± 0.00 | 0.0 % | – |"), std::string::npos)
+  EXPECT_NE(md.find("| row-20 | row | 4 | 0.975 ± 0.029 | 1.95 ± 0.06 | 5.5 ± 0.0 | 0.00 ± 0.00 | 0.0 % | 0.0 ± 0.0 | – |"), std::string::npos)
       << md;
   for (const char* figure : {"row-20-recall.png", "row-20-fruits_per_metre.png", "row-20-rail-travel.png"}) {
     EXPECT_TRUE(fs::is_regular_file(root / "report" / "figures" / figure)) << figure;
@@ -207,6 +210,28 @@ TEST(Report, RowsOnTheRailGetRecallFruitsPerMetreAndTheTrolleysWay) {
   }
   const nlohmann::json results = nlohmann::json::parse(readFile(root / "report" / "results.json"));
   EXPECT_DOUBLE_EQ(results["scenarios"]["row-20"]["sweep"]["rail_backwards_m"]["mean"].get<double>(), 1.0);
+}
+
+// Both aisles: the way along the sweep runs down the first aisle and back up the second (2 × the
+// rail's 11 m − the travel there), a change of aisle is counted and not driven, and driving −x
+// in the far aisle is forward.
+TEST(Report, BothAislesTrialsGoDownOneAisleAndBackUpTheOther) {
+  const fs::path root = testing::scratchDir("report-both");
+  for (int seed = 1; seed <= 2; ++seed) {
+    writeRowTrial(root / "trials" / "row" / fmt::format("seed-{}", seed), "row", seed, 20, {0.5, 5.0, 10.5, 10.5, 6.0, 1.0},
+                  {0, 0, 0, 1, 1, 1}, "row-20-both");
+  }
+  std::vector<std::string> warnings;
+  const std::vector<TrialRecord> trials = loadTrials({root / "trials"}, warnings);
+  ASSERT_EQ(trials.size(), 2U);
+  EXPECT_EQ(trials.front().aisles, 2);
+  EXPECT_EQ(trials.front().rail_travel.values, (std::vector<double>{0.5, 5.0, 10.5, 11.5, 16.0, 21.0}));
+  EXPECT_DOUBLE_EQ(trials.front().final.at("rail_driven_m"), 19.5);  // 4.5 + 5.5, then 4.5 + 5 back up
+  EXPECT_DOUBLE_EQ(trials.front().final.at("rail_backwards_m"), 0.0);
+  EXPECT_DOUBLE_EQ(trials.front().final.at("aisle_changes"), 1.0);
+  writeReport(trials, root / "report", ReportOptions{});
+  const std::string md = readFile(root / "report" / "report.md");
+  EXPECT_NE(md.find("| 0.0 % | 1.0 ± 0.0 |"), std::string::npos) << md;
 }
 
 TEST(Report, FigureNamesStaySafeForAnySceneName) {

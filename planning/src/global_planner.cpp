@@ -75,7 +75,13 @@ GlobalPlanner::GlobalPlanner(GlobalPlannerParams params, const sensor::CameraInt
   }
 }
 
-void GlobalPlanner::score(std::vector<Viewpoint>& candidates, const GainEvaluator& gains, const Vec3& camera) const {
+void GlobalPlanner::score(std::vector<Viewpoint>& candidates, const GainEvaluator& gains, const RobotInterface& robot) const {
+  const Vec3 camera = robot.cameraPose().translation();
+  if (focus_) {
+    // A focus is a stretch of one aisle: its views are taken from there, the far side's from
+    // the other aisle's stretches.
+    std::erase_if(candidates, [&](const Viewpoint& v) { return robot.transferSeconds(v.pose) > 0.0; });
+  }
   std::vector<Pose> poses;
   std::vector<Vec3> targets;
   for (const Viewpoint& v : candidates) {
@@ -85,7 +91,10 @@ void GlobalPlanner::score(std::vector<Viewpoint>& candidates, const GainEvaluato
   const std::vector<double> ig = gains.gains(poses, targets);
   for (std::size_t i = 0; i < candidates.size(); ++i) {
     candidates[i].gain = ig[i];
-    candidates[i].cost = (candidates[i].pose.translation() - camera).norm();
+    // The paper's cost is the camera's travel (m). A view only the other aisle reaches also costs
+    // the change of aisle: each of its seconds counts as a metre, what the trolley drives in it.
+    candidates[i].cost = (candidates[i].pose.translation() - camera).norm() +
+                         kTransferMetresPerSecond * robot.transferSeconds(candidates[i].pose);
     candidates[i].utility = ig[i] - params_.alpha * candidates[i].cost;
   }
   // Stable: equal utilities keep their sampling order, so ties never depend on the sort.
@@ -147,9 +156,8 @@ CandidateSet GlobalPlanner::sample(const fruits::FruitMap& fruit_map, const Robo
     gains.emplace(map, camera_, params_.gain);
   }
   const ScopedPhase timer(set.times, Phase::Gain);
-  const Vec3 camera = robot.cameraPose().translation();
-  score(set.roi, *gains, camera);
-  score(set.exploration, *gains, camera);
+  score(set.roi, *gains, robot);
+  score(set.exploration, *gains, robot);
   return set;
 }
 

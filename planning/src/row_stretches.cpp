@@ -17,6 +17,8 @@ std::string toString(StretchState state) {
       return "in work";
     case StretchState::Done:
       return "done";
+    case StretchState::GivenUp:
+      return "given up";
   }
   return "unknown";
 }
@@ -123,6 +125,8 @@ void RowStretches::start(std::size_t index) {
 
 void RowStretches::finish(std::size_t index) { stretches_.at(index).state = StretchState::Done; }
 
+void RowStretches::giveUp(std::size_t index) { stretches_.at(index).state = StretchState::GivenUp; }
+
 std::optional<std::size_t> RowStretches::inWork() const {
   for (std::size_t k = 0; k < stretches_.size(); ++k) {
     if (stretches_[k].state == StretchState::InWork) return k;
@@ -133,14 +137,23 @@ std::optional<std::size_t> RowStretches::inWork() const {
 std::optional<std::size_t> RowStretches::next(std::size_t from) const {
   std::optional<std::size_t> ahead;
   for (std::size_t k = from + 1; k < stretches_.size() && !ahead; ++k) {
-    if (stretches_[k].state != StretchState::Done && stretches_[k].estimate.worth > 0.0) ahead = k;
+    if (stretches_[k].state != StretchState::Done && stretches_[k].state != StretchState::GivenUp &&
+        stretches_[k].estimate.worth > 0.0) {
+      ahead = k;
+    }
   }
-  // The best one behind the sweep (or done): worth going back for only when it promises much more.
+  // The best one behind the sweep (or done): worth going back for only when it promises much more,
+  // and only in the aisle the sweep is in (in the other, it would cost a change of aisle too).
   std::optional<std::size_t> behind;
+  std::optional<std::size_t> behind_here;
+  const auto better = [&](std::size_t k, const std::optional<std::size_t>& than) {
+    return !than || stretches_[k].estimate.worth > stretches_[*than].estimate.worth;
+  };
   for (std::size_t k = 0; k < stretches_.size(); ++k) {
     const bool back = k <= from || stretches_[k].state == StretchState::Done;
-    if (!back || k == from || stretches_[k].estimate.worth <= 0.0) continue;
-    if (!behind || stretches_[k].estimate.worth > stretches_[*behind].estimate.worth) behind = k;
+    if (!back || k == from || stretches_[k].state == StretchState::GivenUp || stretches_[k].estimate.worth <= 0.0) continue;
+    if (better(k, behind)) behind = k;
+    if (stretches_[k].aisle == stretches_[from].aisle && better(k, behind_here)) behind_here = k;
   }
   if (!ahead && behind) {
     // Nothing left ahead: back along the sweep, the nearest first of those that promise at least
@@ -150,13 +163,15 @@ std::optional<std::size_t> RowStretches::next(std::size_t from) const {
     const auto distance = [&](std::size_t k) { return k > from ? k - from : from - k; };
     for (std::size_t k = 0; k < stretches_.size(); ++k) {
       const bool back = k <= from || stretches_[k].state == StretchState::Done;
-      if (!back || k == from || stretches_[k].estimate.worth < enough) continue;
+      if (!back || k == from || stretches_[k].state == StretchState::GivenUp || stretches_[k].estimate.worth < enough) continue;
       if (distance(k) < distance(*behind) || (distance(k) == distance(*behind) && k < *behind)) behind = k;
     }
     return behind;
   }
   if (!ahead) return behind;
-  if (behind && stretches_[*behind].estimate.worth > params_.revisit_ratio * stretches_[*ahead].estimate.worth) return behind;
+  if (behind_here && stretches_[*behind_here].estimate.worth > params_.revisit_ratio * stretches_[*ahead].estimate.worth) {
+    return behind_here;
+  }
   return ahead;
 }
 

@@ -189,6 +189,30 @@ TEST(RowStretches, SweepGoesAheadAndDrivesBackOnlyWhenItPays) {
   EXPECT_FALSE(stretches.next(0).has_value());
 }
 
+// Two aisles: a stretch of the other aisle behind the sweep is not gone back for ahead of one in
+// this aisle (it would cost a change of aisle too), and a given-up stretch is never returned.
+TEST(RowStretches, NoDrivingBackAcrossAislesAndGivenUpStretchesStayGivenUp) {
+  RowStretches stretches(kSmallRow, 2, tenCentimetres());
+  map::RoiMap map;
+  // Stretch 6 (the second aisle's third) mostly seen: 50 of 500 voxels left.
+  Aabb mostly = stretches.stretches()[6].window;
+  mostly.max.z() = 0.09;
+  fill(map, mostly, map::VoxelState::Free);
+  stretches.update(map);
+  for (std::size_t k = 0; k <= 5; ++k) stretches.finish(k);
+  // Stretches 0–3 (the first aisle, behind) promise ten times as much as 6, yet from 5 the sweep
+  // goes on in its aisle; stretch 4 (this aisle, behind) does pay the revisit.
+  EXPECT_EQ(stretches.next(5), 4U);
+  stretches.giveUp(4);
+  EXPECT_EQ(stretches.next(5), 6U);
+  EXPECT_EQ(stretches.stretches()[4].state, StretchState::GivenUp);
+  EXPECT_EQ(toString(StretchState::GivenUp), "given up");
+  // Nothing ahead: a pass back, over the given-up one, to the nearest that promises enough (5;
+  // 6 promises a tenth of the best).
+  for (std::size_t k = 6; k < stretches.stretches().size(); ++k) stretches.finish(k);
+  EXPECT_EQ(stretches.next(7), 5U);
+}
+
 TEST(RowStretches, BadParametersAndRowsAreRefused) {
   RowStretchParams zero;
   zero.stretch_length = 0.0;

@@ -292,6 +292,109 @@ TEST(ViewpointPlanner, RowPlannerWithoutItsRulesDoesNotMoveOn) {
   EXPECT_GT(back, 0.45);
 }
 
+// A test robot on a row with a rail in each aisle: the aisle is the side of y = 0.4 (the row's
+// centre line) its camera is on; a change of aisle takes `transfer` seconds.
+class TwoAisleTeleportRobot : public TeleportRobot {
+ public:
+  using TeleportRobot::TeleportRobot;
+  int aisles() const override { return 2; }
+  int aisle() const override { return side(cameraPose()); }
+  double transferSeconds(const Pose& camera) const override { return side(camera) != aisle() ? transfer : 0.0; }
+  MotionResult moveTo(const Pose& pose) override {
+    const double transfer_s = transferSeconds(pose);
+    MotionResult moved = TeleportRobot::moveTo(pose);
+    moved.duration_s += transfer_s;
+    moved.base_s += transfer_s;
+    moved.transfer_s = transfer_s;
+    return moved;
+  }
+  double transfer = 3.0;
+
+ private:
+  static int side(const Pose& camera) { return camera.translation().y() > 0.4 ? 1 : 0; }
+};
+
+// With a rail in each aisle the sweep goes down the −y aisle along +x, then back up the +y one
+// along −x, looking back across the row: one change of aisle, at the row's end.
+TEST(ViewpointPlanner, SweepOnBothAislesGoesDownOneAndBackUpTheOther) {
+  const scene::Scene s = occludedFruit();
+  const sensor::Renderer renderer(s, scene::extractGroundTruth(s));
+  PlannerParams params;
+  params.global.sampling_region = Aabb{Vec3(0.0, 0.3, 0.8), Vec3(1.0, 0.5, 1.4)};
+  params.sweep.station_spacing = 0.5;  // x = 0.25 and 0.75
+  params.sweep.levels = 1;             // z = 1.1
+  params.sweep.view_distance = 0.4;    // y = −0.1 and 0.9
+  TwoAisleTeleportRobot robot(kStart, Aabb{Vec3(-0.5, -0.6, 0.5), Vec3(1.2, 1.2, 1.6)});
+  RenderingCameras cameras(renderer, robot);
+  ViewpointPlanner planner("sweep", params, sensor::CameraIntrinsics::paperCamera(), sensor::CameraArray::paperLayout(), 1);
+  planner.start(robot, cameras);
+  const std::vector<Vec3> expected = {Vec3(0.25, -0.1, 1.1), Vec3(0.75, -0.1, 1.1), Vec3(0.75, 0.9, 1.1),
+                                      Vec3(0.25, 0.9, 1.1)};
+  for (std::size_t i = 0; i < expected.size(); ++i) {
+    const PlannerStep step = planner.step(robot, cameras);
+    ASSERT_TRUE(step.moved) << step.message;
+    EXPECT_LT((robot.cameraPose().translation() - expected[i]).norm(), 1e-9) << step.message;
+    const Vec3 across = i < 2 ? Vec3::UnitY() : Vec3(-Vec3::UnitY());
+    EXPECT_LT((robot.cameraPose().linear().col(0) - across).norm(), 1e-9) << i;
+  }
+  EXPECT_FALSE(planner.step(robot, cameras).moved);
+}
+
+// With a rail in each aisle the row planner works the −y aisle's stretches first and changes
+// aisle once, to work the +y aisle's on the way back, when the budget pays for the change (3 s
+// here); when it does not, the −y aisle gets the whole budget and the trolley stays there.
+struct AisleRun {
+  int changes = 0;
+  std::set<int> near;
+  std::set<int> far;
+};
+
+AisleRun rowOnBothAisles(double budget) {
+  const scene::Scene s = fruitRow();
+  const sensor::Renderer renderer(s, scene::extractGroundTruth(s));
+  PlannerParams params;
+  params.global.sampling_region = Aabb{Vec3(0.0, 0.3, 0.8), Vec3(2.0, 0.5, 1.2)};
+  params.row.stretches.stretch_length = 0.5;  // four stretches in each aisle
+  params.sweep.station_spacing = 0.25;
+  params.sweep.levels = 2;
+  params.sweep.view_distance = 0.4;  // y = −0.1 and 0.9
+  TwoAisleTeleportRobot robot(lookAtPose(Vec3(0.0, -0.1, 1.0), Vec3(0.0, 0.4, 1.0)),
+                              Aabb{Vec3(-0.5, -0.6, 0.5), Vec3(2.5, 1.4, 1.6)});
+  RenderingCameras cameras(renderer, robot);
+  ViewpointPlanner planner("row", params, sensor::CameraIntrinsics::paperCamera(), sensor::CameraArray::paperLayout(), 1);
+  planner.setPlanBudget(budget);
+  planner.start(robot, cameras);
+  double used = 0.0;
+  int aisle = robot.aisle();
+  AisleRun run;
+  for (int i = 0; i < 300 && used < budget; ++i) {
+    const PlannerStep step = planner.step(robot, cameras);
+    if (!step.moved) continue;
+    used += step.motion.duration_s;
+    const int stretch = std::clamp(static_cast<int>(robot.cameraPose().translation().x() / 0.5), 0, 3);
+    if (robot.aisle() != aisle) {
+      ++run.changes;
+      aisle = robot.aisle();
+      EXPECT_EQ(run.near, (std::set<int>{0, 1, 2, 3})) << "changed aisle before the near one was done: " << step.message;
+    }
+    (aisle == 0 ? run.near : run.far).insert(stretch);
+  }
+  return run;
+}
+
+TEST(ViewpointPlanner, RowPlannerOnBothAislesChangesAisleOnceWhenItPays) {
+  // 20 s: 17 s once the change is paid, a third of it (two far stretches' weight against four
+  // near ones) for the far aisle: more than the 3 s change.
+  const AisleRun both = rowOnBothAisles(20.0);
+  EXPECT_EQ(both.changes, 1);
+  EXPECT_EQ(both.far, (std::set<int>{0, 1, 2, 3}));
+  // 6 s: the far aisle's third of 3 s would not pay for its change.
+  const AisleRun near = rowOnBothAisles(6.0);
+  EXPECT_EQ(near.changes, 0);
+  EXPECT_EQ(near.near, (std::set<int>{0, 1, 2, 3}));
+  EXPECT_TRUE(near.far.empty());
+}
+
 TEST(PlannerRegistry, EveryPlannerIsRegisteredOnceAndNamesAreChecked) {
   EXPECT_EQ(plannerNames(), (std::vector<std::string>{"combined", "global", "random", "m2s", "sweep", "row"}));
   EXPECT_TRUE(findPlanner("row", "--planner").needs_rail);

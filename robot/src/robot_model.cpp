@@ -34,7 +34,7 @@ BaseConfig BaseConfig::ceilingGantry() {
   return b;
 }
 
-BaseConfig BaseConfig::rail(const Vec3& origin, double length) {
+BaseConfig BaseConfig::rail(const Vec3& origin, double length, int aisle) {
   if (!(std::isfinite(length) && length > 0.0 && length <= 2.0 * kMaxWorldCoordinate)) {
     throw InputError(fmt::format("rail: length must be a positive number of metres, got {}", length));
   }
@@ -43,7 +43,10 @@ BaseConfig BaseConfig::rail(const Vec3& origin, double length) {
   }
   BaseConfig b = staticPole();
   b.type = BaseType::Rail;
-  b.world_from_base_link = Pose::Identity();  // upright; the position is the rail's
+  if (aisle != 0 && aisle != 1) throw InputError(fmt::format("rail: the aisle is 0 or 1, got {}", aisle));
+  // Upright; the position is the rail's. The far aisle's trolley is turned to face the row.
+  b.world_from_base_link = aisle == 0 ? Pose::Identity() : poseFromXyzRpy(0, 0, 0, 0, 0, kPi);
+  b.rail_aisle = aisle;
   b.rail_origin = origin;
   b.rail_length = length;
   const Configuration arm = b.start;

@@ -47,6 +47,7 @@ PlantParams scenarioPlantParams(bool with_fruits, bool distractors) {
 
 constexpr std::string_view kDistractorSuffix = "-distractors";
 constexpr std::string_view kRowPrefix = "row-";
+constexpr std::string_view kBothAislesSuffix = "-both";
 
 /// The plant count of a "row-N" layout (1 ≤ N ≤ kMaxRowPlants), or 0 for any other name.
 int rowPlantCount(const std::string& layout) {
@@ -94,7 +95,7 @@ void addRow(Scene& scene, int count, const Rng& rng, bool distractors) {
 
 std::vector<std::string> scenarioNames() {
   return {"paper-1", "paper-2", "paper-3", "paper-1-distractors", "paper-2-distractors", "paper-3-distractors",
-          "row-12", "row-48", "row-120"};
+          "row-12", "row-48", "row-120", "row-12-both", "row-48-both", "row-120-both"};
 }
 
 void addRoom(Scene& scene, double ceiling_height) {
@@ -172,8 +173,15 @@ Scene builtInScenario(const std::string& name, std::uint64_t seed) {
     }
   } else if (const int count = rowPlantCount(layout); count > 0) {
     addRow(scene, count, rng, distractors);
+  } else if (const int both = layout.ends_with(kBothAislesSuffix)
+                                  ? rowPlantCount(layout.substr(0, layout.size() - kBothAislesSuffix.size()))
+                                  : 0;
+             both > 0) {
+    // The same plants as row-N for the same seed: only the rails differ.
+    addRow(scene, both, rng, distractors);
+    scene.aisles = 2;
   } else {
-    throw InputError(fmt::format("unknown scenario '{}' (expected one of: {}, or row-N for 1 ≤ N ≤ {} plants)", name,
+    throw InputError(fmt::format("unknown scenario '{}' (expected one of: {}, or row-N and row-N-both for 1 ≤ N ≤ {} plants)", name,
                                  fmt::join(scenarioNames(), ", "), kMaxRowPlants));
   }
   return scene;

@@ -48,14 +48,28 @@ TEST(Scenarios, GlasshouseRows) {
   EXPECT_NE(extractGroundTruth(builtInScenario("row-12", 2)).fruits.front().center,
             extractGroundTruth(again).fruits.front().center);
   EXPECT_EQ(builtInScenario("row-3").plantCount(), 3U);
-  for (const char* bad : {"row-0", "row-", "row-x1", "row-1001", "row-12a"}) {
+  EXPECT_EQ(again.aisles, 1);
+  for (const char* bad : {"row-0", "row-", "row-x1", "row-1001", "row-12a", "row-both", "row-0-both", "row-12-both-both"}) {
     try {
       builtInScenario(bad);
       ADD_FAILURE() << bad << " was accepted";
     } catch (const InputError& e) {
-      EXPECT_NE(std::string(e.what()).find("row-N for 1 ≤ N ≤ 1000"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("row-N and row-N-both for 1 ≤ N ≤ 1000"), std::string::npos) << e.what();
     }
   }
+}
+
+// row-N-both is row-N's row, plant for plant and fruit for fruit, with a rail in each aisle.
+TEST(Scenarios, BothAislesRowIsTheSameRow) {
+  const Scene one = builtInScenario("row-12", 3);
+  const Scene both = builtInScenario("row-12-both", 3);
+  EXPECT_EQ(both.aisles, 2);
+  EXPECT_EQ(both.base, BaseKind::Rail);
+  const GroundTruth a = extractGroundTruth(one);
+  const GroundTruth b = extractGroundTruth(both);
+  ASSERT_EQ(a.fruits.size(), b.fruits.size());
+  for (std::size_t i = 0; i < a.fruits.size(); ++i) EXPECT_EQ(a.fruits[i].center, b.fruits[i].center) << i;
+  EXPECT_EQ(builtInScenario("row-5-both-distractors").aisles, 2);
 }
 
 // The -distractors variants add a yellow and a green fruit to every plant, none of them ground

@@ -80,6 +80,12 @@ planning::MotionResult PlannedArm::retreat() {
   return result;
 }
 
+void PlannedArm::settledElsewhere() {
+  came_by_.clear();
+  obstacles_ = map_obstacles_;
+  robot::clearAroundArm(obstacles_, planner_.collision(), configuration());
+}
+
 void PlannedArm::updateObstacles(const map::RoiMap& map) {
   if (const std::optional<Aabb> changed = map_changes_.advance(map)) {
     map_obstacles_.replaceOccupiedVoxels(map, *changed);

@@ -6,9 +6,16 @@
 
 namespace fruitcover::session {
 
-robot::BaseConfig RobotConfig::baseConfig(const std::string& what) const {
+robot::BaseConfig RobotConfig::baseConfig(const std::string& what, int aisle) const {
+  if (aisles && *aisles == 2 && base != "rail") {
+    throw InputError(fmt::format("{}: robot.aisles: two aisles need a rail in each; expected robot.base: rail, got '{}'",
+                                 what, base));
+  }
   if (base != "rail") {
     return robot::BaseConfig::byName(base, what + ": robot.base");
+  }
+  if (aisle == 1 && !far_rail_start) {
+    throw InputError(fmt::format("{}: robot.far_rail_start: a second aisle needs where its rail starts, [x, y, z]", what));
   }
   if (!rail_start || !rail_length) {
     throw InputError(fmt::format("{}: robot.rail_start and robot.rail_length: a rail base needs both (where the rail "
@@ -16,9 +23,11 @@ robot::BaseConfig RobotConfig::baseConfig(const std::string& what) const {
                                  what));
   }
   try {
-    return robot::BaseConfig::rail(*rail_start + Vec3(0, 0, rail_height), *rail_length);
+    const Vec3 start = aisle == 0 ? *rail_start : *far_rail_start;
+    return robot::BaseConfig::rail(start + Vec3(0, 0, rail_height), *rail_length, aisle);
   } catch (const InputError& e) {
-    throw InputError(fmt::format("{}: robot.rail_start, robot.rail_length, robot.rail_height: {}", what, e.what()));
+    throw InputError(fmt::format("{}: robot.{}, robot.rail_length, robot.rail_height: {}", what,
+                                 aisle == 0 ? "rail_start" : "far_rail_start", e.what()));
   }
 }
 

@@ -34,9 +34,8 @@ CoverageEnvironment::CoverageEnvironment(TrialConfig config, std::string reward_
     : config_(std::move(config)),
       scene_(scene::loadScene(config_.scene.request("the environment's configuration"), meshes_)),
       truth_(scene::extractGroundTruth(scene_)),
-      model_(trialRobot(resolved(scene_, config_))),
-      workspace_(robot::Workspace::loadOrCompute(model_, model_.base().workspace_resolution, model_.base().workspace_step,
-                                                 robot::Workspace::defaultCacheDir())),
+      models_(trialRobots(resolved(scene_, config_))),
+      workspaces_(trialWorkspaces(models_)),
       reward_metric_(std::move(reward_metric)) {
   config_ = resolved(scene_, config_);
   checkTrial(scene_, config_);  // every check a trial makes (`run --check`), before the first step
@@ -49,7 +48,7 @@ CoverageEnvironment::~CoverageEnvironment() = default;
 void CoverageEnvironment::reset(std::optional<std::uint64_t> seed) {
   seed_ = seed.value_or(config_.trial.seed);
   cell_.reset();  // the old episode's cell goes before the new one is made
-  cell_ = std::make_unique<TrialCell>(scene_, truth_, config_, model_, workspace_, seed_);
+  cell_ = std::make_unique<TrialCell>(scene_, truth_, config_, models_, workspaces_, seed_);
   cell_->planner.start(cell_->robot, cell_->cameras);
   evaluator_ = std::make_unique<eval::Evaluator>(truth_, cell_->planner.map().resolution());
   metrics_ = evaluator_->evaluate(cell_->planner.fruitMap());

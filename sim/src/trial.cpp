@@ -178,6 +178,16 @@ TrialConfig resolveTrialConfig(const scene::Scene& scene, TrialConfig config) {
   } else if (config.robot.base == "rail" && !config.robot.rail_length) {
     config.robot.rail_length = robot::railBesidePlants(scene).length;
   }
+  if (config.robot.base == "rail") {
+    config.robot.aisles = config.robot.aisles.value_or(scene.aisles);
+    const Aabb plants = scene.plantBounds();
+    if (*config.robot.aisles == 2 && !config.robot.far_rail_start && !plants.empty()) {
+      // The first rail mirrored across the plants' centre line: the same distance off their +y side.
+      const double centre_y = 0.5 * (plants.min.y() + plants.max.y());
+      config.robot.far_rail_start = *config.robot.rail_start;
+      config.robot.far_rail_start->y() = 2.0 * centre_y - config.robot.rail_start->y();
+    }
+  }
   if (!config.planner.global.sampling_region) {
     config.planner.global.sampling_region = samplingRegionFor(scene);
   }
@@ -218,17 +228,36 @@ robot::RobotModel trialRobot(const TrialConfig& config) {
                            config.robot.baseConfig("trial"));
 }
 
+std::vector<robot::RobotModel> trialRobots(const TrialConfig& config) {
+  std::vector<robot::RobotModel> models;
+  const robot::UrParams arm = robot::UrParams::byName(config.robot.arm, "robot.arm");
+  for (int aisle = 0; aisle < config.robot.aisleCount(); ++aisle) {
+    models.emplace_back(arm, config.robot.baseConfig("trial", aisle));
+  }
+  return models;
+}
+
+std::vector<robot::Workspace> trialWorkspaces(const std::vector<robot::RobotModel>& models) {
+  std::vector<robot::Workspace> workspaces;
+  for (const robot::RobotModel& model : models) {
+    workspaces.push_back(robot::Workspace::loadOrCompute(model, model.base().workspace_resolution,
+                                                         model.base().workspace_step, robot::Workspace::defaultCacheDir()));
+  }
+  return workspaces;
+}
+
 void checkTrial(const scene::Scene& scene, const TrialConfig& config) {
   config.validate("the resolved configuration");
-  const robot::RobotModel model = trialRobot(config);
+  const std::vector<robot::RobotModel> models = trialRobots(config);
   const planning::PlannerInfo& planner = planning::findPlanner(config.trial.planner, "trial.planner");
-  if (planner.needs_rail && model.base().type != robot::BaseType::Rail) {
+  if (planner.needs_rail && models.front().base().type != robot::BaseType::Rail) {
     throw InputError(fmt::format("robot.base: the {} planner plans along a rail; expected robot.base: rail, got '{}'",
                                  planner.name, config.robot.base));
   }
   // A rail far from the plants gives a trial without one motion: every view is out of reach.
   const Aabb plants = scene.plantBounds();
-  if (model.base().type == robot::BaseType::Rail && !plants.empty()) {
+  for (const robot::RobotModel& model : models) {
+    if (model.base().type != robot::BaseType::Rail || plants.empty()) continue;
     const Vec3 a = model.base().rail_origin;
     const Vec3 b = a + Vec3(model.base().rail_length, 0.0, 0.0);
     // Nearest distance between the rail segment and the plants' box, sampled along the rail
@@ -240,9 +269,9 @@ void checkTrial(const scene::Scene& scene, const TrialConfig& config) {
     }
     const double reach = model.arm().params().reach() + config.camera.max_depth;
     if (nearest > reach) {
-      throw InputError(fmt::format("robot.rail_start: the rail passes {:.2f} m from the plants at its nearest; the arm's "
+      throw InputError(fmt::format("robot.{}: the rail passes {:.2f} m from the plants at its nearest; the arm's "
                                    "reach and the camera's depth range ({:.2f} m) see nothing from there",
-                                   nearest, reach));
+                                   model.base().rail_aisle == 0 ? "rail_start" : "far_rail_start", nearest, reach));
     }
   }
 }
@@ -252,10 +281,8 @@ TrialResult runTrial(const scene::Scene& scene, const TrialConfig& config,
   const auto start = Clock::now();
   checkTrial(scene, config);
   const scene::GroundTruth truth = scene::extractGroundTruth(scene);
-  const robot::RobotModel model = trialRobot(config);
-  robot::Workspace workspace = robot::Workspace::loadOrCompute(model, model.base().workspace_resolution,
-                                                              model.base().workspace_step, robot::Workspace::defaultCacheDir());
-  TrialCell cell(scene, truth, config, model, std::move(workspace), config.trial.seed);
+  const std::vector<robot::RobotModel> models = trialRobots(config);
+  TrialCell cell(scene, truth, config, models, trialWorkspaces(models), config.trial.seed);
   SimulatedRobot& robot = cell.robot;
   SimulatedCameras& cameras = cell.cameras;
   planning::ViewpointPlanner& planner = cell.planner;
@@ -445,7 +472,7 @@ void writeTrialOutputs(const std::filesystem::path& dir, const TrialResult& resu
   for (std::size_t i = 0; i < dof; ++i) {
     trajectory += fmt::format(",q{}", i + 1);
   }
-  trajectory += "\n";
+  trajectory += ",aisle\n";
   for (const TrialRow& r : result.rows) {
     timing += fmt::format("{},{:.3f}", r.step, r.wall_time_s);
     for (const double ms : r.times.ms) timing += fmt::format(",{:.2f}", ms);
@@ -456,7 +483,7 @@ void writeTrialOutputs(const std::filesystem::path& dir, const TrialResult& resu
     for (Eigen::Index i = 0; i < r.configuration.size(); ++i) {
       trajectory += fmt::format(",{:.6f}", r.configuration[i]);
     }
-    trajectory += "\n";
+    trajectory += fmt::format(",{}\n", r.aisle);
   }
   write(dir / "timing.csv", timing);
   write(dir / "trajectory.csv", trajectory);
@@ -486,9 +513,8 @@ void writeTrialOutputs(const std::filesystem::path& dir, const TrialResult& resu
   if (map != nullptr && scene != nullptr && config.trial.viewer) {
     try {
       const scene::GroundTruth truth = scene::extractGroundTruth(*scene);
-      const robot::RobotModel model = trialRobot(config);
       write(dir / "viewer.html", viewerHtml({config.scene.displayName(), map, &truth, metricsCsv(result), trajectory,
-                                                       &result.voxel_first_row, &model}));
+                                             &result.voxel_first_row, trialRobots(config)}));
     } catch (const InputError& e) {
       spdlog::warn("no viewer.html: {}", e.what());  // three.js missing: the trial's results stand without it
     }

@@ -13,8 +13,9 @@ sensor::RenderOptions renderOptionsFor(const TrialConfig& config, std::uint64_t 
 }
 
 TrialCell::TrialCell(const scene::Scene& scene, const scene::GroundTruth& truth, const TrialConfig& config,
-                     const robot::RobotModel& model, robot::Workspace workspace, std::uint64_t seed)
-    : robot(scene, model, std::move(workspace), config.motion, seed),
+                     std::vector<robot::RobotModel> models, std::vector<robot::Workspace> workspaces,
+                     std::uint64_t seed)
+    : robot(scene, std::move(models), std::move(workspaces), config.motion, seed, config.robot.transfer_time),
       renderer(scene, truth, renderOptionsFor(config, seed)),
       cameras(renderer, robot, planning::findPlanner(config.trial.planner, "trial.planner").uses_camera_array),
       planner(config.trial.planner, config.planner, config.camera, renderer.options().array, seed) {

@@ -69,6 +69,7 @@ void TrialRecorder::record(const std::string& kind, const planning::MotionResult
     if (viewer_history_) recordViewerHistory(row.step);
     row.camera = robot_.cameraPose();
     row.configuration = robot_.configuration();
+    row.aisle = robot_.aisle();
     if (keep_views_) {
       // The row's camera pose is where the last frame was taken (after a motion the planner
       // observes; the start row observes too), so its colour image is the view: no second render.

@@ -165,11 +165,22 @@ json truthData(const scene::GroundTruth& truth, const eval::Metrics& metrics) {
 // The robot at each trajectory row: its link capsules ([ax, ay, az, bx, by, bz, radius] per link)
 // from the row's q columns, and its fixed structure (the pole as a box, the gantry's travel as a box
 // of the arm base's reach). Rows without a full configuration get no arm.
-json robotData(const robot::RobotModel& robot, const json& trajectory) {
-  const robot::CollisionModel collision(robot);
+json robotData(const std::vector<robot::RobotModel>& robots, const json& trajectory) {
+  std::vector<robot::CollisionModel> collisions;
+  for (const robot::RobotModel& robot : robots) collisions.emplace_back(robot);
   json poses = json::array();
   const std::size_t rows = trajectory.contains("step") ? trajectory["step"].size() : 0;
   for (std::size_t row = 0; row < rows; ++row) {
+    std::size_t aisle = 0;
+    if (trajectory.contains("aisle") && row < trajectory["aisle"].size() && trajectory["aisle"][row].is_number()) {
+      aisle = static_cast<std::size_t>(std::max(0.0, trajectory["aisle"][row].get<double>()));
+    }
+    json links = json::array();
+    if (aisle >= robots.size()) {
+      poses.push_back(std::move(links));  // an aisle the configuration has no rail for: no arm
+      continue;
+    }
+    const robot::RobotModel& robot = robots[aisle];
     robot::Configuration q(robot.dof());
     bool complete = true;
     for (int i = 0; i < robot.dof() && complete; ++i) {
@@ -177,31 +188,35 @@ json robotData(const robot::RobotModel& robot, const json& trajectory) {
       complete = trajectory.contains(column) && row < trajectory[column].size() && trajectory[column][row].is_number();
       if (complete) q[i] = trajectory[column][row].get<double>();
     }
-    json links = json::array();
     if (complete) {
-      for (const robot::Capsule& c : collision.capsules(q)) {
+      for (const robot::Capsule& c : collisions[aisle].capsules(q)) {
         links.push_back({c.a.x(), c.a.y(), c.a.z(), c.b.x(), c.b.y(), c.b.z(), c.radius});
       }
     }
     poses.push_back(std::move(links));
   }
   json boxes = json::array();
-  for (const robot::StaticBox& b : robot::baseStructure(robot)) {
-    boxes.push_back({{"center", triple(b.pose.translation())}, {"size", triple(b.size)}, {"kind", "pole"}});
+  for (const robot::RobotModel& robot : robots) {
+    // The trolley's column stands wherever it is; drawn once, at the start, in the first aisle.
+    if (&robot == &robots.front()) {
+      for (const robot::StaticBox& b : robot::baseStructure(robot)) {
+        boxes.push_back({{"center", triple(b.pose.translation())}, {"size", triple(b.size)}, {"kind", "pole"}});
+      }
+    }
+    if (robot.hasGantry()) {
+      const Vec3 lo = robot.base().gantry_lower;
+      const Vec3 hi = robot.base().gantry_upper;
+      boxes.push_back({{"center", triple(0.5 * (lo + hi))}, {"size", triple(hi - lo)}, {"kind", "gantry travel"}});
+    } else if (robot.base().type == robot::BaseType::Rail) {
+      // The rail on the floor under the trolley's path.
+      const Vec3 start = robot.base().rail_origin;
+      const double length = robot.base().rail_length;
+      boxes.push_back({{"center", triple(Vec3(start.x() + 0.5 * length, start.y(), 0.05))},
+                       {"size", triple(Vec3(length, 0.3, 0.1))},
+                       {"kind", "rail"}});
+    }
   }
-  if (robot.hasGantry()) {
-    const Vec3 lo = robot.base().gantry_lower;
-    const Vec3 hi = robot.base().gantry_upper;
-    boxes.push_back({{"center", triple(0.5 * (lo + hi))}, {"size", triple(hi - lo)}, {"kind", "gantry travel"}});
-  } else if (robot.base().type == robot::BaseType::Rail) {
-    // The rail on the floor under the trolley's path.
-    const Vec3 start = robot.base().rail_origin;
-    const double length = robot.base().rail_length;
-    boxes.push_back({{"center", triple(Vec3(start.x() + 0.5 * length, start.y(), 0.05))},
-                     {"size", triple(Vec3(length, 0.3, 0.1))},
-                     {"kind", "rail"}});
-  }
-  return {{"base", robot.base().name()}, {"links_by_row", poses}, {"structure", boxes}};
+  return {{"base", robots.front().base().name()}, {"aisles", robots.size()}, {"links_by_row", poses}, {"structure", boxes}};
 }
 
 
@@ -247,7 +262,7 @@ std::string viewerHtml(const ViewerInput& input) {
   if (!input.trajectory_csv.empty()) {
     data["trajectory"] = csvColumns(CsvTable::parse(input.trajectory_csv, input.trajectory_source), {"kind"});
   }
-  if (input.robot != nullptr) data["robot"] = robotData(*input.robot, data.value("trajectory", json::object()));
+  if (!input.robots.empty()) data["robot"] = robotData(input.robots, data.value("trajectory", json::object()));
   const std::filesystem::path three = threeJsDir();
   const std::string title = htmlEscape(input.title);
   std::string html = "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>" + title +

@@ -5,6 +5,8 @@
 #include "fruitcover/scene/ground_truth.hpp"
 #include "fruitcover/scene/scenarios.hpp"
 #include "fruitcover/sim/simulated_robot.hpp"
+#include "fruitcover/sim/trial.hpp"
+#include "fruitcover/planning/station_views.hpp"
 
 #include <gtest/gtest.h>
 
@@ -118,6 +120,61 @@ TEST(SimulatedRobot, RetreatRetracesTheWayTheArmCameThenPlansToTheStartPosture) 
   ASSERT_TRUE(planned.ok) << planned.failure;
   EXPECT_LT((robot.configuration() - p.model.base().start).cwiseAbs().maxCoeff(), 1e-9);
   EXPECT_TRUE(robot.cameraPose().isApprox(start, 1e-9));
+}
+
+// A row with a rail in each aisle: a view only the far aisle reaches is reached by changing
+// aisle, which costs exactly the transfer time on top of the arm's motions (as rail time); the
+// trolley then works from the far aisle, and a view neither aisle reaches is refused in place.
+TEST(SimulatedRobot, AViewOnlyTheFarAisleReachesCostsTheTransferTime) {
+  const scene::Scene scene = scene::builtInScenario("row-3-both");
+  TrialConfig requested;
+  requested.scene.scenario = "row-3-both";
+  requested.robot.transfer_time = 25.0;
+  const TrialConfig config = resolveTrialConfig(scene, requested);
+  ASSERT_EQ(config.robot.aisleCount(), 2);
+  ASSERT_TRUE(config.robot.far_rail_start);
+  // The far rail mirrors the near one across the plants' centre line.
+  const Aabb plants = scene.plantBounds();
+  EXPECT_NEAR(config.robot.rail_start->y() + config.robot.far_rail_start->y(), plants.min.y() + plants.max.y(), 1e-12);
+  const std::vector<robot::RobotModel> models = trialRobots(config);
+  ASSERT_EQ(models.size(), 2U);
+  SimulatedRobot robot(scene, models, trialWorkspaces(models), {}, 4, config.robot.transfer_time);
+  EXPECT_EQ(robot.aisles(), 2);
+  EXPECT_EQ(robot.aisle(), 0);
+
+  const Aabb region = samplingRegionFor(scene);
+  const planning::SweepPlannerParams views;
+  const Pose near = planning::stationViews(region, views, 0.4, 0.6, 0).front();
+  const Pose far = planning::stationViews(region, views, 0.4, 0.6, 1).front();
+  EXPECT_EQ(robot.transferSeconds(near), 0.0);
+  EXPECT_EQ(robot.transferSeconds(far), 25.0);
+
+  const planning::MotionResult there = robot.moveTo(near);
+  ASSERT_TRUE(there.ok) << there.failure;
+  EXPECT_EQ(there.transfer_s, 0.0);
+  const std::size_t before = robot.history().size();
+  const planning::MotionResult across = robot.moveTo(far);
+  ASSERT_TRUE(across.ok) << across.failure;
+  EXPECT_EQ(robot.aisle(), 1);
+  EXPECT_EQ(robot.transfers(), 1);
+  EXPECT_EQ(across.transfer_s, 25.0);
+  EXPECT_GE(across.base_s, 25.0);
+  // Folding where it stood and the motion in the far aisle: two motions beside the transfer.
+  ASSERT_EQ(robot.history().size(), before + 2);
+  const double arm_motions = robot.history()[before].trajectory.duration() + robot.history()[before + 1].trajectory.duration();
+  EXPECT_NEAR(across.duration_s, 25.0 + arm_motions, 1e-9);
+  EXPECT_TRUE(robot.cameraPose().isApprox(far, 1e-6));
+  EXPECT_EQ(robot.model().base().rail_aisle, 1);
+  // From the far aisle, the near view is the one across.
+  EXPECT_EQ(robot.transferSeconds(near), 25.0);
+  EXPECT_EQ(robot.transferSeconds(far), 0.0);
+
+  Pose out_of_reach = far;
+  out_of_reach.translation().z() = 5.0;
+  const planning::MotionResult refused = robot.moveTo(out_of_reach);
+  EXPECT_FALSE(refused.ok);
+  EXPECT_EQ(robot.aisle(), 1);
+  EXPECT_TRUE(robot.cameraPose().isApprox(far, 1e-6));
 }
 
 }  // namespace

@@ -27,7 +27,7 @@ struct StretchWork {
 class RowPlanner : public PlannerPolicy {
  public:
   PlannerStep step(PlannerCore& core, RobotInterface& robot, ObservationSource& cameras) override {
-    if (!stretches_) begin(core);
+    if (!stretches_) begin(core, robot);
     if (current_ && shouldLeave(core)) leave(core, leave_reason_);
     for (std::size_t tries = 0; tries <= stretches_->stretches().size(); ++tries) {
       if (!current_ && !enterNext(core, robot)) break;
@@ -48,10 +48,10 @@ class RowPlanner : public PlannerPolicy {
   }
 
  private:
-  void begin(PlannerCore& core) {
+  void begin(PlannerCore& core, const RobotInterface& robot) {
     const RowPlannerParams& p = core.params().row;
     p.validate("row planner parameters");
-    stretches_.emplace(*core.params().global.sampling_region, 1, p.stretches);
+    stretches_.emplace(*core.params().global.sampling_region, robot.aisles(), p.stretches);
     work_.resize(stretches_->stretches().size());
     total_worth_ = totalWorth();
   }
@@ -71,9 +71,16 @@ class RowPlanner : public PlannerPolicy {
   bool enterNext(PlannerCore& core, const RobotInterface& robot) {
     updateStretches(core);
     total_worth_ = totalWorth();
-    const std::size_t from = last_ ? *last_ : stretches_->stretchAt(0, robot.cameraPose().translation().x());
+    const std::size_t from = last_ ? *last_ : stretches_->stretchAt(robot.aisle(), robot.cameraPose().translation().x());
     std::optional<std::size_t> next = last_ ? stretches_->next(from) : std::optional<std::size_t>(from);
     if (next && !last_ && stretches_->stretches()[*next].estimate.worth <= 0.0) next = stretches_->next(from);
+    // A change of aisle that would leave less than its own time there is not made: the stretches
+    // over there are given up and the sweep goes on in this aisle.
+    while (next && !transferPays(core, robot, stretches_->stretches()[*next])) {
+      spdlog::debug("row: stretch {} given up: the change of aisle would not pay", *next);
+      stretches_->giveUp(*next);
+      next = stretches_->next(from);
+    }
     if (!next) return false;
     current_ = *next;
     stretches_->start(*current_);
@@ -83,7 +90,11 @@ class RowPlanner : public PlannerPolicy {
       w.views = stationViews(*core.params().global.sampling_region, core.params().sweep, s.x_min, s.x_max, s.aisle);
       w.views_made = true;
     }
+    // The stretch's window across the row (all of it from one aisle, the nearer half from either
+    // of two), the margin along it.
     Aabb focus = *core.params().global.sampling_region;
+    focus.min.y() = s.window.min.y();
+    focus.max.y() = s.window.max.y();
     focus.min.x() = s.x_min - core.params().row.focus_margin;
     focus.max.x() = s.x_max + core.params().row.focus_margin;
     core.setFocus(focus);
@@ -93,17 +104,61 @@ class RowPlanner : public PlannerPolicy {
     cover_gain_ = 0.0;
     local_rate_.reset();
     combined_ = CombinedSteps{};  // a new stretch: 3D Move to See's count starts again
-    // Pacing: this stretch's share of what is left, over the stretches not done from here on.
-    const auto& all = stretches_->stretches();
-    const auto left = std::count_if(all.begin() + static_cast<std::ptrdiff_t>(*current_), all.end(),
-                                    [](const Stretch& t) { return t.state != StretchState::Done; });
-    allowance_s_.reset();
-    if (const auto budget = core.planBudget()) {
-      allowance_s_ = core.params().row.pacing * std::max(0.0, *budget - used_s_) / static_cast<double>(std::max<long>(1, left));
-    }
+    allowance_s_ = allowance(core, robot);
     spdlog::debug("row: stretch {} ({:.2f}–{:.2f} m, worth {:.4f} m³) entered, allowance {:.1f} s", *current_, s.x_min,
                   s.x_max, s.estimate.worth, allowance_s_.value_or(-1.0));
     return true;
+  }
+
+  /// The plan duration of a change of aisle to `stretch` from the aisle the trolley is in (0 in
+  /// the same aisle).
+  double transferTo(const PlannerCore& core, const RobotInterface& robot, const Stretch& stretch) const {
+    if (stretch.aisle == robot.aisle()) return 0.0;
+    const std::vector<Pose> there =
+        stationViews(*core.params().global.sampling_region, core.params().sweep, stretch.x_min, stretch.x_max, stretch.aisle);
+    return there.empty() ? 0.0 : robot.transferSeconds(there.front());
+  }
+
+  /// A change of aisle to `stretch` is made only when the budget left after it is at least the
+  /// change's own time (always without a budget).
+  bool transferPays(const PlannerCore& core, const RobotInterface& robot, const Stretch& stretch) const {
+    const double transfer = transferTo(core, robot, stretch);
+    const auto budget = core.planBudget();
+    return transfer <= 0.0 || !budget || *budget - used_s_ - transfer >= transfer;
+  }
+
+  /// Pacing: the stretch in work's share of the budget left (none without a budget), over the
+  /// stretches not done from here on in its aisle and, weighted by far_aisle_share, in the other
+  /// when the other's share would at least pay for the change of aisle (which is not shared).
+  std::optional<double> allowance(const PlannerCore& core, const RobotInterface& robot) const {
+    const auto budget = core.planBudget();
+    if (!budget) return std::nullopt;
+    const auto& all = stretches_->stretches();
+    const Stretch& here = all[*current_];
+    double here_left = 0.0;
+    double other_left = 0.0;
+    std::optional<std::size_t> first_other;
+    for (std::size_t k = *current_; k < all.size(); ++k) {
+      if (all[k].state == StretchState::Done || all[k].state == StretchState::GivenUp) continue;
+      if (all[k].aisle == here.aisle) {
+        here_left += 1.0;
+      } else {
+        other_left += 1.0;
+        if (!first_other) first_other = k;
+      }
+    }
+    const RowPlannerParams& p = core.params().row;
+    const double left_s = std::max(0.0, *budget - used_s_ - transferTo(core, robot, here));
+    if (first_other) {
+      // The change of aisle still ahead is seen from the stretch's aisle: the trolley will be there.
+      const double later = here.aisle == robot.aisle() ? transferTo(core, robot, all[*first_other]) : 0.0;
+      const double weight = p.far_aisle_share * other_left;
+      const double shared = std::max(0.0, left_s - later);
+      if (shared * weight / (here_left + weight) >= later && here_left + weight > 0.0) {
+        return p.pacing * shared / (here_left + weight);
+      }
+    }
+    return p.pacing * left_s / std::max(1.0, here_left);
   }
 
   void leave(PlannerCore& core, const std::string& why) {
@@ -167,16 +222,19 @@ class RowPlanner : public PlannerPolicy {
 
   /// Books a step's plan duration and gain.
   void account(PlannerCore& core, const PlannerStep& out) {
-    const double seconds = std::max(out.motion.duration_s, 1e-3);
+    // A change of aisle is the sweep's cost, paid once on entering the far aisle, not the
+    // stretch's: neither its share of the budget nor its rate counts it.
+    const double in_stretch = std::max(0.0, out.motion.duration_s - out.motion.transfer_s);
+    const double seconds = std::max(in_stretch, 1e-3);
     used_s_ += out.motion.duration_s;
     updateStretches(core);
     const double worth = totalWorth();
     const double gain = std::max(0.0, total_worth_ - worth);
     total_worth_ = worth;
     if (!current_) return;
-    in_stretch_s_ += out.motion.duration_s;
+    in_stretch_s_ += in_stretch;
     if (covering_) {
-      cover_s_ += out.motion.duration_s;
+      cover_s_ += in_stretch;
       cover_gain_ += gain;
     } else {
       const double rate = gain / seconds;

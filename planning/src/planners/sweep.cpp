@@ -1,7 +1,8 @@
 // sweep: a row's no-planning baseline (issue 36). Fixed views at stations along the row, from the
 // plants' −y side (the rail's aisle): `levels` heights per station, a station every
 // `station_spacing` metres, visited in order along +x, bottom to top and top to bottom in turn so
-// that the arm never swings back across the row's height. A view the arm cannot reach is skipped;
+// that the arm never swings back across the row's height. With a rail in each aisle, then the
+// same from the +y side, back along −x: one change of aisle at the row's end. A view the arm cannot reach is skipped;
 // when every view has been visited the sweep is complete and the planner makes no more motions.
 
 #include "fruitcover/planning/planner_registry.hpp"
@@ -17,6 +18,10 @@ class SweepPlanner : public PlannerPolicy {
     if (views_.empty()) {
       const Aabb& region = *core.params().global.sampling_region;
       views_ = stationViews(region, core.params().sweep, region.min.x(), region.max.x());
+      if (robot.aisles() == 2) {
+        std::vector<Pose> back = stationViews(region, core.params().sweep, region.min.x(), region.max.x(), 1);
+        views_.insert(views_.end(), back.rbegin(), back.rend());
+      }
     }
     PlannerStep out;
     out.kind = ViewpointKind::Sweep;
@@ -52,7 +57,7 @@ class SweepPlanner : public PlannerPolicy {
 }  // namespace
 
 PlannerInfo sweepPlanner() {
-  return {"sweep", "a row's no-planning baseline: fixed views at stations along the row, from the −y aisle",
+  return {"sweep", "a row's no-planning baseline: fixed views at stations along the row, from the −y aisle (and back from the +y one)",
           {"global_planner", "sweep"}, false, [] { return std::make_unique<SweepPlanner>(); }};
 }
 

@@ -51,6 +51,9 @@ session::RunConfig readRunConfig(const SessionOptions& options) {
 robot::RobotModel robotModelFor(const session::RunConfig& config, const SessionOptions& options) {
   session::RobotConfig robot_config = config.robot;
   if (robot_config.base == "scene") robot_config.base = "static";
+  if (robot_config.aisleCount() > 1) {
+    throw InputError("planner session: robot.aisles: a ROS session drives one arm on one rail; expected 1, got 2");
+  }
   robot::BaseConfig base = robot_config.baseConfig("planner session");
   if (base.type == robot::BaseType::StaticPole) {
     base.world_from_base_link = poseFrom(options.world_from_base_link, "world_from_base_link");

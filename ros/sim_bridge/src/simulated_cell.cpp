@@ -89,6 +89,11 @@ namespace {
 sim::TrialConfig checkedConfig(const scene::Scene& scene, const sim::TrialConfig& requested) {
   sim::TrialConfig config = sim::resolveTrialConfig(scene, requested);
   sim::checkTrial(scene, config);
+  if (config.robot.aisleCount() > 1) {
+    throw InputError(fmt::format("{}: robot.aisles: the ROS simulator moves one arm on one rail; expected 1, got 2 "
+                                 "(a row-N-both scene: set robot.aisles: 1)",
+                                 scene.source));
+  }
   return config;
 }
 

@@ -46,8 +46,14 @@ struct TrialRecord {
   std::vector<double> phase_ms;
   std::string base;                ///< summary.json "base": static, gantry or rail
   double row_length_m = 0.0;       ///< summary.json "row_length_m" (0 for trials written before it)
-  /// Rail base: the trolley's travel along the rail (m, trajectory.csv's q1) against plan
-  /// duration, one point per motion; empty on other bases.
+  /// Rail base: the aisles the trolley worked in (summary.json's config, robot.aisles; 1 for
+  /// trials written before it) and the rail's length (robot.rail_length; 0 when not given).
+  int aisles = 1;
+  double rail_length_m = 0.0;
+  /// Rail base: the trolley's way along the sweep (m) against plan duration, one point per
+  /// motion: its travel along the rail (trajectory.csv's q1) in the first aisle, and with two
+  /// aisles the rail's length plus the way back up the second (2 × rail length − travel there);
+  /// empty on other bases.
   eval::Curve rail_travel;
   std::filesystem::path dir;
 };

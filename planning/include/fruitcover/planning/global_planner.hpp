@@ -185,13 +185,17 @@ class GlobalPlanner {
   const GlobalPlannerParams& params() const { return params_; }
 
   /// Limits every later step's frontiers (ROI and general, the persist stage's too) to `box`, a
-  /// row planner's stretch, so that a step's cost is bound by the box, not by the row; none: the
-  /// frontier window as configured.
+  /// row planner's stretch, so that a step's cost is bound by the box, not by the row, and its
+  /// views to those reached without a change of aisle; none: the frontier window as configured.
   void setFocus(std::optional<Aabb> box) { focus_ = box; }
   const std::optional<Aabb>& focus() const { return focus_; }
 
  private:
-  void score(std::vector<Viewpoint>& candidates, const GainEvaluator& gains, const Vec3& camera) const;
+  /// Metres of camera travel a second of a change of aisle weighs as in a candidate's cost: what
+  /// the rail trolley (1 m/s) drives in it.
+  static constexpr double kTransferMetresPerSecond = 1.0;
+
+  void score(std::vector<Viewpoint>& candidates, const GainEvaluator& gains, const RobotInterface& robot) const;
   /// Frontiers of the whole sampling region, whatever the window.
   Frontiers allFrontiers(const map::RoiMap& map) const;
   /// Sampling rounds on `frontiers`, each trying `pick(round's candidates)` best first while

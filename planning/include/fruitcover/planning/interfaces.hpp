@@ -22,6 +22,7 @@ struct MotionResult {
   /// Of duration_s, the time beyond what the arm's joints alone take: the rail or gantry moving
   /// (0 on a static base, and for a robot that does not tell them apart).
   double base_s = 0.0;
+  double transfer_s = 0.0;    ///< of base_s, a change of aisle's (0 unless the motion changed aisles)
   double joint_length = 0.0;  ///< L1 joint-space length (rad, plus m for a gantry)
   double planning_s = 0.0;    ///< wall time spent planning
   bool timed_out = false;     ///< the motion planner ran out of its time limit (no path found)
@@ -51,10 +52,19 @@ class RobotInterface {
   virtual bool inWorkspace(const Vec3& camera_position) const = 0;
   /// Some arm configuration within the limits puts the camera at `camera` (collisions not checked).
   virtual bool reachable(const Pose& camera) const = 0;
-  /// Plans a collision-free motion to `camera` and, when one exists, executes it.
+  /// Plans a collision-free motion to `camera` and, when one exists, executes it (changing aisles
+  /// when only the other aisle reaches it).
   virtual MotionResult moveTo(const Pose& camera) = 0;
   /// A short straight camera move to `camera` (3D Move to See), falling back to planning.
   virtual MotionResult moveStraight(const Pose& camera) = 0;
+  /// The aisles of the row the arm's trolley works in (2: a rail on each side of the row), and
+  /// the one it is in now (0: the plants' −y side, 1: the +y side). A robot that is not on a
+  /// rail has one.
+  virtual int aisles() const { return 1; }
+  virtual int aisle() const { return 0; }
+  /// Plan duration a motion to `camera` spends changing aisles (s): 0 when the arm reaches it
+  /// from the aisle it is in, or cannot reach it at all.
+  virtual double transferSeconds(const Pose& /*camera*/) const { return 0.0; }
   /// The map changed: motion planning must avoid its occupied voxels from now on.
   virtual void updateObstacles(const map::RoiMap& map) = 0;
   /// Plans a motion to a posture clear of the plants (the arm's start posture, e.g.) and executes

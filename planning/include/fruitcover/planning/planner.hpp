@@ -50,6 +50,12 @@ struct RowPlannerParams {
   /// A stretch may take at most this × its share of the budget left (the budget left over the
   /// stretches left, when it was entered); without a budget, no pacing.
   double pacing = 1.0;
+  /// With a rail in each aisle: a stretch still ahead in the other aisle counts as this many
+  /// stretches of the aisle in work in the pacing (the near aisle's views see into the far half
+  /// of the row already). The other aisle is planned for only when its share of the budget left
+  /// would be at least the change of aisle's own time, and entered only when what is left after
+  /// the change is.
+  double far_aisle_share = 0.5;
 
   template <class Archive>
   void serialize(Archive& a) {
@@ -61,6 +67,9 @@ struct RowPlannerParams {
     a.visit("move_on_ratio", move_on_ratio,
             "the stretch is left when its gain rate falls below this × the next stretch's expected rate", Range{0.0, 1e6});
     a.visit("pacing", pacing, "a stretch may take at most this × its share of the budget left", Range{0.01, 1e6});
+    a.visit("far_aisle_share", far_aisle_share,
+            "two aisles: a stretch ahead in the other aisle counts as this many of the aisle in work in the pacing",
+            Range{0.0, 100.0});
   }
   /// Throws InputError naming `what` and the field for values out of range.
   void validate(const std::string& what) const { stretches.validate(what); }

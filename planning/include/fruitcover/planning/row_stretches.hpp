@@ -22,6 +22,7 @@ enum class StretchState {
   Unseen,  ///< not worked on yet
   InWork,  ///< the stretch the local planner works on now
   Done,    ///< left: its rate fell below the next stretch's, its share of the budget was spent, or nothing was left to reach
+  GivenUp,  ///< never to be worked on: reaching it (a change of aisle) would not pay
 };
 
 std::string toString(StretchState state);
@@ -91,11 +92,14 @@ class RowStretches {
   void start(std::size_t index);
   /// Marks `index` as done.
   void finish(std::size_t index);
+  /// Marks `index` as given up: `next` never returns it again.
+  void giveUp(std::size_t index);
   /// The stretch in work, if any.
   std::optional<std::size_t> inWork() const;
 
   /// Where to go after `from`: the first stretch ahead in the sweep that is not done and promises
-  /// anything; one behind (or done) only when it promises revisit_ratio times as much as that one.
+  /// anything; one behind (or done) in `from`'s aisle only when it promises revisit_ratio times as
+  /// much as that one.
   /// When nothing ahead promises anything, the nearest behind (or done) that promises at least
   /// 1 / revisit_ratio of the best one: a pass back, not a zigzag. None when no stretch promises
   /// anything.

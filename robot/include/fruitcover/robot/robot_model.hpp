@@ -41,6 +41,10 @@ struct BaseConfig {
   /// `rail_length`, and its z is the arm base's height on the trolley.
   Vec3 rail_origin{-0.5, -0.6, 0.4};
   double rail_length = 7.0;               ///< m of travel
+  /// Which side of the row the rail runs on: 0, the aisle on the plants' −y side, the arm's start
+  /// posture facing +y; 1, the +y side, the trolley turned by π about z so that it faces −y.
+  /// The travel runs along world +x on both.
+  int rail_aisle = 0;
   /// A pipe-rail trolley drives at walking pace, far slower than the gantry's linear axes.
   double rail_max_velocity = 1.0;         ///< m/s
   double rail_max_acceleration = 1.0;     ///< m/s²
@@ -74,9 +78,10 @@ struct BaseConfig {
   static BaseConfig ceilingGantry();
   /// A rail along world +x from `origin` (base_link's position at travel 0, z = the arm base's
   /// height) for `length` m; the arm upright on its trolley, starting at 0.5 m of travel (or the
-  /// middle of a shorter rail) in the static pole's posture, which faces +y. Throws InputError
-  /// for a length that is not positive and finite or a height outside 0.1–2 m.
-  static BaseConfig rail(const Vec3& origin, double length);
+  /// middle of a shorter rail) in the static pole's posture, which faces +y (−y on `aisle` 1,
+  /// the trolley turned by π). Throws InputError for a length that is not positive and finite or
+  /// a height outside 0.1–2 m.
+  static BaseConfig rail(const Vec3& origin, double length, int aisle = 0);
   /// "static", "gantry" or "rail" (the default rail above); throws InputError naming `what`
   /// otherwise.
   static BaseConfig byName(const std::string& name, const std::string& what);

@@ -16,7 +16,8 @@
 namespace fruitcover::scene {
 
 /// Names of the built-in scenarios: paper-1, paper-2, paper-3 (and their -distractors variants),
-/// and the glasshouse rows row-12, row-48, row-120 (any row-N is built too).
+/// and the glasshouse rows row-12, row-48, row-120 and their -both forms (any row-N and row-N-both
+/// is built too).
 std::vector<std::string> scenarioNames();
 
 /// Distance between neighbouring plants of a row-N scenario (m): a high-wire tomato row's.
@@ -31,6 +32,7 @@ inline constexpr int kMaxRowPlants = 1000;
 ///   fruit-bearing and fruitless alternating like a checkerboard (42 fruits).
 /// - row-N: a glasshouse row for the rail base: N plants of 7 fruits each along world x,
 ///   kRowSpacing apart from x = 0, each turned by its own angle (7·N fruits; row-120 is 59.5 m).
+/// - row-N-both: the same row (the same plants for the same seed) with a rail in each aisle.
 /// Every plant has its own seed drawn from `seed`, so plants differ from each other.
 /// Throws InputError for an unknown name, listing the known ones.
 Scene builtInScenario(const std::string& name, std::uint64_t seed = 1);

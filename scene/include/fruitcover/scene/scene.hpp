@@ -64,6 +64,9 @@ struct Scene {
   std::string name;
   std::string source;  ///< file or scenario it came from
   BaseKind base = BaseKind::Unspecified;
+  /// Aisles a rail base runs in beside the plants: 1 (the −y side) or 2 (a rail on each side,
+  /// the `row-N-both` rows). A trial's robot.aisles overrides it.
+  int aisles = 1;
   Eigen::Vector3f background{0.7f, 0.7f, 0.7f};  ///< colour of rays that hit nothing
   Eigen::Vector3f ambient{0.4f, 0.4f, 0.4f};
   std::vector<Model> models;

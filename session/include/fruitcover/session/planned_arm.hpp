@@ -37,6 +37,21 @@ class PlannedArm : public planning::RobotInterface {
   /// executes the first one reached; refused when the arm is at all of them already.
   planning::MotionResult retreat() override;
 
+  /// Plans a collision-free motion from where the arm is to `camera` without carrying it out, so
+  /// that a caller can see it exists before committing to what comes before it (a change of aisle).
+  robot::MotionPlan planTo(const Pose& camera) { return planner_.planToCamera(configuration(), camera); }
+  /// Carries out `plan` (made by planTo from where the arm still is), kept as the way back.
+  planning::MotionResult carryOutPlan(const robot::MotionPlan& plan) { return carryOut(plan); }
+  /// Plans a motion to the configuration `goal` and carries it out (e.g. the trolley's travel
+  /// posture before it changes aisle); not kept as a way back.
+  planning::MotionResult moveToConfiguration(const robot::Configuration& goal) {
+    return carryOut(planner_.planToConfiguration(configuration(), goal), false);
+  }
+  /// The arm was set down elsewhere without a motion (a trolley put into another aisle): clears
+  /// the map's voxels around its new posture from the obstacles, as updateObstacles does, and
+  /// forgets the way it came.
+  void settledElsewhere();
+
   const robot::RobotModel& model() const { return model_; }
   /// Starts the motion planner's query sequence again from `seed` and forgets the way the arm
   /// came (a session reset: it then plans as a new arm would, from where it stands).

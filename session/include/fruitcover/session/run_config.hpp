@@ -27,6 +27,16 @@ struct RobotConfig {
   std::optional<Vec3> rail_start;
   std::optional<double> rail_length;  ///< m of travel; not set: the row's length plus 0.5 m at each end
   double rail_height = robot::kRailHeight;  ///< height of the arm base above the rail (m)
+  /// Rail base: the aisles the trolley works in, 1 (the rail above) or 2 (a second rail on the
+  /// row's other side, the trolley facing −y there). Not set: the scene's (row-N-both: 2).
+  std::optional<int> aisles;
+  /// Two aisles: where the far aisle's rail starts on the floor, running along +x like the first.
+  /// Not set: a trial lays it beside the plants' +y side, mirroring the first.
+  std::optional<Vec3> far_rail_start;
+  /// Two aisles: plan duration a change of aisle takes (s), beside the arm's own motions: the
+  /// trolley driven out of one aisle and into the other (at a real row's head end) — counted as
+  /// rail time.
+  double transfer_time = 30.0;
 
   template <class Archive>
   void serialize(Archive& a) {
@@ -39,11 +49,21 @@ struct RobotConfig {
     a.visit("rail_length", rail_length, "rail base: travel (m); ~ = the row's length plus 0.5 m at each end",
             Range{0.1, 1e4});
     a.visit("rail_height", rail_height, "rail base: height of the arm base above the rail (m)", Range{0.1, 2.0});
+    a.visit("aisles", aisles, "rail base: aisles the trolley works in, 1 or 2 (a rail on each side of the row); ~ = the scene's",
+            Range{1, 2});
+    a.visit("far_rail_start", far_rail_start,
+            "two aisles: the far aisle's rail start [x, y, z], running along +x; ~ = mirroring the first beside the plants");
+    a.visit("transfer_time", transfer_time, "two aisles: plan duration of a change of aisle (s), counted as rail time",
+            Range{0.0, 1e5});
   }
 
-  /// The base these settings describe, `base` being a base's name (not "scene"); a rail needs
-  /// rail_start and rail_length. Throws InputError naming `what` otherwise.
-  robot::BaseConfig baseConfig(const std::string& what) const;
+  /// The aisles these settings give the arm (1 unless a rail base has aisles: 2).
+  int aisleCount() const { return base == "rail" ? aisles.value_or(1) : 1; }
+
+  /// The base these settings describe in `aisle` (0, or 1 with two aisles), `base` being a base's
+  /// name (not "scene"); a rail needs rail_start and rail_length, its far aisle far_rail_start.
+  /// Throws InputError naming `what` otherwise.
+  robot::BaseConfig baseConfig(const std::string& what, int aisle = 0) const;
 };
 
 /// How long a session runs and what it keeps (the `trial` section).

@@ -81,8 +81,8 @@ class CoverageEnvironment {
   TrialConfig config_;
   scene::Scene scene_;
   scene::GroundTruth truth_;
-  robot::RobotModel model_;
-  robot::Workspace workspace_;
+  std::vector<robot::RobotModel> models_;  ///< the arm in each aisle
+  std::vector<robot::Workspace> workspaces_;
   std::string reward_metric_;
   std::uint64_t seed_ = 0;
   std::unique_ptr<TrialCell> cell_;             ///< the episode's arm, renderer, cameras and planner

@@ -118,6 +118,11 @@ std::string trialConfigYaml(const TrialConfig& config, bool comments = true);
 /// The robot a (resolved) configuration names: robot.arm on robot.base. InputError naming the field
 /// for an unknown name.
 robot::RobotModel trialRobot(const TrialConfig& config);
+/// The arm in each aisle a (resolved) configuration gives it: trialRobot, and with robot.aisles 2
+/// the same arm on the far aisle's rail (robot.far_rail_start), facing the row from there.
+std::vector<robot::RobotModel> trialRobots(const TrialConfig& config);
+/// The sampled camera workspace of each model (loaded from the cache, or computed and cached).
+std::vector<robot::Workspace> trialWorkspaces(const std::vector<robot::RobotModel>& models);
 
 /// Every check a trial makes of its resolved configuration before it starts (runTrial runs it;
 /// `run --check` too, so that --check passes exactly what the run accepts): the values against
@@ -133,7 +138,8 @@ struct TrialRow : outputs::StepValues {
   PhaseTimes times;               ///< wall time by phase since the previous row (timing.csv)
   eval::Metrics metrics;
   Pose camera = Pose::Identity();
-  robot::Configuration configuration;
+  robot::Configuration configuration;  ///< in the model of the aisle the trolley is in
+  int aisle = 0;                       ///< 0: the plants' −y side, 1: the +y side (two aisles)
   std::vector<std::uint8_t> view_png;  ///< the colour image here, PNG-encoded (when keep_views)
 };
 

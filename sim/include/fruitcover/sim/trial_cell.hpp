@@ -22,10 +22,10 @@ sensor::RenderOptions renderOptionsFor(const TrialConfig& config, std::uint64_t 
 /// The arm, renderer, cameras and planner of one trial or episode. Not movable: the cameras hold
 /// the renderer and the arm.
 struct TrialCell {
-  /// `config` resolved against `scene` (resolveTrialConfig); `model` and `workspace` are the arm
-  /// it names (trialRobot); every random choice flows from `seed`.
+  /// `config` resolved against `scene` (resolveTrialConfig); `models` and `workspaces` are the arm
+  /// in each aisle it names (trialRobots, trialWorkspaces); every random choice flows from `seed`.
   TrialCell(const scene::Scene& scene, const scene::GroundTruth& truth, const TrialConfig& config,
-            const robot::RobotModel& model, robot::Workspace workspace, std::uint64_t seed);
+            std::vector<robot::RobotModel> models, std::vector<robot::Workspace> workspaces, std::uint64_t seed);
   TrialCell(const TrialCell&) = delete;
   TrialCell& operator=(const TrialCell&) = delete;
 

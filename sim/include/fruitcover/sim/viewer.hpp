@@ -28,9 +28,11 @@ struct ViewerInput {
   /// The row after which each voxel was first occupied (TrialResult::voxel_first_row): the slider
   /// then shows the map as it grew; without it the final map stays up.
   const std::unordered_map<std::uint64_t, int>* voxel_first_row = nullptr;
-  /// The robot, to draw its base (pole or gantry travel) and the arm's link capsules (the collision
-  /// model the planner checks) at each trajectory row's configuration (the q columns).
-  const robot::RobotModel* robot = nullptr;
+  /// The robot in each aisle (one, unless its rail runs in both), to draw its base (pole, gantry
+  /// travel or rails) and the arm's link capsules (the collision model the planner checks) at each
+  /// trajectory row's configuration (the q columns, in the model of the row's aisle column).
+  /// Empty: no robot drawn.
+  std::vector<robot::RobotModel> robots;
   std::string metrics_source = "metrics.csv";       ///< names metrics_csv in errors (its path)
   std::string trajectory_source = "trajectory.csv";  ///< names trajectory_csv in errors
 };
