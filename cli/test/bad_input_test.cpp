@@ -515,6 +515,18 @@ TEST_F(BadInput, RowPlannerValuesAreChecked) {
   EXPECT_EQ(ok.status, 0) << ok.output;
 }
 
+// VMP's values (issue 36): view distances that do not fit together, target shares over 1, the
+// planner on a base without a rail.
+TEST_F(BadInput, VmpValuesAreChecked) {
+  expectRefused("run --check --scenario row-12 --planner vmp --set vmp.min_view_distance=0.8",
+                {"vmp", "min_view_distance", "max_view_distance"});
+  expectRefused("run --check --scenario row-12 --planner vmp --set vmp.roi_share=0.9", {"roi_share + occupied_share"});
+  expectRefused("run --check --scenario row-12 --planner vmp --set vmp.segment_length=0", {"vmp.segment_length"});
+  expectRefused("run --check --scenario row-12 --planner vmp --base gantry", {"robot.base", "the vmp planner plans along a rail"});
+  const Result ok = run("run --check --scenario row-12 --planner vmp");
+  EXPECT_EQ(ok.status, 0) << ok.output;
+}
+
 // Both aisles (issue 36): a transfer time < 0, two aisles on a base without a rail, a far rail far
 // from the plants.
 TEST_F(BadInput, BothAislesValuesAreChecked) {

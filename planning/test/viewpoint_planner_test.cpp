@@ -395,9 +395,81 @@ TEST(ViewpointPlanner, RowPlannerOnBothAislesChangesAisleOnceWhenItPays) {
   EXPECT_TRUE(near.far.empty());
 }
 
+// VMP (from its paper): the row in segments along +x, each worked for its time (here the
+// budget's share) with views of its graph — each 0.3–0.6 m from a target in the segment, looking
+// at it — so the camera stays by the segment in work; every fruit gets mapped.
+TEST(ViewpointPlanner, VmpWorksTheRowSegmentBySegmentFromItsViewGraph) {
+  const scene::Scene s = fruitRow();
+  const sensor::Renderer renderer(s, scene::extractGroundTruth(s));
+  PlannerParams params;
+  params.global.sampling_region = Aabb{Vec3(0.0, 0.3, 0.8), Vec3(2.0, 0.5, 1.2)};
+  params.vmp.segment_length = 0.5;  // four segments
+  TeleportRobot robot(lookAtPose(Vec3(0.0, -0.1, 1.0), Vec3(0.0, 0.4, 1.0)), Aabb{Vec3(-0.5, -0.6, 0.5), Vec3(2.5, 0.6, 1.6)});
+  RenderingCameras cameras(renderer, robot);
+  ViewpointPlanner planner("vmp", params, sensor::CameraIntrinsics::paperCamera(), sensor::CameraArray::paperLayout(), 1);
+  const double budget = 8.0;  // 2 s a segment
+  planner.setPlanBudget(budget);
+  planner.start(robot, cameras);
+  double used = 0.0;
+  int segment = 0;
+  std::vector<int> segments;
+  for (int i = 0; i < 200 && used < budget; ++i) {
+    const PlannerStep step = planner.step(robot, cameras);
+    if (!step.moved) continue;
+    EXPECT_NE(step.message.find("vmp: segment"), std::string::npos) << step.message;
+    // The segment named in the message, and the camera by it (a view stands ≤ 0.6 m from a
+    // target inside it).
+    segment = std::stoi(step.message.substr(step.message.find("segment ") + 8));
+    const double x = robot.cameraPose().translation().x();
+    EXPECT_GE(x, 0.5 * segment - 0.6) << step.message;
+    EXPECT_LE(x, 0.5 * (segment + 1) + 0.6) << step.message;
+    if (segments.empty() || segments.back() != segment) segments.push_back(segment);
+    used += step.motion.duration_s;
+  }
+  EXPECT_EQ(segments, (std::vector<int>{0, 1, 2, 3})) << "in order, each once";
+  int mapped = 0;
+  for (const scene::Model& fruit : s.models) {
+    const Vec3 c = fruit.world_from_model.translation();
+    const Aabb around{c - Vec3::Constant(0.05), c + Vec3::Constant(0.05)};
+    bool found = false;
+    for (const map::Key& key : planner.map().roiVoxels()) found = found || around.contains(planner.map().centerOf(key));
+    mapped += found ? 1 : 0;
+  }
+  EXPECT_EQ(mapped, 8);
+}
+
+// VMP on both aisles flips to the row's other side within each segment, the side it ended on
+// first in the next: one change of aisle per segment after the first.
+TEST(ViewpointPlanner, VmpFlipsToTheOtherSideInEachSegment) {
+  const scene::Scene s = fruitRow();
+  const sensor::Renderer renderer(s, scene::extractGroundTruth(s));
+  PlannerParams params;
+  params.global.sampling_region = Aabb{Vec3(0.0, 0.3, 0.8), Vec3(2.0, 0.5, 1.2)};
+  params.vmp.segment_length = 1.0;  // two segments, four segment sides
+  TwoAisleTeleportRobot robot(lookAtPose(Vec3(0.0, -0.1, 1.0), Vec3(0.0, 0.4, 1.0)),
+                              Aabb{Vec3(-0.5, -0.6, 0.5), Vec3(2.5, 1.4, 1.6)});
+  robot.transfer = 0.5;
+  RenderingCameras cameras(renderer, robot);
+  ViewpointPlanner planner("vmp", params, sensor::CameraIntrinsics::paperCamera(), sensor::CameraArray::paperLayout(), 1);
+  const double budget = 10.0;
+  planner.setPlanBudget(budget);
+  planner.start(robot, cameras);
+  double used = 0.0;
+  std::vector<std::pair<int, int>> sides;  // (segment, aisle) in the order worked
+  for (int i = 0; i < 200 && used < budget; ++i) {
+    const PlannerStep step = planner.step(robot, cameras);
+    if (!step.moved) continue;
+    used += step.motion.duration_s;
+    const std::pair<int, int> here{static_cast<int>(robot.cameraPose().translation().x() >= 1.0), robot.aisle()};
+    if (sides.empty() || sides.back() != here) sides.push_back(here);
+  }
+  EXPECT_EQ(sides, (std::vector<std::pair<int, int>>{{0, 0}, {0, 1}, {1, 1}, {1, 0}}));
+}
+
 TEST(PlannerRegistry, EveryPlannerIsRegisteredOnceAndNamesAreChecked) {
-  EXPECT_EQ(plannerNames(), (std::vector<std::string>{"combined", "global", "random", "m2s", "sweep", "row"}));
+  EXPECT_EQ(plannerNames(), (std::vector<std::string>{"combined", "global", "random", "m2s", "sweep", "row", "vmp"}));
   EXPECT_TRUE(findPlanner("row", "--planner").needs_rail);
+  EXPECT_TRUE(findPlanner("vmp", "--planner").needs_rail);
   EXPECT_FALSE(findPlanner("sweep", "--planner").needs_rail);
   EXPECT_EQ(findPlanner("m2s", "--planner").name, "m2s");
   EXPECT_TRUE(findPlanner("combined", "--planner").uses_camera_array);
@@ -411,7 +483,7 @@ TEST(PlannerRegistry, EveryPlannerIsRegisteredOnceAndNamesAreChecked) {
     findPlanner("greedy", "--planner");
     FAIL() << "an unknown planner was accepted";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("--planner: expected one of combined, global, random, m2s, sweep, row, got 'greedy'"),
+    EXPECT_NE(std::string(e.what()).find("--planner: expected one of combined, global, random, m2s, sweep, row, vmp, got 'greedy'"),
               std::string::npos)
         << e.what();
   }

@@ -38,6 +38,7 @@ void RunConfig::validate(const std::string& source) const {
   planner.move_to_see.detector.validate(fmt::format("{}: move_to_see.detector", source));
   planner.global.validate(fmt::format("{}: global_planner", source));
   planner.row.validate(fmt::format("{}: row", source));
+  planner.vmp.validate(fmt::format("{}: vmp", source));
 }
 
 }  // namespace fruitcover::session

@@ -75,6 +75,56 @@ struct RowPlannerParams {
   void validate(const std::string& what) const { stretches.validate(what); }
 };
 
+/// Parameters of the VMP peer (issue 36; Zaenker et al., IROS 2023, "Graph-based view motion
+/// planning for fruit detection", written here from its paper's description: docs/row_planning.md
+/// says what was simplified).
+struct VmpPlannerParams {
+  double segment_length = 1.0;  ///< m of row per segment (VMP plans 1 m segments on a trolley)
+  double segment_time = 60.0;   ///< plan duration per segment and side (s): VMP's 60 s, or less when the budget is shorter
+  /// Both aisles: each segment from both sides (VMP's flip to the row's other side), the second
+  /// side first on every other segment; false: down one aisle and back up the other.
+  bool flip_sides = true;
+  int samples_per_step = 30;       ///< views sampled into the graph per step
+  double roi_share = 0.5;          ///< share of targets on ROI frontiers (VMP: 0.5)
+  double occupied_share = 0.3;     ///< share on occupied-space frontiers (VMP: 0.3); the rest in unknown space
+  double min_view_distance = 0.3;  ///< m from the target (VMP: 0.3–0.6)
+  double max_view_distance = 0.6;
+  double similar_distance = 0.1;   ///< a view this close to one in the graph …
+  double similar_angle = 0.35;     ///< … and turned less than this (rad) is dropped as too similar
+  int neighbours = 5;              ///< edges to the k nearest views (VMP: k = 5)
+  int max_nodes = 120;             ///< views kept in the segment's graph (the least promising go first)
+  int max_expansions = 200;        ///< best-first search: paths expanded per step
+  int max_path_views = 4;          ///< views on a searched path
+  int gain_rays_x = 8;             ///< rays across the image per view, for the unknown cells it sees
+  int gain_rays_y = 6;
+  double gain_range = 1.0;         ///< m along each ray
+
+  template <class Archive>
+  void serialize(Archive& a) {
+    a.visit("segment_length", segment_length, "metres of row per segment", Range{0.05, 1000.0});
+    a.visit("segment_time", segment_time, "plan duration per segment and side (s), or less when the budget is shorter",
+            Range{0.1, 1e6});
+    a.visit("flip_sides", flip_sides, "both aisles: each segment from both sides (VMP's); false: one aisle down, the other back");
+    a.visit("samples_per_step", samples_per_step, "views sampled into the graph per step", Range{1, 10000});
+    a.visit("roi_share", roi_share, "share of sampled targets on ROI frontiers", Range{0.0, 1.0});
+    a.visit("occupied_share", occupied_share, "share of sampled targets on occupied-space frontiers (the rest: unknown space)",
+            Range{0.0, 1.0});
+    a.visit("min_view_distance", min_view_distance, "nearest a view stands to its target (m)", Range{0.01, 10.0});
+    a.visit("max_view_distance", max_view_distance, "farthest a view stands from its target (m)", Range{0.01, 10.0});
+    a.visit("similar_distance", similar_distance, "a new view this close (m) to one in the graph …", Range{0.0, 10.0});
+    a.visit("similar_angle", similar_angle, "… and turned less than this (rad) is dropped as too similar", Range{0.0, 3.2});
+    a.visit("neighbours", neighbours, "edges from a view to its k nearest", Range{1, 100});
+    a.visit("max_nodes", max_nodes, "views kept in a segment's graph", Range{2, 100000});
+    a.visit("max_expansions", max_expansions, "paths the best-first search expands per step", Range{1, 1000000});
+    a.visit("max_path_views", max_path_views, "views on a searched path", Range{1, 100});
+    a.visit("gain_rays_x", gain_rays_x, "rays across a view's image for the unknown cells it sees", Range{1, 1000});
+    a.visit("gain_rays_y", gain_rays_y, "rays down a view's image", Range{1, 1000});
+    a.visit("gain_range", gain_range, "metres along each of a view's rays", Range{0.01, 100.0});
+  }
+  /// Throws InputError naming `what` and the field for values that do not fit together.
+  void validate(const std::string& what) const;
+};
+
 /// Everything a planner is configured by, one parameter set per section of a trial configuration.
 struct PlannerParams {
   GlobalPlannerParams global;
@@ -89,6 +139,7 @@ struct PlannerParams {
   RandomPlannerParams random;
   SweepPlannerParams sweep;
   RowPlannerParams row;
+  VmpPlannerParams vmp;
 };
 
 /// What one planner step executed (or why nothing).

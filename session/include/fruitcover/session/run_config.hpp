@@ -120,6 +120,7 @@ struct RunConfig {
     a.visit("random", planner.random, "the random baseline planner");
     a.visit("sweep", planner.sweep, "the fixed sweep, a row's no-planning baseline (its stations are the row planner's too)");
     a.visit("row", planner.row, "the row planner: its stretches, when it leaves one and its pacing");
+    a.visit("vmp", planner.vmp, "the VMP peer: its segments, view graph and search");
   }
 
   /// Checks the values that must fit together (each section's validate); throws InputError naming
