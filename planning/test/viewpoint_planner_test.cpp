@@ -189,6 +189,19 @@ scene::Scene fruitRow() {
   return s;
 }
 
+// How many of the scene's fruits the map holds ROI voxels next to (within 5 cm of its centre).
+int fruitsMapped(const scene::Scene& s, const ViewpointPlanner& planner) {
+  int mapped = 0;
+  for (const scene::Model& fruit : s.models) {
+    const Vec3 c = fruit.world_from_model.translation();
+    const Aabb around{c - Vec3::Constant(0.05), c + Vec3::Constant(0.05)};
+    bool found = false;
+    for (const map::Key& key : planner.map().roiVoxels()) found = found || around.contains(planner.map().centerOf(key));
+    mapped += found ? 1 : 0;
+  }
+  return mapped;
+}
+
 // The row planner works the row stretch by stretch along +x: each stretch's station views first
 // (those that still see something), then the local planner until the stretch is left, by its
 // pacing (its share of the budget left is spent) or by its rate (it falls below what the next
@@ -243,16 +256,7 @@ TEST_P(RowPlannerRules, WorkTheRowStretchByStretchWithinTheBudget) {
     stretches_seen.insert(std::clamp(static_cast<int>(x / 0.5), 0, 3));
   }
   EXPECT_EQ(stretches_seen, (std::set<int>{0, 1, 2, 3})) << GetParam().name;
-  // Every fruit is mapped: the map holds ROI voxels next to each of the eight.
-  int mapped = 0;
-  for (const scene::Model& fruit : s.models) {
-    const Vec3 c = fruit.world_from_model.translation();
-    const Aabb around{c - Vec3::Constant(0.05), c + Vec3::Constant(0.05)};
-    bool found = false;
-    for (const map::Key& key : planner.map().roiVoxels()) found = found || around.contains(planner.map().centerOf(key));
-    mapped += found ? 1 : 0;
-  }
-  EXPECT_EQ(mapped, 8) << GetParam().name;
+  EXPECT_EQ(fruitsMapped(s, planner), 8) << GetParam().name;
 }
 
 INSTANTIATE_TEST_SUITE_P(Rules, RowPlannerRules,
@@ -427,15 +431,7 @@ TEST(ViewpointPlanner, VmpWorksTheRowSegmentBySegmentFromItsViewGraph) {
     used += step.motion.duration_s;
   }
   EXPECT_EQ(segments, (std::vector<int>{0, 1, 2, 3})) << "in order, each once";
-  int mapped = 0;
-  for (const scene::Model& fruit : s.models) {
-    const Vec3 c = fruit.world_from_model.translation();
-    const Aabb around{c - Vec3::Constant(0.05), c + Vec3::Constant(0.05)};
-    bool found = false;
-    for (const map::Key& key : planner.map().roiVoxels()) found = found || around.contains(planner.map().centerOf(key));
-    mapped += found ? 1 : 0;
-  }
-  EXPECT_EQ(mapped, 8);
+  EXPECT_EQ(fruitsMapped(s, planner), 8);
 }
 
 // VMP on both aisles flips to the row's other side within each segment, the side it ended on
