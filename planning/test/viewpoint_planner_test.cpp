@@ -387,12 +387,12 @@ AisleRun rowOnBothAisles(double budget) {
 }
 
 TEST(ViewpointPlanner, RowPlannerOnBothAislesChangesAisleOnceWhenItPays) {
-  // 20 s: 17 s once the change is paid, a third of it (two far stretches' weight against four
-  // near ones) for the far aisle: more than the 3 s change.
+  // 20 s: 17 s once the change is paid, half of it (four far stretches against four near ones,
+  // far_aisle_share 1) for the far aisle: more than the 3 s change.
   const AisleRun both = rowOnBothAisles(20.0);
   EXPECT_EQ(both.changes, 1);
   EXPECT_EQ(both.far, (std::set<int>{0, 1, 2, 3}));
-  // 6 s: the far aisle's third of 3 s would not pay for its change.
+  // 6 s: the far aisle's half of 3 s would not pay for its change.
   const AisleRun near = rowOnBothAisles(6.0);
   EXPECT_EQ(near.changes, 0);
   EXPECT_EQ(near.near, (std::set<int>{0, 1, 2, 3}));

@@ -51,11 +51,12 @@ struct RowPlannerParams {
   /// stretches left, when it was entered); without a budget, no pacing.
   double pacing = 1.0;
   /// With a rail in each aisle: a stretch still ahead in the other aisle counts as this many
-  /// stretches of the aisle in work in the pacing (the near aisle's views see into the far half
-  /// of the row already). The other aisle is planned for only when its share of the budget left
-  /// would be at least the change of aisle's own time, and entered only when what is left after
-  /// the change is.
-  double far_aisle_share = 0.5;
+  /// stretches of the aisle in work in the pacing. The other aisle is planned for only when its
+  /// share of the budget left would be at least the change of aisle's own time, and entered only
+  /// when what is left after the change is. 1 was measured best of 0.25, 0.5 and 1 on row-12-both
+  /// at 30 s/m (docs/results/README.md): the far aisle's station views add what the near aisle's
+  /// do not see of the far half.
+  double far_aisle_share = 1.0;
 
   template <class Archive>
   void serialize(Archive& a) {
