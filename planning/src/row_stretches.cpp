@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <tuple>
 #include <cmath>
 
 namespace fruitcover::planning {
@@ -158,13 +159,16 @@ std::optional<std::size_t> RowStretches::next(std::size_t from) const {
   if (!ahead && behind) {
     // Nothing left ahead: back along the sweep, the nearest first of those that promise at least
     // 1 / revisit_ratio of the best one, so that going back is one more pass and not a zigzag
-    // between the stretches that promise most.
+    // between the stretches that promise most; in the aisle the sweep is in first, so that the
+    // trolley changes aisle for a pass back only once this aisle has nothing left.
     const double enough = stretches_[*behind].estimate.worth / params_.revisit_ratio;
-    const auto distance = [&](std::size_t k) { return k > from ? k - from : from - k; };
+    const auto rank = [&](std::size_t k) {
+      return std::tuple(stretches_[k].aisle != stretches_[from].aisle, k > from ? k - from : from - k, k);
+    };
     for (std::size_t k = 0; k < stretches_.size(); ++k) {
       const bool back = k <= from || stretches_[k].state == StretchState::Done;
       if (!back || k == from || stretches_[k].state == StretchState::GivenUp || stretches_[k].estimate.worth < enough) continue;
-      if (distance(k) < distance(*behind) || (distance(k) == distance(*behind) && k < *behind)) behind = k;
+      if (rank(k) < rank(*behind)) behind = k;
     }
     return behind;
   }

@@ -208,9 +208,14 @@ TEST(RowStretches, NoDrivingBackAcrossAislesAndGivenUpStretchesStayGivenUp) {
   EXPECT_EQ(stretches.stretches()[4].state, StretchState::GivenUp);
   EXPECT_EQ(toString(StretchState::GivenUp), "given up");
   // Nothing ahead: a pass back, over the given-up one, to the nearest that promises enough (5;
-  // 6 promises a tenth of the best).
+  // 6 promises a tenth of the best) in this aisle before any in the other.
   for (std::size_t k = 6; k < stretches.stretches().size(); ++k) stretches.finish(k);
   EXPECT_EQ(stretches.next(7), 5U);
+  stretches.giveUp(5);
+  EXPECT_EQ(stretches.next(7), 3U) << "this aisle has nothing left that promises enough";
+  // From stretch 4 (the second aisle's first), its own aisle's 7 comes before the first aisle's 3,
+  // nearer in the sweep but a change of aisle away.
+  EXPECT_EQ(stretches.next(4), 7U);
 }
 
 TEST(RowStretches, BadParametersAndRowsAreRefused) {

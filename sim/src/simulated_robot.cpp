@@ -72,9 +72,10 @@ double SimulatedRobot::transferSeconds(const Pose& camera) const {
 }
 
 planning::MotionResult SimulatedRobot::moveTo(const Pose& camera) {
-  if (arms_.size() == 1 || (active().inWorkspace(camera.translation()) && active().reachable(camera))) {
-    return active().moveTo(camera);
-  }
+  // As transferSeconds tells the planners: the aisle the trolley is in takes every view in its
+  // workspace (its own refusal when IK or the motion planner finds none), the other only views
+  // outside it.
+  if (arms_.size() == 1 || active().inWorkspace(camera.translation())) return active().moveTo(camera);
   const std::size_t other = 1 - active_;
   if (!arms_[other]->inWorkspace(camera.translation()) || !arms_[other]->reachable(camera)) {
     return active().moveTo(camera);  // neither aisle reaches it: the aisle's own refusal

@@ -101,8 +101,8 @@ class RowStretches {
   /// anything; one behind (or done) in `from`'s aisle only when it promises revisit_ratio times as
   /// much as that one.
   /// When nothing ahead promises anything, the nearest behind (or done) that promises at least
-  /// 1 / revisit_ratio of the best one: a pass back, not a zigzag. None when no stretch promises
-  /// anything.
+  /// 1 / revisit_ratio of the best one, in `from`'s aisle first: a pass back, not a zigzag. None
+  /// when no stretch promises anything.
   std::optional<std::size_t> next(std::size_t from) const;
 
   const RowStretchParams& params() const { return params_; }

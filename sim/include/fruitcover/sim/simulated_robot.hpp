@@ -50,8 +50,8 @@ class SimulatedArm : public session::PlannedArm {
 };
 
 /// The simulated robot: one arm on its base, or on a row with a rail in each aisle, one trolley
-/// that works in one aisle at a time. A view only the other aisle reaches is reached by changing
-/// aisles: the arm folds to its start posture where it stands, the trolley changes aisle (the
+/// that works in one aisle at a time. A view outside the workspace of the aisle it is in that the
+/// other aisle reaches is reached by changing aisles: the arm folds to its start posture where it stands, the trolley changes aisle (the
 /// transfer time, counted as rail time) and is set down at the same travel in the other aisle in
 /// the start posture there, and the arm moves to the view. The motion there is planned before the
 /// trolley leaves, so a refused change of aisle leaves the arm where it was.

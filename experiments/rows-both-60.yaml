@@ -1,0 +1,13 @@
+# Both aisles with plenty of time (issue 36): the row planner, the fixed sweep, the combined
+# planner and VMP on row-12-both at 60 s of plan duration per metre, 5 trials each;
+# experiments/rows-both-60-48.yaml has row-48-both.
+#   build/cli/fruitcover experiment experiments/rows-both-60.yaml
+#   build/cli/fruitcover experiment experiments/rows-both-60-48.yaml
+#   build/cli/fruitcover report out/rows-both-60 out/rows-both-60-48 --out docs/results/rows-both-60
+scenarios: [row-12-both]
+planners: [row, sweep, combined, vmp]
+trials: 5
+seed: 1
+budget_per_metre: 60
+jobs: 1
+out: ../out/rows-both-60
