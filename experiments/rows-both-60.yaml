@@ -9,5 +9,5 @@ planners: [row, sweep, combined, vmp]
 trials: 5
 seed: 1
 budget_per_metre: 60
-jobs: 1
+jobs: 2
 out: ../out/rows-both-60

@@ -11,5 +11,5 @@ planners:
 trials: 5
 seed: 1
 budget_per_metre: 30
-jobs: 1
+jobs: 2
 out: ../out/rows-both-far-share

@@ -7,5 +7,5 @@ planners: [vmp]
 trials: 5
 seed: 1
 budget_per_metre: 30
-jobs: 1
+jobs: 2
 out: ../out/rows-both-vmp

@@ -63,7 +63,10 @@ bool SimulatedRobot::inWorkspace(const Vec3& camera_position) const {
 }
 
 bool SimulatedRobot::reachable(const Pose& camera) const {
-  return std::any_of(arms_.begin(), arms_.end(), [&](const auto& arm) { return arm->reachable(camera); });
+  // The aisle moveTo would take it from.
+  if (arms_.size() == 1 || active().inWorkspace(camera.translation())) return active().reachable(camera);
+  const SimulatedArm& other = *arms_[1 - active_];
+  return other.inWorkspace(camera.translation()) && other.reachable(camera);
 }
 
 double SimulatedRobot::transferSeconds(const Pose& camera) const {
