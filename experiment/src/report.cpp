@@ -589,7 +589,10 @@ BandFigure sweepFigure(const std::string& scenario, const std::map<std::string, 
   double y_max = 1.0;
   for (const auto& [_, list] : by_planner) {
     for (const TrialRecord* t : list) {
-      if (t->aisles == 2) figure.y_label = "trolley's way along the sweep (m; past the rail's length: back up the far aisle)";
+      if (t->aisles == 2) {
+        figure.title = fmt::format("{}: the trolley down and back (first trial of each planner)", scenario);
+        figure.y_label = "way along the sweep (m)";
+      }
       budget = std::max(budget, t->budget_s);
       for (const double v : t->rail_travel.values) y_max = std::max(y_max, v);
     }
