@@ -8,10 +8,12 @@
 #include <array>
 #include <cmath>
 #include <cstring>
+#include <cstdint>
 #include <deque>
 #include <mutex>
 #include <numeric>
 #include <set>
+#include <tuple>
 #include <unordered_set>
 
 namespace fruitcover::fruits {
@@ -111,8 +113,23 @@ struct FruitInstanceTracker::FitMemo {
   };
   using Table = std::unordered_map<std::uint64_t, std::vector<Entry>>;
   std::mutex mutex;
-  Table current;   ///< fits used since instances() last started
-  Table previous;  ///< fits the call before used
+  /// Fits used in this generation and in the one before. A generation ends when it holds
+  /// kGenerationPoints points, not with every call: the fits of a group looked up whole
+  /// (GroupMemo) are not asked for while it stays unchanged, and are wanted again when it changes.
+  Table current;
+  Table previous;
+  std::size_t current_points = 0;
+  static constexpr std::size_t kGenerationPoints = 1'000'000;  // ~50 MB of points and fits at most
+  void add(std::uint64_t key, Entry entry) {
+    current_points += entry.points.size();
+    current[key].push_back(std::move(entry));
+  }
+  void startCall() {
+    if (current_points < kGenerationPoints) return;
+    previous = std::move(current);
+    current.clear();
+    current_points = 0;
+  }
 
   static std::array<double, 9> paramsOf(const ShapeFitParams& p) {
     return {p.axis_prior, p.exponent_prior, p.size_prior, p.typical_axis, p.min_axis,
@@ -142,7 +159,162 @@ struct FruitInstanceTracker::FitMemo {
   }
 };
 
-FruitInstanceTracker::FruitInstanceTracker(InstanceParams params) : params_(params), memo_(std::make_shared<FitMemo>()) {}
+struct FruitInstanceTracker::GroupMemo {
+  /// Everything resolveGroup reads of a group, in the group's order.
+  struct Input {
+    std::vector<int> labels;
+    std::vector<std::vector<Key>> members;
+    std::vector<std::vector<Vec3>> points;
+    std::vector<Vec3> view_sums;
+    std::vector<std::pair<int, int>> separate;  ///< label pairs of the group seen apart
+    std::array<double, 9> params{};
+    std::uint64_t hash = 0;
+    bool operator==(const Input& o) const {
+      return hash == o.hash && labels == o.labels && params == o.params && separate == o.separate &&
+             view_sums == o.view_sums && members == o.members && points == o.points;
+    }
+  };
+  using Table = std::unordered_map<std::uint64_t, std::vector<std::pair<Input, std::shared_ptr<const GroupResult>>>>;
+  std::mutex mutex;
+  Table current;   ///< groups used since instances() last started
+  Table previous;  ///< groups the call before used
+
+  static Input inputOf(const std::vector<Candidate>& candidates, const std::vector<std::size_t>& group,
+                       const SeparateVotes& separate, const ShapeFitParams& fit) {
+    Input in;
+    std::uint64_t h = 1469598103934665603ULL;  // FNV-1a over the values
+    const auto mix = [&h](std::uint64_t bits) { h = (h ^ bits) * 1099511628211ULL; };
+    const auto mixDouble = [&mix](double v) {
+      std::uint64_t bits = 0;
+      std::memcpy(&bits, &v, sizeof bits);
+      mix(bits);
+    };
+    for (const std::size_t i : group) {
+      const Candidate& c = candidates[i];
+      in.labels.push_back(c.label);
+      in.members.push_back(c.members);
+      in.points.push_back(c.points);
+      in.view_sums.push_back(c.view_sum);
+      mix(static_cast<std::uint64_t>(c.label));
+      for (const Key& k : c.members) mix((std::uint64_t{k[0]} << 32) | (std::uint64_t{k[1]} << 16) | k[2]);
+      for (const Vec3& p : c.points) { mixDouble(p.x()); mixDouble(p.y()); mixDouble(p.z()); }
+      mixDouble(c.view_sum.x()); mixDouble(c.view_sum.y()); mixDouble(c.view_sum.z());
+    }
+    std::vector<int> labels = in.labels;
+    std::sort(labels.begin(), labels.end());
+    labels.erase(std::unique(labels.begin(), labels.end()), labels.end());
+    for (std::size_t a = 0; a < labels.size(); ++a) {
+      for (std::size_t b = a + 1; b < labels.size(); ++b) {
+        if (labels[a] != 0 && separate.count({labels[a], labels[b]}) > 0) {
+          in.separate.emplace_back(labels[a], labels[b]);
+          mix((static_cast<std::uint64_t>(labels[a]) << 32) | static_cast<std::uint32_t>(labels[b]));
+        }
+      }
+    }
+    in.params = FitMemo::paramsOf(fit);
+    for (const double v : in.params) mixDouble(v);
+    in.hash = h;
+    return in;
+  }
+  std::shared_ptr<const GroupResult> lookUp(const Input& in) {
+    const std::lock_guard lock(mutex);
+    for (Table* table : {&current, &previous}) {
+      const auto it = table->find(in.hash);
+      if (it == table->end()) continue;
+      for (const auto& [stored, result] : it->second) {
+        if (!(stored == in)) continue;
+        const std::shared_ptr<const GroupResult> found = result;
+        if (table == &previous) current[in.hash].emplace_back(in, found);
+        return found;
+      }
+    }
+    return nullptr;
+  }
+  void store(Input in, std::shared_ptr<const GroupResult> result) {
+    const std::lock_guard lock(mutex);
+    const std::uint64_t hash = in.hash;
+    current[hash].emplace_back(std::move(in), std::move(result));
+  }
+};
+
+FruitInstanceTracker::FruitInstanceTracker(InstanceParams params)
+    : params_(params), memo_(std::make_shared<FitMemo>()), group_memo_(std::make_shared<GroupMemo>()) {}
+
+std::vector<std::vector<std::size_t>> FruitInstanceTracker::interactionGroups(const std::vector<Candidate>& candidates,
+                                                                              double resolution) const {
+  // Two candidates act on each other only within two voxels (mergeExplainedParts, refineTouching)
+  // or with their points' boxes within fragment_gap (mergeFragments, whose merged boxes grow to
+  // the hull of what merged): boxes of voxel keys further apart than `margin` along some axis
+  // never do, and groups are joined until their hulls are that far apart.
+  const int margin = std::max(2, static_cast<int>(std::ceil(params_.fragment_gap / resolution)) + 2);
+  struct KeyBox {
+    std::array<int, 3> lo{}, hi{};
+    void extend(const KeyBox& o) {
+      for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], o.lo[a]), hi[a] = std::max(hi[a], o.hi[a]);
+    }
+  };
+  const auto near = [margin](const KeyBox& a, const KeyBox& b) {
+    for (int k = 0; k < 3; ++k) {
+      if (b.lo[k] - a.hi[k] > margin || a.lo[k] - b.hi[k] > margin) return false;
+    }
+    return true;
+  };
+  const std::size_t n = candidates.size();
+  std::vector<KeyBox> boxes(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    KeyBox& box = boxes[i];
+    box.lo = {INT32_MAX, INT32_MAX, INT32_MAX};
+    box.hi = {INT32_MIN, INT32_MIN, INT32_MIN};
+    for (const Key& k : candidates[i].members) {
+      for (int a = 0; a < 3; ++a) box.lo[a] = std::min<int>(box.lo[a], k[a]), box.hi[a] = std::max<int>(box.hi[a], k[a]);
+    }
+  }
+  std::vector<int> parent(n);
+  std::iota(parent.begin(), parent.end(), 0);
+  for (bool joined = true; joined;) {
+    joined = false;
+    std::vector<std::size_t> roots;
+    std::vector<KeyBox> hulls(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const auto r = static_cast<std::size_t>(findInstanceRoot(parent, static_cast<int>(i)));
+      if (r == i) {
+        roots.push_back(i);
+        hulls[i] = boxes[i];
+      }
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      const auto r = static_cast<std::size_t>(findInstanceRoot(parent, static_cast<int>(i)));
+      if (r != i) hulls[r].extend(boxes[i]);
+    }
+    // Sweep along x: a hull meets only those whose x range comes within the margin.
+    std::sort(roots.begin(), roots.end(), [&](std::size_t a, std::size_t b) { return hulls[a].lo[0] < hulls[b].lo[0]; });
+    std::vector<std::size_t> active;
+    for (const std::size_t r : roots) {
+      std::erase_if(active, [&](std::size_t a) { return hulls[a].hi[0] + margin < hulls[r].lo[0]; });
+      for (const std::size_t a : active) {
+        if (!near(hulls[a], hulls[r])) continue;
+        const int ra = findInstanceRoot(parent, static_cast<int>(a));
+        const int rr = findInstanceRoot(parent, static_cast<int>(r));
+        if (ra != rr) {
+          parent[static_cast<std::size_t>(std::max(ra, rr))] = std::min(ra, rr);
+          joined = true;
+        }
+      }
+      active.push_back(r);
+    }
+  }
+  std::vector<std::vector<std::size_t>> groups;
+  std::vector<int> group_of_root(n, -1);
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto r = static_cast<std::size_t>(findInstanceRoot(parent, static_cast<int>(i)));
+    if (group_of_root[r] < 0) {
+      group_of_root[r] = static_cast<int>(groups.size());
+      groups.emplace_back();
+    }
+    groups[static_cast<std::size_t>(group_of_root[r])].push_back(i);
+  }
+  return groups;
+}
 
 void FruitInstanceTracker::clear() {
   voxels_.clear();
@@ -344,10 +516,25 @@ void FruitInstanceTracker::insert(const map::RoiOcTree& tree, const LabelledScan
 
 std::vector<FruitInstance> FruitInstanceTracker::instances(const map::RoiOcTree& tree, const octomap::KeySet& roi_voxels,
                                                            const ShapeFitParams& fit) const {
+  return putTogether(tree, roi_voxels, fit, true);
+}
+
+std::vector<FruitInstance> FruitInstanceTracker::instancesWithoutGroups(const map::RoiOcTree& tree,
+                                                                        const octomap::KeySet& roi_voxels,
+                                                                        const ShapeFitParams& fit) const {
+  return putTogether(tree, roi_voxels, fit, false);
+}
+
+std::vector<FruitInstance> FruitInstanceTracker::putTogether(const map::RoiOcTree& tree, const octomap::KeySet& roi_voxels,
+                                                             const ShapeFitParams& fit, bool grouped) const {
   {
     const std::lock_guard lock(memo_->mutex);
-    memo_->previous = std::move(memo_->current);
-    memo_->current.clear();
+    memo_->startCall();
+  }
+  if (grouped) {
+    const std::lock_guard lock(group_memo_->mutex);
+    group_memo_->previous = std::move(group_memo_->current);
+    group_memo_->current.clear();
   }
   std::vector<Key> keys(roi_voxels.begin(), roi_voxels.end());
   std::sort(keys.begin(), keys.end(), instanceKeyLess);
@@ -428,24 +615,92 @@ std::vector<FruitInstance> FruitInstanceTracker::instances(const map::RoiOcTree&
     if (c.view_sum.norm() <= 1e-9) c.view_sum = inwardFromFreeSpace(tree, c.members);
     candidates.push_back(std::move(c));
   }
+  const SeparateVotes separate = separateVotesByRoots(root);
+  std::vector<std::vector<std::size_t>> groups;
+  if (grouped) {
+    groups = interactionGroups(candidates, resolution);
+  } else {
+    groups.emplace_back(candidates.size());
+    std::iota(groups.front().begin(), groups.front().end(), std::size_t{0});
+  }
+  // Each group is looked up by its exact input, else put together; the groups are independent,
+  // so the misses run side by side, each into its own slot.
+  std::vector<std::shared_ptr<const GroupResult>> results(groups.size());
+  std::vector<GroupMemo::Input> inputs(groups.size());
+  std::vector<std::size_t> misses;
+  for (std::size_t g = 0; g < groups.size(); ++g) {
+    if (!grouped) {
+      misses.push_back(g);
+      continue;
+    }
+    inputs[g] = GroupMemo::inputOf(candidates, groups[g], separate, fit);
+    results[g] = group_memo_->lookUp(inputs[g]);
+    if (results[g] == nullptr) misses.push_back(g);
+  }
+  const auto localCandidates = [&](std::size_t g) {
+    std::vector<Candidate> local;
+    local.reserve(groups[g].size());
+    for (const std::size_t i : groups[g]) local.push_back(candidates[i]);
+    return local;
+  };
+  tbb::this_task_arena::isolate([&] {
+    tbb::parallel_for(std::size_t{0}, misses.size(), [&](std::size_t m) {
+      const std::size_t g = misses[m];
+      results[g] = std::make_shared<const GroupResult>(resolveGroup(localCandidates(g), separate, tree, fit));
+    });
+  });
+  if (grouped) {
+    for (const std::size_t g : misses) group_memo_->store(std::move(inputs[g]), results[g]);
+  }
+  // Ids as the whole map would give them: a part keeps its candidate's; the halves of splits are
+  // numbered on from the parts' extra ids in the order of the candidates split.
+  std::vector<std::tuple<std::size_t, std::size_t, std::size_t>> splits;  // (global candidate, group, k)
+  for (std::size_t g = 0; g < groups.size(); ++g) {
+    for (std::size_t k = 0; k < results[g]->split_from.size(); ++k) splits.emplace_back(groups[g][results[g]->split_from[k]], g, k);
+  }
+  std::sort(splits.begin(), splits.end());
+  std::vector<std::vector<int>> split_ids(groups.size());
+  for (std::size_t g = 0; g < groups.size(); ++g) split_ids[g].resize(results[g]->split_from.size());
+  for (const auto& [global, g, k] : splits) split_ids[g][k] = extra_id++;
+  std::vector<FruitInstance> out;
+  for (std::size_t g = 0; g < groups.size(); ++g) {
+    const std::size_t n = groups[g].size();
+    for (FruitInstance instance : results[g]->instances) {
+      const auto local = static_cast<std::size_t>(instance.id);
+      instance.id = local < n ? candidates[groups[g][local]].id : split_ids[g][local - n];
+      out.push_back(std::move(instance));
+    }
+  }
+  std::sort(out.begin(), out.end(), [](const FruitInstance& a, const FruitInstance& b) { return a.id < b.id; });
+  return out;
+}
+
+FruitInstanceTracker::GroupResult FruitInstanceTracker::resolveGroup(std::vector<Candidate> candidates,
+                                                                     const SeparateVotes& separate,
+                                                                     const map::RoiOcTree& tree,
+                                                                     const ShapeFitParams& fit) const {
+  const double resolution = tree.getResolution();
+  const std::size_t n = candidates.size();
+  for (std::size_t i = 0; i < n; ++i) candidates[i].id = static_cast<int>(i);
   // The fits are independent (each reads only its own candidate and the thread-safe memo), so
   // they run side by side; each lands in its own candidate, so the result never depends on the
   // order the threads finish in.
   fitEach(candidates.size(), [&](std::size_t i) { candidates[i].fit = fitCandidate(candidates[i], fit); });
   mergeExplainedParts(candidates, resolution, fit);
-  mergeFragments(candidates, root, resolution, fit);
-  splitElongated(candidates, extra_id, resolution, fit);
+  mergeFragments(candidates, separate, resolution, fit);
+  int split_id = static_cast<int>(n);
+  splitElongated(candidates, split_id, resolution, fit);
   // A split may leave a half that is a piece of the neighbouring fruit, cut off with the pair.
   mergeExplainedParts(candidates, resolution, fit);
   refineTouching(candidates, resolution, fit);
-  std::vector<FruitInstance> out;
+  GroupResult result;
+  for (std::size_t i = n; i < candidates.size(); ++i) result.split_from.push_back(static_cast<std::size_t>(candidates[i].split_from));
   for (const Candidate& c : candidates) {
     if (c.merged_into >= 0 || static_cast<int>(c.members.size()) < params_.min_voxels) continue;
     FruitInstance instance = makeInstance(tree, c);
-    if (instance.surface_seen >= params_.min_surface_seen) out.push_back(std::move(instance));
+    if (instance.surface_seen >= params_.min_surface_seen) result.instances.push_back(std::move(instance));
   }
-  std::sort(out.begin(), out.end(), [](const FruitInstance& a, const FruitInstance& b) { return a.id < b.id; });
-  return out;
+  return result;
 }
 
 Vec3 FruitInstanceTracker::observedPoint(const map::RoiOcTree& tree, const Key& key) const {
@@ -463,13 +718,13 @@ ShapeFitResult FruitInstanceTracker::fitCandidate(const Candidate& c, const Shap
     const std::lock_guard lock(memo_->mutex);
     if (const FitMemo::Entry* hit = FitMemo::find(memo_->current, key, c.points, view, params)) return hit->result;
     if (const FitMemo::Entry* hit = FitMemo::find(memo_->previous, key, c.points, view, params)) {
-      memo_->current[key].push_back(*hit);
+      memo_->add(key, *hit);
       return hit->result;
     }
   }
   const ShapeFitResult result = fitSuperellipsoid(c.points, view, fit);
   const std::lock_guard lock(memo_->mutex);
-  memo_->current[key].push_back({c.points, view, params, result});
+  memo_->add(key, {c.points, view, params, result});
   return result;
 }
 
@@ -608,8 +863,8 @@ bool FruitInstanceTracker::dissolveBetweenNeighbours(std::vector<Candidate>& can
   return true;
 }
 
-std::map<std::pair<int, int>, int> FruitInstanceTracker::separateVotesByRoots(const std::vector<int>& root) const {
-  std::map<std::pair<int, int>, int> separate;
+FruitInstanceTracker::SeparateVotes FruitInstanceTracker::separateVotesByRoots(const std::vector<int>& root) const {
+  SeparateVotes separate;
   for (const auto& [pair, votes] : pair_votes_) {
     const int ra = root[static_cast<std::size_t>(pair.first)];
     const int rb = root[static_cast<std::size_t>(pair.second)];
@@ -618,7 +873,7 @@ std::map<std::pair<int, int>, int> FruitInstanceTracker::separateVotesByRoots(co
   return separate;
 }
 
-void FruitInstanceTracker::mergeFragments(std::vector<Candidate>& candidates, const std::vector<int>& root,
+void FruitInstanceTracker::mergeFragments(std::vector<Candidate>& candidates, const SeparateVotes& separate,
                                           double resolution, const ShapeFitParams& fit) const {
   // A fruit behind a leaf is seen in pieces (left and right of the leaf, above and below it) that
   // no frame shows together, with a gap between them wider than mergeExplainedParts' two voxels.
@@ -635,7 +890,6 @@ void FruitInstanceTracker::mergeFragments(std::vector<Candidate>& candidates, co
   };
   ShapeFitParams fruit_sized = fit;
   fruit_sized.max_axis = std::min(fit.max_axis, params_.max_semi_axis);
-  const std::map<std::pair<int, int>, int> separate = separateVotesByRoots(root);
   const auto seenApart = [&](int a, int b) { return a != 0 && b != 0 && a != b && separate.count(std::minmax(a, b)) > 0; };
   for (int pass = 0; pass < 4; ++pass) {
     struct Proposal {
@@ -837,6 +1091,7 @@ void FruitInstanceTracker::splitElongated(std::vector<Candidate>& candidates, in
     if (!elongated && !twoFruitsSideBySide(a.fit.shape, b.fit.shape)) continue;
     if (a.members.size() < b.members.size()) std::swap(a, b);  // the larger half keeps the id
     b.id = next_extra_id++;
+    b.split_from = static_cast<int>(i);
     candidates[i] = std::move(a);
     candidates.push_back(std::move(b));
   }

@@ -83,6 +83,10 @@ class FruitInstanceTracker {
   /// a 26-neighbour; each instance's 26-connected parts are reported apart; sorted by id.
   std::vector<FruitInstance> instances(const map::RoiOcTree& tree, const octomap::KeySet& roi_voxels,
                                        const ShapeFitParams& fit = {}) const;
+  /// The same put together over the whole map at once, without interaction groups or their
+  /// memo: the reference instances() is tested against (slower: every fit and merge is redone).
+  std::vector<FruitInstance> instancesWithoutGroups(const map::RoiOcTree& tree, const octomap::KeySet& roi_voxels,
+                                                    const ShapeFitParams& fit = {}) const;
   void clear();
   /// Instance ids created so far (merged or not).
   int createdInstances() const { return next_id_ - 1; }
@@ -106,15 +110,37 @@ class FruitInstanceTracker {
     Vec3 view_sum = Vec3::Zero();
     ShapeFitResult fit;
     int merged_into = -1;
+    int split_from = -1;  ///< for the second half of a split: the index of the candidate split
   };
+  /// What one interaction group of candidates (resolveGroup) gives: its reported instances, each
+  /// id a group-local one (below `candidates` the index of the candidate it grew from, else
+  /// `candidates` + k for the k-th split), and the candidate each split came from.
+  struct GroupResult {
+    std::vector<FruitInstance> instances;
+    std::vector<std::size_t> split_from;
+  };
+  /// Frames that showed two roots as separate segments (separateVotesByRoots).
+  using SeparateVotes = std::map<std::pair<int, int>, int>;
   using KeyIndex = std::unordered_map<octomap::OcTreeKey, int, octomap::OcTreeKey::KeyHash>;
   int labelOf(const VoxelRecord& record, const std::vector<int>& root) const;
+  /// instances() with `grouped` or as one group.
+  std::vector<FruitInstance> putTogether(const map::RoiOcTree& tree, const octomap::KeySet& roi_voxels,
+                                         const ShapeFitParams& fit, bool grouped) const;
   std::vector<int> mergedRoots() const;
   Vec3 observedPoint(const map::RoiOcTree& tree, const octomap::OcTreeKey& key) const;
   ShapeFitResult fitCandidate(const Candidate& c, const ShapeFitParams& fit) const;
   void mergeExplainedParts(std::vector<Candidate>& candidates, double resolution, const ShapeFitParams& fit) const;
-  void mergeFragments(std::vector<Candidate>& candidates, const std::vector<int>& root, double resolution,
+  void mergeFragments(std::vector<Candidate>& candidates, const SeparateVotes& separate, double resolution,
                       const ShapeFitParams& fit) const;
+  /// Candidates that may act on each other while instances are put together (parts within two
+  /// voxels, fragments within fragment_gap, closed under the hull of what may merge), as index
+  /// lists in ascending order; groups ordered by their first index.
+  std::vector<std::vector<std::size_t>> interactionGroups(const std::vector<Candidate>& candidates, double resolution) const;
+  /// Fits, merges, splits and refines one interaction group (candidates in their global order,
+  /// ids group-local) and makes its instances: what instances() did over the whole map, which
+  /// gives the same, since nothing acts across groups.
+  GroupResult resolveGroup(std::vector<Candidate> candidates, const SeparateVotes& separate, const map::RoiOcTree& tree,
+                           const ShapeFitParams& fit) const;
   /// Shares out part `b` between the two larger neighbours whose shapes explain it together;
   /// false when no pair does.
   bool dissolveBetweenNeighbours(std::vector<Candidate>& candidates, std::vector<std::set<std::size_t>>& adjacent,
@@ -122,7 +148,7 @@ class FruitInstanceTracker {
   /// Frames that showed two instances (roots under `root`) as separate segments, by the pair of
   /// roots (smaller first), over every pair of segment ids: one pass over the votes, so that a
   /// call's cost does not grow with the pairs it asks about (a row's thousands of fruits).
-  std::map<std::pair<int, int>, int> separateVotesByRoots(const std::vector<int>& root) const;
+  SeparateVotes separateVotesByRoots(const std::vector<int>& root) const;
   /// Splits parts whose shape is too long or too large for one fruit in two (see the definition).
   void splitElongated(std::vector<Candidate>& candidates, int& next_extra_id, double resolution,
                       const ShapeFitParams& fit) const;
@@ -147,9 +173,15 @@ class FruitInstanceTracker {
   int next_id_ = 1;
   /// Shape fits by their exact input (points, view, parameters): instances() runs after every
   /// motion and most instances' voxels did not change since, so their fits are looked up, not
-  /// redone (the same result bit for bit). Keeps what the last two calls of instances() used.
+  /// redone (the same result bit for bit). Keeps two generations of about a million points each.
   struct FitMemo;
   std::shared_ptr<FitMemo> memo_;
+  /// Interaction groups by their exact input (candidates' labels, voxels, points and view
+  /// directions; the separate votes among their labels; the fit parameters): after a motion most
+  /// of a row's groups lie where the camera did not look, so their instances are looked up, not
+  /// put together again (the same result bit for bit). Keeps what the last two calls used.
+  struct GroupMemo;
+  std::shared_ptr<GroupMemo> group_memo_;
 };
 
 }  // namespace fruitcover::fruits
