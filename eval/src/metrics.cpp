@@ -62,18 +62,19 @@ double accuracy(double detected, double truth) { return truth > 0.0 ? 1.0 - std:
 
 std::vector<int> matchCentres(const std::vector<Vec3>& fruit_centres, const std::vector<Vec3>& cluster_centres,
                               double max_distance) {
+  // Only pairs within reach are kept and sorted: a row's thousands of fruits and clusters make
+  // millions of pairs, nearly all too far apart to match (the greedy order is the same).
   std::vector<std::tuple<double, std::size_t, std::size_t>> pairs;
-  pairs.reserve(fruit_centres.size() * cluster_centres.size());
   for (std::size_t f = 0; f < fruit_centres.size(); ++f) {
     for (std::size_t c = 0; c < cluster_centres.size(); ++c) {
-      pairs.emplace_back((cluster_centres[c] - fruit_centres[f]).norm(), f, c);
+      const double distance = (cluster_centres[c] - fruit_centres[f]).norm();
+      if (distance <= max_distance) pairs.emplace_back(distance, f, c);
     }
   }
   std::sort(pairs.begin(), pairs.end());
   std::vector<int> fruit_to_cluster(fruit_centres.size(), -1);
   std::vector<bool> cluster_taken(cluster_centres.size(), false);
   for (const auto& [distance, f, c] : pairs) {
-    if (distance > max_distance) break;
     if (fruit_to_cluster[f] < 0 && !cluster_taken[c]) {
       fruit_to_cluster[f] = static_cast<int>(c);
       cluster_taken[c] = true;

@@ -321,41 +321,28 @@ void FruitInstanceTracker::clear() {
   pair_votes_.clear();
   evidence_.clear();
   next_id_ = 1;
+  first_roots_.clear();
+  touch_counts_.clear();
+  changed_voxels_.clear();
 }
 
-std::vector<int> FruitInstanceTracker::mergedRoots() const {
+std::vector<int> FruitInstanceTracker::firstRoots() const {
   std::vector<int> parent(static_cast<std::size_t>(next_id_));
   std::iota(parent.begin(), parent.end(), 0);
-  const auto unite = [&parent](int a, int b) {
-    const int ra = findInstanceRoot(parent, a);
-    const int rb = findInstanceRoot(parent, b);
-    parent[static_cast<std::size_t>(std::max(ra, rb))] = std::min(ra, rb);
-  };
-  const auto flatten = [&parent, this] {
-    for (int id = 0; id < next_id_; ++id) parent[static_cast<std::size_t>(id)] = findInstanceRoot(parent, id);
-  };
-  // First: pairs that more frames saw as one segment than as two.
   for (const auto& [pair, votes] : pair_votes_) {
-    if (votes.first > votes.second) unite(pair.first, pair.second);
+    if (votes.first <= votes.second) continue;
+    const int ra = findInstanceRoot(parent, pair.first);
+    const int rb = findInstanceRoot(parent, pair.second);
+    parent[static_cast<std::size_t>(std::max(ra, rb))] = std::min(ra, rb);
   }
-  flatten();
-  // Then: instances whose voxels touch and that were never seen apart more often than together
-  // (a fruit first seen from two sides that no frame has yet shown whole).
-  std::unordered_map<Key, int, KeyHash> labels;
-  labels.reserve(voxels_.size());
-  for (const auto& [key, record] : voxels_) {
-    const int l = labelOf(record, parent);
-    if (l != 0) labels.emplace(key, l);
-  }
-  std::set<std::pair<int, int>> adjacent;
-  for (const auto& entry : labels) {
-    const int own = entry.second;
-    forEachInstanceNeighbour(entry.first, [&](const Key& n) {
-      const auto it = labels.find(n);
-      if (it != labels.end() && it->second != own) adjacent.insert(std::minmax(own, it->second));
-    });
-  }
-  if (adjacent.empty()) return parent;
+  for (int id = 0; id < next_id_; ++id) parent[static_cast<std::size_t>(id)] = findInstanceRoot(parent, id);
+  return parent;
+}
+
+std::vector<int> FruitInstanceTracker::rootsWithTouching(std::vector<int> parent, const TouchCounts& touching) const {
+  // Instances whose voxels touch and that were never seen apart more often than together (a
+  // fruit first seen from two sides that no frame has yet shown whole) are one.
+  if (touching.empty()) return parent;
   std::map<std::pair<int, int>, std::pair<int, int>> votes_between;
   for (const auto& [pair, votes] : pair_votes_) {
     const int a = parent[static_cast<std::size_t>(pair.first)];
@@ -365,12 +352,83 @@ std::vector<int> FruitInstanceTracker::mergedRoots() const {
     total.first += votes.first;
     total.second += votes.second;
   }
-  for (const std::pair<int, int>& pair : adjacent) {
+  for (const auto& [pair, count] : touching) {
     const auto it = votes_between.find(pair);
-    if (it == votes_between.end() || it->second.first >= it->second.second) unite(pair.first, pair.second);
+    if (it != votes_between.end() && it->second.first < it->second.second) continue;
+    const int ra = findInstanceRoot(parent, pair.first);
+    const int rb = findInstanceRoot(parent, pair.second);
+    parent[static_cast<std::size_t>(std::max(ra, rb))] = std::min(ra, rb);
   }
-  flatten();
+  for (int id = 0; id < next_id_; ++id) parent[static_cast<std::size_t>(id)] = findInstanceRoot(parent, id);
   return parent;
+}
+
+template <class LabelOf>
+FruitInstanceTracker::TouchCounts FruitInstanceTracker::countTouching(LabelOf&& label) const {
+  TouchCounts touching;
+  for (const auto& [key, record] : voxels_) {
+    const int own = label(record);
+    if (own == 0) continue;
+    forEachInstanceNeighbour(key, [&](const Key& n) {
+      const auto it = voxels_.find(n);
+      if (it == voxels_.end()) return;
+      const int other = label(it->second);
+      if (other != 0 && other != own) ++touching[std::minmax(own, other)];
+    });
+  }
+  return touching;
+}
+
+std::vector<int> FruitInstanceTracker::mergedRoots() const {
+  // insert() leaves first_roots_, the labels and touch_counts_ up to date (refreshLabels).
+  return rootsWithTouching(first_roots_.size() == static_cast<std::size_t>(next_id_) ? first_roots_ : firstRoots(),
+                           touch_counts_);
+}
+
+bool FruitInstanceTracker::bookkeepingMatchesARecount() const {
+  const std::vector<int> first = firstRoots();
+  if (first != first_roots_ && !(first_roots_.empty() && voxels_.empty())) return false;
+  for (const auto& [key, record] : voxels_) {
+    if (record.label != labelOf(record, first)) return false;
+  }
+  return touch_counts_ == countTouching([&](const VoxelRecord& r) { return labelOf(r, first); });
+}
+
+void FruitInstanceTracker::refreshLabels() {
+  std::vector<int> first = firstRoots();
+  // Labels depend on the roots of the ids a voxel votes for; ids created since the last refresh
+  // have votes only in changed voxels. So while older ids keep their roots, only those change.
+  const bool older_roots_kept = std::equal(first_roots_.begin(), first_roots_.end(), first.begin());
+  first_roots_ = std::move(first);
+  if (!older_roots_kept) {
+    for (auto& [key, record] : voxels_) record.label = labelOf(record, first_roots_);
+    touch_counts_ = countTouching([](const VoxelRecord& r) { return r.label; });
+    changed_voxels_.clear();
+    return;
+  }
+  const auto untouch = [this](int a, int b, std::int64_t by) {
+    if (a == 0 || b == 0 || a == b) return;
+    const auto it = touch_counts_.emplace(std::minmax(a, b), 0).first;
+    it->second += by;
+    if (it->second == 0) touch_counts_.erase(it);
+  };
+  std::sort(changed_voxels_.begin(), changed_voxels_.end(), instanceKeyLess);
+  changed_voxels_.erase(std::unique(changed_voxels_.begin(), changed_voxels_.end()), changed_voxels_.end());
+  for (const Key& key : changed_voxels_) {
+    VoxelRecord& record = voxels_.at(key);
+    const int old_label = record.label;
+    const int new_label = labelOf(record, first_roots_);
+    if (new_label == old_label) continue;
+    forEachInstanceNeighbour(key, [&](const Key& n) {
+      const auto it = voxels_.find(n);
+      if (it == voxels_.end()) return;
+      // Each touching pair is counted from both of its voxels.
+      untouch(old_label, it->second.label, -2);
+      untouch(new_label, it->second.label, 2);
+    });
+    record.label = new_label;
+  }
+  changed_voxels_.clear();
 }
 
 int FruitInstanceTracker::labelOf(const VoxelRecord& record, const std::vector<int>& root) const {
@@ -492,6 +550,7 @@ void FruitInstanceTracker::insert(const map::RoiOcTree& tree, const LabelledScan
       ++pair_votes_[std::minmax(choices[i].instance, choices[j].instance)].second;
     }
   }
+  refreshLabels();
   const std::vector<int> new_root = mergedRoots();
   for (const Choice& choice : choices) {
     const std::vector<Key>& keys = segments.at(choice.segment);
@@ -507,11 +566,13 @@ void FruitInstanceTracker::insert(const map::RoiOcTree& tree, const LabelledScan
       } else {
         ++it->second;
       }
+      changed_voxels_.push_back(key);
     }
     const Eigen::Vector3d mean = segment_sum.at(choice.segment) / static_cast<double>(keys.size());
     const Eigen::Vector3d view = mean - scan.origin;
     if (view.norm() > 1e-9) evidence_[static_cast<std::size_t>(choice.instance - 1)].view_sum += view.normalized();
   }
+  refreshLabels();
 }
 
 std::vector<FruitInstance> FruitInstanceTracker::instances(const map::RoiOcTree& tree, const octomap::KeySet& roi_voxels,

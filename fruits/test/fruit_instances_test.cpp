@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <random>
 
 namespace fruitcover::fruits {
 namespace {
@@ -437,6 +438,54 @@ TEST(FruitInstances, ClearForgetsEverythingAndUnsegmentedScansGiveOnePerPart) {
 }
 
 
+// insert() keeps the voxels' labels and the touching pairs between instances up to date from the
+// voxels a scan changed; after every scan of a sequence with the segmentation's errors (pairs
+// seen as one segment, fruits cut in two, segments in a new order), both must be those recounted
+// from every voxel.
+TEST(FruitInstances, IncrementalLabelsAndTouchingPairsAreTheRecountedOnes) {
+  FruitMap map;
+  std::mt19937 random(7);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::vector<Vec3> centres;
+  for (int i = 0; i < 6; ++i) centres.emplace_back(0.0, 0.0675 * i + (i % 2) * 0.01, 0.5 + 0.02 * (i % 3));
+  bool merged_somewhere = false;
+  for (int frame = 0; frame < 40; ++frame) {
+    const Vec3 drawn_eye(-0.4 + 0.1 * unit(random), 0.4 * unit(random) - 0.05, 0.3 + 0.4 * unit(random));
+    const Vec3 eye = frame < 3 ? Vec3(-0.4, 0.0, 0.5) : drawn_eye;
+    LabelledScan scan = frameOf(eye);
+    std::uint16_t next_segment = 1;
+    std::uint16_t previous = 0;  // the segment of the fruit before
+    for (std::size_t i = 0; i < centres.size(); ++i) {
+      // The first fruit is cut in the first frame only and then seen whole from the same place
+      // twice, which merges its two ids by the first rule (every voxel's label is then recounted);
+      // frames 1 and 2 see it alone, so that the other fruits' voxels keep their labels then.
+      const double drawn = unit(random);
+      if (i > 0 && (frame == 1 || frame == 2)) continue;
+      const double u = i > 1 || frame >= 3 ? drawn : i == 0 && frame == 0 ? 0.3 : 1.0;
+      const std::size_t first = scan.points.size();
+      const std::uint16_t own = next_segment++;
+      visibleSide(centres[i], 0.03, eye, own, scan);
+      if (u < 0.2 && i > 0) {  // seen as one segment with the fruit before it
+        for (std::size_t p = first; p < scan.points.size(); ++p) scan.segment[p] = previous;
+      } else if (u < 0.35) {  // cut in two by a stem
+        const std::uint16_t other = next_segment++;
+        for (std::size_t p = first; p < scan.points.size(); ++p) {
+          if (scan.points[p].z() < centres[i].z()) scan.segment[p] = other;
+        }
+      }
+      previous = scan.segment[first];
+    }
+    map.insert(scan);
+    ASSERT_TRUE(map.instanceTracker().bookkeepingMatchesARecount()) << "after frame " << frame;
+    const std::vector<int> roots = map.instanceTracker().mergedRoots();
+    for (std::size_t id = 1; id < roots.size(); ++id) merged_somewhere |= roots[id] != static_cast<int>(id);
+  }
+  // The premise: ids were created beyond the fruits and some were merged back, the first fruit's
+  // two by the first rule.
+  EXPECT_GT(map.instanceTracker().createdInstances(), static_cast<int>(centres.size()));
+  EXPECT_TRUE(merged_somewhere);
+  EXPECT_EQ(map.instanceTracker().mergedRoots()[2], 1) << ::testing::PrintToString(map.instanceTracker().mergedRoots());
+}
 
 }  // namespace
 }  // namespace fruitcover::fruits

@@ -90,6 +90,14 @@ class FruitInstanceTracker {
   void clear();
   /// Instance ids created so far (merged or not).
   int createdInstances() const { return next_id_ - 1; }
+  /// Each instance id's root after merges (index id; the lowest id of its merged set): pairs more
+  /// frames saw as one segment than as two, then instances whose voxels touch and that were not
+  /// seen apart more often than together.
+  std::vector<int> mergedRoots() const;
+  /// Whether the voxels' labels and the touching pairs between instances, which insert keeps up
+  /// to date from the voxels a scan changed, are those recounted from every voxel (what
+  /// mergedRoots used to do after every scan; the check the bookkeeping is tested with).
+  bool bookkeepingMatchesARecount() const;
   const InstanceParams& params() const { return params_; }
 
  private:
@@ -97,7 +105,10 @@ class FruitInstanceTracker {
     Eigen::Vector3d point_sum = Eigen::Vector3d::Zero();
     std::uint32_t points = 0;
     std::vector<std::pair<int, std::uint32_t>> votes;  ///< (instance, votes), few entries
+    int label = 0;  ///< labelOf(votes) under first_roots_, kept up to date by insert
   };
+  /// Touching voxel pairs (each counted from both sides) by the pair of their labels, smaller first.
+  using TouchCounts = std::map<std::pair<int, int>, std::int64_t>;
   struct InstanceEvidence {
     Eigen::Vector3d view_sum = Eigen::Vector3d::Zero();  ///< sum of unit view directions onto it
   };
@@ -126,7 +137,16 @@ class FruitInstanceTracker {
   /// instances() with `grouped` or as one group.
   std::vector<FruitInstance> putTogether(const map::RoiOcTree& tree, const octomap::KeySet& roi_voxels,
                                          const ShapeFitParams& fit, bool grouped) const;
-  std::vector<int> mergedRoots() const;
+  /// The roots after the first rule alone (pairs seen as one segment more often than as two), flattened.
+  std::vector<int> firstRoots() const;
+  /// The second rule on top of `first` with the given touching pairs.
+  std::vector<int> rootsWithTouching(std::vector<int> first, const TouchCounts& touching) const;
+  /// Every touching pair of differently labelled voxels, with labels from `label(record)`.
+  template <class LabelOf>
+  TouchCounts countTouching(LabelOf&& label) const;
+  /// Brings the voxels' labels and touch_counts_ up to the current votes: the voxels in
+  /// changed_voxels_ only while the first rule's roots of older ids stay, else every voxel.
+  void refreshLabels();
   Vec3 observedPoint(const map::RoiOcTree& tree, const octomap::OcTreeKey& key) const;
   ShapeFitResult fitCandidate(const Candidate& c, const ShapeFitParams& fit) const;
   void mergeExplainedParts(std::vector<Candidate>& candidates, double resolution, const ShapeFitParams& fit) const;
@@ -171,6 +191,12 @@ class FruitInstanceTracker {
   std::map<std::pair<int, int>, std::pair<int, int>> pair_votes_;  ///< (a < b) → (same, separate)
   std::vector<InstanceEvidence> evidence_;  ///< index id − 1
   int next_id_ = 1;
+  /// The first rule's roots the voxels' labels are kept under, the touching pairs between those
+  /// labels, and the voxels whose votes changed since (mergedRoots ran over every voxel and its 26
+  /// neighbours three times a scan; a scan changes the votes of a few thousand of a row's million).
+  std::vector<int> first_roots_;
+  TouchCounts touch_counts_;
+  std::vector<octomap::OcTreeKey> changed_voxels_;
   /// Shape fits by their exact input (points, view, parameters): instances() runs after every
   /// motion and most instances' voxels did not change since, so their fits are looked up, not
   /// redone (the same result bit for bit). Keeps two generations of about a million points each.
