@@ -2,7 +2,8 @@
 # authors' evaluator, and ours; the statistics over trials are statistics/).
 fruitcover_add_library(eval
   SOURCES src/metrics.cpp
-  DEPS fruitcover::fruits fruitcover::map fruitcover::scene fruitcover::outputs)
+  DEPS fruitcover::fruits fruitcover::map fruitcover::scene fruitcover::outputs
+  PRIVATE_DEPS TBB::tbb)
 
 fruitcover_add_test(eval_tests
   SOURCES test/metrics_test.cpp

@@ -1,6 +1,8 @@
 #include "fruitcover/eval/metrics.hpp"
 
 #include <fmt/format.h>
+#include <tbb/parallel_invoke.h>
+#include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <cmath>
@@ -137,7 +139,18 @@ Evaluator::Evaluator(const scene::GroundTruth& truth, double resolution, const M
 }
 
 Metrics Evaluator::evaluate(const fruits::FruitMap& fruit_map) const {
-  const map::RoiMap& map = fruit_map.roi();
+  // The fruit instances and the paper's metrics read the map and nothing else, so they are found
+  // side by side (after every motion of a long row both walk every ROI voxel).
+  std::vector<fruits::FruitInstance> instances;
+  Metrics m;
+  tbb::this_task_arena::isolate([&] {
+    tbb::parallel_invoke([&] { instances = fruit_map.fruitInstances(); }, [&] { m = paperMetrics(fruit_map.roi()); });
+  });
+  evaluateInstances(instances, m);
+  return m;
+}
+
+Metrics Evaluator::paperMetrics(const map::RoiMap& map) const {
   const scene::GroundTruth& truth = *truth_;
   Metrics m;
   const std::vector<map::RoiCluster> clusters = map.clusters(params_.min_cluster_voxels);
@@ -204,7 +217,6 @@ Metrics Evaluator::evaluate(const fruits::FruitMap& fruit_map) const {
     m.fruits.push_back(score);
   }
   m.false_positive_clusters = m.clusters - m.detected_rois;
-  evaluateInstances(fruit_map, m);
   m.mean_surface_coverage = truth.fruits.empty() ? 0.0 : coverage_sum / static_cast<double>(truth.fruits.size());
   if (m.detected_rois > 0) {
     m.mean_match_distance = distance_sum / m.detected_rois;
@@ -215,8 +227,7 @@ Metrics Evaluator::evaluate(const fruits::FruitMap& fruit_map) const {
   return m;
 }
 
-void Evaluator::evaluateInstances(const fruits::FruitMap& map, Metrics& m) const {
-  const std::vector<fruits::FruitInstance> instances = map.fruitInstances();
+void Evaluator::evaluateInstances(const std::vector<fruits::FruitInstance>& instances, Metrics& m) const {
   m.instances = static_cast<int>(instances.size());
   std::vector<Vec3> fruit_centres;
   for (const scene::Fruit& fruit : truth_->fruits) fruit_centres.push_back(fruit.center);

@@ -101,7 +101,10 @@ class Evaluator {
   const std::vector<PaperBox>& fruitBoxes() const { return fruit_boxes_; }
 
  private:
-  void evaluateInstances(const fruits::FruitMap& map, Metrics& m) const;
+  /// The paper's metrics (clusters, covered ROI volume, surface coverage, matches by cluster).
+  Metrics paperMetrics(const map::RoiMap& map) const;
+  /// Adds the metrics by fruit instance to `m`.
+  void evaluateInstances(const std::vector<fruits::FruitInstance>& instances, Metrics& m) const;
 
   const scene::GroundTruth* truth_;
   double resolution_;
