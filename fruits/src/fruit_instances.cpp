@@ -169,19 +169,26 @@ struct FruitInstanceTracker::GroupMemo {
     std::vector<std::pair<int, int>> separate;  ///< label pairs of the group seen apart
     std::array<double, 9> params{};
     std::uint64_t hash = 0;
-    bool operator==(const Input& o) const {
-      return hash == o.hash && labels == o.labels && params == o.params && separate == o.separate &&
-             view_sums == o.view_sums && members == o.members && points == o.points;
-    }
   };
   using Table = std::unordered_map<std::uint64_t, std::vector<std::pair<Input, std::shared_ptr<const GroupResult>>>>;
   std::mutex mutex;
   Table current;   ///< groups used since instances() last started
   Table previous;  ///< groups the call before used
 
-  static Input inputOf(const std::vector<Candidate>& candidates, const std::vector<std::size_t>& group,
+  /// A group's input as the call sees it: the candidates by reference (a call looks up every
+  /// group of a row, nearly all found, so their voxels and points are not copied to be looked up).
+  struct Probe {
+    const std::vector<Candidate>* candidates = nullptr;
+    const std::vector<std::size_t>* group = nullptr;
+    std::vector<std::pair<int, int>> separate;
+    std::array<double, 9> params{};
+    std::uint64_t hash = 0;
+  };
+  static Probe probeOf(const std::vector<Candidate>& candidates, const std::vector<std::size_t>& group,
                        const SeparateVotes& separate, const ShapeFitParams& fit) {
-    Input in;
+    Probe probe;
+    probe.candidates = &candidates;
+    probe.group = &group;
     std::uint64_t h = 1469598103934665603ULL;  // FNV-1a over the values
     const auto mix = [&h](std::uint64_t bits) { h = (h ^ bits) * 1099511628211ULL; };
     const auto mixDouble = [&mix](double v) {
@@ -189,44 +196,77 @@ struct FruitInstanceTracker::GroupMemo {
       std::memcpy(&bits, &v, sizeof bits);
       mix(bits);
     };
+    std::vector<int> labels;
     for (const std::size_t i : group) {
       const Candidate& c = candidates[i];
-      in.labels.push_back(c.label);
-      in.members.push_back(c.members);
-      in.points.push_back(c.points);
-      in.view_sums.push_back(c.view_sum);
+      labels.push_back(c.label);
       mix(static_cast<std::uint64_t>(c.label));
       for (const Key& k : c.members) mix((std::uint64_t{k[0]} << 32) | (std::uint64_t{k[1]} << 16) | k[2]);
       for (const Vec3& p : c.points) { mixDouble(p.x()); mixDouble(p.y()); mixDouble(p.z()); }
       mixDouble(c.view_sum.x()); mixDouble(c.view_sum.y()); mixDouble(c.view_sum.z());
     }
-    std::vector<int> labels = in.labels;
     std::sort(labels.begin(), labels.end());
     labels.erase(std::unique(labels.begin(), labels.end()), labels.end());
     for (std::size_t a = 0; a < labels.size(); ++a) {
       for (std::size_t b = a + 1; b < labels.size(); ++b) {
         if (labels[a] != 0 && separate.count({labels[a], labels[b]}) > 0) {
-          in.separate.emplace_back(labels[a], labels[b]);
+          probe.separate.emplace_back(labels[a], labels[b]);
           mix((static_cast<std::uint64_t>(labels[a]) << 32) | static_cast<std::uint32_t>(labels[b]));
         }
       }
     }
-    in.params = FitMemo::paramsOf(fit);
-    for (const double v : in.params) mixDouble(v);
-    in.hash = h;
+    probe.params = FitMemo::paramsOf(fit);
+    for (const double v : probe.params) mixDouble(v);
+    probe.hash = h;
+    return probe;
+  }
+  static bool matches(const Input& stored, const Probe& probe) {
+    const std::vector<std::size_t>& group = *probe.group;
+    if (stored.hash != probe.hash || stored.labels.size() != group.size() || stored.params != probe.params ||
+        stored.separate != probe.separate) {
+      return false;
+    }
+    for (std::size_t k = 0; k < group.size(); ++k) {
+      const Candidate& c = (*probe.candidates)[group[k]];
+      if (stored.labels[k] != c.label || stored.view_sums[k] != c.view_sum || stored.members[k] != c.members ||
+          stored.points[k] != c.points) {
+        return false;
+      }
+    }
+    return true;
+  }
+  /// The input a missed group is stored under (its candidates' values copied).
+  static Input inputOf(const Probe& probe) {
+    Input in;
+    for (const std::size_t i : *probe.group) {
+      const Candidate& c = (*probe.candidates)[i];
+      in.labels.push_back(c.label);
+      in.members.push_back(c.members);
+      in.points.push_back(c.points);
+      in.view_sums.push_back(c.view_sum);
+    }
+    in.separate = probe.separate;
+    in.params = probe.params;
+    in.hash = probe.hash;
     return in;
   }
-  std::shared_ptr<const GroupResult> lookUp(const Input& in) {
+  /// The stored result of the group, or null. What the previous call stored is moved over to this
+  /// call's table (the previous table is dropped when the next call starts).
+  std::shared_ptr<const GroupResult> lookUp(const Probe& probe) {
     const std::lock_guard lock(mutex);
-    for (Table* table : {&current, &previous}) {
-      const auto it = table->find(in.hash);
-      if (it == table->end()) continue;
+    if (const auto it = current.find(probe.hash); it != current.end()) {
       for (const auto& [stored, result] : it->second) {
-        if (!(stored == in)) continue;
-        const std::shared_ptr<const GroupResult> found = result;
-        if (table == &previous) current[in.hash].emplace_back(in, found);
-        return found;
+        if (matches(stored, probe)) return result;
       }
+    }
+    const auto it = previous.find(probe.hash);
+    if (it == previous.end()) return nullptr;
+    for (auto& entry : it->second) {
+      if (!matches(entry.first, probe)) continue;
+      const std::shared_ptr<const GroupResult> found = entry.second;
+      current[probe.hash].emplace_back(std::move(entry.first), found);
+      entry.first = Input{};  // moved over: never matches again
+      return found;
     }
     return nullptr;
   }
@@ -600,51 +640,97 @@ std::vector<FruitInstance> FruitInstanceTracker::putTogether(const map::RoiOcTre
   std::vector<Key> keys(roi_voxels.begin(), roi_voxels.end());
   std::sort(keys.begin(), keys.end(), instanceKeyLess);
   const std::vector<int> root = mergedRoots();
-  std::unordered_map<Key, int, KeyHash> label;
-  label.reserve(keys.size());
-  std::deque<Key> frontier;
-  for (const Key& key : keys) {
-    const auto it = voxels_.find(key);
-    const int l = it == voxels_.end() ? 0 : labelOf(it->second, root);
-    label[key] = l;
-    if (l != 0) frontier.push_back(key);
+  // The ROI voxels by index with their 26-neighbours' indices (in forEachInstanceNeighbour's
+  // order), found once: both walks below go over every ROI voxel's neighbours after every
+  // motion, and a row holds a million of them. The keys are sorted by (z, y, x), so each (z, y)
+  // row is a run, and a voxel's neighbours in a nearby row are found by a pointer that moves along
+  // that row with x, not by 26 hash lookups.
+  const std::size_t roi_count = keys.size();
+  const auto rowOf = [](const Key& k) { return (std::uint32_t{k[2]} << 16) | k[1]; };
+  std::vector<std::uint32_t> row_begin;  // the first index of each row, and roi_count at the end
+  std::unordered_map<std::uint32_t, std::uint32_t> row_index;
+  for (std::size_t i = 0; i < roi_count; ++i) {
+    if (i == 0 || rowOf(keys[i]) != rowOf(keys[i - 1])) {
+      row_index.emplace(rowOf(keys[i]), static_cast<std::uint32_t>(row_begin.size()));
+      row_begin.push_back(static_cast<std::uint32_t>(i));
+    }
+  }
+  row_begin.push_back(static_cast<std::uint32_t>(roi_count));
+  std::vector<std::uint32_t> first_neighbour(roi_count + 1, 0);
+  std::vector<std::uint32_t> neighbours;
+  neighbours.reserve(8 * roi_count);
+  for (std::size_t r = 0; r + 1 < row_begin.size(); ++r) {
+    const Key& head = keys[row_begin[r]];
+    // The nine rows around this one in (dz, dy) order, each with its moving pointer.
+    std::array<std::uint32_t, 9> pointer{};
+    std::array<std::uint32_t, 9> end{};
+    for (int dz = -1, n = 0; dz <= 1; ++dz) {
+      for (int dy = -1; dy <= 1; ++dy, ++n) {
+        const Key other(head[0], static_cast<octomap::key_type>(head[1] + dy), static_cast<octomap::key_type>(head[2] + dz));
+        const auto it = row_index.find(rowOf(other));
+        pointer[static_cast<std::size_t>(n)] = it == row_index.end() ? 0 : row_begin[it->second];
+        end[static_cast<std::size_t>(n)] = it == row_index.end() ? 0 : row_begin[it->second + 1];
+      }
+    }
+    for (std::uint32_t i = row_begin[r]; i < row_begin[r + 1]; ++i) {
+      const int x = keys[i][0];
+      for (std::size_t n = 0; n < 9; ++n) {
+        std::uint32_t& p = pointer[n];
+        while (p < end[n] && keys[p][0] < x - 1) ++p;
+        for (std::uint32_t q = p; q < end[n] && keys[q][0] <= x + 1; ++q) {
+          if (q != i) neighbours.push_back(q);
+        }
+      }
+      first_neighbour[i + 1] = static_cast<std::uint32_t>(neighbours.size());
+    }
+  }
+  std::vector<int> label(roi_count, 0);
+  std::deque<std::uint32_t> frontier;
+  for (std::size_t i = 0; i < roi_count; ++i) {
+    const auto it = voxels_.find(keys[i]);
+    label[i] = it == voxels_.end() ? 0 : labelOf(it->second, root);
+    if (label[i] != 0) frontier.push_back(static_cast<std::uint32_t>(i));
   }
   // Unlabelled ROI voxels join the instance of the labelled region they touch (breadth first,
   // so each takes its nearest labelled voxel's instance; keys in sorted order break ties).
   while (!frontier.empty()) {
-    const Key key = frontier.front();
+    const std::uint32_t i = frontier.front();
     frontier.pop_front();
-    const int l = label.at(key);
-    forEachInstanceNeighbour(key, [&](const Key& n) {
-      const auto it = label.find(n);
-      if (it != label.end() && it->second == 0) {
-        it->second = l;
-        frontier.push_back(n);
+    for (std::uint32_t e = first_neighbour[i]; e < first_neighbour[i + 1]; ++e) {
+      const std::uint32_t j = neighbours[e];
+      if (label[j] == 0) {
+        label[j] = label[i];
+        frontier.push_back(j);
       }
-    });
+    }
   }
   // Parts: 26-connected components of equal label; voxels never reached by a segment form their
   // own instances, and the parts of one instance after the largest get ids of their own.
-  std::unordered_map<Key, int, KeyHash> part;
+  std::vector<int> part(roi_count, -1);
   std::vector<std::vector<Key>> parts;
   std::vector<int> part_label;
-  for (const Key& seed : keys) {
-    if (part.count(seed)) continue;
-    const int l = label.at(seed);
-    std::vector<Key> members{seed};
-    part[seed] = static_cast<int>(parts.size());
-    for (std::size_t i = 0; i < members.size(); ++i) {
-      const Key current = members[i];  // a copy: the visitor appends to `members`
-      forEachInstanceNeighbour(current, [&](const Key& n) {
-        const auto it = label.find(n);
-        if (it != label.end() && it->second == l && !part.count(n)) {
-          part[n] = static_cast<int>(parts.size());
-          members.push_back(n);
+  for (std::size_t seed = 0; seed < roi_count; ++seed) {
+    if (part[seed] >= 0) continue;
+    const int l = label[seed];
+    const int id = static_cast<int>(parts.size());
+    std::vector<std::uint32_t> members{static_cast<std::uint32_t>(seed)};
+    part[seed] = id;
+    for (std::size_t m = 0; m < members.size(); ++m) {
+      const std::uint32_t i = members[m];
+      for (std::uint32_t e = first_neighbour[i]; e < first_neighbour[i + 1]; ++e) {
+        const std::uint32_t j = neighbours[e];
+        if (label[j] == l && part[j] < 0) {
+          part[j] = id;
+          members.push_back(j);
         }
-      });
+      }
     }
-    std::sort(members.begin(), members.end(), instanceKeyLess);
-    parts.push_back(std::move(members));
+    // Indices follow the keys' sorted order, so sorted indices are sorted keys.
+    std::sort(members.begin(), members.end());
+    std::vector<Key> member_keys;
+    member_keys.reserve(members.size());
+    for (const std::uint32_t i : members) member_keys.push_back(keys[i]);
+    parts.push_back(std::move(member_keys));
     part_label.push_back(l);
   }
   std::vector<std::size_t> order(parts.size());
@@ -654,6 +740,11 @@ std::vector<FruitInstance> FruitInstanceTracker::putTogether(const map::RoiOcTre
     return parts[a].size() > parts[b].size();
   });
   const double resolution = tree.getResolution();
+  // Each root's view directions, summed over its ids in ascending order.
+  std::vector<Vec3> view_sum_of_root(static_cast<std::size_t>(next_id_), Vec3::Zero());
+  for (int k = 1; k < next_id_; ++k) {
+    view_sum_of_root[static_cast<std::size_t>(root[static_cast<std::size_t>(k)])] += evidence_[static_cast<std::size_t>(k - 1)].view_sum;
+  }
   std::vector<Candidate> candidates;
   int extra_id = next_id_;
   int previous_label = -1;
@@ -666,11 +757,7 @@ std::vector<FruitInstance> FruitInstanceTracker::putTogether(const map::RoiOcTre
     c.label = l;
     c.members = parts[p];
     for (const Key& key : c.members) c.points.push_back(observedPoint(tree, key));
-    if (first_part) {
-      for (int k = 1; k < next_id_; ++k) {
-        if (root[static_cast<std::size_t>(k)] == l) c.view_sum += evidence_[static_cast<std::size_t>(k - 1)].view_sum;
-      }
-    }
+    if (first_part) c.view_sum = view_sum_of_root[static_cast<std::size_t>(l)];
     // A part no segment's evidence came with (a later part of an instance, or voxels no segment
     // reached) still has a seen side: the one its free neighbours lie on.
     if (c.view_sum.norm() <= 1e-9) c.view_sum = inwardFromFreeSpace(tree, c.members);
@@ -687,15 +774,15 @@ std::vector<FruitInstance> FruitInstanceTracker::putTogether(const map::RoiOcTre
   // Each group is looked up by its exact input, else put together; the groups are independent,
   // so the misses run side by side, each into its own slot.
   std::vector<std::shared_ptr<const GroupResult>> results(groups.size());
-  std::vector<GroupMemo::Input> inputs(groups.size());
+  std::vector<GroupMemo::Probe> probes(groups.size());
   std::vector<std::size_t> misses;
   for (std::size_t g = 0; g < groups.size(); ++g) {
     if (!grouped) {
       misses.push_back(g);
       continue;
     }
-    inputs[g] = GroupMemo::inputOf(candidates, groups[g], separate, fit);
-    results[g] = group_memo_->lookUp(inputs[g]);
+    probes[g] = GroupMemo::probeOf(candidates, groups[g], separate, fit);
+    results[g] = group_memo_->lookUp(probes[g]);
     if (results[g] == nullptr) misses.push_back(g);
   }
   const auto localCandidates = [&](std::size_t g) {
@@ -711,7 +798,7 @@ std::vector<FruitInstance> FruitInstanceTracker::putTogether(const map::RoiOcTre
     });
   });
   if (grouped) {
-    for (const std::size_t g : misses) group_memo_->store(std::move(inputs[g]), results[g]);
+    for (const std::size_t g : misses) group_memo_->store(GroupMemo::inputOf(probes[g]), results[g]);
   }
   // Ids as the whole map would give them: a part keeps its candidate's; the halves of splits are
   // numbered on from the parts' extra ids in the order of the candidates split.
