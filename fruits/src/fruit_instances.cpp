@@ -427,7 +427,8 @@ std::vector<int> FruitInstanceTracker::mergedRoots() const {
 
 bool FruitInstanceTracker::bookkeepingMatchesARecount() const {
   const std::vector<int> first = firstRoots();
-  if (first != first_roots_ && !(first_roots_.empty() && voxels_.empty())) return false;
+  // Before the first segmented scan nothing has been kept (every label is 0), as mergedRoots assumes.
+  if (first_roots_.size() == static_cast<std::size_t>(next_id_) && first != first_roots_) return false;
   for (const auto& [key, record] : voxels_) {
     if (record.label != labelOf(record, first)) return false;
   }

@@ -431,6 +431,7 @@ TEST(FruitInstances, ClearForgetsEverythingAndUnsegmentedScansGiveOnePerPart) {
   EXPECT_EQ(map.instanceTracker().createdInstances(), 0);
   scan.segment.clear();  // e.g. a PointCloud2 with ROI flags only
   map.insert(scan);
+  EXPECT_TRUE(map.instanceTracker().bookkeepingMatchesARecount());  // voxels, none labelled yet
   const std::vector<FruitInstance> parts = map.fruitInstances();
   ASSERT_EQ(parts.size(), 2U);
   EXPECT_GT(parts[0].id, 0);
