@@ -39,6 +39,61 @@ void forEachInstanceNeighbour(const Key& key, Visit&& visit) {
   }
 }
 
+/// The 26-neighbours of each of `keys` (sorted by instanceKeyLess, no repeats) among `keys`, as
+/// indices in forEachInstanceNeighbour's order: those of key i are neighbours[first[i]] up to
+/// neighbours[first[i + 1]].
+struct NeighbourTable {
+  std::vector<std::uint32_t> first;
+  std::vector<std::uint32_t> neighbours;
+};
+
+// Instances are put together after every motion over every ROI voxel's neighbours, and a row
+// holds a million of them. The keys are sorted by (z, y, x), so each (z, y) row is a run, and a
+// key's neighbours in a nearby row are found by a pointer that moves along that row with x, not
+// by 26 hash lookups.
+NeighbourTable neighbourTableOf(const std::vector<Key>& keys) {
+  const std::size_t count = keys.size();
+  const auto rowOf = [](const Key& k) { return (std::uint32_t{k[2]} << 16) | k[1]; };
+  std::vector<std::uint32_t> row_begin;  // the first index of each row, and count at the end
+  std::unordered_map<std::uint32_t, std::uint32_t> row_index;
+  for (std::size_t i = 0; i < count; ++i) {
+    if (i == 0 || rowOf(keys[i]) != rowOf(keys[i - 1])) {
+      row_index.emplace(rowOf(keys[i]), static_cast<std::uint32_t>(row_begin.size()));
+      row_begin.push_back(static_cast<std::uint32_t>(i));
+    }
+  }
+  row_begin.push_back(static_cast<std::uint32_t>(count));
+  NeighbourTable table;
+  table.first.assign(count + 1, 0);
+  table.neighbours.reserve(8 * count);
+  for (std::size_t r = 0; r + 1 < row_begin.size(); ++r) {
+    const Key& head = keys[row_begin[r]];
+    // The nine rows around this one in (dz, dy) order, each with its moving pointer.
+    std::array<std::uint32_t, 9> pointer{};
+    std::array<std::uint32_t, 9> end{};
+    for (int dz = -1, n = 0; dz <= 1; ++dz) {
+      for (int dy = -1; dy <= 1; ++dy, ++n) {
+        const Key other(head[0], static_cast<octomap::key_type>(head[1] + dy), static_cast<octomap::key_type>(head[2] + dz));
+        const auto it = row_index.find(rowOf(other));
+        pointer[static_cast<std::size_t>(n)] = it == row_index.end() ? 0 : row_begin[it->second];
+        end[static_cast<std::size_t>(n)] = it == row_index.end() ? 0 : row_begin[it->second + 1];
+      }
+    }
+    for (std::uint32_t i = row_begin[r]; i < row_begin[r + 1]; ++i) {
+      const int x = keys[i][0];
+      for (std::size_t n = 0; n < 9; ++n) {
+        std::uint32_t& p = pointer[n];
+        while (p < end[n] && keys[p][0] < x - 1) ++p;
+        for (std::uint32_t q = p; q < end[n] && keys[q][0] <= x + 1; ++q) {
+          if (q != i) table.neighbours.push_back(q);
+        }
+      }
+      table.first[i + 1] = static_cast<std::uint32_t>(table.neighbours.size());
+    }
+  }
+  return table;
+}
+
 // The direction from the known free space beside `members` into them (unit; zero when no face
 // neighbour is known free). The cameras saw these voxels from their free side, so a fruit's centre
 // lies the other way: a stand-in for the view direction where no segment recorded one.
@@ -641,50 +696,8 @@ std::vector<FruitInstance> FruitInstanceTracker::putTogether(const map::RoiOcTre
   std::vector<Key> keys(roi_voxels.begin(), roi_voxels.end());
   std::sort(keys.begin(), keys.end(), instanceKeyLess);
   const std::vector<int> root = mergedRoots();
-  // The ROI voxels by index with their 26-neighbours' indices (in forEachInstanceNeighbour's
-  // order), found once: both walks below go over every ROI voxel's neighbours after every
-  // motion, and a row holds a million of them. The keys are sorted by (z, y, x), so each (z, y)
-  // row is a run, and a voxel's neighbours in a nearby row are found by a pointer that moves along
-  // that row with x, not by 26 hash lookups.
   const std::size_t roi_count = keys.size();
-  const auto rowOf = [](const Key& k) { return (std::uint32_t{k[2]} << 16) | k[1]; };
-  std::vector<std::uint32_t> row_begin;  // the first index of each row, and roi_count at the end
-  std::unordered_map<std::uint32_t, std::uint32_t> row_index;
-  for (std::size_t i = 0; i < roi_count; ++i) {
-    if (i == 0 || rowOf(keys[i]) != rowOf(keys[i - 1])) {
-      row_index.emplace(rowOf(keys[i]), static_cast<std::uint32_t>(row_begin.size()));
-      row_begin.push_back(static_cast<std::uint32_t>(i));
-    }
-  }
-  row_begin.push_back(static_cast<std::uint32_t>(roi_count));
-  std::vector<std::uint32_t> first_neighbour(roi_count + 1, 0);
-  std::vector<std::uint32_t> neighbours;
-  neighbours.reserve(8 * roi_count);
-  for (std::size_t r = 0; r + 1 < row_begin.size(); ++r) {
-    const Key& head = keys[row_begin[r]];
-    // The nine rows around this one in (dz, dy) order, each with its moving pointer.
-    std::array<std::uint32_t, 9> pointer{};
-    std::array<std::uint32_t, 9> end{};
-    for (int dz = -1, n = 0; dz <= 1; ++dz) {
-      for (int dy = -1; dy <= 1; ++dy, ++n) {
-        const Key other(head[0], static_cast<octomap::key_type>(head[1] + dy), static_cast<octomap::key_type>(head[2] + dz));
-        const auto it = row_index.find(rowOf(other));
-        pointer[static_cast<std::size_t>(n)] = it == row_index.end() ? 0 : row_begin[it->second];
-        end[static_cast<std::size_t>(n)] = it == row_index.end() ? 0 : row_begin[it->second + 1];
-      }
-    }
-    for (std::uint32_t i = row_begin[r]; i < row_begin[r + 1]; ++i) {
-      const int x = keys[i][0];
-      for (std::size_t n = 0; n < 9; ++n) {
-        std::uint32_t& p = pointer[n];
-        while (p < end[n] && keys[p][0] < x - 1) ++p;
-        for (std::uint32_t q = p; q < end[n] && keys[q][0] <= x + 1; ++q) {
-          if (q != i) neighbours.push_back(q);
-        }
-      }
-      first_neighbour[i + 1] = static_cast<std::uint32_t>(neighbours.size());
-    }
-  }
+  const NeighbourTable table = neighbourTableOf(keys);
   std::vector<int> label(roi_count, 0);
   std::deque<std::uint32_t> frontier;
   for (std::size_t i = 0; i < roi_count; ++i) {
@@ -697,8 +710,8 @@ std::vector<FruitInstance> FruitInstanceTracker::putTogether(const map::RoiOcTre
   while (!frontier.empty()) {
     const std::uint32_t i = frontier.front();
     frontier.pop_front();
-    for (std::uint32_t e = first_neighbour[i]; e < first_neighbour[i + 1]; ++e) {
-      const std::uint32_t j = neighbours[e];
+    for (std::uint32_t e = table.first[i]; e < table.first[i + 1]; ++e) {
+      const std::uint32_t j = table.neighbours[e];
       if (label[j] == 0) {
         label[j] = label[i];
         frontier.push_back(j);
@@ -718,8 +731,8 @@ std::vector<FruitInstance> FruitInstanceTracker::putTogether(const map::RoiOcTre
     part[seed] = id;
     for (std::size_t m = 0; m < members.size(); ++m) {
       const std::uint32_t i = members[m];
-      for (std::uint32_t e = first_neighbour[i]; e < first_neighbour[i + 1]; ++e) {
-        const std::uint32_t j = neighbours[e];
+      for (std::uint32_t e = table.first[i]; e < table.first[i + 1]; ++e) {
+        const std::uint32_t j = table.neighbours[e];
         if (label[j] == l && part[j] < 0) {
           part[j] = id;
           members.push_back(j);
