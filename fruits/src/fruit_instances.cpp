@@ -132,6 +132,18 @@ int findInstanceRoot(std::vector<int>& parent, int id) {
   return id;
 }
 
+// Joins the sets of `a` and `b`; the lower root stays the root, so every set's root is its lowest id.
+void uniteInstanceRoots(std::vector<int>& parent, int a, int b) {
+  const int ra = findInstanceRoot(parent, a);
+  const int rb = findInstanceRoot(parent, b);
+  parent[static_cast<std::size_t>(std::max(ra, rb))] = std::min(ra, rb);
+}
+
+// Points every id straight at its root.
+void flattenInstanceRoots(std::vector<int>& parent) {
+  for (std::size_t id = 0; id < parent.size(); ++id) parent[id] = findInstanceRoot(parent, static_cast<int>(id));
+}
+
 // Directions spread evenly over the sphere (a Fibonacci lattice), for surface sampling.
 const std::vector<Vec3>& instanceSurfaceDirections() {
   static const std::vector<Vec3> directions = [] {
@@ -425,12 +437,9 @@ std::vector<int> FruitInstanceTracker::firstRoots() const {
   std::vector<int> parent(static_cast<std::size_t>(next_id_));
   std::iota(parent.begin(), parent.end(), 0);
   for (const auto& [pair, votes] : pair_votes_) {
-    if (votes.first <= votes.second) continue;
-    const int ra = findInstanceRoot(parent, pair.first);
-    const int rb = findInstanceRoot(parent, pair.second);
-    parent[static_cast<std::size_t>(std::max(ra, rb))] = std::min(ra, rb);
+    if (votes.first > votes.second) uniteInstanceRoots(parent, pair.first, pair.second);
   }
-  for (int id = 0; id < next_id_; ++id) parent[static_cast<std::size_t>(id)] = findInstanceRoot(parent, id);
+  flattenInstanceRoots(parent);
   return parent;
 }
 
@@ -449,12 +458,9 @@ std::vector<int> FruitInstanceTracker::rootsWithTouching(std::vector<int> parent
   }
   for (const auto& [pair, count] : touching) {
     const auto it = votes_between.find(pair);
-    if (it != votes_between.end() && it->second.first < it->second.second) continue;
-    const int ra = findInstanceRoot(parent, pair.first);
-    const int rb = findInstanceRoot(parent, pair.second);
-    parent[static_cast<std::size_t>(std::max(ra, rb))] = std::min(ra, rb);
+    if (it == votes_between.end() || it->second.first >= it->second.second) uniteInstanceRoots(parent, pair.first, pair.second);
   }
-  for (int id = 0; id < next_id_; ++id) parent[static_cast<std::size_t>(id)] = findInstanceRoot(parent, id);
+  flattenInstanceRoots(parent);
   return parent;
 }
 
@@ -696,57 +702,7 @@ std::vector<FruitInstance> FruitInstanceTracker::putTogether(const map::RoiOcTre
   std::vector<Key> keys(roi_voxels.begin(), roi_voxels.end());
   std::sort(keys.begin(), keys.end(), instanceKeyLess);
   const std::vector<int> root = mergedRoots();
-  const std::size_t roi_count = keys.size();
-  const NeighbourTable table = neighbourTableOf(keys);
-  std::vector<int> label(roi_count, 0);
-  std::deque<std::uint32_t> frontier;
-  for (std::size_t i = 0; i < roi_count; ++i) {
-    const auto it = voxels_.find(keys[i]);
-    label[i] = it == voxels_.end() ? 0 : labelOf(it->second, root);
-    if (label[i] != 0) frontier.push_back(static_cast<std::uint32_t>(i));
-  }
-  // Unlabelled ROI voxels join the instance of the labelled region they touch (breadth first,
-  // so each takes its nearest labelled voxel's instance; keys in sorted order break ties).
-  while (!frontier.empty()) {
-    const std::uint32_t i = frontier.front();
-    frontier.pop_front();
-    for (std::uint32_t e = table.first[i]; e < table.first[i + 1]; ++e) {
-      const std::uint32_t j = table.neighbours[e];
-      if (label[j] == 0) {
-        label[j] = label[i];
-        frontier.push_back(j);
-      }
-    }
-  }
-  // Parts: 26-connected components of equal label; voxels never reached by a segment form their
-  // own instances, and the parts of one instance after the largest get ids of their own.
-  std::vector<int> part(roi_count, -1);
-  std::vector<std::vector<Key>> parts;
-  std::vector<int> part_label;
-  for (std::size_t seed = 0; seed < roi_count; ++seed) {
-    if (part[seed] >= 0) continue;
-    const int l = label[seed];
-    const int id = static_cast<int>(parts.size());
-    std::vector<std::uint32_t> members{static_cast<std::uint32_t>(seed)};
-    part[seed] = id;
-    for (std::size_t m = 0; m < members.size(); ++m) {
-      const std::uint32_t i = members[m];
-      for (std::uint32_t e = table.first[i]; e < table.first[i + 1]; ++e) {
-        const std::uint32_t j = table.neighbours[e];
-        if (label[j] == l && part[j] < 0) {
-          part[j] = id;
-          members.push_back(j);
-        }
-      }
-    }
-    // Indices follow the keys' sorted order, so sorted indices are sorted keys.
-    std::sort(members.begin(), members.end());
-    std::vector<Key> member_keys;
-    member_keys.reserve(members.size());
-    for (const std::uint32_t i : members) member_keys.push_back(keys[i]);
-    parts.push_back(std::move(member_keys));
-    part_label.push_back(l);
-  }
+  const auto [parts, part_label] = labelledParts(keys, root);
   std::vector<std::size_t> order(parts.size());
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
@@ -835,6 +791,61 @@ std::vector<FruitInstance> FruitInstanceTracker::putTogether(const map::RoiOcTre
   }
   std::sort(out.begin(), out.end(), [](const FruitInstance& a, const FruitInstance& b) { return a.id < b.id; });
   return out;
+}
+
+FruitInstanceTracker::LabelledParts FruitInstanceTracker::labelledParts(const std::vector<Key>& keys,
+                                                                       const std::vector<int>& root) const {
+  const std::size_t roi_count = keys.size();
+  const NeighbourTable table = neighbourTableOf(keys);
+  std::vector<int> label(roi_count, 0);
+  std::deque<std::uint32_t> frontier;
+  for (std::size_t i = 0; i < roi_count; ++i) {
+    const auto it = voxels_.find(keys[i]);
+    label[i] = it == voxels_.end() ? 0 : labelOf(it->second, root);
+    if (label[i] != 0) frontier.push_back(static_cast<std::uint32_t>(i));
+  }
+  // Unlabelled ROI voxels join the instance of the labelled region they touch (breadth first,
+  // so each takes its nearest labelled voxel's instance; keys in sorted order break ties).
+  while (!frontier.empty()) {
+    const std::uint32_t i = frontier.front();
+    frontier.pop_front();
+    for (std::uint32_t e = table.first[i]; e < table.first[i + 1]; ++e) {
+      const std::uint32_t j = table.neighbours[e];
+      if (label[j] == 0) {
+        label[j] = label[i];
+        frontier.push_back(j);
+      }
+    }
+  }
+  // Parts: 26-connected components of equal label; voxels never reached by a segment form their
+  // own instances, and the parts of one instance after the largest get ids of their own.
+  std::vector<int> part(roi_count, -1);
+  LabelledParts result;
+  for (std::size_t seed = 0; seed < roi_count; ++seed) {
+    if (part[seed] >= 0) continue;
+    const int l = label[seed];
+    const int id = static_cast<int>(result.parts.size());
+    std::vector<std::uint32_t> members{static_cast<std::uint32_t>(seed)};
+    part[seed] = id;
+    for (std::size_t m = 0; m < members.size(); ++m) {
+      const std::uint32_t i = members[m];
+      for (std::uint32_t e = table.first[i]; e < table.first[i + 1]; ++e) {
+        const std::uint32_t j = table.neighbours[e];
+        if (label[j] == l && part[j] < 0) {
+          part[j] = id;
+          members.push_back(j);
+        }
+      }
+    }
+    // Indices follow the keys' sorted order, so sorted indices are sorted keys.
+    std::sort(members.begin(), members.end());
+    std::vector<Key> member_keys;
+    member_keys.reserve(members.size());
+    for (const std::uint32_t i : members) member_keys.push_back(keys[i]);
+    result.parts.push_back(std::move(member_keys));
+    result.labels.push_back(l);
+  }
+  return result;
 }
 
 FruitInstanceTracker::GroupResult FruitInstanceTracker::resolveGroup(std::vector<Candidate> candidates,

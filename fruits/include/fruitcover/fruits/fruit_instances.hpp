@@ -134,6 +134,14 @@ class FruitInstanceTracker {
   using SeparateVotes = std::map<std::pair<int, int>, int>;
   using KeyIndex = std::unordered_map<octomap::OcTreeKey, int, octomap::OcTreeKey::KeyHash>;
   int labelOf(const VoxelRecord& record, const std::vector<int>& root) const;
+  /// The 26-connected parts of equal label of the ROI voxels `keys` (sorted), each sorted, with
+  /// its label: a voxel's instance under `root`, or that of the nearest labelled voxel it is
+  /// connected to, or 0.
+  struct LabelledParts {
+    std::vector<std::vector<octomap::OcTreeKey>> parts;
+    std::vector<int> labels;
+  };
+  LabelledParts labelledParts(const std::vector<octomap::OcTreeKey>& keys, const std::vector<int>& root) const;
   /// instances() with `grouped` or as one group.
   std::vector<FruitInstance> putTogether(const map::RoiOcTree& tree, const octomap::KeySet& roi_voxels,
                                          const ShapeFitParams& fit, bool grouped) const;
