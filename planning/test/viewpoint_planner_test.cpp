@@ -351,17 +351,19 @@ struct AisleRun {
   int changes = 0;
   std::set<int> near;
   std::set<int> far;
+  int near_station_views = 0;  ///< station views taken from the −y aisle
 };
 
-AisleRun rowOnBothAisles(double budget) {
+AisleRun rowOnBothAisles(double budget, double near_aisle_need = 0.5, double station_spacing = 0.25, int levels = 2) {
   const scene::Scene s = fruitRow();
   const sensor::Renderer renderer(s, scene::extractGroundTruth(s));
   PlannerParams params;
   params.global.sampling_region = Aabb{Vec3(0.0, 0.3, 0.8), Vec3(2.0, 0.5, 1.2)};
   params.row.stretches.stretch_length = 0.5;  // four stretches in each aisle
-  params.sweep.station_spacing = 0.25;
-  params.sweep.levels = 2;
+  params.sweep.station_spacing = station_spacing;
+  params.sweep.levels = levels;
   params.sweep.view_distance = 0.4;  // y = −0.1 and 0.9
+  params.row.near_aisle_need = near_aisle_need;
   TwoAisleTeleportRobot robot(lookAtPose(Vec3(0.0, -0.1, 1.0), Vec3(0.0, 0.4, 1.0)),
                               Aabb{Vec3(-0.5, -0.6, 0.5), Vec3(2.5, 1.4, 1.6)});
   RenderingCameras cameras(renderer, robot);
@@ -382,6 +384,7 @@ AisleRun rowOnBothAisles(double budget) {
       EXPECT_EQ(run.near, (std::set<int>{0, 1, 2, 3})) << "changed aisle before the near one was done: " << step.message;
     }
     (aisle == 0 ? run.near : run.far).insert(stretch);
+    if (aisle == 0 && step.kind == ViewpointKind::Sweep) ++run.near_station_views;
   }
   return run;
 }
@@ -397,6 +400,26 @@ TEST(ViewpointPlanner, RowPlannerOnBothAislesChangesAisleOnceWhenItPays) {
   EXPECT_EQ(near.changes, 0);
   EXPECT_EQ(near.near, (std::set<int>{0, 1, 2, 3}));
   EXPECT_TRUE(near.far.empty());
+}
+
+// A tight budget pays for the near aisle's station views before the far aisle gets a share:
+// with 12 station views per stretch (0.125 m apart, 3 levels) they take about 8 s over the four
+// near stretches. At 12 s the share alone (near_aisle_need 0; far_aisle_share 1: half of the 9 s
+// left after the 3 s change) sends the trolley over and cuts the near aisle's views; with the
+// views' whole need first (1) the trolley stays in the near aisle for them. At 20 s both work
+// both aisles and take every near view.
+TEST(ViewpointPlanner, RowPlannerPaysForTheNearAislesStationViewsBeforeTheFarAisle) {
+  const AisleRun first = rowOnBothAisles(12.0, 1.0, 0.125, 3);
+  const AisleRun shared = rowOnBothAisles(12.0, 0.0, 0.125, 3);
+  EXPECT_EQ(shared.changes, 1);
+  EXPECT_LE(shared.near_station_views, 36);
+  EXPECT_EQ(first.changes, 0);
+  EXPECT_GE(first.near_station_views, 42);
+  for (const double need : {0.0, 1.0}) {
+    const AisleRun ample = rowOnBothAisles(20.0, need, 0.125, 3);
+    EXPECT_EQ(ample.changes, 1) << need;
+    EXPECT_EQ(ample.near_station_views, 48) << need;
+  }
 }
 
 // VMP (from its paper): the row in segments along +x, each worked for its time (here the

@@ -24,6 +24,19 @@ struct StretchWork {
   bool views_made = false;
 };
 
+/// The plan duration of station views so far (taken or passed over as seeing too little): what
+/// the near aisle's stretches are expected to need of the budget before the far aisle's.
+struct StationCost {
+  double seconds = 0.0;     ///< Σ in-stretch plan duration of station views taken
+  std::size_t passed = 0;   ///< station views taken or passed over
+
+  /// Seconds per station view, once one was passed.
+  std::optional<double> perView() const {
+    if (passed == 0) return std::nullopt;
+    return seconds / static_cast<double>(passed);
+  }
+};
+
 class RowPlanner : public PlannerPolicy {
  public:
   PlannerStep step(PlannerCore& core, RobotInterface& robot, ObservationSource& cameras) override {
@@ -104,9 +117,14 @@ class RowPlanner : public PlannerPolicy {
     cover_gain_ = 0.0;
     local_rate_.reset();
     combined_ = CombinedSteps{};  // a new stretch: 3D Move to See's count starts again
-    allowance_s_ = allowance(core, robot);
-    spdlog::debug("row: stretch {} ({:.2f}–{:.2f} m, worth {:.4f} m³) entered, allowance {:.1f} s", *current_, s.x_min,
-                  s.x_max, s.estimate.worth, allowance_s_.value_or(-1.0));
+    pacing_ = pacingInputs(core, robot);
+    const std::optional<double> need = nearAisleNeed(pacing_.here_left);
+    need_known_ = need.has_value();
+    allowance_s_ = allowance(core, pacing_, need);
+    spdlog::debug("row: stretch {} ({:.2f}–{:.2f} m, worth {:.4f} m³) entered, allowance {:.1f} s (station views' need "
+                  "{:.1f} s over {} stretches, {} views here, {} passed in {:.1f} s so far)",
+                  *current_, s.x_min, s.x_max, s.estimate.worth, allowance_s_.value_or(-1.0), need.value_or(-1.0),
+                  pacing_.here_left, w.views.size(), station_cost_.passed, station_cost_.seconds);
     return true;
   }
 
@@ -127,38 +145,61 @@ class RowPlanner : public PlannerPolicy {
     return transfer <= 0.0 || !budget || *budget - used_s_ - transfer >= transfer;
   }
 
-  /// Pacing: the stretch in work's share of the budget left (none without a budget), over the
-  /// stretches not done from here on in its aisle and, weighted by far_aisle_share, in the other
-  /// when the other's share would at least pay for the change of aisle (which is not shared).
-  std::optional<double> allowance(const PlannerCore& core, const RobotInterface& robot) const {
-    const auto budget = core.planBudget();
-    if (!budget) return std::nullopt;
+  /// What the pacing of the stretch in work is computed from, as it stood when it was entered.
+  struct PacingInputs {
+    double left_s = 0.0;      ///< budget left less the change of aisle to the stretch
+    double later_s = 0.0;     ///< the change of aisle still ahead after it (0: none, or made)
+    double here_left = 1.0;   ///< stretches not done in its aisle, itself included
+    double other_left = 0.0;  ///< stretches not done ahead in the other aisle
+  };
+
+  /// The pacing's inputs for the stretch in work, from the trolley's aisle and the budget used.
+  PacingInputs pacingInputs(const PlannerCore& core, const RobotInterface& robot) const {
     const auto& all = stretches_->stretches();
     const Stretch& here = all[*current_];
-    double here_left = 0.0;
-    double other_left = 0.0;
+    PacingInputs in;
+    in.here_left = 0.0;
     std::optional<std::size_t> first_other;
     for (std::size_t k = *current_; k < all.size(); ++k) {
       if (all[k].state == StretchState::Done || all[k].state == StretchState::GivenUp) continue;
       if (all[k].aisle == here.aisle) {
-        here_left += 1.0;
+        in.here_left += 1.0;
       } else {
-        other_left += 1.0;
+        in.other_left += 1.0;
         if (!first_other) first_other = k;
       }
     }
+    in.here_left = std::max(1.0, in.here_left);  // the stretch in work is never done while in work
+    in.left_s = std::max(0.0, core.planBudget().value_or(0.0) - used_s_ - transferTo(core, robot, here));
+    // The change of aisle still ahead is seen from the stretch's aisle: the trolley will be there.
+    if (first_other && here.aisle == robot.aisle()) in.later_s = transferTo(core, robot, all[*first_other]);
+    return in;
+  }
+
+  /// Pacing: the stretch in work's share of the budget left (none without a budget), over the
+  /// stretches not done from here on in its aisle and, weighted by far_aisle_share, in the other
+  /// when the other's share would at least pay for the change of aisle (which is not shared).
+  /// The other aisle's share is at most what is left once this aisle's stretches have had
+  /// near_aisle_need × what their station views are expected to take (`need`, when known).
+  std::optional<double> allowance(const PlannerCore& core, const PacingInputs& in, std::optional<double> need) const {
+    if (!core.planBudget()) return std::nullopt;
     const RowPlannerParams& p = core.params().row;
-    const double left_s = std::max(0.0, *budget - used_s_ - transferTo(core, robot, here));
-    if (first_other) {
-      // The change of aisle still ahead is seen from the stretch's aisle: the trolley will be there.
-      const double later = here.aisle == robot.aisle() ? transferTo(core, robot, all[*first_other]) : 0.0;
-      const double weight = p.far_aisle_share * other_left;
-      const double shared = std::max(0.0, left_s - later);
-      if (shared * weight / (here_left + weight) >= later && here_left + weight > 0.0) {
-        return p.pacing * shared / (here_left + weight);
-      }
+    if (in.other_left > 0.0) {
+      const double weight = p.far_aisle_share * in.other_left;
+      const double shared = std::max(0.0, in.left_s - in.later_s);
+      double other_s = shared * weight / (in.here_left + weight);
+      if (need) other_s = std::min(other_s, std::max(0.0, shared - p.near_aisle_need * *need));
+      if (other_s >= in.later_s && other_s > 0.0) return p.pacing * (shared - other_s) / in.here_left;
     }
-    return p.pacing * left_s / std::max(1.0, here_left);
+    return p.pacing * in.left_s / in.here_left;
+  }
+
+  /// What the station views of `stretches` stretches like the one in work are expected to take
+  /// (s), from the station views passed so far; none before one was.
+  std::optional<double> nearAisleNeed(double stretches) const {
+    const auto per_view = station_cost_.perView();
+    if (!per_view) return std::nullopt;
+    return stretches * static_cast<double>(work_[*current_].views.size()) * *per_view;
   }
 
   void leave(PlannerCore& core, const std::string& why) {
@@ -180,6 +221,14 @@ class RowPlanner : public PlannerPolicy {
   bool coverStep(PlannerCore& core, RobotInterface& robot, ObservationSource& cameras, PlannerStep& out) {
     StretchWork& w = work_[*current_];
     if (w.next_view >= w.views.size()) return false;
+    const std::size_t first = w.next_view;
+    const bool moved = takeStationView(core, robot, cameras, w, out);
+    station_cost_.passed += w.next_view - first;
+    return moved;
+  }
+
+  bool takeStationView(PlannerCore& core, RobotInterface& robot, ObservationSource& cameras, StretchWork& w,
+                       PlannerStep& out) {
     const GainEvaluator gains = [&] {
       const ScopedPhase timer(core.phaseTimes(), Phase::Proximity);
       return core.gains();
@@ -233,7 +282,15 @@ class RowPlanner : public PlannerPolicy {
     total_worth_ = worth;
     if (!current_) return;
     in_stretch_s_ += in_stretch;
+    // Entered before any station view was passed (the first stretch): paced again, from the
+    // inputs it was entered with, as soon as the station views' cost is known.
+    if (!need_known_) {
+      const std::optional<double> need = nearAisleNeed(pacing_.here_left);
+      need_known_ = need.has_value();
+      if (need_known_) allowance_s_ = allowance(core, pacing_, need);
+    }
     if (covering_) {
+      station_cost_.seconds += in_stretch;
       cover_s_ += in_stretch;
       cover_gain_ += gain;
     } else {
@@ -278,8 +335,11 @@ class RowPlanner : public PlannerPolicy {
   bool covering_ = false;  ///< the last step was a station view
   std::optional<double> local_rate_;
   std::optional<double> allowance_s_;
+  PacingInputs pacing_;      ///< the stretch in work's, at its entry
+  bool need_known_ = false;  ///< its allowance counted the station views' cost
   double rate_per_worth_sum_ = 0.0;  ///< Σ over left stretches of their station views' gain / s / worth at entry
   int rate_samples_ = 0;
+  StationCost station_cost_;  ///< over all stretches so far
   CombinedSteps combined_;  ///< Algorithm 1 within the stretch in work
   std::string leave_reason_;
 };

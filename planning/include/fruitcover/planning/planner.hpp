@@ -57,6 +57,16 @@ struct RowPlannerParams {
   /// at 30 s/m (docs/results/README.md): the far aisle's station views add what the near aisle's
   /// do not see of the far half.
   double far_aisle_share = 1.0;
+  /// With a rail in each aisle: the other aisle's share is at most the budget left once the
+  /// stretches left in the aisle in work have had this × what their station views are expected
+  /// to take (seconds per station view so far × views per stretch × stretches), so that a tight
+  /// budget sees one aisle's plants before it spends on the other's side of them. 0: the share
+  /// alone. Measured (docs/results/README.md): at 10 s/m on row-120-both the share alone gives
+  /// each near stretch about half its station views' time and misses a third of the fruit
+  /// (recall 0.650; 0.5 hardly changes it, 0.75 gives 0.999); at 30 s/m on row-12-both the
+  /// whole need (1) keeps the far aisle from the surface it adds (covered ROI volume 0.908
+  /// against 0.949), while 0.75 leaves those trials as they were.
+  double near_aisle_need = 0.75;
 
   template <class Archive>
   void serialize(Archive& a) {
@@ -71,6 +81,10 @@ struct RowPlannerParams {
     a.visit("far_aisle_share", far_aisle_share,
             "two aisles: a stretch ahead in the other aisle counts as this many of the aisle in work in the pacing",
             Range{0.0, 100.0});
+    a.visit("near_aisle_need", near_aisle_need,
+            "two aisles: the other aisle's share is at most what is left once this × this aisle's station views' "
+            "expected time is paid for (0: the share alone)",
+            Range{0.0, 1.0});
   }
   /// Throws InputError naming `what` and the field for values out of range.
   void validate(const std::string& what) const { stretches.validate(what); }
