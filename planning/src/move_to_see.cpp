@@ -137,7 +137,8 @@ MoveToSeeEstimate estimateMoveToSee(const sensor::ArrayImages& images, const sen
   return e;
 }
 
-Pose moveToSeeStep(const Pose& camera, const MoveToSeeEstimate& estimate, double step_length, StepMode mode) {
+Pose moveToSeeStep(const Pose& camera, const MoveToSeeEstimate& estimate, double step_length, StepMode mode,
+                   double max_turn) {
   if (!estimate.has_target || estimate.gradient_world.norm() < 1e-12) {
     return camera;
   }
@@ -158,7 +159,12 @@ Pose moveToSeeStep(const Pose& camera, const MoveToSeeEstimate& estimate, double
     }
   }
   if (estimate.target_point && (*estimate.target_point - next).norm() > 1e-6) {
-    return uprightView(next, *estimate.target_point);
+    Pose view = uprightView(next, *estimate.target_point);
+    const Eigen::Quaterniond from(camera.linear());
+    const Eigen::Quaterniond onto(view.linear());
+    const double turn = from.angularDistance(onto);
+    if (turn > max_turn) view.linear() = from.slerp(max_turn / turn, onto).toRotationMatrix();
+    return view;
   }
   Pose moved = camera;
   moved.translation() = next;

@@ -46,7 +46,7 @@ MotionResult PlannerCore::moveAndObserve(RobotInterface& robot, ObservationSourc
   return motion;
 }
 
-bool PlannerCore::tryMoveToSee(RobotInterface& robot, ObservationSource& cameras, PlannerStep& out) {
+bool PlannerCore::tryMoveToSee(RobotInterface& robot, ObservationSource& cameras, PlannerStep& out, bool paper) {
   if (!last_.array) {
     out.message = "no camera-array images";
     return false;
@@ -65,8 +65,12 @@ bool PlannerCore::tryMoveToSee(RobotInterface& robot, ObservationSource& cameras
     out.message = e.has_target ? fmt::format("3DMTS delta {:.3f} at or below the threshold", e.delta) : e.reason;
     return false;
   }
-  const Pose goal = moveToSeeStep(robot.cameraPose(), e, params_.move_to_see.step_length, params_.move_to_see.step_mode);
-  const MotionResult motion = withoutThrowing([&] { return robot.moveStraight(goal); });
+  const MoveToSeeParams& configured = params_.move_to_see;
+  const MoveToSeeParams rule = paper ? configured.paperStep() : configured;
+  const Pose goal = moveToSeeStep(robot.cameraPose(), e, rule.step_length, rule.step_mode, rule.max_turn);
+  const MotionResult motion = withoutThrowing([&] {
+    return rule.step_motion == StepMotion::Servo ? robot.servoTo(goal, rule.servo_max_joint_step) : robot.moveStraight(goal);
+  });
   phase_times_.add(Phase::MotionPlanning, 1000.0 * motion.planning_s);
   out.motion = motion;
   if (!motion.ok) {
@@ -107,7 +111,7 @@ PlannerStep PlannerCore::globalStep(RobotInterface& robot, ObservationSource& ca
 PlannerStep CombinedSteps::step(PlannerCore& core, RobotInterface& robot, ObservationSource& cameras) {
   PlannerStep out;
   const int max_moves = core.params().move_to_see.max_moves;
-  if (moves_ < max_moves && core.tryMoveToSee(robot, cameras, out)) {
+  if (moves_ < max_moves && core.tryMoveToSee(robot, cameras, out, paper_)) {
     ++moves_;
     out.message += fmt::format(", move {} of {}", moves_, max_moves);
     return out;

@@ -188,6 +188,70 @@ TEST(MotionPlanner, StraightCameraMove) {
   expectWithinLimits(plan, robot, planner);
 }
 
+// A servo step (3D Move to See on a real arm): the IK solution nearest the arm's configuration,
+// one rest-to-rest joint-space segment that puts the camera exactly at the goal, every joint
+// within the step limit; a goal that needs a joint to move farther, or a segment through a box,
+// is refused, not planned around.
+TEST(MotionPlanner, ServoStepIsOneShortJointSegmentOrRefused) {
+  const RobotModel robot(UrParams::ur5(), BaseConfig::staticPole());
+  const ObstacleGrid grid = structureGrid(mapped().scene, robot);
+  MotionPlanner planner(robot);
+  planner.setObstacles(&grid);
+  const Configuration start = robot.base().start;
+  const Pose from = robot.cameraPose(start);
+  Pose to = from;
+  to.translation() += from.linear() * Vec3(0.0, 0.04, 0.03);  // 5 cm in the camera frame
+  const MotionPlan servo = planner.servoCameraMove(start, to, 0.35);
+  ASSERT_TRUE(servo.ok()) << servo.message;
+  ASSERT_EQ(servo.trajectory.waypoints().size(), 2U);
+  EXPECT_EQ(servo.trajectory.waypoints().front(), start);
+  EXPECT_LT(poseError(robot.cameraPose(servo.goal()), to).position, 1e-9);
+  EXPECT_LT(poseError(robot.cameraPose(servo.goal()), to).rotation, 1e-9);
+  EXPECT_LE((servo.goal() - start).cwiseAbs().maxCoeff(), 0.35);
+  expectWithinLimits(servo, robot, planner);
+  // The straight camera move ends at the same configuration (the same IK branch all along).
+  const MotionPlan straight = planner.straightCameraMove(start, to);
+  ASSERT_TRUE(straight.ok());
+  EXPECT_LT((straight.goal() - servo.goal()).cwiseAbs().maxCoeff(), 1e-9);
+
+  const double needed = (servo.goal() - start).cwiseAbs().maxCoeff();
+  EXPECT_EQ(planner.servoCameraMove(start, to, 0.5 * needed).failure, PlanFailure::Unreachable);
+  EXPECT_EQ(planner.servoCameraMove(start, to, 0.0).failure, PlanFailure::InvalidInput);
+
+  // 20 cm, with a box half-way that leaves both ends free.
+  Pose far = from;
+  far.translation() += from.linear() * Vec3(0.0, 0.16, 0.12);
+  const MotionPlan clear = planner.servoCameraMove(start, far, 1.5);
+  ASSERT_TRUE(clear.ok()) << clear.message;
+  ObstacleGrid blocked = grid;
+  StaticBox box;
+  box.pose.translation() = 0.5 * (from.translation() + far.translation());
+  box.size = Vec3(0.03, 0.03, 0.03);
+  blocked.addBox(box);
+  MotionPlanner blocked_planner(robot);
+  blocked_planner.setObstacles(&blocked);
+  ASSERT_TRUE(blocked_planner.valid(start) && blocked_planner.valid(clear.goal())) << "the box must leave both ends free";
+  EXPECT_EQ(blocked_planner.servoCameraMove(start, far, 1.5).failure, PlanFailure::Blocked);
+}
+
+// On a gantry a servo step that only translates the camera is the base's: the arm keeps its
+// posture, the axes move by the camera's shift (3 cm in x, 4 cm down), and the step takes the
+// rest-to-rest time of the longer axis move, 4 cm at 1 m/s²: 2·√(0.04 / 1) = 0.4 s.
+TEST(MotionPlanner, ServoStepOnAGantryCarriesTheArmAlong) {
+  const RobotModel robot(UrParams::ur5(), BaseConfig::ceilingGantry());
+  MotionPlanner planner(robot);
+  const Configuration start = robot.base().start;
+  const Pose from = robot.cameraPose(start);
+  Pose to = from;
+  to.translation() += Vec3(0.03, 0.0, -0.04);
+  const MotionPlan servo = planner.servoCameraMove(start, to, 0.35);
+  ASSERT_TRUE(servo.ok()) << servo.message;
+  EXPECT_LT(poseError(robot.cameraPose(servo.goal()), to).position, 1e-9);
+  EXPECT_LT((servo.goal().tail<6>() - start.tail<6>()).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_LT((servo.goal().head<3>() - start.head<3>() - Vec3(0.03, 0.0, -0.04)).norm(), 1e-9);
+  EXPECT_NEAR(servo.duration(), 2.0 * std::sqrt(0.04 / robot.base().gantry_max_acceleration), 1e-9);
+}
+
 TEST(MotionPlanner, VelocityAndAccelerationScalingSlowTheSameMotion) {
   const RobotModel robot(UrParams::ur5(), BaseConfig::staticPole());
   const ObstacleGrid grid = structureGrid(mapped().scene, robot);

@@ -52,6 +52,10 @@ planning::MotionResult PlannedArm::moveStraight(const Pose& camera) {
   return carryOut(planner_.straightCameraMove(configuration(), camera));
 }
 
+planning::MotionResult PlannedArm::servoTo(const Pose& camera, double max_joint_step) {
+  return carryOut(planner_.servoCameraMove(configuration(), camera, max_joint_step));
+}
+
 planning::MotionResult PlannedArm::retreat() {
   const robot::Configuration here = configuration();
   planning::MotionResult result;

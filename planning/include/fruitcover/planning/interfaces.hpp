@@ -57,6 +57,11 @@ class RobotInterface {
   virtual MotionResult moveTo(const Pose& camera) = 0;
   /// A short straight camera move to `camera` (3D Move to See), falling back to planning.
   virtual MotionResult moveStraight(const Pose& camera) = 0;
+  /// A small camera step as a servoing arm makes it: the configuration nearest the arm's now,
+  /// reached on one straight joint-space segment, no search; refused when that configuration is
+  /// more than `max_joint_step` away on a joint or the segment collides. A robot that cannot
+  /// servo makes the straight move instead (the default).
+  virtual MotionResult servoTo(const Pose& camera, double /*max_joint_step*/) { return moveStraight(camera); }
   /// The aisles of the row the arm's trolley works in (2: a rail on each side of the row), and
   /// the one it is in now (0: the plants' −y side, 1: the +y side). A robot that is not on a
   /// rail has one.

@@ -84,6 +84,22 @@ inline std::span<const EnumName<StepMode>> enumNames(StepMode) {
 StepMode parseStepMode(const std::string& text, const std::string& what);
 std::string toString(StepMode mode);
 
+/// How the arm makes a 3D Move to See step (issue 37).
+enum class StepMotion {
+  /// The paper's: the camera on a straight line (IK along it, the same branch all along), the
+  /// sampling planner when the line is blocked. Default.
+  Straight,
+  /// As a servoing arm: the configuration nearest the arm's now on one straight joint-space
+  /// segment, no search; the step is refused when that is not a small step (another IK branch,
+  /// or the segment collides), and the global planner takes over.
+  Servo,
+};
+
+inline std::span<const EnumName<StepMotion>> enumNames(StepMotion) {
+  static constexpr EnumName<StepMotion> names[] = {{StepMotion::Straight, "straight"}, {StepMotion::Servo, "servo"}};
+  return names;
+}
+
 /// Parameters of 3DMTS (REFERENCE §6; step length and normalisation chosen by the ablation in
 /// docs/move_to_see.md).
 struct MoveToSeeParams {
@@ -95,6 +111,12 @@ struct MoveToSeeParams {
   DeltaNormalisation normalisation = DeltaNormalisation::RelativeToCentre;
   TargetMatching matching = TargetMatching::Parallax;
   StepMode step_mode = StepMode::Gradient;
+  StepMotion step_motion = StepMotion::Straight;
+  /// rad a joint (m a prismatic axis) may move in a servo step; farther is another IK branch.
+  double servo_max_joint_step = 0.35;
+  /// rad the camera turns towards the target per step at most (π: fully, the paper's); a 5 cm
+  /// step that also turns 40° moves the wrist 0.8 rad, which costs the arm 1.8 s (issue 37).
+  double max_turn = 3.141592653589793;
 
   template <class Archive>
   void serialize(Archive& a) {
@@ -107,6 +129,19 @@ struct MoveToSeeParams {
     a.visit("normalisation", normalisation, "how the objective differences are scaled");
     a.visit("matching", matching, "how the centre image's target is found in the outer images");
     a.visit("step_mode", step_mode, "how a step follows the gradient");
+    a.visit("step_motion", step_motion, "how the arm makes a step: straight (the paper's, planning as fallback) or servo");
+    a.visit("servo_max_joint_step", servo_max_joint_step,
+            "rad a joint (m a prismatic axis) may move in a servo step; farther is another IK branch", Range{0.001, 10.0});
+    a.visit("max_turn", max_turn, "rad the camera turns towards the target per step at most (π: fully, the paper's)",
+            Range{0.0, 3.141592653589793});
+  }
+
+  /// These parameters with the paper's step: a straight move that turns fully onto the target.
+  MoveToSeeParams paperStep() const {
+    MoveToSeeParams paper = *this;
+    paper.step_motion = StepMotion::Straight;
+    paper.max_turn = 3.141592653589793;
+    return paper;
   }
 };
 
@@ -139,8 +174,8 @@ MoveToSeeEstimate estimateMoveToSee(const sensor::ArrayImages& images, const sen
                                     const sensor::CameraArray& layout, const MoveToSeeParams& params);
 
 /// The camera pose one step from `camera` as `mode` says, turned back onto the target point
-/// (upright), or keeping the orientation when the target has no depth.
+/// (upright) by at most `max_turn` rad, or keeping the orientation when the target has no depth.
 Pose moveToSeeStep(const Pose& camera, const MoveToSeeEstimate& estimate, double step_length,
-                   StepMode mode = StepMode::Gradient);
+                   StepMode mode = StepMode::Gradient, double max_turn = 3.141592653589793);
 
 }  // namespace fruitcover::planning

@@ -183,8 +183,9 @@ class PlannerCore {
   /// Observes at the camera's current pose, inserts the frame into the map and tells the robot.
   void integrate(RobotInterface& robot, ObservationSource& cameras);
   /// One 3D Move to See step when the last observation's array images give a delta above the
-  /// threshold and the robot can make the straight move; `out` says what happened either way.
-  bool tryMoveToSee(RobotInterface& robot, ObservationSource& cameras, PlannerStep& out);
+  /// threshold and the robot can make the move; `out` says what happened either way. `paper`:
+  /// the paper's step (move_to_see.paperStep()) whatever step_motion and max_turn say.
+  bool tryMoveToSee(RobotInterface& robot, ObservationSource& cameras, PlannerStep& out, bool paper = false);
   /// One global planner step (only the exploration list with `exploration_only`), integrating the
   /// new view after a motion.
   PlannerStep globalStep(RobotInterface& robot, ObservationSource& cameras, bool exploration_only);
@@ -239,9 +240,12 @@ class PlannerCore {
 /// planner is this alone; the row planner runs it within the stretch in work.
 class CombinedSteps {
  public:
+  /// `paper`: 3D Move to See steps as the paper makes them (PlannerCore::tryMoveToSee).
+  explicit CombinedSteps(bool paper = false) : paper_(paper) {}
   PlannerStep step(PlannerCore& core, RobotInterface& robot, ObservationSource& cameras);
 
  private:
+  bool paper_ = false;
   int moves_ = 0;  ///< 3DMTS steps since the last global viewpoint
 };
 

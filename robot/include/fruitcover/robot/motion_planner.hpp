@@ -137,6 +137,12 @@ class MotionPlanner {
   /// Moves the camera on a straight line to `camera` (position and orientation interpolated),
   /// solving IK along the way; falls back to planning when the line is blocked or leaves reach.
   MotionPlan straightCameraMove(const Configuration& start, const Pose& camera) const;
+  /// A small camera step as a servoing arm makes it (3D Move to See on a real arm): the IK
+  /// solution nearest `start` (seeded at it), reached on one straight joint-space segment checked
+  /// for collision, rest to rest; no search. Refused — Unreachable when no solution lies within
+  /// `max_joint_step` (rad, m for prismatic axes) of `start` on every joint (the nearest is
+  /// another branch: not a small step), Blocked when the segment collides.
+  MotionPlan servoCameraMove(const Configuration& start, const Pose& camera, double max_joint_step) const;
   /// The way `came_by` went, backwards, from `here` (where the arm is, near the trajectory's
   /// end) to its start, timed as `came_by` was; no search. Fails (Blocked) when a segment is in
   /// collision among today's obstacles: the map has seen more since the arm came that way.

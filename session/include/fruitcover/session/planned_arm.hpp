@@ -29,6 +29,7 @@ class PlannedArm : public planning::RobotInterface {
   bool reachable(const Pose& camera) const override;
   planning::MotionResult moveTo(const Pose& camera) override;
   planning::MotionResult moveStraight(const Pose& camera) override;
+  planning::MotionResult servoTo(const Pose& camera, double max_joint_step) override;
   void updateObstacles(const map::RoiMap& map) override;
   /// Back the way the arm came: the last motion retraced (no search, so no planning time limit
   /// spent on a way out that may not exist), which a later retreat continues one motion further

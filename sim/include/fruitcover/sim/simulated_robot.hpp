@@ -71,6 +71,9 @@ class SimulatedRobot : public planning::RobotInterface {
   planning::MotionResult moveTo(const Pose& camera) override;
   /// Straight moves (3D Move to See) stay in the aisle the trolley is in.
   planning::MotionResult moveStraight(const Pose& camera) override { return active().moveStraight(camera); }
+  planning::MotionResult servoTo(const Pose& camera, double max_joint_step) override {
+    return active().servoTo(camera, max_joint_step);
+  }
   void updateObstacles(const map::RoiMap& map) override;
   planning::MotionResult retreat() override { return active().retreat(); }
   int aisles() const override { return static_cast<int>(arms_.size()); }
