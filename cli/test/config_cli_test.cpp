@@ -135,7 +135,7 @@ TEST_F(CliTest, ConfigurationErrorsNameTheFileAndTheField) {
   EXPECT_NE(message("map: {resolutoin: 0.02}\n").find(file + ": map.resolutoin: unknown field"), std::string::npos);
   EXPECT_NE(message("global_planner: {alpha: -1}\n").find("global_planner.alpha: expected a number in [0, 1000]"),
             std::string::npos);
-  EXPECT_NE(message("trial: {planner: greedy}\n").find("trial.planner: expected one of combined, global, random, m2s, sweep"),
+  EXPECT_NE(message("trial: {planner: greedy}\n").find("trial.planner: expected one of combined, combined-paper, global, random, m2s, sweep"),
             std::string::npos);
   EXPECT_NE(message("global_planner: {min_distance: 0.6}\n").find(file + ": global_planner: min_distance"),
             std::string::npos);

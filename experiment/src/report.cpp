@@ -42,6 +42,27 @@ std::vector<double> readPhaseTimes(const fs::path& timing) {
   return sums;
 }
 
+// What each kind of motion gained in a trial, from the changes of the metrics between rows
+// (rather than the rate columns, so that trials written before them count too).
+void addGainsByKind(const CsvTable& table, TrialRecord& record) {
+  const std::size_t kind_column = table.requireColumn("kind");
+  const std::optional<std::size_t> duration = table.column("motion_duration_s");
+  const std::optional<std::size_t> voxels = table.column("roi_voxels_inside");
+  const std::optional<std::size_t> surface = table.column("mean_surface_coverage");
+  const std::optional<std::size_t> fruits = table.column("detected_fruits");
+  const auto change = [&](const std::optional<std::size_t>& c, std::size_t row) {
+    return c ? table.number(row, *c) - table.number(row - 1, *c) : 0.0;
+  };
+  for (std::size_t row = 1; row < table.rowCount(); ++row) {
+    TrialRecord::KindGain& g = record.gain_by_kind[table.cell(row, kind_column)];
+    ++g.steps;
+    g.seconds += duration ? table.number(row, *duration) : 0.0;
+    g.roi_voxels += change(voxels, row);
+    g.surface += change(surface, row);
+    g.fruits += change(fruits, row);
+  }
+}
+
 // Reads the curves of every report metric from metrics.csv (sim::readMetricsCsv checks every
 // cell), and counts the 3D Move to See steps that raised the target's area.
 std::map<std::string, eval::Curve> readCurves(const CsvTable& table, TrialRecord& record) {
@@ -62,6 +83,7 @@ std::map<std::string, eval::Curve> readCurves(const CsvTable& table, TrialRecord
   const std::optional<std::size_t> px_before = table.column("m2s_fruit_px_before");
   const std::optional<std::size_t> px_after = table.column("m2s_fruit_px_after");
   std::map<std::string, eval::Curve> curves;
+  addGainsByKind(table, record);
   for (std::size_t row = 0; row < table.rowCount(); ++row) {
     const double t = table.number(row, time_column);
     for (const auto& [key, c] : columns) {
@@ -423,6 +445,42 @@ Table moveToSeeSteps(const Group& groups, const std::vector<std::string>& planne
   return m2s;
 }
 
+// What each kind of motion gained per second of its plan duration, summed over a planner's trials
+// (issue 37: where the local step pays).
+Table gainByKind(const Group& groups, const std::vector<std::string>& planners) {
+  Table gains;
+  gains.header = {"scenario", "planner", "step kind", "steps", "plan duration (s, share)", "true ROI voxels / s",
+                  "surface coverage / 100 s", "fruits / 100 s"};
+  for (const auto& [scenario, by_planner] : groups) {
+    for (const std::string& planner : planners) {
+      const auto it = by_planner.find(planner);
+      if (it == by_planner.end()) continue;
+      std::map<std::string, TrialRecord::KindGain> sum;
+      double total_s = 0.0;
+      for (const TrialRecord* t : it->second) {
+        for (const auto& [kind, g] : t->gain_by_kind) {
+          TrialRecord::KindGain& s = sum[kind];
+          s.steps += g.steps;
+          s.seconds += g.seconds;
+          s.roi_voxels += g.roi_voxels;
+          s.surface += g.surface;
+          s.fruits += g.fruits;
+          total_s += g.seconds;
+        }
+      }
+      for (const auto& [kind, g] : sum) {
+        const auto per_s = [&](double gained, double scale, int decimals) {
+          return g.seconds > 0.0 ? fmt::format("{:.{}f}", scale * gained / g.seconds, decimals) : std::string("–");
+        };
+        gains.rows.push_back({scenario, planner, kind, std::to_string(g.steps),
+                              fmt::format("{:.0f} ({:.0f} %)", g.seconds, total_s > 0.0 ? 100.0 * g.seconds / total_s : 0.0),
+                              per_s(g.roi_voxels, 1.0, 1), per_s(g.surface, 100.0, 3), per_s(g.fruits, 100.0, 2)});
+      }
+    }
+  }
+  return gains;
+}
+
 // A trial's end reason with its numbers taken out, so that the same cause counts once.
 std::string endCause(const std::string& reason) {
   std::string cause;
@@ -765,6 +823,7 @@ ReportSummary writeReport(const std::vector<TrialRecord>& trials, const fs::path
   std::vector<std::string> shortfalls;
   const Table paper = againstThePaper(groups, shortfalls);
   const Table m2s = moveToSeeSteps(groups, summary.planners);
+  const Table gains = gainByKind(groups, summary.planners);
   const Table early = earlyEndings(groups, summary.planners);
   const std::vector<FigureFile> figures = writeFigures(groups, summary.planners, options.grid_step_s, dir);
   const Table rows = rowTable(groups, summary.planners);
@@ -818,6 +877,14 @@ ReportSummary writeReport(const std::vector<TrialRecord>& trials, const fs::path
         "red contour) was larger, and after how many more pixels of the fruit under it were visible (from the "
         "renderer's labels, which the planner never sees).");
     doc.table(m2s);
+  }
+  if (!gains.rows.empty()) {
+    doc.heading("Gain per second by step kind");
+    doc.paragraph("What each kind of motion gained per second of its plan duration, summed over the trials: true ROI "
+                  "voxels (roi_voxels_inside), mean surface coverage and fruits detected by instance, each the change "
+                  "from the row before the motion (metrics.csv; its roi_voxel_rate, surface_rate and fruit_rate are "
+                  "the same per motion).");
+    doc.table(gains);
   }
   if (!times.rows.empty()) {
     doc.heading("Where the time goes");

@@ -128,6 +128,10 @@ TEST(Report, TableResultsAndFigures) {
   EXPECT_NE(md.find("| world14 | combined | 9.0 | 0.30 | 0.00 | 0.00 | 0.00 | 6.00 | 0.00 |"), std::string::npos) << md;
   EXPECT_NE(md.find("| 0.00 | 2.70 |\n| world14 | global | 9.0 | 0.30 |"), std::string::npos) << md;
   EXPECT_EQ(readFile(root / "report" / "figures" / "wall-time.png").substr(1, 3), "PNG");
+  // Gain per second by kind: each combined trial's roi motion (60 s) raised the surface coverage
+  // from 0 to 0.5, its exploration motion (61 s) nothing: 8 × 0.5 over 480 s, 0.833 per 100 s.
+  EXPECT_NE(md.find("| world14 | combined | roi | 8 | 480 (50 %) | 0.0 | 0.833 | 0.00 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| world14 | combined | exploration | 8 | 488 (50 %) | 0.0 | 0.000 | 0.00 |"), std::string::npos) << md;
   // Trials ending before the budget: how many, the median end (90 and 100 s), the cause once.
   EXPECT_NE(md.find("| world14 | combined | 8 | 0 (0 %) | — | — |"), std::string::npos) << md;
   EXPECT_NE(md.find("| world14 | global | 8 | 2 (25 %) | 95.0 | 2 × no motion in N consecutive steps (last: no "

@@ -486,12 +486,13 @@ TEST(ViewpointPlanner, VmpFlipsToTheOtherSideInEachSegment) {
 }
 
 TEST(PlannerRegistry, EveryPlannerIsRegisteredOnceAndNamesAreChecked) {
-  EXPECT_EQ(plannerNames(), (std::vector<std::string>{"combined", "global", "random", "m2s", "sweep", "row", "vmp"}));
+  EXPECT_EQ(plannerNames(), (std::vector<std::string>{"combined", "combined-paper", "global", "random", "m2s", "sweep", "row", "vmp"}));
   EXPECT_TRUE(findPlanner("row", "--planner").needs_rail);
   EXPECT_TRUE(findPlanner("vmp", "--planner").needs_rail);
   EXPECT_FALSE(findPlanner("sweep", "--planner").needs_rail);
   EXPECT_EQ(findPlanner("m2s", "--planner").name, "m2s");
   EXPECT_TRUE(findPlanner("combined", "--planner").uses_camera_array);
+  EXPECT_TRUE(findPlanner("combined-paper", "--planner").uses_camera_array);
   EXPECT_FALSE(findPlanner("global", "--planner").uses_camera_array);
   for (const PlannerInfo& info : plannerRegistry()) {
     EXPECT_FALSE(info.description.empty()) << info.name;
@@ -502,7 +503,7 @@ TEST(PlannerRegistry, EveryPlannerIsRegisteredOnceAndNamesAreChecked) {
     findPlanner("greedy", "--planner");
     FAIL() << "an unknown planner was accepted";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("--planner: expected one of combined, global, random, m2s, sweep, row, vmp, got 'greedy'"),
+    EXPECT_NE(std::string(e.what()).find("--planner: expected one of combined, combined-paper, global, random, m2s, sweep, row, vmp, got 'greedy'"),
               std::string::npos)
         << e.what();
   }

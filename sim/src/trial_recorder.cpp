@@ -63,6 +63,13 @@ void TrialRecorder::record(const std::string& kind, const planning::MotionResult
     const ScopedPhase timer(own_times_, Phase::Metrics);
     row.metrics = evaluator_.evaluate(planner_.fruitMap());
   }
+  if (!result_.rows.empty() && motion.duration_s > 0.0) {
+    const eval::Metrics& before = result_.rows.back().metrics;
+    const double seconds = motion.duration_s;
+    row.roi_voxel_rate = static_cast<double>(row.metrics.roi_voxels_inside - before.roi_voxels_inside) / seconds;
+    row.surface_rate = (row.metrics.mean_surface_coverage - before.mean_surface_coverage) / seconds;
+    row.fruit_rate = static_cast<double>(row.metrics.detected_fruits - before.detected_fruits) / seconds;
+  }
   {
     // Closed before the row's wall time is stamped: each phase lies inside its own row's period.
     const ScopedPhase output_timer(own_times_, Phase::Output);

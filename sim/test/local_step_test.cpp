@@ -57,6 +57,18 @@ TEST(LocalStep, ServoStepsAreBoundByTheirJointStepWhereThePapersAreNot) {
   const double bound = 2.0 * std::sqrt(planning::MoveToSeeParams{}.servo_max_joint_step);
   for (const double d : servo_steps) EXPECT_LE(d, bound + 1e-9);
   EXPECT_GT(*std::max_element(paper_steps.begin(), paper_steps.end()), bound);
+
+  // Each row's gain rates are its metrics' changes over its motion's duration.
+  for (std::size_t i = 1; i < servo.rows.size(); ++i) {
+    const TrialRow& row = servo.rows[i];
+    const eval::Metrics& before = servo.rows[i - 1].metrics;
+    const double s = row.motion_duration_s;
+    ASSERT_GT(s, 0.0);
+    EXPECT_NEAR(row.roi_voxel_rate * s, static_cast<double>(row.metrics.roi_voxels_inside - before.roi_voxels_inside), 1e-9);
+    EXPECT_NEAR(row.surface_rate * s, row.metrics.mean_surface_coverage - before.mean_surface_coverage, 1e-12);
+    EXPECT_NEAR(row.fruit_rate * s, static_cast<double>(row.metrics.detected_fruits - before.detected_fruits), 1e-9);
+  }
+  EXPECT_EQ(servo.rows.front().roi_voxel_rate, 0.0);
 }
 
 // combined-paper is the combined planner with the paper's step: with the defaults (the paper's)

@@ -33,6 +33,9 @@ TrialResult twoRows() {
   step.m2s_fruit = 3;
   step.m2s_fruit_px_before = 40;
   step.m2s_fruit_px_after = 90;
+  step.roi_voxel_rate = 800.0;  // 1000 true ROI voxels in 1.25 s
+  step.surface_rate = 0.2;      // 0.25 of surface coverage in 1.25 s
+  step.fruit_rate = 4.0;        // 5 fruits in 1.25 s
   eval::Metrics& m = step.metrics;
   m.detected_rois = 5;
   m.gt_fruits = 14;
@@ -60,19 +63,23 @@ TrialResult twoRows() {
 
 // The bytes the hand-written writer gave before the columns were declared (c02d61d), with the
 // rail's share of plan duration (arm_duration_s, base_duration_s) after plan_length since issue
-// 36: readers go by column name, and trials written before still load without them.
+// 36 and the gain rates after m2s_fruit_px_after since issue 37: readers go by column name, and
+// trials written before still load without them.
 TEST(TrialOutputs, MetricsCsvKeepsItsByteFormat) {
   const std::string expected =
       "step,kind,motion_duration_s,motion_length,plan_duration_s,plan_length,arm_duration_s,base_duration_s,m2s_delta,"
       "m2s_area_before,m2s_area_after,"
-      "m2s_fruit,m2s_fruit_px_before,m2s_fruit_px_after,detected_rois,gt_fruits,clusters,covered_roi_volume,"
+      "m2s_fruit,m2s_fruit_px_before,m2s_fruit_px_after,roi_voxel_rate,surface_rate,fruit_rate,detected_rois,gt_fruits,"
+      "clusters,covered_roi_volume,"
       "mean_surface_coverage,mean_center_error_m,mean_box_volume_accuracy,detected_rois_ma0,detected_rois_ma50,"
       "false_positive_clusters,false_roi_volume,roi_voxels_inside,roi_voxels_outside,mean_match_distance_m,"
       "mean_volume_accuracy,instances,detected_fruits,false_positive_instances,mean_instance_center_error_m,"
       "mean_instance_volume_error\n"
-      "0,start,0.000000,0.000000,0.000000,0.000000,0.000000,0.000000,0.000000,0.000000,0.000000,0,0,0,0,14,0,0.000000,0.000000,0.000000,"
+      "0,start,0.000000,0.000000,0.000000,0.000000,0.000000,0.000000,0.000000,0.000000,0.000000,0,0,0,0.000000,0.000000,0.000000,0,14,"
+      "0,0.000000,0.000000,0.000000,"
       "0.000000,0,0,0,0.000000,0,0,0.000000,0.000000,0,0,0,0.000000,0.000000\n"
-      "1,m2s,1.250000,0.500000,1.250000,0.500000,1.000000,0.250000,0.750000,0.010000,0.020000,3,40,90,5,14,6,0.500000,0.250000,0.004000,"
+      "1,m2s,1.250000,0.500000,1.250000,0.500000,1.000000,0.250000,0.750000,0.010000,0.020000,3,40,90,800.000000,0.200000,"
+      "4.000000,5,14,6,0.500000,0.250000,0.004000,"
       "0.800000,4,3,1,0.125000,1000,20,0.006000,0.700000,6,5,1,0.004500,0.100000\n";
   EXPECT_EQ(metricsCsv(twoRows()), expected);
 }

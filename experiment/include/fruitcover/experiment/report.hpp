@@ -41,6 +41,15 @@ struct TrialRecord {
   int m2s_steps = 0;               ///< executed 3D Move to See steps
   int m2s_area_raised = 0;         ///< of them, steps after which the centre image's target was larger
   int m2s_visible_raised = 0;      ///< steps after which more of the target fruit was visible (ground truth)
+  /// What the motions of one kind (metrics.csv's kind) gained, summed over a trial (issue 37).
+  struct KindGain {
+    int steps = 0;
+    double seconds = 0.0;     ///< their plan duration
+    double roi_voxels = 0.0;  ///< true ROI voxels (roi_voxels_inside) gained
+    double surface = 0.0;     ///< mean surface coverage gained
+    double fruits = 0.0;      ///< fruits detected by instance gained
+  };
+  std::map<std::string, KindGain> gain_by_kind;  ///< by kind, the start row left out
   /// Wall time by phase summed over the trial (ms, kPhaseColumns order) from timing.csv; empty
   /// for trials written before timing.csv had the phase columns.
   std::vector<double> phase_ms;

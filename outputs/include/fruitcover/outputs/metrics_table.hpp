@@ -102,6 +102,12 @@ struct StepValues {
   int m2s_fruit = 0;
   int m2s_fruit_px_before = 0;
   int m2s_fruit_px_after = 0;
+  /// What this motion gained per second of its duration (issue 37: which kind of step pays): the
+  /// map's true ROI voxels, the fruits' mean surface coverage and the fruits detected by
+  /// instance, each as the change since the row before ÷ motion_duration_s (0 for the start row).
+  double roi_voxel_rate = 0.0;
+  double surface_rate = 0.0;
+  double fruit_rate = 0.0;
 
   /// The step's columns, in file order. `S` is StepValues (or a type derived from it), const or not.
   template <class S, class Visitor>
@@ -130,6 +136,13 @@ struct StepValues {
     visit(OutputColumn{"m2s_fruit_px_before", "", "3D Move to See: that fruit's visible pixels in the centre image before"},
           r.m2s_fruit_px_before);
     visit(OutputColumn{"m2s_fruit_px_after", "", "3D Move to See: the same after the step"}, r.m2s_fruit_px_after);
+    visit(OutputColumn{"roi_voxel_rate", "1/s",
+                       "this motion's gain in true ROI voxels (roi_voxels_inside) per second of its duration"},
+          r.roi_voxel_rate);
+    visit(OutputColumn{"surface_rate", "1/s", "this motion's gain in mean_surface_coverage per second of its duration"},
+          r.surface_rate);
+    visit(OutputColumn{"fruit_rate", "1/s", "this motion's gain in detected_fruits per second of its duration"},
+          r.fruit_rate);
   }
 };
 
