@@ -571,32 +571,35 @@ MotionPlan refused(PlanFailure failure, std::string message) {
 
 }  // namespace
 
+std::vector<Configuration> MotionPlanner::servoSeeds(const Configuration& start, const Pose& camera) const {
+  // inverseCamera tries the seed's base position first and sorts its solutions by their distance
+  // from the seed: the first is the nearest. A moving base may carry the arm's posture along the
+  // camera's translation instead (its axes accelerate at 1 m/s² as the arm's joints at 1 rad/s²,
+  // and a 5 cm step is 0.05 m on them against 0.1–0.2 rad on the shoulder and elbow).
+  std::vector<Configuration> seeds{start};
+  if (!robot_.hasMovingBase()) return seeds;
+  Configuration carried = start;
+  const Vec3 shift = camera.translation() - robot_.cameraPose(start).translation();
+  if (robot_.hasGantry()) {
+    carried.head<3>() += shift;
+  } else {
+    carried[0] += shift.x();  // the rail runs along x
+  }
+  const int axes = robot_.base().baseAxes();
+  carried.head(axes) = carried.head(axes).cwiseMax(robot_.lowerLimits().head(axes)).cwiseMin(robot_.upperLimits().head(axes));
+  seeds.push_back(carried);
+  return seeds;
+}
+
 MotionPlan MotionPlanner::servoCameraMove(const Configuration& start, const Pose& camera, double max_joint_step) const {
   if (!isValidPose(camera, 1e-6) || start.size() != robot_.dof() || !start.allFinite() || !(max_joint_step > 0.0)) {
     return refused(PlanFailure::InvalidInput,
                    "the camera pose is not a rigid transform, the start is malformed or the joint step is not positive");
   }
   const auto begin = std::chrono::steady_clock::now();
-  // inverseCamera tries the seed's base position first and sorts its solutions by their distance
-  // from the seed: the first is the nearest. A moving base may carry the arm's posture along the
-  // camera's translation instead (its axes accelerate at 1 m/s² as the arm's joints at 1 rad/s²,
-  // and a 5 cm step is 0.05 m on them against 0.1–0.2 rad on the shoulder and elbow).
-  std::vector<Configuration> seeds{start};
-  if (robot_.hasMovingBase()) {
-    Configuration carried = start;
-    const Vec3 shift = camera.translation() - robot_.cameraPose(start).translation();
-    if (robot_.hasGantry()) {
-      carried.head<3>() += shift;
-    } else {
-      carried[0] += shift.x();  // the rail runs along x
-    }
-    const int axes = robot_.base().baseAxes();
-    carried.head(axes) = carried.head(axes).cwiseMax(robot_.lowerLimits().head(axes)).cwiseMin(robot_.upperLimits().head(axes));
-    seeds.push_back(carried);
-  }
-  std::vector<std::pair<double, Configuration>> steps;  // (duration, goal), within the step limit
+  std::vector<std::pair<double, Configuration>> steps;  // (duration, goal) within the step limit, quickest first
   double nearest_jump = std::numeric_limits<double>::infinity();
-  for (const Configuration& seed : seeds) {
+  for (const Configuration& seed : servoSeeds(start, camera)) {
     const std::vector<Configuration> ik = robot_.inverseCamera(camera, seed);
     if (ik.empty()) continue;
     const double jump = (ik.front() - start).cwiseAbs().maxCoeff();
@@ -605,24 +608,21 @@ MotionPlan MotionPlanner::servoCameraMove(const Configuration& start, const Pose
     steps.emplace_back(Trajectory::throughWaypoints({start, ik.front()}, maxVelocity(), maxAcceleration()).duration(), ik.front());
   }
   if (steps.empty()) {
-    if (!std::isfinite(nearest_jump)) {
-      return refused(PlanFailure::Unreachable,
-                     fmt::format("no arm configuration puts the camera at {}", formatVec(camera.translation(), 3)));
-    }
     return refused(PlanFailure::Unreachable,
-                   fmt::format("the nearest arm configuration is {:.2f} from the arm's on one joint (at most {:.2f} for a servo step)",
-                               nearest_jump, max_joint_step));
+                   std::isfinite(nearest_jump)
+                       ? fmt::format("the nearest arm configuration is {:.2f} from the arm's on one joint (at most {:.2f} "
+                                     "for a servo step)",
+                                     nearest_jump, max_joint_step)
+                       : fmt::format("no arm configuration puts the camera at {}", formatVec(camera.translation(), 3)));
   }
   if (!valid(start)) return refused(PlanFailure::StartInCollision, "the start configuration is in collision or outside the limits");
   std::stable_sort(steps.begin(), steps.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
-  for (const auto& [duration, goal] : steps) {
-    if (!motionValid(start, goal)) continue;
-    MotionPlan plan;
-    plan.trajectory = Trajectory::throughWaypoints({start, goal}, maxVelocity(), maxAcceleration());
-    plan.planning_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
-    return plan;
-  }
-  return refused(PlanFailure::Blocked, "the servo step's joint-space segment collides");
+  const auto clear = std::find_if(steps.begin(), steps.end(), [&](const auto& step) { return motionValid(start, step.second); });
+  if (clear == steps.end()) return refused(PlanFailure::Blocked, "the servo step's joint-space segment collides");
+  MotionPlan plan;
+  plan.trajectory = Trajectory::throughWaypoints({start, clear->second}, maxVelocity(), maxAcceleration());
+  plan.planning_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+  return plan;
 }
 
 Trajectory MotionPlanner::timedLike(const Trajectory& like, const std::vector<Configuration>& waypoints) const {

@@ -149,7 +149,7 @@ class RowPlanner : public PlannerPolicy {
   struct PacingInputs {
     double left_s = 0.0;      ///< budget left less the change of aisle to the stretch
     double later_s = 0.0;     ///< the change of aisle still ahead after it (0: none, or made)
-    double here_left = 1.0;   ///< stretches not done in its aisle, itself included
+    double here_left = 0.0;   ///< stretches not done in its aisle, itself included (≥ 1)
     double other_left = 0.0;  ///< stretches not done ahead in the other aisle
   };
 
@@ -158,7 +158,6 @@ class RowPlanner : public PlannerPolicy {
     const auto& all = stretches_->stretches();
     const Stretch& here = all[*current_];
     PacingInputs in;
-    in.here_left = 0.0;
     std::optional<std::size_t> first_other;
     for (std::size_t k = *current_; k < all.size(); ++k) {
       if (all[k].state == StretchState::Done || all[k].state == StretchState::GivenUp) continue;

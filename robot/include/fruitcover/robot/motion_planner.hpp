@@ -159,6 +159,9 @@ class MotionPlanner {
   void appendWindings(const Configuration& c, std::vector<Configuration>& out) const;
   // Plans from a valid start to whichever of the valid `goals` RRTConnect reaches first.
   MotionPlan planToAnyOf(const Configuration& start, const std::vector<Configuration>& goals) const;
+  // Seeds of a servo step's IK: the arm's configuration, and with a moving base the same posture
+  // carried along by the camera's shift (within the axes' limits).
+  std::vector<Configuration> servoSeeds(const Configuration& start, const Pose& camera) const;
   // `waypoints` timed as `like` was: one profile along a dense path, or rest to rest.
   Trajectory timedLike(const Trajectory& like, const std::vector<Configuration>& waypoints) const;
   // The joints' limits as the settings scale them.
