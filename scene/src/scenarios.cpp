@@ -46,6 +46,14 @@ PlantParams scenarioPlantParams(bool with_fruits, bool distractors) {
 }
 
 constexpr std::string_view kDistractorSuffix = "-distractors";
+constexpr std::string_view kOcclusionPrefix = "occlusion-";
+
+/// The level of an "occlusion-K" layout (1–4), or 0 for any other name.
+int occlusionLevel(const std::string& layout) {
+  if (!layout.starts_with(kOcclusionPrefix) || layout.size() != kOcclusionPrefix.size() + 1) return 0;
+  const char c = layout.back();
+  return c >= '1' && c <= '4' ? c - '0' : 0;
+}
 constexpr std::string_view kRowPrefix = "row-";
 constexpr std::string_view kBothAislesSuffix = "-both";
 
@@ -95,7 +103,7 @@ void addRow(Scene& scene, int count, const Rng& rng, bool distractors) {
 
 std::vector<std::string> scenarioNames() {
   return {"paper-1", "paper-2", "paper-3", "paper-1-distractors", "paper-2-distractors", "paper-3-distractors",
-          "row-12", "row-48", "row-120", "row-12-both", "row-48-both", "row-120-both"};
+          "occlusion-1", "occlusion-2", "occlusion-3", "occlusion-4", "row-12", "row-48", "row-120", "row-12-both", "row-48-both", "row-120-both"};
 }
 
 void addRoom(Scene& scene, double ceiling_height) {
@@ -112,6 +120,23 @@ void addRoom(Scene& scene, double ceiling_height) {
   addBoxModel(scene, "wall_east", poseFromXyzRpy(3.85, 0, 1.4, 0, 0, half_pi), Vec3(7.5, 0.2, 2.8), wall);
   addBoxModel(scene, "wall_west", poseFromXyzRpy(-3.85, 0, 1.4, 0, 0, half_pi), Vec3(7.5, 0.2, 2.8), wall);
   addBoxModel(scene, "ceiling", poseFromXyzRpy(0, 0, ceiling_height + 0.1, 0, 0, 0), Vec3(7.7, 7.7, 0.2), wall);
+}
+
+PlantParams occlusionPlantParams(int level) {
+  if (level < 1 || level > 4) throw InputError(fmt::format("occlusion level {}: expected 1 to 4", level));
+  PlantParams params = scenarioPlantParams(true, false);
+  const auto index = static_cast<std::size_t>(level - 1);
+  // Leaf area per node: (1 − leaf_skip) × (1 + 0.64 × mean side-shoot leaves), a side-shoot
+  // leaf being 0.8 times as long: 0.7 × 1, 0.85 × 1.64, 0.85 × 3.24 and 0.85 × 4.84 — about half,
+  // once, twice and three times paper-3's 0.85 × 1.64.
+  constexpr Range kExtraLeaves[] = {{0, 0}, {0, 2}, {3, 4}, {6, 6}};
+  constexpr double kLeafSkip[] = {0.3, 0.15, 0.15, 0.15};
+  constexpr double kOccluded[] = {0.2, 0.4, 0.7, 0.9};
+  params.extra_leaves = kExtraLeaves[index];
+  params.leaf_skip = kLeafSkip[index];
+  params.occluded_fraction = kOccluded[index];
+  if (level >= 3) params.peduncle_length = Range{0.008, 0.018};  // the fruit hangs close in, among the leaves
+  return params;
 }
 
 void addGeneratedPlant(Scene& scene, const std::string& name, const Pose& pose, const PlantParams& params,
@@ -138,10 +163,17 @@ Scene builtInScenario(const std::string& name, std::uint64_t seed) {
   const std::string layout = distractors ? name.substr(0, name.size() - kDistractorSuffix.size()) : name;
   const Rng rng(seed);
   std::uint64_t plant_index = 0;
+  const int occlusion = occlusionLevel(layout);
   const auto plant = [&](const std::string& plant_name, const Vec3& position, bool fruits) {
     Rng plant_rng = rng.fork(plant_index++);
-    addGeneratedPlant(scene, plant_name, poseFromXyzRpy(position.x(), position.y(), position.z(), 0, 0, 0),
-                      scenarioPlantParams(fruits, distractors), plant_rng.nextU64());
+    PlantParams params = scenarioPlantParams(fruits, distractors);
+    if (occlusion > 0) {
+      params = occlusionPlantParams(occlusion);
+      if (!fruits) params.fruit_count = Range{0, 0};
+      if (distractors) params.distractor_count = Range{2, 2};
+    }
+    addGeneratedPlant(scene, plant_name, poseFromXyzRpy(position.x(), position.y(), position.z(), 0, 0, 0), params,
+                      plant_rng.nextU64());
   };
   if (layout == "paper-1") {
     scene.base = BaseKind::StaticPole;
@@ -160,7 +192,7 @@ Scene builtInScenario(const std::string& name, std::uint64_t seed) {
         plant(fmt::format("plant_{}", k++), Vec3(x, y, 0.030814), true);
       }
     }
-  } else if (layout == "paper-3") {
+  } else if (layout == "paper-3" || occlusion > 0) {
     scene.base = BaseKind::CeilingGantry;
     addRoom(scene, 4.0);
     const double xs[] = {-0.75, 0.75};

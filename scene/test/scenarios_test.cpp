@@ -108,6 +108,53 @@ TEST(Scenarios, Paper3IsACheckerboard) {
   }
 }
 
+// The plants' leaf area (m², one side): what hides their fruit.
+double leafArea(const Scene& scene) {
+  double area = 0.0;
+  for (const Model& model : scene.models) {
+    if (!model.is_plant) continue;
+    const TriangleMesh& mesh = *model.visuals.at(0).shape.mesh;
+    for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
+      if (mesh.materials.at(mesh.triangle_materials.at(t)).name != "leaf") continue;
+      const auto& [a, b, c] = mesh.triangles[t];
+      area += 0.5 * (mesh.positions[b] - mesh.positions[a]).cross(mesh.positions[c] - mesh.positions[a]).norm();
+    }
+  }
+  return area;
+}
+
+// The occlusion benchmark (issue 37): paper-3's layout and fruits, with the leaf area about 0.5,
+// 1, 2 and 3 times occlusion-2's (paper-3's plants). The tolerance is the leaves' own spread: the
+// side-shoot leaves are drawn per node, and a fruit's occluding leaf is at least its width.
+TEST(Scenarios, OcclusionLevelsKeepPaper3sLayoutAndGrowTheLeaves) {
+  const Scene paper3 = builtInScenario("paper-3");
+  std::vector<double> areas;
+  for (int level = 1; level <= 4; ++level) {
+    const std::string name = fmt::format("occlusion-{}", level);
+    const Scene scene = builtInScenario(name);
+    EXPECT_EQ(scene.base, BaseKind::CeilingGantry) << name;
+    ASSERT_EQ(scene.plantCount(), 12U) << name;
+    EXPECT_EQ(extractGroundTruth(scene).fruits.size(), 42U) << name;
+    for (const Model& model : scene.models) {
+      if (!model.is_plant) continue;
+      const int k = paper3.findModel(model.name);
+      ASSERT_GE(k, 0) << model.name;
+      EXPECT_TRUE(model.world_from_model.isApprox(paper3.models[static_cast<std::size_t>(k)].world_from_model)) << model.name;
+    }
+    areas.push_back(leafArea(scene));
+  }
+  const double factors[] = {0.5, 1.0, 2.0, 3.0};
+  for (std::size_t i = 0; i < areas.size(); ++i) {
+    EXPECT_NEAR(areas[i] / areas[1], factors[i], 0.3 * factors[i]) << "occlusion-" << i + 1 << ": " << areas[i] << " m²";
+  }
+  // occlusion-2 is paper-3, plant for plant.
+  const Scene level2 = builtInScenario("occlusion-2");
+  const auto mesh_of = [](const Scene& s, const std::string& name) { return s.models[static_cast<std::size_t>(s.findModel(name))].visuals[0].shape.mesh; };
+  EXPECT_EQ(mesh_of(level2, "plant_0")->positions, mesh_of(paper3, "plant_0")->positions);
+  EXPECT_THROW(occlusionPlantParams(5), InputError);
+  EXPECT_THROW(builtInScenario("occlusion-5"), InputError);
+}
+
 TEST(Scenarios, PlantsDifferAndSeedsReproduce) {
   const Scene a = builtInScenario("paper-2", 5);
   const Scene b = builtInScenario("paper-2", 5);
