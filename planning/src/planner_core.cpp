@@ -65,11 +65,13 @@ bool PlannerCore::tryMoveToSee(RobotInterface& robot, ObservationSource& cameras
     out.message = e.has_target ? fmt::format("3DMTS delta {:.3f} at or below the threshold", e.delta) : e.reason;
     return false;
   }
-  const MoveToSeeParams& configured = params_.move_to_see;
-  const MoveToSeeParams rule = paper ? configured.paperStep() : configured;
-  const Pose goal = moveToSeeStep(robot.cameraPose(), e, rule.step_length, rule.step_mode, rule.max_turn);
+  const MoveToSeeParams& m2s = params_.move_to_see;
+  // The paper's step: a straight move that turns fully onto the target.
+  const bool servo = !paper && m2s.step_motion == StepMotion::Servo;
+  const double max_turn = paper ? kPi : m2s.max_turn;
+  const Pose goal = moveToSeeStep(robot.cameraPose(), e, m2s.step_length, m2s.step_mode, max_turn);
   const MotionResult motion = withoutThrowing([&] {
-    return rule.step_motion == StepMotion::Servo ? robot.servoTo(goal, rule.servo_max_joint_step) : robot.moveStraight(goal);
+    return servo ? robot.servoTo(goal, m2s.servo_max_joint_step) : robot.moveStraight(goal);
   });
   phase_times_.add(Phase::MotionPlanning, 1000.0 * motion.planning_s);
   out.motion = motion;

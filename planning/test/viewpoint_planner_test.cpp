@@ -403,7 +403,7 @@ TEST(ViewpointPlanner, RowPlannerOnBothAislesChangesAisleOnceWhenItPays) {
 }
 
 // A tight budget pays for the near aisle's station views before the far aisle gets a share:
-// with 12 station views per stretch (0.125 m apart, 3 levels) they take about 8 s over the four
+// with 12 station views per stretch (0.125 m apart, 3 levels) they take 6.7 s over the four
 // near stretches. At 12 s the share alone (near_aisle_need 0; far_aisle_share 1: half of the 9 s
 // left after the 3 s change) sends the trolley over and cuts the near aisle's views; with the
 // views' whole need first (1) the trolley stays in the near aisle for them. At 20 s both work

@@ -5,6 +5,7 @@
 /// e.g. around a leaf that hides half of it, and a scalar delta that says whether following it
 /// is worth a step.
 
+#include "fruitcover/core/constants.hpp"
 #include "fruitcover/core/parameters.hpp"
 #include "fruitcover/core/geometry.hpp"
 #include "fruitcover/perception/roi_detector.hpp"
@@ -116,7 +117,7 @@ struct MoveToSeeParams {
   double servo_max_joint_step = 0.35;
   /// rad the camera turns towards the target per step at most (π: fully, the paper's); a 5 cm
   /// step that also turns 40° moves the wrist 0.8 rad, which costs the arm 1.8 s (issue 37).
-  double max_turn = 3.141592653589793;
+  double max_turn = kPi;
 
   template <class Archive>
   void serialize(Archive& a) {
@@ -133,16 +134,9 @@ struct MoveToSeeParams {
     a.visit("servo_max_joint_step", servo_max_joint_step,
             "rad a joint (m a prismatic axis) may move in a servo step; farther is another IK branch", Range{0.001, 10.0});
     a.visit("max_turn", max_turn, "rad the camera turns towards the target per step at most (π: fully, the paper's)",
-            Range{0.0, 3.141592653589793});
+            Range{0.0, kPi});
   }
 
-  /// These parameters with the paper's step: a straight move that turns fully onto the target.
-  MoveToSeeParams paperStep() const {
-    MoveToSeeParams paper = *this;
-    paper.step_motion = StepMotion::Straight;
-    paper.max_turn = 3.141592653589793;
-    return paper;
-  }
 };
 
 /// What 3DMTS makes of one set of array images.
@@ -176,6 +170,6 @@ MoveToSeeEstimate estimateMoveToSee(const sensor::ArrayImages& images, const sen
 /// The camera pose one step from `camera` as `mode` says, turned back onto the target point
 /// (upright) by at most `max_turn` rad, or keeping the orientation when the target has no depth.
 Pose moveToSeeStep(const Pose& camera, const MoveToSeeEstimate& estimate, double step_length,
-                   StepMode mode = StepMode::Gradient, double max_turn = 3.141592653589793);
+                   StepMode mode = StepMode::Gradient, double max_turn = kPi);
 
 }  // namespace fruitcover::planning

@@ -184,7 +184,7 @@ class PlannerCore {
   void integrate(RobotInterface& robot, ObservationSource& cameras);
   /// One 3D Move to See step when the last observation's array images give a delta above the
   /// threshold and the robot can make the move; `out` says what happened either way. `paper`:
-  /// the paper's step (move_to_see.paperStep()) whatever step_motion and max_turn say.
+  /// the paper's step (straight, turned fully onto the target) whatever step_motion and max_turn say.
   bool tryMoveToSee(RobotInterface& robot, ObservationSource& cameras, PlannerStep& out, bool paper = false);
   /// One global planner step (only the exploration list with `exploration_only`), integrating the
   /// new view after a motion.
